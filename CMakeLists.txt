@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.18)
+project(rtbush VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(RB_WERROR "Treat warnings as errors (CI)" OFF)
+add_compile_options(-Wall -Wextra -Wvla -Wshadow -Wno-unused-parameter)
+if(RB_WERROR)
+  add_compile_options(-Werror)
+endif()
+add_compile_definitions(_POSIX_C_SOURCE=200809L)
+
+# ---- dependencies (Debian packages; see tools/deps.sh) ----------------------------------------
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+
+# SUNDIALS 6.4.1 (Debian ships no pkg-config file): ARKODE, CVODE, serial N_Vector.
+find_path(SUNDIALS_INCLUDE_DIR arkode/arkode_erkstep.h REQUIRED)
+find_library(SUNDIALS_ARKODE sundials_arkode REQUIRED)
+find_library(SUNDIALS_CVODE sundials_cvode REQUIRED)
+find_library(SUNDIALS_NVECSERIAL sundials_nvecserial REQUIRED)
+find_library(SUNDIALS_DENSE sundials_sunlinsoldense REQUIRED)
+find_library(SUNDIALS_SUNMATDENSE sundials_sunmatrixdense REQUIRED)
+file(STRINGS ${SUNDIALS_INCLUDE_DIR}/sundials/sundials_config.h _sv REGEX "SUNDIALS_VERSION_MAJOR")
+string(REGEX MATCH "[0-9]+" SUNDIALS_MAJOR "${_sv}")
+if(NOT SUNDIALS_MAJOR EQUAL 6)
+  message(FATAL_ERROR "rtbush needs the SUNDIALS 6.x API (Debian 12: 6.4.1), found major ${SUNDIALS_MAJOR}")
+endif()
+
+# SuiteSparse LDL: sparse LDL^T of the constraint (KKT) system.
+find_path(LDL_INCLUDE_DIR ldl.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(LDL_LIBRARY ldl REQUIRED)
+
+find_library(M_LIBRARY m REQUIRED)
+
+# ---- the engine: server/engine (no LCM, no clock) + server/load (YAML) ----------------------
+file(GLOB RB_ENGINE_SOURCES CONFIGURE_DEPENDS server/engine/*.c server/load/*.c)
+add_library(rtbush_engine STATIC ${RB_ENGINE_SOURCES})
+target_include_directories(rtbush_engine PUBLIC server/engine server/load
+                           ${SUNDIALS_INCLUDE_DIR} ${LDL_INCLUDE_DIR})
+target_link_libraries(rtbush_engine PUBLIC PkgConfig::YAML ${SUNDIALS_ARKODE} ${SUNDIALS_CVODE}
+                      ${SUNDIALS_NVECSERIAL} ${SUNDIALS_DENSE} ${SUNDIALS_SUNMATDENSE}
+                      ${LDL_LIBRARY} ${M_LIBRARY})
+
+# ---- programs ---------------------------------------------------------------------------------
+file(GLOB RB_TOOL_SOURCES CONFIGURE_DEPENDS server/tools/*.c)
+foreach(src ${RB_TOOL_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  string(REPLACE "_" "-" exe ${name})
+  add_executable(${exe} ${src})
+  target_link_libraries(${exe} PRIVATE rtbush_engine)
+endforeach()
+
+# ---- benchmarks -------------------------------------------------------------------------------
+file(GLOB RB_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.c)
+foreach(src ${RB_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE rtbush_engine)
+endforeach()
+
+# ---- tests: one cmocka program per module, tests/test_<module>.c -------------------------------
+enable_testing()
+file(GLOB RB_TEST_SOURCES CONFIGURE_DEPENDS tests/test_*.c)
+foreach(src ${RB_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src} tests/rb_test_util.c)
+  target_include_directories(${name} PRIVATE tests)
+  target_link_libraries(${name} PRIVATE rtbush_engine PkgConfig::CMOCKA)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                       ENVIRONMENT "RB_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600)
+endforeach()

@@ -1,0 +1,135 @@
+/* force.c: gravity and force elements: translational spring-damper-actuators (TSDA),
+ * rotational spring-dampers (RSDA) and point loads.
+ *
+ * Sign rule: an element's spring and damper resist their coordinate (length l or angle
+ * theta); its actuator acts along the coordinate: a positive TSDA actuator pushes the points
+ * apart, a positive RSDA actuator turns body j about +axis relative to body i. */
+#include "rb_internal.h"
+#include "rb_math.h"
+
+/* Length, unit direction i->j, rate, and the two points of a TSDA. */
+static double tsda_geo(const rb_model *m, const rb_data *d, const rb_force *f, double *Pi,
+                       double *Pj, double *n, double *rate)
+{
+    double vi[3], vj[3], dv[3], dd[3];
+    rb_point(m, d, f->bi, f->si, Pi, NULL, vi);
+    rb_point(m, d, f->bj, f->sj, Pj, NULL, vj);
+    v3_sub(dv, Pj, Pi);
+    v3_sub(dd, vj, vi);
+    double l = v3_norm(dv);
+    if (l > 1e-12)
+        v3_scale(n, dv, 1.0 / l);
+    else
+        v3_zero(n);
+    *rate = v3_dot(n, dd);
+    return l;
+}
+
+/* Angle of h_j from h_i about the axis of body i, its gradient w (world) and rate. */
+static double rsda_geo(const rb_model *m, const rb_data *d, const rb_force *f, double *w,
+                       double *rate)
+{
+    int ki = rb_kin(m, f->bi), kj = rb_kin(m, f->bj);
+    const double *Ai = d->R + 9 * ki, *Aj = d->R + 9 * kj;
+    double ai[3], hi[3], kv[3], hj[3], ab[3];
+    m3_mulv(ai, Ai, f->ai);
+    m3_mulv(hi, Ai, f->hi);
+    v3_cross(ab, f->ai, f->hi);
+    m3_mulv(kv, Ai, ab);
+    m3_mulv(hj, Aj, f->hj);
+    double xa = v3_dot(hi, hj), ya = v3_dot(kv, hj), r2 = xa * xa + ya * ya, t[3];
+    for (int k = 0; k < 3; k++) t[k] = (xa * kv[k] - ya * hi[k]) / (r2 > 1e-30 ? r2 : 1e-30);
+    v3_cross(w, hj, t);
+    double wr[3];
+    v3_sub(wr, d->omega + 3 * kj, d->omega + 3 * ki);
+    *rate = v3_dot(w, wr);
+    return atan2(ya, xa);
+}
+
+static double drive_scale(const rb_force *f, const rb_data *d, double t)
+{
+    if (f->drive.kind == RB_DRIVE_NONE) return 1.0;
+    double u, ud, udd;
+    rb_drive_eval(&f->drive, d, t, &u, &ud, &udd);
+    return u;
+}
+
+void rb_forces_applied(const rb_model *m, rb_data *d, double t)
+{
+    for (int k = 0; k < m->nbody; k++) {
+        double *F = d->frc + 3 * k;
+        v3_scale(F, m->gravity, m->body[k].mass);
+        v3_zero(d->trq + 3 * k);
+    }
+    v3_zero(d->frc + 3 * m->nbody);
+    v3_zero(d->trq + 3 * m->nbody);
+
+    for (int k = 0; k < m->nforce; k++) {
+        const rb_force *f = &m->force[k];
+        switch (f->type) {
+        case RB_FORCE_TSDA: {
+            double Pi[3], Pj[3], n[3], rate;
+            double l = tsda_geo(m, d, f, Pi, Pj, n, &rate);
+            double x = l - f->length0, F = f->k * x + f->c * rate, g;
+            if (f->spring_law >= 0) rb_law_eval(&m->law[f->spring_law], x, &g, NULL), F += g;
+            if (f->damper_law >= 0) rb_law_eval(&m->law[f->damper_law], rate, &g, NULL), F += g;
+            F -= f->actuator * drive_scale(f, d, t);
+            /* tension F pulls i towards j */
+            double fi[3], fj[3];
+            v3_scale(fi, n, F);
+            v3_scale(fj, n, -F);
+            rb_apply_force(m, d, f->bi, Pi, fi);
+            rb_apply_force(m, d, f->bj, Pj, fj);
+            break;
+        }
+        case RB_FORCE_RSDA: {
+            double w[3], rate;
+            double th = rsda_geo(m, d, f, w, &rate);
+            double x = th - f->angle0, T = f->k * x + f->c * rate, g;
+            if (f->spring_law >= 0) rb_law_eval(&m->law[f->spring_law], x, &g, NULL), T += g;
+            if (f->damper_law >= 0) rb_law_eval(&m->law[f->damper_law], rate, &g, NULL), T += g;
+            T -= f->actuator * drive_scale(f, d, t);
+            double ni[3], nj[3];
+            v3_scale(ni, w, T);
+            v3_scale(nj, w, -T);
+            rb_apply_torque(m, d, f->bi, ni);
+            rb_apply_torque(m, d, f->bj, nj);
+            break;
+        }
+        case RB_FORCE_POINT: {
+            double s = drive_scale(f, d, t), X[3], F[3], T[3];
+            int kb = rb_kin(m, f->bi);
+            rb_point(m, d, f->bi, f->si, X, NULL, NULL);
+            if (f->body_frame) {
+                m3_mulv(F, d->R + 9 * kb, f->force);
+                m3_mulv(T, d->R + 9 * kb, f->torque);
+            } else {
+                v3_copy(F, f->force);
+                v3_copy(T, f->torque);
+            }
+            v3_scale(F, F, s);
+            v3_scale(T, T, s);
+            rb_apply_force(m, d, f->bi, X, F);
+            rb_apply_torque(m, d, f->bi, T);
+            break;
+        }
+        }
+    }
+}
+
+double rb_force_energy(const rb_model *m, const rb_data *d, const rb_force *f, double t)
+{
+    double x, rate, e = 0.0;
+    if (f->type == RB_FORCE_TSDA) {
+        double Pi[3], Pj[3], n[3];
+        x = tsda_geo(m, d, f, Pi, Pj, n, &rate) - f->length0;
+    } else if (f->type == RB_FORCE_RSDA) {
+        double w[3];
+        x = rsda_geo(m, d, f, w, &rate) - f->angle0;
+    } else {
+        return 0.0;
+    }
+    e = 0.5 * f->k * x * x;
+    if (f->spring_law >= 0) e += rb_law_energy(&m->law[f->spring_law], x);
+    return e;
+}

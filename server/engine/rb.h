@@ -1,0 +1,393 @@
+/* rb.h: the rtbush multibody engine, public interface.
+ *
+ * Conventions (stated once, used everywhere):
+ *   - SI units: m, kg, s, N, N m, rad.
+ *   - World axes ISO 8855: x forward, y left, z up; gravity along -z by default.
+ *   - Rigid bodies in Cartesian coordinates with Euler parameters (Nikravesh 1988).
+ *     Body k has position r_k (centre of mass, world) and Euler parameters p_k = (e0,e1,e2,e3),
+ *     rotation A_k = A(p_k) from body frame to world. Primes mark body-frame quantities.
+ *   - State vector y (tech-reference a.5):
+ *       y = [ r_1 p_1 ... r_n p_n | rdot_1 w'_1 ... rdot_n w'_n ]   (7n + 6n entries)
+ *     with w' the body-frame angular velocity.
+ *   - Body index -1 (RB_GROUND) is the fixed world frame.
+ *
+ * Data flow: rb_spec (built by hand or by the YAML loader) --rb_model_compile--> rb_model
+ * (read-only) --rb_data_make--> rb_data (state, inputs, scratch, outputs, warnings; the only
+ * allocation). Every engine call reads like f(const rb_model *, rb_data *).
+ */
+#ifndef RB_H
+#define RB_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define RB_NAME_MAX 64
+#define RB_GROUND (-1)
+
+/* ---- errors -------------------------------------------------------------------------------- */
+
+/* Loading and compiling errors: file:line:col: message. line/col are 0 when unknown. */
+typedef struct rb_error {
+    char file[256];
+    int line, col;
+    char msg[512];
+} rb_error;
+
+/* Fill err (may be NULL) and return -1. printf-style. */
+int rb_error_set(rb_error *err, const char *file, int line, int col, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
+/* "file:line:col: msg" into buf. */
+const char *rb_error_str(const rb_error *err, char *buf, size_t n);
+
+/* Programming errors (violated preconditions): names function, file and line, then aborts. */
+#define RB_ASSERT(cond)                                                                            \
+    do {                                                                                           \
+        if (!(cond)) rb_assert_fail(#cond, __func__, __FILE__, __LINE__);                          \
+    } while (0)
+void rb_assert_fail(const char *expr, const char *func, const char *file, int line)
+    __attribute__((noreturn));
+
+/* Run-time warnings: counted in rb_data, never thrown. */
+enum rb_warning {
+    RB_WARN_NONFINITE = 0,   /* NaN/Inf in forces or accelerations (step result rejected) */
+    RB_WARN_CONSTRAINT_DRIFT, /* |Phi| above model.drift_warn */
+    RB_WARN_SOLVE,           /* constraint factorisation hit a tiny pivot (redundant rows) */
+    RB_WARN_LAW_RANGE,       /* a table law was evaluated outside its tabulated range */
+    RB_WARN_INTEGRATOR,      /* the integrator returned an error */
+    RB_WARN_COUNT
+};
+
+/* ---- constitutive laws (law.c) ---------------------------------------------------------------
+ * A law maps a signed deformation x (m or rad) to a force or moment f(x). Laws are odd:
+ * tables whose first abscissa is >= 0 are extended by f(-x) = -f(x); polynomials are
+ * f(x) = sum_k coef[k] x |x|^k; see law.c. Clearance: no force for |x| <= gap, then the law
+ * is evaluated at x - gap sign(x). Damping: c(x) = b f'(x) (stiffness proportional, b in s, the
+ * paper's reading) or a constant c (N s/m or N m s/rad), zero inside the gap.
+ */
+enum rb_law_kind { RB_LAW_LINEAR = 0, RB_LAW_POLY, RB_LAW_PCHIP, RB_LAW_PWL };
+enum rb_damping_kind { RB_DAMP_PROPORTIONAL = 0, RB_DAMP_CONSTANT };
+#define RB_LAW_POLY_MAX 8
+
+typedef struct rb_law {
+    char name[RB_NAME_MAX];
+    int kind;                      /* enum rb_law_kind */
+    double k;                      /* LINEAR: stiffness f = k x */
+    int ncoef;                     /* POLY: f(x) = sgn(x) sum_{i<ncoef} coef[i] |x|^(i+1) */
+    double coef[RB_LAW_POLY_MAX];  /* POLY coefficients */
+    int npts;                      /* PCHIP/PWL: number of table points (>= 2) */
+    double *x, *y;                 /* PCHIP/PWL: abscissae (strictly increasing) and values */
+    double *slope;                 /* tables (2 npts, rb_law_prepare): npts slopes (PCHIP: node
+                                      slopes; PWL: segment slopes), then V(x[i]) (J) */
+    int odd;                       /* tables: 1 when extended to x < 0 by oddness */
+    int damping;                   /* enum rb_damping_kind */
+    double damp;                   /* b (s) or c (N s/m, N m s/rad) */
+    double gap;                    /* clearance half-width (m or rad), >= 0 */
+    int src_line, src_col;         /* where it was defined (loader), 0 if unknown */
+} rb_law;
+
+/* f(x) and df/dx at the signed deformation x (gap applied). Either out pointer may be NULL.
+ * Returns 1 when a table was evaluated outside its range (linear extrapolation), else 0. */
+int rb_law_eval(const rb_law *law, double x, double *f, double *df);
+/* f(x)/x, smooth: f'(0) at x = 0 (0 inside a gap). */
+double rb_law_secant(const rb_law *law, double x);
+/* Damping coefficient c(x) (b f'(x) or constant; 0 inside the gap). */
+double rb_law_damping(const rb_law *law, double x);
+/* Stored energy V(x) = integral_0^x f (exact for every kind). */
+double rb_law_energy(const rb_law *law, double x);
+/* Validate, set `odd`, compute PCHIP slopes (allocates). -1 with err on a bad law. */
+int rb_law_prepare(rb_law *law, rb_error *err);
+/* Deep copy (tables included) and release of a law's tables. */
+int rb_law_copy(rb_law *dst, const rb_law *src);
+void rb_law_free_table(rb_law *law);
+
+/* ---- drives (prescribed motions u(t) for driven constraints and actuators) ------------------ */
+enum rb_drive_kind {
+    RB_DRIVE_NONE = 0,
+    RB_DRIVE_CONST,  /* u = a0 */
+    RB_DRIVE_RAMP,   /* u = a0 + a1 t */
+    RB_DRIVE_SINE,   /* u = a0 + a1 sin(a2 t + a3) */
+    RB_DRIVE_INPUT   /* u = input[channel], held over a tick, linear in t with input_rate */
+};
+typedef struct rb_drive {
+    int kind;
+    double a[4];
+    int channel;
+} rb_drive;
+
+/* ---- bodies ---------------------------------------------------------------------------------- */
+typedef struct rb_body {
+    char name[RB_NAME_MAX];
+    double mass;            /* kg, > 0 */
+    double inertia[9];      /* body-frame inertia about the CoM (kg m^2), row-major, SPD */
+    double r0[3];           /* initial CoM position, world (m) */
+    double p0[4];           /* initial Euler parameters (normalised at compile) */
+    double v0[3];           /* initial CoM velocity, world (m/s) */
+    double w0[3];           /* initial angular velocity, body frame (rad/s) */
+    /* compiled */
+    double inv_inertia[9];
+    int src_line, src_col;  /* where it was defined (loader), 0 if unknown */
+} rb_body;
+
+/* ---- joints ----------------------------------------------------------------------------------
+ * Each joint connects body i to body j (either may be RB_GROUND) at points P_i (on i) and
+ * P_j (on j), with a unit axis s_i (on i) and s_j (on j) and perpendicular unit references
+ * h_i, h_j. Modelled either as an ideal kinematic constraint or as a bushing.
+ */
+enum rb_joint_type {
+    RB_JOINT_SPHERICAL = 0,
+    RB_JOINT_CYLINDRICAL,
+    RB_JOINT_REVOLUTE,
+    RB_JOINT_TRANSLATIONAL,
+    RB_JOINT_DISTANCE,   /* |P_j - P_i| = length (+ u(t) when driven); ideal only */
+    RB_JOINT_TYPE_COUNT
+};
+enum rb_joint_model { RB_IDEAL = 0, RB_BUSHING };
+/* What a drive moves: the point P_i along a body-i direction (a rack), the distance, or
+ * the rotation of a revolute joint about its axis (adds one row: a driven angle). */
+enum rb_drive_target { RB_DRIVE_POINT = 0, RB_DRIVE_LENGTH, RB_DRIVE_ANGLE };
+
+/* Bushing directions (index into rb_joint.law). */
+enum rb_bushing_dir {
+    RB_DIR_RADIAL = 0, /* spherical: |d|; cylindrical/revolute/translational: |d_n| */
+    RB_DIR_AXIAL,      /* revolute (and translational if given): signed x = s_j . d */
+    RB_DIR_TILT,       /* misalignment of the axes, theta */
+    RB_DIR_TORSION,    /* translational: rotation about the axis, alpha - alpha0 */
+    RB_DIR_COUNT
+};
+
+typedef struct rb_joint {
+    char name[RB_NAME_MAX];
+    int type;               /* enum rb_joint_type */
+    int model;              /* enum rb_joint_model */
+    int bi, bj;             /* body indices or RB_GROUND */
+    double si[3], sj[3];    /* P_i in body i, P_j in body j (m) */
+    double ai[3], aj[3];    /* unit axis in body i and body j */
+    double hi[3], hj[3];    /* unit references perpendicular to the axes */
+    double length;          /* DISTANCE: length (m); computed from the initial pose if < 0 */
+    rb_drive drive;         /* optional prescribed motion */
+    int drive_target;       /* enum rb_drive_target */
+    double drive_dir[3];    /* RB_DRIVE_POINT: body-i unit direction of the driven point */
+    int law[RB_DIR_COUNT];  /* bushing laws (index into rb_model.law) or -1: no stiffness */
+    /* compiled */
+    double ki[3], kj[3];    /* ki = ai x hi; kj = aj x hj */
+    double alpha0;          /* translational bushing: initial twist */
+    int row0, nrow;         /* ideal: first row in the constraint vector and row count */
+    int bushing;            /* bushing: index into rb_data.bushing, else -1 */
+    int src_line, src_col;  /* where it was defined (loader), 0 if unknown */
+} rb_joint;
+
+/* ---- force elements --------------------------------------------------------------------------- */
+enum rb_force_type {
+    RB_FORCE_TSDA = 0, /* translational spring-damper-actuator between P_i and P_j */
+    RB_FORCE_RSDA,     /* rotational spring-damper about a common axis (ai on i, aj on j) */
+    RB_FORCE_POINT,    /* force and torque on body i at P_i (world or body frame) */
+    RB_FORCE_TYPE_COUNT
+};
+typedef struct rb_force {
+    char name[RB_NAME_MAX];
+    int type;
+    int bi, bj;
+    double si[3], sj[3];      /* attachment points (body frames) */
+    double ai[3], aj[3];      /* RSDA axis on i and j (body frames) */
+    double hi[3], hj[3];      /* RSDA angle references (body frames, perpendicular to the axis) */
+    double k, c;              /* stiffness (N/m, N m/rad) and damping (N s/m, N m s/rad) */
+    int spring_law, damper_law; /* optional laws (force of deflection, force of rate) or -1 */
+    double length0;           /* TSDA free length (m); from the initial pose if < 0 */
+    double angle0;            /* RSDA free angle (rad) */
+    double actuator;          /* actuator force (N) or torque (N m), times u(t) if driven */
+    double force[3], torque[3]; /* POINT: force and torque */
+    int body_frame;           /* POINT: force/torque given in body i's frame */
+    rb_drive drive;           /* scales the actuator / point load: value * u(t) */
+    int src_line, src_col;  /* where it was defined (loader), 0 if unknown */
+} rb_force;
+
+/* ---- integrator settings ----------------------------------------------------------------------- */
+typedef struct rb_integrator_opts {
+    char table[RB_NAME_MAX]; /* "zonneveld_5_3_4", "rk4", "rkc2", ... (integrator.c) */
+    int stages;              /* RKC stages s; 0: auto from the stable-step estimate */
+    double dt;               /* tick length (s) */
+    int substeps;            /* substeps per tick; 0: auto from the stable-step estimate */
+    double safety;           /* auto: fraction of the stable step used (default 0.8) */
+    double rtol, atol;       /* reference integrator tolerances */
+} rb_integrator_opts;
+
+/* ---- the spec: a model under construction (growable, names resolved by index) --------------- */
+typedef struct rb_spec {
+    int nbody, njoint, nforce, nlaw, ninput;
+    int cap_body, cap_joint, cap_force, cap_law;
+    rb_body *body;
+    rb_joint *joint;
+    rb_force *force;
+    rb_law *law;
+    char (*input_name)[RB_NAME_MAX];
+    double gravity[3];
+    double baumgarte_alpha, baumgarte_beta; /* s^-1 */
+    double regularization;                  /* relative constraint regularisation */
+    double drift_warn;                      /* |Phi| above which a warning is counted */
+    rb_integrator_opts integ;
+    char source[256];                       /* file the spec came from, for messages */
+} rb_spec;
+
+rb_spec *rb_spec_new(void);
+void rb_spec_free(rb_spec *s);
+/* Append an element with defaults; returns a pointer valid until the next append of its kind. */
+rb_body *rb_spec_add_body(rb_spec *s, const char *name);
+rb_joint *rb_spec_add_joint(rb_spec *s, const char *name, int type, int model, int bi, int bj);
+rb_force *rb_spec_add_force(rb_spec *s, const char *name, int type, int bi, int bj);
+rb_law *rb_spec_add_law(rb_spec *s, const char *name, int kind);
+/* Copy a table into a law (owned by the spec). */
+int rb_law_set_table(rb_law *law, int npts, const double *x, const double *y);
+int rb_spec_add_input(rb_spec *s, const char *name);
+int rb_spec_find_body(const rb_spec *s, const char *name);  /* index, RB_GROUND, or -2 */
+int rb_spec_find_law(const rb_spec *s, const char *name);   /* index or -1 */
+int rb_spec_find_input(const rb_spec *s, const char *name); /* index or -1 */
+
+/* ---- the model (read-only after compile) ------------------------------------------------------ */
+typedef struct rb_kkt rb_kkt; /* sparse constraint-solve structure (constraint.c) */
+
+typedef struct rb_model {
+    int nbody, njoint, nforce, nlaw, ninput;
+    int nq, nv, ny;          /* 7 nbody, 6 nbody, 13 nbody */
+    int nconstr;             /* rows of ideal constraints */
+    int nbushing;            /* joints modelled as bushings */
+    rb_body *body;           /* (nbody) */
+    rb_joint *joint;         /* (njoint) */
+    rb_force *force;         /* (nforce) */
+    rb_law *law;             /* (nlaw) */
+    char (*input_name)[RB_NAME_MAX]; /* (ninput) */
+    double gravity[3];
+    double baumgarte_alpha, baumgarte_beta;
+    double regularization;
+    double drift_warn;
+    rb_integrator_opts integ;
+    rb_kkt *kkt;             /* NULL when nconstr == 0 */
+    char source[256];
+} rb_model;
+
+/* Validate and compile; the spec is not modified. NULL and err filled on failure. */
+rb_model *rb_model_compile(const rb_spec *s, rb_error *err);
+void rb_model_free(rb_model *m);
+int rb_model_find_body(const rb_model *m, const char *name);
+int rb_model_find_joint(const rb_model *m, const char *name);
+
+/* ---- the data (everything that changes) ---------------------------------------------------- */
+/* Per-bushing outputs. Frame of a bushing: columns (h_j, k_j, s_j) of body j (world for
+ * RB_GROUND). deformation: d in that frame, then the tilt rotation vector theta u_M in that
+ * frame (x, y) and the torsion (z). Forces/moments act on body j (the second body). */
+typedef struct rb_bushing_out {
+    double radial;          /* delta (spherical) or delta_n (m) */
+    double axial;           /* signed x = s_j . d (m) */
+    double tilt;            /* theta (rad) */
+    double torsion;         /* alpha - alpha0 (rad), translational only */
+    double deformation[6];  /* bushing frame: 3 translations, 3 rotations */
+    double force[3];        /* on body j, bushing frame (N) */
+    double moment[3];       /* on body j about P_i, bushing frame (N m) */
+    double force_world[3];  /* on body j, world (N) */
+    double moment_world[3]; /* on body j about its CoM, world (N m) */
+    double power;           /* power of the damping part (W, <= 0) */
+} rb_bushing_out;
+
+typedef struct rb_data {
+    double t;                /* simulation time (s) */
+    double *y;               /* state (ny) */
+    double *ydot;            /* last right-hand side (ny) */
+    /* inputs: held over a tick, value(t) = input[k] + input_rate[k] (t - input_t0) */
+    double *input;           /* (ninput) */
+    double *input_rate;      /* (ninput) */
+    double input_t0;
+    /* kinematics of the last rhs, (nbody + 1) entries: the last is the ground */
+    double *R;               /* rotation matrices, row-major (9 each) */
+    double *pos;             /* CoM positions, world (3 each) */
+    double *vel;             /* CoM velocities, world (3 each) */
+    double *omega;           /* angular velocities, world (3 each) */
+    double *omega_b;         /* angular velocities, body frame (3 each) */
+    /* forces of the last rhs, (nbody + 1) entries */
+    double *frc;             /* applied force, world (3 each) */
+    double *trq;             /* applied torque about the CoM, world (3 each) */
+    double *acc;             /* accelerations [rddot, w'dot] (6 each) */
+    /* ideal constraints, (nconstr) */
+    double *phi, *phidot, *lambda;
+    double *reaction;        /* constraint reaction on body j of each joint, world [f, n] (6 njoint) */
+    rb_bushing_out *bushing; /* (nbushing) */
+    double *scratch;         /* rhs scratch (owned) */
+    /* counters */
+    long nrhs;               /* right-hand side evaluations */
+    long nstep;              /* integrator steps */
+    long warning[RB_WARN_COUNT];
+    double max_drift;        /* max |Phi| seen */
+    void *integ;             /* integrator state (integrator.c), or NULL */
+    rb_kkt *kkt_work;        /* numeric factor workspace (constraint.c) */
+} rb_data;
+
+/* The only allocation: everything the model needs, state set to the initial pose. */
+rb_data *rb_data_make(const rb_model *m);
+void rb_data_free(rb_data *d);
+/* Back to the model's initial state (no allocation). */
+void rb_data_reset(const rb_model *m, rb_data *d);
+
+/* ---- the right-hand side (rhs.c): stages ----------------------------------------------------- */
+/* ydot = f(t, y). Returns 0, or >0 when a non-finite value appeared (counted as a warning).
+ * Writes the kinematics, forces, bushing outputs and multipliers into d. No allocation. */
+int rb_rhs(const rb_model *m, rb_data *d, double t, const double *y, double *ydot);
+
+/* Stages, each reading only what the earlier ones wrote (called by rb_rhs). */
+void rb_kinematics(const rb_model *m, rb_data *d, const double *y);
+void rb_forces_applied(const rb_model *m, rb_data *d, double t); /* gravity, force elements */
+void rb_bushings(const rb_model *m, rb_data *d, double t);         /* bushing joints */
+int rb_constraints_solve(const rb_model *m, rb_data *d, double t); /* ideal joints -> acc */
+
+/* Value, rate and acceleration of a drive at time t. */
+void rb_drive_eval(const rb_drive *dr, const rb_data *d, double t, double *u, double *ud,
+                   double *udd);
+
+/* ---- constraints (joint.c, constraint.c) ------------------------------------------------------ */
+/* Constraint rows of ideal joints at the current kinematics: Phi, Jacobian D (dense, nconstr x
+ * nv, row-major; for tests and assembly only), and gamma (D vdot = gamma). */
+void rb_constraint_eval(const rb_model *m, rb_data *d, double t, double *phi, double *D,
+                        double *gamma, double *phit);
+/* Assembly: Newton-Raphson position correction then velocity projection on the state in d.
+ * Returns the iterations used, or -1 when |Phi| did not fall below tol. */
+int rb_assemble(const rb_model *m, rb_data *d, double tol, int maxit);
+
+/* ---- energy and momentum (for tests and reports) ------------------------------------------- */
+typedef struct rb_energy_t {
+    double kinetic, gravity, elastic; /* J */
+    double momentum[3];               /* linear momentum (kg m/s) */
+    double angular[3];                /* angular momentum about the world origin (kg m^2/s) */
+} rb_energy_t;
+void rb_energy(const rb_model *m, rb_data *d, rb_energy_t *e);
+
+/* ---- integration (integrator.c) ----------------------------------------------------------------- */
+/* Set up the fixed-step ERK integrator from m->integ (table, stages, substeps). Returns 0, or -1
+ * with err filled (unknown table, unstable configured step, ...). No allocation afterwards. */
+int rb_integrator_init(const rb_model *m, rb_data *d, rb_error *err);
+/* Advance one tick of length h in n substeps (n <= 0: the configured/auto substeps). Euler
+ * parameters renormalised after each substep. Returns 0 or a fault code (>0). */
+int rb_step(const rb_model *m, rb_data *d, double h, int substeps);
+/* Release the integrator state in d (called by rb_data_free). */
+void rb_integrator_free(rb_data *d);
+/* Inputs changed at a tick boundary: the integrator must not reuse a stale stage. */
+void rb_integrator_inputs_changed(const rb_model *m, rb_data *d);
+
+typedef struct rb_stability {
+    double rho;          /* estimated spectral radius of the Jacobian (1/s) */
+    double interval;     /* the table's real stability interval beta (h |lambda| < beta) */
+    double h_stable;     /* largest stable step: interval / rho (s) */
+    int substeps;        /* substeps chosen for m->integ.dt */
+    int stages;          /* stages chosen (stabilized tables) */
+} rb_stability;
+/* Power iteration on finite-difference Jacobian-vector products at the current state. */
+int rb_stable_step(const rb_model *m, rb_data *d, rb_stability *out);
+
+/* Variable-step reference integration to time tend (CVODE BDF or adaptive ARKODE) at the
+ * given tolerances; Euler parameters renormalised at output points. Allocates (not real-time). */
+int rb_reference_integrate(const rb_model *m, rb_data *d, double tend, double rtol, double atol);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

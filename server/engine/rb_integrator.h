@@ -1,0 +1,112 @@
+/* rb_integrator.h: internal interface of integrator.c (Butcher tables, a generic fixed-step
+ * ERKStep wrapper, the engine integrator state). Not part of the public API (rb.h).
+ *
+ * SUNDIALS 6.4.1 (Debian 12) defect, sundials issue 311: ERKStep treats every table whose last
+ * node c[s-1] is 1 as first-same-as-last (FSAL) and reuses F[s-1] = f(t+h, Y[s-1]) as the next
+ * step's first stage, although Y[s-1] is y(n+1) only when the last row of A equals b. Such
+ * tables (classical RK4, Heun-Euler, the ARK*-ERK tables, ...) silently lose order. rb_table_create
+ * repairs them by appending one stage whose row is b (c = 1): the table is then truly FSAL.
+ * With a postprocess-step function set, 6.4.1 never reuses the last stage (it re-evaluates f at
+ * the processed y(n+1)): the repair is then still correct but costs one right-hand side per step
+ * on the tables it touched (see rb_table_rhs_per_step).
+ */
+#ifndef RB_INTEGRATOR_H
+#define RB_INTEGRATOR_H
+
+#include "rb.h"
+
+#include <arkode/arkode_butcher.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define RB_RKC_MAX_STAGES 200 /* stages of rkc1/rkc2 (beta ~ 2 s^2, 0.65 s^2) */
+
+/* ---- Butcher tables -------------------------------------------------------------------------- */
+typedef struct rb_table_info {
+    const char *name;  /* accepted name ("rk4", "zonneveld_5_3_4", "rkc2", ...) */
+    int order;         /* q, the order of the method (proven by tests/test_integrator.c) */
+    int stabilized;    /* 1: Runge-Kutta-Chebyshev family, the caller chooses the stages s */
+    int min_stages;    /* stabilized: smallest s accepted */
+    int arkode_id;     /* ARKODE_ERKTableID, or -1 for a table written here */
+} rb_table_info;
+
+/* The accepted tables: count, entry i (0 <= i < count), and look-up by name (NULL: unknown). */
+int rb_table_count(void);
+const rb_table_info *rb_table_get(int i);
+const rb_table_info *rb_table_find(const char *name);
+
+/* A new table by name; `stages` is used by the stabilized tables only (s >= min_stages). The
+ * issue-311 repair is applied. 0, or -1 with err filled. Free with ARKodeButcherTable_Free. */
+int rb_table_create(const char *name, int stages, ARKodeButcherTable *out, rb_error *err);
+/* The same table without the repair (negative controls in the tests). */
+int rb_table_create_unrepaired(const char *name, int stages, ARKodeButcherTable *out,
+                               rb_error *err);
+
+/* Last node 1 (6.4.1 then reuses the last stage), and last row of A equal to b (truly FSAL). */
+int rb_table_last_node_one(ARKodeButcherTable B);
+int rb_table_is_fsal(ARKodeButcherTable B);
+/* New right-hand-side evaluations per fixed step on SUNDIALS 6.4.1 ERKStep: stages - 1 when the
+ * last node is 1 and no postprocess-step function is set (the last stage is reused), else
+ * stages. The first step costs one more. */
+int rb_table_rhs_per_step(ARKodeButcherTable B, int postprocess);
+
+/* Stability function R(z) = 1 + z b^T (I - z A)^-1 1 at a real z (explicit tables). */
+double rb_table_stability_function(ARKodeButcherTable B, double z);
+/* Real negative stability interval beta: |R(z)| <= 1 on [-beta, 0], found by a scan along the
+ * negative real axis and bisection to 1e-10 relative. */
+double rb_table_real_stability(ARKodeButcherTable B);
+
+/* ---- generic fixed-step ERKStep wrapper (used by the engine and by the tests) ---------------- */
+/* ydot = f(t, y): 0 ok, > 0 recoverable failure (the step fails), < 0 fatal. */
+typedef int (*rb_erk_rhs_fn)(double t, const double *y, double *ydot, void *user);
+/* Called on y(n+1) after each accepted step (may modify y). */
+typedef void (*rb_erk_post_fn)(double t, double *y, void *user);
+
+typedef struct rb_erk rb_erk;
+
+/* Fixed-step ERKStep on the caller's array y (n entries, wrapped, updated after each step) from
+ * t0 with the named table and step h. post may be NULL. NULL with err on failure. Allocates;
+ * the first step allocates the stage vectors, no later step allocates. */
+rb_erk *rb_erk_create(int n, double *y, double t0, const char *table, int stages, double h,
+                      rb_erk_rhs_fn f, rb_erk_post_fn post, void *user, rb_error *err);
+/* The same with a table built by the caller (copied; the caller keeps B). */
+rb_erk *rb_erk_create_table(int n, double *y, double t0, ARKodeButcherTable B, double h,
+                            rb_erk_rhs_fn f, rb_erk_post_fn post, void *user, rb_error *err);
+/* One step of length h (changes the fixed step when h differs). On success *t is the new time
+ * and y the new state: returns 0. On failure y and the integrator's time are left at the last
+ * step and the ARKODE flag (< 0) is returned. */
+int rb_erk_step(rb_erk *e, double h, double *t);
+/* Restart at (t, y) with y the current array: the first stage is recomputed (no allocation). */
+int rb_erk_reset(rb_erk *e, double t);
+long rb_erk_nrhs(const rb_erk *e);                    /* f evaluations so far */
+int rb_erk_stages(const rb_erk *e);                   /* stages of the (repaired) table */
+ARKodeButcherTable rb_erk_table(const rb_erk *e);     /* the table in use (owned by e) */
+void rb_erk_free(rb_erk *e);
+
+/* ---- the engine integrator (d->integ) ------------------------------------------------------- */
+typedef struct rb_integ {
+    rb_erk *erk;
+    const rb_model *m;   /* for the callbacks, refreshed by every rb_step */
+    rb_data *d;
+    const rb_table_info *info;
+    int stages;          /* stages s of a stabilized table (0 otherwise) */
+    int substeps;        /* substeps per tick (configured or chosen) */
+    double h;            /* current substep (s) */
+    rb_stability stab;   /* estimate made by rb_integrator_init */
+    double *work;        /* (3 ny) stable-step estimate */
+} rb_integ;
+
+/* Variable-step reference integration with a chosen method (rb_reference_integrate is BDF). */
+enum rb_reference_method {
+    RB_REF_BDF = 0,       /* CVODE BDF, dense direct solver, difference-quotient Jacobian */
+    RB_REF_DORMAND_PRINCE /* ARKODE ERKStep, adaptive Dormand-Prince 5(4) */
+};
+int rb_reference_integrate_method(const rb_model *m, rb_data *d, double tend, double rtol,
+                                  double atol, int method);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

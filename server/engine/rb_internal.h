@@ -1,0 +1,68 @@
+/* rb_internal.h: engine-private layout shared by the engine's modules (not for users). */
+#ifndef RB_INTERNAL_H
+#define RB_INTERNAL_H
+
+#include "rb.h"
+
+/* Index of a body in the kinematic arrays: RB_GROUND maps to the extra last entry. */
+static inline int rb_kin(const rb_model *m, int b) { return b < 0 ? m->nbody : b; }
+
+/* One constraint row in world form over v = [rdot_i, w_i, rdot_j, w_j] (w world):
+ * Phi, Phi_t (explicit time derivative), the 12 Jacobian entries and gamma
+ * (Phi_ddot = D vdot - gamma, so D vdot = gamma holds on the motion). */
+typedef struct rb_row {
+    double phi, phit, gamma;
+    double J[12];
+} rb_row;
+
+/* joint.c: rows of one ideal joint at the kinematics in d; returns the row count. */
+int rb_joint_rows(const rb_model *m, const rb_data *d, const rb_joint *j, double t, rb_row *rows);
+/* Row count of an ideal joint of this spec. */
+int rb_joint_row_count(const rb_joint *j);
+
+/* World position, velocity and the driven-point extras of P_i (see joint.c). */
+void rb_joint_points(const rb_model *m, const rb_data *d, const rb_joint *j, double t,
+                     double *Pi, double *Pj, double *si, double *sj, double *wv, double *wa);
+
+/* constraint.c: the sparse KKT structure. */
+rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err);
+void rb_kkt_free(rb_kkt *k);
+rb_kkt *rb_kkt_work_make(const rb_model *m);
+/* Evaluate all rows (into d->scratch rows), assemble and factor K = [M D^T; D -eps I]. */
+int rb_kkt_factor(const rb_model *m, rb_data *d, double t);
+/* Solve K x = b in place (b: nv entries then nconstr), world angular form. */
+void rb_kkt_solve(const rb_model *m, rb_data *d, double *b);
+rb_row *rb_kkt_rows(rb_data *d);
+/* Per-row regularisation from the row scales at the state in d (compile time). */
+int rb_kkt_set_regularization(const rb_model *m, rb_data *d);
+
+/* bushing.c / force.c helpers: apply a world force f at world point X on body b. */
+static inline void rb_apply_force(const rb_model *m, rb_data *d, int b, const double *X,
+                                  const double *f)
+{
+    int k = rb_kin(m, b);
+    double *F = d->frc + 3 * k, *T = d->trq + 3 * k;
+    const double *r = d->pos + 3 * k;
+    double s0 = X[0] - r[0], s1 = X[1] - r[1], s2 = X[2] - r[2];
+    F[0] += f[0], F[1] += f[1], F[2] += f[2];
+    T[0] += s1 * f[2] - s2 * f[1];
+    T[1] += s2 * f[0] - s0 * f[2];
+    T[2] += s0 * f[1] - s1 * f[0];
+}
+static inline void rb_apply_torque(const rb_model *m, rb_data *d, int b, const double *n)
+{
+    double *T = d->trq + 3 * rb_kin(m, b);
+    T[0] += n[0], T[1] += n[1], T[2] += n[2];
+}
+
+/* World point of a body-fixed point s' on body b, its world arm A s', and its velocity. */
+void rb_point(const rb_model *m, const rb_data *d, int b, const double *sb, double *X, double *s,
+              double *v);
+
+/* Stored energy of a bushing at the deformations of its last evaluation. */
+double rb_bushing_energy(const rb_model *m, const rb_data *d, const rb_joint *j,
+                         const rb_bushing_out *o);
+/* Stored energy of a force element at the current kinematics. */
+double rb_force_energy(const rb_model *m, const rb_data *d, const rb_force *f, double t);
+
+#endif

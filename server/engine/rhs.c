@@ -1,0 +1,48 @@
+/* rhs.c: the staged right-hand side ydot = f(t, y) (tech-reference a.5).
+ * kinematics -> applied forces (gravity, force elements) -> bushings -> accelerations
+ * (direct Newton-Euler for free bodies, the sparse constraint solve otherwise). */
+#include "rb_internal.h"
+#include "rb_math.h"
+
+/* Newton-Euler for a body without ideal constraints: rddot = f/m, J'w'dot = n' - w' x J'w'. */
+static void free_body_acc(const rb_model *m, rb_data *d, int k)
+{
+    const rb_body *b = &m->body[k];
+    double *acc = d->acc + 6 * k, nb[3], h[3], c[3];
+    v3_scale(acc, d->frc + 3 * k, 1.0 / b->mass);
+    const double *wb = d->omega_b + 3 * k;
+    m3_tmulv(nb, d->R + 9 * k, d->trq + 3 * k);
+    m3_mulv(h, b->inertia, wb);
+    v3_cross(c, wb, h);
+    v3_sub(nb, nb, c);
+    m3_mulv(acc + 3, b->inv_inertia, nb);
+}
+
+int rb_rhs(const rb_model *m, rb_data *d, double t, const double *y, double *ydot)
+{
+    d->nrhs++;
+    rb_kinematics(m, d, y);
+    rb_forces_applied(m, d, t);
+    rb_bushings(m, d, t);
+    int bad = 0;
+    if (m->nconstr > 0) {
+        if (rb_constraints_solve(m, d, t)) bad = 1;
+    } else {
+        for (int k = 0; k < m->nbody; k++) free_body_acc(m, d, k);
+    }
+    const double *v = y + m->nq;
+    for (int k = 0; k < m->nbody; k++) {
+        double *qd = ydot + 7 * k;
+        v3_copy(qd, v + 6 * k);
+        quat_rate(qd + 3, y + 7 * k + 3, v + 6 * k + 3);
+    }
+    memcpy(ydot + m->nq, d->acc, sizeof(double) * (size_t)m->nv);
+    for (int k = 0; k < m->ny; k++)
+        if (!isfinite(ydot[k])) {
+            bad = 1;
+            break;
+        }
+    if (bad) d->warning[RB_WARN_NONFINITE]++;
+    if (ydot != d->ydot) memcpy(d->ydot, ydot, sizeof(double) * (size_t)m->ny);
+    return bad;
+}
