@@ -37,6 +37,7 @@ struct rb_kkt {
     double *eps;         /* (nc): regularisation of each row */
     /* numeric workspace (only in the copy owned by rb_data) */
     double *Ax, *Lx, *D, *Y, *x;
+    double *b, *res;     /* (n): right-hand side kept for refinement, and the residual */
     int *Li, *Pattern, *Flag;
     rb_row *rows;
 };
@@ -127,7 +128,7 @@ void rb_kkt_free(rb_kkt *k)
     free(k->Ap), free(k->Ai), free(k->Lp), free(k->Parent), free(k->Lnz), free(k->P);
     free(k->Pinv), free(k->mapM), free(k->mapJ), free(k->mapE), free(k->row_joint);
     free(k->eps), free(k->Ax), free(k->Lx), free(k->D), free(k->Y), free(k->x), free(k->Li);
-    free(k->Pattern), free(k->Flag), free(k->rows);
+    free(k->Pattern), free(k->Flag), free(k->rows), free(k->b), free(k->res);
     free(k);
 }
 
@@ -264,10 +265,13 @@ rb_kkt *rb_kkt_work_make(const rb_model *m)
     w->D = calloc((size_t)n, sizeof(double));
     w->Y = calloc((size_t)n, sizeof(double));
     w->x = calloc((size_t)n, sizeof(double));
+    w->b = calloc((size_t)n, sizeof(double));
+    w->res = calloc((size_t)n, sizeof(double));
     w->Pattern = calloc((size_t)n, sizeof(int));
     w->Flag = calloc((size_t)n, sizeof(int));
     w->rows = calloc((size_t)s->nc + 1, sizeof(rb_row));
-    if (!w->Ax || !w->Lx || !w->Li || !w->D || !w->Y || !w->x || !w->Pattern || !w->Flag ||
+    if (!w->Ax || !w->Lx || !w->Li || !w->D || !w->Y || !w->x || !w->b || !w->res ||
+        !w->Pattern || !w->Flag ||
         !w->rows) {
         rb_kkt_free(w);
         return NULL;
@@ -288,16 +292,22 @@ static void eval_rows(const rb_model *m, rb_data *d, double t)
     }
 }
 
-/* World inertia A J' A^T of body b into Jw (row-major). */
-static void world_inertia(const rb_model *m, const rb_data *d, int b, double *Jw)
+/* A J A^T for body b and a body-frame matrix J (the inertia or its inverse), row-major. */
+static void to_world(const rb_data *d, int b, const double *J, double *Jw)
 {
-    const double *A = d->R + 9 * b, *J = m->body[b].inertia;
+    const double *A = d->R + 9 * b;
     double T[9];
     m3_mul(T, A, J);
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
             Jw[3 * i + j] = T[3 * i] * A[3 * j] + T[3 * i + 1] * A[3 * j + 1] +
                             T[3 * i + 2] * A[3 * j + 2];
+}
+
+/* World inertia A J' A^T of body b. */
+static void world_inertia(const rb_model *m, const rb_data *d, int b, double *Jw)
+{
+    to_world(d, b, m->body[b].inertia, Jw);
 }
 
 int rb_kkt_factor(const rb_model *m, rb_data *d, double t)
@@ -345,6 +355,46 @@ void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
     ldl_permt(n, b, w->Y, s->P);
 }
 
+/* Solve K0 x = b for the unregularised K0 = [M D^T; D 0] (world form) with the factor of
+ * K = [M D^T; D -E] and one step of iterative refinement, x += K^-1 (b - K0 x). The first
+ * solve is off by the regularisation, D x_v - b_c = E lambda (1e-9 m/s^2 for the reactions of
+ * a 17-body chain), and by rounding amplified by the tiny pivots of redundant rows (about
+ * unit roundoff / regularization = 1e-6 relative); the step removes both to rounding. For
+ * redundant rows with an inconsistent b (drift) it is a second weighted least-squares step. */
+static void kkt_solve_refined(const rb_model *m, rb_data *d, const double *b, double *x)
+{
+    const rb_kkt *s = m->kkt;
+    rb_kkt *w = d->kkt_work;
+    int nv = s->nv, n = s->n;
+    double *res = w->res;
+    memcpy(x, b, sizeof(double) * (size_t)n);
+    rb_kkt_solve(m, d, x);
+    memcpy(res, b, sizeof(double) * (size_t)n);
+    for (int k = 0; k < m->nbody; k++) {
+        double Jw[9], t[3];
+        world_inertia(m, d, k, Jw);
+        v3_axpy(res + 6 * k, -m->body[k].mass, x + 6 * k);
+        m3_mulv(t, Jw, x + 6 * k + 3);
+        v3_sub(res + 6 * k + 3, res + 6 * k + 3, t);
+    }
+    for (int r = 0; r < s->nc; r++) {
+        const rb_joint *j = &m->joint[s->row_joint[r]];
+        const double *J = w->rows[r].J, lam = x[nv + r];
+        int bs[2] = {j->bi, j->bj};
+        for (int q = 0; q < 2; q++) {
+            if (bs[q] < 0) continue;
+            double *rv = res + 6 * bs[q];
+            const double *xv = x + 6 * bs[q];
+            for (int c = 0; c < 6; c++) {
+                rv[c] -= J[6 * q + c] * lam;
+                res[nv + r] -= J[6 * q + c] * xv[c];
+            }
+        }
+    }
+    rb_kkt_solve(m, d, res);
+    for (int k = 0; k < n; k++) x[k] += res[k];
+}
+
 /* J v for a row (world form). */
 static double row_times_v(const rb_model *m, const rb_data *d, const rb_joint *j, const rb_row *r)
 {
@@ -363,15 +413,15 @@ int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
     rb_kkt *w = d->kkt_work;
     int nv = s->nv;
     if (rb_kkt_factor(m, d, t)) return 1;
-    double *x = w->x;
+    double *x = w->x, *rhs = w->b;
     for (int b = 0; b < m->nbody; b++) {
         double Jw[9], h[3], c[3];
         world_inertia(m, d, b, Jw);
         const double *om = d->omega + 3 * b;
         m3_mulv(h, Jw, om);
         v3_cross(c, om, h);
-        v3_copy(x + 6 * b, d->frc + 3 * b);
-        v3_sub(x + 6 * b + 3, d->trq + 3 * b, c);
+        v3_copy(rhs + 6 * b, d->frc + 3 * b);
+        v3_sub(rhs + 6 * b + 3, d->trq + 3 * b, c);
     }
     double a = m->baumgarte_alpha, be = m->baumgarte_beta, drift = 0.0;
     for (int r = 0; r < s->nc; r++) {
@@ -380,11 +430,12 @@ int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
         double phid = row_times_v(m, d, j, row) + row->phit;
         d->phi[r] = row->phi;
         d->phidot[r] = phid;
-        x[nv + r] = row->gamma - 2.0 * a * phid - be * be * row->phi;
+        rhs[nv + r] = row->gamma - 2.0 * a * phid - be * be * row->phi;
         if (fabs(row->phi) > drift) drift = fabs(row->phi);
     }
     if (drift > d->max_drift) d->max_drift = drift;
-    rb_kkt_solve(m, d, x);
+    if (drift > m->drift_warn) d->warning[RB_WARN_CONSTRAINT_DRIFT]++;
+    kkt_solve_refined(m, d, rhs, x);
     for (int b = 0; b < m->nbody; b++) {
         double *acc = d->acc + 6 * b;
         v3_copy(acc, x + 6 * b);
@@ -416,9 +467,8 @@ int rb_kkt_set_regularization(const rb_model *m, rb_data *d)
         for (int q = 0; q < 2; q++) {
             if (bs[q] < 0) continue;
             const rb_body *b = &m->body[bs[q]];
-            double Jw[9], Ji[9], tmp[3];
-            world_inertia(m, d, bs[q], Jw);
-            m3_inverse(Ji, Jw);
+            double Ji[9], tmp[3];
+            to_world(d, bs[q], b->inv_inertia, Ji); /* (A J' A^T)^-1 = A J'^-1 A^T */
             diag += v3_dot(row->J + 6 * q, row->J + 6 * q) / b->mass;
             m3_mulv(tmp, Ji, row->J + 6 * q + 3);
             diag += v3_dot(row->J + 6 * q + 3, tmp);
@@ -461,23 +511,23 @@ int rb_assemble(const rb_model *m, rb_data *d, double tol, int maxit)
     const rb_kkt *s = m->kkt;
     rb_kkt *w = d->kkt_work;
     int nv = s->nv, it;
-    double *x = w->x;
+    double *x = w->x, *b = w->b;
     for (it = 0; it <= maxit; it++) {
         rb_kinematics(m, d, d->y);
         if (rb_kkt_factor(m, d, d->t)) return -1;
         double err = 0.0;
         for (int r = 0; r < s->nc; r++) {
-            x[nv + r] = -w->rows[r].phi;
+            b[nv + r] = -w->rows[r].phi;
             if (fabs(w->rows[r].phi) > err) err = fabs(w->rows[r].phi);
         }
         if (err < tol) break;
         if (it == maxit) return -1;
-        memset(x, 0, sizeof(double) * (size_t)nv);
-        rb_kkt_solve(m, d, x);
-        for (int b = 0; b < m->nbody; b++) {
-            double *r = d->y + 7 * b, *p = r + 3, q[4], pn[4];
-            v3_add(r, r, x + 6 * b);
-            quat_from_rotvec(q, x + 6 * b + 3); /* world rotation: A <- R(dpi) A */
+        memset(b, 0, sizeof(double) * (size_t)nv);
+        kkt_solve_refined(m, d, b, x);
+        for (int k = 0; k < m->nbody; k++) {
+            double *r = d->y + 7 * k, *p = r + 3, q[4], pn[4];
+            v3_add(r, r, x + 6 * k);
+            quat_from_rotvec(q, x + 6 * k + 3); /* world rotation: A <- R(dpi) A */
             quat_mul(pn, q, p);
             quat_normalize(pn);
             memcpy(p, pn, sizeof pn);
@@ -486,18 +536,18 @@ int rb_assemble(const rb_model *m, rb_data *d, double tol, int maxit)
     /* velocity projection: min |v - v0|_M subject to D v + Phi_t = 0 */
     rb_kinematics(m, d, d->y);
     if (rb_kkt_factor(m, d, d->t)) return -1;
-    for (int b = 0; b < m->nbody; b++) {
+    for (int k = 0; k < m->nbody; k++) {
         double Jw[9];
-        world_inertia(m, d, b, Jw);
-        v3_scale(x + 6 * b, d->vel + 3 * b, m->body[b].mass);
-        m3_mulv(x + 6 * b + 3, Jw, d->omega + 3 * b);
+        world_inertia(m, d, k, Jw);
+        v3_scale(b + 6 * k, d->vel + 3 * k, m->body[k].mass);
+        m3_mulv(b + 6 * k + 3, Jw, d->omega + 3 * k);
     }
-    for (int r = 0; r < s->nc; r++) x[nv + r] = -w->rows[r].phit;
-    rb_kkt_solve(m, d, x);
+    for (int r = 0; r < s->nc; r++) b[nv + r] = -w->rows[r].phit;
+    kkt_solve_refined(m, d, b, x);
     double *v = d->y + m->nq;
-    for (int b = 0; b < m->nbody; b++) {
-        v3_copy(v + 6 * b, x + 6 * b);
-        m3_tmulv(v + 6 * b + 3, d->R + 9 * b, x + 6 * b + 3);
+    for (int k = 0; k < m->nbody; k++) {
+        v3_copy(v + 6 * k, x + 6 * k);
+        m3_tmulv(v + 6 * k + 3, d->R + 9 * k, x + 6 * k + 3);
     }
     rb_kinematics(m, d, d->y);
     return it;

@@ -48,8 +48,8 @@ void rb_drive_eval(const rb_drive *dr, const rb_data *d, double t, double *u, do
     }
     case RB_DRIVE_INPUT: {
         double rate = d->input_rate[dr->channel];
-        *u = d->input[dr->channel] + rate * (t - d->input_t0);
-        *ud = rate;
+        *u = a0 + a1 * (d->input[dr->channel] + rate * (t - d->input_t0));
+        *ud = a1 * rate;
         *udd = 0;
         return;
     }

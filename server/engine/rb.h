@@ -110,7 +110,7 @@ enum rb_drive_kind {
     RB_DRIVE_CONST,  /* u = a0 */
     RB_DRIVE_RAMP,   /* u = a0 + a1 t */
     RB_DRIVE_SINE,   /* u = a0 + a1 sin(a2 t + a3) */
-    RB_DRIVE_INPUT   /* u = input[channel], held over a tick, linear in t with input_rate */
+    RB_DRIVE_INPUT   /* u = a0 + a1 in(t): in = input[channel] + input_rate (t - input_t0) */
 };
 typedef struct rb_drive {
     int kind;
@@ -229,6 +229,7 @@ typedef struct rb_spec {
     double regularization;                  /* relative constraint regularisation */
     double drift_warn;                      /* |Phi| above which a warning is counted */
     rb_integrator_opts integ;
+    char name[RB_NAME_MAX];                 /* model name */
     char source[256];                       /* file the spec came from, for messages */
 } rb_spec;
 
@@ -265,6 +266,7 @@ typedef struct rb_model {
     double drift_warn;
     rb_integrator_opts integ;
     rb_kkt *kkt;             /* NULL when nconstr == 0 */
+    char name[RB_NAME_MAX];
     char source[256];
 } rb_model;
 
@@ -372,6 +374,12 @@ int rb_step(const rb_model *m, rb_data *d, double h, int substeps);
 void rb_integrator_free(rb_data *d);
 /* Inputs changed at a tick boundary: the integrator must not reuse a stale stage. */
 void rb_integrator_inputs_changed(const rb_model *m, rb_data *d);
+/* rb_step results: 0, or a fault (> 0) with d->y and d->t left at the last good substep. */
+enum rb_step_result {
+    RB_STEP_OK = 0,
+    RB_STEP_FAILED = 1,   /* a substep failed (non-finite right-hand side): RB_WARN_INTEGRATOR */
+    RB_STEP_NOT_READY = 2 /* rb_integrator_init was not called (or failed) */
+};
 
 typedef struct rb_stability {
     double rho;          /* estimated spectral radius of the Jacobian (1/s) */
@@ -382,6 +390,9 @@ typedef struct rb_stability {
 } rb_stability;
 /* Power iteration on finite-difference Jacobian-vector products at the current state. */
 int rb_stable_step(const rb_model *m, rb_data *d, rb_stability *out);
+/* What rb_integrator_init estimated and chose (substeps, stages). 0, or -1 (zeroed) when the
+ * integrator is not initialised. */
+int rb_integrator_chosen(const rb_data *d, rb_stability *out);
 
 /* Variable-step reference integration to time tend (CVODE BDF or adaptive ARKODE) at the
  * given tolerances; Euler parameters renormalised at output points. Allocates (not real-time). */

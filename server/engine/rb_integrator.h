@@ -15,6 +15,7 @@
 
 #include "rb.h"
 
+#include <stdio.h> /* arkode_butcher.h uses FILE without including it (6.4.1) */
 #include <arkode/arkode_butcher.h>
 
 #ifdef __cplusplus
@@ -25,11 +26,11 @@ extern "C" {
 
 /* ---- Butcher tables -------------------------------------------------------------------------- */
 typedef struct rb_table_info {
-    const char *name;  /* accepted name ("rk4", "zonneveld_5_3_4", "rkc2", ...) */
-    int order;         /* q, the order of the method (proven by tests/test_integrator.c) */
-    int stabilized;    /* 1: Runge-Kutta-Chebyshev family, the caller chooses the stages s */
-    int min_stages;    /* stabilized: smallest s accepted */
-    int arkode_id;     /* ARKODE_ERKTableID, or -1 for a table written here */
+    const char *name; /* accepted name ("rk4", "zonneveld_5_3_4", "rkc2", ...) */
+    int order;        /* q, the order of the method (proven by tests/test_integrator.c) */
+    int stabilized;   /* 1: Runge-Kutta-Chebyshev family, the caller chooses the stages s */
+    int min_stages;   /* stabilized: smallest s accepted */
+    int arkode_id;    /* ARKODE_ERKTableID, or -1 for a table written here */
 } rb_table_info;
 
 /* The accepted tables: count, entry i (0 <= i < count), and look-up by name (NULL: unknown). */
@@ -57,6 +58,9 @@ double rb_table_stability_function(ARKodeButcherTable B, double z);
 /* Real negative stability interval beta: |R(z)| <= 1 on [-beta, 0], found by a scan along the
  * negative real axis and bisection to 1e-10 relative. */
 double rb_table_real_stability(ARKodeButcherTable B);
+/* Stabilized tables: smallest s with beta(s) * safety >= h_rho (h times the spectral radius),
+ * beta computed as above; -1 for an unknown or non-stabilized name, or above RB_RKC_MAX_STAGES. */
+int rb_table_min_stages(const char *name, double h_rho, double safety);
 
 /* ---- generic fixed-step ERKStep wrapper (used by the engine and by the tests) ---------------- */
 /* ydot = f(t, y): 0 ok, > 0 recoverable failure (the step fails), < 0 fatal. */
@@ -80,23 +84,31 @@ rb_erk *rb_erk_create_table(int n, double *y, double t0, ARKodeButcherTable B, d
 int rb_erk_step(rb_erk *e, double h, double *t);
 /* Restart at (t, y) with y the current array: the first stage is recomputed (no allocation). */
 int rb_erk_reset(rb_erk *e, double t);
-long rb_erk_nrhs(const rb_erk *e);                    /* f evaluations so far */
-int rb_erk_stages(const rb_erk *e);                   /* stages of the (repaired) table */
-ARKodeButcherTable rb_erk_table(const rb_erk *e);     /* the table in use (owned by e) */
+long rb_erk_nrhs(const rb_erk *e);                /* f evaluations so far */
+int rb_erk_stages(const rb_erk *e);               /* stages of the (repaired) table */
+ARKodeButcherTable rb_erk_table(const rb_erk *e); /* the table in use (owned by e) */
 void rb_erk_free(rb_erk *e);
 
-/* ---- the engine integrator (d->integ) ------------------------------------------------------- */
+/* ---- the engine integrator (d->integ) -------------------------------------------------------- */
 typedef struct rb_integ {
     rb_erk *erk;
-    const rb_model *m;   /* for the callbacks, refreshed by every rb_step */
+    const rb_model *m; /* for the callbacks, refreshed by every rb_step */
     rb_data *d;
     const rb_table_info *info;
-    int stages;          /* stages s of a stabilized table (0 otherwise) */
-    int substeps;        /* substeps per tick (configured or chosen) */
-    double h;            /* current substep (s) */
-    rb_stability stab;   /* estimate made by rb_integrator_init */
-    double *work;        /* (3 ny) stable-step estimate */
+    int stages;        /* stages s of a stabilized table (0 otherwise) */
+    int substeps;      /* substeps per tick (configured or chosen) */
+    double h;          /* current substep (s) */
+    rb_stability stab; /* estimate made by rb_integrator_init */
+    int oscillatory;   /* the fastest modes looked complex (power iteration cycled) */
+    double *work;      /* (4 ny): stable-step estimate scratch (3 ny), then ylast */
+    double *ylast;     /* (ny) d->y after the last rb_step: a change made outside restarts */
+    double tlast;      /* d->t after the last rb_step */
 } rb_integ;
+
+/* The stable step (rb_stable_step) divides the table's real stability interval by the spectral
+ * radius. For the classical tables that also covers a dominant complex pair (RK4: imaginary
+ * interval 2.83, real 2.79); the RKC region is a thin strip along the negative real axis, so
+ * for RKC it holds only for (nearly) real fast eigenvalues, e.g. overdamped bushings. */
 
 /* Variable-step reference integration with a chosen method (rb_reference_integrate is BDF). */
 enum rb_reference_method {

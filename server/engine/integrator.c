@@ -1,0 +1,807 @@
+/* integrator.c: Butcher tables (with the SUNDIALS 6.4.1 FSAL repair), Runge-Kutta-Chebyshev
+ * tables, a fixed-step ERKStep wrapper, the engine integrator with its substeps, the stable-step
+ * estimate, and the variable-step reference run (CVODE BDF or adaptive Dormand-Prince). */
+#include "rb_integrator.h"
+
+#include <arkode/arkode_butcher_erk.h>
+#include <arkode/arkode_erkstep.h>
+#include <cvode/cvode.h>
+#include <float.h>
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+/* ---- the table registry ---------------------------------------------------------------------- */
+
+/* Every table accepted here has passed the convergence-order test of tests/test_integrator.c.
+ * Not accepted: none of the 6.4.1 ERK tables had to be dropped. */
+static const rb_table_info table_list[] = {
+    {"euler", 1, 0, 0, -1},
+    {"midpoint", 2, 0, 0, -1},
+    {"ralston", 2, 0, 0, -1},
+    {"heun_euler", 2, 0, 0, ARKODE_HEUN_EULER_2_1_2},
+    {"bogacki_shampine", 3, 0, 0, ARKODE_BOGACKI_SHAMPINE_4_2_3},
+    {"ark324", 3, 0, 0, ARKODE_ARK324L2SA_ERK_4_2_3},
+    {"knoth_wolke", 3, 0, 0, ARKODE_KNOTH_WOLKE_3_3},
+    {"rk4", 4, 0, 0, -1},
+    {"zonneveld_5_3_4", 4, 0, 0, ARKODE_ZONNEVELD_5_3_4},
+    {"ark436", 4, 0, 0, ARKODE_ARK436L2SA_ERK_6_3_4},
+    {"ark437", 4, 0, 0, ARKODE_ARK437L2SA_ERK_7_3_4},
+    {"sayfy_aburub", 4, 0, 0, ARKODE_SAYFY_ABURUB_6_3_4},
+    {"cash_karp", 5, 0, 0, ARKODE_CASH_KARP_6_4_5},
+    {"fehlberg", 5, 0, 0, ARKODE_FEHLBERG_6_4_5},
+    {"dormand_prince", 5, 0, 0, ARKODE_DORMAND_PRINCE_7_4_5},
+    {"ark548", 5, 0, 0, ARKODE_ARK548L2SA_ERK_8_4_5},
+    {"ark548b", 5, 0, 0, ARKODE_ARK548L2SAb_ERK_8_4_5},
+    {"verner", 6, 0, 0, ARKODE_VERNER_8_5_6},
+    {"fehlberg_13_7_8", 8, 0, 0, ARKODE_FEHLBERG_13_7_8},
+    {"rkc1", 1, 1, 1, -1},
+    {"rkc2", 2, 1, 2, -1},
+};
+#define NTABLE ((int)(sizeof table_list / sizeof table_list[0]))
+
+int rb_table_count(void)
+{
+    return NTABLE;
+}
+
+const rb_table_info *rb_table_get(int i)
+{
+    return i >= 0 && i < NTABLE ? &table_list[i] : NULL;
+}
+
+const rb_table_info *rb_table_find(const char *name)
+{
+    for (int i = 0; name && i < NTABLE; i++)
+        if (!strcmp(table_list[i].name, name)) return &table_list[i];
+    return NULL;
+}
+
+/* The accepted names, comma separated, for error messages. */
+static const char *table_names(void)
+{
+    static char buf[512];
+    if (!buf[0]) {
+        size_t n = 0;
+        for (int i = 0; i < NTABLE && n < sizeof buf; i++)
+            n += (size_t)snprintf(buf + n, sizeof buf - n, "%s%s", i ? ", " : "",
+                                  table_list[i].name);
+    }
+    return buf;
+}
+
+/* Tables written here (classical, from Hairer, Norsett & Wanner I, II.1). */
+static ARKodeButcherTable table_classic(const char *name)
+{
+    if (!strcmp(name, "euler")) {
+        double c[1] = {0}, A[1] = {0}, b[1] = {1};
+        return ARKodeButcherTable_Create(1, 1, 0, c, A, b, NULL);
+    }
+    if (!strcmp(name, "midpoint")) {
+        double c[2] = {0, 0.5}, A[4] = {0, 0, 0.5, 0}, b[2] = {0, 1};
+        return ARKodeButcherTable_Create(2, 2, 0, c, A, b, NULL);
+    }
+    if (!strcmp(name, "ralston")) {
+        double c[2] = {0, 2.0 / 3.0}, A[4] = {0, 0, 2.0 / 3.0, 0}, b[2] = {0.25, 0.75};
+        return ARKodeButcherTable_Create(2, 2, 0, c, A, b, NULL);
+    }
+    if (!strcmp(name, "rk4")) {
+        double c[4] = {0, 0.5, 0.5, 1};
+        double A[16] = {0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 1, 0};
+        double b[4] = {1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0};
+        return ARKodeButcherTable_Create(4, 4, 0, c, A, b, NULL);
+    }
+    return NULL;
+}
+
+/* Runge-Kutta-Chebyshev of order 1 or 2 with s stages as an ERK table (tech-reference f;
+ * Verwer, Hundsdorfer & Sommeijer 1990; Sommeijer, Shampine & Verwer 1998). The Butcher rows
+ * follow the stage recurrence: A[j] = mu_j A[j-1] + nu_j A[j-2] + mut_j e_(j-1) + gt_j e_0. */
+static ARKodeButcherTable table_rkc(int order, int s)
+{
+    double eps = order == 1 ? 0.05 : 2.0 / 13.0;
+    double w0 = 1.0 + eps / ((double)s * s);
+    size_t n1 = (size_t)s + 1;
+    double *buf = calloc(5 * n1 + n1 * n1 + (size_t)s * (size_t)s + 2 * (size_t)s, sizeof(double));
+    if (!buf) return NULL;
+    double *T = buf, *T1 = T + n1, *T2 = T1 + n1, *bj = T2 + n1, *aj = bj + n1;
+    double *A = aj + n1;      /* (s + 1) x (s + 1): rows 0..s-1 stages, row s weights */
+    double *Ae = A + n1 * n1; /* s x s ERK matrix */
+    double *c = Ae + (size_t)s * s, *b = c + s;
+    T[0] = 1, T[1] = w0, T1[1] = 1; /* T1 = T', T2 = T'' */
+    for (int j = 2; j <= s; j++) {
+        T[j] = 2 * w0 * T[j - 1] - T[j - 2];
+        T1[j] = 2 * T[j - 1] + 2 * w0 * T1[j - 1] - T1[j - 2];
+        T2[j] = 4 * T1[j - 1] + 2 * w0 * T2[j - 1] - T2[j - 2];
+    }
+    double w1;
+    if (order == 1) {
+        w1 = T[s] / T1[s];
+        for (int j = 0; j <= s; j++)
+            bj[j] = 1.0 / T[j];
+    } else {
+        w1 = T1[s] / T2[s];
+        for (int j = 2; j <= s; j++)
+            bj[j] = T2[j] / (T1[j] * T1[j]);
+        bj[0] = bj[1] = bj[2];
+    }
+    for (int j = 0; j <= s; j++)
+        aj[j] = 1.0 - bj[j] * T[j];
+    A[n1 * 1 + 0] = bj[1] * w1;
+    for (int j = 2; j <= s; j++) {
+        double mu = 2 * bj[j] * w0 / bj[j - 1], nu = -bj[j] / bj[j - 2];
+        double mut = 2 * bj[j] * w1 / bj[j - 1], gt = order == 2 ? -aj[j - 1] * mut : 0.0;
+        double *r = A + n1 * j, *r1 = r - n1, *r2 = r1 - n1;
+        for (int k = 0; k < j; k++)
+            r[k] = mu * r1[k] + nu * r2[k];
+        r[j - 1] += mut;
+        r[0] += gt;
+    }
+    for (int j = 0; j < s; j++) {
+        for (int k = 0; k < j; k++) {
+            Ae[j * s + k] = A[n1 * j + k];
+            c[j] += A[n1 * j + k];
+        }
+        b[j] = A[n1 * s + j];
+    }
+    ARKodeButcherTable B = ARKodeButcherTable_Create(s, order, 0, c, Ae, b, NULL);
+    free(buf);
+    return B;
+}
+
+int rb_table_last_node_one(ARKodeButcherTable B)
+{
+    /* the test of arkode_erkstep.c in 6.4.1 (|c[s-1] - 1| <= TINY = 1e-10) */
+    return fabs(B->c[B->stages - 1] - 1.0) <= 1e-10;
+}
+
+int rb_table_is_fsal(ARKodeButcherTable B)
+{
+    int s = B->stages;
+    if (!rb_table_last_node_one(B)) return 0;
+    for (int k = 0; k < s; k++)
+        if (fabs(B->A[s - 1][k] - B->b[k]) > 1e-14) return 0;
+    return 1;
+}
+
+int rb_table_rhs_per_step(ARKodeButcherTable B, int postprocess)
+{
+    return (!postprocess && rb_table_last_node_one(B)) ? B->stages - 1 : B->stages;
+}
+
+/* Issue 311: append the row b (c = 1) to a table whose last node is 1 but is not FSAL. */
+static ARKodeButcherTable repair_fsal(ARKodeButcherTable B)
+{
+    int s = B->stages, S = s + 1, emb = B->d != NULL;
+    double *buf = calloc((size_t)(S * S + 3 * S), sizeof(double));
+    if (!buf) return NULL;
+    double *A = buf, *c = A + S * S, *b = c + S, *d = b + S;
+    for (int j = 0; j < s; j++) {
+        for (int k = 0; k < s; k++)
+            A[j * S + k] = B->A[j][k];
+        c[j] = B->c[j];
+        b[j] = B->b[j];
+        if (emb) d[j] = B->d[j];
+    }
+    for (int k = 0; k < s; k++)
+        A[s * S + k] = B->b[k];
+    c[s] = 1.0;
+    ARKodeButcherTable R =
+        ARKodeButcherTable_Create(S, B->q, emb ? B->p : 0, c, A, b, emb ? d : NULL);
+    free(buf);
+    return R;
+}
+
+static int table_make(const char *name, int stages, int repair, ARKodeButcherTable *out,
+                      rb_error *err)
+{
+    *out = NULL;
+    const rb_table_info *info = rb_table_find(name);
+    if (!info)
+        return rb_error_set(err, NULL, 0, 0, "unknown integrator table '%s' (accepted: %s)",
+                            name ? name : "(null)", table_names());
+    ARKodeButcherTable B;
+    if (info->stabilized) {
+        if (stages < info->min_stages || stages > RB_RKC_MAX_STAGES)
+            return rb_error_set(err, NULL, 0, 0, "table '%s' needs %d <= stages <= %d (got %d)",
+                                name, info->min_stages, RB_RKC_MAX_STAGES, stages);
+        B = table_rkc(info->order, stages);
+    } else if (info->arkode_id >= 0) {
+        B = ARKodeButcherTable_LoadERK((ARKODE_ERKTableID)info->arkode_id);
+    } else {
+        B = table_classic(name);
+    }
+    if (!B) return rb_error_set(err, NULL, 0, 0, "table '%s': out of memory", name);
+    if (repair && rb_table_last_node_one(B) && !rb_table_is_fsal(B)) {
+        ARKodeButcherTable R = repair_fsal(B);
+        ARKodeButcherTable_Free(B);
+        if (!R) return rb_error_set(err, NULL, 0, 0, "table '%s': out of memory", name);
+        B = R;
+    }
+    *out = B;
+    return 0;
+}
+
+int rb_table_create(const char *name, int stages, ARKodeButcherTable *out, rb_error *err)
+{
+    return table_make(name, stages, 1, out, err);
+}
+
+int rb_table_create_unrepaired(const char *name, int stages, ARKodeButcherTable *out, rb_error *err)
+{
+    return table_make(name, stages, 0, out, err);
+}
+
+/* R(z) with g (stages) as workspace: g = (I - z A)^-1 1 by forward substitution (A strictly
+ * lower triangular). */
+static double stability_function(ARKodeButcherTable B, double z, double *g)
+{
+    double R = 1.0;
+    for (int i = 0; i < B->stages; i++) {
+        double acc = 0;
+        for (int j = 0; j < i; j++)
+            acc += B->A[i][j] * g[j];
+        g[i] = 1.0 + z * acc;
+        R += z * B->b[i] * g[i];
+    }
+    return R;
+}
+
+double rb_table_stability_function(ARKodeButcherTable B, double z)
+{
+    double *g = malloc(sizeof(double) * (size_t)B->stages);
+    double R = g ? stability_function(B, z, g) : NAN;
+    free(g);
+    return R;
+}
+
+double rb_table_real_stability(ARKodeButcherTable B)
+{
+    int s = B->stages;
+    for (int i = 0; i < s; i++)
+        for (int j = i; j < s; j++)
+            if (B->A[i][j] != 0.0) return NAN; /* not explicit */
+    /* An explicit s-stage method has beta <= 2 s^2 (the Chebyshev bound). The scan step is
+     * 1e-3 max(|z|, 1): an excursion of |R| above 1 narrower than that would be missed. The
+     * damped Chebyshev tables stay below 1 - eps/3 inside their interval, and the classical
+     * tables cross |R| = 1 cleanly, so the first crossing found is the boundary. */
+    double zmax = 2.0 * s * s + 1.0, lo = 0.0, hi = 0.0, tol = 1e-12;
+    double *g = malloc(sizeof(double) * (size_t)s);
+    if (!g) return NAN;
+    for (;;) {
+        hi = lo + 1e-3 * fmax(lo, 1.0);
+        if (hi > zmax) {
+            free(g);
+            return zmax;
+        }
+        if (fabs(stability_function(B, -hi, g)) > 1.0 + tol) break;
+        lo = hi;
+    }
+    while (hi - lo > 1e-10 * hi) {
+        double mid = 0.5 * (lo + hi);
+        if (fabs(stability_function(B, -mid, g)) > 1.0 + tol)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    free(g);
+    return lo;
+}
+
+/* Real stability interval of a stabilized table with s stages (NAN on failure). */
+static double rkc_interval(const rb_table_info *info, int s)
+{
+    ARKodeButcherTable B;
+    if (table_make(info->name, s, 1, &B, NULL)) return NAN;
+    double beta = rb_table_real_stability(B);
+    ARKodeButcherTable_Free(B);
+    return beta;
+}
+
+/* Smallest s with beta(s) * safety >= h_rho, or -1 above RB_RKC_MAX_STAGES. beta(s) grows with
+ * s; start from the asymptotic law and walk to the exact answer. */
+static int rkc_stages_for(const rb_table_info *info, double h_rho, double safety)
+{
+    double cst = info->order == 1 ? 2.0 - 4.0 * 0.05 / 3.0 : 0.65;
+    int s = (int)ceil(sqrt(h_rho / (safety * cst)));
+    if (s < info->min_stages) s = info->min_stages;
+    if (s > RB_RKC_MAX_STAGES) s = RB_RKC_MAX_STAGES;
+    if (rkc_interval(info, s) * safety >= h_rho) {
+        while (s > info->min_stages && rkc_interval(info, s - 1) * safety >= h_rho)
+            s--;
+        return s;
+    }
+    while (++s <= RB_RKC_MAX_STAGES)
+        if (rkc_interval(info, s) * safety >= h_rho) return s;
+    return -1;
+}
+
+int rb_table_min_stages(const char *name, double h_rho, double safety)
+{
+    const rb_table_info *info = rb_table_find(name);
+    if (!info || !info->stabilized || !(safety > 0)) return -1;
+    return rkc_stages_for(info, h_rho, safety);
+}
+
+/* ---- the generic fixed-step ERKStep wrapper -------------------------------------------------- */
+
+struct rb_erk {
+    SUNContext ctx;
+    N_Vector y; /* wraps the caller's array */
+    void *mem;
+    ARKodeButcherTable B;
+    rb_erk_rhs_fn f;
+    rb_erk_post_fn post;
+    void *user;
+    double t, h;
+    long nrhs;
+};
+
+static int erk_rhs(realtype t, N_Vector y, N_Vector ydot, void *ud)
+{
+    rb_erk *e = ud;
+    e->nrhs++;
+    int r = e->f(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), e->user);
+    return r > 0 ? 1 : r; /* > 0: recoverable, the step fails (ERKStep cannot retry it) */
+}
+
+static int erk_post(realtype t, N_Vector y, void *ud)
+{
+    rb_erk *e = ud;
+    e->post(t, N_VGetArrayPointer(y), e->user);
+    return 0;
+}
+
+/* ARKODE's default handler prints to stderr: failures are reported by return codes here. */
+static void erk_silent(int code, const char *module, const char *fn, char *msg, void *ud)
+{
+    (void)code, (void)module, (void)fn, (void)msg, (void)ud;
+}
+
+void rb_erk_free(rb_erk *e)
+{
+    if (!e) return;
+    if (e->mem) ERKStepFree(&e->mem);
+    if (e->y) N_VDestroy(e->y);
+    if (e->B) ARKodeButcherTable_Free(e->B);
+    if (e->ctx) SUNContext_Free(&e->ctx);
+    free(e);
+}
+
+rb_erk *rb_erk_create_table(int n, double *y, double t0, ARKodeButcherTable B, double h,
+                            rb_erk_rhs_fn f, rb_erk_post_fn post, void *user, rb_error *err)
+{
+    if (n <= 0 || !y || !B || !f || !(h > 0)) {
+        rb_error_set(err, NULL, 0, 0, "rb_erk: bad arguments (n %d, h %g)", n, h);
+        return NULL;
+    }
+    rb_erk *e = calloc(1, sizeof *e);
+    if (!e || SUNContext_Create(NULL, &e->ctx) || !(e->y = N_VMake_Serial(n, y, e->ctx)) ||
+        !(e->B = ARKodeButcherTable_Copy(B)) ||
+        !(e->mem = ERKStepCreate(erk_rhs, t0, e->y, e->ctx))) {
+        rb_error_set(err, NULL, 0, 0, "rb_erk: cannot create the ERKStep integrator");
+        rb_erk_free(e);
+        return NULL;
+    }
+    e->f = f, e->post = post, e->user = user, e->t = t0, e->h = h;
+    int flag = ERKStepSetErrHandlerFn(e->mem, erk_silent, NULL);
+    if (!flag) flag = ERKStepSetUserData(e->mem, e);
+    if (!flag) flag = ERKStepSetTable(e->mem, e->B);
+    if (!flag) flag = ERKStepSetFixedStep(e->mem, h);
+    if (!flag && post) flag = ERKStepSetPostprocessStepFn(e->mem, erk_post);
+    if (flag) {
+        char *what = ERKStepGetReturnFlagName(flag); /* allocated by SUNDIALS */
+        rb_error_set(err, NULL, 0, 0, "rb_erk: ERKStep set-up failed (%s)", what ? what : "?");
+        free(what);
+        rb_erk_free(e);
+        return NULL;
+    }
+    return e;
+}
+
+rb_erk *rb_erk_create(int n, double *y, double t0, const char *table, int stages, double h,
+                      rb_erk_rhs_fn f, rb_erk_post_fn post, void *user, rb_error *err)
+{
+    ARKodeButcherTable B;
+    if (rb_table_create(table, stages, &B, err)) return NULL;
+    rb_erk *e = rb_erk_create_table(n, y, t0, B, h, f, post, user, err);
+    ARKodeButcherTable_Free(B);
+    return e;
+}
+
+int rb_erk_step(rb_erk *e, double h, double *t)
+{
+    if (h != e->h) {
+        int flag = ERKStepSetFixedStep(e->mem, h);
+        if (flag) return flag < 0 ? flag : -flag;
+        e->h = h;
+    }
+    realtype tret = e->t;
+    int flag = ERKStepEvolve(e->mem, e->t + h, e->y, &tret, ARK_ONE_STEP);
+    if (flag < 0) return flag; /* y and the integrator stay at e->t */
+    e->t = tret;
+    if (t) *t = tret;
+    return 0;
+}
+
+int rb_erk_reset(rb_erk *e, double t)
+{
+    e->t = t;
+    return ERKStepReset(e->mem, t, e->y);
+}
+
+long rb_erk_nrhs(const rb_erk *e)
+{
+    return e->nrhs;
+}
+int rb_erk_stages(const rb_erk *e)
+{
+    return e->B->stages;
+}
+ARKodeButcherTable rb_erk_table(const rb_erk *e)
+{
+    return e->B;
+}
+
+/* ---- the engine integrator ------------------------------------------------------------------- */
+
+static void renormalise(const rb_model *m, double *y)
+{
+    for (int k = 0; k < m->nbody; k++) {
+        double *p = y + 7 * k + 3;
+        double n = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
+        if (n > 0)
+            for (int i = 0; i < 4; i++)
+                p[i] /= n;
+    }
+}
+
+static int engine_rhs(double t, const double *y, double *ydot, void *user)
+{
+    rb_integ *in = user;
+    return rb_rhs(in->m, in->d, t, y, ydot); /* counts nrhs and non-finite values */
+}
+
+static void engine_post(double t, double *y, void *user)
+{
+    (void)t;
+    renormalise(((rb_integ *)user)->m, y);
+}
+
+void rb_integrator_free(rb_data *d)
+{
+    if (!d || !d->integ) return;
+    rb_integ *in = d->integ;
+    rb_erk_free(in->erk);
+    free(in->work);
+    free(in);
+    d->integ = NULL;
+}
+
+static double safety_of(const rb_model *m)
+{
+    return m->integ.safety > 0 && m->integ.safety <= 1 ? m->integ.safety : 0.8;
+}
+
+/* Spectral radius of df/dy at (d->t, d->y): nonlinear power iteration on finite-difference
+ * Jacobian-vector products, as in RKC's spcrad (Sommeijer, Shampine & Verwer 1998): the
+ * perturbation keeps the norm sqrt(eps) |y| and is redirected along f(y + v) - f(y). A real
+ * dominant eigenvalue gives converging ratios; a complex pair makes them cycle, then the
+ * geometric mean of the last ratios (||J^k v||^(1/k)) is used. */
+static int spectral_radius(const rb_model *m, rb_data *d, double *work, double *rho, int *converged)
+{
+    enum { MAXIT = 50, TAIL = 20 };
+    int n = m->ny;
+    double *fn = work, *v = work + n, *fv = work + 2 * n, hist[MAXIT];
+    const double *y = d->y;
+    if (rb_rhs(m, d, d->t, y, fn)) return -1;
+    double ynrm = 0, vnrm = 0;
+    for (int i = 0; i < n; i++)
+        ynrm += y[i] * y[i];
+    ynrm = sqrt(ynrm);
+    double dyn = sqrt(DBL_EPSILON) * (ynrm > 0 ? ynrm : 1.0);
+    uint32_t seed = 2463534242u; /* fixed start: reproducible estimates */
+    for (int i = 0; i < n; i++) {
+        seed ^= seed << 13, seed ^= seed >> 17, seed ^= seed << 5;
+        v[i] = 0.5 + (double)(seed >> 8) / (double)(1u << 24);
+        if (i & 1) v[i] = -v[i];
+        vnrm += v[i] * v[i];
+    }
+    vnrm = sqrt(vnrm);
+    for (int i = 0; i < n; i++)
+        v[i] = y[i] + v[i] * (dyn / vnrm);
+    int it, done = 0;
+    double sigma = 0;
+    for (it = 0; it < MAXIT && !done; it++) {
+        if (rb_rhs(m, d, d->t, v, fv)) return -1;
+        double dfn = 0;
+        for (int i = 0; i < n; i++)
+            dfn += (fv[i] - fn[i]) * (fv[i] - fn[i]);
+        dfn = sqrt(dfn);
+        double prev = sigma;
+        sigma = dfn / dyn;
+        hist[it] = sigma;
+        if (dfn == 0.0 || (it >= 2 && fabs(sigma - prev) <= 1e-3 * sigma)) done = 1;
+        if (dfn > 0)
+            for (int i = 0; i < n; i++)
+                v[i] = y[i] + (fv[i] - fn[i]) * (dyn / dfn);
+    }
+    if (!done) {
+        double lsum = 0;
+        for (int k = MAXIT - TAIL; k < MAXIT; k++)
+            lsum += log(hist[k] > 0 ? hist[k] : DBL_MIN);
+        sigma = exp(lsum / TAIL);
+    }
+    *rho = sigma;
+    *converged = done;
+    return rb_rhs(m, d, d->t, y, d->ydot) ? -1 : 0; /* outputs back at the current state */
+}
+
+/* Interval, stages and substeps for the table in m->integ at spectral radius rho. */
+static int choose_steps(const rb_model *m, const rb_table_info *info, double rho, rb_stability *out)
+{
+    double safety = safety_of(m), dt = m->integ.dt;
+    int n = m->integ.substeps;
+    out->rho = rho;
+    out->stages = 0;
+    if (info->stabilized) {
+        int s = m->integ.stages;
+        if (s > 0 && n <= 0) { /* configured stages, substeps from beta(s) */
+            double nn = ceil(dt * rho / (safety * rkc_interval(info, s)));
+            n = nn < 1 ? 1 : nn > 1e6 ? -1 : (int)nn;
+            if (n < 0) return -1;
+        }
+        if (n <= 0) n = 1;
+        if (s <= 0) {
+            /* smallest s for the configured substeps; more substeps only past the largest s */
+            while ((s = rkc_stages_for(info, dt / n * rho, safety)) < 0) {
+                double bmax = rkc_interval(info, RB_RKC_MAX_STAGES);
+                int n2 = (int)ceil(dt * rho / (safety * bmax));
+                n = n2 > n ? n2 : n + 1;
+                if (m->integ.substeps > 0) return -1;
+            }
+        }
+        out->stages = s;
+        out->interval = rkc_interval(info, s);
+    } else {
+        ARKodeButcherTable B;
+        if (rb_table_create(info->name, 0, &B, NULL)) return -1;
+        out->interval = rb_table_real_stability(B);
+        ARKodeButcherTable_Free(B);
+        if (n <= 0) {
+            double nn = ceil(dt * rho / (safety * out->interval));
+            n = nn < 1 ? 1 : nn > 1e6 ? -1 : (int)nn;
+            if (n < 0) return -1;
+        }
+    }
+    out->substeps = n;
+    out->h_stable = rho > 0 ? out->interval / rho : INFINITY;
+    return 0;
+}
+
+/* rb_stable_step, also telling whether the power iteration converged (a real dominant
+ * eigenvalue) or cycled (a complex pair). */
+static int stable_step(const rb_model *m, rb_data *d, rb_stability *out, int *converged)
+{
+    memset(out, 0, sizeof *out);
+    const rb_table_info *info = rb_table_find(m->integ.table);
+    if (!info || !(m->integ.dt > 0)) return -1;
+    rb_integ *in = d->integ;
+    double *work = in ? in->work : malloc(sizeof(double) * 3 * (size_t)m->ny);
+    if (!work) return -1;
+    double rho = 0;
+    int r = spectral_radius(m, d, work, &rho, converged);
+    if (!in) free(work);
+    if (r) return -1;
+    return choose_steps(m, info, rho, out);
+}
+
+int rb_stable_step(const rb_model *m, rb_data *d, rb_stability *out)
+{
+    int converged;
+    return stable_step(m, d, out, &converged);
+}
+
+/* The state the integrator holds; rb_step restarts when d->t or d->y were changed outside. */
+static void remember(const rb_model *m, rb_data *d)
+{
+    rb_integ *in = d->integ;
+    in->tlast = d->t;
+    memcpy(in->ylast, d->y, sizeof(double) * (size_t)m->ny);
+}
+
+static int changed_outside(const rb_model *m, const rb_data *d)
+{
+    const rb_integ *in = d->integ;
+    return d->t != in->tlast || memcmp(d->y, in->ylast, sizeof(double) * (size_t)m->ny) != 0;
+}
+
+int rb_integrator_init(const rb_model *m, rb_data *d, rb_error *err)
+{
+    rb_integrator_free(d);
+    const rb_integrator_opts *o = &m->integ;
+    const rb_table_info *info = rb_table_find(o->table);
+    if (!info)
+        return rb_error_set(err, m->source, 0, 0, "unknown integrator table '%s' (accepted: %s)",
+                            o->table, table_names());
+    if (!(o->dt > 0))
+        return rb_error_set(err, m->source, 0, 0, "integrator dt must be > 0 (got %g)", o->dt);
+    if (info->stabilized && o->stages != 0 &&
+        (o->stages < info->min_stages || o->stages > RB_RKC_MAX_STAGES))
+        return rb_error_set(err, m->source, 0, 0, "table '%s' needs %d <= stages <= %d (got %d)",
+                            o->table, info->min_stages, RB_RKC_MAX_STAGES, o->stages);
+    rb_integ *in = calloc(1, sizeof *in);
+    if (!in || !(in->work = malloc(sizeof(double) * 4 * (size_t)m->ny))) {
+        free(in);
+        return rb_error_set(err, m->source, 0, 0, "integrator: out of memory");
+    }
+    in->m = m, in->d = d, in->info = info;
+    in->ylast = in->work + 3 * m->ny;
+    d->integ = in;
+    if (stable_step(m, d, &in->stab, &in->oscillatory)) {
+        rb_integrator_free(d);
+        return rb_error_set(err, m->source, 0, 0,
+                            "integrator '%s': no stable-step estimate at the initial state "
+                            "(non-finite right-hand side, or more than %d stages / 1e6 substeps "
+                            "needed)",
+                            o->table, RB_RKC_MAX_STAGES);
+    }
+    in->oscillatory = !in->oscillatory;
+    if (in->oscillatory && info->stabilized)
+        fprintf(stderr,
+                "rtbush: integrator '%s': the fastest modes look oscillatory (the spectral-radius "
+                "iteration cycles); the RKC stability region hugs the negative real axis, so the "
+                "stable step %g s may be optimistic: prefer a classical table\n",
+                o->table, in->stab.h_stable);
+    in->stages = in->stab.stages;
+    in->substeps = in->stab.substeps;
+    in->h = o->dt / in->substeps;
+    if (in->h > in->stab.h_stable) {
+        char stages[32] = "";
+        if (info->stabilized) snprintf(stages, sizeof stages, " with %d stages", in->stages);
+        rb_error_set(err, m->source, 0, 0,
+                     "integrator '%s'%s: step dt/n = %g s (dt %g s, %d substeps) exceeds the "
+                     "stable step %g s (spectral radius %g 1/s, interval %g); raise substeps%s or "
+                     "set them to 0 (auto)",
+                     o->table, stages, in->h, o->dt, in->substeps, in->stab.h_stable, in->stab.rho,
+                     in->stab.interval, info->stabilized ? " or stages" : "");
+        rb_integrator_free(d);
+        return -1;
+    }
+    if (in->h > safety_of(m) * in->stab.h_stable)
+        fprintf(stderr,
+                "rtbush: integrator '%s': step %g s is above %g of the stable step %g s "
+                "(spectral radius %g 1/s)\n",
+                o->table, in->h, safety_of(m), in->stab.h_stable, in->stab.rho);
+    in->erk = rb_erk_create(m->ny, d->y, d->t, o->table, in->stages, in->h, engine_rhs, engine_post,
+                            in, err);
+    if (!in->erk) {
+        rb_integrator_free(d);
+        return -1;
+    }
+    remember(m, d);
+    return 0;
+}
+
+int rb_step(const rb_model *m, rb_data *d, double h, int substeps)
+{
+    rb_integ *in = d->integ;
+    if (!in) return RB_STEP_NOT_READY;
+    int n = substeps > 0 ? substeps : in->substeps;
+    double hs = h / n;
+    in->m = m, in->d = d;
+    if (changed_outside(m, d)) rb_erk_reset(in->erk, d->t); /* reset, assembly, state load */
+    int r = RB_STEP_OK;
+    for (int i = 0; i < n; i++) {
+        double t;
+        if (rb_erk_step(in->erk, hs, &t)) {
+            d->warning[RB_WARN_INTEGRATOR]++;
+            rb_erk_reset(in->erk, d->t); /* d->y holds the last good substep */
+            r = RB_STEP_FAILED;
+            break;
+        }
+        d->t = t;
+        d->nstep++;
+    }
+    remember(m, d);
+    return r;
+}
+
+int rb_integrator_chosen(const rb_data *d, rb_stability *out)
+{
+    const rb_integ *in = d->integ;
+    memset(out, 0, sizeof *out);
+    if (!in) return -1;
+    *out = in->stab;
+    out->substeps = in->substeps;
+    out->stages = in->stages;
+    return 0;
+}
+
+void rb_integrator_inputs_changed(const rb_model *m, rb_data *d)
+{
+    rb_integ *in = d->integ;
+    if (!in) return;
+    in->m = m, in->d = d;
+    rb_erk_reset(in->erk, d->t);
+    remember(m, d);
+}
+
+/* ---- the reference run ----------------------------------------------------------------------- */
+
+typedef struct ref_ctx {
+    const rb_model *m;
+    rb_data *d;
+} ref_ctx;
+
+static int ref_rhs(realtype t, N_Vector y, N_Vector ydot, void *ud)
+{
+    ref_ctx *c = ud;
+    return rb_rhs(c->m, c->d, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 1 : 0;
+}
+
+static int ref_bdf(ref_ctx *c, SUNContext ctx, N_Vector y, double tend, double rtol, double atol)
+{
+    int n = c->m->ny, flag = -1;
+    void *mem = CVodeCreate(CV_BDF, ctx);
+    SUNMatrix A = SUNDenseMatrix(n, n, ctx);
+    SUNLinearSolver LS = A ? SUNLinSol_Dense(y, A, ctx) : NULL;
+    if (mem && LS && !CVodeInit(mem, ref_rhs, c->d->t, y) && !CVodeSStolerances(mem, rtol, atol) &&
+        !CVodeSetUserData(mem, c) && !CVodeSetLinearSolver(mem, LS, A) &&
+        !CVodeSetMaxNumSteps(mem, 10000000) && !CVodeSetStopTime(mem, tend)) {
+        realtype tret;
+        flag = CVode(mem, tend, y, &tret, CV_NORMAL);
+    }
+    CVodeFree(&mem);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    return flag < 0 ? -1 : 0;
+}
+
+static int ref_dopri(ref_ctx *c, SUNContext ctx, N_Vector y, double tend, double rtol, double atol)
+{
+    int flag = -1;
+    void *mem = ERKStepCreate(ref_rhs, c->d->t, y, ctx);
+    if (mem && !ERKStepSetTableNum(mem, ARKODE_DORMAND_PRINCE_7_4_5) &&
+        !ERKStepSStolerances(mem, rtol, atol) && !ERKStepSetUserData(mem, c) &&
+        !ERKStepSetMaxNumSteps(mem, 100000000) && !ERKStepSetStopTime(mem, tend)) {
+        realtype tret;
+        flag = ERKStepEvolve(mem, tend, y, &tret, ARK_NORMAL);
+    }
+    ERKStepFree(&mem);
+    return flag < 0 ? -1 : 0;
+}
+
+int rb_reference_integrate_method(const rb_model *m, rb_data *d, double tend, double rtol,
+                                  double atol, int method)
+{
+    if (!(tend >= d->t) || !(rtol > 0) || !(atol > 0)) return -1;
+    if (tend == d->t) return 0;
+    SUNContext ctx;
+    if (SUNContext_Create(NULL, &ctx)) return -1;
+    N_Vector y = N_VMake_Serial(m->ny, d->y, ctx);
+    ref_ctx c = {m, d};
+    int r = -1;
+    if (y) {
+        r = method == RB_REF_DORMAND_PRINCE ? ref_dopri(&c, ctx, y, tend, rtol, atol)
+                                            : ref_bdf(&c, ctx, y, tend, rtol, atol);
+        N_VDestroy(y);
+    }
+    SUNContext_Free(&ctx);
+    if (r) return -1;
+    d->t = tend;
+    renormalise(m, d->y);
+    if (rb_rhs(m, d, d->t, d->y, d->ydot)) return -1; /* outputs at the final state */
+    if (d->integ) rb_integrator_inputs_changed(m, d); /* the fixed-step run restarts here */
+    return 0;
+}
+
+int rb_reference_integrate(const rb_model *m, rb_data *d, double tend, double rtol, double atol)
+{
+    return rb_reference_integrate_method(m, d, tend, rtol, atol, RB_REF_BDF);
+}

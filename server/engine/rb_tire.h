@@ -1,0 +1,186 @@
+/* rb_tire.h: the road surface (road.c) and the tire force models (tire.c).
+ *
+ * Self-contained: depends on nothing else in the engine, allocates only in the road builders
+ * (rb_road_set_profile, rb_road_add_bump, rb_road_bump_series, rb_road_paper_bumps); the
+ * evaluation functions rb_road_height, rb_tire_eval and rb_tire_slip_forces never allocate.
+ *
+ * Conventions (rb.h): SI units, world axes ISO 8855 (x forward, y left, z up).
+ *
+ * Road. z(x, y) = z0 + profile(x) + sum of bumps; the road is rigid and fixed in the world.
+ *   - profile: optional table z(x) (px strictly increasing), monotone piecewise cubic Hermite
+ *     (PCHIP, slopes as MATLAB pchip), so dz/dx is continuous inside the table; held constant
+ *     (z = pz[0] or pz[n-1], dz/dx = 0) beyond the ends. One point: a constant.
+ *   - bump k: z = g(y) f(s), s = x - x0, f = 0 outside 0 < s < length,
+ *       RB_BUMP_ONE_MINUS_COS  f = (h/2)(1 - cos(2 pi s/L))  (slope continuous at both ends),
+ *       RB_BUMP_HALF_SINE      f = h sin(pi s/L)             (slope jumps by pi h/L at the ends);
+ *     lateral factor g = 1 for |y - y_center| <= width/2, then a (1 + cos(pi u/e))/2 ramp over
+ *     u = |y - y_center| - width/2 in [0, e], e = RB_BUMP_EDGE, and 0 beyond, so the footprint
+ *     is width + 2e and dz/dy is continuous (at most (pi/2e) f). width <= 0: the bump spans all y.
+ *     Overlapping bumps add.
+ *   - mu_scale multiplies the tire friction (U0, U1); 0 (a zeroed road) is read as 1.
+ *
+ * Tire. A toroidal tire (tech-reference c.2): unloaded radius R1, carcass (section) radius R2.
+ *   - The spin axis a must be the wheel's lateral axis pointing to the LEFT of its heading (the
+ *     ISO wheel y axis), for left and right wheels alike: then x_c = unit(a x n) is the heading,
+ *     Omega = w . a > 0 rolls the wheel forward and nothing flips when the speed changes sign.
+ *     A body whose axle axis points right must pass -a.
+ *   - Contact: n is the road normal unit(-dz/dx, -dz/dy, 1) at the road point X0 vertically
+ *     below the carcass-circle centre C_r = C + (R1 - R2) w_d, w_d = unit(-n + (n.a) a) (found by
+ *     fixed-point iteration, since w_d depends on n; it converges when the road's radius of
+ *     curvature exceeds R1 - R2). Local road plane through X0 with normal n;
+ *     h = n.(C_r - X0), deflection delta = R2 - h (> 0: contact). The contact point X_c is the
+ *     projection of C_r on that plane (on the road surface), loaded radius R_l = |X_c - C|.
+ *   - Contact frame: x_c = unit(a x n), y_c = n x x_c (the spin axis projected on the road), n.
+ *   - Camber gamma = asin(n . a): the inclination about x_c by the right-hand rule, i.e. gamma > 0
+ *     when the top of the wheel leans to the right of its heading (-y_c). Camber thrust pushes
+ *     towards the lean: F_y = -C_gamma gamma at zero slip.
+ *   - Normal force F_z = max(0, K_z delta + c_z delta_dot), c_z = 2 zeta_z sqrt(mass K_z),
+ *     delta_dot = -n . v_P with v_P = vC + w x (X_c - C) the velocity of the wheel's material
+ *     point at X_c (on a slope the road's rise under a moving wheel enters through n).
+ *   - Slips (c.3): V_x = x_c . vC, V_r = R_e Omega (R_e = R1 - delta/3), V_sy = y_c . v_P,
+ *     V_m = max(|V_x|, |V_r|, v_eps), S_s = (V_r - V_x)/V_m (> 0 traction), S_a = V_sy/V_m;
+ *     continuous everywhere, including through zero speed: below v_eps the tire acts as a stiff
+ *     viscous damper (about C_s/v_eps N s/m longitudinally, C_alpha/v_eps laterally).
+ *   - Friction mu = mu_scale (U0 + (U1 - U0) min(1, S)), S = sqrt(S_s^2 + S_a^2).
+ *   - RB_TIRE_UA (c.4, Gim-style brush with comprehensive slip, parabolic pressure): camber is an
+ *     equivalent side slip for the tread deflection, so the adhesion fraction is
+ *       lambda = max(0, 1 - sqrt((C_s S_s)^2 + (C_alpha S_a + C_gamma gamma)^2) / (3 mu F_z)),
+ *     F_x = C_s S_s lambda^2 + F_s u_x,  F_y = -[(C_alpha S_a + C_gamma gamma) lambda^2 + F_s u_y],
+ *     F_s = mu F_z (1 - 3 lambda^2 + 2 lambda^3), (u_x, u_y) = unit(S_s, S_a + gamma C_gamma/C_alpha)
+ *     (the sliding direction; along the slip velocity when gamma = 0), and
+ *       M_z = -(l/2) [C_alpha S_a (lambda^2 - 4/3 lambda^3) - 3 mu F_z u_y lambda^2 (1 - lambda)^2]
+ *     (camber thrust itself carries no pneumatic trail). Hence sqrt(F_x^2 + F_y^2) <= mu F_z
+ *     always; with gamma = 0 this is exactly tech-reference c.4 (camber term -C_gamma gamma
+ *     lambda^2 included).
+ *   - RB_TIRE_FIALA (c.5, Adams/Chrono Fiala): kappa = S_s, tan(alpha) = S_a, U = mu above; no
+ *     combined-slip coupling and no camber thrust (as in Adams and Chrono); M_z uses `width`.
+ *   - Rolling resistance (both models): M_y = -fr F_z R_l tanh(Omega R1 / v_eps) about a (a
+ *     smooth sign: full value once the rolling speed exceeds a few v_eps).
+ *   - Forces act on the tire at X_c: F = F_x x_c + F_y y_c + F_z n. rb_tire_out.force and .moment
+ *     are that force moved to the wheel centre: moment = (X_c - C) x F + M_z n + M_y a.
+ */
+#ifndef RB_TIRE_H
+#define RB_TIRE_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- road (road.c) ------------------------------------------------------------------------- */
+
+enum rb_bump_shape { RB_BUMP_ONE_MINUS_COS = 0, RB_BUMP_HALF_SINE };
+
+#define RB_BUMP_EDGE 0.05 /* width of the lateral 1 - cos ramp outside a bump's width (m) */
+
+typedef struct rb_bump {
+    int shape;       /* enum rb_bump_shape */
+    double x0;       /* start of the bump along x (m) */
+    double length;   /* length along x (m), > 0 */
+    double height;   /* crest height (m); negative for a pothole */
+    double y_center; /* centre of the lateral extent (m) */
+    double width;    /* full-height width (m); <= 0: the bump spans all y */
+} rb_bump;
+
+typedef struct rb_road {
+    double z0;       /* base height (m) */
+    int nbump;       /* number of bumps */
+    rb_bump *bump;   /* (nbump) bumps; malloc'd, owned by the road (rb_road_free) */
+    int nprofile;    /* number of profile points; 0: no profile */
+    double *px, *pz; /* (nprofile) profile abscissae (strictly increasing, m) and heights added
+                        to z0 (m); PCHIP; malloc'd, owned by the road (rb_road_free) */
+    double mu_scale; /* friction multiplier (-); 0 is read as 1 */
+} rb_road;
+
+/* A flat road at height z0: no bumps, no profile, mu_scale 1. */
+void rb_road_init(rb_road *r, double z0);
+/* Free bump, px and pz and reset the counts (z0 and mu_scale are kept). */
+void rb_road_free(rb_road *r);
+/* 0 when the road is usable, else -1 with a message "what is wrong (got X)" in msg (may be
+ * NULL): profile abscissae strictly increasing and finite, bump lengths > 0, shapes known. */
+int rb_road_check(const rb_road *r, char *msg, size_t n);
+/* Replace the profile by a copy of (x[i], z[i]), i < n (n = 0 removes it). 0, or -1 (no memory,
+ * n < 0, or NULL arrays with n > 0; the road is unchanged). */
+int rb_road_set_profile(rb_road *r, int n, const double *x, const double *z);
+/* Append a copy of *b. 0, or -1 when out of memory (the road is unchanged). */
+int rb_road_add_bump(rb_road *r, const rb_bump *b);
+/* Replace the bumps by n bumps of one shape, starts x_first + pitch k (k = 0..n-1), lateral
+ * centre y_even for even k and y_odd for odd k. 0, or -1 (no memory or n < 0; unchanged). */
+int rb_road_bump_series(rb_road *r, int n, int shape, double x_first, double pitch, double length,
+                        double height, double width, double y_even, double y_odd);
+/* The paper's ride-over-bumps road (paper-data M5): ten 1 - cos bumps, h = 0.10 m, L = 1.0 m,
+ * starts 6.74 + 1.25 k (crests 7.24 + 1.25 k), width 0.6 m, centred on y = -0.70 m for even k
+ * and +0.70 m for odd k. Replaces the bumps; z0, the profile and mu_scale are kept (M4 puts the
+ * ground at z0 = -0.4904 m). 0, or -1 when out of memory. */
+int rb_road_paper_bumps(rb_road *r);
+
+/* Height z (m) and slopes dz/dx, dz/dy at (x, y). Any output pointer may be NULL. */
+void rb_road_height(const rb_road *r, double x, double y, double *z, double *dzdx, double *dzdy);
+
+/* ---- tire (tire.c) ------------------------------------------------------------------------- */
+
+enum rb_tire_model { RB_TIRE_UA = 0, RB_TIRE_FIALA };
+
+#define RB_TIRE_VEPS_DEFAULT 1.0 /* low-speed guard (m/s) set by rb_tire_params_paper */
+
+typedef struct rb_tire_params {
+    int model;     /* enum rb_tire_model */
+    double R1;     /* unloaded radius (m) */
+    double R2;     /* carcass (torus section) radius (m), 0 < R2 < R1 */
+    double Kz;     /* radial stiffness (N/m) */
+    double zeta_z; /* radial damping ratio (-): c_z = 2 zeta_z sqrt(mass Kz) */
+    double Cs;     /* longitudinal slip stiffness (N per unit slip) */
+    double Calpha; /* cornering stiffness (N/rad) */
+    double Cgamma; /* camber stiffness (N/rad) */
+    double fr;     /* rolling-resistance coefficient (-) */
+    double U0, U1; /* friction at zero and at full (S >= 1) comprehensive slip (-) */
+    double width;  /* tread width (m): Fiala's aligning-moment length; unused by UA */
+    double mass;   /* wheel mass for c_z (kg) */
+    double v_eps;  /* low-speed guard (m/s), > 0 (<= 0 is read as RB_TIRE_VEPS_DEFAULT) */
+} rb_tire_params;
+
+typedef struct rb_tire_out {
+    int contact;         /* 1 when delta > 0 (F_z may still be 0 while unloading fast) */
+    double Fz, Fx, Fy;   /* contact-frame forces on the tire (N): normal, along x_c, along y_c */
+    double Mz;           /* aligning moment about n (N m) */
+    double My;           /* rolling-resistance moment about a (N m) */
+    double slip_ratio;   /* S_s (-) */
+    double slip_angle;   /* atan(V_sy / max(|V_x|, v_eps)) (rad) */
+    double camber;       /* gamma = asin(n . a) (rad) */
+    double deflection;   /* delta (m) */
+    double patch_length; /* l = 2 sqrt(2 R1 delta - delta^2) (m) */
+    double point[3];     /* contact point X_c (world, m) */
+    double normal[3];    /* road normal n (world) */
+    double heading[3];   /* x_c (world) */
+    double force[3];     /* force on the wheel, world (N) */
+    double moment[3];    /* moment on the wheel about its centre, world (N m) */
+} rb_tire_out;
+
+/* Table 7 / M6-M9 data (UA model): R1 0.293, R2 0.051, Kz 2e5, zeta_z 0.078, Cs 5e5,
+ * Calpha 1.5e5, Cgamma 3e4, fr 0.01, U0 1.0, U1 0.8, width 0.175 (M7), v_eps
+ * RB_TIRE_VEPS_DEFAULT, and the given wheel mass (19.229 kg front). */
+void rb_tire_params_paper(rb_tire_params *p, double wheel_mass);
+/* 0 when the parameters are usable, else -1 with "what is wrong (got X)" in msg (may be NULL). */
+int rb_tire_check(const rb_tire_params *p, char *msg, size_t n);
+/* Radial damping c_z = 2 zeta_z sqrt(mass Kz) (N s/m). */
+double rb_tire_damping(const rb_tire_params *p);
+/* Friction mu = mu_scale (U0 + (U1 - U0) min(1, sqrt(Ss^2 + Sa^2))). */
+double rb_tire_friction(const rb_tire_params *p, double mu_scale, double Ss, double Sa);
+/* The slip-level force law of p->model: contact-frame Fx, Fy, Mz (any may be NULL) from the
+ * normal force Fz, road friction multiplier mu_scale, slips Ss, Sa, camber gamma (ignored by
+ * Fiala) and patch length l (UA's M_z). All zero when Fz <= 0. */
+void rb_tire_slip_forces(const rb_tire_params *p, double Fz, double mu_scale, double Ss,
+                         double Sa, double gamma, double l, double *Fx, double *Fy, double *Mz);
+/* Evaluate the tire of a wheel with centre C (m), unit spin axis a (pointing to the wheel's
+ * left, see above), centre velocity vC (m/s) and angular velocity w (rad/s), all world, on the
+ * road. Fills *out (all zero and contact = 0 when airborne or when a is normal to the road) and
+ * returns out->contact. */
+int rb_tire_eval(const rb_tire_params *p, const rb_road *road, const double C[3], const double a[3],
+                 const double vC[3], const double w[3], rb_tire_out *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,1492 @@
+/* load.c: the YAML model loader (format: config/models/README.md).
+ *
+ * Why libyaml and not libcyaml: libcyaml maps YAML straight onto C structs and drops the source
+ * positions once loading is done, so the semantic errors found afterwards (an unknown body name,
+ * a negative mass, a duplicate joint) could not point to a line and column. libyaml's document
+ * API (yaml_parser_load) keeps a start_mark on every node, so every error here, syntactic or
+ * semantic, names file:line:col of the node at fault.
+ *
+ * The loader checks what one element can tell on its own (types, signs, lengths, names that
+ * must exist); whole-model checks (SPD inertia, redundant constraints, ...) are rb_model_compile's.
+ * Sections are read in a fixed order (model, integrator, inputs, mirror, laws, bodies, joints,
+ * forces) whatever their order in the file, so a joint may name a body defined below it.
+ */
+#include "rb_load.h"
+#include "rb_math.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <locale.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <yaml.h>
+
+static const double pi = 3.14159265358979323846;
+
+typedef struct loader {
+    const char *path;
+    rb_error *err;
+    yaml_document_t *doc;
+    rb_spec *s;
+    char where[160]; /* message prefix naming the element, e.g. "body 'arm_l': " */
+    char gotbuf[80]; /* the "(got ...)" text of the current message */
+    char from[RB_NAME_MAX], to[RB_NAME_MAX]; /* mirror suffixes */
+} loader;
+
+enum sign { ANY = 0, POSITIVE, NONNEG };
+
+/* ---- nodes and messages ---------------------------------------------------------------------- */
+
+static int line_of(const yaml_node_t *n)
+{
+    return n ? (int)n->start_mark.line + 1 : 0;
+}
+static int col_of(const yaml_node_t *n)
+{
+    return n ? (int)n->start_mark.column + 1 : 0;
+}
+static const char *text(const yaml_node_t *n)
+{
+    return (const char *)n->data.scalar.value;
+}
+static int is_scalar(const yaml_node_t *n)
+{
+    return n && n->type == YAML_SCALAR_NODE;
+}
+static int seq_len(const yaml_node_t *n)
+{
+    return (int)(n->data.sequence.items.top - n->data.sequence.items.start);
+}
+static yaml_node_t *seq_item(loader *L, const yaml_node_t *seq, int k)
+{
+    return yaml_document_get_node(L->doc, seq->data.sequence.items.start[k]);
+}
+
+/* What a node holds, for "(got ...)": the scalar quoted (cut at 40 characters) or its kind. */
+static const char *got(loader *L, const yaml_node_t *n)
+{
+    if (!n) return "nothing";
+    if (n->type == YAML_SEQUENCE_NODE) return "a list";
+    if (n->type == YAML_MAPPING_NODE) return "a mapping";
+    if (n->type != YAML_SCALAR_NODE) return "nothing";
+    size_t len = n->data.scalar.length;
+    if (len == 0) return "an empty value";
+    snprintf(L->gotbuf, sizeof L->gotbuf, "'%.*s%s'", (int)(len > 40 ? 40 : len), text(n),
+             len > 40 ? "..." : "");
+    return L->gotbuf;
+}
+
+static int failv(loader *L, const yaml_node_t *n, int prefix, const char *fmt, va_list ap)
+{
+    char msg[448];
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    return rb_error_set(L->err, L->path, line_of(n), col_of(n), "%s%s", prefix ? L->where : "",
+                        msg);
+}
+
+/* Error at node n, prefixed by the element being read. Returns -1. */
+__attribute__((format(printf, 3, 4))) static int fail(loader *L, const yaml_node_t *n,
+                                                      const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    failv(L, n, 1, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+/* Same, without the element prefix (messages that name their context themselves). */
+__attribute__((format(printf, 3, 4))) static int fail_raw(loader *L, const yaml_node_t *n,
+                                                          const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    failv(L, n, 0, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+static int oom(loader *L, const yaml_node_t *n)
+{
+    return fail(L, n, "out of memory");
+}
+
+static int in_list(const char *key, const char *const *list)
+{
+    for (; *list; list++)
+        if (!strcmp(key, *list)) return 1;
+    return 0;
+}
+
+static void join(char *buf, size_t n, const char *const *list)
+{
+    buf[0] = 0;
+    size_t used = 0;
+    for (int k = 0; list[k] && used < n; k++)
+        used += (size_t)snprintf(buf + used, n - used, "%s%s", k ? ", " : "", list[k]);
+}
+
+/* Every key a known scalar, none twice (libyaml does not reject duplicate keys). `in` names the
+ * mapping for the message: "in body", "at the top level". */
+static int check_keys(loader *L, const yaml_node_t *map, const char *in, const char *const *allowed)
+{
+    const yaml_node_pair_t *start = map->data.mapping.pairs.start;
+    for (const yaml_node_pair_t *p = start; p < map->data.mapping.pairs.top; p++) {
+        yaml_node_t *k = yaml_document_get_node(L->doc, p->key);
+        if (!is_scalar(k)) return fail_raw(L, k, "expected a key name %s (got %s)", in, got(L, k));
+        if (!in_list(text(k), allowed)) {
+            char list[320];
+            join(list, sizeof list, allowed);
+            return fail_raw(L, k, "unknown key '%s' %s (expected one of: %s)", text(k), in, list);
+        }
+        for (const yaml_node_pair_t *q = start; q < p; q++) {
+            yaml_node_t *k0 = yaml_document_get_node(L->doc, q->key);
+            if (!strcmp(text(k0), text(k)))
+                return fail(L, k, "duplicate key '%s' (first at line %d, col %d)", text(k),
+                            line_of(k0), col_of(k0));
+        }
+    }
+    return 0;
+}
+
+/* Keys the section knows but this type does not use: "key 'coef' is not used by a linear law". */
+static int check_type_keys(loader *L, const yaml_node_t *map, const char *const *allowed,
+                           const char *what)
+{
+    for (const yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top;
+         p++) {
+        yaml_node_t *k = yaml_document_get_node(L->doc, p->key);
+        if (!in_list(text(k), allowed))
+            return fail(L, k, "key '%s' is not used by %s", text(k), what);
+    }
+    return 0;
+}
+
+/* The pair whose key is `key` (keys already checked to be scalars), or NULL. */
+static const yaml_node_pair_t *find_pair(loader *L, const yaml_node_t *map, const char *key)
+{
+    for (const yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top;
+         p++) {
+        yaml_node_t *k = yaml_document_get_node(L->doc, p->key);
+        if (is_scalar(k) && !strcmp(text(k), key)) return p;
+    }
+    return NULL;
+}
+static yaml_node_t *find(loader *L, const yaml_node_t *map, const char *key)
+{
+    const yaml_node_pair_t *p = find_pair(L, map, key);
+    return p ? yaml_document_get_node(L->doc, p->value) : NULL;
+}
+static yaml_node_t *find_key(loader *L, const yaml_node_t *map, const char *key)
+{
+    const yaml_node_pair_t *p = find_pair(L, map, key);
+    return p ? yaml_document_get_node(L->doc, p->key) : NULL;
+}
+
+/* ~, null or nothing: an empty section. */
+static int is_null(const yaml_node_t *n)
+{
+    if (!is_scalar(n) || n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE) return 0;
+    const char *t = text(n);
+    return !*t || !strcmp(t, "~") || !strcmp(t, "null") || !strcmp(t, "Null") || !strcmp(t, "NULL");
+}
+
+/* ---- scalars --------------------------------------------------------------------------------- */
+
+static int eq_nocase(const char *a, const char *b)
+{
+    for (; *a && *b; a++, b++)
+        if (tolower((unsigned char)*a) != tolower((unsigned char)*b)) return 0;
+    return *a == *b;
+}
+
+static int is_nonfinite_word(const char *t)
+{
+    if (*t == '+' || *t == '-') t++;
+    if (*t == '.') t++;
+    return eq_nocase(t, "inf") || eq_nocase(t, "infinity") || eq_nocase(t, "nan");
+}
+
+/* A plain decimal scalar (ints, floats, 1e-3 forms), finite, with the sign asked for. `label`
+ * names it in messages: "key 'mass'" or "key 'position', item 2". */
+static int num_node(loader *L, const yaml_node_t *n, const char *label, int sign, double *out)
+{
+    if (!is_scalar(n) || n->data.scalar.length == 0)
+        return fail(L, n, "%s: expected a number (got %s)", label, got(L, n));
+    const char *t = text(n);
+    if (n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE)
+        return fail(L, n, "%s: expected a number (got the quoted string %s)", label, got(L, n));
+    if (is_nonfinite_word(t))
+        return fail(L, n, "%s: expected a finite number (got %s)", label, got(L, n));
+    for (const char *c = t; *c; c++)
+        if (!strchr("0123456789+-.eE", *c))
+            return fail(L, n, "%s: expected a number (got %s)", label, got(L, n));
+    char *end;
+    double v = strtod(t, &end);
+    if (end == t || (size_t)(end - t) != n->data.scalar.length)
+        return fail(L, n, "%s: expected a number (got %s)", label, got(L, n));
+    if (!isfinite(v)) return fail(L, n, "%s: expected a finite number (got %s)", label, got(L, n));
+    if (sign == POSITIVE && !(v > 0))
+        return fail(L, n, "%s: expected a positive number (got %s)", label, got(L, n));
+    if (sign == NONNEG && !(v >= 0))
+        return fail(L, n, "%s: expected a non-negative number (got %s)", label, got(L, n));
+    *out = v;
+    return 0;
+}
+
+/* Typed getters: 1 when present and valid, 0 when absent and not required, -1 on error. */
+static int get_num(loader *L, const yaml_node_t *map, const char *key, int req, int sign,
+                   double *out)
+{
+    yaml_node_t *v = find(L, map, key);
+    if (!v) return req ? fail(L, map, "missing required key '%s'", key) : 0;
+    char label[80];
+    snprintf(label, sizeof label, "key '%s'", key);
+    return num_node(L, v, label, sign, out) < 0 ? -1 : 1;
+}
+
+static int vec_node(loader *L, const yaml_node_t *v, const char *key, int n, double *out)
+{
+    if (v->type != YAML_SEQUENCE_NODE)
+        return fail(L, v, "key '%s': expected a list of %d numbers (got %s)", key, n, got(L, v));
+    if (seq_len(v) != n)
+        return fail(L, v, "key '%s': expected %d numbers (got %d)", key, n, seq_len(v));
+    for (int k = 0; k < n; k++) {
+        char label[96];
+        snprintf(label, sizeof label, "key '%s', item %d", key, k + 1);
+        if (num_node(L, seq_item(L, v, k), label, ANY, &out[k]) < 0) return -1;
+    }
+    return 0;
+}
+
+static int get_vec(loader *L, const yaml_node_t *map, const char *key, int n, int req, double *out)
+{
+    yaml_node_t *v = find(L, map, key);
+    if (!v) return req ? fail(L, map, "missing required key '%s'", key) : 0;
+    return vec_node(L, v, key, n, out) < 0 ? -1 : 1;
+}
+
+/* A 3-vector normalised to a unit direction; the zero vector is an error. */
+static int get_dir(loader *L, const yaml_node_t *map, const char *key, int req, double *out)
+{
+    int r = get_vec(L, map, key, 3, req, out);
+    if (r <= 0) return r;
+    if (v3_normalize(out) < 1e-12)
+        return fail(L, find(L, map, key), "key '%s': expected a direction (got the zero vector)",
+                    key);
+    return 1;
+}
+
+static int str_node(loader *L, const yaml_node_t *v, const char *label, const char **out)
+{
+    if (!is_scalar(v) || v->data.scalar.length == 0)
+        return fail(L, v, "%s: expected a name (got %s)", label, got(L, v));
+    *out = text(v);
+    return 0;
+}
+
+/* A name: 1..RB_NAME_MAX-1 bytes, no blanks or control characters. */
+static int name_node(loader *L, const yaml_node_t *v, const char *label, const char **out)
+{
+    if (str_node(L, v, label, out) < 0) return -1;
+    size_t len = v->data.scalar.length;
+    if (len >= RB_NAME_MAX || strlen(*out) != len)
+        return fail(L, v, "%s: name %s is longer than %d characters", label, got(L, v),
+                    RB_NAME_MAX - 1);
+    for (const unsigned char *c = (const unsigned char *)*out; *c; c++)
+        if (*c <= ' ' || *c == 0x7f)
+            return fail(L, v, "%s: name %s contains a blank or a control character", label,
+                        got(L, v));
+    return 0;
+}
+
+static int get_name(loader *L, const yaml_node_t *map, const char *key, int req, const char **out)
+{
+    yaml_node_t *v = find(L, map, key);
+    if (!v) return req ? fail(L, map, "missing required key '%s'", key) : 0;
+    char label[80];
+    snprintf(label, sizeof label, "key '%s'", key);
+    return name_node(L, v, label, out) < 0 ? -1 : 1;
+}
+
+/* One of names[]; *out = its index. */
+static int get_enum(loader *L, const yaml_node_t *map, const char *key, int req,
+                    const char *const *names, int *out)
+{
+    yaml_node_t *v = find(L, map, key);
+    if (!v) return req ? fail(L, map, "missing required key '%s'", key) : 0;
+    if (is_scalar(v))
+        for (int k = 0; names[k]; k++)
+            if (!strcmp(text(v), names[k])) {
+                *out = k;
+                return 1;
+            }
+    char list[200];
+    join(list, sizeof list, names);
+    return fail(L, v, "key '%s': expected one of %s (got %s)", key, list, got(L, v));
+}
+
+static int get_bool(loader *L, const yaml_node_t *map, const char *key, int *out)
+{
+    static const char *const yes[] = {"true", "True", "TRUE", NULL};
+    static const char *const no[] = {"false", "False", "FALSE", NULL};
+    yaml_node_t *v = find(L, map, key);
+    if (!v) return 0;
+    if (is_scalar(v) && v->data.scalar.style == YAML_PLAIN_SCALAR_STYLE) {
+        if (in_list(text(v), yes)) return *out = 1, 1;
+        if (in_list(text(v), no)) return *out = 0, 1;
+    }
+    return fail(L, v, "key '%s': expected true or false (got %s)", key, got(L, v));
+}
+
+/* 'auto' (0) or a positive integer. */
+static int get_count(loader *L, const yaml_node_t *map, const char *key, int *out)
+{
+    yaml_node_t *v = find(L, map, key);
+    if (!v) return 0;
+    if (is_scalar(v) && v->data.scalar.style == YAML_PLAIN_SCALAR_STYLE) {
+        const char *t = text(v);
+        if (!strcmp(t, "auto")) return *out = 0, 1;
+        size_t len = strspn(t, "0123456789");
+        if (len > 0 && len < 8 && !t[len]) {
+            long n = strtol(t, NULL, 10);
+            if (n >= 1) return *out = (int)n, 1;
+        }
+    }
+    return fail(L, v, "key '%s': expected 'auto' or a positive integer (got %s)", key, got(L, v));
+}
+
+/* ---- names ----------------------------------------------------------------------------------- */
+
+enum kind { K_LAW = 0, K_BODY, K_JOINT, K_FORCE };
+static const char *const kind_name[] = {"law", "body", "joint", "force"};
+
+/* Where an element of that kind and name was defined, or 0. */
+static int defined_at(const rb_spec *s, int kind, const char *name, int *line, int *col)
+{
+#define FIND_IN(arr, n)                                                                            \
+    for (int k = 0; k < (n); k++)                                                                  \
+        if (!strcmp((arr)[k].name, name)) {                                                        \
+            *line = (arr)[k].src_line, *col = (arr)[k].src_col;                                    \
+            return 1;                                                                              \
+        }
+    switch (kind) {
+    case K_LAW:
+        FIND_IN(s->law, s->nlaw) break;
+    case K_BODY:
+        FIND_IN(s->body, s->nbody) break;
+    case K_JOINT:
+        FIND_IN(s->joint, s->njoint) break;
+    default:
+        FIND_IN(s->force, s->nforce) break;
+    }
+#undef FIND_IN
+    return 0;
+}
+
+/* A new element's name must be free. `mirror_of` is the original's name for mirrored copies. */
+static int check_free_name(loader *L, int kind, const char *name, const yaml_node_t *at,
+                           const char *mirror_of)
+{
+    int line = 0, col = 0;
+    if (kind == K_BODY && (!strcmp(name, "ground") || !strcmp(name, "world")))
+        return fail_raw(L, at, "body name '%s' is reserved for the fixed frame", name);
+    if (!defined_at(L->s, kind, name, &line, &col)) return 0;
+    if (mirror_of)
+        return fail(L, at, "mirrored name '%s' is already taken (first defined at line %d, col %d)",
+                    name, line, col);
+    return fail_raw(L, at, "duplicate %s name '%s' (first defined at line %d, col %d)",
+                    kind_name[kind], name, line, col);
+}
+
+/* Trailing `from` replaced by `to`, else `to` appended. -1 when the result is too long. */
+static int mirror_name(const loader *L, const char *name, char out[RB_NAME_MAX])
+{
+    size_t n = strlen(name), nf = strlen(L->from), nt = strlen(L->to);
+    size_t base = (n >= nf && !strcmp(name + n - nf, L->from)) ? n - nf : n;
+    if (base + nt >= RB_NAME_MAX) return -1;
+    memcpy(out, name, base);
+    memcpy(out + base, L->to, nt + 1);
+    return 0;
+}
+
+/* The mirrored body when one of that name exists, else the body itself (the chassis). */
+static int mirror_body(const loader *L, int b)
+{
+    char nm[RB_NAME_MAX];
+    if (b == RB_GROUND || mirror_name(L, L->s->body[b].name, nm) < 0) return b;
+    int m = rb_spec_find_body(L->s, nm);
+    return m >= 0 ? m : b;
+}
+
+/* The mirrored copy of an element on bodies (bi, bj) must not join a body to itself. */
+static int check_mirror_ends(loader *L, const yaml_node_t *map, int bi, int bj)
+{
+    int mi = mirror_body(L, bi), mj = mirror_body(L, bj);
+    if (mi != mj) return 0;
+    return fail(L, find(L, map, "mirror"), "the mirrored copy would join '%s' to itself",
+                mi == RB_GROUND ? "ground" : L->s->body[mi].name);
+}
+
+/* Read `mirror: true` and check the copy's name. mname is filled when the flag is set. */
+static int get_mirror(loader *L, const yaml_node_t *map, int kind, const char *name,
+                      char mname[RB_NAME_MAX], int *mirror)
+{
+    *mirror = 0;
+    if (get_bool(L, map, "mirror", mirror) < 0) return -1;
+    if (!*mirror) return 0;
+    yaml_node_t *v = find(L, map, "mirror");
+    if (mirror_name(L, name, mname) < 0)
+        return fail(L, v, "the mirrored name of '%s' is longer than %d characters", name,
+                    RB_NAME_MAX - 1);
+    return check_free_name(L, kind, mname, v, name);
+}
+
+/* Mirror map S = diag(1, -1, 1) on a vector; -S on a pseudo-vector (angular velocity, torque). */
+static void mirror_vec(double *v)
+{
+    v[1] = -v[1];
+}
+static void mirror_pseudo(double *v)
+{
+    v[0] = -v[0], v[2] = -v[2];
+}
+
+/* Common start of a list element: a mapping with known keys and a valid, free name. Sets the
+ * message prefix to "<kind> '<name>': ". */
+static int elem_begin(loader *L, const yaml_node_t *map, const char *section, int item, int kind,
+                      const char *const *keys, const char **name)
+{
+    L->where[0] = 0;
+    if (map->type != YAML_MAPPING_NODE)
+        return fail(L, map, "%s, item %d: expected a mapping (got %s)", section, item + 1,
+                    got(L, map));
+    char in[32];
+    snprintf(in, sizeof in, "in %s", kind_name[kind]);
+    if (check_keys(L, map, in, keys) < 0) return -1;
+    yaml_node_t *nv = find(L, map, "name");
+    if (!nv) {
+        snprintf(L->where, sizeof L->where, "%s, item %d: ", section, item + 1);
+        return fail(L, map, "missing required key 'name'");
+    }
+    if (name_node(L, nv, "key 'name'", name) < 0) return -1;
+    snprintf(L->where, sizeof L->where, "%s '%s': ", kind_name[kind], *name);
+    return check_free_name(L, kind, *name, nv, NULL);
+}
+
+/* ---- laws ------------------------------------------------------------------------------------ */
+
+static const char *const law_types[] = {"linear", "polynomial", "pchip", "pwl", NULL};
+static const char *const law_keys[] = {"name",  "type",    "k",         "coef",
+                                       "table", "damping", "clearance", NULL};
+static const char *const law_keys_linear[] = {"name", "type", "k", "damping", "clearance", NULL};
+static const char *const law_keys_poly[] = {"name", "type", "coef", "damping", "clearance", NULL};
+static const char *const law_keys_table[] = {"name", "type", "table", "damping", "clearance", NULL};
+static const char *const damping_keys[] = {"b", "c", NULL};
+
+/* A pchip/pwl table [[x0, f0], [x1, f1], ...], x strictly increasing, into new arrays. */
+static int load_table(loader *L, const yaml_node_t *v, int *npts, double **xs, double **fs)
+{
+    if (v->type != YAML_SEQUENCE_NODE)
+        return fail(L, v, "key 'table': expected a list of points [x, f] (got %s)", got(L, v));
+    int n = seq_len(v);
+    if (n < 2) return fail(L, v, "key 'table': expected at least 2 points [x, f] (got %d)", n);
+    double *x = malloc((size_t)n * sizeof *x), *f = malloc((size_t)n * sizeof *f);
+    if (!x || !f) {
+        free(x);
+        free(f);
+        return oom(L, v);
+    }
+    for (int k = 0; k < n; k++) {
+        yaml_node_t *pt = seq_item(L, v, k);
+        char label[64];
+        snprintf(label, sizeof label, "key 'table', item %d", k + 1);
+        int bad = 0;
+        if (pt->type != YAML_SEQUENCE_NODE)
+            bad = fail(L, pt, "%s: expected a point [x, f] (got %s)", label, got(L, pt));
+        else if (seq_len(pt) != 2)
+            bad = fail(L, pt, "%s: expected 2 numbers [x, f] (got %d)", label, seq_len(pt));
+        else if (num_node(L, seq_item(L, pt, 0), label, ANY, &x[k]) < 0 ||
+                 num_node(L, seq_item(L, pt, 1), label, ANY, &f[k]) < 0)
+            bad = -1;
+        else if (k > 0 && !(x[k] > x[k - 1]))
+            bad = fail(L, pt, "%s: x = %g is not greater than the previous x = %g", label, x[k],
+                       x[k - 1]);
+        else if (k == 0 && x[0] == 0.0 && f[0] != 0.0) /* odd extension: f(0) must be 0 */
+            bad = fail(L, pt, "%s: a table starting at x = 0 must have f = 0 there (got %g)", label,
+                       f[0]);
+        if (bad) {
+            free(x);
+            free(f);
+            return -1;
+        }
+    }
+    *npts = n;
+    *xs = x;
+    *fs = f;
+    return 0;
+}
+
+/* A law's fields (a `laws:` item, or an inline law map named `name`). *out = its index. */
+static int load_law_fields(loader *L, const yaml_node_t *map, const char *name, int is_inline,
+                           int *out)
+{
+    int type = 0;
+    if (is_inline) {
+        if (check_keys(L, map, "in law", law_keys) < 0) return -1;
+        yaml_node_t *k = find_key(L, map, "name");
+        if (k)
+            return fail(L, k, "key 'name' is not allowed in an inline law (it is named '%s')",
+                        name);
+        if (check_free_name(L, K_LAW, name, map, NULL) < 0) return -1;
+    }
+    if (get_enum(L, map, "type", 1, law_types, &type) < 0) return -1;
+    const char *const *keys = type == 0   ? law_keys_linear
+                              : type == 1 ? law_keys_poly
+                                          : law_keys_table;
+    char what[32];
+    snprintf(what, sizeof what, "a %s law", law_types[type]);
+    if (check_type_keys(L, map, keys, what) < 0) return -1;
+
+    double k = 0, coef[RB_LAW_POLY_MAX] = {0}, damp = 0, gap = 0;
+    int ncoef = 0, damping = RB_DAMP_PROPORTIONAL, npts = 0;
+    double *x = NULL, *f = NULL;
+    if (type == 0 && get_num(L, map, "k", 1, NONNEG, &k) < 0) return -1;
+    if (type == 1) {
+        yaml_node_t *v = find(L, map, "coef");
+        if (!v) return fail(L, map, "missing required key 'coef'");
+        if (v->type != YAML_SEQUENCE_NODE)
+            return fail(L, v, "key 'coef': expected a list of numbers (got %s)", got(L, v));
+        ncoef = seq_len(v);
+        if (ncoef < 1 || ncoef > RB_LAW_POLY_MAX)
+            return fail(L, v, "key 'coef': expected 1 to %d numbers (got %d)", RB_LAW_POLY_MAX,
+                        ncoef);
+        for (int i = 0; i < ncoef; i++) {
+            char label[64];
+            snprintf(label, sizeof label, "key 'coef', item %d", i + 1);
+            if (num_node(L, seq_item(L, v, i), label, ANY, &coef[i]) < 0) return -1;
+        }
+    }
+    yaml_node_t *dv = find(L, map, "damping");
+    if (dv) {
+        if (dv->type != YAML_MAPPING_NODE)
+            return fail(L, dv, "key 'damping': expected a mapping {b: ...} or {c: ...} (got %s)",
+                        got(L, dv));
+        if (check_keys(L, dv, "in damping", damping_keys) < 0) return -1;
+        int hb = find(L, dv, "b") != NULL, hc = find(L, dv, "c") != NULL;
+        if (hb && hc)
+            return fail(L, find_key(L, dv, "c"),
+                        "key 'damping': give 'b' (stiffness-proportional) or 'c' (constant), not "
+                        "both");
+        if (!hb && !hc)
+            return fail(L, dv,
+                        "key 'damping': give 'b' (stiffness-proportional) or 'c' "
+                        "(constant)");
+        if (get_num(L, dv, hb ? "b" : "c", 1, NONNEG, &damp) < 0) return -1;
+        damping = hb ? RB_DAMP_PROPORTIONAL : RB_DAMP_CONSTANT;
+    }
+    if (get_num(L, map, "clearance", 0, NONNEG, &gap) < 0) return -1;
+    if (type >= 2) {
+        yaml_node_t *v = find(L, map, "table");
+        if (!v) return fail(L, map, "missing required key 'table'");
+        if (load_table(L, v, &npts, &x, &f) < 0) return -1;
+    }
+
+    rb_law *law = rb_spec_add_law(L->s, name, type); /* enum rb_law_kind in law_types order */
+    if (!law || (npts && rb_law_set_table(law, npts, x, f) != 0)) {
+        free(x);
+        free(f);
+        return oom(L, map);
+    }
+    free(x);
+    free(f);
+    law->k = k;
+    law->ncoef = ncoef;
+    memcpy(law->coef, coef, sizeof coef);
+    law->damping = damping;
+    law->damp = damp;
+    law->gap = gap;
+    law->src_line = line_of(map);
+    law->src_col = col_of(map);
+    *out = L->s->nlaw - 1;
+    return 0;
+}
+
+static int load_law(loader *L, const yaml_node_t *map, int item)
+{
+    const char *name = NULL;
+    int idx;
+    if (elem_begin(L, map, "laws", item, K_LAW, law_keys, &name) < 0) return -1;
+    return load_law_fields(L, map, name, 0, &idx);
+}
+
+/* A law named in `laws:`, or an inline map creating the law "<owner>.<suffix>". */
+static int law_ref(loader *L, const yaml_node_t *v, const char *key, const char *owner,
+                   const char *suffix, int *out)
+{
+    if (v->type == YAML_MAPPING_NODE) {
+        char name[2 * RB_NAME_MAX];
+        snprintf(name, sizeof name, "%s.%s", owner, suffix);
+        if (strlen(name) >= RB_NAME_MAX)
+            return fail(L, v, "key '%s': the inline law name '%s' is longer than %d characters",
+                        key, name, RB_NAME_MAX - 1);
+        char where[sizeof L->where];
+        memcpy(where, L->where, sizeof where);
+        snprintf(L->where, sizeof L->where, "law '%s': ", name);
+        int r = load_law_fields(L, v, name, 1, out);
+        memcpy(L->where, where, sizeof where);
+        return r;
+    }
+    if (!is_scalar(v) || v->data.scalar.length == 0)
+        return fail(L, v, "key '%s': expected a law name or an inline law mapping (got %s)", key,
+                    got(L, v));
+    *out = rb_spec_find_law(L->s, text(v));
+    if (*out < 0) return fail(L, v, "unknown law %s", got(L, v));
+    return 0;
+}
+
+/* ---- bodies ---------------------------------------------------------------------------------- */
+
+static const char *const body_keys[] = {"name",        "mass",     "inertia",          "position",
+                                        "orientation", "velocity", "angular_velocity", "mirror",
+                                        NULL};
+static const char *const orient_keys[] = {"e", "euler", "axis", "angle", "angle_deg", NULL};
+
+/* [Ixx, Iyy, Izz] or [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (tensor entries) -> row-major J. */
+static int load_inertia(loader *L, const yaml_node_t *v, double J[9])
+{
+    if (v->type != YAML_SEQUENCE_NODE)
+        return fail(L, v, "key 'inertia': expected a list of 3 or 6 numbers (got %s)", got(L, v));
+    int n = seq_len(v);
+    if (n != 3 && n != 6) return fail(L, v, "key 'inertia': expected 3 or 6 numbers (got %d)", n);
+    double I[6] = {0};
+    for (int k = 0; k < n; k++) {
+        char label[64];
+        snprintf(label, sizeof label, "key 'inertia', item %d", k + 1);
+        if (num_node(L, seq_item(L, v, k), label, k < 3 ? POSITIVE : ANY, &I[k]) < 0) return -1;
+    }
+    double M[9] = {I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2]};
+    memcpy(J, M, sizeof M);
+    return 0;
+}
+
+static int load_orientation(loader *L, const yaml_node_t *v, double p[4])
+{
+    if (v->type != YAML_MAPPING_NODE)
+        return fail(L, v,
+                    "key 'orientation': expected a mapping {e: ...}, {euler: ...} or "
+                    "{axis: ..., angle: ...} (got %s)",
+                    got(L, v));
+    if (check_keys(L, v, "in orientation", orient_keys) < 0) return -1;
+    static const char *const forms[] = {"e", "euler", "axis"};
+    int form = -1;
+    for (int k = 0; k < 3; k++) {
+        if (!find(L, v, forms[k])) continue;
+        if (form >= 0)
+            return fail(L, find_key(L, v, forms[k]),
+                        "key 'orientation': give one of e, euler or axis (found '%s' and '%s')",
+                        forms[form], forms[k]);
+        form = k;
+    }
+    if (form < 0) return fail(L, v, "key 'orientation': give one of e, euler or axis and angle");
+    yaml_node_t *ka = find_key(L, v, "angle"), *kd = find_key(L, v, "angle_deg");
+    if (form != 2 && (ka || kd))
+        return fail(L, ka ? ka : kd, "key '%s' is only used with 'axis'",
+                    ka ? "angle" : "angle_deg");
+    if (form == 0) {
+        double e[3];
+        if (get_vec(L, v, "e", 3, 1, e) < 0) return -1;
+        double n2 = v3_dot(e, e);
+        if (n2 > 1.0 + 1e-9)
+            return fail(L, find(L, v, "e"),
+                        "key 'e': |e|^2 = %.6g exceeds 1, so e0 = sqrt(1 - |e|^2) is undefined",
+                        n2);
+        p[0] = sqrt(n2 < 1.0 ? 1.0 - n2 : 0.0);
+        v3_copy(p + 1, e);
+    } else if (form == 1) {
+        if (get_vec(L, v, "euler", 4, 1, p) < 0) return -1;
+        double n = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
+        /* 1e-3 admits 4-decimal tables (paper Table 4), not a typo. */
+        if (fabs(n - 1.0) > 1e-3)
+            return fail(L, find(L, v, "euler"),
+                        "key 'euler': expected unit Euler parameters (got |p| = %.6g)", n);
+    } else {
+        double u[3], a;
+        if (get_dir(L, v, "axis", 1, u) < 0) return -1;
+        if (ka && kd)
+            return fail(L, kd, "key 'orientation': give 'angle' (rad) or 'angle_deg', not both");
+        if (!ka && !kd) return fail(L, v, "key 'orientation': 'axis' needs 'angle' or 'angle_deg'");
+        if (get_num(L, v, ka ? "angle" : "angle_deg", 1, ANY, &a) < 0) return -1;
+        if (kd) a *= pi / 180.0;
+        p[0] = cos(0.5 * a);
+        v3_scale(p + 1, u, sin(0.5 * a));
+    }
+    return 0;
+}
+
+static int load_body(loader *L, const yaml_node_t *map, int item)
+{
+    const char *name = NULL;
+    if (elem_begin(L, map, "bodies", item, K_BODY, body_keys, &name) < 0) return -1;
+    double mass = 1, J[9], r[3] = {0}, p[4] = {1, 0, 0, 0}, v[3] = {0}, w[3] = {0};
+    if (get_num(L, map, "mass", 1, POSITIVE, &mass) < 0) return -1;
+    yaml_node_t *iv = find(L, map, "inertia");
+    if (!iv) return fail(L, map, "missing required key 'inertia'");
+    if (load_inertia(L, iv, J) < 0) return -1;
+    if (get_vec(L, map, "position", 3, 0, r) < 0) return -1;
+    yaml_node_t *ov = find(L, map, "orientation");
+    if (ov && load_orientation(L, ov, p) < 0) return -1;
+    if (get_vec(L, map, "velocity", 3, 0, v) < 0) return -1;
+    if (get_vec(L, map, "angular_velocity", 3, 0, w) < 0) return -1;
+    char mname[RB_NAME_MAX];
+    int mirror;
+    if (get_mirror(L, map, K_BODY, name, mname, &mirror) < 0) return -1;
+
+    rb_body *b = rb_spec_add_body(L->s, name);
+    if (!b) return oom(L, map);
+    b->mass = mass;
+    memcpy(b->inertia, J, sizeof J);
+    v3_copy(b->r0, r);
+    memcpy(b->p0, p, sizeof p);
+    v3_copy(b->v0, v);
+    v3_copy(b->w0, w);
+    b->src_line = line_of(map);
+    b->src_col = col_of(map);
+    if (!mirror) return 0;
+
+    int k = L->s->nbody - 1;
+    rb_body *m = rb_spec_add_body(L->s, mname);
+    if (!m) return oom(L, map);
+    rb_body orig = L->s->body[k];
+    *m = orig;
+    memcpy(m->name, mname, sizeof mname);
+    mirror_vec(m->r0);
+    m->p0[1] = -m->p0[1]; /* A' = S A S: (e0, e1, e2, e3) -> (e0, -e1, e2, -e3) */
+    m->p0[3] = -m->p0[3];
+    static const double sgn[3] = {1, -1, 1}; /* J' = S J S */
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            m->inertia[3 * i + j] *= sgn[i] * sgn[j];
+    mirror_vec(m->v0);
+    mirror_pseudo(m->w0);
+    return 0;
+}
+
+/* ---- shared joint/force geometry ------------------------------------------------------------- */
+
+/* `bodies: [i, j]` (n = 2) or `bodies: [i]` (n = 1, a moving body). */
+static int load_body_refs(loader *L, const yaml_node_t *map, int n, int *b)
+{
+    yaml_node_t *v = find(L, map, "bodies");
+    if (!v) return fail(L, map, "missing required key 'bodies'");
+    if (v->type != YAML_SEQUENCE_NODE)
+        return fail(L, v, "key 'bodies': expected a list of %d body name%s (got %s)", n,
+                    n > 1 ? "s" : "", got(L, v));
+    if (seq_len(v) != n)
+        return fail(L, v, "key 'bodies': expected %d body name%s (got %d)", n, n > 1 ? "s" : "",
+                    seq_len(v));
+    for (int k = 0; k < n; k++) {
+        yaml_node_t *it = seq_item(L, v, k);
+        char label[48];
+        const char *nm = NULL;
+        snprintf(label, sizeof label, "key 'bodies', item %d", k + 1);
+        if (str_node(L, it, label, &nm) < 0) return -1;
+        b[k] = rb_spec_find_body(L->s, nm);
+        if (b[k] == -2) return fail(L, it, "unknown body '%s'", nm);
+        if (n == 1 && b[k] == RB_GROUND)
+            return fail(L, it, "key 'bodies': a point load needs a moving body (got '%s')", nm);
+        if (k == 1 && b[1] == b[0]) return fail(L, it, "key 'bodies': both ends are '%s'", nm);
+    }
+    return 0;
+}
+
+/* Side c ('i' or 'j') of an axis: axis_c, or q_c with axis = unit(q_c - point_c). */
+static int load_axis(loader *L, const yaml_node_t *map, char c, const double *P, int hasP,
+                     double a[3])
+{
+    char ka[8], kq[8], kp[12];
+    snprintf(ka, sizeof ka, "axis_%c", c);
+    snprintf(kq, sizeof kq, "q_%c", c);
+    snprintf(kp, sizeof kp, "point_%c", c);
+    yaml_node_t *av = find(L, map, ka), *qv = find(L, map, kq);
+    if (av && qv)
+        return fail(L, find_key(L, map, kq), "give either '%s' or '%s', not both", ka, kq);
+    if (!av && !qv) return fail(L, map, "missing required key '%s' (or '%s')", ka, kq);
+    if (av) return get_dir(L, map, ka, 1, a) < 0 ? -1 : 0;
+    double Q[3];
+    if (get_vec(L, map, kq, 3, 1, Q) < 0) return -1;
+    if (!hasP) return fail(L, find_key(L, map, kq), "key '%s' needs '%s'", kq, kp);
+    v3_sub(a, Q, P);
+    if (v3_normalize(a) < 1e-12)
+        return fail(L, qv, "key '%s': coincides with '%s', so the axis is undefined", kq, kp);
+    return 0;
+}
+
+/* A unit vector perpendicular to a: the coordinate axis least aligned with a, orthogonalised. */
+static void any_perp(const double a[3], double h[3])
+{
+    int m = 0;
+    for (int k = 1; k < 3; k++)
+        if (fabs(a[k]) < fabs(a[m])) m = k;
+    v3_zero(h);
+    h[m] = 1.0;
+    v3_axpy(h, -v3_dot(h, a), a);
+    v3_normalize(h);
+}
+
+static void body_rot(const loader *L, int b, double A[9])
+{
+    if (b == RB_GROUND)
+        m3_identity(A);
+    else
+        quat_to_mat(A, L->s->body[b].p0);
+}
+
+/* h given on body `from`, carried to body `to` through the initial pose, made perpendicular
+ * to a (the axis on `to`). */
+static void carry_ref(const loader *L, int from, int to, const double h[3], const double a[3],
+                      double out[3])
+{
+    double A[9], w[3];
+    body_rot(L, from, A);
+    m3_mulv(w, A, h);
+    body_rot(L, to, A);
+    m3_tmulv(out, A, w);
+    v3_axpy(out, -v3_dot(out, a), a);
+    if (v3_normalize(out) < 1e-6) any_perp(a, out);
+}
+
+/* ref_i / ref_j: given ones lose their axial component; a missing one is carried from the
+ * other side through the initial pose, so the initial relative angle about the axis is zero. */
+static int load_refs(loader *L, const yaml_node_t *map, int bi, int bj, const double ai[3],
+                     const double aj[3], double hi[3], double hj[3])
+{
+    int has[2];
+    const char *keys[2] = {"ref_i", "ref_j"};
+    const double *ax[2] = {ai, aj};
+    double *h[2] = {hi, hj};
+    for (int s = 0; s < 2; s++) {
+        if ((has[s] = get_dir(L, map, keys[s], 0, h[s])) < 0) return -1;
+        if (!has[s]) continue;
+        v3_axpy(h[s], -v3_dot(h[s], ax[s]), ax[s]);
+        if (v3_normalize(h[s]) < 1e-6)
+            return fail(L, find(L, map, keys[s]),
+                        "key '%s': parallel to the axis (a reference must be perpendicular)",
+                        keys[s]);
+    }
+    if (!has[0] && !has[1]) any_perp(ai, hi);
+    if (!has[0] && has[1])
+        carry_ref(L, bj, bi, hj, ai, hi);
+    else if (!has[1])
+        carry_ref(L, bi, bj, hi, aj, hj);
+    return 0;
+}
+
+/* ---- drives ---------------------------------------------------------------------------------- */
+
+static const char *const drive_keys[] = {"target", "direction", "type",  "value", "rate", "amplitude",
+                                         "omega",  "phase",     "input", "gain",  NULL};
+static const char *const drive_types[] = {"const", "ramp", "sine", "input", NULL};
+static const char *const drive_targets[] = {"point", "length", "angle", NULL};
+static const char *const drive_keys_type[4][8] = {
+    {"target", "direction", "type", "value", NULL},
+    {"target", "direction", "type", "value", "rate", NULL},
+    {"target", "direction", "type", "value", "amplitude", "omega", "phase"},
+    {"target", "direction", "type", "input", "value", "gain", NULL},
+};
+
+/* A drive. For joints (jtype >= 0, jmodel) also its target and direction; for forces
+ * (jtype < 0) it only scales the actuator or the load. */
+static int load_drive(loader *L, const yaml_node_t *v, int jtype, int jmodel, rb_drive *dr,
+                      int *target, double dir[3])
+{
+    if (v->type != YAML_MAPPING_NODE)
+        return fail(L, v, "key 'drive': expected a mapping (got %s)", got(L, v));
+    if (check_keys(L, v, "in drive", drive_keys) < 0) return -1;
+    if (jtype < 0) {
+        yaml_node_t *k = find_key(L, v, "target");
+        if (!k) k = find_key(L, v, "direction");
+        if (k)
+            return fail(L, k,
+                        "key '%s' is not used by a force drive (it scales the actuator or "
+                        "the load)",
+                        text(k));
+    }
+    int type;
+    if (get_enum(L, v, "type", 1, drive_types, &type) < 0) return -1;
+    const char *allowed[9] = {0};
+    for (int k = 0; k < 8 && drive_keys_type[type][k]; k++)
+        allowed[k] = drive_keys_type[type][k];
+    char what[32];
+    snprintf(what, sizeof what, "a%s %s drive", type == 3 ? "n" : "", drive_types[type]);
+    if (check_type_keys(L, v, allowed, what) < 0) return -1;
+
+    memset(dr, 0, sizeof *dr);
+    dr->kind = RB_DRIVE_CONST + type;
+    if (type == 0 && get_num(L, v, "value", 1, ANY, &dr->a[0]) < 0) return -1;
+    if (type == 1 && (get_num(L, v, "value", 0, ANY, &dr->a[0]) < 0 ||
+                      get_num(L, v, "rate", 1, ANY, &dr->a[1]) < 0))
+        return -1;
+    if (type == 2 && (get_num(L, v, "value", 0, ANY, &dr->a[0]) < 0 ||
+                      get_num(L, v, "amplitude", 1, ANY, &dr->a[1]) < 0 ||
+                      get_num(L, v, "omega", 1, ANY, &dr->a[2]) < 0 ||
+                      get_num(L, v, "phase", 0, ANY, &dr->a[3]) < 0))
+        return -1;
+    if (type == 3) {
+        /* u = value + gain * input(t) */
+        dr->a[1] = 1.0;
+        if (get_num(L, v, "value", 0, ANY, &dr->a[0]) < 0 ||
+            get_num(L, v, "gain", 0, ANY, &dr->a[1]) < 0)
+            return -1;
+        const char *in = NULL;
+        if (get_name(L, v, "input", 1, &in) < 0) return -1;
+        dr->channel = rb_spec_find_input(L->s, in);
+        if (dr->channel < 0) {
+            char list[256] = "none";
+            for (int k = 0, used = 0; k < L->s->ninput && used < (int)sizeof list; k++)
+                used += snprintf(list + used, sizeof list - (size_t)used, "%s%s", k ? ", " : "",
+                                 L->s->input_name[k]);
+            return fail(L, find(L, v, "input"), "unknown input '%s' (declared inputs: %s)", in,
+                        list);
+        }
+    }
+    if (jtype < 0) return 0;
+
+    if (get_enum(L, v, "target", 1, drive_targets, target) < 0) return -1;
+    yaml_node_t *tv = find(L, v, "target");
+    if (*target == RB_DRIVE_LENGTH && jtype != RB_JOINT_DISTANCE)
+        return fail(L, tv, "drive target 'length' needs a distance joint");
+    if (*target == RB_DRIVE_ANGLE &&
+        ((jtype != RB_JOINT_REVOLUTE && jtype != RB_JOINT_CYLINDRICAL) || jmodel != RB_IDEAL))
+        return fail(L, tv, "drive target 'angle' needs an ideal revolute or cylindrical joint");
+    if (*target == RB_DRIVE_POINT) return get_dir(L, v, "direction", 1, dir) < 0 ? -1 : 0;
+    yaml_node_t *dk = find_key(L, v, "direction");
+    if (dk) return fail(L, dk, "key 'direction' is only used with target: point");
+    return 0;
+}
+
+/* The mirror image of an angle drive turns the other way about the mirrored axis. An input
+ * drive keeps its sign: a steering input turns both sides the same way (config/models/README.md). */
+static void mirror_angle_drive(rb_drive *dr)
+{
+    if (dr->kind == RB_DRIVE_CONST || dr->kind == RB_DRIVE_RAMP || dr->kind == RB_DRIVE_SINE) {
+        dr->a[0] = -dr->a[0];
+        dr->a[1] = -dr->a[1];
+    }
+}
+
+/* ---- joints ---------------------------------------------------------------------------------- */
+
+static const char *const joint_types[] = {"spherical",     "cylindrical", "revolute",
+                                          "translational", "distance",    NULL};
+static const char *const joint_models[] = {"ideal", "bushing", NULL};
+static const char *const joint_keys[] = {
+    "name", "type",  "model", "bodies", "point_i", "point_j", "axis_i", "axis_j", "q_i",
+    "q_j",  "ref_i", "ref_j", "length", "laws",    "drive",   "mirror", NULL};
+static const char *const joint_keys_spherical[] = {"name",    "type", "model", "bodies", "point_i",
+                                                   "point_j", "laws", "drive", "mirror", NULL};
+static const char *const joint_keys_axis[] = {
+    "name", "type", "model", "bodies", "point_i", "point_j", "axis_i", "axis_j",
+    "q_i",  "q_j",  "ref_i", "ref_j",  "laws",    "drive",   "mirror", NULL};
+static const char *const joint_keys_distance[] = {"name",    "type",   "model", "bodies", "point_i",
+                                                  "point_j", "length", "drive", "mirror", NULL};
+static const char *const dir_names[] = {"radial", "axial", "tilt", "torsion", NULL};
+/* Bushing directions each joint type uses (bit RB_DIR_*), as rb.h defines them. */
+static const unsigned dir_used[RB_JOINT_TYPE_COUNT] = {
+    1u << RB_DIR_RADIAL,
+    1u << RB_DIR_RADIAL | 1u << RB_DIR_TILT,
+    1u << RB_DIR_RADIAL | 1u << RB_DIR_AXIAL | 1u << RB_DIR_TILT,
+    1u << RB_DIR_RADIAL | 1u << RB_DIR_AXIAL | 1u << RB_DIR_TILT | 1u << RB_DIR_TORSION,
+    0,
+};
+
+static int load_joint_laws(loader *L, const yaml_node_t *v, int type, const char *jname,
+                           int law[RB_DIR_COUNT])
+{
+    if (v->type != YAML_MAPPING_NODE)
+        return fail(L, v, "key 'laws': expected a mapping {radial: ..., ...} (got %s)", got(L, v));
+    if (check_keys(L, v, "in laws", dir_names) < 0) return -1;
+    if (v->data.mapping.pairs.top == v->data.mapping.pairs.start)
+        return fail(L, v, "key 'laws': a bushing needs at least one law");
+    const char *used[RB_DIR_COUNT + 1] = {0};
+    for (int d = 0, n = 0; d < RB_DIR_COUNT; d++)
+        if (dir_used[type] >> d & 1u) used[n++] = dir_names[d];
+    for (int d = 0; d < RB_DIR_COUNT; d++) {
+        yaml_node_t *lv = find(L, v, dir_names[d]);
+        if (!lv) continue;
+        if (!(dir_used[type] >> d & 1u)) {
+            char list[64];
+            join(list, sizeof list, used);
+            return fail(L, find_key(L, v, dir_names[d]),
+                        "bushing direction '%s' is not used by a %s joint (it uses: %s)",
+                        dir_names[d], joint_types[type], list);
+        }
+        if (law_ref(L, lv, dir_names[d], jname, dir_names[d], &law[d]) < 0) return -1;
+    }
+    return 0;
+}
+
+static int load_joint(loader *L, const yaml_node_t *map, int item)
+{
+    const char *name = NULL;
+    if (elem_begin(L, map, "joints", item, K_JOINT, joint_keys, &name) < 0) return -1;
+    int type = 0, model = RB_IDEAL, b[2];
+    if (get_enum(L, map, "type", 1, joint_types, &type) < 0) return -1;
+    if (get_enum(L, map, "model", 0, joint_models, &model) < 0) return -1;
+    const char *const *keys = type == RB_JOINT_SPHERICAL  ? joint_keys_spherical
+                              : type == RB_JOINT_DISTANCE ? joint_keys_distance
+                                                          : joint_keys_axis;
+    char what[48];
+    snprintf(what, sizeof what, "a %s joint", joint_types[type]);
+    if (check_type_keys(L, map, keys, what) < 0) return -1;
+    if (model == RB_BUSHING && type == RB_JOINT_DISTANCE)
+        return fail(L, find(L, map, "model"), "a distance joint is ideal only (got model %s)",
+                    got(L, find(L, map, "model")));
+    yaml_node_t *lk = find_key(L, map, "laws");
+    if (model == RB_IDEAL && lk) return fail(L, lk, "key 'laws' needs model: bushing");
+    if (model == RB_BUSHING && !lk)
+        return fail(L, map, "missing required key 'laws' (a bushing needs at least one law)");
+    if (load_body_refs(L, map, 2, b) < 0) return -1;
+
+    double si[3], sj[3], ai[3] = {0, 0, 1}, aj[3] = {0, 0, 1}, hi[3] = {1, 0, 0}, hj[3] = {1, 0, 0},
+                         length = -1.0, ddir[3] = {1, 0, 0};
+    if (get_vec(L, map, "point_i", 3, 1, si) < 0 || get_vec(L, map, "point_j", 3, 1, sj) < 0)
+        return -1;
+    if (type != RB_JOINT_SPHERICAL && type != RB_JOINT_DISTANCE) {
+        if (load_axis(L, map, 'i', si, 1, ai) < 0 || load_axis(L, map, 'j', sj, 1, aj) < 0)
+            return -1;
+        if (load_refs(L, map, b[0], b[1], ai, aj, hi, hj) < 0) return -1;
+    }
+    if (get_num(L, map, "length", 0, POSITIVE, &length) < 0) return -1;
+    int law[RB_DIR_COUNT] = {-1, -1, -1, -1};
+    if (lk && load_joint_laws(L, find(L, map, "laws"), type, name, law) < 0) return -1;
+    rb_drive drive = {0};
+    int target = RB_DRIVE_POINT;
+    yaml_node_t *dv = find(L, map, "drive");
+    if (dv && load_drive(L, dv, type, model, &drive, &target, ddir) < 0) return -1;
+    char mname[RB_NAME_MAX];
+    int mirror;
+    if (get_mirror(L, map, K_JOINT, name, mname, &mirror) < 0) return -1;
+    if (mirror && check_mirror_ends(L, map, b[0], b[1]) < 0) return -1;
+
+    rb_joint *j = rb_spec_add_joint(L->s, name, type, model, b[0], b[1]);
+    if (!j) return oom(L, map);
+    v3_copy(j->si, si);
+    v3_copy(j->sj, sj);
+    v3_copy(j->ai, ai);
+    v3_copy(j->aj, aj);
+    v3_copy(j->hi, hi);
+    v3_copy(j->hj, hj);
+    j->length = length;
+    j->drive = drive;
+    j->drive_target = target;
+    v3_copy(j->drive_dir, ddir);
+    memcpy(j->law, law, sizeof law);
+    j->src_line = line_of(map);
+    j->src_col = col_of(map);
+    if (!mirror) return 0;
+
+    int k = L->s->njoint - 1;
+    rb_joint *m = rb_spec_add_joint(L->s, mname, type, model, b[0], b[1]);
+    if (!m) return oom(L, map);
+    rb_joint orig = L->s->joint[k];
+    *m = orig;
+    memcpy(m->name, mname, sizeof mname);
+    m->bi = mirror_body(L, orig.bi);
+    m->bj = mirror_body(L, orig.bj);
+    double *vecs[] = {m->si, m->sj, m->ai, m->aj, m->hi, m->hj, m->drive_dir};
+    for (size_t v = 0; v < sizeof vecs / sizeof vecs[0]; v++)
+        mirror_vec(vecs[v]);
+    if (m->drive_target == RB_DRIVE_ANGLE) mirror_angle_drive(&m->drive);
+    return 0;
+}
+
+/* ---- forces ---------------------------------------------------------------------------------- */
+
+static const char *const force_types[] = {"tsda", "rsda", "point", NULL};
+static const char *const force_keys[] = {
+    "name",       "type",     "bodies", "point_i", "point_j", "axis_i",  "axis_j", "q_i",
+    "q_j",        "ref_i",    "ref_j",  "k",       "c",       "length0", "angle0", "spring_law",
+    "damper_law", "actuator", "force",  "torque",  "frame",   "drive",   "mirror", NULL};
+static const char *const force_keys_tsda[] = {
+    "name",    "type",       "bodies",     "point_i",  "point_j", "k",      "c",
+    "length0", "spring_law", "damper_law", "actuator", "drive",   "mirror", NULL};
+static const char *const force_keys_rsda[] = {
+    "name",       "type",       "bodies",   "point_i", "point_j", "axis_i", "axis_j",
+    "q_i",        "q_j",        "ref_i",    "ref_j",   "k",       "c",      "angle0",
+    "spring_law", "damper_law", "actuator", "drive",   "mirror",  NULL};
+static const char *const force_keys_point[] = {"name",   "type",  "bodies", "point_i", "force",
+                                               "torque", "frame", "drive",  "mirror",  NULL};
+static const char *const frames[] = {"world", "body", NULL};
+
+static int load_force(loader *L, const yaml_node_t *map, int item)
+{
+    const char *name = NULL;
+    if (elem_begin(L, map, "forces", item, K_FORCE, force_keys, &name) < 0) return -1;
+    int type = 0;
+    if (get_enum(L, map, "type", 1, force_types, &type) < 0) return -1;
+    const char *const *keys = type == RB_FORCE_TSDA   ? force_keys_tsda
+                              : type == RB_FORCE_RSDA ? force_keys_rsda
+                                                      : force_keys_point;
+    char what[32];
+    snprintf(what, sizeof what, "a %s force", force_types[type]);
+    if (check_type_keys(L, map, keys, what) < 0) return -1;
+
+    rb_force f = {0};
+    int b[2] = {RB_GROUND, RB_GROUND};
+    v3_set(f.ai, 0, 0, 1);
+    v3_set(f.aj, 0, 0, 1);
+    v3_set(f.hi, 1, 0, 0);
+    v3_set(f.hj, 1, 0, 0);
+    f.length0 = -1.0;
+    f.spring_law = f.damper_law = -1;
+    if (load_body_refs(L, map, type == RB_FORCE_POINT ? 1 : 2, b) < 0) return -1;
+    int has_pi = get_vec(L, map, "point_i", 3, type == RB_FORCE_TSDA, f.si);
+    int has_pj =
+        type == RB_FORCE_POINT ? 0 : get_vec(L, map, "point_j", 3, type == RB_FORCE_TSDA, f.sj);
+    if (has_pi < 0 || has_pj < 0) return -1;
+    if (type == RB_FORCE_RSDA) {
+        if (load_axis(L, map, 'i', f.si, has_pi, f.ai) < 0 ||
+            load_axis(L, map, 'j', f.sj, has_pj, f.aj) < 0)
+            return -1;
+        if (load_refs(L, map, b[0], b[1], f.ai, f.aj, f.hi, f.hj) < 0) return -1;
+    }
+    if (type != RB_FORCE_POINT) {
+        if (get_num(L, map, "k", 0, NONNEG, &f.k) < 0 ||
+            get_num(L, map, "c", 0, NONNEG, &f.c) < 0 ||
+            get_num(L, map, "length0", 0, NONNEG, &f.length0) < 0 ||
+            get_num(L, map, "angle0", 0, ANY, &f.angle0) < 0 ||
+            get_num(L, map, "actuator", 0, ANY, &f.actuator) < 0)
+            return -1;
+        yaml_node_t *sv = find(L, map, "spring_law"), *dv = find(L, map, "damper_law");
+        if (sv && law_ref(L, sv, "spring_law", name, "spring", &f.spring_law) < 0) return -1;
+        if (dv && law_ref(L, dv, "damper_law", name, "damper", &f.damper_law) < 0) return -1;
+        static const char *const acting[] = {"k",          "c",        "spring_law",
+                                             "damper_law", "actuator", NULL};
+        int any = 0;
+        for (int k = 0; acting[k]; k++)
+            any |= find(L, map, acting[k]) != NULL;
+        if (!any)
+            return fail(L, map,
+                        "a %s force needs at least one of k, c, spring_law, damper_law, "
+                        "actuator",
+                        force_types[type]);
+        yaml_node_t *dk = find_key(L, map, "drive");
+        if (dk && !find(L, map, "actuator"))
+            return fail(L, dk, "key 'drive' scales 'actuator', which is missing");
+    } else {
+        if (get_vec(L, map, "force", 3, 0, f.force) < 0 ||
+            get_vec(L, map, "torque", 3, 0, f.torque) < 0 ||
+            get_enum(L, map, "frame", 0, frames, &f.body_frame) < 0)
+            return -1;
+        if (!find(L, map, "force") && !find(L, map, "torque"))
+            return fail(L, map, "missing required key 'force' (or 'torque')");
+    }
+    yaml_node_t *drv = find(L, map, "drive");
+    if (drv && load_drive(L, drv, -1, 0, &f.drive, NULL, NULL) < 0) return -1;
+    char mname[RB_NAME_MAX];
+    int mirror;
+    if (get_mirror(L, map, K_FORCE, name, mname, &mirror) < 0) return -1;
+    if (mirror && type != RB_FORCE_POINT && check_mirror_ends(L, map, b[0], b[1]) < 0) return -1;
+
+    for (int copy = 0; copy <= mirror; copy++) {
+        rb_force *e = rb_spec_add_force(L->s, copy ? mname : name, type, b[0], b[1]);
+        if (!e) return oom(L, map);
+        e->bj = type == RB_FORCE_POINT ? RB_GROUND : b[1];
+        v3_copy(e->si, f.si);
+        v3_copy(e->sj, f.sj);
+        v3_copy(e->ai, f.ai);
+        v3_copy(e->aj, f.aj);
+        v3_copy(e->hi, f.hi);
+        v3_copy(e->hj, f.hj);
+        e->k = f.k;
+        e->c = f.c;
+        e->spring_law = f.spring_law;
+        e->damper_law = f.damper_law;
+        e->length0 = f.length0;
+        e->angle0 = f.angle0;
+        e->actuator = f.actuator;
+        v3_copy(e->force, f.force);
+        v3_copy(e->torque, f.torque);
+        e->body_frame = f.body_frame;
+        e->drive = f.drive;
+        e->src_line = line_of(map);
+        e->src_col = col_of(map);
+        if (!copy) continue;
+        e->bi = mirror_body(L, b[0]);
+        if (type != RB_FORCE_POINT) e->bj = mirror_body(L, b[1]);
+        double *vecs[] = {e->si, e->sj, e->ai, e->aj, e->hi, e->hj, e->force};
+        for (size_t v = 0; v < sizeof vecs / sizeof vecs[0]; v++)
+            mirror_vec(vecs[v]);
+        mirror_pseudo(e->torque);
+        if (type == RB_FORCE_RSDA) { /* angles about a mirrored axis change sign */
+            e->angle0 = -e->angle0;
+            e->actuator = -e->actuator;
+        }
+    }
+    return 0;
+}
+
+/* ---- top-level sections ---------------------------------------------------------------------- */
+
+static const char *const top_keys[] = {"model",  "integrator", "inputs", "mirror", "laws",
+                                       "bodies", "joints",     "forces", NULL};
+static const char *const model_keys[] = {"name",           "gravity",    "baumgarte",
+                                         "regularization", "drift_warn", NULL};
+static const char *const baumgarte_keys[] = {"alpha", "beta", NULL};
+static const char *const integ_keys[] = {"table",  "stages", "dt",   "substeps",
+                                         "safety", "rtol",   "atol", NULL};
+static const char *const mirror_keys[] = {"from", "to", NULL};
+
+/* A mapping section (NULL when absent or empty). */
+static int section_map(loader *L, const yaml_node_t *root, const char *key, const char *in,
+                       const char *const *keys, yaml_node_t **out)
+{
+    yaml_node_t *v = find(L, root, key);
+    *out = NULL;
+    snprintf(L->where, sizeof L->where, "%s: ", key);
+    if (!v || is_null(v)) return 0;
+    if (v->type != YAML_MAPPING_NODE)
+        return fail_raw(L, v, "key '%s': expected a mapping (got %s)", key, got(L, v));
+    *out = v;
+    return check_keys(L, v, in, keys);
+}
+
+static int load_model(loader *L, const yaml_node_t *root)
+{
+    yaml_node_t *m, *bv;
+    rb_spec *s = L->s;
+    const char *name = NULL;
+    if (section_map(L, root, "model", "in model", model_keys, &m) < 0) return -1;
+    if (!m) return 0;
+    if (get_name(L, m, "name", 0, &name) < 0 || get_vec(L, m, "gravity", 3, 0, s->gravity) < 0 ||
+        get_num(L, m, "regularization", 0, POSITIVE, &s->regularization) < 0 ||
+        get_num(L, m, "drift_warn", 0, POSITIVE, &s->drift_warn) < 0)
+        return -1;
+    if (name) snprintf(s->name, sizeof s->name, "%s", name);
+    if (!(bv = find(L, m, "baumgarte"))) return 0;
+    if (bv->type != YAML_MAPPING_NODE)
+        return fail(L, bv, "key 'baumgarte': expected a mapping {alpha: ..., beta: ...} (got %s)",
+                    got(L, bv));
+    if (check_keys(L, bv, "in baumgarte", baumgarte_keys) < 0 ||
+        get_num(L, bv, "alpha", 0, NONNEG, &s->baumgarte_alpha) < 0 ||
+        get_num(L, bv, "beta", 0, NONNEG, &s->baumgarte_beta) < 0)
+        return -1;
+    return 0;
+}
+
+static int load_integrator(loader *L, const yaml_node_t *root)
+{
+    yaml_node_t *m;
+    rb_integrator_opts *o = &L->s->integ;
+    const char *table = NULL;
+    if (section_map(L, root, "integrator", "in integrator", integ_keys, &m) < 0) return -1;
+    if (!m) return 0;
+    int r = get_name(L, m, "table", 0, &table);
+    if (r < 0) return -1;
+    if (r) snprintf(o->table, sizeof o->table, "%s", table);
+    if (get_count(L, m, "stages", &o->stages) < 0 || get_num(L, m, "dt", 0, POSITIVE, &o->dt) < 0 ||
+        get_count(L, m, "substeps", &o->substeps) < 0 ||
+        get_num(L, m, "safety", 0, POSITIVE, &o->safety) < 0 ||
+        get_num(L, m, "rtol", 0, POSITIVE, &o->rtol) < 0 ||
+        get_num(L, m, "atol", 0, POSITIVE, &o->atol) < 0)
+        return -1;
+    if (o->safety > 1.0)
+        return fail(L, find(L, m, "safety"), "key 'safety': expected a number in (0, 1] (got %s)",
+                    got(L, find(L, m, "safety")));
+    return 0;
+}
+
+static int load_mirror(loader *L, const yaml_node_t *root)
+{
+    yaml_node_t *m;
+    const char *from = L->from, *to = L->to;
+    if (section_map(L, root, "mirror", "in mirror", mirror_keys, &m) < 0) return -1;
+    if (!m) return 0;
+    if (get_name(L, m, "from", 0, &from) < 0 || get_name(L, m, "to", 0, &to) < 0) return -1;
+    if (!strcmp(from, to)) return fail(L, m, "'from' and 'to' must differ (both '%s')", from);
+    snprintf(L->from, sizeof L->from, "%s", from);
+    snprintf(L->to, sizeof L->to, "%s", to);
+    return 0;
+}
+
+/* A list section: each item passed to fn. */
+static int section_list(loader *L, const yaml_node_t *root, const char *key,
+                        int (*fn)(loader *, const yaml_node_t *, int))
+{
+    yaml_node_t *v = find(L, root, key);
+    L->where[0] = 0;
+    if (!v || is_null(v)) return 0;
+    if (v->type != YAML_SEQUENCE_NODE)
+        return fail(L, v, "key '%s': expected a list (got %s)", key, got(L, v));
+    for (int k = 0; k < seq_len(v); k++)
+        if (fn(L, seq_item(L, v, k), k) < 0) return -1;
+    L->where[0] = 0;
+    return 0;
+}
+
+static int load_input(loader *L, const yaml_node_t *n, int item)
+{
+    const char *name = NULL;
+    char label[48];
+    snprintf(label, sizeof label, "inputs, item %d", item + 1);
+    if (name_node(L, n, label, &name) < 0) return -1;
+    if (rb_spec_find_input(L->s, name) >= 0) return fail(L, n, "duplicate input name '%s'", name);
+    return rb_spec_add_input(L->s, name) < 0 ? oom(L, n) : 0;
+}
+
+static int load_all(loader *L, const yaml_node_t *root)
+{
+    if (root->type != YAML_MAPPING_NODE)
+        return fail_raw(L, root, "expected a mapping at the top level (got %s)", got(L, root));
+    if (check_keys(L, root, "at the top level", top_keys) < 0) return -1;
+    if (load_model(L, root) < 0 || load_integrator(L, root) < 0) return -1;
+    if (section_list(L, root, "inputs", load_input) < 0) return -1;
+    if (load_mirror(L, root) < 0) return -1;
+    if (section_list(L, root, "laws", load_law) < 0 ||
+        section_list(L, root, "bodies", load_body) < 0 ||
+        section_list(L, root, "joints", load_joint) < 0 ||
+        section_list(L, root, "forces", load_force) < 0)
+        return -1;
+    return 0;
+}
+
+/* ---- files ----------------------------------------------------------------------------------- */
+
+/* 1-based line and column of a byte offset (reader errors carry only the offset). */
+static void offset_to_mark(FILE *f, size_t offset, int *line, int *col)
+{
+    *line = 1, *col = 1;
+    if (fseek(f, 0, SEEK_SET) != 0) return;
+    for (size_t k = 0; k < offset; k++) {
+        int c = fgetc(f);
+        if (c == EOF) break;
+        if (c == '\n')
+            ++*line, *col = 1;
+        else
+            ++*col;
+    }
+}
+
+static void syntax_error(const yaml_parser_t *p, FILE *f, const char *path, rb_error *err)
+{
+    int line = (int)p->problem_mark.line + 1, col = (int)p->problem_mark.column + 1;
+    const char *problem = p->problem ? p->problem : "unknown problem";
+    switch (p->error) {
+    case YAML_MEMORY_ERROR:
+        rb_error_set(err, path, 0, 0, "out of memory while reading YAML");
+        break;
+    case YAML_READER_ERROR:
+        offset_to_mark(f, p->problem_offset, &line, &col);
+        if (p->problem_value >= 0)
+            rb_error_set(err, path, line, col, "YAML syntax error: %s (byte #x%02X)", problem,
+                         (unsigned)p->problem_value);
+        else
+            rb_error_set(err, path, line, col, "YAML syntax error: %s", problem);
+        break;
+    default:
+        if (p->context)
+            rb_error_set(err, path, line, col, "YAML syntax error: %s (%s at line %d, col %d)",
+                         problem, p->context, (int)p->context_mark.line + 1,
+                         (int)p->context_mark.column + 1);
+        else
+            rb_error_set(err, path, line, col, "YAML syntax error: %s", problem);
+    }
+}
+
+static rb_spec *build(const char *path, yaml_document_t *doc, rb_error *err)
+{
+    loader L = {.path = path, .err = err, .doc = doc, .from = "_l", .to = "_r"};
+    yaml_node_t *root = yaml_document_get_root_node(doc);
+    if (!root) {
+        rb_error_set(err, path, 1, 1,
+                     "empty model file (expected a mapping with bodies, joints, "
+                     "...)");
+        return NULL;
+    }
+    L.s = rb_spec_new();
+    if (!L.s) {
+        rb_error_set(err, path, 0, 0, "out of memory");
+        return NULL;
+    }
+    snprintf(L.s->source, sizeof L.s->source, "%s", path);
+    if (load_all(&L, root) < 0) {
+        rb_spec_free(L.s);
+        return NULL;
+    }
+    return L.s;
+}
+
+static rb_spec *load_file(const char *path, rb_error *err)
+{
+    struct stat st;
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        rb_error_set(err, path, 0, 0, "cannot open the model file: %s", strerror(errno));
+        return NULL;
+    }
+    if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
+        fclose(f);
+        rb_error_set(err, path, 0, 0, "cannot open the model file: it is a directory");
+        return NULL;
+    }
+    yaml_parser_t parser;
+    if (!yaml_parser_initialize(&parser)) {
+        fclose(f);
+        rb_error_set(err, path, 0, 0, "out of memory");
+        return NULL;
+    }
+    yaml_parser_set_input_file(&parser, f);
+    rb_spec *s = NULL;
+    yaml_document_t doc, next;
+    if (!yaml_parser_load(&parser, &doc)) { /* libyaml frees the partial document itself */
+        syntax_error(&parser, f, path, err);
+    } else {
+        if (!yaml_parser_load(&parser, &next)) {
+            syntax_error(&parser, f, path, err);
+        } else {
+            yaml_node_t *r2 = yaml_document_get_root_node(&next);
+            if (r2)
+                rb_error_set(err, path, line_of(r2), col_of(r2),
+                             "a model file holds one YAML document (found a second one)");
+            else
+                s = build(path, &doc, err);
+            yaml_document_delete(&next);
+        }
+        yaml_document_delete(&doc);
+    }
+    yaml_parser_delete(&parser);
+    fclose(f);
+    return s;
+}
+
+rb_spec *rb_spec_load(const char *path, rb_error *err)
+{
+    if (err) memset(err, 0, sizeof *err);
+    if (!path) {
+        rb_error_set(err, "", 0, 0, "no model file given");
+        return NULL;
+    }
+    /* Numbers are read with strtod: use the C locale whatever the caller set. */
+    locale_t c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
+    locale_t old = c ? uselocale(c) : (locale_t)0;
+    rb_spec *s = load_file(path, err);
+    if (c) {
+        uselocale(old);
+        freelocale(c);
+    }
+    return s;
+}
+
+rb_model *rb_model_load(const char *path, rb_error *err)
+{
+    rb_spec *s = rb_spec_load(path, err);
+    if (!s) return NULL;
+    rb_model *m = rb_model_compile(s, err);
+    rb_spec_free(s);
+    return m;
+}

@@ -1,0 +1,285 @@
+/* rtbush-run: load a model file, check its stable step, integrate it tick by tick with the
+ * fixed-step integrator and report what happened (timing, energy, bushing loads, drift).
+ * Optionally compares the end state with the variable-step reference integrator. */
+#include "rb.h"
+#include "rb_load.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: rtbush-run MODEL.yaml [options]\n"
+            "  --time T          simulated time in s (default 2)\n"
+            "  --table NAME      integrator table (overrides the model file)\n"
+            "  --dt H            tick length in s\n"
+            "  --substeps N|auto substeps per tick\n"
+            "  --stages S|auto   stages of a stabilized (rkc) table\n"
+            "  --csv FILE        write a time history (one row per tick)\n"
+            "  --reference       also integrate with the variable-step reference and compare\n"
+            "  --help            this text\n");
+}
+
+static int parse_double(const char *opt, const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v)) {
+        fprintf(stderr, "rtbush-run: %s expects a number (got '%s')\n", opt, s);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+static int parse_count(const char *opt, const char *s, int *out)
+{
+    if (!strcmp(s, "auto")) {
+        *out = 0;
+        return 0;
+    }
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end || v < 1 || v > 100000) {
+        fprintf(stderr, "rtbush-run: %s expects 'auto' or a positive integer (got '%s')\n", opt,
+                s);
+        return -1;
+    }
+    *out = (int)v;
+    return 0;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double pct(const double *sorted, int n, double p)
+{
+    if (n <= 0) return 0.0;
+    int k = (int)ceil(p * n) - 1;
+    return sorted[k < 0 ? 0 : (k >= n ? n - 1 : k)];
+}
+
+int main(int argc, char **argv)
+{
+    setvbuf(stdout, NULL, _IOLBF, 0);
+    const char *path = NULL, *csv = NULL, *table = NULL;
+    double tend = 2.0, dt = -1.0;
+    int substeps = -1, stages = -1, reference = 0;
+    for (int k = 1; k < argc; k++) {
+        const char *a = argv[k];
+        int more = k + 1 < argc;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--reference")) {
+            reference = 1;
+        } else if (a[0] == '-' && a[1] == '-' && !more) {
+            fprintf(stderr, "rtbush-run: option %s needs a value\n", a);
+            return 2;
+        } else if (!strcmp(a, "--time")) {
+            if (parse_double(a, argv[++k], &tend) || tend <= 0) return 2;
+        } else if (!strcmp(a, "--dt")) {
+            if (parse_double(a, argv[++k], &dt) || dt <= 0) return 2;
+        } else if (!strcmp(a, "--table")) {
+            table = argv[++k];
+        } else if (!strcmp(a, "--substeps")) {
+            if (parse_count(a, argv[++k], &substeps)) return 2;
+        } else if (!strcmp(a, "--stages")) {
+            if (parse_count(a, argv[++k], &stages)) return 2;
+        } else if (!strcmp(a, "--csv")) {
+            csv = argv[++k];
+        } else if (a[0] == '-') {
+            fprintf(stderr, "rtbush-run: unknown option '%s' (see --help)\n", a);
+            return 2;
+        } else if (!path) {
+            path = a;
+        } else {
+            fprintf(stderr, "rtbush-run: one model file only (got '%s' and '%s')\n", path, a);
+            return 2;
+        }
+    }
+    if (!path) {
+        usage(stderr);
+        return 2;
+    }
+
+    rb_error err;
+    char buf[1024];
+    rb_spec *s = rb_spec_load(path, &err);
+    if (!s) {
+        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
+        return 1;
+    }
+    if (table) snprintf(s->integ.table, sizeof s->integ.table, "%s", table);
+    if (dt > 0) s->integ.dt = dt;
+    if (substeps >= 0) s->integ.substeps = substeps;
+    if (stages >= 0) s->integ.stages = stages;
+    rb_model *m = rb_model_compile(s, &err);
+    rb_spec_free(s);
+    if (!m) {
+        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
+        return 1;
+    }
+    rb_data *d = rb_data_make(m);
+    if (!d) {
+        fprintf(stderr, "rtbush-run: out of memory\n");
+        return 1;
+    }
+    printf("model %s: %d bodies, %d joints (%d constraint rows, %d bushings), %d force "
+           "elements, %d laws\n",
+           path, m->nbody, m->njoint, m->nconstr, m->nbushing, m->nforce, m->nlaw);
+    if (m->nconstr > 0) {
+        int it = rb_assemble(m, d, 1e-10, 20);
+        if (it < 0) {
+            fprintf(stderr, "%s: assembly failed: the constraints cannot be satisfied from the "
+                            "initial pose\n",
+                    path);
+            return 1;
+        }
+        printf("assembly: %d Newton iterations, |Phi| < 1e-10\n", it);
+    }
+
+    rb_stability st;
+    if (rb_stable_step(m, d, &st) == 0)
+        printf("stable step: spectral radius %.4g 1/s, table '%s' real interval %.3f, "
+               "largest stable step %.4g s\n",
+               st.rho, m->integ.table, st.interval, st.h_stable);
+    if (rb_integrator_init(m, d, &err)) {
+        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
+        return 1;
+    }
+    rb_stability chosen;
+    rb_integrator_chosen(d, &chosen);
+    printf("integrator: table %s, stages %d, tick %.4g s in %d substeps\n", m->integ.table,
+           chosen.stages, m->integ.dt, chosen.substeps);
+
+    FILE *out = NULL;
+    if (csv) {
+        out = fopen(csv, "w");
+        if (!out) {
+            fprintf(stderr, "rtbush-run: cannot write '%s': %s\n", csv, strerror(errno));
+            return 1;
+        }
+        fprintf(out, "t");
+        for (int b = 0; b < m->nbody; b++)
+            fprintf(out, ",%s.x,%s.y,%s.z", m->body[b].name, m->body[b].name, m->body[b].name);
+        for (int j = 0; j < m->njoint; j++)
+            if (m->joint[j].model == RB_BUSHING)
+                fprintf(out, ",%s.radial,%s.axial,%s.tilt,%s.force", m->joint[j].name,
+                        m->joint[j].name, m->joint[j].name, m->joint[j].name);
+        fprintf(out, "\n");
+    }
+
+    rb_energy_t e0, e1;
+    rb_energy(m, d, &e0);
+    int nt = (int)ceil(tend / m->integ.dt - 1e-9);
+    double *tick = malloc(sizeof(double) * (size_t)(nt > 0 ? nt : 1));
+    double *peak = calloc((size_t)m->nbushing + 1, sizeof(double));
+    double *ysave = malloc(sizeof(double) * (size_t)m->ny);
+    memcpy(ysave, d->y, sizeof(double) * (size_t)m->ny);
+    long rhs0 = d->nrhs;
+    int fault = 0, done = 0;
+    double wall0 = now_s();
+    for (int k = 0; k < nt; k++) {
+        double t0 = now_s();
+        int rc = rb_step(m, d, m->integ.dt, 0);
+        tick[k] = now_s() - t0;
+        done = k + 1;
+        if (rc) {
+            fprintf(stderr, "step fault %d at t = %.4f s\n", rc, d->t);
+            fault = rc;
+            break;
+        }
+        for (int b = 0; b < m->nbushing; b++) {
+            double f = sqrt(d->bushing[b].force[0] * d->bushing[b].force[0] +
+                            d->bushing[b].force[1] * d->bushing[b].force[1] +
+                            d->bushing[b].force[2] * d->bushing[b].force[2]);
+            if (f > peak[b]) peak[b] = f;
+        }
+        if (out) {
+            fprintf(out, "%.6f", d->t);
+            for (int b = 0; b < m->nbody; b++)
+                fprintf(out, ",%.9g,%.9g,%.9g", d->y[7 * b], d->y[7 * b + 1], d->y[7 * b + 2]);
+            for (int b = 0; b < m->nbushing; b++) {
+                const rb_bushing_out *o = &d->bushing[b];
+                fprintf(out, ",%.9g,%.9g,%.9g,%.9g", o->radial, o->axial, o->tilt,
+                        sqrt(o->force[0] * o->force[0] + o->force[1] * o->force[1] +
+                             o->force[2] * o->force[2]));
+            }
+            fprintf(out, "\n");
+        }
+    }
+    double wall = now_s() - wall0;
+    if (out) fclose(out);
+    rb_energy(m, d, &e1);
+    qsort(tick, (size_t)done, sizeof(double), cmp_double);
+    printf("ran %.3f s of simulated time in %d ticks: %.1f rhs per tick, real-time factor %.1f\n",
+           d->t, done, done ? (double)(d->nrhs - rhs0) / done : 0.0, wall > 0 ? d->t / wall : 0);
+    printf("tick compute: median %.1f us, p99 %.1f us, max %.1f us (budget %.0f us)\n",
+           1e6 * pct(tick, done, 0.5), 1e6 * pct(tick, done, 0.99), 1e6 * pct(tick, done, 1.0),
+           1e6 * m->integ.dt);
+    printf("energy: start %.6g J, end %.6g J (kinetic %.4g, gravity %.4g, elastic %.4g)\n",
+           e0.kinetic + e0.gravity + e0.elastic, e1.kinetic + e1.gravity + e1.elastic,
+           e1.kinetic, e1.gravity, e1.elastic);
+    for (int j = 0; j < m->njoint; j++) {
+        const rb_joint *jt = &m->joint[j];
+        if (jt->model != RB_BUSHING) continue;
+        const rb_bushing_out *o = &d->bushing[jt->bushing];
+        printf("bushing %-12s radial %.4g mm, axial %.4g mm, tilt %.4g deg; |force| %.4g N, "
+               "peak %.4g N\n",
+               jt->name, 1e3 * o->radial, 1e3 * o->axial, o->tilt * 180.0 / M_PI,
+               sqrt(o->force[0] * o->force[0] + o->force[1] * o->force[1] +
+                    o->force[2] * o->force[2]),
+               peak[jt->bushing]);
+    }
+    if (m->nconstr) printf("constraint drift: max |Phi| %.3g\n", d->max_drift);
+    long nw = 0;
+    for (int w = 0; w < RB_WARN_COUNT; w++) nw += d->warning[w];
+    printf("warnings: %ld (non-finite %ld, drift %ld, solve %ld, table range %ld, integrator "
+           "%ld)\n",
+           nw, d->warning[RB_WARN_NONFINITE], d->warning[RB_WARN_CONSTRAINT_DRIFT],
+           d->warning[RB_WARN_SOLVE], d->warning[RB_WARN_LAW_RANGE],
+           d->warning[RB_WARN_INTEGRATOR]);
+
+    if (reference && !fault) {
+        rb_data *r = rb_data_make(m);
+        memcpy(r->y, ysave, sizeof(double) * (size_t)m->ny);
+        double w0 = now_s();
+        int rc = rb_reference_integrate(m, r, d->t, m->integ.rtol, m->integ.atol);
+        double dev = 0.0;
+        for (int b = 0; b < m->nbody; b++)
+            for (int q = 0; q < 3; q++) {
+                double e = fabs(r->y[7 * b + q] - d->y[7 * b + q]);
+                if (e > dev) dev = e;
+            }
+        printf("reference (variable step, rtol %.0e): rc %d, %.2f s wall; max position "
+               "difference of the fixed-step run %.3g m\n",
+               m->integ.rtol, rc, now_s() - w0, dev);
+        rb_data_free(r);
+    }
+    free(tick), free(peak), free(ysave);
+    rb_data_free(d);
+    rb_model_free(m);
+    return fault ? 3 : 0;
+}

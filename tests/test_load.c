@@ -1,0 +1,927 @@
+/* test_load.c: the YAML model loader (server/load/load.c).
+ *
+ * Numbers parsed from the file are compared exactly: strtod and the C compiler both round a
+ * decimal literal to the nearest double, so "1.976" in YAML and 1.976 here are the same value.
+ * Values the loader computes (e0 from e, unit axes, carried references) are compared to the
+ * formula within TOL = 1e-14, a few ulps of the O(1) results.
+ *
+ * Every error snippet asserts the exact line:col and a piece of the message. Snippets are
+ * written to a temporary file; fixtures live in tests/data/load/. The source tree is found
+ * through RB_SOURCE_DIR (set by ctest), else the current directory.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "rb_load.h"
+#include "rb_math.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define TOL 1e-14
+
+#define ASSERT_NEAR(a, b, tol)                                                                     \
+    do {                                                                                           \
+        double a_ = (a), b_ = (b);                                                                 \
+        if (!(fabs(a_ - b_) <= (tol))) {                                                           \
+            print_error("%s = %.17g, expected %.17g (tol %g)\n", #a, a_, b_, (double)(tol));       \
+            fail();                                                                                \
+        }                                                                                          \
+    } while (0)
+#define ASSERT_VEC(v, x, y, z, tol)                                                                \
+    do {                                                                                           \
+        ASSERT_NEAR((v)[0], x, tol);                                                               \
+        ASSERT_NEAR((v)[1], y, tol);                                                               \
+        ASSERT_NEAR((v)[2], z, tol);                                                               \
+    } while (0)
+
+static const char *source_path(const char *rel, char *buf, size_t n)
+{
+    const char *dir = getenv("RB_SOURCE_DIR");
+    snprintf(buf, n, "%s/%s", dir && *dir ? dir : ".", rel);
+    return buf;
+}
+
+static rb_spec *load_fixture(const char *rel)
+{
+    char path[512], msg[1024];
+    rb_error err;
+    rb_spec *s = rb_spec_load(source_path(rel, path, sizeof path), &err);
+    if (!s) print_error("%s\n", rb_error_str(&err, msg, sizeof msg));
+    assert_non_null(s);
+    return s;
+}
+
+/* ---- snippets in temporary files ------------------------------------------------------------- */
+
+static char tmp_path[64];
+
+static rb_spec *load_text(const char *yaml, rb_error *err)
+{
+    snprintf(tmp_path, sizeof tmp_path, "/tmp/rb_test_load_XXXXXX");
+    int fd = mkstemp(tmp_path);
+    assert_true(fd >= 0);
+    size_t n = strlen(yaml);
+    assert_true(write(fd, yaml, n) == (ssize_t)n);
+    close(fd);
+    rb_spec *s = rb_spec_load(tmp_path, err);
+    unlink(tmp_path);
+    return s;
+}
+
+#define EXPECT_ERROR(yaml, line, col, substr) expect_error(yaml, line, col, substr, __LINE__)
+static void expect_error(const char *yaml, int line, int col, const char *substr, int at)
+{
+    rb_error err;
+    char msg[1024];
+    rb_spec *s = load_text(yaml, &err);
+    int ok = !s && err.line == line && err.col == col && strstr(err.msg, substr) &&
+             !strcmp(err.file, tmp_path);
+    if (!ok)
+        print_error("test_load.c:%d: expected %d:%d \"%s\"\n  got %s\n", at, line, col, substr,
+                    s ? "a spec (no error)" : rb_error_str(&err, msg, sizeof msg));
+    rb_spec_free(s);
+    assert_true(ok);
+}
+
+static rb_spec *expect_ok(const char *yaml)
+{
+    rb_error err;
+    char msg[1024];
+    rb_spec *s = load_text(yaml, &err);
+    if (!s) print_error("%s\n", rb_error_str(&err, msg, sizeof msg));
+    assert_non_null(s);
+    return s;
+}
+
+/* A valid body, 4 lines: later lines of a snippet start at line 5. */
+#define BODY                                                                                       \
+    "bodies:\n"                                                                                    \
+    "  - name: arm_l\n"                                                                            \
+    "    mass: 2\n"                                                                                \
+    "    inertia: [1, 1, 1]\n"
+
+/* ---- valid files ----------------------------------------------------------------------------- */
+
+static void test_pendulum_numbers(void **state)
+{
+    (void)state;
+    char path[512];
+    rb_spec *s = load_fixture("config/models/pendulum.yaml");
+    assert_string_equal(s->source, source_path("config/models/pendulum.yaml", path, sizeof path));
+    assert_int_equal(s->nbody, 1);
+    assert_int_equal(s->njoint, 1);
+    assert_int_equal(s->nforce, 0);
+    assert_int_equal(s->nlaw, 0);
+    assert_int_equal(s->ninput, 0);
+
+    assert_true(s->gravity[0] == 0 && s->gravity[1] == 0 && s->gravity[2] == -9.81);
+    assert_true(s->baumgarte_alpha == 10 && s->baumgarte_beta == 10);
+    assert_true(s->regularization == 1e-10);
+    assert_true(s->drift_warn == 1e-3);
+    assert_string_equal(s->integ.table, "zonneveld_5_3_4");
+    assert_int_equal(s->integ.stages, 0);   /* auto */
+    assert_int_equal(s->integ.substeps, 0); /* auto */
+    assert_true(s->integ.dt == 0.001);
+    assert_true(s->integ.safety == 0.8);
+    assert_true(s->integ.rtol == 1e-8 && s->integ.atol == 1e-10);
+
+    const rb_body *b = &s->body[0];
+    assert_string_equal(b->name, "rod");
+    assert_true(b->mass == 1.0);
+    const double J[9] = {0.0208333, 0, 0, 0, 0.0208333, 0, 0, 0, 5.0e-5};
+    for (int k = 0; k < 9; k++)
+        assert_true(b->inertia[k] == J[k]);
+    assert_true(b->r0[0] == -0.11985638 && b->r0[1] == 0 && b->r0[2] == -0.21939564);
+    /* axis-angle: p = (cos(a/2), sin(a/2) u), a = 0.5 rad about +y */
+    ASSERT_NEAR(b->p0[0], cos(0.25), TOL);
+    ASSERT_NEAR(b->p0[1], 0.0, TOL);
+    ASSERT_NEAR(b->p0[2], sin(0.25), TOL);
+    ASSERT_NEAR(b->p0[3], 0.0, TOL);
+    ASSERT_VEC(b->v0, 0, 0, 0, 0);
+    ASSERT_VEC(b->w0, 0, 0, 0, 0);
+    assert_int_equal(b->src_line, 24);
+    assert_int_equal(b->src_col, 5);
+
+    const rb_joint *j = &s->joint[0];
+    assert_string_equal(j->name, "pivot");
+    assert_int_equal(j->type, RB_JOINT_REVOLUTE);
+    assert_int_equal(j->model, RB_IDEAL);
+    assert_int_equal(j->bi, RB_GROUND);
+    assert_int_equal(j->bj, 0);
+    ASSERT_VEC(j->si, 0, 0, 0, 0);
+    ASSERT_VEC(j->sj, 0, 0, 0.25, 0);
+    ASSERT_VEC(j->ai, 0, 1, 0, 0);
+    ASSERT_VEC(j->aj, 0, 1, 0, 0);
+    /* no refs: h_i = x (least aligned with y); h_j = A_rod^T x = (cos 0.5, 0, sin 0.5) */
+    ASSERT_VEC(j->hi, 1, 0, 0, TOL);
+    ASSERT_VEC(j->hj, cos(0.5), 0, sin(0.5), TOL);
+    assert_true(j->length == -1.0);
+    assert_int_equal(j->drive.kind, RB_DRIVE_NONE);
+    for (int k = 0; k < RB_DIR_COUNT; k++)
+        assert_int_equal(j->law[k], -1);
+    assert_int_equal(j->src_line, 31);
+    assert_int_equal(j->src_col, 5);
+    rb_spec_free(s);
+}
+
+static void test_pendulum_model_load(void **state)
+{
+    (void)state;
+    char path[512], msg[1024];
+    rb_error err;
+    rb_model *m =
+        rb_model_load(source_path("config/models/pendulum.yaml", path, sizeof path), &err);
+    if (!m) print_error("%s\n", rb_error_str(&err, msg, sizeof msg));
+    assert_non_null(m);
+    assert_int_equal(m->nbody, 1);
+    assert_int_equal(m->njoint, 1);
+    assert_int_equal(m->nconstr, 5); /* a revolute joint removes 5 of 6 freedoms */
+    assert_int_equal(rb_model_find_joint(m, "pivot"), 0);
+    rb_model_free(m);
+}
+
+/* A compile error comes back as the compiler filled it: the body's own line:col. */
+static void test_model_load_compile_error(void **state)
+{
+    (void)state;
+    rb_error err;
+    snprintf(tmp_path, sizeof tmp_path, "/tmp/rb_test_load_XXXXXX");
+    int fd = mkstemp(tmp_path);
+    assert_true(fd >= 0);
+    const char *yaml = "bodies:\n"
+                       "  - name: bad\n"
+                       "    mass: 1\n"
+                       "    inertia: [1, 1, 1, 2, 0, 0]\n"; /* Ixy = 2 > sqrt(Ixx Iyy): not SPD */
+    assert_true(write(fd, yaml, strlen(yaml)) == (ssize_t)strlen(yaml));
+    close(fd);
+    rb_model *m = rb_model_load(tmp_path, &err);
+    unlink(tmp_path);
+    assert_null(m);
+    assert_string_equal(err.file, tmp_path);
+    assert_int_equal(err.line, 2);
+    assert_int_equal(err.col, 5);
+    assert_non_null(strstr(err.msg, "positive definite"));
+}
+
+static void test_number_forms(void **state)
+{
+    (void)state;
+    /* hex is not a decimal number */
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: a\n"
+                 "    mass: 2\n"
+                 "    inertia: [1, 1, 1]\n"
+                 "    velocity: [3, 0x0, 0]\n",
+                 5, 19, "key 'velocity', item 2: expected a number (got '0x0')");
+    /* ints, floats and exponent forms pass */
+    rb_spec *s = expect_ok("bodies:\n"
+                           "  - name: a\n"
+                           "    mass: +2\n"
+                           "    inertia: [.5, 5., 1E0]\n"
+                           "    position: [-0, 1e-3, -2.5E+2]\n");
+    assert_true(s->body[0].mass == 2.0);
+    assert_true(s->body[0].inertia[0] == 0.5 && s->body[0].inertia[4] == 5.0 &&
+                s->body[0].inertia[8] == 1.0);
+    assert_true(s->body[0].r0[0] == 0.0 && s->body[0].r0[1] == 1e-3 && s->body[0].r0[2] == -250.0);
+    rb_spec_free(s);
+}
+
+static void test_orientation_forms(void **state)
+{
+    (void)state;
+    rb_spec *s = expect_ok(
+        "bodies:\n"
+        "  - {name: a, mass: 1, inertia: [1, 1, 1], orientation: {e: [0.1, -0.2, 0.3]}}\n"
+        "  - {name: b, mass: 1, inertia: [1, 1, 1], orientation: {euler: [0.5, 0.5, 0.5, 0.5]}}\n"
+        "  - {name: c, mass: 1, inertia: [1, 1, 1], orientation: {axis: [0, 0, 2], angle_deg: "
+        "90}}\n"
+        "  - {name: d, mass: 1, inertia: [1, 1, 1]}\n");
+    ASSERT_NEAR(s->body[0].p0[0], sqrt(1 - 0.01 - 0.04 - 0.09), TOL); /* e0 = +sqrt(1 - |e|^2) */
+    assert_true(s->body[0].p0[1] == 0.1 && s->body[0].p0[2] == -0.2 && s->body[0].p0[3] == 0.3);
+    for (int k = 0; k < 4; k++)
+        assert_true(s->body[1].p0[k] == 0.5);
+    ASSERT_NEAR(s->body[2].p0[0], sqrt(0.5), TOL); /* 90 deg about z */
+    ASSERT_VEC(s->body[2].p0 + 1, 0, 0, sqrt(0.5), TOL);
+    assert_true(s->body[3].p0[0] == 1 && s->body[3].p0[1] == 0 && s->body[3].p0[2] == 0 &&
+                s->body[3].p0[3] == 0);
+    rb_spec_free(s);
+}
+
+/* ---- mirroring (S = diag(1, -1, 1), paper-data.md section 3) --------------------------------- */
+
+static void test_mirror_bodies(void **state)
+{
+    (void)state;
+    rb_spec *s = load_fixture("tests/data/load/mirror.yaml");
+    assert_int_equal(s->nbody, 5);
+    const char *names[] = {"chassis", "knuckle_l", "knuckle_r", "arm_l", "arm_r"};
+    for (int k = 0; k < 5; k++)
+        assert_string_equal(s->body[k].name, names[k]);
+    const rb_body *l = &s->body[1], *r = &s->body[2];
+
+    assert_true(r->mass == 8.897);
+    ASSERT_VEC(l->r0, 1.0092, -0.6138, -0.1071, 0);
+    ASSERT_VEC(r->r0, 1.0092, 0.6138, -0.1071, 0);
+    /* e-form: e0 = +sqrt(1 - |e|^2); mirrored (e0, -e1, e2, -e3) */
+    double e0 = sqrt(1 - 0.0443 * 0.0443 - 0.0436 * 0.0436 - 0.0019 * 0.0019);
+    ASSERT_NEAR(l->p0[0], e0, TOL);
+    assert_true(l->p0[1] == -0.0443 && l->p0[2] == -0.0436 && l->p0[3] == -0.0019);
+    ASSERT_NEAR(r->p0[0], e0, TOL);
+    assert_true(r->p0[1] == 0.0443 && r->p0[2] == -0.0436 && r->p0[3] == 0.0019);
+    /* J -> S J S: Ixy and Iyz flip, Ixz stays */
+    const double Jl[9] = {0.158, 0.001, 0.002, 0.001, 0.155, 0.003, 0.002, 0.003, 0.048};
+    const double Jr[9] = {0.158, -0.001, 0.002, -0.001, 0.155, -0.003, 0.002, -0.003, 0.048};
+    for (int k = 0; k < 9; k++) {
+        assert_true(l->inertia[k] == Jl[k]);
+        assert_true(r->inertia[k] == Jr[k]);
+    }
+    ASSERT_VEC(r->v0, 25, -0.5, -0.2, 0);  /* world velocity: S v */
+    ASSERT_VEC(r->w0, -0.1, 0.2, -0.3, 0); /* pseudo-vector: (-wx, wy, -wz) */
+    assert_int_equal(r->src_line, 25);     /* the copy points at its original */
+    assert_int_equal(r->src_col, 5);
+    /* A' = S A S holds for the parameters above: check one entry of the rotation matrices. */
+    double Al[9], Ar[9];
+    quat_to_mat(Al, l->p0);
+    quat_to_mat(Ar, r->p0);
+    static const double sg[3] = {1, -1, 1};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            ASSERT_NEAR(Ar[3 * i + j], sg[i] * sg[j] * Al[3 * i + j], TOL);
+    rb_spec_free(s);
+}
+
+static void test_mirror_joints(void **state)
+{
+    (void)state;
+    rb_spec *s = load_fixture("tests/data/load/mirror.yaml");
+    assert_int_equal(s->njoint, 6);
+    const char *names[] = {"j5_l", "j5_r", "kingpin_l", "kingpin_r", "tierod_l", "tierod_r"};
+    for (int k = 0; k < 6; k++)
+        assert_string_equal(s->joint[k].name, names[k]);
+
+    /* bushing revolute: axis from q (Q - P = (0.231, 0, 0)); copy on chassis and arm_r */
+    const rb_joint *l = &s->joint[0], *r = &s->joint[1];
+    assert_int_equal(l->model, RB_BUSHING);
+    assert_int_equal(l->bi, 0);
+    assert_int_equal(l->bj, 3);
+    assert_int_equal(r->bi, 0); /* chassis: no chassis_r, same body */
+    assert_int_equal(r->bj, 4); /* arm_r */
+    ASSERT_VEC(r->si, 0.8628, 0.3423, -0.2200, 0);
+    ASSERT_VEC(r->sj, -0.1187, -0.1368, 0.0, 0);
+    ASSERT_VEC(l->ai, 1, 0, 0, TOL);
+    ASSERT_VEC(r->ai, 1, 0, 0, TOL);
+    ASSERT_VEC(r->aj, 1, 0, 0, TOL);
+    double n = sqrt(1.04); /* ref_i (0, 0.2, 1) is already perpendicular to x */
+    ASSERT_VEC(l->hi, 0, 0.2 / n, 1 / n, TOL);
+    ASSERT_VEC(l->hj, 0, 0.2 / n, 1 / n, TOL); /* carried: both frames are the identity */
+    ASSERT_VEC(r->hi, 0, -0.2 / n, 1 / n, TOL);
+    ASSERT_VEC(r->hj, 0, -0.2 / n, 1 / n, TOL);
+    for (int k = 0; k < RB_DIR_COUNT; k++)
+        assert_int_equal(r->law[k], l->law[k]); /* same laws */
+    assert_int_equal(l->law[RB_DIR_RADIAL], 0);
+    assert_int_equal(l->law[RB_DIR_AXIAL], 3); /* inline: "j5_l.axial" */
+    assert_int_equal(l->law[RB_DIR_TILT], 1);
+    assert_int_equal(l->law[RB_DIR_TORSION], -1);
+    assert_int_equal(r->src_line, 40);
+
+    /* revolute with an angle drive: axis normalised; drive values turn the other way */
+    l = &s->joint[2], r = &s->joint[3];
+    assert_int_equal(r->bj, 2); /* knuckle_r */
+    ASSERT_VEC(l->ai, 0, 0, 1, 0);
+    ASSERT_VEC(r->ai, 0, 0, 1, 0);
+    assert_int_equal(l->drive_target, RB_DRIVE_ANGLE);
+    assert_int_equal(l->drive.kind, RB_DRIVE_SINE);
+    assert_true(l->drive.a[0] == 0.01 && l->drive.a[1] == 0.1 && l->drive.a[2] == 5 &&
+                l->drive.a[3] == 0.2);
+    assert_true(r->drive.a[0] == -0.01 && r->drive.a[1] == -0.1 && r->drive.a[2] == 5 &&
+                r->drive.a[3] == 0.2);
+    /* no refs: h_i = x; h_j = A_knuckle^T A_chassis h_i made perpendicular to a_j */
+    ASSERT_VEC(l->hi, 1, 0, 0, TOL);
+    double A[9], h[3];
+    quat_to_mat(A, s->body[1].p0);
+    m3_tmulv(h, A, l->hi);
+    v3_axpy(h, -v3_dot(h, l->aj), l->aj);
+    v3_normalize(h);
+    ASSERT_VEC(l->hj, h[0], h[1], h[2], TOL);
+    ASSERT_VEC(r->hi, 1, 0, 0, TOL);
+    ASSERT_VEC(r->hj, h[0], -h[1], h[2], TOL);
+
+    /* distance joint with a point drive following an input */
+    l = &s->joint[4], r = &s->joint[5];
+    assert_int_equal(l->type, RB_JOINT_DISTANCE);
+    assert_true(l->length == -1.0 && r->length == -1.0);
+    assert_int_equal(r->bj, 2);
+    assert_int_equal(l->drive.kind, RB_DRIVE_INPUT);
+    assert_int_equal(r->drive.channel, 0);
+    assert_int_equal(r->drive_target, RB_DRIVE_POINT);
+    ASSERT_VEC(l->drive_dir, 0, 1, 0, 0);
+    ASSERT_VEC(r->drive_dir, 0, -1, 0, 0);
+    ASSERT_VEC(r->si, 0.858, 0.250, -0.120, 0);
+    ASSERT_VEC(r->sj, -0.1570, -0.0320, -0.0568, 0);
+    rb_spec_free(s);
+}
+
+static void test_mirror_forces(void **state)
+{
+    (void)state;
+    rb_spec *s = load_fixture("tests/data/load/mirror.yaml");
+    assert_int_equal(s->nforce, 7);
+    const char *names[] = {"spring1_l",  "spring1_r",  "bar_l",       "bar_r",
+                           "traction_l", "traction_r", "chassis_load"};
+    for (int k = 0; k < 7; k++)
+        assert_string_equal(s->force[k].name, names[k]);
+
+    const rb_force *l = &s->force[0], *r = &s->force[1];
+    assert_int_equal(r->type, RB_FORCE_TSDA);
+    assert_int_equal(r->bi, 2);
+    assert_int_equal(r->bj, 0);
+    ASSERT_VEC(r->si, -0.029, -0.071, 0.213, 0);
+    ASSERT_VEC(r->sj, 0.9363, 0.4970, 0.3980, 0);
+    assert_true(r->k == 59190 && r->c == 7919 && r->length0 == 0.33);
+    assert_int_equal(l->damper_law, 2);
+    assert_int_equal(r->damper_law, 2);
+    assert_int_equal(r->spring_law, -1);
+
+    /* rsda: angle0 and actuator are measured about the mirrored axis, so they change sign */
+    l = &s->force[2], r = &s->force[3];
+    assert_int_equal(r->bj, 4);
+    ASSERT_VEC(r->ai, 1, 0, 0, 0);
+    ASSERT_VEC(r->hi, 0, 0, 1, 0);
+    ASSERT_VEC(r->hj, 0, 0, 1, 0);
+    assert_true(l->k == 2000 && r->k == 2000);
+    assert_true(l->angle0 == 0.05 && r->angle0 == -0.05);
+    assert_true(l->actuator == 3 && r->actuator == -3);
+    assert_int_equal(l->spring_law, 4); /* inline: "bar_l.spring" */
+    assert_int_equal(r->spring_law, 4);
+    assert_int_equal(r->drive.kind, RB_DRIVE_RAMP);
+    assert_true(r->drive.a[0] == 1 && r->drive.a[1] == -2);
+
+    /* point load in body frame: force a vector, torque a pseudo-vector */
+    l = &s->force[4], r = &s->force[5];
+    assert_int_equal(l->bi, 1);
+    assert_int_equal(r->bi, 2);
+    assert_int_equal(r->bj, RB_GROUND);
+    assert_int_equal(r->body_frame, 1);
+    ASSERT_VEC(r->si, 0.01, 0.02, 0.03, 0);
+    ASSERT_VEC(l->force, 3, 4, 5, 0);
+    ASSERT_VEC(r->force, 3, -4, 5, 0);
+    ASSERT_VEC(l->torque, 1, 15, 2, 0);
+    ASSERT_VEC(r->torque, -1, 15, -2, 0);
+
+    l = &s->force[6];
+    assert_int_equal(l->bi, 0);
+    assert_int_equal(l->body_frame, 0);
+    ASSERT_VEC(l->si, 0, 0, 0, 0);
+    ASSERT_VEC(l->force, 0, 0, -100, 0);
+    assert_int_equal(l->src_line, 103);
+    rb_spec_free(s);
+}
+
+/* ---- laws ------------------------------------------------------------------------------------ */
+
+static void test_laws_shared_and_inline(void **state)
+{
+    (void)state;
+    rb_spec *s = load_fixture("tests/data/load/mirror.yaml");
+    assert_int_equal(s->nlaw, 5);
+    const rb_law *l = &s->law[0];
+    assert_string_equal(l->name, "radial_rb");
+    assert_int_equal(l->kind, RB_LAW_LINEAR);
+    assert_true(l->k == 1.5e6);
+    assert_int_equal(l->damping, RB_DAMP_PROPORTIONAL);
+    assert_true(l->damp == 0.01 && l->gap == 0);
+    assert_int_equal(l->src_line, 7);
+
+    l = &s->law[2];
+    assert_string_equal(l->name, "stop");
+    assert_int_equal(l->kind, RB_LAW_POLY);
+    assert_int_equal(l->ncoef, 3);
+    assert_true(l->coef[0] == 0 && l->coef[1] == 1e5 && l->coef[2] == -2.5e6);
+    assert_int_equal(l->damping, RB_DAMP_CONSTANT);
+    assert_true(l->damp == 120);
+
+    l = &s->law[3];
+    assert_string_equal(l->name, "j5_l.axial");
+    assert_int_equal(l->kind, RB_LAW_LINEAR);
+    assert_true(l->k == 3.0e5 && l->damp == 0.01);
+    assert_int_equal(l->src_line, 51);
+    assert_int_equal(l->src_col, 14);
+
+    l = &s->law[4];
+    assert_string_equal(l->name, "bar_l.spring");
+    assert_int_equal(l->kind, RB_LAW_PWL);
+    assert_int_equal(l->npts, 3);
+    assert_true(l->x[0] == -0.1 && l->x[1] == 0 && l->x[2] == 0.1);
+    assert_true(l->y[0] == -50 && l->y[1] == 0 && l->y[2] == 80);
+    assert_int_equal(l->src_line, 92);
+    assert_int_equal(l->src_col, 17);
+    assert_int_equal(l->damping, RB_DAMP_PROPORTIONAL); /* default: none (b = 0) */
+    assert_true(l->damp == 0);
+    rb_spec_free(s);
+}
+
+static void test_pchip_table(void **state)
+{
+    (void)state;
+    rb_spec *s = load_fixture("tests/data/load/mirror.yaml");
+    const rb_law *l = &s->law[1];
+    assert_string_equal(l->name, "tilt_rb");
+    assert_int_equal(l->kind, RB_LAW_PCHIP);
+    assert_int_equal(l->npts, 3);
+    const double x[3] = {0, 0.01, 0.05}, y[3] = {0, 2.1, 14.0};
+    for (int k = 0; k < 3; k++)
+        assert_true(l->x[k] == x[k] && l->y[k] == y[k]);
+    assert_true(l->gap == 0.001);
+    assert_null(l->slope); /* computed by rb_law_prepare at compile */
+    rb_spec_free(s);
+}
+
+/* ---- error paths ----------------------------------------------------------------------------- */
+
+static void test_error_syntax(void **state)
+{
+    (void)state;
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: a\n"
+                 "    mass: 1\n"
+                 "   inertia: [1, 1, 1]\n",
+                 4, 4, "YAML syntax error: did not find expected '-' indicator");
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: a\n"
+                 "    mass: [1, 2\n"
+                 "    inertia: [1, 1, 1]\n",
+                 4, 12,
+                 "did not find expected ',' or ']' (while parsing a flow sequence at line 3");
+    /* reader error: only a byte offset from libyaml, turned into line:col */
+    EXPECT_ERROR("bodies: []\n\xff\n", 2, 1, "invalid leading UTF-8 octet");
+    EXPECT_ERROR("bodies: *nope\n", 1, 9, "found undefined alias");
+    EXPECT_ERROR("bodies: []\n---\nbodies: []\n", 3, 1, "one YAML document");
+}
+
+static void test_error_unknown_key(void **state)
+{
+    (void)state;
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: arm_l\n"
+                 "    masss: 2\n"
+                 "    inertia: [1, 1, 1]\n",
+                 3, 5, "unknown key 'masss' in body (expected one of: name, mass, inertia,");
+    EXPECT_ERROR("bodys: []\n", 1, 1, "unknown key 'bodys' at the top level (expected one of:");
+    EXPECT_ERROR("model: {gravity: [0, 0, -9.81], baumgarte: {alpha: 1, gamma: 2}}\n", 1, 55,
+                 "unknown key 'gamma' in baumgarte");
+    EXPECT_ERROR(BODY "    orientation: {e: [0, 0, 0], angel: 1}\n", 5, 33,
+                 "unknown key 'angel' in orientation");
+    /* known to laws, not to this type */
+    EXPECT_ERROR("laws:\n"
+                 "  - name: a\n"
+                 "    type: linear\n"
+                 "    k: 1\n"
+                 "    coef: [1]\n",
+                 5, 5, "law 'a': key 'coef' is not used by a linear law");
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - name: j1\n"
+                      "    type: spherical\n"
+                      "    bodies: [ground, arm_l]\n"
+                      "    point_i: [0, 0, 0]\n"
+                      "    point_j: [0, 0, 0]\n"
+                      "    axis_i: [0, 0, 1]\n",
+                 11, 5, "joint 'j1': key 'axis_i' is not used by a spherical joint");
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: a\n"
+                 "    mass: 2\n"
+                 "    mass: 3\n",
+                 4, 5, "duplicate key 'mass' (first at line 3, col 5)");
+}
+
+static void test_error_wrong_type(void **state)
+{
+    (void)state;
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: arm_l\n"
+                 "    mass: [1, 2]\n"
+                 "    inertia: [1, 1, 1]\n",
+                 3, 11, "body 'arm_l': key 'mass': expected a number (got a list)");
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: arm_l\n"
+                 "    mass: abc\n",
+                 3, 11, "key 'mass': expected a number (got 'abc')");
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: arm_l\n"
+                 "    mass: '2'\n",
+                 3, 11, "key 'mass': expected a number (got the quoted string '2')");
+    EXPECT_ERROR("bodies: {a: 1}\n", 1, 9, "key 'bodies': expected a list (got a mapping)");
+    EXPECT_ERROR("bodies:\n  - arm_l\n", 2, 5, "bodies, item 1: expected a mapping (got 'arm_l')");
+    EXPECT_ERROR("- a\n- b\n", 1, 1, "expected a mapping at the top level (got a list)");
+    EXPECT_ERROR(BODY "    mirror: yes\n", 5, 13,
+                 "key 'mirror': expected true or false (got 'yes')");
+    EXPECT_ERROR("integrator: {stages: 2.5}\n", 1, 22,
+                 "key 'stages': expected 'auto' or a positive integer (got '2.5')");
+    EXPECT_ERROR(BODY "    orientation: [1, 0, 0, 0]\n", 5, 18,
+                 "key 'orientation': expected a mapping");
+}
+
+static void test_error_vector_length(void **state)
+{
+    (void)state;
+    EXPECT_ERROR(BODY "    position: [1, 2]\n", 5, 15,
+                 "body 'arm_l': key 'position': expected 3 numbers (got 2)");
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: arm_l\n"
+                 "    mass: 2\n"
+                 "    inertia: [1, 1, 1, 0]\n",
+                 4, 14, "key 'inertia': expected 3 or 6 numbers (got 4)");
+    EXPECT_ERROR("model: {gravity: 9.81}\n", 1, 18,
+                 "model: key 'gravity': expected a list of 3 numbers (got '9.81')");
+    EXPECT_ERROR(BODY "    orientation: {euler: [1, 0, 0]}\n", 5, 26,
+                 "key 'euler': expected 4 numbers (got 3)");
+    EXPECT_ERROR("laws:\n  - {name: a, type: pwl, table: [[0, 0], [1, 2, 3]]}\n", 2, 42,
+                 "key 'table', item 2: expected 2 numbers [x, f] (got 3)");
+    EXPECT_ERROR("laws:\n  - {name: a, type: pchip, table: [[0, 0]]}\n", 2, 35,
+                 "key 'table': expected at least 2 points [x, f] (got 1)");
+}
+
+static void test_error_bad_values(void **state)
+{
+    (void)state;
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: arm_l\n"
+                 "    mass: -3\n"
+                 "    inertia: [1, 1, 1]\n",
+                 3, 11, "key 'mass': expected a positive number (got '-3')");
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: arm_l\n"
+                 "    mass: 2\n"
+                 "    inertia: [1, -1, 1]\n",
+                 4, 18, "key 'inertia', item 2: expected a positive number (got '-1')");
+    EXPECT_ERROR(BODY "    orientation: {e: [1, 1, 0]}\n", 5, 22, "|e|^2 = 2 exceeds 1");
+    EXPECT_ERROR(BODY "    orientation: {axis: [0, 0, 0], angle: 1}\n", 5, 25,
+                 "key 'axis': expected a direction (got the zero vector)");
+    EXPECT_ERROR("laws:\n"
+                 "  - name: a\n"
+                 "    type: pchip\n"
+                 "    table: [[0, 0], [0.2, 1], [0.1, 2]]\n",
+                 4, 31, "key 'table', item 3: x = 0.1 is not greater than the previous x = 0.2");
+    EXPECT_ERROR("laws:\n  - {name: a, type: pwl, table: [[0, 1], [1, 2]]}\n", 2, 34,
+                 "a table starting at x = 0 must have f = 0 there (got 1)");
+    EXPECT_ERROR("laws:\n  - {name: a, type: linear, k: 1, damping: {b: 1, c: 2}}\n", 2, 51,
+                 "give 'b' (stiffness-proportional) or 'c' (constant), not both");
+    EXPECT_ERROR("laws:\n  - {name: a, type: linear, k: 1, clearance: -0.1}\n", 2, 46,
+                 "key 'clearance': expected a non-negative number (got '-0.1')");
+    EXPECT_ERROR("integrator: {safety: 1.5}\n", 1, 22,
+                 "key 'safety': expected a number in (0, 1] (got '1.5')");
+    EXPECT_ERROR("mirror: {from: _l, to: _l}\n", 1, 9, "'from' and 'to' must differ");
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - name: j1\n"
+                      "    type: revolute\n"
+                      "    bodies: [ground, arm_l]\n"
+                      "    point_i: [0, 0, 0]\n"
+                      "    point_j: [0, 0, 0]\n"
+                      "    q_i: [0, 0, 0]\n"
+                      "    axis_j: [0, 0, 1]\n",
+                 11, 10, "key 'q_i': coincides with 'point_i', so the axis is undefined");
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - name: j1\n"
+                      "    type: revolute\n"
+                      "    bodies: [ground, arm_l]\n"
+                      "    point_i: [0, 0, 0]\n"
+                      "    point_j: [0, 0, 0]\n"
+                      "    axis_i: [0, 0, 1]\n"
+                      "    axis_j: [0, 0, 1]\n"
+                      "    ref_i: [0, 0, -3]\n",
+                 13, 12, "key 'ref_i': parallel to the axis");
+    EXPECT_ERROR(BODY "bodies2: 1\n", 5, 1, "unknown key 'bodies2' at the top level");
+    EXPECT_ERROR("bodies:\n  - {name: ground, mass: 1, inertia: [1, 1, 1]}\n", 2, 12,
+                 "body name 'ground' is reserved");
+    EXPECT_ERROR("bodies:\n  - {name: 'a b', mass: 1, inertia: [1, 1, 1]}\n", 2, 12,
+                 "key 'name': name 'a b' contains a blank");
+}
+
+static void test_error_nan(void **state)
+{
+    (void)state;
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: arm_l\n"
+                 "    mass: .nan\n"
+                 "    inertia: [1, 1, 1]\n",
+                 3, 11, "key 'mass': expected a finite number (got '.nan')");
+    EXPECT_ERROR(BODY "    position: [0, .inf, 0]\n", 5, 19,
+                 "key 'position', item 2: expected a finite number (got '.inf')");
+    EXPECT_ERROR(BODY "    velocity: [0, 0, -1e999]\n", 5, 22,
+                 "key 'velocity', item 3: expected a finite number (got '-1e999')");
+    EXPECT_ERROR("model: {drift_warn: NaN}\n", 1, 21, "expected a finite number (got 'NaN')");
+}
+
+static void test_error_unknown_body(void **state)
+{
+    (void)state;
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - name: j1\n"
+                      "    type: spherical\n"
+                      "    bodies: [ground, armm]\n"
+                      "    point_i: [0, 0, 0]\n"
+                      "    point_j: [0, 0, 0]\n",
+                 8, 22, "joint 'j1': unknown body 'armm'");
+    EXPECT_ERROR(BODY "forces:\n"
+                      "  - {name: f, type: tsda, bodies: [arm_l, arm_l], point_i: [0, 0, 0], "
+                      "point_j: [0, 0, 0], k: 1}\n",
+                 6, 43, "force 'f': key 'bodies': both ends are 'arm_l'");
+    EXPECT_ERROR(BODY "forces:\n"
+                      "  - {name: f, type: point, bodies: [world], force: [0, 0, 1]}\n",
+                 6, 37, "a point load needs a moving body (got 'world')");
+}
+
+static void test_error_unknown_law(void **state)
+{
+    (void)state;
+    EXPECT_ERROR(BODY "laws:\n"
+                      "  - {name: radial_rb, type: linear, k: 1}\n"
+                      "joints:\n"
+                      "  - name: j1\n"
+                      "    type: spherical\n"
+                      "    model: bushing\n"
+                      "    bodies: [ground, arm_l]\n"
+                      "    point_i: [0, 0, 0]\n"
+                      "    point_j: [0, 0, 0]\n"
+                      "    laws: {radial: radial_rbb}\n",
+                 14, 20, "joint 'j1': unknown law 'radial_rbb'");
+    EXPECT_ERROR(BODY "forces:\n"
+                      "  - {name: f, type: tsda, bodies: [ground, arm_l], point_i: [0, 0, 0], "
+                      "point_j: [0, 0, 0], damper_law: nope}\n",
+                 6, 104, "force 'f': unknown law 'nope'");
+    /* inline laws are checked like shared ones, with their own name in the message */
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - name: j1\n"
+                      "    type: spherical\n"
+                      "    model: bushing\n"
+                      "    bodies: [ground, arm_l]\n"
+                      "    point_i: [0, 0, 0]\n"
+                      "    point_j: [0, 0, 0]\n"
+                      "    laws: {radial: {type: linear, k: -5}}\n",
+                 12, 38, "law 'j1.radial': key 'k': expected a non-negative number (got '-5')");
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - name: j1\n"
+                      "    type: spherical\n"
+                      "    model: bushing\n"
+                      "    bodies: [ground, arm_l]\n"
+                      "    point_i: [0, 0, 0]\n"
+                      "    point_j: [0, 0, 0]\n"
+                      "    laws: {radial: {name: x, type: linear, k: 5}}\n",
+                 12, 21, "key 'name' is not allowed in an inline law (it is named 'j1.radial')");
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - name: j1\n"
+                      "    type: spherical\n"
+                      "    model: bushing\n"
+                      "    bodies: [ground, arm_l]\n"
+                      "    point_i: [0, 0, 0]\n"
+                      "    point_j: [0, 0, 0]\n"
+                      "    laws: {axial: {type: linear, k: 5}}\n",
+                 12, 12,
+                 "bushing direction 'axial' is not used by a spherical joint (it uses: "
+                 "radial)");
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - name: j1\n"
+                      "    type: spherical\n"
+                      "    bodies: [ground, arm_l]\n"
+                      "    point_i: [0, 0, 0]\n"
+                      "    point_j: [0, 0, 0]\n"
+                      "    laws: {radial: {type: linear, k: 5}}\n",
+                 11, 5, "key 'laws' needs model: bushing");
+}
+
+static void test_error_duplicate_name(void **state)
+{
+    (void)state;
+    EXPECT_ERROR(BODY "  - name: arm_l\n"
+                      "    mass: 1\n"
+                      "    inertia: [1, 1, 1]\n",
+                 5, 11, "duplicate body name 'arm_l' (first defined at line 2, col 5)");
+    EXPECT_ERROR("laws:\n"
+                 "  - {name: a, type: linear, k: 1}\n"
+                 "  - {name: a, type: linear, k: 2}\n",
+                 3, 12, "duplicate law name 'a' (first defined at line 2, col 5)");
+    /* an explicit body after a mirrored one of the same name */
+    EXPECT_ERROR(BODY "    mirror: true\n"
+                      "  - name: arm_r\n"
+                      "    mass: 1\n"
+                      "    inertia: [1, 1, 1]\n",
+                 6, 11, "duplicate body name 'arm_r' (first defined at line 2, col 5)");
+    /* a mirrored copy after an explicit one: reported at the mirror flag */
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: arm_r\n"
+                 "    mass: 2\n"
+                 "    inertia: [1, 1, 1]\n"
+                 "  - name: arm_l\n"
+                 "    mass: 1\n"
+                 "    inertia: [1, 1, 1]\n"
+                 "    mirror: true\n",
+                 8, 13,
+                 "body 'arm_l': mirrored name 'arm_r' is already taken (first defined at "
+                 "line 2, col 5)");
+    EXPECT_ERROR("inputs: [steer, steer]\n", 1, 17, "duplicate input name 'steer'");
+    /* a copy of a left-right element would join the right body to itself */
+    EXPECT_ERROR(BODY "    mirror: true\n"
+                      "forces:\n"
+                      "  - {name: tie, type: tsda, bodies: [arm_l, arm_r], point_i: [0, 0, 0], "
+                      "point_j: [0, 0, 0], k: 1, mirror: true}\n",
+                 7, 107, "force 'tie': the mirrored copy would join 'arm_r' to itself");
+    /* an inline law may not take a shared law's name */
+    EXPECT_ERROR(BODY "laws:\n"
+                      "  - {name: j1.radial, type: linear, k: 1}\n"
+                      "joints:\n"
+                      "  - name: j1\n"
+                      "    type: spherical\n"
+                      "    model: bushing\n"
+                      "    bodies: [ground, arm_l]\n"
+                      "    point_i: [0, 0, 0]\n"
+                      "    point_j: [0, 0, 0]\n"
+                      "    laws: {radial: {type: linear, k: 5}}\n",
+                 14, 20, "duplicate law name 'j1.radial' (first defined at line 6, col 5)");
+}
+
+static void test_error_missing_key(void **state)
+{
+    (void)state;
+    EXPECT_ERROR("bodies:\n"
+                 "  - name: arm_l\n"
+                 "    mass: 2\n",
+                 2, 5, "body 'arm_l': missing required key 'inertia'");
+    EXPECT_ERROR("bodies:\n"
+                 "  - mass: 2\n"
+                 "    inertia: [1, 1, 1]\n",
+                 2, 5, "bodies, item 1: missing required key 'name'");
+    EXPECT_ERROR("laws:\n"
+                 "  - name: a\n"
+                 "    type: linear\n",
+                 2, 5, "law 'a': missing required key 'k'");
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - name: j1\n"
+                      "    type: revolute\n"
+                      "    bodies: [ground, arm_l]\n"
+                      "    point_i: [0, 0, 0]\n"
+                      "    point_j: [0, 0, 0]\n"
+                      "    axis_i: [0, 0, 1]\n",
+                 6, 5, "joint 'j1': missing required key 'axis_j' (or 'q_j')");
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - {name: j1, bodies: [ground, arm_l]}\n",
+                 6, 5, "joint 'j1': missing required key 'type'");
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - {name: j1, type: spherical, model: bushing, bodies: [ground, arm_l], "
+                      "point_i: [0, 0, 0], point_j: [0, 0, 0]}\n",
+                 6, 5, "missing required key 'laws'");
+    EXPECT_ERROR(BODY "forces:\n"
+                      "  - {name: f, type: tsda, bodies: [ground, arm_l], point_i: [0, 0, 0], "
+                      "point_j: [0, 0, 0]}\n",
+                 6, 5, "a tsda force needs at least one of k, c, spring_law, damper_law, actuator");
+    EXPECT_ERROR(BODY "forces:\n"
+                      "  - {name: f, type: point, bodies: [arm_l]}\n",
+                 6, 5, "missing required key 'force' (or 'torque')");
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - {name: j1, type: distance, bodies: [ground, arm_l], point_i: [0, 0, 0], "
+                      "point_j: [0, 0, 1], drive: {target: point, type: sine, amplitude: 1}}\n",
+                 6, 104, "joint 'j1': missing required key 'omega'");
+}
+
+static void test_error_bad_enum(void **state)
+{
+    (void)state;
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - name: j1\n"
+                      "    type: revolut\n",
+                 7, 11,
+                 "key 'type': expected one of spherical, cylindrical, revolute, "
+                 "translational, distance (got 'revolut')");
+    EXPECT_ERROR("laws:\n  - {name: a, type: cubic}\n", 2, 21,
+                 "key 'type': expected one of linear, polynomial, pchip, pwl (got 'cubic')");
+    EXPECT_ERROR(BODY
+                 "forces:\n"
+                 "  - {name: f, type: point, bodies: [arm_l], torque: [0, 0, 1], frame: local}\n",
+                 6, 71, "key 'frame': expected one of world, body (got 'local')");
+    EXPECT_ERROR(BODY "joints:\n"
+                      "  - {name: j1, type: distance, model: bushing}\n",
+                 6, 39, "a distance joint is ideal only");
+    EXPECT_ERROR(BODY
+                 "joints:\n"
+                 "  - {name: j1, type: spherical, bodies: [ground, arm_l], point_i: [0, 0, 0], "
+                 "point_j: [0, 0, 0], drive: {target: angle, type: const, value: 1}}\n",
+                 6, 114, "drive target 'angle' needs an ideal revolute or cylindrical joint");
+    EXPECT_ERROR(BODY
+                 "joints:\n"
+                 "  - {name: j1, type: distance, bodies: [ground, arm_l], point_i: [0, 0, 0], "
+                 "point_j: [0, 0, 1], drive: {target: length, type: const, value: 1, rate: 2}}\n",
+                 6, 144, "key 'rate' is not used by a const drive");
+    EXPECT_ERROR("inputs: [steer]\n" BODY "joints:\n"
+                 "  - {name: j1, type: distance, bodies: [ground, arm_l], point_i: [0, 0, 0], "
+                 "point_j: [0, 0, 1], drive: {target: length, type: input, input: stear}}\n",
+                 7, 141, "unknown input 'stear' (declared inputs: steer)");
+}
+
+static void test_error_empty_and_missing_file(void **state)
+{
+    (void)state;
+    EXPECT_ERROR("", 1, 1, "empty model file");
+    EXPECT_ERROR("# only a comment\n", 1, 1, "empty model file");
+
+    rb_error err;
+    const char *path = "/nonexistent/rtbush/model.yaml";
+    assert_null(rb_spec_load(path, &err));
+    assert_string_equal(err.file, path);
+    assert_int_equal(err.line, 0);
+    assert_int_equal(err.col, 0);
+    assert_non_null(strstr(err.msg, "cannot open the model file: No such file or directory"));
+    assert_null(rb_model_load(path, &err));
+    assert_int_equal(err.line, 0);
+
+    assert_null(rb_spec_load("/tmp", &err));
+    assert_non_null(strstr(err.msg, "it is a directory"));
+    assert_null(rb_spec_load(NULL, &err));
+    /* err may be NULL */
+    assert_null(rb_spec_load(path, NULL));
+    assert_null(load_text("bodies: [", NULL));
+}
+
+/* Empty sections are allowed (compile decides whether a model is usable). */
+static void test_empty_sections(void **state)
+{
+    (void)state;
+    rb_spec *s = expect_ok("model:\nbodies: []\njoints: ~\nforces:\n");
+    assert_int_equal(s->nbody, 0);
+    assert_true(s->gravity[2] == -9.81); /* rb_spec_new defaults stay */
+    rb_spec_free(s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_pendulum_numbers),
+        cmocka_unit_test(test_pendulum_model_load),
+        cmocka_unit_test(test_model_load_compile_error),
+        cmocka_unit_test(test_number_forms),
+        cmocka_unit_test(test_orientation_forms),
+        cmocka_unit_test(test_mirror_bodies),
+        cmocka_unit_test(test_mirror_joints),
+        cmocka_unit_test(test_mirror_forces),
+        cmocka_unit_test(test_laws_shared_and_inline),
+        cmocka_unit_test(test_pchip_table),
+        cmocka_unit_test(test_error_syntax),
+        cmocka_unit_test(test_error_unknown_key),
+        cmocka_unit_test(test_error_wrong_type),
+        cmocka_unit_test(test_error_vector_length),
+        cmocka_unit_test(test_error_bad_values),
+        cmocka_unit_test(test_error_nan),
+        cmocka_unit_test(test_error_unknown_body),
+        cmocka_unit_test(test_error_unknown_law),
+        cmocka_unit_test(test_error_duplicate_name),
+        cmocka_unit_test(test_error_missing_key),
+        cmocka_unit_test(test_error_bad_enum),
+        cmocka_unit_test(test_error_empty_and_missing_file),
+        cmocka_unit_test(test_empty_sections),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

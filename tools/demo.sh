@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# make demo: run the engine on the bushing arm of config/models/ and say what happened.
+# (The real-time server demo replaces this once the server exists.)
+set -euo pipefail
+BUILD=${1:-build}
+MODEL=config/models/arm_bushing.yaml
+echo "== rtbush demo: $MODEL =="
+echo
+echo "-- 1 kHz ticks with a stabilized explicit table (RKC order 2, stages chosen from the stable-step estimate)"
+"$BUILD/rtbush-run" "$MODEL" --time 2 --table rkc2 --stages auto --substeps 1 --reference
+echo
+echo "-- the same with the classical order-4 table: substeps chosen from the stable-step estimate"
+"$BUILD/rtbush-run" "$MODEL" --time 2 --table zonneveld_5_3_4 --substeps auto
+echo
+echo "-- and what happens when a 1 ms step of the classical table is asked for: refused"
+if "$BUILD/rtbush-run" "$MODEL" --time 2 --table zonneveld_5_3_4 --substeps 1; then
+    echo "unexpected: an unstable configuration was accepted" >&2
+    exit 1
+fi
