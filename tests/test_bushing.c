@@ -24,7 +24,6 @@
 #include "rb.h"
 #include "rb_test_util.h"
 
-#define EPS   DBL_EPSILON
 #define NDIR  RB_DIR_COUNT
 #define B_DEF 0.01 /* s, the paper's stiffness-proportional factor */
 
@@ -353,9 +352,8 @@ static double energy_rate(const rb_model *m, rb_data *d, double h)
 /* ---- one body on the ground -------------------------------------------------------------------
  * Body 0 ("arm", the bushing's body i) with its CoM at r0; the bushing's body j is the ground,
  * with P_j = r0, so P_i = P_j (undeformed) at the compiled pose; axes along world z. */
-static rb_model *ground_model(int type, const int *shape, double b, const double *gap, int constant,
-                              double mass, double Jxy, double Jz, const double *r0,
-                              rb_spec **spec_out)
+static rb_spec *ground_spec(int type, const int *shape, double b, const double *gap, int constant,
+                            double mass, double Jxy, double Jz, const double *r0)
 {
     rb_spec *s = rb_spec_new();
     s->gravity[2] = 0.0;
@@ -365,11 +363,7 @@ static rb_model *ground_model(int type, const int *shape, double b, const double
     rb_joint *j = rb_spec_add_joint(s, "bush", type, RB_BUSHING, 0, RB_GROUND);
     memcpy(j->law, law, sizeof law);
     copy3(j->sj, r0);
-    if (spec_out) {
-        *spec_out = s;
-        return NULL;
-    }
-    return rbt_compile(s);
+    return s;
 }
 
 /* ---- static loads ------------------------------------------------------------------------------
@@ -403,8 +397,7 @@ static double static_case(int type, int dir, int shape, int gravity)
     const double e[3] = {0.6, 0.8, 0.0}, z[3] = {0.0, 0.0, 1.0};
     int shp[NDIR];
     shapes_one(dir, shape, shp);
-    rb_spec *s;
-    ground_model(type, shp, B_DEF, NULL, 0, mass, 0.01, 0.01, r0, &s);
+    rb_spec *s = ground_spec(type, shp, B_DEF, NULL, 0, mass, 0.01, 0.01, r0);
     if (gravity) s->gravity[2] = -g;
     rb_force *f = rb_spec_add_force(s, "load", RB_FORCE_POINT, 0, RB_GROUND);
     double load = 1.1 * KDIR[dir] * XDIR[dir], total[3] = {0, 0, 0};
@@ -483,14 +476,16 @@ static void test_static_translational(void **state)
  * from ydot must equal it. The elastic part of dE/dt is a central difference with step
  * h = 1e-7 s (displacements 3e-8 m, 2e-7 rad): truncation (h rate / x0)^2 < 1e-10, roundoff
  * eps V / (h |dV/dt|) ~ 1e-11, both relative to the elastic power, which is of the order of
- * the damping power here. Tolerance 1e-7 relative. */
+ * the damping power here. Tolerance 1e-7 relative.
+ * The tilt is about x = h_i: about an axis e off h_i and k_i the translational bushing's twist
+ * alpha picks up (1 - cos th) e_x e_y, and its damping would add to the power. */
 static double power_case(int type, int dir)
 {
     const double r0[3] = {0.2, -0.1, 0.4}, zero[3] = {0, 0, 0};
-    const double e[3] = {0.6, 0.8, 0.0}, z[3] = {0.0, 0.0, 1.0};
+    const double e[3] = {0.6, 0.8, 0.0}, z[3] = {0.0, 0.0, 1.0}, ex[3] = {1.0, 0.0, 0.0};
     int shp[NDIR];
     shapes_one(dir, LAW_CUBIC, shp);
-    rb_model *m = ground_model(type, shp, B_DEF, NULL, 0, 5.0, 0.02, 0.03, r0, NULL);
+    rb_model *m = rbt_compile(ground_spec(type, shp, B_DEF, NULL, 0, 5.0, 0.02, 0.03, r0));
     rb_data *d = rb_data_make(m);
     double delta = 0.7 * XDIR[dir], rate = dir <= RB_DIR_AXIAL ? 0.3 : 2.0;
     double p[4] = {1, 0, 0, 0}, X[3], w[3] = {0, 0, 0}, vP[3] = {0, 0, 0}, phi[3];
@@ -503,7 +498,7 @@ static double power_case(int type, int dir)
         axpy3(X, delta, z), scale3(vP, z, rate);
         break;
     case RB_DIR_TILT:
-        scale3(phi, e, delta), quat_rotvec(p, phi), scale3(w, e, rate);
+        scale3(phi, ex, delta), quat_rotvec(p, phi), scale3(w, ex, rate);
         break;
     default:
         scale3(phi, z, delta), quat_rotvec(p, phi), scale3(w, z, rate);
@@ -663,12 +658,14 @@ static void test_damping_power_random(void **state)
  * Inside every band at once, with large velocities: force, moment and power exactly 0.
  * At each edge, alone and at rest: 0 at gap (1 - 1e-6), K (x - gap) at gap (1 + 1e-6) (which
  * tends to 0 with the distance to the edge: no jump) and K 2 gap at 3 gap. Tolerance 1e-6
- * relative: the deformation is recovered with roundoff ~1e-18 m or rad against x - gap >= 5e-10. */
+ * relative: the deformation is recovered with roundoff ~1e-18 m or rad against x - gap >= 5e-10.
+ * (At rest: the damping coefficient b f'(x - gap) of law.c steps from 0 to b f'(0) at the edge,
+ * so with a rate the force steps by b f'(0) rate there.) */
 static void clearance_type(int type)
 {
     const double r0[3] = {0, 0, 0}, zero[3] = {0, 0, 0}, z[3] = {0, 0, 1};
     const int shape[NDIR] = {LAW_LINEAR, LAW_LINEAR, LAW_LINEAR, LAW_LINEAR};
-    rb_model *m = ground_model(type, shape, B_DEF, GAP, 0, 5.0, 0.02, 0.03, r0, NULL);
+    rb_model *m = rbt_compile(ground_spec(type, shape, B_DEF, GAP, 0, 5.0, 0.02, 0.03, r0));
     rb_data *d = rb_data_make(m);
     for (int trial = 0; trial < 10; trial++) {
         double dv[3], t[3], e[3], p[4], q1[4], q2[4], w[3], v[3];
@@ -701,6 +698,7 @@ static void clearance_type(int type)
         assert_true(d->bushing[0].power == 0.0);
     }
     const double e[3] = {0.6, 0.8, 0.0}, ex[3] = {1, 0, 0};
+    double worst = 0.0;
     for (int dir = 0; dir < NDIR; dir++) {
         if (!has_dir(type, dir)) continue;
         const double fr[3] = {1.0 - 1e-6, 1.0 + 1e-6, 3.0};
@@ -726,8 +724,12 @@ static void clearance_type(int type)
             double mag = dir <= RB_DIR_AXIAL ? norm3(d->frc) : norm3(d->trq);
             double expected = k == 0 ? 0.0 : KDIR[dir] * (x - GAP[dir]);
             assert_near(mag, expected, 1e-6 * expected);
+            if (k) worst = fmax(worst, fabs(mag - expected) / expected);
         }
     }
+    print_message("clearance %s: exactly 0 inside; edge and beyond, worst relative error %.2e "
+                  "(tol 1e-6)\n",
+                  TYPE_NAME[type], worst);
     rb_data_free(d);
     rb_model_free(m);
 }
@@ -922,7 +924,7 @@ static void misaligned_type(int type)
     const double r0[3] = {0.2, -0.1, 0.4}, zero[3] = {0, 0, 0}, ex[3] = {1, 0, 0};
     const double J = 0.02, K = KDIR[RB_DIR_TILT], th0 = 0.1, h = 1e-4;
     const int shape[NDIR] = {LAW_LINEAR, LAW_LINEAR, LAW_LINEAR, LAW_LINEAR};
-    rb_model *m = ground_model(type, shape, B_DEF, NULL, 0, 5.0, J, 0.03, r0, NULL);
+    rb_model *m = rbt_compile(ground_spec(type, shape, B_DEF, NULL, 0, 5.0, J, 0.03, r0));
     rb_data *d = rb_data_make(m);
     double p[4], phi[3];
     scale3(phi, ex, th0);
@@ -1174,18 +1176,20 @@ static void momentum_scales(const rb_model *m, rb_data *d, double *sp, double *s
 
 /* Undamped: 1 s of RK4 at h = 1e-5 s from a deformed start (|d| ~ 1 mm, relative rotation
  * ~0.03 rad) with random velocities. The fastest modes (radial through the arms, hardened by
- * the cubic law) are below ~1500 rad/s: h w <= 0.015, and RK4's energy error per step,
- * (h w)^6 / 72 ~ 2e-13 relative, accumulates to ~2e-8 over 1e5 steps. Tolerance 1e-6 relative
- * for the energy, and for linear and angular momentum (linear momentum is a linear invariant:
- * RK4 keeps it to roundoff; angular momentum drifts as O(h^4)).
- * Damped (b = 0.01 in every direction): 0.5 s, the energy sampled after every step must never
- * increase beyond roundoff, 1e-13 E0 (the damping time constants b f'/m, b f' s^2/J stay below
- * 2e4 1/s: h|lambda| <= 0.2). */
+ * the cubic law) are below ~1500 rad/s (1.0e3-1.25e3 measured by rb_stable_step): h w <= 0.015, and
+ * RK4's energy error per step, (h w)^6 / 72 ~ 2e-13 relative, accumulates to ~2e-8 over 1e5 steps.
+ * Tolerance 1e-6 relative for the energy, and for linear and angular momentum (linear momentum is a
+ * linear invariant: RK4 keeps it to roundoff; angular momentum drifts as O(h^4)). Damped (b = 0.01
+ * in every direction): 0.5 s at h = 5e-6 s. The spectral radius is then 1.1e4-1.4e4 1/s (measured
+ * by power iteration, rb_stable_step), h|lambda| <= 0.07. The energy, sampled after every step,
+ * must never increase beyond roundoff, 1e-13 E0, and the energy lost must be the time integral of
+ * the bushing's damping power (composite Simpson over pairs of steps; with RK4's own error both are
+ * O(h^4): 3e-6 relative measured, 5e-5 at twice the step; tolerance 1e-4). What is not lost, the
+ * motion of the CoM, the free spins and the rigid rotation of the pair, is kept. */
 static void conservation_type(int type)
 {
     const int shape[NDIR] = {LAW_CUBIC, LAW_TABLE, LAW_CUBIC, LAW_TABLE};
-    const double h = 1e-5;
-    double werr[3] = {0, 0, 0}, wup = 0.0;
+    double werr[3] = {0, 0, 0}, wup = 0.0, wint = 0.0;
     for (int damped = 0; damped < 2; damped++) {
         rb_model *m = pair_model(type, shape, damped ? B_DEF : 0.0);
         rb_data *d = rb_data_make(m);
@@ -1193,14 +1197,23 @@ static void conservation_type(int type)
         rb_energy_t e0, e;
         rb_energy(m, d, &e0);
         double E0 = e0.kinetic + e0.elastic, Eprev = E0, sp, sl;
+        double P0 = d->bushing[0].power, Pmid = 0.0, dissipated = 0.0;
         momentum_scales(m, d, &sp, &sl);
-        int nstep = damped ? 50000 : 100000, every = damped ? 1 : 100;
+        const double h = damped ? 5e-6 : 1e-5;
+        int nstep = 100000, every = damped ? 1 : 100;
         for (int k = 1; k <= nstep; k++) {
             rbt_rk4(m, d, h, 1);
             if (k % every) continue;
             rb_energy(m, d, &e);
             double E = e.kinetic + e.elastic;
             if (damped) {
+                double P1 = d->bushing[0].power; /* Simpson over pairs of steps */
+                if (k % 2) {
+                    Pmid = P1;
+                } else {
+                    dissipated -= h / 3.0 * (P0 + 4.0 * Pmid + P1);
+                    P0 = P1;
+                }
                 wup = fmax(wup, (E - Eprev) / E0);
                 assert_true(E <= Eprev + 1e-13 * E0);
                 Eprev = E;
@@ -1216,15 +1229,20 @@ static void conservation_type(int type)
             assert_true(norm3(dp) <= 1e-6 * sp);
             assert_true(norm3(dl) <= 1e-6 * sl);
         }
-        if (damped) assert_true(Eprev < 0.5 * E0); /* and it did dissipate */
+        if (damped) {
+            double lost = E0 - Eprev;
+            wint = fmax(wint, fabs(lost - dissipated) / lost);
+            assert_near(lost, dissipated, 1e-4 * lost);
+        }
         assert_int_equal(d->warning[RB_WARN_LAW_RANGE], 0);
         assert_int_equal(d->warning[RB_WARN_NONFINITE], 0);
         rb_data_free(d);
         rb_model_free(m);
     }
-    print_message("conservation %s: energy %.2e, momentum %.2e, angular momentum %.2e (tol 1e-6); "
-                  "damped: max energy rise %.2e E0 (tol 1e-13)\n",
-                  TYPE_NAME[type], werr[0], werr[1], werr[2], wup);
+    print_message(
+        "conservation %s: energy %.2e, momentum %.2e, angular momentum %.2e (tol 1e-6); "
+        "damped: max energy rise %.2e E0 (tol 1e-13), |lost - int power| %.2e (tol 1e-4)\n",
+        TYPE_NAME[type], werr[0], werr[1], werr[2], wup, wint);
 }
 
 static void test_conservation_spherical(void **state)

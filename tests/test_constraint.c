@@ -33,7 +33,8 @@ static void assert_below_at(double value, double bound, const char *what, const 
 
 #define INFO(...) printf("[ info     ] " __VA_ARGS__)
 
-/* ---- helpers ---------------------------------------------------------------------------------- */
+/* ---- helpers ----------------------------------------------------------------------------------
+ */
 
 static void rand_unit(double *a)
 {
@@ -45,7 +46,8 @@ static void rand_unit(double *a)
 
 static void rand_quat(double *p)
 {
-    for (int k = 0; k < 4; k++) p[k] = rbt_rand();
+    for (int k = 0; k < 4; k++)
+        p[k] = rbt_rand();
     quat_normalize(p);
 }
 
@@ -58,7 +60,8 @@ static void set_inertia(rb_body *b, double a, double bb, double c)
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) {
             double s = 0;
-            for (int k = 0; k < 3; k++) s += Q[3 * i + k] * D[k] * Q[3 * j + k];
+            for (int k = 0; k < 3; k++)
+                s += Q[3 * i + k] * D[k] * Q[3 * j + k];
             b->inertia[3 * i + j] = s;
         }
 }
@@ -102,7 +105,8 @@ static void residuals(const rb_model *m, rb_data *d, double *phimax, double *vel
     *phimax = *velmax = 0.0;
     for (int r = 0; r < nc; r++) {
         double pd = phit[r];
-        for (int c = 0; c < nv; c++) pd += D[r * nv + c] * v[c];
+        for (int c = 0; c < nv; c++)
+            pd += D[r * nv + c] * v[c];
         if (fabs(phi[r]) > *phimax) *phimax = fabs(phi[r]);
         if (fabs(pd) > *velmax) *velmax = fabs(pd);
     }
@@ -154,13 +158,15 @@ static void gauss_solve(double *A, double *b, int n)
         for (int i = k + 1; i < n; i++) {
             double f = A[i * n + k] / A[k * n + k];
             if (f == 0.0) continue;
-            for (int c = k; c < n; c++) A[i * n + c] -= f * A[k * n + c];
+            for (int c = k; c < n; c++)
+                A[i * n + c] -= f * A[k * n + c];
             b[i] -= f * b[k];
         }
     }
     for (int k = n - 1; k >= 0; k--) {
         double s = b[k];
-        for (int c = k + 1; c < n; c++) s -= A[k * n + c] * b[c];
+        for (int c = k + 1; c < n; c++)
+            s -= A[k * n + c] * b[c];
         b[k] = s / A[k * n + k];
     }
 }
@@ -186,7 +192,8 @@ static void dense_acc(const rb_model *m, rb_data *d, double *acc)
         for (int q = 0; q < 3; q++) {
             K[(6 * b + q) * n + 6 * b + q] = bd->mass;
             x[6 * b + q] = bd->mass * m->gravity[q];
-            for (int r = 0; r < 3; r++) K[(6 * b + 3 + q) * n + 6 * b + 3 + r] = bd->inertia[3 * q + r];
+            for (int r = 0; r < 3; r++)
+                K[(6 * b + 3 + q) * n + 6 * b + 3 + r] = bd->inertia[3 * q + r];
         }
         m3_mulv(h, bd->inertia, w);
         v3_cross(c, w, h);
@@ -206,14 +213,51 @@ static void dense_acc(const rb_model *m, rb_data *d, double *acc)
     free(K), free(x), free(phi), free(gam), free(phit), free(D);
 }
 
+/* Rank of the constraint Jacobian D at the state in d (Gaussian elimination with complete
+ * pivoting; pivots below 1e-9 of the largest entry count as zero: the redundant rows of the
+ * tests give exact dependencies, O(1e-16) after rounding). */
+static int jacobian_rank(const rb_model *m, rb_data *d)
+{
+    int nc = m->nconstr, nv = m->nv, rank = 0;
+    double *D = malloc(sizeof(double) * (size_t)(nc * nv));
+    rb_kinematics(m, d, d->y);
+    rb_constraint_eval(m, d, d->t, NULL, D, NULL, NULL);
+    double tol = 1e-9 * max_abs(D, nc * nv);
+    for (int k = 0; k < nc && k < nv; k++) {
+        int pr = k, pc = k;
+        for (int r = k; r < nc; r++)
+            for (int c = k; c < nv; c++)
+                if (fabs(D[r * nv + c]) > fabs(D[pr * nv + pc])) pr = r, pc = c;
+        if (fabs(D[pr * nv + pc]) <= tol) break;
+        for (int c = 0; c < nv; c++) {
+            double t = D[k * nv + c];
+            D[k * nv + c] = D[pr * nv + c], D[pr * nv + c] = t;
+        }
+        for (int r = 0; r < nc; r++) {
+            double t = D[r * nv + k];
+            D[r * nv + k] = D[r * nv + pc], D[r * nv + pc] = t;
+        }
+        for (int r = k + 1; r < nc; r++) {
+            double f = D[r * nv + k] / D[k * nv + k];
+            for (int c = k; c < nv; c++)
+                D[r * nv + c] -= f * D[k * nv + c];
+        }
+        rank++;
+    }
+    free(D);
+    return rank;
+}
+
 /* Random velocities of every body (|v| ~ 0.5 m/s, |w'| ~ 1 rad/s). */
 static void random_velocities(const rb_model *m, rb_data *d)
 {
     double *v = d->y + m->nq;
-    for (int k = 0; k < m->nv; k++) v[k] = (k % 6 < 3 ? 0.5 : 1.0) * rbt_rand();
+    for (int k = 0; k < m->nv; k++)
+        v[k] = (k % 6 < 3 ? 0.5 : 1.0) * rbt_rand();
 }
 
-/* ---- models ------------------------------------------------------------------------------------ */
+/* ---- models ------------------------------------------------------------------------------------
+ */
 
 /* A chain of n links hanging from the ground on revolute joints with random axes: link k runs
  * 0.3 m from joint point J_k to J_k+1 in a random downward direction, CoM near its middle,
@@ -227,7 +271,8 @@ static rb_model *chain(int n, int driven)
         double dir[3] = {0.5 * rbt_rand(), 0.5 * rbt_rand(), -1.0}, Jn[3], r[3], a[3], h[3];
         v3_normalize(dir);
         v3_copy(Jn, J), v3_axpy(Jn, 0.3, dir);
-        for (int q = 0; q < 3; q++) r[q] = 0.5 * (J[q] + Jn[q]) + 0.02 * rbt_rand();
+        for (int q = 0; q < 3; q++)
+            r[q] = 0.5 * (J[q] + Jn[q]) + 0.02 * rbt_rand();
         snprintf(name, sizeof name, "link%d", k);
         rb_body *b = rbt_body(s, name, 1.0 + 0.5 * rbt_rand(), 1, 1, 1, r[0], r[1], r[2]);
         rand_quat(b->p0);
@@ -256,7 +301,8 @@ static void link_body(rb_spec *s, const char *name, double mass, const double *P
                           0.5 * (P[2] + Q[2]));
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
-            b->inertia[3 * i + j] = mass * l * l / 12.0 * ((i == j) - e[i] * e[j]) + 1e-3 * (i == j);
+            b->inertia[3 * i + j] =
+                mass * l * l / 12.0 * ((i == j) - e[i] * e[j]) + 1e-3 * (i == j);
 }
 
 /* The planar four-bar in the x-z plane (axes along y): ground pivots A = 0 and D = (2, 0, 0),
@@ -282,8 +328,8 @@ static rb_model *four_bar(int coupler_spherical, int driven)
     }
     place_joint(s, rb_spec_add_joint(s, "B", cj, RB_IDEAL, 0, 1), B, B, y, x);
     place_joint(s, rb_spec_add_joint(s, "C", cj, RB_IDEAL, 1, 2), C, C, y, x);
-    place_joint(s, rb_spec_add_joint(s, "D", RB_JOINT_REVOLUTE, RB_IDEAL, 2, RB_GROUND), D, D,
-                y, x);
+    place_joint(s, rb_spec_add_joint(s, "D", RB_JOINT_REVOLUTE, RB_IDEAL, 2, RB_GROUND), D, D, y,
+                x);
     return rbt_compile(s);
 }
 
@@ -296,10 +342,15 @@ enum { NSINGLE = 9 };
  * away. Cases 5-7 are driven (energy not conserved). */
 static rb_model *single_joint(int k, const char **label, int *conservative)
 {
-    static const char *names[NSINGLE] = {
-        "spherical", "cylindrical", "revolute", "translational", "distance",
-        "revolute + angle drive", "distance + point drive (rack)", "distance + length drive",
-        "spherical + revolute (two bodies)"};
+    static const char *names[NSINGLE] = {"spherical",
+                                         "cylindrical",
+                                         "revolute",
+                                         "translational",
+                                         "distance",
+                                         "revolute + angle drive",
+                                         "distance + point drive (rack)",
+                                         "distance + length drive",
+                                         "spherical + revolute (two bodies)"};
     *label = names[k];
     *conservative = k < 5 || k == 8;
     rb_spec *s = rb_spec_new();
@@ -309,11 +360,11 @@ static rb_model *single_joint(int k, const char **label, int *conservative)
     set_inertia(b, 0.02, 0.03, 0.04);
     v3_set(b->w0, 1.0, -2.0, 3.0);
     v3_set(b->v0, 0.3, -0.2, 0.1); /* made consistent by rb_assemble */
-    int type = k == 0 || k == 8 ? RB_JOINT_SPHERICAL
-               : k == 1         ? RB_JOINT_CYLINDRICAL
+    int type = k == 0 || k == 8   ? RB_JOINT_SPHERICAL
+               : k == 1           ? RB_JOINT_CYLINDRICAL
                : k == 2 || k == 5 ? RB_JOINT_REVOLUTE
-               : k == 3         ? RB_JOINT_TRANSLATIONAL
-                                : RB_JOINT_DISTANCE;
+               : k == 3           ? RB_JOINT_TRANSLATIONAL
+                                  : RB_JOINT_DISTANCE;
     if (k == 1 || k == 3)
         v3_set(a, 1, 0, 0.5);
     else
@@ -399,9 +450,9 @@ static void test_joint_drift_energy(void **state)
 
 /* ---- the pendulum: ideal spherical joint and stiff spherical bushings ------------------------ */
 
-#define PEND_M 1.0
-#define PEND_I 0.1 /* isotropic, about the CoM */
-#define PEND_L 1.0
+#define PEND_M   1.0
+#define PEND_I   0.1 /* isotropic, about the CoM */
+#define PEND_L   1.0
 #define PEND_TH0 0.1
 
 /* Root in [0, 1] of the cubic Hermite interpolant of x (values x0, x1, slopes h v0, h v1). */
@@ -410,8 +461,8 @@ static double hermite_root(double x0, double v0, double x1, double v1, double h)
     double s = x0 / (x0 - x1);
     for (int it = 0; it < 20; it++) {
         double s2 = s * s, s3 = s2 * s;
-        double f = (2 * s3 - 3 * s2 + 1) * x0 + (s3 - 2 * s2 + s) * h * v0 + (-2 * s3 + 3 * s2) * x1 +
-                   (s3 - s2) * h * v1;
+        double f = (2 * s3 - 3 * s2 + 1) * x0 + (s3 - 2 * s2 + s) * h * v0 +
+                   (-2 * s3 + 3 * s2) * x1 + (s3 - s2) * h * v1;
         double df = (6 * s2 - 6 * s) * x0 + (3 * s2 - 4 * s + 1) * h * v0 + (-6 * s2 + 6 * s) * x1 +
                     (3 * s2 - 2 * s) * h * v1;
         s -= f / df;
@@ -462,14 +513,16 @@ static void test_pendulum_period(void **state)
     const double g = 9.81, mL2 = PEND_M * PEND_L * PEND_L;
     const double T0 = 2 * M_PI * sqrt((mL2 + PEND_I) / (PEND_M * g * PEND_L));
     const double th2 = PEND_TH0 * PEND_TH0;
-    const double Tamp = T0 * (1 + th2 / 16 + 11 * th2 * th2 / 3072); /* next term ~ 5e-9 */
+    /* large-amplitude series; the next term (~ th0^8 / 1e3) is 1e-11 */
+    const double Tamp =
+        T0 * (1 + th2 / 16 + 11 * th2 * th2 / 3072 + 173 * th2 * th2 * th2 / 737280);
     double Ti = pendulum_period(0);
     INFO("ideal: T = %.9f s; small-angle %.9f (rel %.2e), amplitude-corrected %.9f (rel %.2e)\n",
          Ti, T0, Ti / T0 - 1, Tamp, Ti / Tamp - 1);
     assert_below(fabs(Ti / T0 - 1), 5e-3); /* the brief's 0.5% (the amplitude term is 6e-4) */
     /* against the amplitude-corrected value: RK4 phase error (h w)^4 ~ 1e-12 and the Hermite
-     * crossings O(h^4): 1e-6 leaves room for the Baumgarte terms */
-    assert_below(fabs(Ti / Tamp - 1), 1e-6);
+     * crossings O(h^4): 1e-8 leaves room for the Baumgarte terms */
+    assert_below(fabs(Ti / Tamp - 1), 1e-8);
     const double Ks[3] = {1e4, 1e5, 1e6};
     double prev = INFINITY;
     for (int k = 0; k < 3; k++) {
@@ -478,6 +531,9 @@ static void test_pendulum_period(void **state)
              Ks[k], Tk, diff / Ti, Tk / T0 - 1);
         assert_below(fabs(Tk / T0 - 1), 5e-3);
         assert_true(diff < prev); /* converges monotonically to the ideal joint */
+        /* and as 1/K (the pivot's compliance lengthens the pendulum by ~ m g / K): each tenfold
+         * K divides the difference by 10 +- 20% */
+        if (k > 0) assert_below(fabs(prev / diff / 10 - 1), 0.2);
         prev = diff;
     }
 }
@@ -518,11 +574,14 @@ static void test_reaction_vs_stiff_bushing(void **state)
     rb_data *di = rb_data_make(mi);
     double acc[6];
     assert_int_equal(rhs_acc(mi, di, acc), 0);
-    assert_below(max_abs(acc, 6), 1e-9); /* at rest: in equilibrium (rounding of W ~ 20 N) */
     const double *ri = di->reaction; /* hinge, on the beam: [f, n about its CoM] */
-    assert_below(max_diff(ri, f_ref, 3), 1e-9 * W);
-    assert_below(max_diff(ri + 3, n_ref, 3), 1e-9 * W);
-    assert_below(max_diff(di->reaction + 6, f_ref, 3), 1e-9 * W); /* the rod: W/2 up */
+    INFO("ideal beam at rest: max|acc| %.1e, hinge reaction off the statics by %.1e N, %.1e N m\n",
+         max_abs(acc, 6), max_diff(ri, f_ref, 3), max_diff(ri + 3, n_ref, 3));
+    /* in equilibrium and equal to the statics, to the rounding of W ~ 20 N (1e-12 relative) */
+    assert_below(max_abs(acc, 6), 1e-12);
+    assert_below(max_diff(ri, f_ref, 3), 1e-12 * W);
+    assert_below(max_diff(ri + 3, n_ref, 3), 1e-12 * W);
+    assert_below(max_diff(di->reaction + 6, f_ref, 3), 1e-12 * W); /* the rod: W/2 up */
 
     /* the stiff bushing settles (damped, 2 s at h = 1e-4) to its static deflection ~ W/K */
     rb_model *mb = beam(1e6);
@@ -580,7 +639,8 @@ static void compare_redundant(const rb_model *mr, rb_data *dr, const rb_model *m
         if (step % 500 == 0) {
             assert_int_equal(rhs_acc(mr, dr, ar), 0);
             assert_int_equal(rhs_acc(mn, dn, an), 0);
-            for (int k = 0; k < nv; k++) assert_true(isfinite(ar[k]));
+            for (int k = 0; k < nv; k++)
+                assert_true(isfinite(ar[k]));
             double e = max_diff(ar, an, nv) / max_abs(an, nv);
             if (e > worst) worst = e;
         }
@@ -605,8 +665,9 @@ static void test_redundant_coaxial_revolutes(void **state)
 {
     (void)state;
     rb_model *mr = coaxial(1), *mn = coaxial(0);
-    assert_int_equal(mr->nconstr, 10);
     rb_data *dr = rb_data_make(mr), *dn = rb_data_make(mn);
+    assert_int_equal(mr->nconstr, 10);
+    assert_int_equal(jacobian_rank(mr, dr), 5); /* 5 redundant rows: one hinge is enough */
     compare_redundant(mr, dr, mn, dn, "two coaxial revolutes vs one");
     rb_data_free(dr), rb_data_free(dn);
     rb_model_free(mr), rb_model_free(mn);
@@ -619,9 +680,11 @@ static void test_redundant_four_bar(void **state)
 {
     (void)state;
     rb_model *mr = four_bar(0, 0), *mn = four_bar(1, 0);
-    assert_int_equal(mr->nconstr, 20);
-    assert_int_equal(mn->nconstr, 16);
     rb_data *dr = rb_data_make(mr), *dn = rb_data_make(mn);
+    assert_int_equal(mr->nconstr, 20);
+    assert_int_equal(jacobian_rank(mr, dr), 17); /* 3 redundant rows (mobility 1) */
+    assert_int_equal(mn->nconstr, 16);
+    assert_int_equal(jacobian_rank(mn, dn), 16); /* none (mobility 2: crank, coupler spin) */
     random_velocities(mr, dr);
     assert_true(rb_assemble(mr, dr, 1e-12, 20) >= 0); /* velocities made consistent */
     memcpy(dn->y, dr->y, sizeof(double) * (size_t)mr->ny);
@@ -644,7 +707,8 @@ static void perturb(const rb_model *m, rb_data *d)
 {
     for (int b = 0; b < m->nbody; b++) {
         double *q = d->y + 7 * b, rv[3], dq[4], p[4];
-        for (int k = 0; k < 3; k++) q[k] += 0.01 * rbt_rand(), rv[k] = 0.05 * rbt_rand();
+        for (int k = 0; k < 3; k++)
+            q[k] += 0.01 * rbt_rand(), rv[k] = 0.05 * rbt_rand();
         quat_from_rotvec(dq, rv);
         quat_mul(p, dq, q + 3);
         memcpy(q + 3, p, sizeof p);
@@ -654,12 +718,19 @@ static void perturb(const rb_model *m, rb_data *d)
 
 static void check_assembly(const rb_model *m, rb_data *d, const char *label)
 {
-    double p0, v0, pm, vm;
+    double p0, v0, pm, vm, *a = malloc(sizeof(double) * (size_t)m->nv);
     residuals(m, d, &p0, &v0);
+    /* the drift warning: counted once per rhs while |Phi| > drift_warn (1e-3 m) */
+    long w0 = d->warning[RB_WARN_CONSTRAINT_DRIFT];
+    assert_int_equal(rhs_acc(m, d, a), 0);
+    assert_int_equal(d->warning[RB_WARN_CONSTRAINT_DRIFT], w0 + 1);
     int it = rb_assemble(m, d, 1e-12, 20);
     residuals(m, d, &pm, &vm);
-    INFO("%s: |Phi| %.1e -> %.1e in %d Newton iterations, |D v + Phi_t| %.1e -> %.1e\n", label,
-         p0, pm, it, v0, vm);
+    assert_int_equal(rhs_acc(m, d, a), 0);
+    assert_int_equal(d->warning[RB_WARN_CONSTRAINT_DRIFT], w0 + 1);
+    free(a);
+    INFO("%s: |Phi| %.1e -> %.1e in %d Newton iterations, |D v + Phi_t| %.1e -> %.1e\n", label, p0,
+         pm, it, v0, vm);
     assert_true(p0 > 1e-3 && v0 > 1e-2); /* really perturbed */
     assert_true(it >= 1 && it <= 6);     /* Newton: quadratic convergence */
     assert_below(pm, 1e-10);
@@ -695,7 +766,8 @@ static void test_chain17_dense(void **state)
     rb_model *m = chain(17, 0);
     assert_int_equal(m->nconstr, 85);
     rb_data *d = rb_data_make(m);
-    double *a = malloc(sizeof(double) * (size_t)m->nv), *ad = malloc(sizeof(double) * (size_t)m->nv);
+    double *a = malloc(sizeof(double) * (size_t)m->nv),
+           *ad = malloc(sizeof(double) * (size_t)m->nv);
     for (int trial = 0; trial < 2; trial++) {
         if (trial == 0)
             random_velocities(m, d);

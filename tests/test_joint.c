@@ -56,7 +56,8 @@ static void rand_unit(double *a)
 
 static void rand_quat(double *p)
 {
-    for (int k = 0; k < 4; k++) p[k] = rbt_rand();
+    for (int k = 0; k < 4; k++)
+        p[k] = rbt_rand();
     quat_normalize(p);
 }
 
@@ -82,14 +83,14 @@ static void motion_still(motion *mo, const double *r, const double *p)
     memset(mo, 0, sizeof *mo);
     v3_copy(mo->r0, r);
     memcpy(mo->p0, p, 4 * sizeof(double));
-    for (int k = 0; k < 3; k++) mo->u[k][k] = 1.0, mo->rw[k] = mo->tw[k] = 1.0;
+    for (int k = 0; k < 3; k++)
+        mo->u[k][k] = 1.0, mo->rw[k] = mo->tw[k] = 1.0;
 }
 
 /* Pose, velocities [rdot, w'] and accelerations [rddot, w'dot] at t (any output may be NULL).
  * w' = sum_k th_k' c_k with c_k = (R_k+1 ... R_3)^T u_k; c_k' = -W_k x c_k where
  * W_k = sum_{m>k} th_m' c_m is the body-frame rate of R_k+1 ... R_3. */
-static void motion_eval(const motion *mo, double t, double *r, double *p, double *v,
-                        double *vdot)
+static void motion_eval(const motion *mo, double t, double *r, double *p, double *v, double *vdot)
 {
     double th[3], thd[3], thdd[3], R[3][9], q[4], qk[4], tmp[4];
     for (int k = 0; k < 3; k++) {
@@ -257,8 +258,8 @@ static void phi_at(const rb_model *m, rb_data *d, const motion *mo, double t, do
 
 /* Largest relative errors of Phi_dot = D v + Phi_t and Phi_ddot = D vdot - gamma at time t,
  * each row against its own scale (the sum of the magnitudes of its terms). */
-static void rate_errors(const rb_model *m, rb_data *d, const motion *mo, double t,
-                        double *err_v, double *err_a)
+static void rate_errors(const rb_model *m, rb_data *d, const motion *mo, double t, double *err_v,
+                        double *err_a)
 {
     int nc = m->nconstr, nv = m->nv;
     double f[5][NMAX], phi[NMAX], gamma[NMAX], phit[NMAX], D[NMAX * 12], vdot[12];
@@ -266,15 +267,16 @@ static void rate_errors(const rb_model *m, rb_data *d, const motion *mo, double 
     /* fourth-order central differences, h = 1e-3: truncation h^4 Phi^(5)/30 ~ 1e-11 and
      * h^4 Phi^(6)/90 ~ 1e-10, rounding 1e-16/h ~ 1e-13 and 1e-16/h^2 ~ 1e-9 (|Phi| ~ 1) */
     const double h = 1e-3;
-    for (int k = -2; k <= 2; k++) phi_at(m, d, mo, t + k * h, f[k + 2]);
+    for (int k = -2; k <= 2; k++)
+        phi_at(m, d, mo, t + k * h, f[k + 2]);
     set_state(m, d, mo, t, vdot);
     rb_constraint_eval(m, d, t, phi, D, gamma, phit);
     const double *v = d->y + m->nq;
     *err_v = *err_a = 0.0;
     for (int r = 0; r < nc; r++) {
         double fd1 = (8.0 * (f[3][r] - f[1][r]) - (f[4][r] - f[0][r])) / (12.0 * h);
-        double fd2 =
-            (-f[4][r] + 16.0 * f[3][r] - 30.0 * f[2][r] + 16.0 * f[1][r] - f[0][r]) / (12.0 * h * h);
+        double fd2 = (-f[4][r] + 16.0 * f[3][r] - 30.0 * f[2][r] + 16.0 * f[1][r] - f[0][r]) /
+                     (12.0 * h * h);
         double dv = 0, sv = 0, da = 0, sa = 0;
         for (int c = 0; c < nv; c++) {
             dv += D[r * nv + c] * v[c], sv += fabs(D[r * nv + c] * v[c]);
@@ -305,13 +307,14 @@ static void check_case(const jcase *c, int side, double *worst_v, double *worst_
         if (trial == 0) { /* the anchored motion really passes through the assembled pose */
             double phi[NMAX];
             phi_at(m, d, mo, 0.0, phi);
-            for (int r = 0; r < m->nconstr; r++) assert_below(fabs(phi[r]), 1e-12);
+            for (int r = 0; r < m->nconstr; r++)
+                assert_below(fabs(phi[r]), 1e-12);
         }
         double ev, ea;
         rate_errors(m, d, mo, t, &ev, &ea);
         if (ev > 1e-6 || ea > 1e-5)
-            print_error("%s, trial %d: rel. error Phi_dot %.2e, Phi_ddot %.2e\n", label, trial,
-                        ev, ea);
+            print_error("%s, trial %d: rel. error Phi_dot %.2e, Phi_ddot %.2e\n", label, trial, ev,
+                        ea);
         /* tolerances: 1e-6 and 1e-5 are 1000x above the difference error estimated above; a
          * missing term of gamma or Phi_t is O(1) relative */
         assert_below(ev, 1e-6);
@@ -323,7 +326,8 @@ static void check_case(const jcase *c, int side, double *worst_v, double *worst_
     rb_model_free(m);
 }
 
-/* ---- tests ------------------------------------------------------------------------------------ */
+/* ---- tests ------------------------------------------------------------------------------------
+ */
 
 /* The test's own kinematics: p_dot = 1/2 L(p)^T w' and d(w')/dt against differences. */
 static void test_motion_generator(void **state)
@@ -338,8 +342,10 @@ static void test_motion_generator(void **state)
     motion_eval(&mo, t - h, NULL, pm, vm, NULL);
     quat_rate(pd, p, v + 3);
     /* second-order central differences, h = 1e-4: error ~ h^2 f'''/6 ~ 1e-8 * O(10) */
-    for (int k = 0; k < 4; k++) assert_below(fabs((pp[k] - pm[k]) / (2 * h) - pd[k]), 1e-6);
-    for (int k = 0; k < 6; k++) assert_below(fabs((vp[k] - vm[k]) / (2 * h) - a[k]), 1e-6);
+    for (int k = 0; k < 4; k++)
+        assert_below(fabs((pp[k] - pm[k]) / (2 * h) - pd[k]), 1e-6);
+    for (int k = 0; k < 6; k++)
+        assert_below(fabs((vp[k] - vm[k]) / (2 * h) - a[k]), 1e-6);
 }
 
 /* Row counts (and row offsets of consecutive joints) for every joint type and drive. */
@@ -388,7 +394,8 @@ static void test_phi_zero_assembled(void **state)
             assert_int_equal(m->nconstr, CASES[c].nrow);
             rb_kinematics(m, d, d->y);
             rb_constraint_eval(m, d, 0.0, phi, NULL, NULL, NULL);
-            for (int r = 0; r < m->nconstr; r++) assert_below(fabs(phi[r]), 1e-12);
+            for (int r = 0; r < m->nconstr; r++)
+                assert_below(fabs(phi[r]), 1e-12);
             rb_data_free(d);
             rb_model_free(m);
         }
@@ -400,7 +407,8 @@ static void test_rates(void **state)
     (void)state;
     double wv = 0, wa = 0;
     for (int c = 0; c < NCASE; c++)
-        for (int side = 0; side < SIDE_COUNT; side++) check_case(&CASES[c], side, &wv, &wa);
+        for (int side = 0; side < SIDE_COUNT; side++)
+            check_case(&CASES[c], side, &wv, &wa);
     printf("[ info     ] %d cases x 4 motions: max rel. error Phi_dot %.2e (tol 1e-6), "
            "Phi_ddot %.2e (tol 1e-5)\n",
            NCASE * SIDE_COUNT, wv, wa);
@@ -471,7 +479,8 @@ static void test_exact_driven_motions(void **state)
             rb_constraint_eval(m, d, t, phi, D, gamma, phit);
             for (int r = 0; r < m->nconstr; r++) {
                 double dv = phit[r], da = -gamma[r];
-                for (int k = 0; k < 6; k++) dv += D[6 * r + k] * v[k], da += D[6 * r + k] * vdot[k];
+                for (int k = 0; k < 6; k++)
+                    dv += D[6 * r + k] * v[k], da += D[6 * r + k] * vdot[k];
                 assert_below(fabs(phi[r]), 1e-12);
                 assert_below(fabs(dv), 1e-12);
                 assert_below(fabs(da), 1e-12);
@@ -491,7 +500,8 @@ static void test_rest_terms(void **state)
         rb_model *m = joint_model(CASES[c].type, SIDE_BODIES, CASES[c].target);
         rb_data *d = rb_data_make(m);
         motion mo[2];
-        for (int b = 0; b < 2; b++) motion_still(&mo[b], m->body[b].r0, m->body[b].p0);
+        for (int b = 0; b < 2; b++)
+            motion_still(&mo[b], m->body[b].r0, m->body[b].p0);
         double phi[NMAX], gamma[NMAX], phit[NMAX], D[NMAX * 12];
         set_state(m, d, mo, 0.3, NULL);
         rb_constraint_eval(m, d, 0.3, phi, D, gamma, phit);
@@ -512,12 +522,9 @@ static void test_rest_terms(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_motion_generator),
-        cmocka_unit_test(test_row_counts),
-        cmocka_unit_test(test_phi_zero_assembled),
-        cmocka_unit_test(test_rates),
-        cmocka_unit_test(test_exact_driven_motions),
-        cmocka_unit_test(test_rest_terms),
+        cmocka_unit_test(test_motion_generator),     cmocka_unit_test(test_row_counts),
+        cmocka_unit_test(test_phi_zero_assembled),   cmocka_unit_test(test_rates),
+        cmocka_unit_test(test_exact_driven_motions), cmocka_unit_test(test_rest_terms),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -22,8 +22,8 @@ static void damp_tangent(const rb_law *L, double delta, double sec, double df, c
                          const double *rate, double *out)
 {
     if (L->damping == RB_DAMP_CONSTANT) {
-        double c = delta <= L->gap ? 0.0 : L->damp;
-        v3_scale(out, rate, c);
+        /* the law's own rule: 0 only inside a clearance band (gap > 0), so c at delta = 0 */
+        v3_scale(out, rate, rb_law_damping(L, delta));
         return;
     }
     double b = L->damp;
@@ -36,15 +36,18 @@ static double twist(const double *hi, const double *ki, const double *hj, double
 {
     double xa = v3_dot(hi, hj), ya = v3_dot(ki, hj), t[3];
     double r2 = xa * xa + ya * ya;
-    for (int k = 0; k < 3; k++) t[k] = (xa * ki[k] - ya * hi[k]) / (r2 > 1e-30 ? r2 : 1e-30);
+    for (int k = 0; k < 3; k++)
+        t[k] = (xa * ki[k] - ya * hi[k]) / (r2 > 1e-30 ? r2 : 1e-30);
     v3_cross(w, hj, t);
     return atan2(ya, xa);
 }
 
 static double wrap_pi(double a)
 {
-    while (a > M_PI) a -= 2.0 * M_PI;
-    while (a <= -M_PI) a += 2.0 * M_PI;
+    while (a > M_PI)
+        a -= 2.0 * M_PI;
+    while (a <= -M_PI)
+        a += 2.0 * M_PI;
     return a;
 }
 

@@ -91,6 +91,7 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
     }
     snprintf(m->source, sizeof m->source, "%s", s->source);
     snprintf(m->name, sizeof m->name, "%s", s->name);
+    snprintf(m->variant, sizeof m->variant, "%s", s->variant);
     m->nbody = s->nbody, m->njoint = s->njoint, m->nforce = s->nforce;
     m->nlaw = s->nlaw, m->ninput = s->ninput;
     m->nq = 7 * m->nbody, m->nv = 6 * m->nbody, m->ny = 13 * m->nbody;

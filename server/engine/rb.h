@@ -230,6 +230,7 @@ typedef struct rb_spec {
     double drift_warn;                      /* |Phi| above which a warning is counted */
     rb_integrator_opts integ;
     char name[RB_NAME_MAX];                 /* model name */
+    char variant[RB_NAME_MAX];              /* variant loaded ("" when the file has none) */
     char source[256];                       /* file the spec came from, for messages */
 } rb_spec;
 
@@ -267,6 +268,7 @@ typedef struct rb_model {
     rb_integrator_opts integ;
     rb_kkt *kkt;             /* NULL when nconstr == 0 */
     char name[RB_NAME_MAX];
+    char variant[RB_NAME_MAX];
     char source[256];
 } rb_model;
 

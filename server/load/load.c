@@ -35,6 +35,10 @@ typedef struct loader {
     char where[160]; /* message prefix naming the element, e.g. "body 'arm_l': " */
     char gotbuf[80]; /* the "(got ...)" text of the current message */
     char from[RB_NAME_MAX], to[RB_NAME_MAX]; /* mirror suffixes */
+    const char *variant;                     /* requested variant, NULL: the file's default */
+    int nvariant;                            /* variants the file declares */
+    char variants[16][RB_NAME_MAX];
+    int selected; /* index of the variant in use, -1: none */
 } loader;
 
 enum sign { ANY = 0, POSITIVE, NONNEG };
@@ -478,14 +482,142 @@ static int elem_begin(loader *L, const yaml_node_t *map, const char *section, in
     return check_free_name(L, kind, *name, nv, NULL);
 }
 
+/* ---- variants ------------------------------------------------------------------------------ */
+
+static int variant_index(const loader *L, const char *name)
+{
+    for (int k = 0; k < L->nvariant; k++)
+        if (!strcmp(L->variants[k], name)) return k;
+    return -1;
+}
+
+/* A variant name node: its index, or -1 with the error filled. */
+static int variant_node(loader *L, const yaml_node_t *n, const char *label)
+{
+    const char *name = NULL;
+    if (name_node(L, n, label, &name) < 0) return -1;
+    int k = variant_index(L, name);
+    if (k < 0) {
+        char list[256];
+        list[0] = 0;
+        for (int q = 0, used = 0; q < L->nvariant && used < (int)sizeof list; q++)
+            used += snprintf(list + used, sizeof list - (size_t)used, "%s%s", q ? ", " : "",
+                             L->variants[q]);
+        return fail(L, n, "unknown variant '%s' (declared variants: %s)", name,
+                    L->nvariant ? list : "none");
+    }
+    return k;
+}
+
+/* 1 when a list element belongs to the selected variant (no `variants:` key: always), 0 when
+ * it does not, -1 on a bad `variants:` list. */
+static int in_variant(loader *L, const yaml_node_t *item, const char *section, int k)
+{
+    if (!item || item->type != YAML_MAPPING_NODE) return 1; /* the element loader reports it */
+    yaml_node_t *v = find(L, item, "variants");
+    if (!v) return 1;
+    snprintf(L->where, sizeof L->where, "%s, item %d: ", section, k + 1);
+    if (v->type != YAML_SEQUENCE_NODE || seq_len(v) == 0)
+        return fail(L, v, "key 'variants': expected a list of variant names (got %s)", got(L, v));
+    int use = 0;
+    for (int q = 0; q < seq_len(v); q++) {
+        int idx = variant_node(L, seq_item(L, v, q), "key 'variants'");
+        if (idx < 0) return -1;
+        if (idx == L->selected) use = 1;
+    }
+    L->where[0] = 0;
+    return use;
+}
+
+/* Top-level `variants: {names: [...], default: name}` and the choice of the variant. */
+static int load_variants(loader *L, const yaml_node_t *root)
+{
+    static const char *const keys[] = {"names", "default", NULL};
+    yaml_node_t *v = find(L, root, "variants");
+    L->selected = -1;
+    snprintf(L->where, sizeof L->where, "variants: ");
+    if (!v || is_null(v)) {
+        L->where[0] = 0;
+        if (L->variant && L->variant[0])
+            return rb_error_set(L->err, L->path, 0, 0,
+                                "variant '%s' asked for, but the model declares no variants",
+                                L->variant);
+        return 0;
+    }
+    if (v->type != YAML_MAPPING_NODE)
+        return fail_raw(L, v,
+                        "key 'variants': expected a mapping {names: [...], default: ...} "
+                        "(got %s)",
+                        got(L, v));
+    if (check_keys(L, v, "in variants", keys) < 0) return -1;
+    yaml_node_t *names = find(L, v, "names");
+    if (!names) return fail(L, v, "missing required key 'names'");
+    if (names->type != YAML_SEQUENCE_NODE || seq_len(names) == 0 || seq_len(names) > 16)
+        return fail(L, names, "key 'names': expected a list of 1 to 16 names (got %s)",
+                    got(L, names));
+    for (int k = 0; k < seq_len(names); k++) {
+        const char *name = NULL;
+        yaml_node_t *n = seq_item(L, names, k);
+        if (name_node(L, n, "key 'names'", &name) < 0) return -1;
+        if (variant_index(L, name) >= 0) return fail(L, n, "duplicate variant '%s'", name);
+        snprintf(L->variants[L->nvariant++], RB_NAME_MAX, "%s", name);
+    }
+    yaml_node_t *dv = find(L, v, "default");
+    int def = 0;
+    if (dv && (def = variant_node(L, dv, "key 'default'")) < 0) return -1;
+    if (L->variant && L->variant[0]) {
+        L->selected = variant_index(L, L->variant);
+        if (L->selected < 0) {
+            char list[256];
+            list[0] = 0;
+            for (int q = 0, used = 0; q < L->nvariant && used < (int)sizeof list; q++)
+                used += snprintf(list + used, sizeof list - (size_t)used, "%s%s", q ? ", " : "",
+                                 L->variants[q]);
+            return rb_error_set(L->err, L->path, line_of(names), col_of(names),
+                                "unknown variant '%s' (this model has: %s)", L->variant, list);
+        }
+    } else {
+        L->selected = def;
+    }
+    snprintf(L->s->variant, sizeof L->s->variant, "%s", L->variants[L->selected]);
+    L->where[0] = 0;
+    return 0;
+}
+
+/* Per-variant model of a joint: `models: {variant: ideal|bushing, ...}`. */
+static int load_joint_models(loader *L, const yaml_node_t *map, int *model)
+{
+    yaml_node_t *v = find(L, map, "models");
+    if (!v) return 0;
+    if (v->type != YAML_MAPPING_NODE)
+        return fail(L, v, "key 'models': expected a mapping {variant: ideal|bushing} (got %s)",
+                    got(L, v));
+    for (yaml_node_pair_t *p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
+        yaml_node_t *kn = yaml_document_get_node(L->doc, p->key);
+        yaml_node_t *vn = yaml_document_get_node(L->doc, p->value);
+        int idx = variant_node(L, kn, "key 'models'");
+        if (idx < 0) return -1;
+        const char *t = NULL;
+        if (str_node(L, vn, "key 'models'", &t) < 0) return -1;
+        int mk = !strcmp(t, "ideal") ? RB_IDEAL : !strcmp(t, "bushing") ? RB_BUSHING : -1;
+        if (mk < 0)
+            return fail(L, vn, "key 'models': expected ideal or bushing (got %s)", got(L, vn));
+        if (idx == L->selected) *model = mk;
+    }
+    return 0;
+}
+
 /* ---- laws ------------------------------------------------------------------------------------ */
 
 static const char *const law_types[] = {"linear", "polynomial", "pchip", "pwl", NULL};
-static const char *const law_keys[] = {"name",  "type",    "k",         "coef",
-                                       "table", "damping", "clearance", NULL};
-static const char *const law_keys_linear[] = {"name", "type", "k", "damping", "clearance", NULL};
-static const char *const law_keys_poly[] = {"name", "type", "coef", "damping", "clearance", NULL};
-static const char *const law_keys_table[] = {"name", "type", "table", "damping", "clearance", NULL};
+static const char *const law_keys[] = {"name",    "type",      "k",        "coef", "table",
+                                       "damping", "clearance", "variants", NULL};
+static const char *const law_keys_linear[] = {"name",      "type",     "k", "damping",
+                                              "clearance", "variants", NULL};
+static const char *const law_keys_poly[] = {"name",      "type",     "coef", "damping",
+                                            "clearance", "variants", NULL};
+static const char *const law_keys_table[] = {"name",      "type",     "table", "damping",
+                                             "clearance", "variants", NULL};
 static const char *const damping_keys[] = {"b", "c", NULL};
 
 /* A pchip/pwl table [[x0, f0], [x1, f1], ...], x strictly increasing, into new arrays. */
@@ -653,7 +785,7 @@ static int law_ref(loader *L, const yaml_node_t *v, const char *key, const char 
 
 static const char *const body_keys[] = {"name",        "mass",     "inertia",          "position",
                                         "orientation", "velocity", "angular_velocity", "mirror",
-                                        NULL};
+                                        "variants",    NULL};
 static const char *const orient_keys[] = {"e", "euler", "axis", "angle", "angle_deg", NULL};
 
 /* [Ixx, Iyy, Izz] or [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] (tensor entries) -> row-major J. */
@@ -888,8 +1020,9 @@ static int load_refs(loader *L, const yaml_node_t *map, int bi, int bj, const do
 
 /* ---- drives ---------------------------------------------------------------------------------- */
 
-static const char *const drive_keys[] = {"target", "direction", "type",  "value", "rate", "amplitude",
-                                         "omega",  "phase",     "input", "gain",  NULL};
+static const char *const drive_keys[] = {"target", "direction", "type",  "value",
+                                         "rate",   "amplitude", "omega", "phase",
+                                         "input",  "gain",      NULL};
 static const char *const drive_types[] = {"const", "ramp", "sine", "input", NULL};
 static const char *const drive_targets[] = {"point", "length", "angle", NULL};
 static const char *const drive_keys_type[4][8] = {
@@ -970,7 +1103,8 @@ static int load_drive(loader *L, const yaml_node_t *v, int jtype, int jmodel, rb
 }
 
 /* The mirror image of an angle drive turns the other way about the mirrored axis. An input
- * drive keeps its sign: a steering input turns both sides the same way (config/models/README.md). */
+ * drive keeps its sign: a steering input turns both sides the same way (config/models/README.md).
+ */
 static void mirror_angle_drive(rb_drive *dr)
 {
     if (dr->kind == RB_DRIVE_CONST || dr->kind == RB_DRIVE_RAMP || dr->kind == RB_DRIVE_SINE) {
@@ -985,15 +1119,17 @@ static const char *const joint_types[] = {"spherical",     "cylindrical", "revol
                                           "translational", "distance",    NULL};
 static const char *const joint_models[] = {"ideal", "bushing", NULL};
 static const char *const joint_keys[] = {
-    "name", "type",  "model", "bodies", "point_i", "point_j", "axis_i", "axis_j", "q_i",
-    "q_j",  "ref_i", "ref_j", "length", "laws",    "drive",   "mirror", NULL};
-static const char *const joint_keys_spherical[] = {"name",    "type", "model", "bodies", "point_i",
-                                                   "point_j", "laws", "drive", "mirror", NULL};
+    "name",  "type",  "model",  "bodies", "point_i", "point_j", "axis_i",   "axis_j", "q_i", "q_j",
+    "ref_i", "ref_j", "length", "laws",   "drive",   "mirror",  "variants", "models", NULL};
+static const char *const joint_keys_spherical[] = {"name",    "type",     "model",  "bodies",
+                                                   "point_i", "point_j",  "laws",   "drive",
+                                                   "mirror",  "variants", "models", NULL};
 static const char *const joint_keys_axis[] = {
-    "name", "type", "model", "bodies", "point_i", "point_j", "axis_i", "axis_j",
-    "q_i",  "q_j",  "ref_i", "ref_j",  "laws",    "drive",   "mirror", NULL};
-static const char *const joint_keys_distance[] = {"name",    "type",   "model", "bodies", "point_i",
-                                                  "point_j", "length", "drive", "mirror", NULL};
+    "name", "type",  "model", "bodies", "point_i", "point_j", "axis_i",   "axis_j", "q_i",
+    "q_j",  "ref_i", "ref_j", "laws",   "drive",   "mirror",  "variants", "models", NULL};
+static const char *const joint_keys_distance[] = {"name",    "type",     "model",  "bodies",
+                                                  "point_i", "point_j",  "length", "drive",
+                                                  "mirror",  "variants", NULL};
 static const char *const dir_names[] = {"radial", "axial", "tilt", "torsion", NULL};
 /* Bushing directions each joint type uses (bit RB_DIR_*), as rb.h defines them. */
 static const unsigned dir_used[RB_JOINT_TYPE_COUNT] = {
@@ -1037,6 +1173,7 @@ static int load_joint(loader *L, const yaml_node_t *map, int item)
     int type = 0, model = RB_IDEAL, b[2];
     if (get_enum(L, map, "type", 1, joint_types, &type) < 0) return -1;
     if (get_enum(L, map, "model", 0, joint_models, &model) < 0) return -1;
+    if (load_joint_models(L, map, &model) < 0) return -1;
     const char *const *keys = type == RB_JOINT_SPHERICAL  ? joint_keys_spherical
                               : type == RB_JOINT_DISTANCE ? joint_keys_distance
                                                           : joint_keys_axis;
@@ -1047,7 +1184,8 @@ static int load_joint(loader *L, const yaml_node_t *map, int item)
         return fail(L, find(L, map, "model"), "a distance joint is ideal only (got model %s)",
                     got(L, find(L, map, "model")));
     yaml_node_t *lk = find_key(L, map, "laws");
-    if (model == RB_IDEAL && lk) return fail(L, lk, "key 'laws' needs model: bushing");
+    if (model == RB_IDEAL && lk && !find_key(L, map, "models"))
+        return fail(L, lk, "key 'laws' needs model: bushing (or a bushing in `models`)");
     if (model == RB_BUSHING && !lk)
         return fail(L, map, "missing required key 'laws' (a bushing needs at least one law)");
     if (load_body_refs(L, map, 2, b) < 0) return -1;
@@ -1064,6 +1202,9 @@ static int load_joint(loader *L, const yaml_node_t *map, int item)
     if (get_num(L, map, "length", 0, POSITIVE, &length) < 0) return -1;
     int law[RB_DIR_COUNT] = {-1, -1, -1, -1};
     if (lk && load_joint_laws(L, find(L, map, "laws"), type, name, law) < 0) return -1;
+    if (model == RB_IDEAL) /* laws kept for the variants that make it a bushing */
+        for (int q = 0; q < RB_DIR_COUNT; q++)
+            law[q] = -1;
     rb_drive drive = {0};
     int target = RB_DRIVE_POINT;
     yaml_node_t *dv = find(L, map, "drive");
@@ -1109,18 +1250,20 @@ static int load_joint(loader *L, const yaml_node_t *map, int item)
 
 static const char *const force_types[] = {"tsda", "rsda", "point", NULL};
 static const char *const force_keys[] = {
-    "name",       "type",     "bodies", "point_i", "point_j", "axis_i",  "axis_j", "q_i",
-    "q_j",        "ref_i",    "ref_j",  "k",       "c",       "length0", "angle0", "spring_law",
-    "damper_law", "actuator", "force",  "torque",  "frame",   "drive",   "mirror", NULL};
+    "name",   "type",       "bodies",     "point_i",  "point_j", "axis_i", "axis_j",
+    "q_i",    "q_j",        "ref_i",      "ref_j",    "k",       "c",      "length0",
+    "angle0", "spring_law", "damper_law", "actuator", "force",   "torque", "frame",
+    "drive",  "mirror",     "variants",   NULL};
 static const char *const force_keys_tsda[] = {
-    "name",    "type",       "bodies",     "point_i",  "point_j", "k",      "c",
-    "length0", "spring_law", "damper_law", "actuator", "drive",   "mirror", NULL};
+    "name",       "type",       "bodies",   "point_i", "point_j", "k",        "c", "length0",
+    "spring_law", "damper_law", "actuator", "drive",   "mirror",  "variants", NULL};
 static const char *const force_keys_rsda[] = {
-    "name",       "type",       "bodies",   "point_i", "point_j", "axis_i", "axis_j",
-    "q_i",        "q_j",        "ref_i",    "ref_j",   "k",       "c",      "angle0",
-    "spring_law", "damper_law", "actuator", "drive",   "mirror",  NULL};
-static const char *const force_keys_point[] = {"name",   "type",  "bodies", "point_i", "force",
-                                               "torque", "frame", "drive",  "mirror",  NULL};
+    "name",       "type",       "bodies",   "point_i", "point_j", "axis_i",   "axis_j",
+    "q_i",        "q_j",        "ref_i",    "ref_j",   "k",       "c",        "angle0",
+    "spring_law", "damper_law", "actuator", "drive",   "mirror",  "variants", NULL};
+static const char *const force_keys_point[] = {"name",   "type",     "bodies", "point_i",
+                                               "force",  "torque",   "frame",  "drive",
+                                               "mirror", "variants", NULL};
 static const char *const frames[] = {"world", "body", NULL};
 
 static int load_force(loader *L, const yaml_node_t *map, int item)
@@ -1233,8 +1376,8 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
 
 /* ---- top-level sections ---------------------------------------------------------------------- */
 
-static const char *const top_keys[] = {"model",  "integrator", "inputs", "mirror", "laws",
-                                       "bodies", "joints",     "forces", NULL};
+static const char *const top_keys[] = {"model",  "integrator", "inputs", "mirror",   "laws",
+                                       "bodies", "joints",     "forces", "variants", NULL};
 static const char *const model_keys[] = {"name",           "gravity",    "baumgarte",
                                          "regularization", "drift_warn", NULL};
 static const char *const baumgarte_keys[] = {"alpha", "beta", NULL};
@@ -1323,8 +1466,12 @@ static int section_list(loader *L, const yaml_node_t *root, const char *key,
     if (!v || is_null(v)) return 0;
     if (v->type != YAML_SEQUENCE_NODE)
         return fail(L, v, "key '%s': expected a list (got %s)", key, got(L, v));
-    for (int k = 0; k < seq_len(v); k++)
-        if (fn(L, seq_item(L, v, k), k) < 0) return -1;
+    for (int k = 0; k < seq_len(v); k++) {
+        yaml_node_t *item = seq_item(L, v, k);
+        int use = in_variant(L, item, key, k);
+        if (use < 0) return -1;
+        if (use && fn(L, item, k) < 0) return -1;
+    }
     L->where[0] = 0;
     return 0;
 }
@@ -1344,6 +1491,7 @@ static int load_all(loader *L, const yaml_node_t *root)
     if (root->type != YAML_MAPPING_NODE)
         return fail_raw(L, root, "expected a mapping at the top level (got %s)", got(L, root));
     if (check_keys(L, root, "at the top level", top_keys) < 0) return -1;
+    if (load_variants(L, root) < 0) return -1;
     if (load_model(L, root) < 0 || load_integrator(L, root) < 0) return -1;
     if (section_list(L, root, "inputs", load_input) < 0) return -1;
     if (load_mirror(L, root) < 0) return -1;
@@ -1398,9 +1546,9 @@ static void syntax_error(const yaml_parser_t *p, FILE *f, const char *path, rb_e
     }
 }
 
-static rb_spec *build(const char *path, yaml_document_t *doc, rb_error *err)
+static rb_spec *build(const char *path, const char *variant, yaml_document_t *doc, rb_error *err)
 {
-    loader L = {.path = path, .err = err, .doc = doc, .from = "_l", .to = "_r"};
+    loader L = {.path = path, .err = err, .doc = doc, .from = "_l", .to = "_r", .variant = variant};
     yaml_node_t *root = yaml_document_get_root_node(doc);
     if (!root) {
         rb_error_set(err, path, 1, 1,
@@ -1421,7 +1569,7 @@ static rb_spec *build(const char *path, yaml_document_t *doc, rb_error *err)
     return L.s;
 }
 
-static rb_spec *load_file(const char *path, rb_error *err)
+static rb_spec *load_file(const char *path, const char *variant, rb_error *err)
 {
     struct stat st;
     FILE *f = fopen(path, "rb");
@@ -1454,7 +1602,7 @@ static rb_spec *load_file(const char *path, rb_error *err)
                 rb_error_set(err, path, line_of(r2), col_of(r2),
                              "a model file holds one YAML document (found a second one)");
             else
-                s = build(path, &doc, err);
+                s = build(path, variant, &doc, err);
             yaml_document_delete(&next);
         }
         yaml_document_delete(&doc);
@@ -1466,6 +1614,11 @@ static rb_spec *load_file(const char *path, rb_error *err)
 
 rb_spec *rb_spec_load(const char *path, rb_error *err)
 {
+    return rb_spec_load_variant(path, NULL, err);
+}
+
+rb_spec *rb_spec_load_variant(const char *path, const char *variant, rb_error *err)
+{
     if (err) memset(err, 0, sizeof *err);
     if (!path) {
         rb_error_set(err, "", 0, 0, "no model file given");
@@ -1474,7 +1627,7 @@ rb_spec *rb_spec_load(const char *path, rb_error *err)
     /* Numbers are read with strtod: use the C locale whatever the caller set. */
     locale_t c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
     locale_t old = c ? uselocale(c) : (locale_t)0;
-    rb_spec *s = load_file(path, err);
+    rb_spec *s = load_file(path, variant, err);
     if (c) {
         uselocale(old);
         freelocale(c);
@@ -1484,7 +1637,12 @@ rb_spec *rb_spec_load(const char *path, rb_error *err)
 
 rb_model *rb_model_load(const char *path, rb_error *err)
 {
-    rb_spec *s = rb_spec_load(path, err);
+    return rb_model_load_variant(path, NULL, err);
+}
+
+rb_model *rb_model_load_variant(const char *path, const char *variant, rb_error *err)
+{
+    rb_spec *s = rb_spec_load_variant(path, variant, err);
     if (!s) return NULL;
     rb_model *m = rb_model_compile(s, err);
     rb_spec_free(s);

@@ -21,6 +21,12 @@ rb_spec *rb_spec_load(const char *path, rb_error *err);
  * compiler filled it. The caller frees the model with rb_model_free. */
 rb_model *rb_model_load(const char *path, rb_error *err);
 
+/* The same for one variant of a model that declares `variants:` (NULL or "": the file's
+ * default). Elements with a `variants: [...]` list exist only in those variants; a joint's
+ * `models: {variant: ideal|bushing}` overrides its model in those variants. */
+rb_spec *rb_spec_load_variant(const char *path, const char *variant, rb_error *err);
+rb_model *rb_model_load_variant(const char *path, const char *variant, rb_error *err);
+
 #ifdef __cplusplus
 }
 #endif
