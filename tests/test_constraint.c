@@ -414,8 +414,9 @@ static rb_model *single_joint(int k, const char **label, int *conservative)
     return rbt_compile(s);
 }
 
-/* 10 s under gravity, RK4 h = 1e-3: max |Phi| at the step ends below 1e-6 (m or rad; the brief's
- * bound) and, for conservative cases, the energy within 1e-6 of the largest kinetic energy. */
+/* 10 s under gravity, RK4 h = 1e-3: max |Phi| at the step ends below 1e-6 m or rad (Baumgarte
+ * holds it near the RK4 local error, measured 1e-15 to 5e-10) and, for conservative cases, the
+ * energy within 1e-6 of the largest kinetic energy (measured up to 8e-10). */
 static void test_joint_drift_energy(void **state)
 {
     (void)state;
@@ -519,7 +520,7 @@ static void test_pendulum_period(void **state)
     double Ti = pendulum_period(0);
     INFO("ideal: T = %.9f s; small-angle %.9f (rel %.2e), amplitude-corrected %.9f (rel %.2e)\n",
          Ti, T0, Ti / T0 - 1, Tamp, Ti / Tamp - 1);
-    assert_below(fabs(Ti / T0 - 1), 5e-3); /* the brief's 0.5% (the amplitude term is 6e-4) */
+    assert_below(fabs(Ti / T0 - 1), 5e-3); /* 0.5% of small-angle (the amplitude term: 6e-4) */
     /* against the amplitude-corrected value: RK4 phase error (h w)^4 ~ 1e-12 and the Hermite
      * crossings O(h^4): 1e-8 leaves room for the Baumgarte terms */
     assert_below(fabs(Ti / Tamp - 1), 1e-8);
@@ -596,7 +597,8 @@ static void test_reaction_vs_stiff_bushing(void **state)
     INFO("bushing K = 1e6 at rest vs ideal reaction: force rel %.2e, moment rel %.2e, rod %.2e "
          "(deflection %.2e m)\n",
          ef, en, er, o->radial);
-    /* the difference is the geometry change, deflection / arm ~ 1e-5: the brief's 1e-3 */
+    /* the difference is the geometry change, at most deflection / arm ~ 1e-5 (second order
+     * here: the rod stays vertical); 1e-3 is the acceptance bound for "equal in the limit" */
     assert_below(ef, 1e-3);
     assert_below(en, 1e-3);
     assert_below(er, 1e-3);
@@ -627,7 +629,8 @@ static rb_model *coaxial(int two)
 }
 
 /* Run a redundant model and its non-redundant equivalent side by side for 5 s (RK4 h = 1e-3):
- * accelerations equal to 1e-6 relative (the regularisation perturbs them by ~1e-10), the
+ * accelerations equal to 1e-6 relative (without the refinement step of constraint.c the
+ * tiny pivots of the redundant rows leave ~ u / regularization = 1e-6; with it, rounding), the
  * redundant model's drift (all rows) below 1e-6. */
 static void compare_redundant(const rb_model *mr, rb_data *dr, const rb_model *mn, rb_data *dn,
                               const char *label)

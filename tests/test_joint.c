@@ -429,7 +429,7 @@ static void test_exact_driven_motions(void **state)
         rb_data *d = rb_data_make(m);
         const rb_joint *j = &m->joint[0];
         const rb_body *b = &m->body[0];
-        double A0[9], dir[3], axis[3];
+        double A0[9], dir[3] = {0, 0, 0}, axis[3];
         quat_to_mat(A0, b->p0);
         m3_mulv(axis, A0, j->aj);
         if (targets[c] == RB_DRIVE_POINT) v3_copy(dir, j->drive_dir); /* ground frame = world */

@@ -7,12 +7,18 @@
  *     dr = d_dot - w_j x d        (d = P_j - P_i)
  * (b.2: for the radial direction of a cylindrical bushing its projection is d_ring_n).
  *
- * Damping is stiffness proportional (the paper's reading, c = b df/dd) applied through the
- * tangent stiffness of each direction, e.g. for the radial law of a spherical bushing
+ * Damping is stiffness proportional (the paper's reading, c = b df/dd) in the sense of
+ * Rayleigh: the damping matrix is b times the tangent stiffness of each direction, e.g. for
+ * the radial law of a spherical bushing
  *     D = b [ f'(delta) n n^T + (f(delta)/delta) (I - n n^T) ],   n = d/|d|
- * which reduces to the paper's c = b f'(delta) along n, is positive semi-definite for a
- * monotone law, and is smooth at delta = 0 (D -> b f'(0) I): no epsilon switch is needed.
- * A constant coefficient c gives D = c I. The same construction is used for the tilt.
+ * Along n this is the paper's c = b f'(delta); it is positive semi-definite for a monotone
+ * law and smooth at delta = 0 (D -> b f'(0) I), where a purely radial damper would jump
+ * (n is undefined there). It also damps the transverse modes of a deformed bushing, which a
+ * radial-only damper leaves undamped: those would be oscillatory eigenvalues near
+ * sqrt(K/m) ~ 1e3 1/s, fatal to a stabilized explicit (RKC) step of 1 ms. Its price: at a
+ * deformation delta, body j spinning about the free axis feels a drag b (f/delta) (w x d),
+ * e.g. 15 N at 1 mm and 1 rad/s for K = 1.5e6 N/m, b = 0.01 s. A constant c gives D = c I.
+ * The same construction is used for the tilt.
  */
 #include "rb_internal.h"
 #include "rb_math.h"

@@ -371,8 +371,9 @@ static void kkt_solve_refined(const rb_model *m, rb_data *d, const double *b, do
     rb_kkt_solve(m, d, x);
     memcpy(res, b, sizeof(double) * (size_t)n);
     for (int k = 0; k < m->nbody; k++) {
+        const int *mp = s->mapM + 12 * k; /* the world inertia as factored */
         double Jw[9], t[3];
-        world_inertia(m, d, k, Jw);
+        for (int q = 0; q < 9; q++) Jw[q] = w->Ax[mp[3 + q]];
         v3_axpy(res + 6 * k, -m->body[k].mass, x + 6 * k);
         m3_mulv(t, Jw, x + 6 * k + 3);
         v3_sub(res + 6 * k + 3, res + 6 * k + 3, t);

@@ -168,7 +168,14 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
         v3_cross(j->ki, j->ai, j->hi);
         derive_hj(m, j->bi, j->bj, j->hi, j->aj, j->hj);
         v3_cross(j->kj, j->aj, j->hj);
-        j->alpha0 = 0.0;
+        {
+            /* initial twist (non-zero only when the axes start tilted off h_i and k_i) */
+            double ri[3], rj[3], Ai[9], Aj[9], hw[3], kw[3], hjw[3];
+            pose0(m, j->bi, ri, Ai);
+            pose0(m, j->bj, rj, Aj);
+            m3_mulv(hw, Ai, j->hi), m3_mulv(kw, Ai, j->ki), m3_mulv(hjw, Aj, j->hj);
+            j->alpha0 = atan2(v3_dot(kw, hjw), v3_dot(hw, hjw));
+        }
         if (j->drive.kind != RB_DRIVE_NONE) {
             if (j->drive.kind == RB_DRIVE_INPUT &&
                 (j->drive.channel < 0 || j->drive.channel >= m->ninput))

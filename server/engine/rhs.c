@@ -37,8 +37,10 @@ int rb_rhs(const rb_model *m, rb_data *d, double t, const double *y, double *ydo
         quat_rate(qd + 3, y + 7 * k + 3, v + 6 * k + 3);
     }
     memcpy(ydot + m->nq, d->acc, sizeof(double) * (size_t)m->nv);
+    /* the state too: a non-finite coordinate that feeds no force (a free body's position)
+     * would otherwise ride along unnoticed */
     for (int k = 0; k < m->ny; k++)
-        if (!isfinite(ydot[k])) {
+        if (!isfinite(ydot[k]) || !isfinite(y[k])) {
             bad = 1;
             break;
         }
