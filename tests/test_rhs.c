@@ -83,12 +83,14 @@ static void test_euler_equations_hand_values(void **state)
     rb_data *d = rb_data_make(m);
     assert_int_equal(rb_rhs(m, d, 0.0, d->y, d->ydot), 0);
     const double *vd = d->ydot + m->nq;
-    for (int k = 0; k < 3; k++) assert_true(vd[k] == 0.0);
+    for (int k = 0; k < 3; k++)
+        assert_true(vd[k] == 0.0);
     assert_near(vd[3], 0.2, 1e-15);
     assert_near(vd[4], -2.0, 1e-15);
     assert_near(vd[5], -1.0 / 30.0, 1e-15);
     /* rdot = v exactly */
-    for (int k = 0; k < 3; k++) assert_true(d->ydot[k] == m->body[0].v0[k]);
+    for (int k = 0; k < 3; k++)
+        assert_true(d->ydot[k] == m->body[0].v0[k]);
     rb_data_free(d);
     rb_model_free(m);
 }
@@ -134,7 +136,8 @@ static void tumble_run(int method, const char *name, double ptol)
         eH = fmax(eH, v3_dist(iv.H, i0.H) / H0n);
         eP = fmax(eP, v3_dist(iv.P, i0.P) / P0n);
         double rx[3];
-        for (int k = 0; k < 3; k++) rx[k] = m->body[0].r0[k] + m->body[0].v0[k] * d->t;
+        for (int k = 0; k < 3; k++)
+            rx[k] = m->body[0].r0[k] + m->body[0].v0[k] * d->t;
         er = fmax(er, v3_dist(d->y, rx));
     }
     print_message("%s tumbling 10 s: energy %.2e, |dH|/|H| %.2e, |dP|/|P| %.2e, r %.2e m, "
@@ -174,12 +177,12 @@ static void test_symmetric_top_closed_form(void **state)
     double W = (I3 - I1) / I1 * w0[2], err = 0;
     for (int s = 1; s <= 10; s++) {
         assert_int_equal(
-            rb_reference_integrate_method(m, d, (double)s, 1e-10, 1e-12, RB_REF_DORMAND_PRINCE),
-            0);
+            rb_reference_integrate_method(m, d, (double)s, 1e-10, 1e-12, RB_REF_DORMAND_PRINCE), 0);
         double t = d->t, c = cos(W * t), sn = sin(W * t);
         double wx[3] = {w0[0] * c - w0[1] * sn, w0[0] * sn + w0[1] * c, w0[2]};
         err = fmax(err, v3_dist(d->y + m->nq + 3, wx));
-        assert_true(d->y[m->nq + 5] == w0[2] || fabs(d->y[m->nq + 5] - w0[2]) < 1e-14);
+        /* w'dot3 = (I1 - I2) w1 w2 / I3 is zero up to the rounding of I1 w1 w2 - I2 w2 w1 */
+        assert_near(d->y[m->nq + 5], w0[2], 1e-14);
     }
     print_message("symmetric top: max |w' - closed form| = %.2e rad/s over 10 s\n", err);
     assert_below(err, 1e-6);
@@ -187,7 +190,7 @@ static void test_symmetric_top_closed_form(void **state)
     rb_model_free(m);
 }
 
-/* ---- gravity ---------------------------------------------------------------------------------- */
+/* ---- gravity --------------------------------------------------------------------------------- */
 
 /* A spinning body in free fall under a general gravity vector: r(t) = r0 + v0 t + g t^2 / 2 and
  * v(t) = v0 + g t. RK4 is exact for polynomials of degree <= 4, so only round-off remains:
@@ -222,7 +225,7 @@ static void test_free_fall(void **state)
     rb_model_free(m);
 }
 
-/* ---- quaternion kinematics --------------------------------------------------------------------- */
+/* ---- quaternion kinematics ------------------------------------------------------------------- */
 
 /* p(t) = p0 * q(w' t) (Hamilton product; a rotation about the body-fixed axis w') is the exact
  * motion with constant body angular velocity w', since A(p0 * q) = A(p0) A(q). Its derivative
@@ -247,7 +250,8 @@ static void test_quaternion_rate(void **state)
     double *y = malloc(sizeof(double) * (size_t)m->ny), *yd = malloc(sizeof(double) * 13);
     for (int trial = 0; trial < 20; trial++) {
         double p0[4], w[3];
-        for (int k = 0; k < 4; k++) p0[k] = rbt_rand();
+        for (int k = 0; k < 4; k++)
+            p0[k] = rbt_rand();
         quat_normalize(p0);
         v3_set(w, 2 * rbt_rand(), 2 * rbt_rand(), 2 * rbt_rand());
         memset(y, 0, sizeof(double) * (size_t)m->ny);
@@ -268,7 +272,8 @@ static void test_quaternion_rate(void **state)
         double G[12] = {-e1, e0, -e3, e2, -e2, e3, e0, -e1, -e3, -e2, e1, e0};
         for (int r = 0; r < 3; r++) {
             double wl = 0, wg = 0;
-            for (int c = 0; c < 4; c++) wl += 2 * L[4 * r + c] * pd[c], wg += 2 * G[4 * r + c] * pd[c];
+            for (int c = 0; c < 4; c++)
+                wl += 2 * L[4 * r + c] * pd[c], wg += 2 * G[4 * r + c] * pd[c];
             assert_near(wl, w[r], 1e-14);
             assert_near(wg, d->omega[r], 1e-14);
         }
@@ -278,7 +283,8 @@ static void test_quaternion_rate(void **state)
         memcpy(R0, d->R, sizeof R0);
         double yd1[4];
         memcpy(yd1, yd + 3, sizeof yd1);
-        for (int k = 0; k < 4; k++) y[3 + k] = 1.7 * p0[k];
+        for (int k = 0; k < 4; k++)
+            y[3 + k] = 1.7 * p0[k];
         assert_int_equal(rb_rhs(m, d, 0.0, y, yd), 0);
         double dot = 0;
         for (int k = 0; k < 4; k++) {
@@ -286,14 +292,15 @@ static void test_quaternion_rate(void **state)
             dot += y[3 + k] * yd[3 + k];
         }
         assert_near(dot, 0.0, 1e-15);
-        for (int k = 0; k < 9; k++) assert_near(d->R[k], R0[k], 1e-15);
+        for (int k = 0; k < 9; k++)
+            assert_near(d->R[k], R0[k], 1e-15);
     }
     free(y), free(yd);
     rb_data_free(d);
     rb_model_free(m);
 }
 
-/* ---- reset and the non-finite guard -------------------------------------------------------- */
+/* ---- reset and the non-finite guard ---------------------------------------------------------- */
 
 /* Two bodies joined by a spring, in gravity, one with an input-driven actuator. After stepping,
  * changing inputs and provoking a warning, rb_data_reset gives back the state of rb_data_make
@@ -319,7 +326,8 @@ static void test_reset_restores_initial_state(void **state)
     memcpy(y0, d->y, sizeof(double) * ny);
     /* the initial state is the spec's, with p0 normalised */
     double n = sqrt(4.0 + 0.16 + 0.04);
-    for (int k = 0; k < 4; k++) assert_near(y0[3 + k], pa[k] / n, 1e-16);
+    for (int k = 0; k < 4; k++)
+        assert_near(y0[3 + k], pa[k] / n, 1e-16);
     for (int k = 0; k < 3; k++) {
         assert_true(y0[k] == m->body[0].r0[k]);
         assert_true(y0[m->nq + k] == m->body[0].v0[k]);
@@ -336,16 +344,56 @@ static void test_reset_restores_initial_state(void **state)
     rb_data_reset(m, d);
     assert_true(d->t == 0.0 && d->input_t0 == 0.0);
     assert_memory_equal(d->y, y0, sizeof(double) * ny);
+    /* the outputs too are those of a fresh rb_data_make */
+    rb_data *fresh = rb_data_make(m);
+    size_t nb1 = (size_t)m->nbody + 1;
+    assert_memory_equal(d->R, fresh->R, 9 * nb1 * sizeof(double));
+    assert_memory_equal(d->omega, fresh->omega, 3 * nb1 * sizeof(double));
+    assert_memory_equal(d->frc, fresh->frc, 3 * nb1 * sizeof(double));
+    assert_memory_equal(d->trq, fresh->trq, 3 * nb1 * sizeof(double));
+    assert_memory_equal(d->acc, fresh->acc, 6 * nb1 * sizeof(double));
+    assert_memory_equal(d->ydot, fresh->ydot, ny * sizeof(double));
+    rb_data_free(fresh);
     assert_true(d->input[in] == 0.0 && d->input_rate[in] == 0.0);
     assert_int_equal(d->nrhs, 0);
     assert_int_equal(d->nstep, 0);
-    for (int w = 0; w < RB_WARN_COUNT; w++) assert_int_equal(d->warning[w], 0);
+    for (int w = 0; w < RB_WARN_COUNT; w++)
+        assert_int_equal(d->warning[w], 0);
     /* the same run again */
     rbt_rk4(m, d, 1e-3, 50);
     d->input[in] = 3.0, d->input_rate[in] = 1.0, d->input_t0 = 0.05;
     rbt_rk4(m, d, 1e-3, 50);
     assert_memory_equal(d->y, y1, sizeof(double) * ny);
     free(y0), free(y1);
+    rb_data_free(d);
+    rb_model_free(m);
+}
+
+/* The same for a pendulum on an ideal revolute joint (the constraint solve and its workspace):
+ * after reset, the run repeats bit for bit, multipliers included. */
+static void test_reset_ideal_joint_repeats(void **state)
+{
+    (void)state;
+    rb_spec *s = rb_spec_new();
+    rb_body *b = rbt_body(s, "arm", 1.0, 0.1, 0.1, 0.01, 0.5, 0, 0);
+    v3_set(b->w0, 0, 2, 0), v3_set(b->v0, 0, 0, -1);
+    rb_joint *j = rb_spec_add_joint(s, "pin", RB_JOINT_REVOLUTE, RB_IDEAL, RB_GROUND, 0);
+    v3_set(j->ai, 0, 1, 0), v3_set(j->aj, 0, 1, 0);
+    v3_set(j->sj, -0.5, 0, 0);
+    rb_model *m = rbt_compile(s);
+    rb_data *d = rb_data_make(m);
+    size_t ny = (size_t)m->ny, nc = (size_t)m->nconstr;
+    double *y1 = malloc(sizeof(double) * ny), *l1 = malloc(sizeof(double) * nc);
+    rbt_rk4(m, d, 1e-3, 200);
+    memcpy(y1, d->y, sizeof(double) * ny);
+    memcpy(l1, d->lambda, sizeof(double) * nc);
+    rb_data_reset(m, d);
+    for (size_t k = 0; k < nc; k++)
+        assert_true(d->lambda[k] == 0.0 && d->phi[k] == 0.0);
+    rbt_rk4(m, d, 1e-3, 200);
+    assert_memory_equal(d->y, y1, sizeof(double) * ny);
+    assert_memory_equal(d->lambda, l1, sizeof(double) * nc);
+    free(y1), free(l1);
     rb_data_free(d);
     rb_model_free(m);
 }
@@ -399,6 +447,7 @@ int main(void)
         cmocka_unit_test(test_free_fall),
         cmocka_unit_test(test_quaternion_rate),
         cmocka_unit_test(test_reset_restores_initial_state),
+        cmocka_unit_test(test_reset_ideal_joint_repeats),
         cmocka_unit_test(test_nonfinite_state),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -61,8 +61,8 @@ static rb_road one_bump_road(int shape, double z0, double width)
 {
     rb_road r;
     rb_road_init(&r, z0);
-    rb_bump b = {.shape = shape, .x0 = 2.0, .length = 1.0, .height = 0.1, .y_center = 0.7,
-                 .width = width};
+    rb_bump b = {
+        .shape = shape, .x0 = 2.0, .length = 1.0, .height = 0.1, .y_center = 0.7, .width = width};
     assert_int_equal(rb_road_add_bump(&r, &b), 0);
     assert_int_equal(rb_road_check(&r, NULL, 0), 0);
     return r;
@@ -205,16 +205,20 @@ static void test_overlapping_bumps_add(void **state)
     rb_road r;
     rb_road_init(&r, 0.1);
     rb_bump a = {.shape = RB_BUMP_ONE_MINUS_COS, .x0 = 0.0, .length = 2.0, .height = 0.05};
-    rb_bump b = {.shape = RB_BUMP_HALF_SINE, .x0 = 1.0, .length = 1.5, .height = 0.02,
-                 .y_center = 0.0, .width = 1.0};
+    rb_bump b = {.shape = RB_BUMP_HALF_SINE,
+                 .x0 = 1.0,
+                 .length = 1.5,
+                 .height = 0.02,
+                 .y_center = 0.0,
+                 .width = 1.0};
     assert_int_equal(rb_road_add_bump(&r, &a), 0);
     assert_int_equal(rb_road_add_bump(&r, &b), 0);
     for (int i = 0; i <= 30; i++) {
         double x = -0.2 + 3.0 * i / 30.0, y = 0.55, z, zx, zy;
         rb_road_height(&r, x, y, &z, &zx, &zy);
         double sa = x - a.x0, sb = x - b.x0;
-        double za = (sa > 0 && sa < a.length) ? 0.5 * a.height * (1 - cos(2 * M_PI * sa / a.length))
-                                              : 0.0;
+        double za =
+            (sa > 0 && sa < a.length) ? 0.5 * a.height * (1 - cos(2 * M_PI * sa / a.length)) : 0.0;
         double zax = (sa > 0 && sa < a.length)
                          ? M_PI * a.height / a.length * sin(2 * M_PI * sa / a.length)
                          : 0.0;
@@ -290,22 +294,21 @@ static const double WAVY_REF[][3] = {
 static const double MONO_X[] = {0.0, 0.5, 1.0, 2.0, 3.0, 3.5};
 static const double MONO_Y[] = {0.0, 400.0, 700.0, 1100.0, 2200.0, 3600.0};
 static const double MONO_REF[][3] = {
-    {0.25, 213.39285714285714, 803.57142857142856},
-    {0.75, 562.17532467532465, 605.84415584415581},
-    {1.5, 888.030303030303, 330.60606060606062},
-    {2.5, 1515.8483033932137, 1088.3632734530938},
+    {0.25, 213.39285714285714, 803.57142857142856}, {0.75, 562.17532467532465, 605.84415584415581},
+    {1.5, 888.030303030303, 330.60606060606062},    {2.5, 1515.8483033932137, 1088.3632734530938},
     {3.25, 2793.3258483033933, 2943.3632734530938},
 };
 
-static void check_profile(const double *x, const double *y, int n, const double (*ref)[3],
-                          int nref, double z0)
+static void check_profile(const double *x, const double *y, int n, const double (*ref)[3], int nref,
+                          double z0)
 {
     rb_road r;
     rb_road_init(&r, z0);
     assert_int_equal(rb_road_set_profile(&r, n, x, y), 0);
     assert_int_equal(rb_road_check(&r, NULL, 0), 0);
     double scale = 0.0;
-    for (int i = 0; i < n; i++) scale = fmax(scale, fabs(y[i]));
+    for (int i = 0; i < n; i++)
+        scale = fmax(scale, fabs(y[i]));
     for (int i = 0; i < nref; i++) {
         double z, zx;
         rb_road_height(&r, ref[i][0], 3.0, &z, &zx, NULL);
@@ -315,7 +318,8 @@ static void check_profile(const double *x, const double *y, int n, const double 
         assert_near(zx, ref[i][2], 50 * EPS * scale / 0.5);
     }
     /* Nodes are interpolated. */
-    for (int i = 0; i < n; i++) assert_near(road_z(&r, x[i], 0.0), z0 + y[i], 4 * EPS * scale);
+    for (int i = 0; i < n; i++)
+        assert_near(road_z(&r, x[i], 0.0), z0 + y[i], 4 * EPS * scale);
     /* Slope against central differences inside intervals (step 1e-6 of unit-size spacing;
      * |z'''| <= 6 |c3| ~ 1e4 for MONO: truncation 2e-9, rounding eps 3600/1e-6 = 1e-6). */
     for (int i = 0; i + 1 < n; i++) {

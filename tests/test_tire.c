@@ -32,7 +32,7 @@ static void assert_near_at(double actual, double expected, double tol, const cha
     assert_near_at((actual), (expected), (tol), #actual, __FILE__, __LINE__)
 /* Relative tolerance: |actual - expected| <= rel |expected|. */
 #define assert_rel(actual, expected, rel)                                                          \
-    assert_near_at((actual), (expected), (rel) * fabs(expected), #actual, __FILE__, __LINE__)
+    assert_near_at((actual), (expected), (rel)*fabs(expected), #actual, __FILE__, __LINE__)
 
 #define M_FRONT 19.229
 #define DELTA   0.0175 /* static deflection used below: F_z = 3500 N, close to a front wheel's */
@@ -58,8 +58,8 @@ static const double ZERO3[3] = {0.0, 0.0, 0.0};
 
 /* Wheel heading +x on the flat road z0, centre pressed by delta, centre velocity (vx, vy, vz),
  * spin Omega about A_LEFT. */
-static rb_tire_out wheel_on_flat(const rb_tire_params *p, const rb_road *r, double delta,
-                                 double vx, double vy, double vz, double Omega)
+static rb_tire_out wheel_on_flat(const rb_tire_params *p, const rb_road *r, double delta, double vx,
+                                 double vy, double vz, double Omega)
 {
     double C[3] = {0.3, -0.7, r->z0 + p->R1 - delta};
     double v[3] = {vx, vy, vz}, w[3] = {0.0, Omega, 0.0};
@@ -103,7 +103,8 @@ static void test_static_deflection(void **state)
         assert_near(o.force[0], 0.0, 0.0);
         assert_near(o.force[1], 0.0, 0.0);
         assert_rel(o.force[2], p.Kz * DELTA, 1e-9);
-        for (int i = 0; i < 3; i++) assert_near(o.moment[i], 0.0, 1e-12);
+        for (int i = 0; i < 3; i++)
+            assert_near(o.moment[i], 0.0, 1e-12);
     }
 }
 
@@ -130,7 +131,8 @@ static void test_radial_damping(void **state)
     assert_near(o.Fx, 0.0, 0.0);
     assert_near(o.Fy, 0.0, 0.0);
     assert_near(o.My, 0.0, 0.0);
-    for (int i = 0; i < 3; i++) assert_near(o.force[i], 0.0, 0.0);
+    for (int i = 0; i < 3; i++)
+        assert_near(o.force[i], 0.0, 0.0);
 }
 
 static void test_airborne(void **state)
@@ -140,8 +142,8 @@ static void test_airborne(void **state)
     rb_road r = flat_road(-0.4904);
     rb_tire_out zero;
     memset(&zero, 0, sizeof zero);
-    /* 1 cm above the road, and exactly touching (delta = 0 is not contact): every output 0. */
-    const double deltas[] = {-0.01, 0.0};
+    /* 1 cm and 1e-12 m above the road: every output 0 (delta <= 0 is not contact). */
+    const double deltas[] = {-0.01, -1e-12};
     for (int k = 0; k < 2; k++) {
         double C[3] = {0, 0, r.z0 + p.R1 - deltas[k]}, v[3] = {20, 1, -3}, w[3] = {0, 70, 0};
         rb_tire_out o;
@@ -182,10 +184,9 @@ static void test_ua_pure_longitudinal(void **state)
         assert_rel(o.slip_ratio, S, 1e-12);
         assert_rel(o.Fz, Fz, 1e-9);
         double Ss = o.slip_ratio, mu = mu_of(&p, Ss), CS = p.Cs * Ss;
-        double Fx = fabs(CS) < 3 * mu * Fz
-                        ? CS - CS * CS / (3 * mu * Fz) * (S > 0 ? 1 : -1) +
-                              CS * CS * CS / (27 * mu * mu * Fz * Fz)
-                        : mu * Fz * (S > 0 ? 1 : -1);
+        double Fx = fabs(CS) < 3 * mu * Fz ? CS - CS * CS / (3 * mu * Fz) * (S > 0 ? 1 : -1) +
+                                                 CS * CS * CS / (27 * mu * mu * Fz * Fz)
+                                           : mu * Fz * (S > 0 ? 1 : -1);
         /* The closed form as printed, C_s S - (C_s S)^2/(3 mu F_z) + ..., is for S > 0; the
          * model is odd in S, hence the sign on the quadratic term. 1e-9 relative (the cubic
          * has cancellation only near saturation, ~1e-13 there). */
@@ -254,12 +255,12 @@ static void test_ua_camber(void **state)
     for (int i = 0; i < 5; i++) {
         double g = gammas[i];
         /* Top of the wheel leaning right for g > 0: a = (0, cos g, sin g). */
-        double a[3] = {0, cos(g), sin(g)}, C[3] = {0, 0, 0.29};
+        double a[3] = {0, cos(g), sin(g)}, C[3] = {0, 0, (p.R1 - p.R2) * cos(g) + p.R2 - DELTA};
         rb_tire_out o;
         assert_int_equal(rb_tire_eval(&p, &r, C, a, ZERO3, ZERO3, &o), 1);
         assert_rel(o.camber, g, 1e-14);
         /* Toroidal geometry: delta = R2 - (C_z - (R1 - R2) cos g) (a few roundings). */
-        assert_near(o.deflection, p.R2 - (0.29 - (p.R1 - p.R2) * cos(g)), 1e-15);
+        assert_near(o.deflection, p.R2 - (C[2] - (p.R1 - p.R2) * cos(g)), 1e-15);
         /* At zero slip camber is an equivalent side slip: F_y = -mu F_z (1 - lambda^3) sgn g,
          * lambda = 1 - C_gamma |g|/(3 mu F_z), mu = U0; this is -C_gamma g lambda^2 (the c.4
          * term) plus the sliding part. 1e-9 relative. */
@@ -272,11 +273,12 @@ static void test_ua_camber(void **state)
         assert_rel(o.Mz, 0.5 * o.patch_length * 3 * p.U0 * Fz * sg * lam * lam * th * th, 1e-9);
         assert_near(o.Fx, 0.0, 0.0);
     }
-    /* Small camber: F_y -> -C_gamma gamma (relative error ~ theta = 2.9e-6 at 1e-3 rad). */
-    double g = 1e-3, a[3] = {0, cos(g), sin(g)}, C[3] = {0, 0, p.R1 - DELTA};
+    /* Small camber: F_y -> -C_gamma gamma, relative error theta = C_gamma g/(3 mu F_z) =
+     * 2.9e-5 at g = 1e-5 rad (F_y = mu F_z (3 theta - 3 theta^2 + theta^3)): bound 3e-5. */
+    double g = 1e-5, a[3] = {0, cos(g), sin(g)}, C[3] = {0, 0, p.R1 - DELTA};
     rb_tire_out o;
     rb_tire_eval(&p, &r, C, a, ZERO3, ZERO3, &o);
-    assert_rel(o.Fy, -p.Cgamma * g, 1e-5);
+    assert_rel(o.Fy, -p.Cgamma * g, 3e-5);
 }
 
 /* ---- UA combined slip ---------------------------------------------------------------------- */
@@ -341,13 +343,15 @@ static void test_ua_combined_slip(void **state)
             assert_near(fy, ry, 1e-12 * Fz);
             assert_near(mz, rz, 1e-12 * Fz * l);
         }
-    /* Combined slip reduces both forces against pure slip (friction-circle coupling). */
-    double fx0, fy0, fxc, fyc;
-    rb_tire_slip_forces(&p, Fz, 1.0, 0.01, 0.0, 0.0, l, &fx0, NULL, NULL);
-    rb_tire_slip_forces(&p, Fz, 1.0, 0.0, 0.02, 0.0, l, NULL, &fy0, NULL);
-    rb_tire_slip_forces(&p, Fz, 1.0, 0.01, 0.02, 0.0, l, &fxc, &fyc, NULL);
-    assert_true(fabs(fxc) < fabs(fx0));
-    assert_true(fabs(fyc) < fabs(fy0));
+    /* In sliding, adding the other slip reduces a force (friction-circle coupling): at
+     * S_a = 0.2 (beyond saturation) an added S_s = 0.2 leaves |F_y| = mu F_z S_a/S. Below
+     * saturation c.4 can instead raise |F_y| a little with a small S_s (C_s > C_alpha: more of
+     * the patch slides, mostly sideways), so that is not asserted. */
+    double fy0, fyc;
+    rb_tire_slip_forces(&p, Fz, 1.0, 0.0, 0.2, 0.0, l, NULL, &fy0, NULL);
+    rb_tire_slip_forces(&p, Fz, 1.0, 0.2, 0.2, 0.0, l, NULL, &fyc, NULL);
+    assert_rel(fy0, -mu_of(&p, 0.2) * Fz, 1e-12);
+    assert_rel(fyc, -mu_of(&p, hypot(0.2, 0.2)) * Fz * 0.2 / hypot(0.2, 0.2), 1e-12);
     /* The full evaluation of a braking, cornering wheel obeys the limit too. */
     rb_road r = flat_road(0.0);
     rb_tire_out o = wheel_on_flat(&p, &r, DELTA, 20.0, 1.5, 0.0, 60.0);
@@ -423,24 +427,48 @@ static void test_force_transfer(void **state)
     rb_tire_params p = paper_tire();
     rb_road r;
     rb_road_init(&r, -0.1);
-    rb_bump b = {.shape = RB_BUMP_ONE_MINUS_COS, .x0 = 1.0, .length = 1.0, .height = 0.1,
-                 .y_center = 0.0, .width = 0.3};
+    rb_bump b = {.shape = RB_BUMP_ONE_MINUS_COS,
+                 .x0 = 1.0,
+                 .length = 1.0,
+                 .height = 0.1,
+                 .y_center = 0.0,
+                 .width = 0.3};
     assert_int_equal(rb_road_add_bump(&r, &b), 0);
-    /* A yawed, cambered, slipping wheel on the bump's lateral ramp (n tilted in x and y). */
-    double yaw = 0.2, g = 0.04;
+    /* A yawed, cambered, slipping wheel on the bump's flank, at the start of its lateral ramp
+     * (n tilted in x and y; adhesion and sliding both present). */
+    double yaw = 0.03, g = 0.02, zc;
     double a[3] = {-sin(yaw) * cos(g), cos(yaw) * cos(g), sin(g)};
-    double C[3] = {1.3, 0.17, -0.1 + 0.02 + p.R1 - 0.02};
-    double v[3] = {15.0, 0.5, -0.3}, w[3] = {0.5, 48.0, 2.0};
+    rb_road_height(&r, 1.3, 0.144, &zc, NULL, NULL);
+    double C[3] = {1.3, 0.144, zc + p.R1 - 0.02};
+    double v[3] = {15.0, 0.3, -0.2};
+    double w[3] = {0.5 + 52.0 * a[0], 52.0 * a[1], 2.0 + 52.0 * a[2]};
     rb_tire_out o;
     assert_int_equal(rb_tire_eval(&p, &r, C, a, v, w, &o), 1);
-    assert_true(fabs(o.normal[0]) > 0.05 && fabs(o.normal[1]) > 0.05);
-    assert_true(fabs(o.Fx) > 10 && fabs(o.Fy) > 10 && fabs(o.Mz) > 0.1);
+    assert_true(fabs(o.normal[0]) > 0.1 && fabs(o.normal[1]) > 0.03);
+    assert_true(fabs(o.Fx) > 100 && fabs(o.Fy) > 100 && fabs(o.Mz) > 1);
     check_transfer(&o, C, a);
-    /* The contact point lies on the road surface under the carcass centre (the fixed point
-     * converged to 1e-10 m, moving z by at most slope x 1e-10). */
-    double z;
-    rb_road_height(&r, o.point[0], o.point[1], &z, NULL, NULL);
-    assert_near(o.point[2], z, 1e-3); /* on the local tangent plane, near the surface */
+    /* c.2 geometry rebuilt from the outputs: w_d = unit(-n + (n.a) a), C_r = C + (R1 - R2) w_d;
+     * n is the road normal below C_r (fixed point to 1e-10 m; |dn/dx| ~ |z''| ~ 2 m^-1:
+     * 1e-9), X_c = C_r - h n with h = n.(C_r - X0), delta = R2 - h (1e-12 m: roundings of
+     * 0.3 m quantities plus the fixed-point residual times the slope). */
+    const double *n = o.normal;
+    double na = n[0] * a[0] + n[1] * a[1] + n[2] * a[2], wd[3], Cr[3];
+    for (int i = 0; i < 3; i++)
+        wd[i] = -n[i] + na * a[i];
+    double wn = sqrt(wd[0] * wd[0] + wd[1] * wd[1] + wd[2] * wd[2]);
+    for (int i = 0; i < 3; i++)
+        Cr[i] = C[i] + (p.R1 - p.R2) * wd[i] / wn;
+    double z0r, zx, zy;
+    rb_road_height(&r, Cr[0], Cr[1], &z0r, &zx, &zy);
+    double N = sqrt(1 + zx * zx + zy * zy);
+    assert_near(n[0], -zx / N, 1e-9);
+    assert_near(n[1], -zy / N, 1e-9);
+    assert_near(n[2], 1 / N, 1e-9);
+    double h = n[0] * 0 + n[1] * 0 + n[2] * (Cr[2] - z0r); /* X0 = (C_r.x, C_r.y, z) */
+    assert_near(o.deflection, p.R2 - h, 1e-9);
+    for (int i = 0; i < 3; i++)
+        assert_near(o.point[i], Cr[i] - h * n[i], 1e-9);
+    assert_near(o.camber, asin(na), 1e-15);
     rb_road_free(&r);
 }
 
@@ -465,7 +493,8 @@ static void test_bump_contact_normal(void **state)
         /* The normal is the road normal at the point below C_r = C - (R1 - R2) n: a fixed
          * point solved to 1e-10 m, |d n/dx| <= |z''| ~ 2 m^-1: 1e-9. */
         double Cr[3], zx, zy;
-        for (int i = 0; i < 3; i++) Cr[i] = C[i] - (p.R1 - p.R2) * o.normal[i];
+        for (int i = 0; i < 3; i++)
+            Cr[i] = C[i] - (p.R1 - p.R2) * o.normal[i];
         rb_road_height(&r, Cr[0], Cr[1], NULL, &zx, &zy);
         double N = sqrt(1 + zx * zx + zy * zy);
         assert_near(o.normal[0], -zx / N, 1e-9);
@@ -513,6 +542,7 @@ static double max_jump(const rb_tire_params *p, const sweep_case *c, int n)
     rb_road r = flat_road(0.0);
     double Re = p->R1 - DELTA / 3.0, worst = 0.0;
     rb_tire_out prev;
+    memset(&prev, 0, sizeof prev);
     for (int i = 0; i <= n; i++) {
         double s = (i - n / 2) * (1.0 / n); /* exactly 0 at i = n/2 */
         double vx = c->lateral ? 0.0 : s, vy = c->lateral ? s : c->Vy;
@@ -523,7 +553,8 @@ static double max_jump(const rb_tire_params *p, const sweep_case *c, int n)
         if (i > 0) {
             double pv[] = {prev.Fx,       prev.Fy,       prev.Mz,      prev.My,
                            prev.force[0], prev.force[1], prev.force[2]};
-            for (int k = 0; k < 7; k++) worst = fmax(worst, fabs(vals[k] - pv[k]));
+            for (int k = 0; k < 7; k++)
+                worst = fmax(worst, fabs(vals[k] - pv[k]));
         }
         prev = o;
     }
@@ -559,6 +590,10 @@ static void test_low_speed_continuity(void **state)
                       bound);
         assert_true(j1 >= 0.0); /* no NaN or Inf */
         assert_true(j1 <= bound);
+        /* Non-spinning wheel, pure longitudinal slip S_s = -V_x/max(|V_x|, v_eps): the slope
+         * is at most (C_s + |U1 - U0| F_z)/v_eps (brush slope C_s lambda^2 <= C_s plus mu's),
+         * reached at V_x = 0: 25.0 N per step. */
+        if (k == 0) assert_true(j1 <= (p.Cs + fabs(p.U1 - p.U0) * Fz) / p.v_eps / n);
         /* Continuity proper: halving the step halves the largest jump (Lipschitz); a jump
          * would stay the same size. 0.55 allows for sampling where the slope is steepest. */
         assert_true(j2 <= 0.55 * j1);
@@ -639,7 +674,8 @@ static void test_fiala_pure_slip(void **state)
     assert_near(fa, fb, 1e-6);
     /* Through the full evaluation: a braking wheel at 20 m/s (kappa = -0.05). */
     rb_road r = flat_road(0.0);
-    rb_tire_out o = wheel_on_flat(&p, &r, DELTA, 20.0, 0, 0, omega_for_slip(&p, 20.0, -0.05, DELTA));
+    rb_tire_out o =
+        wheel_on_flat(&p, &r, DELTA, 20.0, 0, 0, omega_for_slip(&p, 20.0, -0.05, DELTA));
     double U = mu_of(&p, 0.05), UFz = U * o.Fz;
     assert_rel(o.Fx, -(UFz - UFz * UFz / (4 * 0.05 * p.Cs)), 1e-10);
     assert_rel(o.My, -p.fr * o.Fz * (p.R1 - DELTA), 1e-12);

@@ -6,73 +6,76 @@
  *
  * M = diag(m_k I, J_k) with J_k = A_k J'_k A_k^T, E = diag(eps_r) a small regularisation
  * relative to each row's own scale (eps_r = regularization * (D M^-1 D^T)_rr at the initial
- * pose). The regularised matrix is quasi-definite, so a sparse LDL^T without pivoting exists;
- * redundant rows (the paper car has 4) then give pivots near -eps_r instead of a failure,
- * and the accelerations stay those of the consistent constraints (lambda picks a
+ * pose). The regularised matrix is quasi-definite, so an LDL^T without pivoting exists in any
+ * order; redundant rows (the paper car has 4) then give pivots near -eps_r instead of a
+ * failure, and the accelerations stay those of the consistent constraints (lambda picks a
  * minimum-norm-like split of the redundant reactions).
  *
  * Sparsity: bodies and joints form a graph; the elimination order is a greedy minimum degree
  * on that graph with one rule for stability: a joint is eliminated only after one of its
  * bodies (then its pivot block is -eps - D_b M_b^-1 D_b^T, negative definite). On a tree this
- * is leaves first, Baraff's linear-time order; loops add local fill only. The scalar
- * factorisation is SuiteSparse LDL (symbolic once at compile, numeric in every rhs; no
- * allocation: the workspace lives in rb_data).
+ * is leaves first, Baraff's linear-time order; loops add local fill only.
+ *
+ * Factorisation: a block LDL^T over that order, supernodal by construction. The nodes are the
+ * bodies (6 x 6 pivots) and the joints (nrow x nrow, nrow <= 6); the fill pattern is the
+ * elimination graph, fixed at compile time, so each node keeps the list of later nodes it
+ * couples to, one dense block each, and a table of the blocks its eliminations update. The
+ * numeric phase is small dense arithmetic without index chasing. Quasi-definiteness fixes the
+ * sign of every pivot block (bodies positive, joints negative definite), so each pivot is
+ * factored as sign * L L^T by a Cholesky without pivoting: K = Lb S Lb^T, S = diag(+-I).
+ * Bodies that touch no ideal joint are no node at all: M^-1 is applied to them directly.
  */
 #include "rb_internal.h"
 #include "rb_math.h"
 
-#include <ldl.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
+enum { BMAX = 6, BSZ = BMAX * BMAX }; /* largest node (a body), stride of every block */
+enum { NODE_BODY = 0, NODE_JOINT = 1 };
+
+typedef struct kkt_node {
+    int kind;       /* NODE_BODY or NODE_JOINT */
+    int id;         /* body or joint index */
+    int n;          /* size: 6, or the joint's rows */
+    int off;        /* first entry in x = [vdot (nv); lambda (nc)] */
+    int blk0, nblk; /* its off-diagonal blocks, by increasing position of their targets */
+    int pair0;      /* its pair table: nblk (nblk - 1) / 2 block indices */
+} kkt_node;
+
 struct rb_kkt {
     int n, nv, nc;
-    int *Ap, *Ai;        /* full symmetric pattern, CSC */
-    int *Lp, *Parent, *Lnz, *P, *Pinv;
-    int *mapM;           /* (nbody x 12): Ax index of the 3 mass and 9 inertia entries */
-    int *mapJ;           /* (nc x 12 x 2): Ax index of (row, col) and (col, row), -1 ground */
-    int *mapE;           /* (nc): Ax index of the diagonal of each row */
-    int *row_joint;      /* (nc): joint of each row */
-    double *eps;         /* (nc): regularisation of each row */
+    int nnode, nblk, nfill, nfree;
+    kkt_node *node;  /* (nnode) in elimination order */
+    int *blk_tgt;    /* (nblk): the later node a block couples to; block e of node k is
+                        (n of blk_tgt[e]) x (n of k), row-major with stride BMAX */
+    int *pair_blk;   /* for node k, pairs a > b of its blocks (a outer): the block of node
+                        blk_tgt[b] that couples to blk_tgt[a], updated by X_a X_b^T */
+    int *fill;       /* (nfill): blocks that are zero in K (fill-in) */
+    int *free_body;  /* (nfree): bodies without ideal joints */
+    int *cpl;        /* (2 njoint): block of joint q with its body of side s, -1: none */
+    int *cpl_t;      /* (2 njoint): 1 when that block is the joint's (6 x nrow), 0 the body's
+                        (nrow x 6) */
+    int *row_joint;  /* (nc): joint of each row */
+    double *eps;     /* (nc): regularisation of each row */
     /* numeric workspace (only in the copy owned by rb_data) */
-    double *Ax, *Lx, *D, *Y, *x;
-    double *b, *res;     /* (n): right-hand side kept for refinement, and the residual */
-    int *Li, *Pattern, *Flag;
-    rb_row *rows;
+    double *diag;    /* (36 nnode): pivot blocks (lower triangle), then their factors L */
+    double *dinv;    /* (6 nnode): 1 / diagonal of each L */
+    double *blk;     /* (36 nblk): off-diagonal blocks of K, then of Lb */
+    double *Jw;      /* (9 nbody): world inertia A J' A^T as factored */
+    double *x, *b;   /* (n): solution, right-hand side kept for refinement */
+    double *res;     /* (n): residual */
+    rb_row *rows;    /* (nc) */
 };
 
 /* ---- pattern and ordering (compile time) ------------------------------------------------- */
 
-typedef struct trip {
-    int r, c;
-} trip;
-
-static int trip_cmp(const void *a, const void *b)
-{
-    const trip *x = a, *y = b;
-    if (x->c != y->c) return x->c < y->c ? -1 : 1;
-    return x->r < y->r ? -1 : (x->r > y->r);
-}
-
-/* Index of (r, c) in the CSC pattern. */
-static int csc_find(const rb_kkt *k, int r, int c)
-{
-    int lo = k->Ap[c], hi = k->Ap[c + 1] - 1;
-    while (lo <= hi) {
-        int mid = (lo + hi) / 2;
-        if (k->Ai[mid] == r) return mid;
-        if (k->Ai[mid] < r)
-            lo = mid + 1;
-        else
-            hi = mid - 1;
-    }
-    return -1;
-}
-
-/* Greedy minimum-degree block order with "a joint after one of its bodies". */
-static int block_order(const rb_model *m, int nb, int nj, const int *jb, const int *wgt,
-                       int *order)
+/* Greedy minimum-degree block order with "a joint after one of its bodies". Vertices: bodies
+ * 0..nb-1, then joints; wgt: their sizes. Writes the order and, for each vertex, its
+ * neighbours still present when it is eliminated (nbr: N x N, nnbr: N). */
+static int block_order(int nb, int nj, const int *jb, const int *wgt, int *order, int *nbr,
+                       int *nnbr)
 {
     int N = nb + nj, W = (N + 63) / 64;
     uint64_t *adj = calloc((size_t)N * W, sizeof *adj);
@@ -107,6 +110,9 @@ static int block_order(const rb_model *m, int nb, int nj, const int *jb, const i
         RB_ASSERT(best >= 0);
         order[step] = best;
         done[best] = 1;
+        nnbr[best] = 0;
+        for (int a = 0; a < N; a++)
+            if (!done[a] && ADJ(best, a)) nbr[(size_t)best * N + nnbr[best]++] = a;
         /* neighbours become a clique */
         for (int a = 0; a < N; a++) {
             if (done[a] || !ADJ(best, a)) continue;
@@ -118,161 +124,175 @@ static int block_order(const rb_model *m, int nb, int nj, const int *jb, const i
 #undef SET
     free(adj);
     free(done);
-    (void)m;
     return 0;
 }
 
 void rb_kkt_free(rb_kkt *k)
 {
     if (!k) return;
-    free(k->Ap), free(k->Ai), free(k->Lp), free(k->Parent), free(k->Lnz), free(k->P);
-    free(k->Pinv), free(k->mapM), free(k->mapJ), free(k->mapE), free(k->row_joint);
-    free(k->eps), free(k->Ax), free(k->Lx), free(k->D), free(k->Y), free(k->x), free(k->Li);
-    free(k->Pattern), free(k->Flag), free(k->rows), free(k->b), free(k->res);
+    free(k->node), free(k->blk_tgt), free(k->pair_blk), free(k->fill), free(k->free_body);
+    free(k->cpl), free(k->cpl_t), free(k->row_joint), free(k->eps);
+    free(k->diag), free(k->dinv), free(k->blk), free(k->Jw), free(k->x), free(k->b);
+    free(k->res), free(k->rows);
     free(k);
+}
+
+/* Block of node k that couples to node t, or -1. */
+static int find_block(const rb_kkt *k, int node, int t)
+{
+    const kkt_node *nd = &k->node[node];
+    for (int e = nd->blk0; e < nd->blk0 + nd->nblk; e++)
+        if (k->blk_tgt[e] == t) return e;
+    return -1;
 }
 
 rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err)
 {
-    int nb = m->nbody, nv = m->nv, nc = m->nconstr, n = nv + nc;
+    int nb = m->nbody, nv = m->nv, nc = m->nconstr;
     rb_kkt *k = calloc(1, sizeof *k);
     if (!k) return NULL;
-    k->n = n, k->nv = nv, k->nc = nc;
+    k->n = nv + nc, k->nv = nv, k->nc = nc;
 
     /* joints with rows, in joint order */
     int nj = 0;
     for (int q = 0; q < m->njoint; q++)
         if (m->joint[q].model == RB_IDEAL) nj++;
+    size_t N = (size_t)(nb + nj);
     int *jb = malloc(sizeof(int) * 2 * (size_t)(nj + 1));
     int *jidx = malloc(sizeof(int) * (size_t)(nj + 1));
-    int *wgt = malloc(sizeof(int) * (size_t)(nb + nj + 1));
-    int *order = malloc(sizeof(int) * (size_t)(nb + nj + 1));
-    trip *t = malloc(sizeof(trip) * (size_t)(nb * 12 + nc * 25 + 1));
+    int *wgt = malloc(sizeof(int) * (N + 1));
+    int *order = malloc(sizeof(int) * (N + 1));
+    int *nbr = malloc(sizeof(int) * (N * N + 1));
+    int *nnbr = malloc(sizeof(int) * (N + 1));
+    int *npos = malloc(sizeof(int) * (N + 1)); /* node of each vertex, -1 for a free body */
+    int *used = calloc(N + 1, sizeof(int));    /* per body: ideal joints on it */
     k->row_joint = malloc(sizeof(int) * (size_t)(nc + 1));
-    k->P = malloc(sizeof(int) * (size_t)n);
-    if (!jb || !jidx || !wgt || !order || !t || !k->row_joint || !k->P) goto oom;
+    k->eps = calloc((size_t)nc + 1, sizeof(double));
+    k->node = calloc(N + 1, sizeof *k->node);
+    k->free_body = malloc(sizeof(int) * (size_t)(nb + 1));
+    k->cpl = malloc(sizeof(int) * 2 * (size_t)(m->njoint + 1));
+    k->cpl_t = malloc(sizeof(int) * 2 * (size_t)(m->njoint + 1));
+    if (!jb || !jidx || !wgt || !order || !nbr || !nnbr || !npos || !used || !k->row_joint ||
+        !k->eps || !k->node || !k->free_body || !k->cpl || !k->cpl_t)
+        goto oom;
     nj = 0;
     for (int q = 0; q < m->njoint; q++) {
         const rb_joint *j = &m->joint[q];
+        k->cpl[2 * q] = k->cpl[2 * q + 1] = -1;
         if (j->model != RB_IDEAL) continue;
+        RB_ASSERT(j->nrow >= 1 && j->nrow <= BMAX);
         jb[2 * nj] = j->bi, jb[2 * nj + 1] = j->bj, jidx[nj] = q;
         wgt[nb + nj] = j->nrow;
         for (int r = 0; r < j->nrow; r++) k->row_joint[j->row0 + r] = q;
+        if (j->bi >= 0) used[j->bi]++;
+        if (j->bj >= 0) used[j->bj]++;
         nj++;
     }
     for (int b = 0; b < nb; b++) wgt[b] = 6;
-    if (block_order(m, nb, nj, jb, wgt, order)) goto oom;
-    int np = 0;
-    for (int s = 0; s < nb + nj; s++) {
+    if (block_order(nb, nj, jb, wgt, order, nbr, nnbr)) goto oom;
+
+    /* nodes in elimination order; free bodies (no neighbours ever) are left out */
+    int nn = 0, nblk = 0;
+    for (size_t s = 0; s < N; s++) {
         int v = order[s];
-        if (v < nb)
-            for (int q = 0; q < 6; q++) k->P[np++] = 6 * v + q;
-        else {
+        if (v < nb && !used[v]) {
+            npos[v] = -1;
+            k->free_body[k->nfree++] = v;
+            continue;
+        }
+        kkt_node *nd = &k->node[nn];
+        npos[v] = nn++;
+        if (v < nb) {
+            nd->kind = NODE_BODY, nd->id = v, nd->n = 6, nd->off = 6 * v;
+        } else {
             const rb_joint *j = &m->joint[jidx[v - nb]];
-            for (int r = 0; r < j->nrow; r++) k->P[np++] = nv + j->row0 + r;
+            nd->kind = NODE_JOINT, nd->id = jidx[v - nb], nd->n = j->nrow;
+            nd->off = nv + j->row0;
+        }
+        nd->blk0 = nblk;
+        nd->nblk = nnbr[v];
+        nblk += nnbr[v];
+    }
+    k->nnode = nn, k->nblk = nblk;
+    int npair = 0;
+    for (int q = 0; q < nn; q++) {
+        k->node[q].pair0 = npair;
+        npair += k->node[q].nblk * (k->node[q].nblk - 1) / 2;
+    }
+    k->blk_tgt = malloc(sizeof(int) * (size_t)(nblk + 1));
+    k->pair_blk = malloc(sizeof(int) * (size_t)(npair + 1));
+    k->fill = malloc(sizeof(int) * (size_t)(nblk + 1));
+    if (!k->blk_tgt || !k->pair_blk || !k->fill) goto oom;
+    for (size_t s = 0; s < N; s++) { /* targets, sorted by position (insertion sort) */
+        int v = order[s];
+        if (npos[v] < 0) continue;
+        const kkt_node *nd = &k->node[npos[v]];
+        int *t = k->blk_tgt + nd->blk0;
+        for (int a = 0; a < nd->nblk; a++) {
+            int x = npos[nbr[(size_t)v * N + a]], p = a;
+            RB_ASSERT(x > npos[v]);
+            while (p > 0 && t[p - 1] > x) t[p] = t[p - 1], p--;
+            t[p] = x;
         }
     }
-    RB_ASSERT(np == n);
-
-    /* triplets of the full symmetric pattern */
-    int nt = 0;
-    for (int b = 0; b < nb; b++) {
-        for (int q = 0; q < 3; q++) t[nt++] = (trip){6 * b + q, 6 * b + q};
-        for (int a = 0; a < 3; a++)
-            for (int c = 0; c < 3; c++) t[nt++] = (trip){6 * b + 3 + a, 6 * b + 3 + c};
+    for (int q = 0; q < nn; q++) {
+        const kkt_node *nd = &k->node[q];
+        int *pr = k->pair_blk + nd->pair0;
+        for (int a = 1; a < nd->nblk; a++)
+            for (int b = 0; b < a; b++) {
+                int e = find_block(k, k->blk_tgt[nd->blk0 + b], k->blk_tgt[nd->blk0 + a]);
+                RB_ASSERT(e >= 0); /* the elimination made them neighbours */
+                *pr++ = e;
+            }
     }
-    for (int r = 0; r < nc; r++) {
-        const rb_joint *j = &m->joint[k->row_joint[r]];
-        t[nt++] = (trip){nv + r, nv + r};
-        int bs[2] = {j->bi, j->bj};
+    /* the blocks of K: joint-body couplings; every other block is fill */
+    char *orig = calloc((size_t)nblk + 1, 1);
+    if (!orig) goto oom;
+    for (int c = 0; c < nj; c++) {
+        int q = jidx[c], kc = npos[nb + c];
         for (int s = 0; s < 2; s++) {
-            if (bs[s] < 0) continue;
-            for (int q = 0; q < 6; q++) {
-                t[nt++] = (trip){nv + r, 6 * bs[s] + q};
-                t[nt++] = (trip){6 * bs[s] + q, nv + r};
+            int b = jb[2 * c + s];
+            if (b < 0) continue;
+            int kb = npos[b], e;
+            if (kb < kc) {
+                e = find_block(k, kb, kc), k->cpl_t[2 * q + s] = 0;
+            } else {
+                e = find_block(k, kc, kb), k->cpl_t[2 * q + s] = 1;
             }
+            RB_ASSERT(e >= 0);
+            k->cpl[2 * q + s] = e;
+            orig[e] = 1;
         }
     }
-    qsort(t, (size_t)nt, sizeof *t, trip_cmp);
-    int nz = 0;
-    for (int e = 0; e < nt; e++)
-        if (nz == 0 || t[e].r != t[nz - 1].r || t[e].c != t[nz - 1].c) t[nz++] = t[e];
-    k->Ap = calloc((size_t)n + 1, sizeof(int));
-    k->Ai = malloc(sizeof(int) * (size_t)nz);
-    if (!k->Ap || !k->Ai) goto oom;
-    for (int e = 0; e < nz; e++) k->Ap[t[e].c + 1]++, k->Ai[e] = t[e].r;
-    for (int c = 0; c < n; c++) k->Ap[c + 1] += k->Ap[c];
-
-    k->mapM = malloc(sizeof(int) * 12 * (size_t)(nb + 1));
-    k->mapJ = malloc(sizeof(int) * 24 * (size_t)(nc + 1));
-    k->mapE = malloc(sizeof(int) * (size_t)(nc + 1));
-    k->eps = calloc((size_t)nc + 1, sizeof(double));
-    if (!k->mapM || !k->mapJ || !k->mapE || !k->eps) goto oom;
-    for (int b = 0; b < nb; b++) {
-        for (int q = 0; q < 3; q++) k->mapM[12 * b + q] = csc_find(k, 6 * b + q, 6 * b + q);
-        for (int a = 0; a < 3; a++)
-            for (int c = 0; c < 3; c++)
-                k->mapM[12 * b + 3 + 3 * a + c] = csc_find(k, 6 * b + 3 + a, 6 * b + 3 + c);
-    }
-    for (int r = 0; r < nc; r++) {
-        const rb_joint *j = &m->joint[k->row_joint[r]];
-        int bs[2] = {j->bi, j->bj};
-        k->mapE[r] = csc_find(k, nv + r, nv + r);
-        for (int s = 0; s < 2; s++)
-            for (int q = 0; q < 6; q++) {
-                int *mp = &k->mapJ[24 * r + 2 * (6 * s + q)];
-                if (bs[s] < 0) {
-                    mp[0] = mp[1] = -1;
-                } else {
-                    mp[0] = csc_find(k, nv + r, 6 * bs[s] + q);
-                    mp[1] = csc_find(k, 6 * bs[s] + q, nv + r);
-                }
-            }
-    }
-
-    /* symbolic factorisation */
-    k->Lp = malloc(sizeof(int) * ((size_t)n + 1));
-    k->Parent = malloc(sizeof(int) * (size_t)n);
-    k->Lnz = malloc(sizeof(int) * (size_t)n);
-    k->Pinv = malloc(sizeof(int) * (size_t)n);
-    int *flag = malloc(sizeof(int) * (size_t)n);
-    if (!k->Lp || !k->Parent || !k->Lnz || !k->Pinv || !flag) {
-        free(flag);
-        goto oom;
-    }
-    ldl_symbolic(n, k->Ap, k->Ai, k->Lp, k->Parent, k->Lnz, flag, k->P, k->Pinv);
-    free(flag);
-    free(jb), free(jidx), free(wgt), free(order), free(t);
+    for (int e = 0; e < nblk; e++)
+        if (!orig[e]) k->fill[k->nfill++] = e;
+    free(orig);
+    free(jb), free(jidx), free(wgt), free(order), free(nbr), free(nnbr), free(npos), free(used);
     return k;
 oom:
-    free(jb), free(jidx), free(wgt), free(order), free(t);
+    free(jb), free(jidx), free(wgt), free(order), free(nbr), free(nnbr), free(npos), free(used);
     rb_kkt_free(k);
     rb_error_set(err, m->source, 0, 0, "out of memory building the constraint solver");
     return NULL;
 }
 
-/* Numeric workspace: a shallow copy of the structure plus owned numeric arrays. */
+/* Numeric workspace: the numeric arrays only; the structure stays in m->kkt. */
 rb_kkt *rb_kkt_work_make(const rb_model *m)
 {
     const rb_kkt *s = m->kkt;
     rb_kkt *w = calloc(1, sizeof *w);
     if (!w) return NULL;
-    int n = s->n, lnz = s->Lp[n];
+    int n = s->n;
     w->n = n, w->nv = s->nv, w->nc = s->nc;
-    w->Ax = calloc((size_t)s->Ap[n] + 1, sizeof(double));
-    w->Lx = calloc((size_t)lnz + 1, sizeof(double));
-    w->Li = calloc((size_t)lnz + 1, sizeof(int));
-    w->D = calloc((size_t)n, sizeof(double));
-    w->Y = calloc((size_t)n, sizeof(double));
+    w->diag = calloc((size_t)BSZ * (size_t)s->nnode + 1, sizeof(double));
+    w->dinv = calloc((size_t)BMAX * (size_t)s->nnode + 1, sizeof(double));
+    w->blk = calloc((size_t)BSZ * (size_t)s->nblk + 1, sizeof(double));
+    w->Jw = calloc(9 * (size_t)m->nbody + 1, sizeof(double));
     w->x = calloc((size_t)n, sizeof(double));
     w->b = calloc((size_t)n, sizeof(double));
     w->res = calloc((size_t)n, sizeof(double));
-    w->Pattern = calloc((size_t)n, sizeof(int));
-    w->Flag = calloc((size_t)n, sizeof(int));
     w->rows = calloc((size_t)s->nc + 1, sizeof(rb_row));
-    if (!w->Ax || !w->Lx || !w->Li || !w->D || !w->Y || !w->x || !w->b || !w->res ||
-        !w->Pattern || !w->Flag ||
-        !w->rows) {
+    if (!w->diag || !w->dinv || !w->blk || !w->Jw || !w->x || !w->b || !w->res || !w->rows) {
         rb_kkt_free(w);
         return NULL;
     }
@@ -304,10 +324,101 @@ static void to_world(const rb_data *d, int b, const double *J, double *Jw)
                             T[3 * i + 2] * A[3 * j + 2];
 }
 
-/* World inertia A J' A^T of body b. */
-static void world_inertia(const rb_model *m, const rb_data *d, int b, double *Jw)
+/* K into the blocks: M and -E on the diagonal, D in the coupling blocks, zero fill. */
+static void kkt_assemble(const rb_model *m, const rb_kkt *s, rb_kkt *w)
 {
-    to_world(d, b, m->body[b].inertia, Jw);
+    for (int e = 0; e < s->nfill; e++) memset(w->blk + BSZ * s->fill[e], 0, sizeof(double) * BSZ);
+    for (int k = 0; k < s->nnode; k++) {
+        const kkt_node *nd = &s->node[k];
+        double *P = w->diag + BSZ * k;
+        if (nd->kind == NODE_BODY) {
+            const double *J = w->Jw + 9 * nd->id, mass = m->body[nd->id].mass;
+            memset(P, 0, sizeof(double) * BSZ);
+            for (int i = 0; i < 3; i++) {
+                P[BMAX * i + i] = mass;
+                for (int j = 0; j <= i; j++) P[BMAX * (3 + i) + 3 + j] = J[3 * i + j];
+            }
+        } else {
+            const rb_joint *j = &m->joint[nd->id];
+            for (int r = 0; r < nd->n; r++) {
+                for (int c = 0; c < r; c++) P[BMAX * r + c] = 0.0;
+                P[BMAX * r + r] = -s->eps[j->row0 + r];
+            }
+            for (int side = 0; side < 2; side++) {
+                int e = s->cpl[2 * nd->id + side];
+                if (e < 0) continue;
+                double *B = w->blk + BSZ * e;
+                const rb_row *row = w->rows + j->row0;
+                if (s->cpl_t[2 * nd->id + side]) /* the joint's block: 6 x nrow */
+                    for (int r = 0; r < nd->n; r++)
+                        for (int i = 0; i < 6; i++) B[BMAX * i + r] = row[r].J[6 * side + i];
+                else /* the body's block: nrow x 6 */
+                    for (int r = 0; r < nd->n; r++)
+                        memcpy(B + BMAX * r, row[r].J + 6 * side, 6 * sizeof(double));
+            }
+        }
+    }
+}
+
+/* Eliminate node k: its pivot P = sg L L^T (sg = +1 body, -1 joint), its blocks K_tk become
+ * X_t = sg K_tk L^-T (the blocks of Lb), and the later blocks get K_ab -= sg X_a X_b^T.
+ * Returns -1 on a pivot of the wrong sign (a NaN passes, and shows up in the result). */
+static int eliminate(const rb_kkt *s, rb_kkt *w, int k)
+{
+    const kkt_node *nd = &s->node[k];
+    const int n = nd->n, nb = nd->nblk;
+    const double sg = nd->kind == NODE_BODY ? 1.0 : -1.0;
+    double *L = w->diag + BSZ * k, *di = w->dinv + BMAX * k;
+    for (int j = 0; j < n; j++) {
+        double *Lj = L + BMAX * j, djj = sg * Lj[j];
+        for (int p = 0; p < j; p++) djj -= Lj[p] * Lj[p];
+        if (djj <= 0.0) return -1;
+        Lj[j] = sqrt(djj);
+        di[j] = 1.0 / Lj[j];
+        for (int i = j + 1; i < n; i++) {
+            double *Li = L + BMAX * i, v = sg * Li[j];
+            for (int p = 0; p < j; p++) v -= Li[p] * Lj[p];
+            Li[j] = v * di[j];
+        }
+    }
+    double *X0 = w->blk + BSZ * nd->blk0;
+    for (int a = 0; a < nb; a++) {
+        double *X = X0 + BSZ * a;
+        int nt = s->node[s->blk_tgt[nd->blk0 + a]].n;
+        for (int i = 0; i < nt; i++) {
+            double *x = X + BMAX * i;
+            for (int c = 0; c < n; c++) {
+                const double *Lc = L + BMAX * c;
+                double v = sg * x[c];
+                for (int p = 0; p < c; p++) v -= x[p] * Lc[p];
+                x[c] = v * di[c];
+            }
+        }
+    }
+    const int *pr = s->pair_blk + nd->pair0;
+    for (int a = 0; a < nb; a++) {
+        const int ta = s->blk_tgt[nd->blk0 + a], na = s->node[ta].n;
+        const double *Xa = X0 + BSZ * a;
+        double *T = w->diag + BSZ * ta;
+        for (int i = 0; i < na; i++)
+            for (int j = 0; j <= i; j++) {
+                double v = 0.0;
+                for (int p = 0; p < n; p++) v += Xa[BMAX * i + p] * Xa[BMAX * j + p];
+                T[BMAX * i + j] -= sg * v;
+            }
+        for (int b = 0; b < a; b++) {
+            const int tb = s->blk_tgt[nd->blk0 + b], nbb = s->node[tb].n;
+            const double *Xb = X0 + BSZ * b;
+            T = w->blk + BSZ * *pr++;
+            for (int i = 0; i < na; i++)
+                for (int j = 0; j < nbb; j++) {
+                    double v = 0.0;
+                    for (int p = 0; p < n; p++) v += Xa[BMAX * i + p] * Xb[BMAX * j + p];
+                    T[BMAX * i + j] -= sg * v;
+                }
+        }
+    }
+    return 0;
 }
 
 int rb_kkt_factor(const rb_model *m, rb_data *d, double t)
@@ -315,44 +426,74 @@ int rb_kkt_factor(const rb_model *m, rb_data *d, double t)
     const rb_kkt *s = m->kkt;
     rb_kkt *w = d->kkt_work;
     eval_rows(m, d, t);
-    double *Ax = w->Ax;
-    memset(Ax, 0, sizeof(double) * (size_t)s->Ap[s->n]);
-    for (int b = 0; b < m->nbody; b++) {
-        const int *mp = s->mapM + 12 * b;
-        double Jw[9];
-        world_inertia(m, d, b, Jw);
-        for (int q = 0; q < 3; q++) Ax[mp[q]] = m->body[b].mass;
-        for (int q = 0; q < 9; q++) Ax[mp[3 + q]] = Jw[q];
-    }
-    for (int r = 0; r < s->nc; r++) {
-        const int *mp = s->mapJ + 24 * r;
-        const double *J = w->rows[r].J;
-        for (int q = 0; q < 12; q++) {
-            if (mp[2 * q] < 0) continue;
-            Ax[mp[2 * q]] += J[q];
-            Ax[mp[2 * q + 1]] += J[q];
+    for (int b = 0; b < m->nbody; b++) to_world(d, b, m->body[b].inertia, w->Jw + 9 * b);
+    kkt_assemble(m, s, w);
+    for (int k = 0; k < s->nnode; k++)
+        if (eliminate(s, w, k)) {
+            d->warning[RB_WARN_SOLVE]++;
+            return -1;
         }
-        Ax[s->mapE[r]] = -s->eps[r];
-    }
-    int ok = ldl_numeric(s->n, s->Ap, s->Ai, Ax, s->Lp, s->Parent, s->Lnz, w->Li, w->Lx, w->D,
-                         w->Y, w->Pattern, w->Flag, s->P, s->Pinv);
-    if (ok != s->n) {
-        d->warning[RB_WARN_SOLVE]++;
-        return -1;
-    }
     return 0;
 }
 
 void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
 {
     const rb_kkt *s = m->kkt;
-    rb_kkt *w = d->kkt_work;
-    int n = s->n;
-    ldl_perm(n, w->Y, b, s->P);
-    ldl_lsolve(n, w->Y, s->Lp, w->Li, w->Lx);
-    ldl_dsolve(n, w->Y, w->D);
-    ldl_ltsolve(n, w->Y, s->Lp, w->Li, w->Lx);
-    ldl_permt(n, b, w->Y, s->P);
+    const rb_kkt *w = d->kkt_work;
+    const int nn = s->nnode;
+    for (int q = 0; q < s->nfree; q++) { /* M^-1 b, the inverse inertia in the body frame */
+        int k = s->free_body[q];
+        const rb_body *bd = &m->body[k];
+        const double *A = d->R + 9 * k;
+        double *x = b + 6 * k, u[3], v[3];
+        v3_scale(x, x, 1.0 / bd->mass);
+        m3_tmulv(u, A, x + 3);
+        m3_mulv(v, bd->inv_inertia, u);
+        m3_mulv(x + 3, A, v);
+    }
+    /* Lb z = b, then z <- S z */
+    for (int k = 0; k < nn; k++) {
+        const kkt_node *nd = &s->node[k];
+        const int n = nd->n;
+        const double *L = w->diag + BSZ * k, *di = w->dinv + BMAX * k;
+        double *z = b + nd->off;
+        for (int c = 0; c < n; c++) {
+            double v = z[c];
+            for (int p = 0; p < c; p++) v -= L[BMAX * c + p] * z[p];
+            z[c] = v * di[c];
+        }
+        const double *X = w->blk + BSZ * nd->blk0;
+        for (int a = 0; a < nd->nblk; a++, X += BSZ) {
+            const kkt_node *t = &s->node[s->blk_tgt[nd->blk0 + a]];
+            double *bt = b + t->off;
+            for (int i = 0; i < t->n; i++) {
+                double v = 0.0;
+                for (int c = 0; c < n; c++) v += X[BMAX * i + c] * z[c];
+                bt[i] -= v;
+            }
+        }
+        if (nd->kind == NODE_JOINT)
+            for (int c = 0; c < n; c++) z[c] = -z[c];
+    }
+    /* Lb^T x = z */
+    for (int k = nn - 1; k >= 0; k--) {
+        const kkt_node *nd = &s->node[k];
+        const int n = nd->n;
+        const double *L = w->diag + BSZ * k, *di = w->dinv + BMAX * k;
+        double *z = b + nd->off;
+        const double *X = w->blk + BSZ * nd->blk0;
+        for (int a = 0; a < nd->nblk; a++, X += BSZ) {
+            const kkt_node *t = &s->node[s->blk_tgt[nd->blk0 + a]];
+            const double *xt = b + t->off;
+            for (int i = 0; i < t->n; i++)
+                for (int c = 0; c < n; c++) z[c] -= X[BMAX * i + c] * xt[i];
+        }
+        for (int c = n - 1; c >= 0; c--) {
+            double v = z[c];
+            for (int p = c + 1; p < n; p++) v -= L[BMAX * p + c] * z[p];
+            z[c] = v * di[c];
+        }
+    }
 }
 
 /* Solve K0 x = b for the unregularised K0 = [M D^T; D 0] (world form) with the factor of

@@ -8,11 +8,22 @@
 #include "rb_math.h"
 
 /* Length, unit direction i->j, rate, and the two points of a TSDA. */
-static double tsda_geo(const rb_model *m, const rb_data *d, const rb_force *f, double *Pi,
-                       double *Pj, double *n, double *rate)
+static double tsda_geo(const rb_model *m, const rb_data *d, const rb_force *f, double t,
+                       double *Pi, double *Pj, double *n, double *rate)
 {
     double vi[3], vj[3], dv[3], dd[3];
-    rb_point(m, d, f->bi, f->si, Pi, NULL, vi);
+    if (f->point_drive.kind != RB_DRIVE_NONE) {
+        /* a driven point (a rack): s'_i(t) = s'_i + u e', its rate adds A_i e' udot */
+        double u, ud, udd, sb[3], e[3];
+        rb_drive_eval(&f->point_drive, d, t, &u, &ud, &udd);
+        v3_copy(sb, f->si);
+        v3_axpy(sb, u, f->point_dir);
+        rb_point(m, d, f->bi, sb, Pi, NULL, vi);
+        m3_mulv(e, d->R + 9 * rb_kin(m, f->bi), f->point_dir);
+        v3_axpy(vi, ud, e);
+    } else {
+        rb_point(m, d, f->bi, f->si, Pi, NULL, vi);
+    }
     rb_point(m, d, f->bj, f->sj, Pj, NULL, vj);
     v3_sub(dv, Pj, Pi);
     v3_sub(dd, vj, vi);
@@ -69,7 +80,7 @@ void rb_forces_applied(const rb_model *m, rb_data *d, double t)
         switch (f->type) {
         case RB_FORCE_TSDA: {
             double Pi[3], Pj[3], n[3], rate;
-            double l = tsda_geo(m, d, f, Pi, Pj, n, &rate);
+            double l = tsda_geo(m, d, f, t, Pi, Pj, n, &rate);
             double x = l - f->length0, F = f->k * x + f->c * rate, g;
             if (f->spring_law >= 0) rb_law_eval(&m->law[f->spring_law], x, &g, NULL), F += g;
             if (f->damper_law >= 0) rb_law_eval(&m->law[f->damper_law], rate, &g, NULL), F += g;
@@ -88,12 +99,25 @@ void rb_forces_applied(const rb_model *m, rb_data *d, double t)
             double x = th - f->angle0, T = f->k * x + f->c * rate, g;
             if (f->spring_law >= 0) rb_law_eval(&m->law[f->spring_law], x, &g, NULL), T += g;
             if (f->damper_law >= 0) rb_law_eval(&m->law[f->damper_law], rate, &g, NULL), T += g;
-            T -= f->actuator * drive_scale(f, d, t);
+            double us = drive_scale(f, d, t);
+            T -= f->actuator * us;
+            if (f->friction != 0.0) T += f->friction * us * tanh(rate / f->friction_speed);
             double ni[3], nj[3];
             v3_scale(ni, w, T);
             v3_scale(nj, w, -T);
             rb_apply_torque(m, d, f->bi, ni);
             rb_apply_torque(m, d, f->bj, nj);
+            break;
+        }
+        case RB_FORCE_TIRE: {
+            int kb = rb_kin(m, f->bi);
+            double C[3], arm[3], vC[3], a[3];
+            rb_point(m, d, f->bi, f->si, C, arm, vC);
+            m3_mulv(a, d->R + 9 * kb, f->ai);
+            rb_tire_out *o = &d->tire[f->tire_index];
+            rb_tire_eval(&f->tire, &m->road, C, a, vC, d->omega + 3 * kb, o);
+            rb_apply_force(m, d, f->bi, C, o->force);
+            rb_apply_torque(m, d, f->bi, o->moment);
             break;
         }
         case RB_FORCE_POINT: {
@@ -122,7 +146,7 @@ double rb_force_energy(const rb_model *m, const rb_data *d, const rb_force *f, d
     double x, rate, e = 0.0;
     if (f->type == RB_FORCE_TSDA) {
         double Pi[3], Pj[3], n[3];
-        x = tsda_geo(m, d, f, Pi, Pj, n, &rate) - f->length0;
+        x = tsda_geo(m, d, f, t, Pi, Pj, n, &rate) - f->length0;
     } else if (f->type == RB_FORCE_RSDA) {
         double w[3];
         x = rsda_geo(m, d, f, w, &rate) - f->angle0;

@@ -82,6 +82,12 @@ static void derive_hj(const rb_model *m, int bi, int bj, const double *hi, const
 
 static int check_body_index(const rb_model *m, int b) { return b == RB_GROUND || (b >= 0 && b < m->nbody); }
 
+/* A drive's kind is known and its coefficients finite. */
+static int drive_ok(const rb_drive *dr)
+{
+    return dr->kind >= RB_DRIVE_NONE && dr->kind <= RB_DRIVE_INPUT && finite_v(dr->a, 4);
+}
+
 rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
 {
     rb_model *m = calloc(1, sizeof *m);
@@ -100,6 +106,17 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
     m->baumgarte_beta = s->baumgarte_beta;
     m->regularization = s->regularization;
     m->drift_warn = s->drift_warn;
+    {
+        char msg[256];
+        if (rb_road_check(&s->road, msg, sizeof msg)) {
+            rb_error_set(err, s->source, 0, 0, "road: %s", msg);
+            goto fail;
+        }
+        if (rb_road_copy(&m->road, &s->road)) {
+            rb_error_set(err, s->source, 0, 0, "out of memory");
+            goto fail;
+        }
+    }
     m->integ = s->integ;
     m->body = calloc((size_t)m->nbody + 1, sizeof *m->body);
     m->joint = calloc((size_t)m->njoint + 1, sizeof *m->joint);
@@ -149,6 +166,9 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
         for (int q = 0; q < k; q++)
             if (!strcmp(m->body[q].name, b->name))
                 FAIL(b, "body '%s' defined twice", b->name);
+        /* rb_model_find_body / rb_spec_find_body resolve these to the ground */
+        if (!strcmp(b->name, "ground") || !strcmp(b->name, "world"))
+            FAIL(b, "body '%s': the names 'ground' and 'world' are reserved", b->name);
     }
 
     int row = 0, nbush = 0;
@@ -176,7 +196,12 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
             m3_mulv(hw, Ai, j->hi), m3_mulv(kw, Ai, j->ki), m3_mulv(hjw, Aj, j->hj);
             j->alpha0 = atan2(v3_dot(kw, hjw), v3_dot(hw, hjw));
         }
+        if (!drive_ok(&j->drive))
+            FAIL(j, "joint '%s': unknown drive kind %d or non-finite drive coefficients", j->name,
+                 j->drive.kind);
         if (j->drive.kind != RB_DRIVE_NONE) {
+            if (j->drive_target < RB_DRIVE_POINT || j->drive_target > RB_DRIVE_ANGLE)
+                FAIL(j, "joint '%s': unknown drive target %d", j->name, j->drive_target);
             if (j->drive.kind == RB_DRIVE_INPUT &&
                 (j->drive.channel < 0 || j->drive.channel >= m->ninput))
                 FAIL(j, "joint '%s': drive input channel %d out of range", j->name,
@@ -205,7 +230,7 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
                 v3_sub(dv, Pj, Pi);
                 j->length = v3_norm(dv);
             }
-            if (!(j->length > 1e-6))
+            if (!(j->length > 1e-6) || !isfinite(j->length))
                 FAIL(j, "joint '%s': distance must be positive (got %g)", j->name, j->length);
         }
         for (int q = 0; q < RB_DIR_COUNT; q++)
@@ -246,14 +271,30 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
             FAIL(f, "force '%s': connects a body to itself", f->name);
         if (!isfinite(f->k) || !isfinite(f->c) || !isfinite(f->actuator) ||
             !finite_v(f->force, 3) || !finite_v(f->torque, 3) || !finite_v(f->si, 3) ||
-            !finite_v(f->sj, 3))
+            !finite_v(f->sj, 3) || !finite_v(f->ai, 3) || !finite_v(f->aj, 3) ||
+            !finite_v(f->hi, 3) || !finite_v(f->hj, 3) || isnan(f->length0) ||
+            !isfinite(f->angle0))
             FAIL(f, "force '%s': non-finite parameter", f->name);
+        if (!drive_ok(&f->drive))
+            FAIL(f, "force '%s': unknown drive kind %d or non-finite drive coefficients", f->name,
+                 f->drive.kind);
         if (f->spring_law < -1 || f->spring_law >= m->nlaw || f->damper_law < -1 ||
             f->damper_law >= m->nlaw)
             FAIL(f, "force '%s': law index out of range", f->name);
         if (f->drive.kind == RB_DRIVE_INPUT &&
             (f->drive.channel < 0 || f->drive.channel >= m->ninput))
             FAIL(f, "force '%s': drive input channel out of range", f->name);
+        if (f->point_drive.kind != RB_DRIVE_NONE) {
+            if (f->type != RB_FORCE_TSDA)
+                FAIL(f, "force '%s': a point drive needs a tsda", f->name);
+            if (f->point_drive.kind == RB_DRIVE_INPUT &&
+                (f->point_drive.channel < 0 || f->point_drive.channel >= m->ninput))
+                FAIL(f, "force '%s': point drive input channel out of range", f->name);
+            if (!finite_v(f->point_dir, 3) || !unit(f->point_dir))
+                FAIL(f, "force '%s': zero point drive direction", f->name);
+        }
+        if (!isfinite(f->friction) || f->friction < 0 || !(f->friction_speed > 0))
+            FAIL(f, "force '%s': friction must be >= 0 with friction_speed > 0", f->name);
         if (f->type == RB_FORCE_TSDA && f->length0 < 0) {
             double ri[3], rj[3], Ai[9], Aj[9], Pi[3], Pj[3], dv[3];
             pose0(m, f->bi, ri, Ai);
@@ -262,6 +303,18 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
             m3_mulv(Pj, Aj, f->sj), v3_add(Pj, Pj, rj);
             v3_sub(dv, Pj, Pi);
             f->length0 = v3_norm(dv);
+        }
+        if (f->type == RB_FORCE_TSDA && !isfinite(f->length0))
+            FAIL(f, "force '%s': free length must be finite (got %g)", f->name, f->length0);
+        if (f->type == RB_FORCE_TIRE) {
+            char msg[256];
+            if (f->bi < 0) FAIL(f, "force '%s': a tire needs a wheel body", f->name);
+            if (f->tire.mass <= 0) f->tire.mass = m->body[f->bi].mass;
+            if (rb_tire_check(&f->tire, msg, sizeof msg)) FAIL(f, "tire '%s': %s", f->name, msg);
+            if (!unit(f->ai)) FAIL(f, "tire '%s': zero spin axis", f->name);
+            f->tire_index = m->ntire++;
+        } else {
+            f->tire_index = -1;
         }
         if (f->type == RB_FORCE_RSDA) {
             if (!unit(f->ai) || !unit(f->aj)) FAIL(f, "force '%s': zero axis", f->name);
@@ -297,6 +350,7 @@ void rb_model_free(rb_model *m)
     if (m->law)
         for (int k = 0; k < m->nlaw; k++) rb_law_free_table(&m->law[k]);
     rb_kkt_free(m->kkt);
+    rb_road_free(&m->road);
     free(m->body), free(m->joint), free(m->force), free(m->law), free(m->input_name);
     free(m);
 }
@@ -340,9 +394,10 @@ rb_data *rb_data_make(const rb_model *m)
     d->lambda = calloc(nc, sizeof(double));
     d->reaction = calloc(6 * ((size_t)m->njoint + 1), sizeof(double));
     d->bushing = calloc((size_t)m->nbushing + 1, sizeof(rb_bushing_out));
+    d->tire = calloc((size_t)m->ntire + 1, sizeof(rb_tire_out));
     if (!d->y || !d->ydot || !d->input || !d->input_rate || !d->R || !d->pos || !d->vel ||
         !d->omega || !d->omega_b || !d->frc || !d->trq || !d->acc || !d->phi || !d->phidot ||
-        !d->lambda || !d->reaction || !d->bushing) {
+        !d->lambda || !d->reaction || !d->bushing || !d->tire) {
         rb_data_free(d);
         return NULL;
     }
@@ -364,6 +419,7 @@ void rb_data_free(rb_data *d)
     free(d->y), free(d->ydot), free(d->input), free(d->input_rate), free(d->R), free(d->pos);
     free(d->vel), free(d->omega), free(d->omega_b), free(d->frc), free(d->trq), free(d->acc);
     free(d->phi), free(d->phidot), free(d->lambda), free(d->reaction), free(d->bushing);
+    free(d->tire);
     free(d->scratch);
     rb_kkt_free(d->kkt_work);
     free(d);
@@ -387,6 +443,17 @@ void rb_data_reset(const rb_model *m, rb_data *d)
     memset(d->warning, 0, sizeof d->warning);
     d->nrhs = d->nstep = 0;
     d->max_drift = 0.0;
+    /* outputs of the last rhs belong to the old state: clear them, so that a reset run
+     * starts from exactly what rb_data_make gave */
+    size_t nb1 = (size_t)m->nbody + 1, nc = (size_t)m->nconstr + 1;
+    memset(d->frc, 0, 3 * nb1 * sizeof(double));
+    memset(d->trq, 0, 3 * nb1 * sizeof(double));
+    memset(d->acc, 0, 6 * nb1 * sizeof(double));
+    memset(d->phi, 0, nc * sizeof(double));
+    memset(d->phidot, 0, nc * sizeof(double));
+    memset(d->lambda, 0, nc * sizeof(double));
+    memset(d->reaction, 0, 6 * ((size_t)m->njoint + 1) * sizeof(double));
+    memset(d->bushing, 0, ((size_t)m->nbushing + 1) * sizeof(rb_bushing_out));
     /* the ground: identity at rest, forever */
     m3_identity(d->R + 9 * m->nbody);
     rb_kinematics(m, d, d->y);

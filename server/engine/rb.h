@@ -21,6 +21,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "rb_tire.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -185,6 +187,7 @@ enum rb_force_type {
     RB_FORCE_TSDA = 0, /* translational spring-damper-actuator between P_i and P_j */
     RB_FORCE_RSDA,     /* rotational spring-damper about a common axis (ai on i, aj on j) */
     RB_FORCE_POINT,    /* force and torque on body i at P_i (world or body frame) */
+    RB_FORCE_TIRE,     /* tire of wheel body i on the model's road: centre P_i, spin axis ai */
     RB_FORCE_TYPE_COUNT
 };
 typedef struct rb_force {
@@ -201,7 +204,15 @@ typedef struct rb_force {
     double actuator;          /* actuator force (N) or torque (N m), times u(t) if driven */
     double force[3], torque[3]; /* POINT: force and torque */
     int body_frame;           /* POINT: force/torque given in body i's frame */
-    rb_drive drive;           /* scales the actuator / point load: value * u(t) */
+    rb_drive drive;           /* scales the actuator, friction and point load: value * u(t) */
+    double friction;          /* RSDA: friction torque (N m) resisting the relative spin,
+                                 T = friction u(t) tanh(rate / friction_speed): a brake */
+    double friction_speed;    /* RSDA: smoothing speed of the friction sign (rad/s) */
+    rb_drive point_drive;     /* TSDA: P_i driven along point_dir (body i), e.g. a rack */
+    double point_dir[3];
+    rb_tire_params tire;      /* TIRE: parameters; ai must point to the wheel's left (rb_tire.h);
+                                 tire.mass <= 0 takes the wheel body's mass */
+    int tire_index;           /* compiled: TIRE index into rb_data.tire, else -1 */
     int src_line, src_col;  /* where it was defined (loader), 0 if unknown */
 } rb_force;
 
@@ -228,6 +239,7 @@ typedef struct rb_spec {
     double baumgarte_alpha, baumgarte_beta; /* s^-1 */
     double regularization;                  /* relative constraint regularisation */
     double drift_warn;                      /* |Phi| above which a warning is counted */
+    rb_road road;                           /* the road under the tires (owned) */
     rb_integrator_opts integ;
     char name[RB_NAME_MAX];                 /* model name */
     char variant[RB_NAME_MAX];              /* variant loaded ("" when the file has none) */
@@ -240,6 +252,8 @@ void rb_spec_free(rb_spec *s);
 rb_body *rb_spec_add_body(rb_spec *s, const char *name);
 rb_joint *rb_spec_add_joint(rb_spec *s, const char *name, int type, int model, int bi, int bj);
 rb_force *rb_spec_add_force(rb_spec *s, const char *name, int type, int bi, int bj);
+/* Replace the spec's road by a deep copy of r. 0, or -1 when out of memory. */
+int rb_spec_set_road(rb_spec *s, const rb_road *r);
 rb_law *rb_spec_add_law(rb_spec *s, const char *name, int kind);
 /* Copy a table into a law (owned by the spec). */
 int rb_law_set_table(rb_law *law, int npts, const double *x, const double *y);
@@ -265,6 +279,8 @@ typedef struct rb_model {
     double baumgarte_alpha, baumgarte_beta;
     double regularization;
     double drift_warn;
+    rb_road road;            /* the road under the tires (owned, deep copy of the spec's) */
+    int ntire;               /* tire force elements */
     rb_integrator_opts integ;
     rb_kkt *kkt;             /* NULL when nconstr == 0 */
     char name[RB_NAME_MAX];
@@ -317,6 +333,7 @@ typedef struct rb_data {
     double *phi, *phidot, *lambda;
     double *reaction;        /* constraint reaction on body j of each joint, world [f, n] (6 njoint) */
     rb_bushing_out *bushing; /* (nbushing) */
+    rb_tire_out *tire;       /* (ntire) tire outputs of the last rhs */
     double *scratch;         /* rhs scratch (owned) */
     /* counters */
     long nrhs;               /* right-hand side evaluations */

@@ -59,6 +59,8 @@ static inline void rb_apply_torque(const rb_model *m, rb_data *d, int b, const d
 void rb_point(const rb_model *m, const rb_data *d, int b, const double *sb, double *X, double *s,
               double *v);
 
+/* Deep copy of a road (dst need not be initialised). 0, or -1 when out of memory. */
+int rb_road_copy(rb_road *dst, const rb_road *src);
 /* Stored energy of a bushing at the deformations of its last evaluation. */
 double rb_bushing_energy(const rb_model *m, const rb_data *d, const rb_joint *j,
                          const rb_bushing_out *o);

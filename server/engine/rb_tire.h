@@ -16,6 +16,9 @@
  *     lateral factor g = 1 for |y - y_center| <= width/2, then a (1 + cos(pi u/e))/2 ramp over
  *     u = |y - y_center| - width/2 in [0, e], e = RB_BUMP_EDGE, and 0 beyond, so the footprint
  *     is width + 2e and dz/dy is continuous (at most (pi/2e) f). width <= 0: the bump spans all y.
+ *     The ramp is far sharper than the tire's section (radius of curvature ~1 cm < R2), so a
+ *     tire driven across it gets only a rough, though continuous, contact: keep wheel tracks
+ *     inside the width (the paper layout leaves 0.3 m either side of the track).
  *     Overlapping bumps add.
  *   - mu_scale multiplies the tire friction (U0, U1); 0 (a zeroed road) is read as 1.
  *
@@ -25,9 +28,11 @@
  *     Omega = w . a > 0 rolls the wheel forward and nothing flips when the speed changes sign.
  *     A body whose axle axis points right must pass -a.
  *   - Contact: n is the road normal unit(-dz/dx, -dz/dy, 1) at the road point X0 vertically
- *     below the carcass-circle centre C_r = C + (R1 - R2) w_d, w_d = unit(-n + (n.a) a) (found by
- *     fixed-point iteration, since w_d depends on n; it converges when the road's radius of
- *     curvature exceeds R1 - R2). Local road plane through X0 with normal n;
+ *     below the carcass-circle centre C_r = C + (R1 - R2) w_d, w_d = unit(-n + (n.a) a). Since
+ *     w_d depends on n, X0 is a fixed point, iterated to 1e-10 m (C_r moves in the wheel plane
+ *     only; the iteration contracts when the road's radius of curvature along the heading
+ *     exceeds R1 - R2 = 0.24 m: the paper's bumps have 0.51 m, up to ~26 iterations on them,
+ *     2 on a plane). Exact on any plane. Local road plane through X0 with normal n;
  *     h = n.(C_r - X0), deflection delta = R2 - h (> 0: contact). The contact point X_c is the
  *     projection of C_r on that plane (on the road surface), loaded radius R_l = |X_c - C|.
  *   - Contact frame: x_c = unit(a x n), y_c = n x x_c (the spin axis projected on the road), n.
@@ -36,22 +41,26 @@
  *     towards the lean: F_y = -C_gamma gamma at zero slip.
  *   - Normal force F_z = max(0, K_z delta + c_z delta_dot), c_z = 2 zeta_z sqrt(mass K_z),
  *     delta_dot = -n . v_P with v_P = vC + w x (X_c - C) the velocity of the wheel's material
- *     point at X_c (on a slope the road's rise under a moving wheel enters through n).
+ *     point at X_c (on a slope the road's rise under a moving wheel enters through n). As in
+ *     any Kelvin-Voigt contact, F_z jumps by c_z delta_dot at touchdown (about 300 N per m/s).
  *   - Slips (c.3): V_x = x_c . vC, V_r = R_e Omega (R_e = R1 - delta/3), V_sy = y_c . v_P,
  *     V_m = max(|V_x|, |V_r|, v_eps), S_s = (V_r - V_x)/V_m (> 0 traction), S_a = V_sy/V_m;
  *     continuous everywhere, including through zero speed: below v_eps the tire acts as a stiff
  *     viscous damper (about C_s/v_eps N s/m longitudinally, C_alpha/v_eps laterally).
  *   - Friction mu = mu_scale (U0 + (U1 - U0) min(1, S)), S = sqrt(S_s^2 + S_a^2).
- *   - RB_TIRE_UA (c.4, Gim-style brush with comprehensive slip, parabolic pressure): camber is an
+ *   - RB_TIRE_UA (c.4, Gim-style brush with comprehensive slip, parabolic pressure). Camber is an
  *     equivalent side slip for the tread deflection, so the adhesion fraction is
  *       lambda = max(0, 1 - sqrt((C_s S_s)^2 + (C_alpha S_a + C_gamma gamma)^2) / (3 mu F_z)),
- *     F_x = C_s S_s lambda^2 + F_s u_x,  F_y = -[(C_alpha S_a + C_gamma gamma) lambda^2 + F_s u_y],
- *     F_s = mu F_z (1 - 3 lambda^2 + 2 lambda^3), (u_x, u_y) = unit(S_s, S_a + gamma C_gamma/C_alpha)
- *     (the sliding direction; along the slip velocity when gamma = 0), and
- *       M_z = -(l/2) [C_alpha S_a (lambda^2 - 4/3 lambda^3) - 3 mu F_z u_y lambda^2 (1 - lambda)^2]
- *     (camber thrust itself carries no pneumatic trail). Hence sqrt(F_x^2 + F_y^2) <= mu F_z
- *     always; with gamma = 0 this is exactly tech-reference c.4 (camber term -C_gamma gamma
- *     lambda^2 included).
+ *       F_s = mu F_z (1 - 3 lambda^2 + 2 lambda^3)                      (sliding force),
+ *       (u_x, u_y) = unit(S_s, S_a + gamma C_gamma/C_alpha)              (sliding direction),
+ *       F_x = C_s S_s lambda^2 + F_s u_x,
+ *       F_y = -[(C_alpha S_a + C_gamma gamma) lambda^2 + F_s u_y],
+ *       M_z = -(l/2) [C_alpha S_a (lambda^2 - 4/3 lambda^3) - 3 mu F_z u_y lambda^2 (1-lambda)^2].
+ *     The sliding direction is that of the slip velocity when gamma = 0; camber thrust itself
+ *     has no pneumatic trail. Hence sqrt(F_x^2 + F_y^2) <= mu F_z always. With gamma = 0 this is
+ *     tech-reference c.4 exactly, and the adhesion part of the camber thrust is c.4's
+ *     -C_gamma gamma lambda^2. (With C_s > C_alpha a small S_s can raise |F_y| a little below
+ *     saturation, as c.4 does: more of the patch slides, mostly sideways.)
  *   - RB_TIRE_FIALA (c.5, Adams/Chrono Fiala): kappa = S_s, tan(alpha) = S_a, U = mu above; no
  *     combined-slip coupling and no camber thrust (as in Adams and Chrono); M_z uses `width`.
  *   - Rolling resistance (both models): M_y = -fr F_z R_l tanh(Omega R1 / v_eps) about a (a
@@ -170,8 +179,8 @@ double rb_tire_friction(const rb_tire_params *p, double mu_scale, double Ss, dou
 /* The slip-level force law of p->model: contact-frame Fx, Fy, Mz (any may be NULL) from the
  * normal force Fz, road friction multiplier mu_scale, slips Ss, Sa, camber gamma (ignored by
  * Fiala) and patch length l (UA's M_z). All zero when Fz <= 0. */
-void rb_tire_slip_forces(const rb_tire_params *p, double Fz, double mu_scale, double Ss,
-                         double Sa, double gamma, double l, double *Fx, double *Fy, double *Mz);
+void rb_tire_slip_forces(const rb_tire_params *p, double Fz, double mu_scale, double Ss, double Sa,
+                         double gamma, double l, double *Fx, double *Fy, double *Mz);
 /* Evaluate the tire of a wheel with centre C (m), unit spin axis a (pointing to the wheel's
  * left, see above), centre velocity vC (m/s) and angular velocity w (rad/s), all world, on the
  * road. Fills *out (all zero and contact = 0 when airborne or when a is normal to the road) and

@@ -185,8 +185,7 @@ static double profile_height(const rb_road *r, double x, double *dzdx)
     double h = px[hi] - px[lo], t = (x - px[lo]) / h;
     double d0 = pchip_node_slope(px, pz, n, lo), d1 = pchip_node_slope(px, pz, n, hi);
     double t2 = t * t, t3 = t2 * t;
-    double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2,
-           h11 = t3 - t2;
+    double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
     double g00 = 6 * t2 - 6 * t, g10 = 3 * t2 - 4 * t + 1, g01 = -g00, g11 = 3 * t2 - 2 * t;
     *dzdx = (g00 * pz[lo] + g01 * pz[hi]) / h + g10 * d0 + g11 * d1;
     return h00 * pz[lo] + h10 * h * d0 + h01 * pz[hi] + h11 * h * d1;

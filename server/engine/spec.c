@@ -13,6 +13,7 @@ rb_spec *rb_spec_new(void)
     s->baumgarte_beta = 10.0;
     s->regularization = 1e-10;
     s->drift_warn = 1e-3;
+    rb_road_init(&s->road, 0.0);
     strcpy(s->integ.table, "zonneveld_5_3_4");
     s->integ.dt = 1e-3;
     s->integ.substeps = 1;
@@ -26,6 +27,7 @@ void rb_spec_free(rb_spec *s)
 {
     if (!s) return;
     for (int k = 0; k < s->nlaw; k++) rb_law_free_table(&s->law[k]);
+    rb_road_free(&s->road);
     free(s->body);
     free(s->joint);
     free(s->force);
@@ -102,6 +104,13 @@ rb_force *rb_spec_add_force(rb_spec *s, const char *name, int type, int bi, int 
     f->hi[0] = f->hj[0] = 1.0;
     f->spring_law = f->damper_law = -1;
     f->length0 = -1.0;
+    f->friction_speed = 1.0;
+    f->point_dir[0] = 1.0;
+    f->tire_index = -1;
+    if (type == RB_FORCE_TIRE) {
+        rb_tire_params_paper(&f->tire, 0.0);
+        f->ai[0] = 0, f->ai[1] = 1, f->ai[2] = 0;
+    }
     return f;
 }
 
@@ -148,4 +157,26 @@ int rb_spec_find_input(const rb_spec *s, const char *name)
     for (int k = 0; k < s->ninput; k++)
         if (!strcmp(s->input_name[k], name)) return k;
     return -1;
+}
+
+int rb_road_copy(rb_road *dst, const rb_road *src)
+{
+    rb_road_init(dst, src->z0);
+    dst->mu_scale = src->mu_scale;
+    for (int k = 0; k < src->nbump; k++)
+        if (rb_road_add_bump(dst, &src->bump[k])) goto fail;
+    if (src->nprofile > 0 && rb_road_set_profile(dst, src->nprofile, src->px, src->pz)) goto fail;
+    return 0;
+fail:
+    rb_road_free(dst);
+    return -1;
+}
+
+int rb_spec_set_road(rb_spec *s, const rb_road *r)
+{
+    rb_road copy;
+    if (rb_road_copy(&copy, r)) return -1;
+    rb_road_free(&s->road);
+    s->road = copy;
+    return 0;
 }

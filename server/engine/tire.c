@@ -12,7 +12,8 @@
 
 /* Fixed-point iteration for the road point under the carcass centre: stop when C_r moves less
  * than GEOM_TOL (m) horizontally. The contraction factor is about (R1 - R2) times the road
- * curvature (0.48 on the paper's bumps), so 40 iterations are ample. */
+ * curvature along the heading (0.48 on the paper's bumps: at most ~26 iterations), so 40 are
+ * ample; an early stop changes the result by less than GEOM_TOL, so it stays continuous. */
 #define GEOM_TOL  1e-10
 #define GEOM_ITER 40
 
@@ -45,8 +46,7 @@ int rb_tire_check(const rb_tire_params *p, char *msg, size_t n)
     if (p->model != RB_TIRE_UA && p->model != RB_TIRE_FIALA)
         return fail(msg, n, "tire model unknown", p->model);
     if (!(p->R1 > 0.0) || !isfinite(p->R1)) return fail(msg, n, "tire R1 must be > 0", p->R1);
-    if (!(p->R2 > 0.0 && p->R2 < p->R1))
-        return fail(msg, n, "tire R2 must be in (0, R1)", p->R2);
+    if (!(p->R2 > 0.0 && p->R2 < p->R1)) return fail(msg, n, "tire R2 must be in (0, R1)", p->R2);
     if (!(p->Kz > 0.0) || !isfinite(p->Kz)) return fail(msg, n, "tire Kz must be > 0", p->Kz);
     if (!(p->zeta_z >= 0.0) || !isfinite(p->zeta_z))
         return fail(msg, n, "tire zeta_z must be >= 0", p->zeta_z);
@@ -127,8 +127,8 @@ static void fiala_forces(const rb_tire_params *p, double Fz, double mu, double k
     }
 }
 
-void rb_tire_slip_forces(const rb_tire_params *p, double Fz, double mu_scale, double Ss,
-                         double Sa, double gamma, double l, double *Fx, double *Fy, double *Mz)
+void rb_tire_slip_forces(const rb_tire_params *p, double Fz, double mu_scale, double Ss, double Sa,
+                         double gamma, double l, double *Fx, double *Fy, double *Mz)
 {
     double fx = 0.0, fy = 0.0, mz = 0.0;
     double mu = rb_tire_friction(p, mu_scale, Ss, Sa);

@@ -1248,19 +1248,147 @@ static int load_joint(loader *L, const yaml_node_t *map, int item)
 
 /* ---- forces ---------------------------------------------------------------------------------- */
 
-static const char *const force_types[] = {"tsda", "rsda", "point", NULL};
-static const char *const force_keys[] = {
-    "name",   "type",       "bodies",     "point_i",  "point_j", "axis_i", "axis_j",
-    "q_i",    "q_j",        "ref_i",      "ref_j",    "k",       "c",      "length0",
-    "angle0", "spring_law", "damper_law", "actuator", "force",   "torque", "frame",
-    "drive",  "mirror",     "variants",   NULL};
-static const char *const force_keys_tsda[] = {
-    "name",       "type",       "bodies",   "point_i", "point_j", "k",        "c", "length0",
-    "spring_law", "damper_law", "actuator", "drive",   "mirror",  "variants", NULL};
+static const char *const force_types[] = {"tsda", "rsda", "point", "tire", NULL};
+static const char *const force_keys_tire[] = {"name", "type",   "bodies",   "point_i", "axis_i",
+                                              "tire", "mirror", "variants", NULL};
+static const char *const tire_keys[] = {"model", "R1",     "R2",     "Kz",    "zeta_z",
+                                        "Cs",    "Calpha", "Cgamma", "fr",    "U0",
+                                        "U1",    "width",  "mass",   "v_eps", NULL};
+static const char *const tire_models[] = {"ua", "fiala", NULL};
+
+/* Tire parameters: the paper's data (Table 7, M6-M9) unless a key says otherwise. */
+static int load_tire_params(loader *L, const yaml_node_t *v, rb_tire_params *p)
+{
+    rb_tire_params_paper(p, 0.0);
+    if (!v) return 0;
+    if (v->type != YAML_MAPPING_NODE)
+        return fail(L, v, "key 'tire': expected a mapping of tire parameters (got %s)", got(L, v));
+    if (check_keys(L, v, "in tire", tire_keys) < 0) return -1;
+    int model = p->model == RB_TIRE_FIALA;
+    if (get_enum(L, v, "model", 0, tire_models, &model) < 0) return -1;
+    p->model = model ? RB_TIRE_FIALA : RB_TIRE_UA;
+    if (get_num(L, v, "R1", 0, POSITIVE, &p->R1) < 0 ||
+        get_num(L, v, "R2", 0, POSITIVE, &p->R2) < 0 ||
+        get_num(L, v, "Kz", 0, POSITIVE, &p->Kz) < 0 ||
+        get_num(L, v, "zeta_z", 0, NONNEG, &p->zeta_z) < 0 ||
+        get_num(L, v, "Cs", 0, POSITIVE, &p->Cs) < 0 ||
+        get_num(L, v, "Calpha", 0, POSITIVE, &p->Calpha) < 0 ||
+        get_num(L, v, "Cgamma", 0, NONNEG, &p->Cgamma) < 0 ||
+        get_num(L, v, "fr", 0, NONNEG, &p->fr) < 0 ||
+        get_num(L, v, "U0", 0, POSITIVE, &p->U0) < 0 ||
+        get_num(L, v, "U1", 0, POSITIVE, &p->U1) < 0 ||
+        get_num(L, v, "width", 0, POSITIVE, &p->width) < 0 ||
+        get_num(L, v, "mass", 0, POSITIVE, &p->mass) < 0 ||
+        get_num(L, v, "v_eps", 0, POSITIVE, &p->v_eps) < 0)
+        return -1;
+    char msg[256];
+    rb_tire_params chk = *p;
+    if (chk.mass <= 0) chk.mass = 1.0; /* the compiler takes the wheel body's mass */
+    if (rb_tire_check(&chk, msg, sizeof msg)) return fail(L, v, "%s", msg);
+    return 0;
+}
+
+/* ---- roads ------------------------------------------------------------------------------------
+ */
+
+static const char *const road_keys[] = {"z0", "mu_scale", "bumps", "paper_bumps", "profile", NULL};
+static const char *const bump_keys[] = {"shape",    "x0",    "length", "height",
+                                        "y_center", "width", NULL};
+static const char *const bump_shapes[] = {"one_minus_cos", "half_sine", NULL};
+
+/* A `road:` mapping: base height, friction scale, bumps, the paper's ten bumps, a profile. */
+static int load_road(loader *L, const yaml_node_t *v, rb_road *r)
+{
+    snprintf(L->where, sizeof L->where, "road: ");
+    if (v->type != YAML_MAPPING_NODE)
+        return fail(L, v, "key 'road': expected a mapping (got %s)", got(L, v));
+    if (check_keys(L, v, "in road", road_keys) < 0) return -1;
+    double z0 = 0.0, mu = 1.0;
+    if (get_num(L, v, "z0", 0, ANY, &z0) < 0 || get_num(L, v, "mu_scale", 0, POSITIVE, &mu) < 0)
+        return -1;
+    rb_road_free(r);
+    rb_road_init(r, z0);
+    r->mu_scale = mu;
+    int paper = 0;
+    if (get_bool(L, v, "paper_bumps", &paper) < 0) return -1;
+    if (paper && rb_road_paper_bumps(r)) return oom(L, v);
+    yaml_node_t *bv = find(L, v, "bumps");
+    if (bv) {
+        if (bv->type != YAML_SEQUENCE_NODE)
+            return fail(L, bv, "key 'bumps': expected a list of bumps (got %s)", got(L, bv));
+        for (int k = 0; k < seq_len(bv); k++) {
+            yaml_node_t *b = seq_item(L, bv, k);
+            if (b->type != YAML_MAPPING_NODE)
+                return fail(L, b, "bumps, item %d: expected a mapping (got %s)", k + 1, got(L, b));
+            if (check_keys(L, b, "in bump", bump_keys) < 0) return -1;
+            rb_bump bump = {RB_BUMP_ONE_MINUS_COS, 0, 1, 0.1, 0, 0};
+            int shape = 0;
+            if (get_enum(L, b, "shape", 0, bump_shapes, &shape) < 0 ||
+                get_num(L, b, "x0", 1, ANY, &bump.x0) < 0 ||
+                get_num(L, b, "length", 1, POSITIVE, &bump.length) < 0 ||
+                get_num(L, b, "height", 1, ANY, &bump.height) < 0 ||
+                get_num(L, b, "y_center", 0, ANY, &bump.y_center) < 0 ||
+                get_num(L, b, "width", 0, ANY, &bump.width) < 0)
+                return -1;
+            bump.shape = shape ? RB_BUMP_HALF_SINE : RB_BUMP_ONE_MINUS_COS;
+            if (rb_road_add_bump(r, &bump)) return oom(L, b);
+        }
+    }
+    yaml_node_t *pv = find(L, v, "profile");
+    if (pv) {
+        if (pv->type != YAML_SEQUENCE_NODE || seq_len(pv) < 2)
+            return fail(L, pv,
+                        "key 'profile': expected a list of at least 2 points [x, z] (got %s)",
+                        got(L, pv));
+        int n = seq_len(pv);
+        double *x = malloc(sizeof(double) * (size_t)n), *z = malloc(sizeof(double) * (size_t)n);
+        if (!x || !z) {
+            free(x), free(z);
+            return oom(L, pv);
+        }
+        for (int k = 0; k < n; k++) {
+            yaml_node_t *pt = seq_item(L, pv, k);
+            int bad = 0;
+            if (pt->type != YAML_SEQUENCE_NODE || seq_len(pt) != 2)
+                bad = fail(L, pt, "key 'profile', item %d: expected a point [x, z] (got %s)", k + 1,
+                           got(L, pt));
+            else if (num_node(L, seq_item(L, pt, 0), "key 'profile'", ANY, &x[k]) < 0 ||
+                     num_node(L, seq_item(L, pt, 1), "key 'profile'", ANY, &z[k]) < 0)
+                bad = -1;
+            else if (k > 0 && !(x[k] > x[k - 1]))
+                bad = fail(L, pt, "key 'profile', item %d: x = %g is not greater than %g", k + 1,
+                           x[k], x[k - 1]);
+            if (bad) {
+                free(x), free(z);
+                return -1;
+            }
+        }
+        int rc = rb_road_set_profile(r, n, x, z);
+        free(x), free(z);
+        if (rc) return oom(L, pv);
+    }
+    char msg[256];
+    if (rb_road_check(r, msg, sizeof msg)) return fail(L, v, "%s", msg);
+    L->where[0] = 0;
+    return 0;
+}
+static const char *const force_keys[] = {"name",        "type",     "bodies",         "point_i",
+                                         "point_j",     "axis_i",   "axis_j",         "q_i",
+                                         "q_j",         "ref_i",    "ref_j",          "k",
+                                         "c",           "length0",  "angle0",         "spring_law",
+                                         "damper_law",  "actuator", "force",          "torque",
+                                         "frame",       "drive",    "mirror",         "variants",
+                                         "point_drive", "friction", "friction_speed", "tire",
+                                         NULL};
+static const char *const force_keys_tsda[] = {"name",       "type",       "bodies",      "point_i",
+                                              "point_j",    "k",          "c",           "length0",
+                                              "spring_law", "damper_law", "actuator",    "drive",
+                                              "mirror",     "variants",   "point_drive", NULL};
 static const char *const force_keys_rsda[] = {
-    "name",       "type",       "bodies",   "point_i", "point_j", "axis_i",   "axis_j",
-    "q_i",        "q_j",        "ref_i",    "ref_j",   "k",       "c",        "angle0",
-    "spring_law", "damper_law", "actuator", "drive",   "mirror",  "variants", NULL};
+    "name",   "type",     "bodies",     "point_i",        "point_j",  "axis_i",
+    "axis_j", "q_i",      "q_j",        "ref_i",          "ref_j",    "k",
+    "c",      "angle0",   "spring_law", "damper_law",     "actuator", "drive",
+    "mirror", "variants", "friction",   "friction_speed", NULL};
 static const char *const force_keys_point[] = {"name",   "type",     "bodies", "point_i",
                                                "force",  "torque",   "frame",  "drive",
                                                "mirror", "variants", NULL};
@@ -1274,12 +1402,15 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
     if (get_enum(L, map, "type", 1, force_types, &type) < 0) return -1;
     const char *const *keys = type == RB_FORCE_TSDA   ? force_keys_tsda
                               : type == RB_FORCE_RSDA ? force_keys_rsda
+                              : type == RB_FORCE_TIRE ? force_keys_tire
                                                       : force_keys_point;
     char what[32];
     snprintf(what, sizeof what, "a %s force", force_types[type]);
     if (check_type_keys(L, map, keys, what) < 0) return -1;
 
     rb_force f = {0};
+    f.friction_speed = 1.0;
+    v3_set(f.point_dir, 1, 0, 0);
     int b[2] = {RB_GROUND, RB_GROUND};
     v3_set(f.ai, 0, 0, 1);
     v3_set(f.aj, 0, 0, 1);
@@ -1287,10 +1418,10 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
     v3_set(f.hj, 1, 0, 0);
     f.length0 = -1.0;
     f.spring_law = f.damper_law = -1;
-    if (load_body_refs(L, map, type == RB_FORCE_POINT ? 1 : 2, b) < 0) return -1;
+    int one_body = type == RB_FORCE_POINT || type == RB_FORCE_TIRE;
+    if (load_body_refs(L, map, one_body ? 1 : 2, b) < 0) return -1;
     int has_pi = get_vec(L, map, "point_i", 3, type == RB_FORCE_TSDA, f.si);
-    int has_pj =
-        type == RB_FORCE_POINT ? 0 : get_vec(L, map, "point_j", 3, type == RB_FORCE_TSDA, f.sj);
+    int has_pj = one_body ? 0 : get_vec(L, map, "point_j", 3, type == RB_FORCE_TSDA, f.sj);
     if (has_pi < 0 || has_pj < 0) return -1;
     if (type == RB_FORCE_RSDA) {
         if (load_axis(L, map, 'i', f.si, has_pi, f.ai) < 0 ||
@@ -1298,29 +1429,36 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
             return -1;
         if (load_refs(L, map, b[0], b[1], f.ai, f.aj, f.hi, f.hj) < 0) return -1;
     }
-    if (type != RB_FORCE_POINT) {
+    if (type == RB_FORCE_TIRE) {
+        v3_set(f.ai, 0, 1, 0); /* the wheel's left (ISO wheel y axis), see rb_tire.h */
+        if (get_dir(L, map, "axis_i", 0, f.ai) < 0 ||
+            load_tire_params(L, find(L, map, "tire"), &f.tire) < 0)
+            return -1;
+    } else if (type != RB_FORCE_POINT) {
         if (get_num(L, map, "k", 0, NONNEG, &f.k) < 0 ||
             get_num(L, map, "c", 0, NONNEG, &f.c) < 0 ||
             get_num(L, map, "length0", 0, NONNEG, &f.length0) < 0 ||
             get_num(L, map, "angle0", 0, ANY, &f.angle0) < 0 ||
-            get_num(L, map, "actuator", 0, ANY, &f.actuator) < 0)
+            get_num(L, map, "actuator", 0, ANY, &f.actuator) < 0 ||
+            get_num(L, map, "friction", 0, NONNEG, &f.friction) < 0 ||
+            get_num(L, map, "friction_speed", 0, POSITIVE, &f.friction_speed) < 0)
             return -1;
         yaml_node_t *sv = find(L, map, "spring_law"), *dv = find(L, map, "damper_law");
         if (sv && law_ref(L, sv, "spring_law", name, "spring", &f.spring_law) < 0) return -1;
         if (dv && law_ref(L, dv, "damper_law", name, "damper", &f.damper_law) < 0) return -1;
-        static const char *const acting[] = {"k",          "c",        "spring_law",
-                                             "damper_law", "actuator", NULL};
+        static const char *const acting[] = {"k",        "c",        "spring_law", "damper_law",
+                                             "actuator", "friction", NULL};
         int any = 0;
         for (int k = 0; acting[k]; k++)
             any |= find(L, map, acting[k]) != NULL;
         if (!any)
             return fail(L, map,
                         "a %s force needs at least one of k, c, spring_law, damper_law, "
-                        "actuator",
+                        "actuator, friction",
                         force_types[type]);
         yaml_node_t *dk = find_key(L, map, "drive");
-        if (dk && !find(L, map, "actuator"))
-            return fail(L, dk, "key 'drive' scales 'actuator', which is missing");
+        if (dk && !find(L, map, "actuator") && !find(L, map, "friction"))
+            return fail(L, dk, "key 'drive' scales 'actuator' or 'friction', both missing");
     } else {
         if (get_vec(L, map, "force", 3, 0, f.force) < 0 ||
             get_vec(L, map, "torque", 3, 0, f.torque) < 0 ||
@@ -1331,15 +1469,25 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
     }
     yaml_node_t *drv = find(L, map, "drive");
     if (drv && load_drive(L, drv, -1, 0, &f.drive, NULL, NULL) < 0) return -1;
+    yaml_node_t *pdv = find(L, map, "point_drive");
+    if (pdv) { /* a driven attachment point on body i, as a joint's point drive */
+        int target = RB_DRIVE_POINT;
+        if (load_drive(L, pdv, RB_JOINT_DISTANCE, RB_IDEAL, &f.point_drive, &target, f.point_dir) <
+            0)
+            return -1;
+        if (target != RB_DRIVE_POINT)
+            return fail(L, find(L, pdv, "target"), "a tsda point_drive needs target: point");
+    }
     char mname[RB_NAME_MAX];
     int mirror;
     if (get_mirror(L, map, K_FORCE, name, mname, &mirror) < 0) return -1;
-    if (mirror && type != RB_FORCE_POINT && check_mirror_ends(L, map, b[0], b[1]) < 0) return -1;
+    if (mirror && !one_body && check_mirror_ends(L, map, b[0], b[1]) < 0) return -1;
 
     for (int copy = 0; copy <= mirror; copy++) {
         rb_force *e = rb_spec_add_force(L->s, copy ? mname : name, type, b[0], b[1]);
         if (!e) return oom(L, map);
-        e->bj = type == RB_FORCE_POINT ? RB_GROUND : b[1];
+        e->bj = one_body ? RB_GROUND : b[1];
+        e->tire = f.tire;
         v3_copy(e->si, f.si);
         v3_copy(e->sj, f.sj);
         v3_copy(e->ai, f.ai);
@@ -1357,15 +1505,23 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
         v3_copy(e->torque, f.torque);
         e->body_frame = f.body_frame;
         e->drive = f.drive;
+        e->friction = f.friction;
+        e->friction_speed = f.friction_speed;
+        e->point_drive = f.point_drive;
+        v3_copy(e->point_dir, f.point_dir);
         e->src_line = line_of(map);
         e->src_col = col_of(map);
         if (!copy) continue;
         e->bi = mirror_body(L, b[0]);
-        if (type != RB_FORCE_POINT) e->bj = mirror_body(L, b[1]);
-        double *vecs[] = {e->si, e->sj, e->ai, e->aj, e->hi, e->hj, e->force};
+        if (!one_body) e->bj = mirror_body(L, b[1]);
+        double *vecs[] = {e->si, e->sj, e->ai, e->aj, e->hi, e->hj, e->force, e->point_dir};
         for (size_t v = 0; v < sizeof vecs / sizeof vecs[0]; v++)
             mirror_vec(vecs[v]);
         mirror_pseudo(e->torque);
+        if (type == RB_FORCE_TIRE) { /* the spin axis keeps pointing to the wheel's left */
+            v3_copy(e->ai, f.ai);
+            mirror_pseudo(e->ai);
+        }
         if (type == RB_FORCE_RSDA) { /* angles about a mirrored axis change sign */
             e->angle0 = -e->angle0;
             e->actuator = -e->actuator;
@@ -1376,8 +1532,9 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
 
 /* ---- top-level sections ---------------------------------------------------------------------- */
 
-static const char *const top_keys[] = {"model",  "integrator", "inputs", "mirror",   "laws",
-                                       "bodies", "joints",     "forces", "variants", NULL};
+static const char *const top_keys[] = {"model",    "integrator", "inputs", "mirror",
+                                       "laws",     "bodies",     "joints", "forces",
+                                       "variants", "road",       NULL};
 static const char *const model_keys[] = {"name",           "gravity",    "baumgarte",
                                          "regularization", "drift_warn", NULL};
 static const char *const baumgarte_keys[] = {"alpha", "beta", NULL};
@@ -1500,6 +1657,8 @@ static int load_all(loader *L, const yaml_node_t *root)
         section_list(L, root, "joints", load_joint) < 0 ||
         section_list(L, root, "forces", load_force) < 0)
         return -1;
+    yaml_node_t *rv = find(L, root, "road");
+    if (rv && load_road(L, rv, &L->s->road) < 0) return -1;
     return 0;
 }
 

@@ -20,6 +20,7 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: rtbush-run MODEL.yaml [options]\n"
             "  --time T          simulated time in s (default 2)\n"
+            "  --variant NAME    model variant (for files that declare variants)\n"
             "  --table NAME      integrator table (overrides the model file)\n"
             "  --dt H            tick length in s\n"
             "  --substeps N|auto substeps per tick\n"
@@ -83,7 +84,7 @@ static double pct(const double *sorted, int n, double p)
 int main(int argc, char **argv)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
-    const char *path = NULL, *csv = NULL, *table = NULL;
+    const char *path = NULL, *csv = NULL, *table = NULL, *variant = NULL;
     double tend = 2.0, dt = -1.0;
     int substeps = -1, stages = -1, reference = 0;
     for (int k = 1; k < argc; k++) {
@@ -101,6 +102,8 @@ int main(int argc, char **argv)
             if (parse_double(a, argv[++k], &tend) || tend <= 0) return 2;
         } else if (!strcmp(a, "--dt")) {
             if (parse_double(a, argv[++k], &dt) || dt <= 0) return 2;
+        } else if (!strcmp(a, "--variant")) {
+            variant = argv[++k];
         } else if (!strcmp(a, "--table")) {
             table = argv[++k];
         } else if (!strcmp(a, "--substeps")) {
@@ -126,7 +129,7 @@ int main(int argc, char **argv)
 
     rb_error err;
     char buf[1024];
-    rb_spec *s = rb_spec_load(path, &err);
+    rb_spec *s = rb_spec_load_variant(path, variant, &err);
     if (!s) {
         fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
         return 1;
