@@ -41,9 +41,9 @@ find_library(LDL_LIBRARY ldl REQUIRED)
 find_library(M_LIBRARY m REQUIRED)
 
 # ---- the engine: server/engine (no LCM, no clock) + server/load (YAML) ----------------------
-file(GLOB RB_ENGINE_SOURCES CONFIGURE_DEPENDS server/engine/*.c server/load/*.c)
+file(GLOB RB_ENGINE_SOURCES CONFIGURE_DEPENDS server/engine/*.c server/load/*.c server/car/*.c)
 add_library(rtbush_engine STATIC ${RB_ENGINE_SOURCES})
-target_include_directories(rtbush_engine PUBLIC server/engine server/load
+target_include_directories(rtbush_engine PUBLIC server/engine server/load server/car
                            ${SUNDIALS_INCLUDE_DIR} ${LDL_INCLUDE_DIR})
 target_link_libraries(rtbush_engine PUBLIC PkgConfig::YAML ${SUNDIALS_ARKODE} ${SUNDIALS_CVODE}
                       ${SUNDIALS_NVECSERIAL} ${SUNDIALS_DENSE} ${SUNDIALS_SUNMATDENSE}

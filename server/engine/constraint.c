@@ -512,9 +512,8 @@ static void kkt_solve_refined(const rb_model *m, rb_data *d, const double *b, do
     rb_kkt_solve(m, d, x);
     memcpy(res, b, sizeof(double) * (size_t)n);
     for (int k = 0; k < m->nbody; k++) {
-        const int *mp = s->mapM + 12 * k; /* the world inertia as factored */
-        double Jw[9], t[3];
-        for (int q = 0; q < 9; q++) Jw[q] = w->Ax[mp[3 + q]];
+        const double *Jw = w->Jw + 9 * k; /* the world inertia as factored */
+        double t[3];
         v3_axpy(res + 6 * k, -m->body[k].mass, x + 6 * k);
         m3_mulv(t, Jw, x + 6 * k + 3);
         v3_sub(res + 6 * k + 3, res + 6 * k + 3, t);
@@ -557,8 +556,8 @@ int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
     if (rb_kkt_factor(m, d, t)) return 1;
     double *x = w->x, *rhs = w->b;
     for (int b = 0; b < m->nbody; b++) {
-        double Jw[9], h[3], c[3];
-        world_inertia(m, d, b, Jw);
+        const double *Jw = w->Jw + 9 * b;
+        double h[3], c[3];
         const double *om = d->omega + 3 * b;
         m3_mulv(h, Jw, om);
         v3_cross(c, om, h);
@@ -679,8 +678,7 @@ int rb_assemble(const rb_model *m, rb_data *d, double tol, int maxit)
     rb_kinematics(m, d, d->y);
     if (rb_kkt_factor(m, d, d->t)) return -1;
     for (int k = 0; k < m->nbody; k++) {
-        double Jw[9];
-        world_inertia(m, d, k, Jw);
+        const double *Jw = w->Jw + 9 * k;
         v3_scale(b + 6 * k, d->vel + 3 * k, m->body[k].mass);
         m3_mulv(b + 6 * k + 3, Jw, d->omega + 3 * k);
     }

@@ -454,6 +454,7 @@ void rb_data_reset(const rb_model *m, rb_data *d)
     memset(d->lambda, 0, nc * sizeof(double));
     memset(d->reaction, 0, 6 * ((size_t)m->njoint + 1) * sizeof(double));
     memset(d->bushing, 0, ((size_t)m->nbushing + 1) * sizeof(rb_bushing_out));
+    memset(d->tire, 0, ((size_t)m->ntire + 1) * sizeof(rb_tire_out));
     /* the ground: identity at rest, forever */
     m3_identity(d->R + 9 * m->nbody);
     rb_kinematics(m, d, d->y);

@@ -1807,3 +1807,90 @@ rb_model *rb_model_load_variant(const char *path, const char *variant, rb_error 
     rb_spec_free(s);
     return m;
 }
+
+/* ---- scenarios ---------------------------------------------------------------------------- */
+
+#include "rb_car.h"
+
+/* path relative to the directory of `base` (absolute paths as they are). */
+static void resolve(char *out, size_t n, const char *base, const char *rel)
+{
+    const char *slash = strrchr(base, '/');
+    if (rel[0] == '/' || !slash)
+        snprintf(out, n, "%s", rel);
+    else
+        snprintf(out, n, "%.*s/%s", (int)(slash - base), base, rel);
+}
+
+static int load_scenario_doc(loader *L, const yaml_node_t *root, rb_scenario *sc)
+{
+    static const char *const top[] = {"scenario", NULL};
+    static const char *const keys[] = {"name",     "vehicle", "road",   "inputs",          "variant",
+                                       "speed_kmh", "speed",   "duration", "settle",
+                                       "max_drive_torque", NULL};
+    if (root->type != YAML_MAPPING_NODE)
+        return fail_raw(L, root, "expected a mapping at the top level (got %s)", got(L, root));
+    if (check_keys(L, root, "at the top level", top) < 0) return -1;
+    yaml_node_t *v = find(L, root, "scenario");
+    if (!v || v->type != YAML_MAPPING_NODE)
+        return fail_raw(L, v ? v : root, "expected a 'scenario' mapping");
+    snprintf(L->where, sizeof L->where, "scenario: ");
+    if (check_keys(L, v, "in scenario", keys) < 0) return -1;
+    const char *name = NULL, *veh = NULL, *road = NULL, *in = NULL, *var = NULL;
+    if (get_name(L, v, "name", 1, &name) < 0) return -1;
+    yaml_node_t *n;
+    if (!(n = find(L, v, "vehicle")) || str_node(L, n, "key 'vehicle'", &veh) < 0)
+        return n ? -1 : fail(L, v, "missing required key 'vehicle'");
+    if (!(n = find(L, v, "road")) || str_node(L, n, "key 'road'", &road) < 0)
+        return n ? -1 : fail(L, v, "missing required key 'road'");
+    if (!(n = find(L, v, "inputs")) || str_node(L, n, "key 'inputs'", &in) < 0)
+        return n ? -1 : fail(L, v, "missing required key 'inputs'");
+    if (get_name(L, v, "variant", 0, &var) < 0) return -1;
+    double kmh = -1, ms = -1;
+    sc->duration = 0, sc->settle = 1.0, sc->max_drive_torque = 200.0;
+    if (get_num(L, v, "speed_kmh", 0, NONNEG, &kmh) < 0 || get_num(L, v, "speed", 0, NONNEG, &ms) < 0 ||
+        get_num(L, v, "duration", 1, POSITIVE, &sc->duration) < 0 ||
+        get_num(L, v, "settle", 0, NONNEG, &sc->settle) < 0 ||
+        get_num(L, v, "max_drive_torque", 0, NONNEG, &sc->max_drive_torque) < 0)
+        return -1;
+    if ((kmh < 0) == (ms < 0)) return fail(L, v, "give exactly one of speed_kmh, speed");
+    sc->speed = kmh >= 0 ? kmh / 3.6 : ms;
+    snprintf(sc->name, sizeof sc->name, "%s", name);
+    snprintf(sc->variant, sizeof sc->variant, "%s", var ? var : "");
+    resolve(sc->vehicle, sizeof sc->vehicle, L->path, veh);
+    resolve(sc->road, sizeof sc->road, L->path, road);
+    resolve(sc->inputs, sizeof sc->inputs, L->path, in);
+    return 0;
+}
+
+int rb_scenario_load(const char *path, rb_scenario *sc, rb_error *err)
+{
+    memset(sc, 0, sizeof *sc);
+    if (err) memset(err, 0, sizeof *err);
+    FILE *f = fopen(path, "rb");
+    if (!f) return rb_error_set(err, path, 0, 0, "cannot open the scenario: %s", strerror(errno));
+    yaml_parser_t parser;
+    yaml_document_t doc;
+    int rc = -1;
+    if (!yaml_parser_initialize(&parser)) {
+        fclose(f);
+        return rb_error_set(err, path, 0, 0, "out of memory");
+    }
+    yaml_parser_set_input_file(&parser, f);
+    if (!yaml_parser_load(&parser, &doc)) {
+        syntax_error(&parser, f, path, err);
+    } else {
+        yaml_node_t *root = yaml_document_get_root_node(&doc);
+        rb_spec *tmp = rb_spec_new();
+        loader L = {.path = path, .err = err, .doc = &doc, .s = tmp};
+        if (!root)
+            rb_error_set(err, path, 1, 1, "empty scenario file");
+        else if (tmp)
+            rc = load_scenario_doc(&L, root, sc);
+        rb_spec_free(tmp);
+        yaml_document_delete(&doc);
+    }
+    yaml_parser_delete(&parser);
+    fclose(f);
+    return rc;
+}

@@ -1,0 +1,386 @@
+/* car.c: the paper's car: parts by name, start-up at speed, settling to static equilibrium,
+ * input histories, and the outputs of the paper's figures. */
+#include "rb_car.h"
+#include "rb_load.h"
+#include "../engine/rb_math.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int need_body(const rb_model *m, const char *name, int *out, rb_error *err)
+{
+    *out = rb_model_find_body(m, name);
+    if (*out < 0)
+        return rb_error_set(err, m->source, 0, 0, "the car has no body '%s'", name);
+    return 0;
+}
+
+int rb_car_bind(const rb_model *m, rb_car *car, rb_error *err)
+{
+    static const char *wheels[4] = {"wheel_front_r", "wheel_front_l", "wheel_rear_r",
+                                    "wheel_rear_l"};
+    static const char *rbs[RB_CAR_NRB] = {"rb1_l", "rb1_r", "rb2_l", "rb2_r", "rb3_l", "rb3_r"};
+    memset(car, 0, sizeof *car);
+    if (need_body(m, "chassis", &car->chassis, err)) return -1;
+    for (int k = 0; k < 4; k++) {
+        if (need_body(m, wheels[k], &car->wheel[k], err)) return -1;
+        car->tire[k] = -1;
+        for (int f = 0; f < m->nforce; f++)
+            if (m->force[f].type == RB_FORCE_TIRE && m->force[f].bi == car->wheel[k])
+                car->tire[k] = m->force[f].tire_index;
+        if (car->tire[k] < 0)
+            return rb_error_set(err, m->source, 0, 0, "wheel '%s' has no tire", wheels[k]);
+    }
+    car->steer = car->drive = car->brake = -1;
+    for (int k = 0; k < m->ninput; k++) {
+        if (!strcmp(m->input_name[k], "steer")) car->steer = k;
+        if (!strcmp(m->input_name[k], "drive_torque")) car->drive = k;
+        if (!strcmp(m->input_name[k], "brake")) car->brake = k;
+    }
+    for (int k = 0; k < RB_CAR_NRB; k++) {
+        int j = rb_model_find_joint(m, rbs[k]);
+        car->rb_joint[k] = (j >= 0 && m->joint[j].model == RB_BUSHING) ? j : -1;
+    }
+    /* effective rolling radius R1 - delta/3 with the static deflection (M16) */
+    const rb_force *t = NULL;
+    for (int f = 0; f < m->nforce && !t; f++)
+        if (m->force[f].type == RB_FORCE_TIRE) t = &m->force[f];
+    car->r_eff = t->tire.R1 - 0.0177 / 3.0;
+    return 0;
+}
+
+void rb_car_set_speed(const rb_model *m, const rb_car *car, rb_data *d, double V)
+{
+    double *v = d->y + m->nq;
+    for (int b = 0; b < m->nbody; b++) /* every body translates at V; rotations unchanged */
+        v[6 * b] = V, v[6 * b + 1] = 0.0, v[6 * b + 2] = 0.0;
+    for (int k = 0; k < 4; k++) {
+        int b = car->wheel[k];
+        /* rolling: w = V / R about the wheel's +y (the ISO left), in the body frame */
+        double ww[3] = {0, V / car->r_eff, 0}, wb[3];
+        m3_tmulv(wb, d->R + 9 * b, ww);
+        memcpy(v + 6 * b + 3, wb, sizeof wb);
+    }
+    rb_kinematics(m, d, d->y);
+}
+
+/* ---- input histories ------------------------------------------------------------------ */
+
+void rb_inputs_free(rb_input_series *s)
+{
+    free(s->t), free(s->steer), free(s->throttle), free(s->brake), free(s->drive_torque);
+    memset(s, 0, sizeof *s);
+}
+
+static int split_csv(char *line, char **f, int max)
+{
+    int n = 0;
+    char *p = line;
+    while (n < max) {
+        while (*p == ' ' || *p == '\t') p++;
+        f[n++] = p;
+        char *c = strchr(p, ',');
+        if (!c) break;
+        *c = 0;
+        p = c + 1;
+    }
+    for (int k = 0; k < n; k++) { /* trim the end */
+        char *e = f[k] + strlen(f[k]);
+        while (e > f[k] && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r' || e[-1] == '\n'))
+            *--e = 0;
+    }
+    return n;
+}
+
+int rb_inputs_load_csv(const char *path, rb_input_series *s, rb_error *err)
+{
+    static const char *names[5] = {"time", "steering_wheel_angle", "throttle", "brake",
+                                   "drive_torque"};
+    memset(s, 0, sizeof *s);
+    FILE *f = fopen(path, "r");
+    if (!f) return rb_error_set(err, path, 0, 0, "cannot open the input file: %s", strerror(errno));
+    char line[1024];
+    int col[5] = {-1, -1, -1, -1, -1}, ncol = 0, lineno = 0, cap = 0, header = 0;
+    int rc = 0;
+    while (fgets(line, sizeof line, f)) {
+        lineno++;
+        if (!strchr(line, '\n') && !feof(f)) {
+            rc = rb_error_set(err, path, lineno, 1, "line longer than %d characters",
+                              (int)sizeof line - 1);
+            break;
+        }
+        char *p = line;
+        while (*p == ' ' || *p == '\t') p++;
+        if (*p == '#' || *p == '\n' || *p == '\r' || !*p) continue;
+        char *fld[16];
+        int n = split_csv(p, fld, 16);
+        if (!header) {
+            header = 1;
+            ncol = n;
+            for (int k = 0; k < n; k++) {
+                int known = -1;
+                for (int q = 0; q < 5; q++)
+                    if (!strcmp(fld[k], names[q])) known = q;
+                if (known < 0) {
+                    rc = rb_error_set(err, path, lineno, 1,
+                                      "unknown column '%s' (expected time, steering_wheel_angle, "
+                                      "throttle, brake, drive_torque)",
+                                      fld[k]);
+                    break;
+                }
+                if (col[known] >= 0) {
+                    rc = rb_error_set(err, path, lineno, 1, "column '%s' given twice", fld[k]);
+                    break;
+                }
+                col[known] = k;
+            }
+            if (rc) break;
+            if (col[0] < 0) {
+                rc = rb_error_set(err, path, lineno, 1, "the header has no 'time' column");
+                break;
+            }
+            continue;
+        }
+        if (n != ncol) {
+            rc = rb_error_set(err, path, lineno, 1, "expected %d fields (got %d)", ncol, n);
+            break;
+        }
+        if (s->n == cap) {
+            cap = cap ? 2 * cap : 256;
+            double **arr[5] = {&s->t, &s->steer, &s->throttle, &s->brake, &s->drive_torque};
+            for (int q = 0; q < 5; q++) {
+                double *na = realloc(*arr[q], sizeof(double) * (size_t)cap);
+                if (!na) {
+                    rc = rb_error_set(err, path, lineno, 1, "out of memory");
+                    break;
+                }
+                *arr[q] = na;
+            }
+            if (rc) break;
+        }
+        double v[5] = {0, 0, 0, 0, 0};
+        for (int q = 0; q < 5 && !rc; q++) {
+            if (col[q] < 0) continue;
+            char *end;
+            errno = 0;
+            v[q] = strtod(fld[col[q]], &end);
+            if (errno || end == fld[col[q]] || *end || !isfinite(v[q]))
+                rc = rb_error_set(err, path, lineno, 1, "field '%s': expected a number (got '%s')",
+                                  names[q], fld[col[q]]);
+        }
+        if (rc) break;
+        if ((v[2] < 0 || v[2] > 1) || (v[3] < 0 || v[3] > 1)) {
+            rc = rb_error_set(err, path, lineno, 1,
+                              "throttle and brake must be within 0..1 (got %g, %g)", v[2], v[3]);
+            break;
+        }
+        if (s->n > 0 && !(v[0] > s->t[s->n - 1])) {
+            rc = rb_error_set(err, path, lineno, 1,
+                              "field 'time': %g is not after the previous time %g", v[0],
+                              s->t[s->n - 1]);
+            break;
+        }
+        s->t[s->n] = v[0], s->steer[s->n] = v[1], s->throttle[s->n] = v[2];
+        s->brake[s->n] = v[3], s->drive_torque[s->n] = v[4];
+        s->n++;
+    }
+    fclose(f);
+    if (!rc && s->n == 0) rc = rb_error_set(err, path, lineno, 0, "no input rows");
+    if (rc) rb_inputs_free(s);
+    return rc;
+}
+
+void rb_inputs_at(const rb_input_series *s, double t, double v[4], double rate[4])
+{
+    const double *cols[4] = {s->steer, s->throttle, s->brake, s->drive_torque};
+    int k = 0;
+    if (t <= s->t[0] || s->n == 1) {
+        for (int q = 0; q < 4; q++) v[q] = cols[q][0], rate[q] = 0;
+        return;
+    }
+    if (t >= s->t[s->n - 1]) {
+        for (int q = 0; q < 4; q++) v[q] = cols[q][s->n - 1], rate[q] = 0;
+        return;
+    }
+    int lo = 0, hi = s->n - 1;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (s->t[mid] <= t)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    k = lo;
+    double h = s->t[k + 1] - s->t[k], a = (t - s->t[k]) / h;
+    for (int q = 0; q < 4; q++) {
+        rate[q] = (cols[q][k + 1] - cols[q][k]) / h;
+        v[q] = cols[q][k] + a * (cols[q][k + 1] - cols[q][k]);
+    }
+}
+
+/* ---- runs --------------------------------------------------------------------------------- */
+
+void rb_run_close(rb_run *r)
+{
+    rb_data_free(r->d);
+    rb_model_free(r->m);
+    rb_inputs_free(&r->in);
+    memset(r, 0, sizeof *r);
+}
+
+static void set_inputs(rb_run *r, const double v[4], const double rate[4])
+{
+    const rb_car *c = &r->car;
+    rb_data *d = r->d;
+    d->input_t0 = d->t;
+    if (c->steer >= 0) d->input[c->steer] = v[0], d->input_rate[c->steer] = rate[0];
+    if (c->drive >= 0) {
+        d->input[c->drive] = v[3] + r->sc.max_drive_torque * v[1];
+        d->input_rate[c->drive] = rate[3] + r->sc.max_drive_torque * rate[1];
+    }
+    if (c->brake >= 0) d->input[c->brake] = v[2], d->input_rate[c->brake] = rate[2];
+    rb_integrator_inputs_changed(r->m, d);
+}
+
+void rb_run_apply_inputs(rb_run *r)
+{
+    double v[4], rate[4];
+    rb_inputs_at(&r->in, r->d->t, v, rate);
+    set_inputs(r, v, rate);
+}
+
+static rb_model *compile_with_road(const char *vehicle, const char *variant, const rb_road *road,
+                                   const char *table, int substeps, int stages, rb_error *err)
+{
+    rb_spec *s = rb_spec_load_variant(vehicle, variant, err);
+    if (!s) return NULL;
+    if (road && rb_spec_set_road(s, road)) {
+        rb_spec_free(s);
+        rb_error_set(err, vehicle, 0, 0, "out of memory");
+        return NULL;
+    }
+    if (table) snprintf(s->integ.table, sizeof s->integ.table, "%s", table);
+    if (substeps >= 0) s->integ.substeps = substeps;
+    if (stages >= 0) s->integ.stages = stages;
+    rb_model *m = rb_model_compile(s, err);
+    rb_spec_free(s);
+    return m;
+}
+
+int rb_run_open(rb_run *r, const char *scenario_path, const char *variant, const char *table,
+                int substeps, int stages, rb_error *err)
+{
+    memset(r, 0, sizeof *r);
+    if (rb_scenario_load(scenario_path, &r->sc, err)) return -1;
+    const char *var = variant && variant[0] ? variant : r->sc.variant;
+    rb_spec *rs = rb_spec_load(r->sc.road, err);
+    if (!rs) return -1;
+    rb_road flat;
+    rb_road_init(&flat, rs->road.z0);
+    /* settle on flat ground at the road's base height, then drive onto the scenario's road */
+    rb_model *ms = compile_with_road(r->sc.vehicle, var, &flat, table, substeps, stages, err);
+    r->m = ms ? compile_with_road(r->sc.vehicle, var, &rs->road, table, substeps, stages, err)
+              : NULL;
+    rb_spec_free(rs);
+    rb_road_free(&flat);
+    if (!r->m || rb_car_bind(r->m, &r->car, err) ||
+        rb_inputs_load_csv(r->sc.inputs, &r->in, err)) {
+        rb_model_free(ms);
+        rb_run_close(r);
+        return -1;
+    }
+    rb_data *ds = rb_data_make(ms);
+    r->d = rb_data_make(r->m);
+    if (!ds || !r->d) {
+        rb_data_free(ds), rb_model_free(ms), rb_run_close(r);
+        return rb_error_set(err, scenario_path, 0, 0, "out of memory");
+    }
+    if (ms->nconstr && rb_assemble(ms, ds, 1e-10, 30) < 0) {
+        rb_data_free(ds), rb_model_free(ms), rb_run_close(r);
+        return rb_error_set(err, r->sc.vehicle, 0, 0, "assembly of the ideal joints failed");
+    }
+    rb_car_set_speed(ms, &r->car, ds, r->sc.speed);
+    if (ms->nconstr && rb_assemble(ms, ds, 1e-10, 30) < 0) {
+        rb_data_free(ds), rb_model_free(ms), rb_run_close(r);
+        return rb_error_set(err, r->sc.vehicle, 0, 0, "velocity projection failed");
+    }
+    if (rb_integrator_init(ms, ds, err)) {
+        rb_data_free(ds), rb_model_free(ms), rb_run_close(r);
+        return -1;
+    }
+    /* settling: hold the speed with the drive torque (a PI controller), no steering */
+    double integ = 0.0, dt = ms->integ.dt;
+    int n = (int)ceil(r->sc.settle / dt - 1e-9);
+    const double kp = 800.0, ki = 2000.0; /* N m per m/s, N m per m */
+    for (int k = 0; k < n; k++) {
+        double e = r->sc.speed - ds->y[ms->nq + 6 * r->car.chassis];
+        integ += e * dt;
+        double v[4] = {0, 0, 0, kp * e + ki * integ}, rate[4] = {0, 0, 0, 0};
+        rb_data *keep = r->d;
+        r->d = ds; /* set_inputs works on r->d */
+        set_inputs(r, v, rate);
+        r->d = keep;
+        if (rb_step(ms, ds, dt, 0)) {
+            rb_data_free(ds), rb_model_free(ms), rb_run_close(r);
+            return rb_error_set(err, scenario_path, 0, 0, "settling failed at t = %.3f s", k * dt);
+        }
+    }
+    r->settle_ticks = n;
+    r->settle_speed_error = fabs(r->sc.speed - ds->y[ms->nq + 6 * r->car.chassis]);
+    /* start the scenario from the settled state, shifted back so the chassis is at x = 0 */
+    memcpy(r->d->y, ds->y, sizeof(double) * (size_t)r->m->ny);
+    double dx = ds->y[7 * r->car.chassis];
+    for (int b = 0; b < r->m->nbody; b++) r->d->y[7 * b] -= dx;
+    r->d->t = 0.0;
+    rb_data_free(ds);
+    rb_model_free(ms);
+    if (rb_integrator_init(r->m, r->d, err)) {
+        rb_run_close(r);
+        return -1;
+    }
+    rb_run_apply_inputs(r);
+    return 0;
+}
+
+/* ---- outputs ---------------------------------------------------------------------------- */
+
+void rb_car_outputs(const rb_model *m, const rb_car *car, rb_data *d, rb_car_out *o)
+{
+    memset(o, 0, sizeof *o);
+    int c = car->chassis;
+    const double *R = d->R + 9 * c;
+    o->t = d->t;
+    memcpy(o->pos, d->y + 7 * c, sizeof o->pos);
+    /* ZYX (yaw-pitch-roll) angles of the chassis */
+    o->rpy[0] = atan2(R[7], R[8]);
+    o->rpy[1] = -asin(fmax(-1.0, fmin(1.0, R[6])));
+    o->rpy[2] = atan2(R[3], R[0]);
+    const double *v = d->y + m->nq + 6 * c;
+    m3_tmulv(o->vel_b, R, v);
+    o->speed = v3_norm(v);
+    memcpy(o->acc, d->acc + 6 * c, sizeof o->acc);
+    m3_tmulv(o->acc_b, R, o->acc);
+    memcpy(o->omega_b, v + 3, sizeof o->omega_b);
+    memcpy(o->alpha_b, d->acc + 6 * c + 3, sizeof o->alpha_b);
+    for (int k = 0; k < RB_CAR_NRB; k++) {
+        int j = car->rb_joint[k];
+        if (j < 0) continue;
+        const rb_bushing_out *b = &d->bushing[m->joint[j].bushing];
+        o->rb[k][0] = b->radial, o->rb[k][1] = fabs(b->axial), o->rb[k][2] = b->tilt;
+    }
+    for (int k = 0; k < 4; k++) {
+        const rb_tire_out *t = &d->tire[car->tire[k]];
+        o->wheel_load[k] = t->Fz;
+        o->tire_force[k][0] = t->Fx, o->tire_force[k][1] = t->Fy, o->tire_force[k][2] = t->Fz;
+        int b = car->wheel[k];
+        o->wheel_spin[k] = d->y[m->nq + 6 * b + 4]; /* w'_y: the wheel frames' y is the axle */
+    }
+    for (int k = 0; k < 2; k++) { /* heading of the front tires relative to the chassis x */
+        const rb_tire_out *t = &d->tire[car->tire[k]];
+        double hb[3];
+        m3_tmulv(hb, R, t->heading);
+        o->road_wheel_angle[k] = t->contact ? atan2(hb[1], hb[0]) : 0.0;
+    }
+}

@@ -1,0 +1,92 @@
+/* rb_car.h: the paper's car on top of the engine: the named parts of config/vehicles/
+ * paper_car.yaml, scenarios (vehicle + road + input history + speed), start-up at a rolling
+ * speed with static equilibrium, and the outputs the paper plots.
+ *
+ * Wheel order FL, FR, RL, RR in ISO 8855 terms (left = +y). The paper's "left" bodies (suffix
+ * _l) have y < 0 (paper-data A2), so FL is the paper's right front wheel (wheel_front_r).
+ */
+#ifndef RB_CAR_H
+#define RB_CAR_H
+
+#include "rb.h"
+
+enum { RB_FL = 0, RB_FR, RB_RL, RB_RR };
+/* Bushings reported: RB1, RB2 (joint 5), RB3 (joint 13), each paper-left (_l) and -right (_r). */
+enum { RB_CAR_NRB = 6 };
+
+typedef struct rb_car {
+    int chassis;
+    int wheel[4];          /* body indices FL FR RL RR */
+    int tire[4];           /* rb_data.tire indices */
+    int steer, drive, brake; /* input channels (-1 when absent) */
+    int rb_joint[RB_CAR_NRB]; /* joints rb1_l rb1_r rb2_l rb2_r rb3_l rb3_r (-1 when absent) */
+    double r_eff;          /* effective rolling radius for the initial spin (m) */
+} rb_car;
+
+/* Find the car's parts by name in a compiled paper-car model. -1 with err when one is missing. */
+int rb_car_bind(const rb_model *m, rb_car *car, rb_error *err);
+/* Every body moving at V along +x, the wheels spinning at V / r_eff (rolling). */
+void rb_car_set_speed(const rb_model *m, const rb_car *car, rb_data *d, double V);
+
+/* Driver input history: time-sorted samples, linear in between, held beyond the ends. */
+typedef struct rb_input_series {
+    int n;
+    double *t, *steer, *throttle, *brake, *drive_torque;
+} rb_input_series;
+/* CSV with a header naming its columns: time, steering_wheel_angle (rad), throttle (0..1),
+ * brake (0..1), drive_torque (N m at the differential); '#' starts a comment line. Errors name
+ * file:line and the field. Nothing is kept on an error. */
+int rb_inputs_load_csv(const char *path, rb_input_series *s, rb_error *err);
+void rb_inputs_free(rb_input_series *s);
+/* Values and slopes at time t. */
+void rb_inputs_at(const rb_input_series *s, double t, double v[4], double rate[4]);
+
+typedef struct rb_scenario {
+    char name[RB_NAME_MAX];
+    char vehicle[512], road[512], inputs[512]; /* paths, resolved against the scenario file */
+    char variant[RB_NAME_MAX];                 /* default variant ("" = the vehicle's own) */
+    double speed;                              /* initial speed (m/s) */
+    double duration;                           /* s */
+    double settle;                             /* settling time before t = 0 (s) */
+    double max_drive_torque;                   /* torque at full throttle (N m) */
+} rb_scenario;
+int rb_scenario_load(const char *path, rb_scenario *sc, rb_error *err);
+
+/* A scenario ready to run: the model (with the scenario's road), its data at t = 0 settled
+ * at the scenario speed, and the inputs. */
+typedef struct rb_run {
+    rb_scenario sc;
+    rb_model *m;
+    rb_data *d;
+    rb_car car;
+    rb_input_series in;
+    double settle_speed_error; /* |v - V| at the end of settling (m/s) */
+    int settle_ticks;
+} rb_run;
+/* variant NULL: the scenario's. table/substeps/stages override the model file when given
+ * (NULL / -1). 0, or -1 with err filled. */
+int rb_run_open(rb_run *r, const char *scenario_path, const char *variant, const char *table,
+                int substeps, int stages, rb_error *err);
+void rb_run_close(rb_run *r);
+/* Sample the inputs at the tick start d->t and hold them (linear) over the tick. */
+void rb_run_apply_inputs(rb_run *r);
+
+/* Outputs of the paper's figures at the current state (call after an rhs at that state). */
+typedef struct rb_car_out {
+    double t;
+    double pos[3], rpy[3];     /* chassis CoM (m), roll pitch yaw (rad) */
+    double vel_b[3];           /* chassis velocity, chassis frame (m/s) */
+    double acc[3];             /* chassis CoM acceleration, world (m/s^2) */
+    double acc_b[3];           /* chassis CoM acceleration, chassis frame */
+    double omega_b[3];         /* chassis angular velocity, chassis frame (rad/s) */
+    double alpha_b[3];         /* chassis angular acceleration, chassis frame (rad/s^2) */
+    double speed;              /* |v| (m/s) */
+    double rb[RB_CAR_NRB][3];  /* radial (m), tangential = |axial| (m), angular (rad) */
+    double wheel_load[4];      /* F_z (N) */
+    double tire_force[4][3];   /* F_x, F_y, F_z contact frame (N) */
+    double wheel_spin[4];      /* rad/s about the wheel axis */
+    double road_wheel_angle[2]; /* front wheels' steer angle about the chassis z (rad, left +) */
+} rb_car_out;
+void rb_car_outputs(const rb_model *m, const rb_car *car, rb_data *d, rb_car_out *o);
+
+#endif

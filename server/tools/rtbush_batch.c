@@ -1,0 +1,258 @@
+/* rtbush-batch: run one of the paper's scenarios faster than real time with the same fixed-step
+ * integrator the server uses (or the variable-step reference), write the time histories of the
+ * paper's figures as CSV and a JSON summary of the peaks. Exit 0 on success, 1 on a bad input,
+ * 3 when the run failed (a step fault or warnings). */
+#include "rb.h"
+#include "rb_car.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: rtbush-batch SCENARIO.yaml [--variant ideal|bushing|compliant] [--reference]\n"
+               "                    [--csv OUT.csv] [--summary-json OUT.json] [--table NAME]\n"
+               "                    [--substeps N|auto] [--stages S|auto] [--every N]\n"
+               "  --reference   integrate each tick with the variable-step reference (CVODE)\n"
+               "  --every N     write every N-th tick to the CSV (default 1)\n");
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int parse_count(const char *opt, const char *s, int *out)
+{
+    if (!strcmp(s, "auto")) return *out = 0, 0;
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end || v < 1 || v > 100000) {
+        fprintf(stderr, "rtbush-batch: %s expects 'auto' or a positive integer (got '%s')\n", opt,
+                s);
+        return -1;
+    }
+    return *out = (int)v, 0;
+}
+
+static const char *rb_names[RB_CAR_NRB] = {"rb1_l", "rb1_r", "rb2_l", "rb2_r", "rb3_l", "rb3_r"};
+static const char *wheel_names[4] = {"fl", "fr", "rl", "rr"};
+
+static void csv_header(FILE *f)
+{
+    fprintf(f, "t,x,y,z,z_disp,roll,pitch,yaw,speed,vx,vy,ax,ay,az,ay_body,roll_rate,yaw_rate,"
+               "roll_acc,steer_fl,steer_fr");
+    for (int k = 0; k < RB_CAR_NRB; k++)
+        fprintf(f, ",%s_radial,%s_tangential,%s_angular", rb_names[k], rb_names[k], rb_names[k]);
+    for (int k = 0; k < 4; k++)
+        fprintf(f, ",fz_%s,fx_%s,fy_%s,spin_%s", wheel_names[k], wheel_names[k], wheel_names[k],
+                wheel_names[k]);
+    fprintf(f, "\n");
+}
+
+static void csv_row(FILE *f, const rb_car_out *o, double z0)
+{
+    fprintf(f, "%.4f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6e,"
+               "%.6e,%.6e,%.6e,%.6e",
+            o->t, o->pos[0], o->pos[1], o->pos[2], o->pos[2] - z0, o->rpy[0], o->rpy[1], o->rpy[2],
+            o->speed, o->vel_b[0], o->vel_b[1], o->acc[0], o->acc[1], o->acc[2], o->acc_b[1],
+            o->omega_b[0], o->omega_b[2], o->alpha_b[0], o->road_wheel_angle[0],
+            o->road_wheel_angle[1]);
+    for (int k = 0; k < RB_CAR_NRB; k++)
+        fprintf(f, ",%.6e,%.6e,%.6e", o->rb[k][0], o->rb[k][1], o->rb[k][2]);
+    for (int k = 0; k < 4; k++)
+        fprintf(f, ",%.3f,%.3f,%.3f,%.4f", o->wheel_load[k], o->tire_force[k][0],
+                o->tire_force[k][1], o->wheel_spin[k]);
+    fprintf(f, "\n");
+}
+
+typedef struct peaks {
+    double z_disp, roll_acc, lat_disp, lat_acc, yaw_rate, min_speed, max_speed;
+    double rb[RB_CAR_NRB][3];
+    double rb_t[RB_CAR_NRB][3];
+    double min_wheel_load, max_wheel_load;
+} peaks;
+
+static void peak(double *p, double v) { if (fabs(v) > *p) *p = fabs(v); }
+
+int main(int argc, char **argv)
+{
+    setvbuf(stdout, NULL, _IOLBF, 0);
+    const char *scen = NULL, *variant = NULL, *csv = NULL, *json = NULL, *table = NULL;
+    int substeps = -1, stages = -1, reference = 0, every = 1;
+    for (int k = 1; k < argc; k++) {
+        const char *a = argv[k];
+        int more = k + 1 < argc;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--reference")) {
+            reference = 1;
+        } else if (a[0] == '-' && a[1] == '-' && !more) {
+            fprintf(stderr, "rtbush-batch: option %s needs a value\n", a);
+            return 1;
+        } else if (!strcmp(a, "--variant")) {
+            variant = argv[++k];
+        } else if (!strcmp(a, "--csv")) {
+            csv = argv[++k];
+        } else if (!strcmp(a, "--summary-json")) {
+            json = argv[++k];
+        } else if (!strcmp(a, "--table")) {
+            table = argv[++k];
+        } else if (!strcmp(a, "--substeps")) {
+            if (parse_count(a, argv[++k], &substeps)) return 1;
+        } else if (!strcmp(a, "--stages")) {
+            if (parse_count(a, argv[++k], &stages)) return 1;
+        } else if (!strcmp(a, "--every")) {
+            if (parse_count(a, argv[++k], &every) || every < 1) return 1;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "rtbush-batch: unknown option '%s' (see --help)\n", a);
+            return 1;
+        } else if (!scen) {
+            scen = a;
+        } else {
+            fprintf(stderr, "rtbush-batch: one scenario only (got '%s' and '%s')\n", scen, a);
+            return 1;
+        }
+    }
+    if (!scen) {
+        usage(stderr);
+        return 1;
+    }
+    rb_error err;
+    char buf[1200];
+    rb_run r;
+    double w0 = now_s();
+    if (rb_run_open(&r, scen, variant, table, substeps, stages, &err)) {
+        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
+        return 1;
+    }
+    const rb_model *m = r.m;
+    rb_data *d = r.d;
+    rb_stability st;
+    rb_integrator_chosen(d, &st);
+    printf("scenario %s, variant %s: %d bodies, %d constraint rows, %d bushings; table %s, %d "
+           "stages, %d substeps per %.3g s tick%s\n",
+           r.sc.name, m->variant, m->nbody, m->nconstr, m->nbushing, m->integ.table, st.stages,
+           st.substeps, m->integ.dt, reference ? " (reference integrator)" : "");
+    printf("settled %.2f s at %.2f m/s (speed error %.2e m/s) in %.2f s wall\n", r.sc.settle,
+           r.sc.speed, r.settle_speed_error, now_s() - w0);
+
+    FILE *out = NULL;
+    if (csv && !(out = fopen(csv, "w"))) {
+        fprintf(stderr, "rtbush-batch: cannot write '%s': %s\n", csv, strerror(errno));
+        rb_run_close(&r);
+        return 1;
+    }
+    if (out) csv_header(out);
+
+    double *ydot = malloc(sizeof(double) * (size_t)m->ny);
+    rb_car_out o;
+    rb_rhs(m, d, d->t, d->y, ydot);
+    rb_car_outputs(m, &r.car, d, &o);
+    double z0 = o.pos[2], y0 = o.pos[1];
+    peaks pk;
+    memset(&pk, 0, sizeof pk);
+    pk.min_speed = pk.max_speed = o.speed;
+    pk.min_wheel_load = 1e30;
+    if (out) csv_row(out, &o, z0);
+    int nt = (int)ceil(r.sc.duration / m->integ.dt - 1e-9), fault = 0;
+    long rhs0 = d->nrhs;
+    double t0 = now_s();
+    for (int k = 0; k < nt; k++) {
+        rb_run_apply_inputs(&r);
+        int rc = reference ? rb_reference_integrate(m, d, d->t + m->integ.dt, m->integ.rtol,
+                                                    m->integ.atol)
+                           : rb_step(m, d, m->integ.dt, 0);
+        if (rc) {
+            fprintf(stderr, "rtbush-batch: step failed at t = %.4f s (code %d)\n", d->t, rc);
+            fault = 1;
+            break;
+        }
+        rb_rhs(m, d, d->t, d->y, ydot); /* outputs consistent with the end-of-tick state */
+        rb_car_outputs(m, &r.car, d, &o);
+        if (out && (k + 1) % every == 0) csv_row(out, &o, z0);
+        peak(&pk.z_disp, o.pos[2] - z0);
+        peak(&pk.roll_acc, o.alpha_b[0]);
+        peak(&pk.lat_disp, o.pos[1] - y0);
+        peak(&pk.lat_acc, o.acc[1]);
+        peak(&pk.yaw_rate, o.omega_b[2]);
+        pk.min_speed = fmin(pk.min_speed, o.speed);
+        pk.max_speed = fmax(pk.max_speed, o.speed);
+        for (int w = 0; w < 4; w++) {
+            pk.min_wheel_load = fmin(pk.min_wheel_load, o.wheel_load[w]);
+            pk.max_wheel_load = fmax(pk.max_wheel_load, o.wheel_load[w]);
+        }
+        for (int b = 0; b < RB_CAR_NRB; b++)
+            for (int q = 0; q < 3; q++)
+                if (o.rb[b][q] > pk.rb[b][q]) pk.rb[b][q] = o.rb[b][q], pk.rb_t[b][q] = o.t;
+    }
+    double wall = now_s() - t0;
+    if (out) fclose(out);
+    long nw = 0;
+    for (int w = 0; w < RB_WARN_COUNT; w++) nw += d->warning[w];
+    printf("ran %.3f s in %.3f s wall: %.1f times real time, %.1f rhs per tick\n", d->t, wall,
+           wall > 0 ? d->t / wall : 0.0, nt ? (double)(d->nrhs - rhs0) / nt : 0.0);
+    printf("peaks: vertical displacement %.4f m, roll acceleration %.3f rad/s^2, lateral "
+           "displacement %.4f m, lateral acceleration %.3f m/s^2, yaw rate %.4f rad/s\n",
+           pk.z_disp, pk.roll_acc, pk.lat_disp, pk.lat_acc, pk.yaw_rate);
+    for (int b = 0; b < RB_CAR_NRB; b++)
+        if (r.car.rb_joint[b] >= 0)
+            printf("  %s: radial %.3f mm (t %.3f s), tangential %.3f mm (t %.3f s), angular %.3f "
+                   "deg (t %.3f s)\n",
+                   rb_names[b], 1e3 * pk.rb[b][0], pk.rb_t[b][0], 1e3 * pk.rb[b][1],
+                   pk.rb_t[b][1], pk.rb[b][2] * 180.0 / M_PI, pk.rb_t[b][2]);
+    printf("warnings: %ld; constraint drift max %.3g\n", nw, d->max_drift);
+    if (json) {
+        FILE *j = fopen(json, "w");
+        if (!j) {
+            fprintf(stderr, "rtbush-batch: cannot write '%s': %s\n", json, strerror(errno));
+            fault = 1;
+        } else {
+            fprintf(j, "{\n  \"scenario\": \"%s\",\n  \"variant\": \"%s\",\n", r.sc.name,
+                    m->variant);
+            fprintf(j, "  \"integrator\": {\"table\": \"%s\", \"stages\": %d, \"substeps\": %d, "
+                       "\"dt\": %g, \"reference\": %s},\n",
+                    m->integ.table, st.stages, st.substeps, m->integ.dt,
+                    reference ? "true" : "false");
+            fprintf(j, "  \"speed\": %.6f,\n  \"duration\": %.6f,\n  \"completed\": %s,\n",
+                    r.sc.speed, d->t, fault ? "false" : "true");
+            fprintf(j, "  \"wall_time\": %.6f,\n  \"real_time_factor\": %.3f,\n", wall,
+                    wall > 0 ? d->t / wall : 0.0);
+            fprintf(j, "  \"rhs_per_tick\": %.3f,\n  \"warnings\": %ld,\n  \"max_drift\": %.6e,\n",
+                    nt ? (double)(d->nrhs - rhs0) / nt : 0.0, nw, d->max_drift);
+            fprintf(j, "  \"peaks\": {\"vertical_displacement\": %.6e, \"roll_acceleration\": "
+                       "%.6e, \"lateral_displacement\": %.6e, \"lateral_acceleration\": %.6e, "
+                       "\"yaw_rate\": %.6e, \"min_speed\": %.6f, \"max_speed\": %.6f, "
+                       "\"min_wheel_load\": %.3f, \"max_wheel_load\": %.3f},\n",
+                    pk.z_disp, pk.roll_acc, pk.lat_disp, pk.lat_acc, pk.yaw_rate, pk.min_speed,
+                    pk.max_speed, pk.min_wheel_load, pk.max_wheel_load);
+            fprintf(j, "  \"bushings\": {");
+            int first = 1;
+            for (int b = 0; b < RB_CAR_NRB; b++) {
+                if (r.car.rb_joint[b] < 0) continue;
+                fprintf(j, "%s\n    \"%s\": {\"radial\": %.6e, \"radial_t\": %.4f, \"tangential\": "
+                           "%.6e, \"tangential_t\": %.4f, \"angular\": %.6e, \"angular_t\": %.4f}",
+                        first ? "" : ",", rb_names[b], pk.rb[b][0], pk.rb_t[b][0], pk.rb[b][1],
+                        pk.rb_t[b][1], pk.rb[b][2], pk.rb_t[b][2]);
+                first = 0;
+            }
+            fprintf(j, "%s}\n}\n", first ? "" : "\n  ");
+            fclose(j);
+        }
+    }
+    free(ydot);
+    rb_run_close(&r);
+    return fault ? 3 : (nw ? 3 : 0);
+}
