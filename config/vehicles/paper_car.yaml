@@ -16,7 +16,7 @@
 model:
   name: paper_car
   gravity: [0, 0, -9.81]
-  baumgarte: {alpha: 10, beta: 10}
+  baumgarte: {alpha: 20, beta: 20}  # M18 says 10; 20 keeps the ideal model's drift < 1 mm at 1 ms (rkc2)
 
 variants:
   names: [ideal, bushing, compliant]

@@ -49,7 +49,7 @@ struct rb_kkt {
     int nnode, nblk, nfill, nfree;
     kkt_node *node;  /* (nnode) in elimination order */
     int *blk_tgt;    /* (nblk): the later node a block couples to; block e of node k is
-                        (n of blk_tgt[e]) x (n of k), row-major with stride BMAX */
+                        (n of blk_tgt[e]) x (n of k), column-major with stride BMAX */
     int *pair_blk;   /* for node k, pairs a > b of its blocks (a outer): the block of node
                         blk_tgt[b] that couples to blk_tgt[a], updated by X_a X_b^T */
     int *fill;       /* (nfill): blocks that are zero in K (fill-in) */
@@ -66,6 +66,7 @@ struct rb_kkt {
     double *Jw;      /* (9 nbody): world inertia A J' A^T as factored */
     double *x, *b;   /* (n): solution, right-hand side kept for refinement */
     double *res;     /* (n): residual */
+    double *y;       /* (6 nnode): the solve's vector in node order, zero padded */
     rb_row *rows;    /* (nc) */
 };
 
@@ -133,7 +134,7 @@ void rb_kkt_free(rb_kkt *k)
     free(k->node), free(k->blk_tgt), free(k->pair_blk), free(k->fill), free(k->free_body);
     free(k->cpl), free(k->cpl_t), free(k->row_joint), free(k->eps);
     free(k->diag), free(k->dinv), free(k->blk), free(k->Jw), free(k->x), free(k->b);
-    free(k->res), free(k->rows);
+    free(k->res), free(k->y), free(k->rows);
     free(k);
 }
 
@@ -291,8 +292,9 @@ rb_kkt *rb_kkt_work_make(const rb_model *m)
     w->x = calloc((size_t)n, sizeof(double));
     w->b = calloc((size_t)n, sizeof(double));
     w->res = calloc((size_t)n, sizeof(double));
+    w->y = calloc((size_t)BMAX * (size_t)s->nnode + 1, sizeof(double));
     w->rows = calloc((size_t)s->nc + 1, sizeof(rb_row));
-    if (!w->diag || !w->dinv || !w->blk || !w->Jw || !w->x || !w->b || !w->res || !w->rows) {
+    if (!w->y || !w->diag || !w->dinv || !w->blk || !w->Jw || !w->x || !w->b || !w->res || !w->rows) {
         rb_kkt_free(w);
         return NULL;
     }
@@ -324,7 +326,9 @@ static void to_world(const rb_data *d, int b, const double *J, double *Jw)
                             T[3 * i + 2] * A[3 * j + 2];
 }
 
-/* K into the blocks: M and -E on the diagonal, D in the coupling blocks, zero fill. */
+/* K into the blocks: M and -E on the diagonal, D in the coupling blocks, zero fill. Blocks
+ * are column-major, element (i, c) at BMAX c + i; rows past the target's size stay zero, so
+ * every column is a 6-vector and the kernels below run on fixed lengths. */
 static void kkt_assemble(const rb_model *m, const rb_kkt *s, rb_kkt *w)
 {
     for (int e = 0; e < s->nfill; e++) memset(w->blk + BSZ * s->fill[e], 0, sizeof(double) * BSZ);
@@ -335,64 +339,72 @@ static void kkt_assemble(const rb_model *m, const rb_kkt *s, rb_kkt *w)
             const double *J = w->Jw + 9 * nd->id, mass = m->body[nd->id].mass;
             memset(P, 0, sizeof(double) * BSZ);
             for (int i = 0; i < 3; i++) {
-                P[BMAX * i + i] = mass;
-                for (int j = 0; j <= i; j++) P[BMAX * (3 + i) + 3 + j] = J[3 * i + j];
+                P[(BMAX + 1) * i] = mass;
+                for (int j = 0; j < 3; j++) P[BMAX * (3 + j) + 3 + i] = J[3 * i + j];
             }
-        } else {
-            const rb_joint *j = &m->joint[nd->id];
-            for (int r = 0; r < nd->n; r++) {
-                for (int c = 0; c < r; c++) P[BMAX * r + c] = 0.0;
-                P[BMAX * r + r] = -s->eps[j->row0 + r];
-            }
-            for (int side = 0; side < 2; side++) {
-                int e = s->cpl[2 * nd->id + side];
-                if (e < 0) continue;
-                double *B = w->blk + BSZ * e;
-                const rb_row *row = w->rows + j->row0;
-                if (s->cpl_t[2 * nd->id + side]) /* the joint's block: 6 x nrow */
-                    for (int r = 0; r < nd->n; r++)
-                        for (int i = 0; i < 6; i++) B[BMAX * i + r] = row[r].J[6 * side + i];
-                else /* the body's block: nrow x 6 */
-                    for (int r = 0; r < nd->n; r++)
-                        memcpy(B + BMAX * r, row[r].J + 6 * side, 6 * sizeof(double));
+            continue;
+        }
+        const rb_joint *j = &m->joint[nd->id];
+        const rb_row *row = w->rows + j->row0;
+        memset(P, 0, sizeof(double) * BMAX * (size_t)nd->n);
+        for (int r = 0; r < nd->n; r++) P[(BMAX + 1) * r] = -s->eps[j->row0 + r];
+        for (int side = 0; side < 2; side++) {
+            int e = s->cpl[2 * nd->id + side];
+            if (e < 0) continue;
+            double *B = w->blk + BSZ * e;
+            if (s->cpl_t[2 * nd->id + side]) { /* the joint's block: 6 x nrow, D^T */
+                for (int r = 0; r < nd->n; r++)
+                    memcpy(B + BMAX * r, row[r].J + 6 * side, 6 * sizeof(double));
+            } else { /* the body's block: nrow x 6, D */
+                for (int c = 0; c < 6; c++)
+                    for (int r = 0; r < BMAX; r++)
+                        B[BMAX * c + r] = r < nd->n ? row[r].J[6 * side + c] : 0.0;
             }
         }
     }
 }
 
-/* Eliminate node k: its pivot P = sg L L^T (sg = +1 body, -1 joint), its blocks K_tk become
- * X_t = sg K_tk L^-T (the blocks of Lb), and the later blocks get K_ab -= sg X_a X_b^T.
- * Returns -1 on a pivot of the wrong sign (a NaN passes, and shows up in the result). */
-static int eliminate(const rb_kkt *s, rb_kkt *w, int k)
+/* y -= a x and x . y on the 6-vectors of the blocks */
+static inline void axpy6(double *restrict y, double a, const double *restrict x)
+{
+    for (int i = 0; i < BMAX; i++) y[i] -= a * x[i];
+}
+static inline double dot6(const double *restrict x, const double *restrict y)
+{
+    double s = 0.0;
+    for (int i = 0; i < BMAX; i++) s += x[i] * y[i];
+    return s;
+}
+
+/* Eliminate node k of size n (inlined for each n, so that every loop has a fixed length):
+ * its pivot P = sg L L^T (sg = +1 body, -1 joint), its blocks K_tk become X_t = sg K_tk L^-T
+ * (the blocks of Lb), and the later blocks get K_ab -= sg X_a X_b^T. Returns -1 on a pivot of
+ * the wrong sign (a NaN passes, and shows up in the result). */
+static inline __attribute__((always_inline)) int eliminate_n(const rb_kkt *s, rb_kkt *w, int k,
+                                                              const int n)
 {
     const kkt_node *nd = &s->node[k];
-    const int n = nd->n, nb = nd->nblk;
+    const int nb = nd->nblk;
     const double sg = nd->kind == NODE_BODY ? 1.0 : -1.0;
     double *L = w->diag + BSZ * k, *di = w->dinv + BMAX * k;
-    for (int j = 0; j < n; j++) {
-        double *Lj = L + BMAX * j, djj = sg * Lj[j];
-        for (int p = 0; p < j; p++) djj -= Lj[p] * Lj[p];
-        if (djj <= 0.0) return -1;
-        Lj[j] = sqrt(djj);
-        di[j] = 1.0 / Lj[j];
-        for (int i = j + 1; i < n; i++) {
-            double *Li = L + BMAX * i, v = sg * Li[j];
-            for (int p = 0; p < j; p++) v -= Li[p] * Lj[p];
-            Li[j] = v * di[j];
-        }
+    for (int j = 0; j < n; j++) { /* column j of L; entries above the diagonal are junk */
+        double *Lj = L + BMAX * j, v[BMAX];
+        for (int i = 0; i < BMAX; i++) v[i] = sg * Lj[i];
+        for (int p = 0; p < j; p++) axpy6(v, L[BMAX * p + j], L + BMAX * p);
+        if (v[j] <= 0.0) return -1;
+        double ljj = sqrt(v[j]), inv = 1.0 / ljj;
+        for (int i = 0; i < BMAX; i++) Lj[i] = v[i] * inv;
+        Lj[j] = ljj;
+        di[j] = inv;
     }
     double *X0 = w->blk + BSZ * nd->blk0;
     for (int a = 0; a < nb; a++) {
         double *X = X0 + BSZ * a;
-        int nt = s->node[s->blk_tgt[nd->blk0 + a]].n;
-        for (int i = 0; i < nt; i++) {
-            double *x = X + BMAX * i;
-            for (int c = 0; c < n; c++) {
-                const double *Lc = L + BMAX * c;
-                double v = sg * x[c];
-                for (int p = 0; p < c; p++) v -= x[p] * Lc[p];
-                x[c] = v * di[c];
-            }
+        for (int c = 0; c < n; c++) {
+            double *Xc = X + BMAX * c;
+            for (int i = 0; i < BMAX; i++) Xc[i] *= sg;
+            for (int p = 0; p < c; p++) axpy6(Xc, L[BMAX * p + c], X + BMAX * p);
+            for (int i = 0; i < BMAX; i++) Xc[i] *= di[c];
         }
     }
     const int *pr = s->pair_blk + nd->pair0;
@@ -400,25 +412,30 @@ static int eliminate(const rb_kkt *s, rb_kkt *w, int k)
         const int ta = s->blk_tgt[nd->blk0 + a], na = s->node[ta].n;
         const double *Xa = X0 + BSZ * a;
         double *T = w->diag + BSZ * ta;
-        for (int i = 0; i < na; i++)
-            for (int j = 0; j <= i; j++) {
-                double v = 0.0;
-                for (int p = 0; p < n; p++) v += Xa[BMAX * i + p] * Xa[BMAX * j + p];
-                T[BMAX * i + j] -= sg * v;
-            }
+        for (int j = 0; j < na; j++)
+            for (int p = 0; p < n; p++) axpy6(T + BMAX * j, sg * Xa[BMAX * p + j], Xa + BMAX * p);
         for (int b = 0; b < a; b++) {
             const int tb = s->blk_tgt[nd->blk0 + b], nbb = s->node[tb].n;
             const double *Xb = X0 + BSZ * b;
             T = w->blk + BSZ * *pr++;
-            for (int i = 0; i < na; i++)
-                for (int j = 0; j < nbb; j++) {
-                    double v = 0.0;
-                    for (int p = 0; p < n; p++) v += Xa[BMAX * i + p] * Xb[BMAX * j + p];
-                    T[BMAX * i + j] -= sg * v;
-                }
+            for (int j = 0; j < nbb; j++)
+                for (int p = 0; p < n; p++)
+                    axpy6(T + BMAX * j, sg * Xb[BMAX * p + j], Xa + BMAX * p);
         }
     }
     return 0;
+}
+
+static int eliminate(const rb_kkt *s, rb_kkt *w, int k)
+{
+    switch (s->node[k].n) {
+    case 1: return eliminate_n(s, w, k, 1);
+    case 2: return eliminate_n(s, w, k, 2);
+    case 3: return eliminate_n(s, w, k, 3);
+    case 4: return eliminate_n(s, w, k, 4);
+    case 5: return eliminate_n(s, w, k, 5);
+    default: return eliminate_n(s, w, k, 6);
+    }
 }
 
 int rb_kkt_factor(const rb_model *m, rb_data *d, double t)
@@ -436,11 +453,52 @@ int rb_kkt_factor(const rb_model *m, rb_data *d, double t)
     return 0;
 }
 
+/* Forward step of node k (size n) on the padded vector y: z = L^-1 z, y_t -= X_t z, z *= sg. */
+static inline __attribute__((always_inline)) void forward_n(const rb_kkt *s, const rb_kkt *w,
+                                                             int k, double *y, const int n)
+{
+    const kkt_node *nd = &s->node[k];
+    const double *L = w->diag + BSZ * k, *di = w->dinv + BMAX * k;
+    double *z = y + BMAX * k;
+    for (int c = 0; c < n; c++) {
+        double v = z[c];
+        for (int p = 0; p < c; p++) v -= L[BMAX * p + c] * z[p];
+        z[c] = v * di[c];
+    }
+    const double *X = w->blk + BSZ * nd->blk0;
+    for (int a = 0; a < nd->nblk; a++, X += BSZ) {
+        double *yt = y + BMAX * s->blk_tgt[nd->blk0 + a];
+        for (int c = 0; c < n; c++) axpy6(yt, z[c], X + BMAX * c);
+    }
+    if (nd->kind == NODE_JOINT)
+        for (int c = 0; c < n; c++) z[c] = -z[c];
+}
+
+/* Backward step: z -= X_t^T x_t, z = L^-T z. */
+static inline __attribute__((always_inline)) void backward_n(const rb_kkt *s, const rb_kkt *w,
+                                                              int k, double *y, const int n)
+{
+    const kkt_node *nd = &s->node[k];
+    const double *L = w->diag + BSZ * k, *di = w->dinv + BMAX * k;
+    double *z = y + BMAX * k;
+    const double *X = w->blk + BSZ * nd->blk0;
+    for (int a = 0; a < nd->nblk; a++, X += BSZ) {
+        const double *xt = y + BMAX * s->blk_tgt[nd->blk0 + a];
+        for (int c = 0; c < n; c++) z[c] -= dot6(X + BMAX * c, xt);
+    }
+    for (int c = n - 1; c >= 0; c--) {
+        double v = z[c];
+        for (int p = c + 1; p < n; p++) v -= L[BMAX * c + p] * z[p];
+        z[c] = v * di[c];
+    }
+}
+
 void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
 {
     const rb_kkt *s = m->kkt;
-    const rb_kkt *w = d->kkt_work;
+    rb_kkt *w = d->kkt_work;
     const int nn = s->nnode;
+    double *y = w->y;
     for (int q = 0; q < s->nfree; q++) { /* M^-1 b, the inverse inertia in the body frame */
         int k = s->free_body[q];
         const rb_body *bd = &m->body[k];
@@ -451,48 +509,32 @@ void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
         m3_mulv(v, bd->inv_inertia, u);
         m3_mulv(x + 3, A, v);
     }
-    /* Lb z = b, then z <- S z */
+    for (int k = 0; k < nn; k++) { /* into the padded node order */
+        const kkt_node *nd = &s->node[k];
+        memcpy(y + BMAX * k, b + nd->off, sizeof(double) * (size_t)nd->n);
+        for (int i = nd->n; i < BMAX; i++) y[BMAX * k + i] = 0.0;
+    }
+    for (int k = 0; k < nn; k++) /* Lb z = b, then z <- S z */
+        switch (s->node[k].n) {
+        case 1: forward_n(s, w, k, y, 1); break;
+        case 2: forward_n(s, w, k, y, 2); break;
+        case 3: forward_n(s, w, k, y, 3); break;
+        case 4: forward_n(s, w, k, y, 4); break;
+        case 5: forward_n(s, w, k, y, 5); break;
+        default: forward_n(s, w, k, y, 6); break;
+        }
+    for (int k = nn - 1; k >= 0; k--) /* Lb^T x = z */
+        switch (s->node[k].n) {
+        case 1: backward_n(s, w, k, y, 1); break;
+        case 2: backward_n(s, w, k, y, 2); break;
+        case 3: backward_n(s, w, k, y, 3); break;
+        case 4: backward_n(s, w, k, y, 4); break;
+        case 5: backward_n(s, w, k, y, 5); break;
+        default: backward_n(s, w, k, y, 6); break;
+        }
     for (int k = 0; k < nn; k++) {
         const kkt_node *nd = &s->node[k];
-        const int n = nd->n;
-        const double *L = w->diag + BSZ * k, *di = w->dinv + BMAX * k;
-        double *z = b + nd->off;
-        for (int c = 0; c < n; c++) {
-            double v = z[c];
-            for (int p = 0; p < c; p++) v -= L[BMAX * c + p] * z[p];
-            z[c] = v * di[c];
-        }
-        const double *X = w->blk + BSZ * nd->blk0;
-        for (int a = 0; a < nd->nblk; a++, X += BSZ) {
-            const kkt_node *t = &s->node[s->blk_tgt[nd->blk0 + a]];
-            double *bt = b + t->off;
-            for (int i = 0; i < t->n; i++) {
-                double v = 0.0;
-                for (int c = 0; c < n; c++) v += X[BMAX * i + c] * z[c];
-                bt[i] -= v;
-            }
-        }
-        if (nd->kind == NODE_JOINT)
-            for (int c = 0; c < n; c++) z[c] = -z[c];
-    }
-    /* Lb^T x = z */
-    for (int k = nn - 1; k >= 0; k--) {
-        const kkt_node *nd = &s->node[k];
-        const int n = nd->n;
-        const double *L = w->diag + BSZ * k, *di = w->dinv + BMAX * k;
-        double *z = b + nd->off;
-        const double *X = w->blk + BSZ * nd->blk0;
-        for (int a = 0; a < nd->nblk; a++, X += BSZ) {
-            const kkt_node *t = &s->node[s->blk_tgt[nd->blk0 + a]];
-            const double *xt = b + t->off;
-            for (int i = 0; i < t->n; i++)
-                for (int c = 0; c < n; c++) z[c] -= X[BMAX * i + c] * xt[i];
-        }
-        for (int c = n - 1; c >= 0; c--) {
-            double v = z[c];
-            for (int p = c + 1; p < n; p++) v -= L[BMAX * p + c] * z[p];
-            z[c] = v * di[c];
-        }
+        memcpy(b + nd->off, y + BMAX * k, sizeof(double) * (size_t)nd->n);
     }
 }
 

@@ -1,0 +1,181 @@
+/* test_car.c: the paper's car (config/vehicles/paper_car.yaml) and its scenarios. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include "rb.h"
+#include "rb_car.h"
+#include "rb_load.h"
+#include "rb_test_util.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void open_run(rb_run *r, const char *rel, const char *variant)
+{
+    rb_error err;
+    char path[1024], buf[1200];
+    snprintf(path, sizeof path, "%s", rbt_path(rel));
+    if (rb_run_open(r, path, variant, NULL, -1, -1, &err)) {
+        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
+        fail();
+    }
+}
+
+static double total_mass(const rb_model *m)
+{
+    double s = 0;
+    for (int b = 0; b < m->nbody; b++) s += m->body[b].mass;
+    return s;
+}
+
+/* Static wheel loads add up to the weight and the front carries ~58 % (paper-data section 10:
+ * 3549 N front and 2526 N rear per wheel by rigid statics, 58.4 % front), rolling straight at
+ * 90 km/h after settling. (Standing still the settling is slower: the tires are then stiff
+ * viscous dampers below v_eps, rb_tire.h.) */
+static void test_static_wheel_loads(void **state)
+{
+    (void)state;
+    const char *variants[3] = {"ideal", "bushing", "compliant"};
+    for (int v = 0; v < 3; v++) {
+        rb_run r;
+        open_run(&r, "tests/data/car/static.yaml", variants[v]);
+        double *ydot = malloc(sizeof(double) * (size_t)r.m->ny);
+        rb_rhs(r.m, r.d, r.d->t, r.d->y, ydot);
+        rb_car_out o;
+        rb_car_outputs(r.m, &r.car, r.d, &o);
+        double W = total_mass(r.m) * 9.81, sum = 0, front = o.wheel_load[0] + o.wheel_load[1];
+        for (int k = 0; k < 4; k++) sum += o.wheel_load[k];
+        printf("%s: wheel loads FL %.1f FR %.1f RL %.1f RR %.1f N, sum/weight %.5f, front %.2f %%\n",
+               variants[v], o.wheel_load[0], o.wheel_load[1], o.wheel_load[2], o.wheel_load[3],
+               sum / W, 100 * front / sum);
+        /* 0.5 %: after 3 s of settling the residual motion is far below that (the body's
+         * vertical acceleration is then < 0.05 m/s^2) */
+        assert_true(fabs(sum / W - 1.0) < 5e-3);
+        /* the rigid-statics share is 58.4 %; spring 5's preload (A4) and the compliance move
+         * it by a few tenths of a percent: within 1.5 points */
+        assert_true(fabs(100 * front / sum - 58.4) < 1.5);
+        /* the car is symmetric: left and right loads equal to 1e-6 relative */
+        assert_true(fabs(o.wheel_load[0] - o.wheel_load[1]) < 1e-6 * o.wheel_load[0]);
+        assert_true(fabs(o.wheel_load[2] - o.wheel_load[3]) < 1e-6 * o.wheel_load[2]);
+        free(ydot);
+        rb_run_close(&r);
+    }
+}
+
+/* Mirror symmetry and the traction moment: a straight run keeps left and right equal, and
+ * 15 N m per front wheel against the rolling resistance (~35 N m in all, A5) holds the speed. */
+static void test_straight_symmetric(void **state)
+{
+    (void)state;
+    rb_run r;
+    open_run(&r, "tests/data/car/straight.yaml", "bushing");
+    double V0 = r.sc.speed, *ydot = malloc(sizeof(double) * (size_t)r.m->ny), worst = 0, ymax = 0;
+    rb_car_out o;
+    int n = (int)lround(r.sc.duration / r.m->integ.dt);
+    for (int k = 0; k < n; k++) {
+        rb_run_apply_inputs(&r);
+        assert_int_equal(rb_step(r.m, r.d, r.m->integ.dt, 0), 0);
+        rb_rhs(r.m, r.d, r.d->t, r.d->y, ydot);
+        rb_car_outputs(r.m, &r.car, r.d, &o);
+        double a = fabs(o.wheel_load[0] - o.wheel_load[1]) / o.wheel_load[0];
+        if (a > worst) worst = a;
+        if (fabs(o.pos[1]) > ymax) ymax = fabs(o.pos[1]);
+    }
+    printf("straight: worst left/right load difference %.2e, max |y| %.2e m, speed %.4f -> %.4f "
+           "m/s\n",
+           worst, ymax, V0, o.speed);
+    /* the mirrored model is exact (mirror rule, paper-data section 3); the arithmetic is not
+     * mirror-ordered, so roundoff (1e-16 per operation) grows but stays far below 1e-9 */
+    assert_true(worst < 1e-9);
+    assert_true(ymax < 1e-9);
+    /* Traction 30 N m against ~35 N m of rolling resistance (A5) and the tires' slip losses:
+     * measured -0.59 % in 0.6 s (-0.25 m/s^2); the band is 1 %: the speed is held to within
+     * what a driver would notice, it does not run away or stall. */
+    assert_true(fabs(o.speed - V0) < 1e-2 * V0);
+    assert_true(o.speed < V0); /* and the net force is a (small) drag, as A5 predicts */
+    free(ydot);
+    rb_run_close(&r);
+}
+
+/* Every scenario of config/scenarios finishes without a warning for every variant. */
+static void test_scenarios_all_variants(void **state)
+{
+    (void)state;
+    const char *scen[6] = {"bumps_60", "bumps_90", "bumps_120", "lane_change_60", "lane_change_90",
+                           "lane_change_120"};
+    const char *variants[3] = {"ideal", "bushing", "compliant"};
+    for (int s = 0; s < 6; s++)
+        for (int v = 0; v < 3; v++) {
+            char rel[128];
+            snprintf(rel, sizeof rel, "config/scenarios/%s.yaml", scen[s]);
+            rb_run r;
+            open_run(&r, rel, variants[v]);
+            int n = (int)lround(r.sc.duration / r.m->integ.dt), rc = 0;
+            for (int k = 0; k < n && !rc; k++) {
+                rb_run_apply_inputs(&r);
+                rc = rb_step(r.m, r.d, r.m->integ.dt, 0);
+            }
+            long nw = 0;
+            for (int w = 0; w < RB_WARN_COUNT; w++) nw += r.d->warning[w];
+            printf("%s/%s: rc %d, %ld warnings, drift %.2e\n", scen[s], variants[v], rc, nw,
+                   r.d->max_drift);
+            assert_int_equal(rc, 0);
+            assert_int_equal(nw, 0);
+            rb_run_close(&r);
+        }
+}
+
+/* Bad input files are reported with file:line and the field. */
+static void test_bad_inputs(void **state)
+{
+    (void)state;
+    rb_input_series s;
+    rb_error err;
+    char path[1024];
+    snprintf(path, sizeof path, "%s", rbt_path("tests/data/car/bad_inputs.csv"));
+    assert_int_equal(rb_inputs_load_csv(path, &s, &err), -1);
+    assert_int_equal(err.line, 4);
+    assert_non_null(strstr(err.msg, "field 'time'"));
+    snprintf(path, sizeof path, "%s", rbt_path("tests/data/car/bad_field.csv"));
+    assert_int_equal(rb_inputs_load_csv(path, &s, &err), -1);
+    assert_int_equal(err.line, 3);
+    assert_non_null(strstr(err.msg, "steering_wheel_angle"));
+    assert_non_null(strstr(err.msg, "abc"));
+}
+
+/* The three variants have the expected structure (paper-data A15: 88 ideal rows + 2 tie rods;
+ * the bushing model: RB1-RB3 and the top mounts; the compliant model has no constraints). */
+static void test_variants_structure(void **state)
+{
+    (void)state;
+    rb_error err;
+    char path[1024];
+    snprintf(path, sizeof path, "%s", rbt_path("config/vehicles/paper_car.yaml"));
+    rb_model *mi = rb_model_load_variant(path, "ideal", &err);
+    rb_model *mb = rb_model_load_variant(path, "bushing", &err);
+    rb_model *mc = rb_model_load_variant(path, "compliant", &err);
+    assert_non_null(mi), assert_non_null(mb), assert_non_null(mc);
+    assert_int_equal(mi->nbody, 17);
+    assert_int_equal(mi->nconstr, 90);
+    assert_int_equal(mi->nbushing, 0);
+    assert_int_equal(mb->nbushing, 8);
+    assert_int_equal(mc->nconstr, 0);
+    assert_int_equal(mc->ntire, 4);
+    rb_model_free(mi), rb_model_free(mb), rb_model_free(mc);
+    assert_null(rb_model_load_variant(path, "rigid", &err));
+    assert_non_null(strstr(err.msg, "unknown variant 'rigid'"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_variants_structure), cmocka_unit_test(test_bad_inputs),
+        cmocka_unit_test(test_static_wheel_loads), cmocka_unit_test(test_straight_symmetric),
+        cmocka_unit_test(test_scenarios_all_variants),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
