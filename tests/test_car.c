@@ -6,6 +6,7 @@
 
 #include "rb.h"
 #include "rb_car.h"
+#include "rb_integrator.h"
 #include "rb_load.h"
 #include "rb_test_util.h"
 
@@ -14,15 +15,94 @@
 #include <stdlib.h>
 #include <string.h>
 
-static void open_run(rb_run *r, const char *rel, const char *variant)
+static void open_run_opts(rb_run *r, const char *rel, const rb_run_opts *o)
 {
     rb_error err;
     char path[1024], buf[1200];
     snprintf(path, sizeof path, "%s", rbt_path(rel));
-    if (rb_run_open(r, path, variant, NULL, -1, -1, &err)) {
+    if (rb_run_open(r, path, o, &err)) {
         fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
         fail();
     }
+}
+
+static void open_run(rb_run *r, const char *rel, const char *variant)
+{
+    rb_run_opts o = rb_run_opts_default();
+    o.variant = variant;
+    open_run_opts(r, rel, &o);
+}
+
+/* Run a scenario to its end: peak |lateral displacement| and peak RB1 radial deformation of
+ * the paper-left and -right bushings; reference = 1: the adaptive Dormand-Prince reference. */
+static void run_peaks(rb_run *r, int reference, double *lat, double rb1[2])
+{
+    double *ydot = malloc(sizeof(double) * (size_t)r->m->ny), y0 = r->d->y[7 * r->car.chassis + 1];
+    rb_car_out o;
+    *lat = 0, rb1[0] = rb1[1] = 0;
+    int n = (int)lround(r->sc.duration / r->m->integ.dt);
+    for (int k = 0; k < n; k++) {
+        rb_run_apply_inputs(r);
+        int rc = reference ? rb_reference_integrate_method(r->m, r->d, r->d->t + r->m->integ.dt,
+                                                           1e-8, 1e-10, RB_REF_DORMAND_PRINCE)
+                           : rb_step(r->m, r->d, r->m->integ.dt, 0);
+        assert_int_equal(rc, 0);
+        rb_rhs(r->m, r->d, r->d->t, r->d->y, ydot);
+        rb_car_outputs(r->m, &r->car, r->d, &o);
+        if (fabs(o.pos[1] - y0) > *lat) *lat = fabs(o.pos[1] - y0);
+        for (int s = 0; s < 2; s++)
+            if (o.rb[s][0] > rb1[s]) rb1[s] = o.rb[s][0];
+    }
+    free(ydot);
+}
+
+/* The 1 kHz fixed-step run (rkc2) against the variable-step reference on the 90 km/h lane
+ * change, bushing variant: lateral displacement within 1 cm, RB1 radial within 5 %. */
+static void test_fixed_step_vs_reference(void **state)
+{
+    (void)state;
+    double lat[2], rb1[2][2];
+    for (int ref = 0; ref < 2; ref++) {
+        rb_run r;
+        open_run(&r, "config/scenarios/lane_change_90.yaml", "bushing");
+        run_peaks(&r, ref, &lat[ref], rb1[ref]);
+        rb_run_close(&r);
+    }
+    printf("lane change 90, bushing: lateral %.4f m (reference %.4f m), RB1 radial %.4f/%.4f mm "
+           "(reference %.4f/%.4f mm)\n",
+           lat[0], lat[1], 1e3 * rb1[0][0], 1e3 * rb1[0][1], 1e3 * rb1[1][0], 1e3 * rb1[1][1]);
+    assert_true(fabs(lat[0] - lat[1]) < 0.01);
+    for (int s = 0; s < 2; s++) assert_true(fabs(rb1[0][s] - rb1[1][s]) < 0.05 * rb1[1][s]);
+}
+
+/* The compliant variant approaches its constrained counterpart as the stiff laws stiffen. Its
+ * RB1-RB3 and top mounts keep the paper's laws (only the paper's ideal joints are made stiff),
+ * so that counterpart is the bushing variant: the difference must shrink, stiffness x0.1, x1,
+ * x10 (measured differences 17.3 m, 2.83 m, 0.063 m on a 2.78 m peak). */
+static void test_compliant_converges(void **state)
+{
+    (void)state;
+    double latb, rbb[2], prev = 1e30;
+    rb_run r;
+    open_run(&r, "config/scenarios/lane_change_90.yaml", "bushing");
+    run_peaks(&r, 0, &latb, rbb);
+    rb_run_close(&r);
+    const double scale[3] = {0.1, 1.0, 10.0};
+    for (int k = 0; k < 3; k++) {
+        rb_run_opts o = rb_run_opts_default();
+        o.variant = "compliant";
+        o.stiff_scale = scale[k];
+        double lat, rb[2];
+        open_run_opts(&r, "config/scenarios/lane_change_90.yaml", &o);
+        run_peaks(&r, 0, &lat, rb);
+        rb_run_close(&r);
+        double diff = fabs(lat - latb);
+        printf("compliant x%.1f: lateral %.4f m, bushing variant %.4f m, difference %.4f m\n",
+               scale[k], lat, latb, diff);
+        assert_true(diff < 0.5 * prev); /* at least halves per decade of stiffness */
+        prev = diff;
+    }
+    assert_true(prev < 0.10); /* within 10 cm of 2.8 m at x10 */
 }
 
 static double total_mass(const rb_model *m)
@@ -176,6 +256,7 @@ int main(void)
         cmocka_unit_test(test_variants_structure), cmocka_unit_test(test_bad_inputs),
         cmocka_unit_test(test_static_wheel_loads), cmocka_unit_test(test_straight_symmetric),
         cmocka_unit_test(test_scenarios_all_variants),
+        cmocka_unit_test(test_fixed_step_vs_reference), cmocka_unit_test(test_compliant_converges),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

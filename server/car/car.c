@@ -251,11 +251,20 @@ void rb_run_apply_inputs(rb_run *r)
     set_inputs(r, v, rate);
 }
 
-static rb_model *compile_with_road(const char *vehicle, const char *variant, const rb_road *road,
-                                   const char *table, int substeps, int stages, rb_error *err)
+rb_run_opts rb_run_opts_default(void)
 {
+    rb_run_opts o = {NULL, NULL, -1, -1, 1.0};
+    return o;
+}
+
+static rb_model *compile_with_road(const char *vehicle, const char *variant, const rb_road *road,
+                                   const rb_run_opts *o, rb_error *err)
+{
+    const char *table = o->table;
+    int substeps = o->substeps, stages = o->stages;
     rb_spec *s = rb_spec_load_variant(vehicle, variant, err);
     if (!s) return NULL;
+    if (o->stiff_scale > 0 && o->stiff_scale != 1.0) rb_spec_scale_laws(s, "stiff_", o->stiff_scale);
     if (road && rb_spec_set_road(s, road)) {
         rb_spec_free(s);
         rb_error_set(err, vehicle, 0, 0, "out of memory");
@@ -269,20 +278,20 @@ static rb_model *compile_with_road(const char *vehicle, const char *variant, con
     return m;
 }
 
-int rb_run_open(rb_run *r, const char *scenario_path, const char *variant, const char *table,
-                int substeps, int stages, rb_error *err)
+int rb_run_open(rb_run *r, const char *scenario_path, const rb_run_opts *opts, rb_error *err)
 {
+    rb_run_opts dflt = rb_run_opts_default();
+    const rb_run_opts *o = opts ? opts : &dflt;
     memset(r, 0, sizeof *r);
     if (rb_scenario_load(scenario_path, &r->sc, err)) return -1;
-    const char *var = variant && variant[0] ? variant : r->sc.variant;
+    const char *var = o->variant && o->variant[0] ? o->variant : r->sc.variant;
     rb_spec *rs = rb_spec_load(r->sc.road, err);
     if (!rs) return -1;
     rb_road flat;
     rb_road_init(&flat, rs->road.z0);
     /* settle on flat ground at the road's base height, then drive onto the scenario's road */
-    rb_model *ms = compile_with_road(r->sc.vehicle, var, &flat, table, substeps, stages, err);
-    r->m = ms ? compile_with_road(r->sc.vehicle, var, &rs->road, table, substeps, stages, err)
-              : NULL;
+    rb_model *ms = compile_with_road(r->sc.vehicle, var, &flat, o, err);
+    r->m = ms ? compile_with_road(r->sc.vehicle, var, &rs->road, o, err) : NULL;
     rb_spec_free(rs);
     rb_road_free(&flat);
     if (!r->m || rb_car_bind(r->m, &r->car, err) ||

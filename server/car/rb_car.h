@@ -63,10 +63,16 @@ typedef struct rb_run {
     double settle_speed_error; /* |v - V| at the end of settling (m/s) */
     int settle_ticks;
 } rb_run;
-/* variant NULL: the scenario's. table/substeps/stages override the model file when given
- * (NULL / -1). 0, or -1 with err filled. */
-int rb_run_open(rb_run *r, const char *scenario_path, const char *variant, const char *table,
-                int substeps, int stages, rb_error *err);
+/* How to open a run; zero-initialised means "as the files say". */
+typedef struct rb_run_opts {
+    const char *variant;  /* NULL: the scenario's (or the vehicle's default) */
+    const char *table;    /* NULL: the vehicle file's integrator table */
+    int substeps, stages; /* -1 (or 0 when the struct is zeroed... use rb_run_opts_default) */
+    double stiff_scale;   /* factor on the laws named stiff_* (the compliant variant), 0: 1 */
+} rb_run_opts;
+rb_run_opts rb_run_opts_default(void);
+/* 0, or -1 with err filled. opts may be NULL (defaults). */
+int rb_run_open(rb_run *r, const char *scenario_path, const rb_run_opts *opts, rb_error *err);
 void rb_run_close(rb_run *r);
 /* Sample the inputs at the tick start d->t and hold them (linear) over the tick. */
 void rb_run_apply_inputs(rb_run *r);

@@ -46,7 +46,7 @@ typedef struct kkt_node {
 
 struct rb_kkt {
     int n, nv, nc;
-    int nnode, nblk, nfill, nfree;
+    int nnode, nblk, nfill, nfree, maxblk;
     kkt_node *node;  /* (nnode) in elimination order */
     int *blk_tgt;    /* (nblk): the later node a block couples to; block e of node k is
                         (n of blk_tgt[e]) x (n of k), column-major with stride BMAX */
@@ -60,8 +60,8 @@ struct rb_kkt {
     int *row_joint;  /* (nc): joint of each row */
     double *eps;     /* (nc): regularisation of each row */
     /* numeric workspace (only in the copy owned by rb_data) */
-    double *diag;    /* (36 nnode): pivot blocks (lower triangle), then their factors L */
-    double *dinv;    /* (6 nnode): 1 / diagonal of each L */
+    double *diag;    /* (36 nnode): pivot blocks P (lower triangle), then P^-1 */
+    double *tmp;     /* (36 max nblk): the U blocks of the node being eliminated */
     double *blk;     /* (36 nblk): off-diagonal blocks of K, then of Lb */
     double *Jw;      /* (9 nbody): world inertia A J' A^T as factored */
     double *x, *b;   /* (n): solution, right-hand side kept for refinement */
@@ -133,7 +133,7 @@ void rb_kkt_free(rb_kkt *k)
     if (!k) return;
     free(k->node), free(k->blk_tgt), free(k->pair_blk), free(k->fill), free(k->free_body);
     free(k->cpl), free(k->cpl_t), free(k->row_joint), free(k->eps);
-    free(k->diag), free(k->dinv), free(k->blk), free(k->Jw), free(k->x), free(k->b);
+    free(k->diag), free(k->tmp), free(k->blk), free(k->Jw), free(k->x), free(k->b);
     free(k->res), free(k->y), free(k->rows);
     free(k);
 }
@@ -212,6 +212,7 @@ rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err)
         }
         nd->blk0 = nblk;
         nd->nblk = nnbr[v];
+        if (nnbr[v] > k->maxblk) k->maxblk = nnbr[v];
         nblk += nnbr[v];
     }
     k->nnode = nn, k->nblk = nblk;
@@ -286,7 +287,7 @@ rb_kkt *rb_kkt_work_make(const rb_model *m)
     int n = s->n;
     w->n = n, w->nv = s->nv, w->nc = s->nc;
     w->diag = calloc((size_t)BSZ * (size_t)s->nnode + 1, sizeof(double));
-    w->dinv = calloc((size_t)BMAX * (size_t)s->nnode + 1, sizeof(double));
+    w->tmp = calloc((size_t)BSZ * (size_t)s->maxblk + 1, sizeof(double));
     w->blk = calloc((size_t)BSZ * (size_t)s->nblk + 1, sizeof(double));
     w->Jw = calloc(9 * (size_t)m->nbody + 1, sizeof(double));
     w->x = calloc((size_t)n, sizeof(double));
@@ -294,7 +295,7 @@ rb_kkt *rb_kkt_work_make(const rb_model *m)
     w->res = calloc((size_t)n, sizeof(double));
     w->y = calloc((size_t)BMAX * (size_t)s->nnode + 1, sizeof(double));
     w->rows = calloc((size_t)s->nc + 1, sizeof(rb_row));
-    if (!w->y || !w->diag || !w->dinv || !w->blk || !w->Jw || !w->x || !w->b || !w->res || !w->rows) {
+    if (!w->y || !w->diag || !w->tmp || !w->blk || !w->Jw || !w->x || !w->b || !w->res || !w->rows) {
         rb_kkt_free(w);
         return NULL;
     }
@@ -364,65 +365,125 @@ static void kkt_assemble(const rb_model *m, const rb_kkt *s, rb_kkt *w)
     }
 }
 
-/* y -= a x and x . y on the 6-vectors of the blocks */
+/* y -= a x on the 6-vectors of the blocks */
 static inline void axpy6(double *restrict y, double a, const double *restrict x)
 {
     for (int i = 0; i < BMAX; i++) y[i] -= a * x[i];
 }
-static inline double dot6(const double *restrict x, const double *restrict y)
+
+/* Q = S^-1 for a symmetric positive definite S of order m <= 3 (adjugate; lower triangle of
+ * S read, Q full). Column-major, strides ls and lq. Returns -1 when det S <= 0. */
+static inline __attribute__((always_inline)) int inv_small(const double *S, int ls, double *Q,
+                                                            int lq, const int m)
 {
-    double s = 0.0;
-    for (int i = 0; i < BMAX; i++) s += x[i] * y[i];
-    return s;
+    if (m == 1) {
+        if (S[0] <= 0.0) return -1;
+        Q[0] = 1.0 / S[0];
+    } else if (m == 2) {
+        double a = S[0], b = S[1], d = S[ls + 1], det = a * d - b * b;
+        if (det <= 0.0) return -1;
+        double r = 1.0 / det;
+        Q[0] = d * r, Q[1] = Q[lq] = -b * r, Q[lq + 1] = a * r;
+    } else {
+        double a = S[0], b = S[1], c = S[2], d = S[ls + 1], e = S[ls + 2], f = S[2 * ls + 2];
+        double c00 = d * f - e * e, c01 = c * e - b * f, c02 = b * e - c * d;
+        double c11 = a * f - c * c, c12 = b * c - a * e, c22 = a * d - b * b;
+        double det = a * c00 + b * c01 + c * c02;
+        if (det <= 0.0) return -1;
+        double r = 1.0 / det;
+        Q[0] = c00 * r, Q[1] = Q[lq] = c01 * r, Q[2] = Q[2 * lq] = c02 * r;
+        Q[lq + 1] = c11 * r, Q[lq + 2] = Q[2 * lq + 1] = c12 * r, Q[2 * lq + 2] = c22 * r;
+    }
+    return 0;
+}
+
+/* Q = S^-1 for a symmetric positive definite S of order n <= 6 (lower triangle read, Q full,
+ * both column-major with stride BMAX): by the Schur complement of the leading 3 x 3 when
+ * n > 3, so that the critical path holds two small adjugates instead of n square roots. */
+static inline __attribute__((always_inline)) int inv_spd(const double *S, double *Q, const int n)
+{
+    if (n <= 3) return inv_small(S, BMAX, Q, BMAX, n);
+    const int m = n - 3;
+    double Ai[9], W[9], Sc[9], Si[9];
+    if (inv_small(S, BMAX, Ai, 3, 3)) return -1;
+    for (int j = 0; j < m; j++) /* W = A^-1 B, B = S[0:3, 3:n] = S[3:n, 0:3]^T */
+        for (int i = 0; i < 3; i++)
+            W[3 * j + i] = Ai[i] * S[3 + j] + Ai[3 + i] * S[BMAX + 3 + j] +
+                           Ai[6 + i] * S[2 * BMAX + 3 + j];
+    for (int j = 0; j < m; j++) /* Sc = C - B^T W */
+        for (int i = j; i < m; i++)
+            Sc[3 * j + i] = S[BMAX * (3 + j) + 3 + i] -
+                            (S[3 + i] * W[3 * j] + S[BMAX + 3 + i] * W[3 * j + 1] +
+                             S[2 * BMAX + 3 + i] * W[3 * j + 2]);
+    if (inv_small(Sc, 3, Si, 3, m)) return -1;
+    for (int j = 0; j < m; j++) { /* Q22 = Si, Q12 = -W Si */
+        for (int i = 0; i < m; i++) Q[BMAX * (3 + j) + 3 + i] = Si[3 * j + i];
+        for (int i = 0; i < 3; i++) {
+            double v = 0.0;
+            for (int p = 0; p < m; p++) v += W[3 * p + i] * Si[3 * j + p];
+            Q[BMAX * (3 + j) + i] = Q[BMAX * i + 3 + j] = -v;
+        }
+    }
+    for (int j = 0; j < 3; j++) /* Q11 = A^-1 - Q12 W^T */
+        for (int i = 0; i < 3; i++) {
+            double v = Ai[3 * j + i];
+            for (int p = 0; p < m; p++) v -= Q[BMAX * (3 + p) + i] * W[3 * p + j];
+            Q[BMAX * j + i] = v;
+        }
+    return 0;
 }
 
 /* Eliminate node k of size n (inlined for each n, so that every loop has a fixed length):
- * its pivot P = sg L L^T (sg = +1 body, -1 joint), its blocks K_tk become X_t = sg K_tk L^-T
- * (the blocks of Lb), and the later blocks get K_ab -= sg X_a X_b^T. Returns -1 on a pivot of
- * the wrong sign (a NaN passes, and shows up in the result). */
+ * its pivot P is replaced by P^-1, its blocks K_tk by U_t = K_tk P^-1 (the blocks of the unit
+ * lower factor), and the later blocks get K_ab -= U_a K_bk^T. P is definite of known sign
+ * (positive for a body, negative for a joint); returns -1 when it is not (a NaN passes, and
+ * shows up in the result). */
 static inline __attribute__((always_inline)) int eliminate_n(const rb_kkt *s, rb_kkt *w, int k,
                                                               const int n)
 {
     const kkt_node *nd = &s->node[k];
     const int nb = nd->nblk;
     const double sg = nd->kind == NODE_BODY ? 1.0 : -1.0;
-    double *L = w->diag + BSZ * k, *di = w->dinv + BMAX * k;
-    for (int j = 0; j < n; j++) { /* column j of L; entries above the diagonal are junk */
-        double *Lj = L + BMAX * j, v[BMAX];
-        for (int i = 0; i < BMAX; i++) v[i] = sg * Lj[i];
-        for (int p = 0; p < j; p++) axpy6(v, L[BMAX * p + j], L + BMAX * p);
-        if (v[j] <= 0.0) return -1;
-        double ljj = sqrt(v[j]), inv = 1.0 / ljj;
-        for (int i = 0; i < BMAX; i++) Lj[i] = v[i] * inv;
-        Lj[j] = ljj;
-        di[j] = inv;
-    }
-    double *X0 = w->blk + BSZ * nd->blk0;
-    for (int a = 0; a < nb; a++) {
-        double *X = X0 + BSZ * a;
+    double *P = w->diag + BSZ * k, S[BSZ];
+    for (int j = 0; j < n; j++)
+        for (int i = j; i < n; i++) S[BMAX * j + i] = sg * P[BMAX * j + i];
+    if (inv_spd(S, P, n)) return -1;
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++) P[BMAX * j + i] *= sg;
+    double *K0 = w->blk + BSZ * nd->blk0, *U0 = w->tmp;
+    for (int a = 0; a < nb; a++) { /* U_a = K_a P^-1, column by column */
+        const double *K = K0 + BSZ * a;
+        double *U = U0 + BSZ * a;
         for (int c = 0; c < n; c++) {
-            double *Xc = X + BMAX * c;
-            for (int i = 0; i < BMAX; i++) Xc[i] *= sg;
-            for (int p = 0; p < c; p++) axpy6(Xc, L[BMAX * p + c], X + BMAX * p);
-            for (int i = 0; i < BMAX; i++) Xc[i] *= di[c];
+            double u[BMAX] = {0};
+            for (int p = 0; p < n; p++) axpy6(u, -P[BMAX * c + p], K + BMAX * p);
+            memcpy(U + BMAX * c, u, sizeof u);
         }
     }
     const int *pr = s->pair_blk + nd->pair0;
     for (int a = 0; a < nb; a++) {
         const int ta = s->blk_tgt[nd->blk0 + a], na = s->node[ta].n;
-        const double *Xa = X0 + BSZ * a;
+        const double *Ua = U0 + BSZ * a, *Ka = K0 + BSZ * a;
         double *T = w->diag + BSZ * ta;
-        for (int j = 0; j < na; j++)
-            for (int p = 0; p < n; p++) axpy6(T + BMAX * j, sg * Xa[BMAX * p + j], Xa + BMAX * p);
+        for (int j = 0; j < na; j++) {
+            double t[BMAX];
+            memcpy(t, T + BMAX * j, sizeof t);
+            for (int p = 0; p < n; p++) axpy6(t, Ka[BMAX * p + j], Ua + BMAX * p);
+            memcpy(T + BMAX * j, t, sizeof t);
+        }
         for (int b = 0; b < a; b++) {
             const int tb = s->blk_tgt[nd->blk0 + b], nbb = s->node[tb].n;
-            const double *Xb = X0 + BSZ * b;
+            const double *Kb = K0 + BSZ * b;
             T = w->blk + BSZ * *pr++;
-            for (int j = 0; j < nbb; j++)
-                for (int p = 0; p < n; p++)
-                    axpy6(T + BMAX * j, sg * Xb[BMAX * p + j], Xa + BMAX * p);
+            for (int j = 0; j < nbb; j++) {
+                double t[BMAX];
+                memcpy(t, T + BMAX * j, sizeof t);
+                for (int p = 0; p < n; p++) axpy6(t, Kb[BMAX * p + j], Ua + BMAX * p);
+                memcpy(T + BMAX * j, t, sizeof t);
+            }
         }
     }
+    memcpy(K0, U0, sizeof(double) * BSZ * (size_t)nb);
     return 0;
 }
 
@@ -453,43 +514,39 @@ int rb_kkt_factor(const rb_model *m, rb_data *d, double t)
     return 0;
 }
 
-/* Forward step of node k (size n) on the padded vector y: z = L^-1 z, y_t -= X_t z, z *= sg. */
+/* Forward step of node k (size n) on the padded vector y: y_t -= U_t y_k, then y_k = P^-1 y_k. */
 static inline __attribute__((always_inline)) void forward_n(const rb_kkt *s, const rb_kkt *w,
                                                              int k, double *y, const int n)
 {
     const kkt_node *nd = &s->node[k];
-    const double *L = w->diag + BSZ * k, *di = w->dinv + BMAX * k;
-    double *z = y + BMAX * k;
-    for (int c = 0; c < n; c++) {
-        double v = z[c];
-        for (int p = 0; p < c; p++) v -= L[BMAX * p + c] * z[p];
-        z[c] = v * di[c];
+    const double *Pi = w->diag + BSZ * k;
+    double *z = y + BMAX * k, zk[BMAX], x[BMAX] = {0};
+    memcpy(zk, z, sizeof zk);
+    const double *U = w->blk + BSZ * nd->blk0;
+    for (int a = 0; a < nd->nblk; a++, U += BSZ) {
+        double *yt = y + BMAX * s->blk_tgt[nd->blk0 + a], t[BMAX];
+        memcpy(t, yt, sizeof t);
+        for (int c = 0; c < n; c++) axpy6(t, zk[c], U + BMAX * c);
+        memcpy(yt, t, sizeof t);
     }
-    const double *X = w->blk + BSZ * nd->blk0;
-    for (int a = 0; a < nd->nblk; a++, X += BSZ) {
-        double *yt = y + BMAX * s->blk_tgt[nd->blk0 + a];
-        for (int c = 0; c < n; c++) axpy6(yt, z[c], X + BMAX * c);
-    }
-    if (nd->kind == NODE_JOINT)
-        for (int c = 0; c < n; c++) z[c] = -z[c];
+    for (int c = 0; c < n; c++) axpy6(x, -zk[c], Pi + BMAX * c);
+    memcpy(z, x, sizeof x);
 }
 
-/* Backward step: z -= X_t^T x_t, z = L^-T z. */
+/* Backward step: x_k -= U_t^T x_t. */
 static inline __attribute__((always_inline)) void backward_n(const rb_kkt *s, const rb_kkt *w,
                                                               int k, double *y, const int n)
 {
     const kkt_node *nd = &s->node[k];
-    const double *L = w->diag + BSZ * k, *di = w->dinv + BMAX * k;
     double *z = y + BMAX * k;
-    const double *X = w->blk + BSZ * nd->blk0;
-    for (int a = 0; a < nd->nblk; a++, X += BSZ) {
+    const double *U = w->blk + BSZ * nd->blk0;
+    for (int a = 0; a < nd->nblk; a++, U += BSZ) {
         const double *xt = y + BMAX * s->blk_tgt[nd->blk0 + a];
-        for (int c = 0; c < n; c++) z[c] -= dot6(X + BMAX * c, xt);
-    }
-    for (int c = n - 1; c >= 0; c--) {
-        double v = z[c];
-        for (int p = c + 1; p < n; p++) v -= L[BMAX * c + p] * z[p];
-        z[c] = v * di[c];
+        for (int c = 0; c < n; c++) {
+            double v = 0.0;
+            for (int i = 0; i < BMAX; i++) v += U[BMAX * c + i] * xt[i];
+            z[c] -= v;
+        }
     }
 }
 

@@ -252,6 +252,9 @@ void rb_spec_free(rb_spec *s);
 rb_body *rb_spec_add_body(rb_spec *s, const char *name);
 rb_joint *rb_spec_add_joint(rb_spec *s, const char *name, int type, int model, int bi, int bj);
 rb_force *rb_spec_add_force(rb_spec *s, const char *name, int type, int bi, int bj);
+/* Multiply the force of every law whose name starts with prefix by factor (stiffness and
+ * tables; stiffness-proportional damping follows). Returns the number of laws scaled. */
+int rb_spec_scale_laws(rb_spec *s, const char *prefix, double factor);
 /* Replace the spec's road by a deep copy of r. 0, or -1 when out of memory. */
 int rb_spec_set_road(rb_spec *s, const rb_road *r);
 rb_law *rb_spec_add_law(rb_spec *s, const char *name, int kind);

@@ -180,3 +180,18 @@ int rb_spec_set_road(rb_spec *s, const rb_road *r)
     s->road = copy;
     return 0;
 }
+
+int rb_spec_scale_laws(rb_spec *s, const char *prefix, double factor)
+{
+    int n = 0;
+    size_t lp = strlen(prefix);
+    for (int k = 0; k < s->nlaw; k++) {
+        rb_law *l = &s->law[k];
+        if (strncmp(l->name, prefix, lp)) continue;
+        l->k *= factor;
+        for (int c = 0; c < l->ncoef; c++) l->coef[c] *= factor;
+        for (int c = 0; c < l->npts; c++) l->y[c] *= factor;
+        n++;
+    }
+    return n;
+}

@@ -4,6 +4,7 @@
  * 3 when the run failed (a step fault or warnings). */
 #include "rb.h"
 #include "rb_car.h"
+#include "rb_integrator.h"
 
 #include <errno.h>
 #include <math.h>
@@ -21,8 +22,11 @@ static void usage(FILE *f)
     fprintf(f, "usage: rtbush-batch SCENARIO.yaml [--variant ideal|bushing|compliant] [--reference]\n"
                "                    [--csv OUT.csv] [--summary-json OUT.json] [--table NAME]\n"
                "                    [--substeps N|auto] [--stages S|auto] [--every N]\n"
-               "  --reference   integrate each tick with the variable-step reference (CVODE)\n"
-               "  --every N     write every N-th tick to the CSV (default 1)\n");
+               "                    [--stiff-scale F]\n"
+               "  --reference   integrate each tick with the variable-step reference (adaptive\n"
+               "                Dormand-Prince at the model's rtol/atol); --reference-bdf: CVODE BDF\n"
+               "  --every N     write every N-th tick to the CSV (default 1)\n"
+               "  --stiff-scale F  scale the stiff laws (stiff_*) of the compliant variant\n");
 }
 
 static double now_s(void)
@@ -91,6 +95,7 @@ int main(int argc, char **argv)
     setvbuf(stdout, NULL, _IOLBF, 0);
     const char *scen = NULL, *variant = NULL, *csv = NULL, *json = NULL, *table = NULL;
     int substeps = -1, stages = -1, reference = 0, every = 1;
+    double stiff_scale = 1.0;
     for (int k = 1; k < argc; k++) {
         const char *a = argv[k];
         int more = k + 1 < argc;
@@ -99,6 +104,8 @@ int main(int argc, char **argv)
             return 0;
         } else if (!strcmp(a, "--reference")) {
             reference = 1;
+        } else if (!strcmp(a, "--reference-bdf")) {
+            reference = 2;
         } else if (a[0] == '-' && a[1] == '-' && !more) {
             fprintf(stderr, "rtbush-batch: option %s needs a value\n", a);
             return 1;
@@ -114,6 +121,14 @@ int main(int argc, char **argv)
             if (parse_count(a, argv[++k], &substeps)) return 1;
         } else if (!strcmp(a, "--stages")) {
             if (parse_count(a, argv[++k], &stages)) return 1;
+        } else if (!strcmp(a, "--stiff-scale")) {
+            char *end;
+            stiff_scale = strtod(argv[++k], &end);
+            if (*end || !(stiff_scale > 0) || !isfinite(stiff_scale)) {
+                fprintf(stderr, "rtbush-batch: --stiff-scale expects a positive number (got '%s')\n",
+                        argv[k]);
+                return 1;
+            }
         } else if (!strcmp(a, "--every")) {
             if (parse_count(a, argv[++k], &every) || every < 1) return 1;
         } else if (a[0] == '-') {
@@ -134,7 +149,10 @@ int main(int argc, char **argv)
     char buf[1200];
     rb_run r;
     double w0 = now_s();
-    if (rb_run_open(&r, scen, variant, table, substeps, stages, &err)) {
+    rb_run_opts ro = rb_run_opts_default();
+    ro.variant = variant, ro.table = table, ro.substeps = substeps, ro.stages = stages;
+    ro.stiff_scale = stiff_scale;
+    if (rb_run_open(&r, scen, &ro, &err)) {
         fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
         return 1;
     }
@@ -172,8 +190,9 @@ int main(int argc, char **argv)
     double t0 = now_s();
     for (int k = 0; k < nt; k++) {
         rb_run_apply_inputs(&r);
-        int rc = reference ? rb_reference_integrate(m, d, d->t + m->integ.dt, m->integ.rtol,
-                                                    m->integ.atol)
+        int rc = reference ? rb_reference_integrate_method(
+                                 m, d, d->t + m->integ.dt, m->integ.rtol, m->integ.atol,
+                                 reference == 2 ? RB_REF_BDF : RB_REF_DORMAND_PRINCE)
                            : rb_step(m, d, m->integ.dt, 0);
         if (rc) {
             fprintf(stderr, "rtbush-batch: step failed at t = %.4f s (code %d)\n", d->t, rc);
