@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps build demo test bench clean format
+.PHONY: all deps build demo test bench figures clean format
 
 all: build
 
@@ -24,6 +24,9 @@ test: build
 
 bench: build
 	@tools/bench.sh $(BUILD)
+
+figures: build
+	@tools/figures.sh $(BUILD)
 
 format:
 	clang-format -i $$(git ls-files '*.c' '*.h')

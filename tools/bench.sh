@@ -5,5 +5,5 @@ BUILD=${1:-build}
 for b in "$BUILD"/bench_*; do
     [ -x "$b" ] || continue
     echo "== $(basename "$b")"
-    "$b"
+    "$b" "$(pwd)"
 done
