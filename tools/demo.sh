@@ -12,6 +12,11 @@ echo
 echo "-- the same with the classical order-4 table: substeps chosen from the stable-step estimate"
 "$BUILD/rtbush-run" "$MODEL" --time 2 --table zonneveld_5_3_4 --substeps auto
 echo
+echo "-- the paper's car, bushing variant, quick lane change at 90 km/h (batch, faster than real time)"
+"$BUILD/rtbush-batch" config/scenarios/lane_change_90.yaml --variant bushing \
+    --csv "$BUILD/demo_lane_change_90.csv" --summary-json "$BUILD/demo_lane_change_90.json"
+echo "(time histories in $BUILD/demo_lane_change_90.csv, peaks in $BUILD/demo_lane_change_90.json)"
+echo
 echo "-- and what happens when a 1 ms step of the classical table is asked for: refused"
 if "$BUILD/rtbush-run" "$MODEL" --time 2 --table zonneveld_5_3_4 --substeps 1; then
     echo "unexpected: an unstable configuration was accepted" >&2

@@ -166,6 +166,28 @@ int main(int argc, char **argv)
            st.substeps, m->integ.dt, reference ? " (reference integrator)" : "");
     printf("settled %.2f s at %.2f m/s (speed error %.2e m/s) in %.2f s wall\n", r.sc.settle,
            r.sc.speed, r.settle_speed_error, now_s() - w0);
+    {
+        /* start-up report: ride height, wheel loads and the stable step at the settled state */
+        double *yd = malloc(sizeof(double) * (size_t)m->ny);
+        rb_car_out so;
+        rb_rhs(m, d, d->t, d->y, yd);
+        rb_car_outputs(m, &r.car, d, &so);
+        double W = 0;
+        for (int b = 0; b < m->nbody; b++) W += m->body[b].mass * 9.81;
+        printf("start: chassis CoM z %.4f m (%+.1f mm from Table 4), pitch %.3f deg; wheel loads "
+               "FL %.0f FR %.0f RL %.0f RR %.0f N (sum/weight %.4f, front %.1f %%)\n",
+               so.pos[2], 1e3 * so.pos[2], so.rpy[1] * 180.0 / M_PI, so.wheel_load[0],
+               so.wheel_load[1], so.wheel_load[2], so.wheel_load[3],
+               (so.wheel_load[0] + so.wheel_load[1] + so.wheel_load[2] + so.wheel_load[3]) / W,
+               100.0 * (so.wheel_load[0] + so.wheel_load[1]) /
+                   (so.wheel_load[0] + so.wheel_load[1] + so.wheel_load[2] + so.wheel_load[3]));
+        rb_stability sst;
+        if (rb_stable_step(m, d, &sst) == 0)
+            printf("stable step at the start: spectral radius %.4g 1/s, largest stable step "
+                   "%.4g s for %s (interval %.3f)\n",
+                   sst.rho, sst.h_stable, m->integ.table, sst.interval);
+        free(yd);
+    }
 
     FILE *out = NULL;
     if (csv && !(out = fopen(csv, "w"))) {
