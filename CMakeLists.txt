@@ -63,6 +63,7 @@ file(GLOB RB_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.c)
 foreach(src ${RB_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE server/tools)
   target_link_libraries(${name} PRIVATE rtbush_engine)
 endforeach()
 

@@ -2,6 +2,7 @@
  * p99) and wall time per simulated second on the 90 km/h lane change with the fixed-step
  * integrator the server uses (stable stages/substeps chosen at start-up). Prints figures. */
 #include "rb.h"
+#include "rb_cli.h"
 #include "rb_car.h"
 
 #include <math.h>
@@ -10,18 +11,6 @@
 #include <string.h>
 #include <time.h>
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 int main(int argc, char **argv)
 {
@@ -46,24 +35,24 @@ int main(int argc, char **argv)
         double *ydot = malloc(sizeof(double) * (size_t)r.m->ny);
         for (int k = 0; k < 100; k++) rb_rhs(r.m, r.d, r.d->t, r.d->y, ydot);
         for (int k = 0; k < NRHS; k++) {
-            double t0 = now_s();
+            double t0 = rb_cli_now();
             rb_rhs(r.m, r.d, r.d->t, r.d->y, ydot);
-            sm[k] = now_s() - t0;
+            sm[k] = rb_cli_now() - t0;
         }
-        qsort(sm, NRHS, sizeof(double), cmp);
+        qsort(sm, NRHS, sizeof(double), rb_cli_cmp_double);
         double rhs50 = sm[NRHS / 2], rhs99 = sm[(int)(0.99 * NRHS)];
         int n = (int)lround(2.0 / r.m->integ.dt);
         double *tick = malloc(sizeof(double) * (size_t)n);
         long r0 = r.d->nrhs;
-        double w0 = now_s();
+        double w0 = rb_cli_now();
         for (int k = 0; k < n; k++) {
-            double t0 = now_s();
+            double t0 = rb_cli_now();
             rb_run_apply_inputs(&r);
             rb_step(r.m, r.d, r.m->integ.dt, 0);
-            tick[k] = now_s() - t0;
+            tick[k] = rb_cli_now() - t0;
         }
-        double wall = now_s() - w0;
-        qsort(tick, (size_t)n, sizeof(double), cmp);
+        double wall = rb_cli_now() - w0;
+        qsort(tick, (size_t)n, sizeof(double), rb_cli_cmp_double);
         rb_stability st;
         rb_integrator_chosen(r.d, &st);
         printf("%-10s %6.2fus %6.2fus %6d %8d %9.1f %7.1fus %7.1fus %8.1f\n", variants[v],

@@ -2,6 +2,7 @@
  * ideal revolute joints (sparse constraint solve) and once with revolute bushings (no
  * constraints), median and p99 over many calls. Prints figures; it is not a test. */
 #include "rb.h"
+#include "rb_cli.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -9,18 +10,6 @@
 #include <string.h>
 #include <time.h>
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 /* A chain of n links (1 kg, 0.2 m, hanging from the ground, tilted 0.3 rad). */
 static rb_model *chain(int n, int model, const char *table)
@@ -80,11 +69,11 @@ static void run(const char *label, int model, const char *table)
     double *ydot = malloc(sizeof(double) * (size_t)m->ny);
     for (int k = 0; k < 200; k++) rb_rhs(m, d, 0.0, d->y, ydot); /* warm-up */
     for (int k = 0; k < NRHS; k++) {
-        double t0 = now_s();
+        double t0 = rb_cli_now();
         rb_rhs(m, d, 0.0, d->y, ydot);
-        sm[k] = now_s() - t0;
+        sm[k] = rb_cli_now() - t0;
     }
-    qsort(sm, NRHS, sizeof(double), cmp);
+    qsort(sm, NRHS, sizeof(double), rb_cli_cmp_double);
     printf("%-28s rhs:  median %6.2f us  p99 %6.2f us  (%d bodies, %d constraint rows)\n", label,
            1e6 * sm[NRHS / 2], 1e6 * sm[(int)(0.99 * NRHS)], m->nbody, m->nconstr);
     rb_error err;
@@ -97,11 +86,11 @@ static void run(const char *label, int model, const char *table)
         rb_step(m, d, m->integ.dt, 0);
         long r0 = d->nrhs;
         for (int k = 0; k < NSTEP; k++) {
-            double t0 = now_s();
+            double t0 = rb_cli_now();
             rb_step(m, d, m->integ.dt, 0);
-            sm[k] = now_s() - t0;
+            sm[k] = rb_cli_now() - t0;
         }
-        qsort(sm, NSTEP, sizeof(double), cmp);
+        qsort(sm, NSTEP, sizeof(double), rb_cli_cmp_double);
         printf("%-28s tick: median %6.1f us  p99 %6.1f us  (1 ms tick, %s, %d substeps, %d "
                "stages, %.1f rhs/tick)\n",
                label, 1e6 * sm[NSTEP / 2], 1e6 * sm[(int)(0.99 * NSTEP)], table, st.substeps,

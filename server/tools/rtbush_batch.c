@@ -5,6 +5,7 @@
 #include "rb.h"
 #include "rb_car.h"
 #include "rb_integrator.h"
+#include "rb_cli.h"
 
 #include <errno.h>
 #include <math.h>
@@ -13,9 +14,6 @@
 #include <string.h>
 #include <time.h>
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
 
 static void usage(FILE *f)
 {
@@ -29,26 +27,6 @@ static void usage(FILE *f)
                "  --stiff-scale F  scale the stiff laws (stiff_*) of the compliant variant\n");
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int parse_count(const char *opt, const char *s, int *out)
-{
-    if (!strcmp(s, "auto")) return *out = 0, 0;
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < 1 || v > 100000) {
-        fprintf(stderr, "rtbush-batch: %s expects 'auto' or a positive integer (got '%s')\n", opt,
-                s);
-        return -1;
-    }
-    return *out = (int)v, 0;
-}
 
 static const char *rb_names[RB_CAR_NRB] = {"rb1_l", "rb1_r", "rb2_l", "rb2_r", "rb3_l", "rb3_r"};
 static const char *wheel_names[4] = {"fl", "fr", "rl", "rr"};
@@ -118,19 +96,13 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "--table")) {
             table = argv[++k];
         } else if (!strcmp(a, "--substeps")) {
-            if (parse_count(a, argv[++k], &substeps)) return 1;
+            if (rb_cli_count("rtbush-batch", a, argv[++k], &substeps)) return 1;
         } else if (!strcmp(a, "--stages")) {
-            if (parse_count(a, argv[++k], &stages)) return 1;
+            if (rb_cli_count("rtbush-batch", a, argv[++k], &stages)) return 1;
         } else if (!strcmp(a, "--stiff-scale")) {
-            char *end;
-            stiff_scale = strtod(argv[++k], &end);
-            if (*end || !(stiff_scale > 0) || !isfinite(stiff_scale)) {
-                fprintf(stderr, "rtbush-batch: --stiff-scale expects a positive number (got '%s')\n",
-                        argv[k]);
-                return 1;
-            }
+            if (rb_cli_positive("rtbush-batch", a, argv[++k], &stiff_scale)) return 1;
         } else if (!strcmp(a, "--every")) {
-            if (parse_count(a, argv[++k], &every) || every < 1) return 1;
+            if (rb_cli_count("rtbush-batch", a, argv[++k], &every) || every < 1) return 1;
         } else if (a[0] == '-') {
             fprintf(stderr, "rtbush-batch: unknown option '%s' (see --help)\n", a);
             return 1;
@@ -148,7 +120,7 @@ int main(int argc, char **argv)
     rb_error err;
     char buf[1200];
     rb_run r;
-    double w0 = now_s();
+    double w0 = rb_cli_now();
     rb_run_opts ro = rb_run_opts_default();
     ro.variant = variant, ro.table = table, ro.substeps = substeps, ro.stages = stages;
     ro.stiff_scale = stiff_scale;
@@ -165,7 +137,7 @@ int main(int argc, char **argv)
            r.sc.name, m->variant, m->nbody, m->nconstr, m->nbushing, m->integ.table, st.stages,
            st.substeps, m->integ.dt, reference ? " (reference integrator)" : "");
     printf("settled %.2f s at %.2f m/s (speed error %.2e m/s) in %.2f s wall\n", r.sc.settle,
-           r.sc.speed, r.settle_speed_error, now_s() - w0);
+           r.sc.speed, r.settle_speed_error, rb_cli_now() - w0);
     {
         /* start-up report: ride height, wheel loads and the stable step at the settled state */
         double *yd = malloc(sizeof(double) * (size_t)m->ny);
@@ -209,7 +181,7 @@ int main(int argc, char **argv)
     if (out) csv_row(out, &o, z0);
     int nt = (int)ceil(r.sc.duration / m->integ.dt - 1e-9), fault = 0;
     long rhs0 = d->nrhs;
-    double t0 = now_s();
+    double t0 = rb_cli_now();
     for (int k = 0; k < nt; k++) {
         rb_run_apply_inputs(&r);
         int rc = reference ? rb_reference_integrate_method(
@@ -239,7 +211,7 @@ int main(int argc, char **argv)
             for (int q = 0; q < 3; q++)
                 if (o.rb[b][q] > pk.rb[b][q]) pk.rb[b][q] = o.rb[b][q], pk.rb_t[b][q] = o.t;
     }
-    double wall = now_s() - t0;
+    double wall = rb_cli_now() - t0;
     if (out) fclose(out);
     long nw = 0;
     for (int w = 0; w < RB_WARN_COUNT; w++) nw += d->warning[w];

@@ -3,6 +3,7 @@
  * Optionally compares the end state with the variable-step reference integrator. */
 #include "rb.h"
 #include "rb_load.h"
+#include "rb_cli.h"
 
 #include <errno.h>
 #include <math.h>
@@ -11,9 +12,6 @@
 #include <string.h>
 #include <time.h>
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
 
 static void usage(FILE *f)
 {
@@ -30,56 +28,6 @@ static void usage(FILE *f)
             "  --help            this text\n");
 }
 
-static int parse_double(const char *opt, const char *s, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(v)) {
-        fprintf(stderr, "rtbush-run: %s expects a number (got '%s')\n", opt, s);
-        return -1;
-    }
-    *out = v;
-    return 0;
-}
-
-static int parse_count(const char *opt, const char *s, int *out)
-{
-    if (!strcmp(s, "auto")) {
-        *out = 0;
-        return 0;
-    }
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < 1 || v > 100000) {
-        fprintf(stderr, "rtbush-run: %s expects 'auto' or a positive integer (got '%s')\n", opt,
-                s);
-        return -1;
-    }
-    *out = (int)v;
-    return 0;
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double pct(const double *sorted, int n, double p)
-{
-    if (n <= 0) return 0.0;
-    int k = (int)ceil(p * n) - 1;
-    return sorted[k < 0 ? 0 : (k >= n ? n - 1 : k)];
-}
 
 int main(int argc, char **argv)
 {
@@ -99,17 +47,17 @@ int main(int argc, char **argv)
             fprintf(stderr, "rtbush-run: option %s needs a value\n", a);
             return 2;
         } else if (!strcmp(a, "--time")) {
-            if (parse_double(a, argv[++k], &tend) || tend <= 0) return 2;
+            if (rb_cli_positive("rtbush-run", a, argv[++k], &tend)) return 2;
         } else if (!strcmp(a, "--dt")) {
-            if (parse_double(a, argv[++k], &dt) || dt <= 0) return 2;
+            if (rb_cli_positive("rtbush-run", a, argv[++k], &dt)) return 2;
         } else if (!strcmp(a, "--variant")) {
             variant = argv[++k];
         } else if (!strcmp(a, "--table")) {
             table = argv[++k];
         } else if (!strcmp(a, "--substeps")) {
-            if (parse_count(a, argv[++k], &substeps)) return 2;
+            if (rb_cli_count("rtbush-run", a, argv[++k], &substeps)) return 2;
         } else if (!strcmp(a, "--stages")) {
-            if (parse_count(a, argv[++k], &stages)) return 2;
+            if (rb_cli_count("rtbush-run", a, argv[++k], &stages)) return 2;
         } else if (!strcmp(a, "--csv")) {
             csv = argv[++k];
         } else if (a[0] == '-') {
@@ -203,11 +151,11 @@ int main(int argc, char **argv)
     memcpy(ysave, d->y, sizeof(double) * (size_t)m->ny);
     long rhs0 = d->nrhs;
     int fault = 0, done = 0;
-    double wall0 = now_s();
+    double wall0 = rb_cli_now();
     for (int k = 0; k < nt; k++) {
-        double t0 = now_s();
+        double t0 = rb_cli_now();
         int rc = rb_step(m, d, m->integ.dt, 0);
-        tick[k] = now_s() - t0;
+        tick[k] = rb_cli_now() - t0;
         done = k + 1;
         if (rc) {
             fprintf(stderr, "step fault %d at t = %.4f s\n", rc, d->t);
@@ -233,14 +181,14 @@ int main(int argc, char **argv)
             fprintf(out, "\n");
         }
     }
-    double wall = now_s() - wall0;
+    double wall = rb_cli_now() - wall0;
     if (out) fclose(out);
     rb_energy(m, d, &e1);
-    qsort(tick, (size_t)done, sizeof(double), cmp_double);
+    qsort(tick, (size_t)done, sizeof(double), rb_cli_cmp_double);
     printf("ran %.3f s of simulated time in %d ticks: %.1f rhs per tick, real-time factor %.1f\n",
            d->t, done, done ? (double)(d->nrhs - rhs0) / done : 0.0, wall > 0 ? d->t / wall : 0);
     printf("tick compute: median %.1f us, p99 %.1f us, max %.1f us (budget %.0f us)\n",
-           1e6 * pct(tick, done, 0.5), 1e6 * pct(tick, done, 0.99), 1e6 * pct(tick, done, 1.0),
+           1e6 * rb_cli_percentile(tick, done, 0.5), 1e6 * rb_cli_percentile(tick, done, 0.99), 1e6 * rb_cli_percentile(tick, done, 1.0),
            1e6 * m->integ.dt);
     printf("energy: start %.6g J, end %.6g J (kinetic %.4g, gravity %.4g, elastic %.4g)\n",
            e0.kinetic + e0.gravity + e0.elastic, e1.kinetic + e1.gravity + e1.elastic,
@@ -268,7 +216,7 @@ int main(int argc, char **argv)
     if (reference && !fault) {
         rb_data *r = rb_data_make(m);
         memcpy(r->y, ysave, sizeof(double) * (size_t)m->ny);
-        double w0 = now_s();
+        double w0 = rb_cli_now();
         int rc = rb_reference_integrate(m, r, d->t, m->integ.rtol, m->integ.atol);
         double dev = 0.0;
         for (int b = 0; b < m->nbody; b++)
@@ -278,7 +226,7 @@ int main(int argc, char **argv)
             }
         printf("reference (variable step, rtol %.0e): rc %d, %.2f s wall; max position "
                "difference of the fixed-step run %.3g m\n",
-               m->integ.rtol, rc, now_s() - w0, dev);
+               m->integ.rtol, rc, rb_cli_now() - w0, dev);
         rb_data_free(r);
     }
     free(tick), free(peak), free(ysave);
