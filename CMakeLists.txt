@@ -49,6 +49,9 @@ target_link_libraries(rtbush_engine PUBLIC PkgConfig::YAML ${SUNDIALS_ARKODE} ${
                       ${SUNDIALS_NVECSERIAL} ${SUNDIALS_DENSE} ${SUNDIALS_SUNMATDENSE}
                       ${LDL_LIBRARY} ${M_LIBRARY})
 
+# ---- LCM messages (msgs/rtbush/*.lcm -> generated C library rtbush_msgs, optional Java jar) ----
+add_subdirectory(msgs)
+
 # ---- programs ---------------------------------------------------------------------------------
 file(GLOB RB_TOOL_SOURCES CONFIGURE_DEPENDS server/tools/*.c)
 foreach(src ${RB_TOOL_SOURCES})
@@ -79,3 +82,4 @@ foreach(src ${RB_TEST_SOURCES})
   set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                        ENVIRONMENT "RB_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600)
 endforeach()
+target_link_libraries(test_msgs PRIVATE rtbush_msgs)

@@ -1,0 +1,82 @@
+# msgs/: the LCM types of package rtbush (msgs/rtbush/<type>.lcm, one type per file, the file
+# named after the type), generated at build time by lcm-gen into the build directory:
+#   rtbush_msgs      static C library; #include "rtbush_<type>.h" (the include directory is
+#                    exported), links lcm
+#   rtbush_msgs.jar  the same types for Java, so that lcm-spy decodes the bus; built only when
+#                    javac, jar and lcm.jar (Debian: liblcm-java) are found
+# and test_msgs_udpm: tests/test_msgs.c's udpm round trip, inside tools/netns.sh.
+# Included by the top-level CMakeLists.txt with add_subdirectory(msgs).
+
+find_program(LCM_GEN lcm-gen REQUIRED)
+# Not pkg-config: Debian's lcm.pc requires glib-2.0's development files, which lcm's headers and
+# the generated code do not need.
+find_path(LCM_INCLUDE_DIR lcm/lcm.h REQUIRED)
+find_library(LCM_LIBRARY lcm REQUIRED)
+
+file(GLOB RB_MSG_DEFS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rtbush/*.lcm)
+set(RB_MSG_C_DIR ${CMAKE_CURRENT_BINARY_DIR}/c)
+set(RB_MSG_JAVA_DIR ${CMAKE_CURRENT_BINARY_DIR}/java)
+file(MAKE_DIRECTORY ${RB_MSG_C_DIR} ${RB_MSG_JAVA_DIR})
+set(RB_MSG_C_FILES "")
+set(RB_MSG_JAVA_FILES "")
+foreach(def ${RB_MSG_DEFS})
+  get_filename_component(type ${def} NAME_WE)
+  # lcm-gen names its outputs after the struct: make a mismatch a clear configure error.
+  file(STRINGS ${def} _struct REGEX "^[ \t]*struct[ \t]+${type}([ \t{]|$)")
+  if(NOT _struct)
+    message(FATAL_ERROR "${def}: expected `struct ${type}` (one type per file, file named after it)")
+  endif()
+  set(c ${RB_MSG_C_DIR}/rtbush_${type}.c)
+  set(h ${RB_MSG_C_DIR}/rtbush_${type}.h)
+  add_custom_command(OUTPUT ${c} ${h}
+                     COMMAND ${LCM_GEN} -c --c-cpath ${RB_MSG_C_DIR} --c-hpath ${RB_MSG_C_DIR} ${def}
+                     DEPENDS ${def} COMMENT "lcm-gen -c rtbush/${type}.lcm" VERBATIM)
+  set(java ${RB_MSG_JAVA_DIR}/rtbush/${type}.java)
+  add_custom_command(OUTPUT ${java}
+                     COMMAND ${LCM_GEN} -j --jpath ${RB_MSG_JAVA_DIR} ${def}
+                     DEPENDS ${def} COMMENT "lcm-gen -j rtbush/${type}.lcm" VERBATIM)
+  list(APPEND RB_MSG_C_FILES ${c} ${h})
+  list(APPEND RB_MSG_JAVA_FILES ${java})
+endforeach()
+
+add_library(rtbush_msgs STATIC ${RB_MSG_C_FILES})
+target_include_directories(rtbush_msgs PUBLIC ${RB_MSG_C_DIR} ${LCM_INCLUDE_DIR})
+target_link_libraries(rtbush_msgs PUBLIC ${LCM_LIBRARY})
+# Generated code: the fixed-size types' array helpers ignore some parameters. Local to it.
+target_compile_options(rtbush_msgs PRIVATE -Wno-unused-parameter)
+
+# ---- rtbush_msgs.jar, for lcm-spy -------------------------------------------------------------
+option(RB_MSGS_JAR "Build build/msgs/rtbush_msgs.jar (the types for lcm-spy) when Java is found" ON)
+if(RB_MSGS_JAR)
+  find_package(Java QUIET COMPONENTS Development)
+  pkg_get_variable(_lcm_java_classpath lcm-java classpath)
+  if(_lcm_java_classpath AND EXISTS "${_lcm_java_classpath}")
+    set(LCM_JAR ${_lcm_java_classpath} CACHE FILEPATH "lcm.jar (liblcm-java)")
+  else()
+    find_file(LCM_JAR lcm.jar PATHS /usr/share/java /usr/local/share/java)
+  endif()
+  if(Java_JAVAC_EXECUTABLE AND Java_JAR_EXECUTABLE AND LCM_JAR)
+    set(classes ${CMAKE_CURRENT_BINARY_DIR}/classes)
+    set(jar ${CMAKE_CURRENT_BINARY_DIR}/rtbush_msgs.jar)
+    add_custom_command(OUTPUT ${jar}
+                       COMMAND ${CMAKE_COMMAND} -E rm -rf ${classes}
+                       COMMAND ${CMAKE_COMMAND} -E make_directory ${classes}
+                       COMMAND ${Java_JAVAC_EXECUTABLE} -encoding UTF-8 -cp ${LCM_JAR} -d ${classes}
+                               ${RB_MSG_JAVA_FILES}
+                       COMMAND ${Java_JAR_EXECUTABLE} cf ${jar} -C ${classes} .
+                       DEPENDS ${RB_MSG_JAVA_FILES} COMMENT "javac, jar: rtbush_msgs.jar" VERBATIM)
+    add_custom_target(rtbush_msgs_jar ALL DEPENDS ${jar})
+    message(STATUS "rtbush_msgs.jar: ${jar} (CLASSPATH=${jar} lcm-spy, see msgs/README.md)")
+  else()
+    message(STATUS "rtbush_msgs.jar not built, lcm-spy will not decode rtbush types: needs javac "
+                   "and jar (a JDK) and lcm.jar (Debian: liblcm-java); "
+                   "javac='${Java_JAVAC_EXECUTABLE}' jar='${Java_JAR_EXECUTABLE}' lcm.jar='${LCM_JAR}'")
+  endif()
+endif()
+
+# ---- udpm round trip in a private network namespace --------------------------------------------
+# test_msgs is made by the top-level tests/test_*.c loop; 77 (skip) when no namespace can be made.
+# enable_testing() here too: add_test is ignored in a directory added before the top level's.
+enable_testing()
+add_test(NAME test_msgs_udpm COMMAND ${PROJECT_SOURCE_DIR}/tools/netns.sh $<TARGET_FILE:test_msgs> --udpm)
+set_tests_properties(test_msgs_udpm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
