@@ -41,33 +41,6 @@ static const double TAB_Y[TAB_N] = {0.0, 0.5, 1.1, 1.9, 3.0, 6.0};
 
 enum law_shape { LAW_LINEAR, LAW_CUBIC, LAW_TABLE };
 
-/* ---- assertions --------------------------------------------------------------------------- */
-
-static void assert_near_at(double actual, double expected, double tol, const char *what,
-                           const char *file, int line)
-{
-    if (fabs(actual - expected) <= tol) return;
-    print_error("%s = %.17g, expected %.17g +- %.3g (off by %.3g)\n", what, actual, expected, tol,
-                actual - expected);
-    _fail(file, line);
-}
-#define assert_near(actual, expected, tol)                                                         \
-    assert_near_at((actual), (expected), (tol), #actual, __FILE__, __LINE__)
-
-/* |a - e| <= tol for 3-vectors. */
-static void assert_vec_near_at(const double *a, const double *e, double tol, const char *what,
-                               const char *file, int line)
-{
-    double d0 = a[0] - e[0], d1 = a[1] - e[1], d2 = a[2] - e[2];
-    double err = sqrt(d0 * d0 + d1 * d1 + d2 * d2);
-    if (err <= tol) return;
-    print_error("%s = (%.12g, %.12g, %.12g), expected (%.12g, %.12g, %.12g) +- %.3g (off by "
-                "%.3g)\n",
-                what, a[0], a[1], a[2], e[0], e[1], e[2], tol, err);
-    _fail(file, line);
-}
-#define assert_vec_near(a, e, tol) assert_vec_near_at((a), (e), (tol), #a, __FILE__, __LINE__)
-
 /* ---- small vector and rotation helpers, independent of the engine's rb_math.h ---------------- */
 
 static double dot3(const double *a, const double *b)

@@ -22,40 +22,16 @@
 #include "rb_math.h"
 #include "rb_test_util.h"
 
-static void assert_below_at(double value, double bound, const char *what, const char *file,
-                            int line)
-{
-    if (value <= bound) return;
-    print_error("%s = %.3g, above its bound %.3g\n", what, value, bound);
-    _fail(file, line);
-}
-#define assert_below(value, bound) assert_below_at((value), (bound), #value, __FILE__, __LINE__)
-
 #define INFO(...) printf("[ info     ] " __VA_ARGS__)
 
 /* ---- helpers ----------------------------------------------------------------------------------
  */
 
-static void rand_unit(double *a)
-{
-    do {
-        v3_set(a, rbt_rand(), rbt_rand(), rbt_rand());
-    } while (v3_norm(a) < 0.2);
-    v3_normalize(a);
-}
-
-static void rand_quat(double *p)
-{
-    for (int k = 0; k < 4; k++)
-        p[k] = rbt_rand();
-    quat_normalize(p);
-}
-
 /* Inertia Q diag(a, b, c) Q^T with random principal axes Q. */
 static void set_inertia(rb_body *b, double a, double bb, double c)
 {
     double p[4], Q[9], D[3] = {a, bb, c};
-    rand_quat(p);
+    rbt_rand_quat(p);
     quat_to_mat(Q, p);
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) {
@@ -66,26 +42,14 @@ static void set_inertia(rb_body *b, double a, double bb, double c)
         }
 }
 
-/* World pose of body b of a spec (ground: identity). */
-static void spec_pose(const rb_spec *s, int b, double *r, double *A)
-{
-    if (b < 0) {
-        v3_zero(r);
-        m3_identity(A);
-        return;
-    }
-    v3_copy(r, s->body[b].r0);
-    quat_to_mat(A, s->body[b].p0);
-}
-
 /* Joint geometry from world data at the spec's initial poses: P_i = Pi, P_j = Pj, both axes
  * along the world axis a, reference h (made perpendicular by the compiler). */
 static void place_joint(const rb_spec *s, rb_joint *j, const double *Pi, const double *Pj,
                         const double *a, const double *h)
 {
     double ri[3], rj[3], Ai[9], Aj[9], x[3];
-    spec_pose(s, j->bi, ri, Ai);
-    spec_pose(s, j->bj, rj, Aj);
+    rbt_spec_pose(s, j->bi, ri, Ai);
+    rbt_spec_pose(s, j->bj, rj, Aj);
     v3_sub(x, Pi, ri), m3_tmulv(j->si, Ai, x);
     v3_sub(x, Pj, rj), m3_tmulv(j->sj, Aj, x);
     m3_tmulv(j->ai, Ai, a);
@@ -275,11 +239,11 @@ static rb_model *chain(int n, int driven)
             r[q] = 0.5 * (J[q] + Jn[q]) + 0.02 * rbt_rand();
         snprintf(name, sizeof name, "link%d", k);
         rb_body *b = rbt_body(s, name, 1.0 + 0.5 * rbt_rand(), 1, 1, 1, r[0], r[1], r[2]);
-        rand_quat(b->p0);
+        rbt_rand_quat(b->p0);
         set_inertia(b, 0.01, 0.008, 0.003);
         snprintf(name, sizeof name, "rev%d", k);
         rb_joint *j = rb_spec_add_joint(s, name, RB_JOINT_REVOLUTE, RB_IDEAL, k - 1, k);
-        rand_unit(a), rand_unit(h);
+        rbt_rand_unit(a), rbt_rand_unit(h);
         place_joint(s, j, J, J, a, h);
         if (driven && k == 0) {
             j->drive = (rb_drive){RB_DRIVE_SINE, {0, 0.3, 1.5, 0}, 0}; /* u(0) = 0 */
@@ -356,7 +320,7 @@ static rb_model *single_joint(int k, const char **label, int *conservative)
     rb_spec *s = rb_spec_new();
     double r0[3] = {0.3, 0.1, -0.4}, O[3] = {0, 0, 0}, a[3], h[3] = {1, 0, 0}, P[3];
     rb_body *b = rbt_body(s, "b0", 1.2, 1, 1, 1, r0[0], r0[1], r0[2]);
-    rand_quat(b->p0);
+    rbt_rand_quat(b->p0);
     set_inertia(b, 0.02, 0.03, 0.04);
     v3_set(b->w0, 1.0, -2.0, 3.0);
     v3_set(b->v0, 0.3, -0.2, 0.1); /* made consistent by rb_assemble */
@@ -405,7 +369,7 @@ static rb_model *single_joint(int k, const char **label, int *conservative)
         double Pj[3] = {0.5, 0.1, -0.7}, ax[3] = {1, 0.2, 0.1};
         v3_normalize(ax);
         rb_body *b1 = rbt_body(s, "b1", 0.8, 1, 1, 1, 0.6, 0.0, -0.9);
-        rand_quat(b1->p0);
+        rbt_rand_quat(b1->p0);
         set_inertia(b1, 0.01, 0.02, 0.015);
         v3_set(b1->w0, -1.0, 0.5, 2.0);
         rb_joint *j2 = rb_spec_add_joint(s, "j2", RB_JOINT_REVOLUTE, RB_IDEAL, 0, 1);

@@ -24,42 +24,8 @@
 #include "rb_math.h"
 #include "rb_test_util.h"
 
-static void assert_near_at(double actual, double expected, double tol, const char *what,
-                           const char *file, int line)
-{
-    if (fabs(actual - expected) <= tol) return;
-    print_error("%s = %.17g, expected %.17g +- %.3g (off by %.3g)\n", what, actual, expected, tol,
-                actual - expected);
-    _fail(file, line);
-}
-#define assert_near(actual, expected, tol)                                                         \
-    assert_near_at((actual), (expected), (tol), #actual, __FILE__, __LINE__)
-
-static void assert_below_at(double value, double bound, const char *what, const char *file,
-                            int line)
-{
-    if (value <= bound) return;
-    print_error("%s = %.3g, above its bound %.3g\n", what, value, bound);
-    _fail(file, line);
-}
-#define assert_below(value, bound) assert_below_at((value), (bound), #value, __FILE__, __LINE__)
-
 /* Round-off tolerance for hand values: O(100) N results from a handful of operations. */
 #define HAND_TOL 1e-12
-
-#define assert_vec(v, x, y, z, tol)                                                                \
-    do {                                                                                           \
-        assert_near((v)[0], (x), (tol));                                                           \
-        assert_near((v)[1], (y), (tol));                                                           \
-        assert_near((v)[2], (z), (tol));                                                           \
-    } while (0)
-
-static double v3_dist(const double *a, const double *b)
-{
-    double d[3];
-    v3_sub(d, a, b);
-    return v3_norm(d);
-}
 
 static const double SQRT_HALF = 0.70710678118654752440;
 
@@ -540,8 +506,8 @@ static void test_two_body_conservation(void **state)
         rbt_rk4(m, d, 1e-4, 100);
         rb_energy(m, d, &e);
         eE = fmax(eE, fabs(e.kinetic + e.elastic - E0) / E0);
-        eP = fmax(eP, v3_dist(e.momentum, e0.momentum) / Pn);
-        eH = fmax(eH, v3_dist(e.angular, e0.angular) / Hn);
+        eP = fmax(eP, rbt_dist3(e.momentum, e0.momentum) / Pn);
+        eH = fmax(eH, rbt_dist3(e.angular, e0.angular) / Hn);
     }
     print_message("two bodies, TSDA + RSDA, 2 s: energy %.1e, |dP|/|P| %.1e, |dH|/|H| %.1e "
                   "(elastic share at the start %.2f, at the end %.2f)\n",

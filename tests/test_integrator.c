@@ -11,10 +11,10 @@
  * the engine path, the reference integrators against exact solutions, and no allocation over
  * 100 ticks after a warm-up tick.
  *
- * Allocation counting: malloc, calloc, realloc, free (and the aligned variants) are replaced in
- * this executable and forward to glibc's __libc_* entry points; the shared SUNDIALS libraries
- * bind to them too. A positive control (the first ERKStep step allocates its stage vectors)
- * shows the counter sees SUNDIALS' allocations.
+ * Allocation counting (rb_alloc_count.h): malloc, calloc, realloc, free (and the aligned variants)
+ * are replaced in this executable and forward to glibc's __libc_* entry points; the shared SUNDIALS
+ * libraries bind to them too. A positive control (the first ERKStep step allocates its stage
+ * vectors) shows the counter sees SUNDIALS' allocations.
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -22,7 +22,6 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
-#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
@@ -33,73 +32,12 @@
 
 #include "rb.h"
 #include "rb_integrator.h"
+#include "rb_alloc_count.h"
 #include "rb_test_util.h"
 
 #define PI 3.14159265358979323846
 
-/* ---- allocation counter ---------------------------------------------------------------------- */
-extern void *__libc_malloc(size_t n);
-extern void *__libc_calloc(size_t n, size_t sz);
-extern void *__libc_realloc(void *p, size_t n);
-extern void __libc_free(void *p);
-extern void *__libc_memalign(size_t align, size_t n);
-
-static long n_alloc;
-static int counting;
-
-void *malloc(size_t n)
-{
-    if (counting) n_alloc++;
-    return __libc_malloc(n);
-}
-void *calloc(size_t n, size_t sz)
-{
-    if (counting) n_alloc++;
-    return __libc_calloc(n, sz);
-}
-void *realloc(void *p, size_t n)
-{
-    if (counting) n_alloc++;
-    return __libc_realloc(p, n);
-}
-void free(void *p)
-{
-    if (counting && p) n_alloc++;
-    __libc_free(p);
-}
-int posix_memalign(void **p, size_t align, size_t n)
-{
-    if (counting) n_alloc++;
-    *p = __libc_memalign(align, n);
-    return *p ? 0 : ENOMEM;
-}
-void *aligned_alloc(size_t align, size_t n)
-{
-    if (counting) n_alloc++;
-    return __libc_memalign(align, n);
-}
-
-static void count_start(void)
-{
-    n_alloc = 0, counting = 1;
-}
-static long count_stop(void)
-{
-    counting = 0;
-    return n_alloc;
-}
-
 /* ---- helpers --------------------------------------------------------------------------------- */
-static void assert_near_at(double actual, double expected, double tol, const char *what,
-                           const char *file, int line)
-{
-    if (fabs(actual - expected) <= tol) return;
-    print_error("%s = %.17g, expected %.17g +- %.3g (off by %.3g)\n", what, actual, expected, tol,
-                actual - expected);
-    _fail(file, line);
-}
-#define assert_near(actual, expected, tol)                                                         \
-    assert_near_at((actual), (expected), (tol), #actual, __FILE__, __LINE__)
 
 /* SUNDIALS before 6.7.0 has the issue-311 defect (fixed by sundials PR 324). */
 #define DEFECT_311                                                                                 \
@@ -558,18 +496,18 @@ static void test_no_allocation_after_first_step(void **state)
         double y[2] = {1, 0}, t = 0, h = 1e-3;
         rb_erk *e = rb_erk_create(2, y, 0, names[k], 5, h, rot_rhs, post_normalise, NULL, NULL);
         assert_non_null(e);
-        count_start();
+        rbt_count_start();
         int r = rb_erk_step(e, h, &t); /* warm-up: ERKStep allocates its stage vectors */
-        long warm = count_stop();
+        long warm = rbt_count_stop();
         assert_int_equal(r, 0);
         assert_true(warm > 0); /* positive control: the counter sees SUNDIALS' allocations */
         int bad = 0;
-        count_start();
+        rbt_count_start();
         for (int i = 0; i < 1000; i++) {
             bad |= rb_erk_step(e, i % 2 ? h : h / 2, &t); /* changing the fixed step */
             if (i % 100 == 0) bad |= rb_erk_reset(e, t);  /* input changes */
         }
-        long n = count_stop();
+        long n = rbt_count_stop();
         print_message("  %-16s warm-up %ld allocations, next 1000 steps + 10 resets: %ld\n",
                       names[k], warm, n);
         assert_int_equal(bad, 0);
@@ -834,17 +772,17 @@ static void test_engine_no_allocation_over_100_ticks(void **state)
         rb_error e;
         if (rb_integrator_init(m, d, &e)) print_error("%s\n", e.msg);
         assert_non_null(d->integ);
-        count_start();
+        rbt_count_start();
         int r = rb_step(m, d, m->integ.dt, 0); /* warm-up tick */
-        long warm = count_stop();
+        long warm = rbt_count_stop();
         assert_int_equal(r, RB_STEP_OK);
         int bad = 0;
-        count_start();
+        rbt_count_start();
         for (int i = 0; i < 100; i++) {
             if (i % 10 == 0) rb_integrator_inputs_changed(m, d);
             bad |= rb_step(m, d, m->integ.dt, 0);
         }
-        long n = count_stop();
+        long n = rbt_count_stop();
         print_message("  model %d (%s, %d substeps): warm-up %ld allocations, 100 ticks %ld\n", k,
                       m->integ.table, ((rb_integ *)d->integ)->substeps, warm, n);
         assert_int_equal(bad, 0);

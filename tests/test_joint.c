@@ -26,15 +26,6 @@
 #include "rb_math.h"
 #include "rb_test_util.h"
 
-static void assert_below_at(double value, double bound, const char *what, const char *file,
-                            int line)
-{
-    if (value <= bound) return;
-    print_error("%s = %.3g, above its bound %.3g\n", what, value, bound);
-    _fail(file, line);
-}
-#define assert_below(value, bound) assert_below_at((value), (bound), #value, __FILE__, __LINE__)
-
 /* ---- prescribed motions -------------------------------------------------------------------- */
 
 /* r(t) = r0 + ra sin(rw t + rph); A(t) = A(p0) R(u1, th1) R(u2, th2) R(u3, th3) with
@@ -46,21 +37,6 @@ typedef struct motion {
     double tb[3], ta[3], tw[3], tph[3];
 } motion;
 
-static void rand_unit(double *a)
-{
-    do {
-        v3_set(a, rbt_rand(), rbt_rand(), rbt_rand());
-    } while (v3_norm(a) < 0.2);
-    v3_normalize(a);
-}
-
-static void rand_quat(double *p)
-{
-    for (int k = 0; k < 4; k++)
-        p[k] = rbt_rand();
-    quat_normalize(p);
-}
-
 static void motion_random(motion *mo)
 {
     for (int k = 0; k < 3; k++) {
@@ -68,13 +44,13 @@ static void motion_random(motion *mo)
         mo->ra[k] = 0.5 * rbt_rand();
         mo->rw[k] = 2.0 + rbt_rand();
         mo->rph[k] = 3.0 * rbt_rand();
-        rand_unit(mo->u[k]);
+        rbt_rand_unit(mo->u[k]);
         mo->tb[k] = 0.8 * rbt_rand();
         mo->ta[k] = rbt_rand();
         mo->tw[k] = 2.0 + rbt_rand();
         mo->tph[k] = 3.0 * rbt_rand();
     }
-    rand_quat(mo->p0);
+    rbt_rand_quat(mo->p0);
 }
 
 /* A motion at rest in the given pose (velocities and accelerations zero). */
@@ -167,18 +143,6 @@ static const char *type_name[] = {"spherical", "cylindrical", "revolute", "trans
 static const char *drive_name[] = {"point", "length", "angle"};
 static const char *side_name[] = {"ground-body", "body-ground", "body-body"};
 
-/* World pose of body b of the spec (ground: identity). */
-static void spec_pose(const rb_spec *s, int b, double *r, double *A)
-{
-    if (b < 0) {
-        v3_zero(r);
-        m3_identity(A);
-        return;
-    }
-    v3_copy(r, s->body[b].r0);
-    quat_to_mat(A, s->body[b].p0);
-}
-
 /* One joint of the given type between randomly posed bodies, assembled at t = 0: P_i and P_j
  * coincide (offset along the axis for cylindrical and translational, by a random vector for
  * distance), the axes agree, and every drive starts at u(0) = 0. */
@@ -189,19 +153,19 @@ static rb_model *joint_model(int type, int side, int target)
     for (int k = 0; k < nb; k++) {
         rb_body *b = rbt_body(s, k ? "b1" : "b0", 1.5 + k, 0.1, 0.2, 0.3, rbt_rand(), rbt_rand(),
                               rbt_rand());
-        rand_quat(b->p0);
+        rbt_rand_quat(b->p0);
     }
     int bi = side == SIDE_GROUND_I ? RB_GROUND : 0;
     int bj = side == SIDE_GROUND_J ? RB_GROUND : (side == SIDE_GROUND_I ? 0 : 1);
     double ri[3], rj[3], Ai[9], Aj[9], P[3], Pj[3], a[3], h[3], off[3];
-    spec_pose(s, bi, ri, Ai);
-    spec_pose(s, bj, rj, Aj);
+    rbt_spec_pose(s, bi, ri, Ai);
+    rbt_spec_pose(s, bj, rj, Aj);
     v3_set(P, rbt_rand(), rbt_rand(), rbt_rand());
-    rand_unit(a);
-    rand_unit(h);
+    rbt_rand_unit(a);
+    rbt_rand_unit(h);
     v3_zero(off);
     if (type == RB_JOINT_CYLINDRICAL || type == RB_JOINT_TRANSLATIONAL) v3_scale(off, a, 0.3);
-    if (type == RB_JOINT_DISTANCE) rand_unit(off), v3_scale(off, off, 0.7);
+    if (type == RB_JOINT_DISTANCE) rbt_rand_unit(off), v3_scale(off, off, 0.7);
     v3_add(Pj, P, off);
     rb_joint *j = rb_spec_add_joint(s, "j", type, RB_IDEAL, bi, bj);
     double x[3];
@@ -214,7 +178,7 @@ static rb_model *joint_model(int type, int side, int target)
         double a1 = target == RB_DRIVE_ANGLE ? 0.6 : 0.2, a3 = 0.4;
         j->drive = (rb_drive){RB_DRIVE_SINE, {-a1 * sin(a3), a1, 2.3, a3}, 0};
         j->drive_target = target;
-        rand_unit(j->drive_dir);
+        rbt_rand_unit(j->drive_dir);
     }
     return rbt_compile(s);
 }

@@ -19,19 +19,9 @@
 #include <string.h>
 
 #include "rb.h"
+#include "rb_test_util.h"
 
 #define EPS DBL_EPSILON
-
-static void assert_near_at(double actual, double expected, double tol, const char *what,
-                           const char *file, int line)
-{
-    if (fabs(actual - expected) <= tol) return;
-    print_error("%s = %.17g, expected %.17g +- %.3g (off by %.3g)\n", what, actual, expected, tol,
-                actual - expected);
-    _fail(file, line);
-}
-#define assert_near(actual, expected, tol)                                                         \
-    assert_near_at((actual), (expected), (tol), #actual, __FILE__, __LINE__)
 
 static double law_f(const rb_law *law, double x)
 {

@@ -17,6 +17,7 @@
 
 #include "rb_load.h"
 #include "rb_math.h"
+#include "rb_test_util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -26,33 +27,11 @@
 
 #define TOL 1e-14
 
-#define ASSERT_NEAR(a, b, tol)                                                                     \
-    do {                                                                                           \
-        double a_ = (a), b_ = (b);                                                                 \
-        if (!(fabs(a_ - b_) <= (tol))) {                                                           \
-            print_error("%s = %.17g, expected %.17g (tol %g)\n", #a, a_, b_, (double)(tol));       \
-            fail();                                                                                \
-        }                                                                                          \
-    } while (0)
-#define ASSERT_VEC(v, x, y, z, tol)                                                                \
-    do {                                                                                           \
-        ASSERT_NEAR((v)[0], x, tol);                                                               \
-        ASSERT_NEAR((v)[1], y, tol);                                                               \
-        ASSERT_NEAR((v)[2], z, tol);                                                               \
-    } while (0)
-
-static const char *source_path(const char *rel, char *buf, size_t n)
-{
-    const char *dir = getenv("RB_SOURCE_DIR");
-    snprintf(buf, n, "%s/%s", dir && *dir ? dir : ".", rel);
-    return buf;
-}
-
 static rb_spec *load_fixture(const char *rel)
 {
-    char path[512], msg[1024];
+    char msg[1024];
     rb_error err;
-    rb_spec *s = rb_spec_load(source_path(rel, path, sizeof path), &err);
+    rb_spec *s = rb_spec_load(rbt_path(rel), &err);
     if (!s) print_error("%s\n", rb_error_str(&err, msg, sizeof msg));
     assert_non_null(s);
     return s;
@@ -107,14 +86,25 @@ static rb_spec *expect_ok(const char *yaml)
     "    mass: 2\n"                                                                                \
     "    inertia: [1, 1, 1]\n"
 
+/* Lines 6 to 10 after BODY "joints:\n" (to 11 for the bushing): a joint j1 from ground to arm_l,
+ * both points at the origin. */
+#define J1(type_lines)                                                                             \
+    "  - name: j1\n" type_lines "    bodies: [ground, arm_l]\n"                                    \
+    "    point_i: [0, 0, 0]\n"                                                                     \
+    "    point_j: [0, 0, 0]\n"
+#define J1_SPHERICAL J1("    type: spherical\n")
+#define J1_REVOLUTE  J1("    type: revolute\n")
+#define J1_BUSHING                                                                                 \
+    J1("    type: spherical\n"                                                                     \
+       "    model: bushing\n")
+
 /* ---- valid files ----------------------------------------------------------------------------- */
 
 static void test_pendulum_numbers(void **state)
 {
     (void)state;
-    char path[512];
     rb_spec *s = load_fixture("config/models/pendulum.yaml");
-    assert_string_equal(s->source, source_path("config/models/pendulum.yaml", path, sizeof path));
+    assert_string_equal(s->source, rbt_path("config/models/pendulum.yaml"));
     assert_int_equal(s->nbody, 1);
     assert_int_equal(s->njoint, 1);
     assert_int_equal(s->nforce, 0);
@@ -140,12 +130,12 @@ static void test_pendulum_numbers(void **state)
         assert_true(b->inertia[k] == J[k]);
     assert_true(b->r0[0] == -0.11985638 && b->r0[1] == 0 && b->r0[2] == -0.21939564);
     /* axis-angle: p = (cos(a/2), sin(a/2) u), a = 0.5 rad about +y */
-    ASSERT_NEAR(b->p0[0], cos(0.25), TOL);
-    ASSERT_NEAR(b->p0[1], 0.0, TOL);
-    ASSERT_NEAR(b->p0[2], sin(0.25), TOL);
-    ASSERT_NEAR(b->p0[3], 0.0, TOL);
-    ASSERT_VEC(b->v0, 0, 0, 0, 0);
-    ASSERT_VEC(b->w0, 0, 0, 0, 0);
+    assert_near(b->p0[0], cos(0.25), TOL);
+    assert_near(b->p0[1], 0.0, TOL);
+    assert_near(b->p0[2], sin(0.25), TOL);
+    assert_near(b->p0[3], 0.0, TOL);
+    assert_vec(b->v0, 0, 0, 0, 0);
+    assert_vec(b->w0, 0, 0, 0, 0);
     assert_int_equal(b->src_line, 24);
     assert_int_equal(b->src_col, 5);
 
@@ -155,13 +145,13 @@ static void test_pendulum_numbers(void **state)
     assert_int_equal(j->model, RB_IDEAL);
     assert_int_equal(j->bi, RB_GROUND);
     assert_int_equal(j->bj, 0);
-    ASSERT_VEC(j->si, 0, 0, 0, 0);
-    ASSERT_VEC(j->sj, 0, 0, 0.25, 0);
-    ASSERT_VEC(j->ai, 0, 1, 0, 0);
-    ASSERT_VEC(j->aj, 0, 1, 0, 0);
+    assert_vec(j->si, 0, 0, 0, 0);
+    assert_vec(j->sj, 0, 0, 0.25, 0);
+    assert_vec(j->ai, 0, 1, 0, 0);
+    assert_vec(j->aj, 0, 1, 0, 0);
     /* no refs: h_i = x (least aligned with y); h_j = A_rod^T x = (cos 0.5, 0, sin 0.5) */
-    ASSERT_VEC(j->hi, 1, 0, 0, TOL);
-    ASSERT_VEC(j->hj, cos(0.5), 0, sin(0.5), TOL);
+    assert_vec(j->hi, 1, 0, 0, TOL);
+    assert_vec(j->hj, cos(0.5), 0, sin(0.5), TOL);
     assert_true(j->length == -1.0);
     assert_int_equal(j->drive.kind, RB_DRIVE_NONE);
     for (int k = 0; k < RB_DIR_COUNT; k++)
@@ -174,10 +164,9 @@ static void test_pendulum_numbers(void **state)
 static void test_pendulum_model_load(void **state)
 {
     (void)state;
-    char path[512], msg[1024];
+    char msg[1024];
     rb_error err;
-    rb_model *m =
-        rb_model_load(source_path("config/models/pendulum.yaml", path, sizeof path), &err);
+    rb_model *m = rb_model_load(rbt_path("config/models/pendulum.yaml"), &err);
     if (!m) print_error("%s\n", rb_error_str(&err, msg, sizeof msg));
     assert_non_null(m);
     assert_int_equal(m->nbody, 1);
@@ -243,12 +232,12 @@ static void test_orientation_forms(void **state)
         "  - {name: c, mass: 1, inertia: [1, 1, 1], orientation: {axis: [0, 0, 2], angle_deg: "
         "90}}\n"
         "  - {name: d, mass: 1, inertia: [1, 1, 1]}\n");
-    ASSERT_NEAR(s->body[0].p0[0], sqrt(1 - 0.01 - 0.04 - 0.09), TOL); /* e0 = +sqrt(1 - |e|^2) */
+    assert_near(s->body[0].p0[0], sqrt(1 - 0.01 - 0.04 - 0.09), TOL); /* e0 = +sqrt(1 - |e|^2) */
     assert_true(s->body[0].p0[1] == 0.1 && s->body[0].p0[2] == -0.2 && s->body[0].p0[3] == 0.3);
     for (int k = 0; k < 4; k++)
         assert_true(s->body[1].p0[k] == 0.5);
-    ASSERT_NEAR(s->body[2].p0[0], sqrt(0.5), TOL); /* 90 deg about z */
-    ASSERT_VEC(s->body[2].p0 + 1, 0, 0, sqrt(0.5), TOL);
+    assert_near(s->body[2].p0[0], sqrt(0.5), TOL); /* 90 deg about z */
+    assert_vec(s->body[2].p0 + 1, 0, 0, sqrt(0.5), TOL);
     assert_true(s->body[3].p0[0] == 1 && s->body[3].p0[1] == 0 && s->body[3].p0[2] == 0 &&
                 s->body[3].p0[3] == 0);
     rb_spec_free(s);
@@ -267,13 +256,13 @@ static void test_mirror_bodies(void **state)
     const rb_body *l = &s->body[1], *r = &s->body[2];
 
     assert_true(r->mass == 8.897);
-    ASSERT_VEC(l->r0, 1.0092, -0.6138, -0.1071, 0);
-    ASSERT_VEC(r->r0, 1.0092, 0.6138, -0.1071, 0);
+    assert_vec(l->r0, 1.0092, -0.6138, -0.1071, 0);
+    assert_vec(r->r0, 1.0092, 0.6138, -0.1071, 0);
     /* e-form: e0 = +sqrt(1 - |e|^2); mirrored (e0, -e1, e2, -e3) */
     double e0 = sqrt(1 - 0.0443 * 0.0443 - 0.0436 * 0.0436 - 0.0019 * 0.0019);
-    ASSERT_NEAR(l->p0[0], e0, TOL);
+    assert_near(l->p0[0], e0, TOL);
     assert_true(l->p0[1] == -0.0443 && l->p0[2] == -0.0436 && l->p0[3] == -0.0019);
-    ASSERT_NEAR(r->p0[0], e0, TOL);
+    assert_near(r->p0[0], e0, TOL);
     assert_true(r->p0[1] == 0.0443 && r->p0[2] == -0.0436 && r->p0[3] == 0.0019);
     /* J -> S J S: Ixy and Iyz flip, Ixz stays */
     const double Jl[9] = {0.158, 0.001, 0.002, 0.001, 0.155, 0.003, 0.002, 0.003, 0.048};
@@ -282,8 +271,8 @@ static void test_mirror_bodies(void **state)
         assert_true(l->inertia[k] == Jl[k]);
         assert_true(r->inertia[k] == Jr[k]);
     }
-    ASSERT_VEC(r->v0, 25, -0.5, -0.2, 0);  /* world velocity: S v */
-    ASSERT_VEC(r->w0, -0.1, 0.2, -0.3, 0); /* pseudo-vector: (-wx, wy, -wz) */
+    assert_vec(r->v0, 25, -0.5, -0.2, 0);  /* world velocity: S v */
+    assert_vec(r->w0, -0.1, 0.2, -0.3, 0); /* pseudo-vector: (-wx, wy, -wz) */
     assert_int_equal(r->src_line, 25);     /* the copy points at its original */
     assert_int_equal(r->src_col, 5);
     /* A' = S A S holds for the parameters above: check one entry of the rotation matrices. */
@@ -293,7 +282,7 @@ static void test_mirror_bodies(void **state)
     static const double sg[3] = {1, -1, 1};
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
-            ASSERT_NEAR(Ar[3 * i + j], sg[i] * sg[j] * Al[3 * i + j], TOL);
+            assert_near(Ar[3 * i + j], sg[i] * sg[j] * Al[3 * i + j], TOL);
     rb_spec_free(s);
 }
 
@@ -313,16 +302,16 @@ static void test_mirror_joints(void **state)
     assert_int_equal(l->bj, 3);
     assert_int_equal(r->bi, 0); /* chassis: no chassis_r, same body */
     assert_int_equal(r->bj, 4); /* arm_r */
-    ASSERT_VEC(r->si, 0.8628, 0.3423, -0.2200, 0);
-    ASSERT_VEC(r->sj, -0.1187, -0.1368, 0.0, 0);
-    ASSERT_VEC(l->ai, 1, 0, 0, TOL);
-    ASSERT_VEC(r->ai, 1, 0, 0, TOL);
-    ASSERT_VEC(r->aj, 1, 0, 0, TOL);
+    assert_vec(r->si, 0.8628, 0.3423, -0.2200, 0);
+    assert_vec(r->sj, -0.1187, -0.1368, 0.0, 0);
+    assert_vec(l->ai, 1, 0, 0, TOL);
+    assert_vec(r->ai, 1, 0, 0, TOL);
+    assert_vec(r->aj, 1, 0, 0, TOL);
     double n = sqrt(1.04); /* ref_i (0, 0.2, 1) is already perpendicular to x */
-    ASSERT_VEC(l->hi, 0, 0.2 / n, 1 / n, TOL);
-    ASSERT_VEC(l->hj, 0, 0.2 / n, 1 / n, TOL); /* carried: both frames are the identity */
-    ASSERT_VEC(r->hi, 0, -0.2 / n, 1 / n, TOL);
-    ASSERT_VEC(r->hj, 0, -0.2 / n, 1 / n, TOL);
+    assert_vec(l->hi, 0, 0.2 / n, 1 / n, TOL);
+    assert_vec(l->hj, 0, 0.2 / n, 1 / n, TOL); /* carried: both frames are the identity */
+    assert_vec(r->hi, 0, -0.2 / n, 1 / n, TOL);
+    assert_vec(r->hj, 0, -0.2 / n, 1 / n, TOL);
     for (int k = 0; k < RB_DIR_COUNT; k++)
         assert_int_equal(r->law[k], l->law[k]); /* same laws */
     assert_int_equal(l->law[RB_DIR_RADIAL], 0);
@@ -334,8 +323,8 @@ static void test_mirror_joints(void **state)
     /* revolute with an angle drive: axis normalised; drive values turn the other way */
     l = &s->joint[2], r = &s->joint[3];
     assert_int_equal(r->bj, 2); /* knuckle_r */
-    ASSERT_VEC(l->ai, 0, 0, 1, 0);
-    ASSERT_VEC(r->ai, 0, 0, 1, 0);
+    assert_vec(l->ai, 0, 0, 1, 0);
+    assert_vec(r->ai, 0, 0, 1, 0);
     assert_int_equal(l->drive_target, RB_DRIVE_ANGLE);
     assert_int_equal(l->drive.kind, RB_DRIVE_SINE);
     assert_true(l->drive.a[0] == 0.01 && l->drive.a[1] == 0.1 && l->drive.a[2] == 5 &&
@@ -343,15 +332,15 @@ static void test_mirror_joints(void **state)
     assert_true(r->drive.a[0] == -0.01 && r->drive.a[1] == -0.1 && r->drive.a[2] == 5 &&
                 r->drive.a[3] == 0.2);
     /* no refs: h_i = x; h_j = A_knuckle^T A_chassis h_i made perpendicular to a_j */
-    ASSERT_VEC(l->hi, 1, 0, 0, TOL);
+    assert_vec(l->hi, 1, 0, 0, TOL);
     double A[9], h[3];
     quat_to_mat(A, s->body[1].p0);
     m3_tmulv(h, A, l->hi);
     v3_axpy(h, -v3_dot(h, l->aj), l->aj);
     v3_normalize(h);
-    ASSERT_VEC(l->hj, h[0], h[1], h[2], TOL);
-    ASSERT_VEC(r->hi, 1, 0, 0, TOL);
-    ASSERT_VEC(r->hj, h[0], -h[1], h[2], TOL);
+    assert_vec(l->hj, h[0], h[1], h[2], TOL);
+    assert_vec(r->hi, 1, 0, 0, TOL);
+    assert_vec(r->hj, h[0], -h[1], h[2], TOL);
 
     /* distance joint with a point drive following an input */
     l = &s->joint[4], r = &s->joint[5];
@@ -361,10 +350,10 @@ static void test_mirror_joints(void **state)
     assert_int_equal(l->drive.kind, RB_DRIVE_INPUT);
     assert_int_equal(r->drive.channel, 0);
     assert_int_equal(r->drive_target, RB_DRIVE_POINT);
-    ASSERT_VEC(l->drive_dir, 0, 1, 0, 0);
-    ASSERT_VEC(r->drive_dir, 0, -1, 0, 0);
-    ASSERT_VEC(r->si, 0.858, 0.250, -0.120, 0);
-    ASSERT_VEC(r->sj, -0.1570, -0.0320, -0.0568, 0);
+    assert_vec(l->drive_dir, 0, 1, 0, 0);
+    assert_vec(r->drive_dir, 0, -1, 0, 0);
+    assert_vec(r->si, 0.858, 0.250, -0.120, 0);
+    assert_vec(r->sj, -0.1570, -0.0320, -0.0568, 0);
     rb_spec_free(s);
 }
 
@@ -382,8 +371,8 @@ static void test_mirror_forces(void **state)
     assert_int_equal(r->type, RB_FORCE_TSDA);
     assert_int_equal(r->bi, 2);
     assert_int_equal(r->bj, 0);
-    ASSERT_VEC(r->si, -0.029, -0.071, 0.213, 0);
-    ASSERT_VEC(r->sj, 0.9363, 0.4970, 0.3980, 0);
+    assert_vec(r->si, -0.029, -0.071, 0.213, 0);
+    assert_vec(r->sj, 0.9363, 0.4970, 0.3980, 0);
     assert_true(r->k == 59190 && r->c == 7919 && r->length0 == 0.33);
     assert_int_equal(l->damper_law, 2);
     assert_int_equal(r->damper_law, 2);
@@ -392,9 +381,9 @@ static void test_mirror_forces(void **state)
     /* rsda: angle0 and actuator are measured about the mirrored axis, so they change sign */
     l = &s->force[2], r = &s->force[3];
     assert_int_equal(r->bj, 4);
-    ASSERT_VEC(r->ai, 1, 0, 0, 0);
-    ASSERT_VEC(r->hi, 0, 0, 1, 0);
-    ASSERT_VEC(r->hj, 0, 0, 1, 0);
+    assert_vec(r->ai, 1, 0, 0, 0);
+    assert_vec(r->hi, 0, 0, 1, 0);
+    assert_vec(r->hj, 0, 0, 1, 0);
     assert_true(l->k == 2000 && r->k == 2000);
     assert_true(l->angle0 == 0.05 && r->angle0 == -0.05);
     assert_true(l->actuator == 3 && r->actuator == -3);
@@ -409,17 +398,17 @@ static void test_mirror_forces(void **state)
     assert_int_equal(r->bi, 2);
     assert_int_equal(r->bj, RB_GROUND);
     assert_int_equal(r->body_frame, 1);
-    ASSERT_VEC(r->si, 0.01, 0.02, 0.03, 0);
-    ASSERT_VEC(l->force, 3, 4, 5, 0);
-    ASSERT_VEC(r->force, 3, -4, 5, 0);
-    ASSERT_VEC(l->torque, 1, 15, 2, 0);
-    ASSERT_VEC(r->torque, -1, 15, -2, 0);
+    assert_vec(r->si, 0.01, 0.02, 0.03, 0);
+    assert_vec(l->force, 3, 4, 5, 0);
+    assert_vec(r->force, 3, -4, 5, 0);
+    assert_vec(l->torque, 1, 15, 2, 0);
+    assert_vec(r->torque, -1, 15, -2, 0);
 
     l = &s->force[6];
     assert_int_equal(l->bi, 0);
     assert_int_equal(l->body_frame, 0);
-    ASSERT_VEC(l->si, 0, 0, 0, 0);
-    ASSERT_VEC(l->force, 0, 0, -100, 0);
+    assert_vec(l->si, 0, 0, 0, 0);
+    assert_vec(l->force, 0, 0, -100, 0);
     assert_int_equal(l->src_line, 103);
     rb_spec_free(s);
 }
@@ -525,14 +514,8 @@ static void test_error_unknown_key(void **state)
                  "    k: 1\n"
                  "    coef: [1]\n",
                  5, 5, "law 'a': key 'coef' is not used by a linear law");
-    EXPECT_ERROR(BODY "joints:\n"
-                      "  - name: j1\n"
-                      "    type: spherical\n"
-                      "    bodies: [ground, arm_l]\n"
-                      "    point_i: [0, 0, 0]\n"
-                      "    point_j: [0, 0, 0]\n"
-                      "    axis_i: [0, 0, 1]\n",
-                 11, 5, "joint 'j1': key 'axis_i' is not used by a spherical joint");
+    EXPECT_ERROR(BODY "joints:\n" J1_SPHERICAL "    axis_i: [0, 0, 1]\n", 11, 5,
+                 "joint 'j1': key 'axis_i' is not used by a spherical joint");
     EXPECT_ERROR("bodies:\n"
                  "  - name: a\n"
                  "    mass: 2\n"
@@ -617,22 +600,10 @@ static void test_error_bad_values(void **state)
     EXPECT_ERROR("integrator: {safety: 1.5}\n", 1, 22,
                  "key 'safety': expected a number in (0, 1] (got '1.5')");
     EXPECT_ERROR("mirror: {from: _l, to: _l}\n", 1, 9, "'from' and 'to' must differ");
-    EXPECT_ERROR(BODY "joints:\n"
-                      "  - name: j1\n"
-                      "    type: revolute\n"
-                      "    bodies: [ground, arm_l]\n"
-                      "    point_i: [0, 0, 0]\n"
-                      "    point_j: [0, 0, 0]\n"
-                      "    q_i: [0, 0, 0]\n"
+    EXPECT_ERROR(BODY "joints:\n" J1_REVOLUTE "    q_i: [0, 0, 0]\n"
                       "    axis_j: [0, 0, 1]\n",
                  11, 10, "key 'q_i': coincides with 'point_i', so the axis is undefined");
-    EXPECT_ERROR(BODY "joints:\n"
-                      "  - name: j1\n"
-                      "    type: revolute\n"
-                      "    bodies: [ground, arm_l]\n"
-                      "    point_i: [0, 0, 0]\n"
-                      "    point_j: [0, 0, 0]\n"
-                      "    axis_i: [0, 0, 1]\n"
+    EXPECT_ERROR(BODY "joints:\n" J1_REVOLUTE "    axis_i: [0, 0, 1]\n"
                       "    axis_j: [0, 0, 1]\n"
                       "    ref_i: [0, 0, -3]\n",
                  13, 12, "key 'ref_i': parallel to the axis");
@@ -682,57 +653,22 @@ static void test_error_unknown_law(void **state)
     (void)state;
     EXPECT_ERROR(BODY "laws:\n"
                       "  - {name: radial_rb, type: linear, k: 1}\n"
-                      "joints:\n"
-                      "  - name: j1\n"
-                      "    type: spherical\n"
-                      "    model: bushing\n"
-                      "    bodies: [ground, arm_l]\n"
-                      "    point_i: [0, 0, 0]\n"
-                      "    point_j: [0, 0, 0]\n"
-                      "    laws: {radial: radial_rbb}\n",
+                      "joints:\n" J1_BUSHING "    laws: {radial: radial_rbb}\n",
                  14, 20, "joint 'j1': unknown law 'radial_rbb'");
     EXPECT_ERROR(BODY "forces:\n"
                       "  - {name: f, type: tsda, bodies: [ground, arm_l], point_i: [0, 0, 0], "
                       "point_j: [0, 0, 0], damper_law: nope}\n",
                  6, 104, "force 'f': unknown law 'nope'");
     /* inline laws are checked like shared ones, with their own name in the message */
-    EXPECT_ERROR(BODY "joints:\n"
-                      "  - name: j1\n"
-                      "    type: spherical\n"
-                      "    model: bushing\n"
-                      "    bodies: [ground, arm_l]\n"
-                      "    point_i: [0, 0, 0]\n"
-                      "    point_j: [0, 0, 0]\n"
-                      "    laws: {radial: {type: linear, k: -5}}\n",
-                 12, 38, "law 'j1.radial': key 'k': expected a non-negative number (got '-5')");
-    EXPECT_ERROR(BODY "joints:\n"
-                      "  - name: j1\n"
-                      "    type: spherical\n"
-                      "    model: bushing\n"
-                      "    bodies: [ground, arm_l]\n"
-                      "    point_i: [0, 0, 0]\n"
-                      "    point_j: [0, 0, 0]\n"
-                      "    laws: {radial: {name: x, type: linear, k: 5}}\n",
+    EXPECT_ERROR(BODY "joints:\n" J1_BUSHING "    laws: {radial: {type: linear, k: -5}}\n", 12, 38,
+                 "law 'j1.radial': key 'k': expected a non-negative number (got '-5')");
+    EXPECT_ERROR(BODY "joints:\n" J1_BUSHING "    laws: {radial: {name: x, type: linear, k: 5}}\n",
                  12, 21, "key 'name' is not allowed in an inline law (it is named 'j1.radial')");
-    EXPECT_ERROR(BODY "joints:\n"
-                      "  - name: j1\n"
-                      "    type: spherical\n"
-                      "    model: bushing\n"
-                      "    bodies: [ground, arm_l]\n"
-                      "    point_i: [0, 0, 0]\n"
-                      "    point_j: [0, 0, 0]\n"
-                      "    laws: {axial: {type: linear, k: 5}}\n",
-                 12, 12,
+    EXPECT_ERROR(BODY "joints:\n" J1_BUSHING "    laws: {axial: {type: linear, k: 5}}\n", 12, 12,
                  "bushing direction 'axial' is not used by a spherical joint (it uses: "
                  "radial)");
-    EXPECT_ERROR(BODY "joints:\n"
-                      "  - name: j1\n"
-                      "    type: spherical\n"
-                      "    bodies: [ground, arm_l]\n"
-                      "    point_i: [0, 0, 0]\n"
-                      "    point_j: [0, 0, 0]\n"
-                      "    laws: {radial: {type: linear, k: 5}}\n",
-                 11, 5, "key 'laws' needs model: bushing");
+    EXPECT_ERROR(BODY "joints:\n" J1_SPHERICAL "    laws: {radial: {type: linear, k: 5}}\n", 11, 5,
+                 "key 'laws' needs model: bushing");
 }
 
 static void test_error_duplicate_name(void **state)
@@ -774,14 +710,7 @@ static void test_error_duplicate_name(void **state)
     /* an inline law may not take a shared law's name */
     EXPECT_ERROR(BODY "laws:\n"
                       "  - {name: j1.radial, type: linear, k: 1}\n"
-                      "joints:\n"
-                      "  - name: j1\n"
-                      "    type: spherical\n"
-                      "    model: bushing\n"
-                      "    bodies: [ground, arm_l]\n"
-                      "    point_i: [0, 0, 0]\n"
-                      "    point_j: [0, 0, 0]\n"
-                      "    laws: {radial: {type: linear, k: 5}}\n",
+                      "joints:\n" J1_BUSHING "    laws: {radial: {type: linear, k: 5}}\n",
                  14, 20, "duplicate law name 'j1.radial' (first defined at line 6, col 5)");
 }
 
@@ -800,14 +729,8 @@ static void test_error_missing_key(void **state)
                  "  - name: a\n"
                  "    type: linear\n",
                  2, 5, "law 'a': missing required key 'k'");
-    EXPECT_ERROR(BODY "joints:\n"
-                      "  - name: j1\n"
-                      "    type: revolute\n"
-                      "    bodies: [ground, arm_l]\n"
-                      "    point_i: [0, 0, 0]\n"
-                      "    point_j: [0, 0, 0]\n"
-                      "    axis_i: [0, 0, 1]\n",
-                 6, 5, "joint 'j1': missing required key 'axis_j' (or 'q_j')");
+    EXPECT_ERROR(BODY "joints:\n" J1_REVOLUTE "    axis_i: [0, 0, 1]\n", 6, 5,
+                 "joint 'j1': missing required key 'axis_j' (or 'q_j')");
     EXPECT_ERROR(BODY "joints:\n"
                       "  - {name: j1, bodies: [ground, arm_l]}\n",
                  6, 5, "joint 'j1': missing required key 'type'");

@@ -8,7 +8,7 @@
  * - No allocation in the real-time path: after a warm-up rb_rhs, further rb_rhs calls do not
  *   allocate, for free bodies with force elements, for bushings and for ideal joints (the
  *   constraint solve). malloc, calloc, realloc, free and the aligned variants are replaced in
- *   this executable and forward to glibc's __libc_* entry points, as in test_integrator.c.
+ *   this executable and forward to glibc's __libc_* entry points (rb_alloc_count.h).
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -16,7 +16,6 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,71 +23,10 @@
 
 #include "rb.h"
 #include "rb_math.h"
+#include "rb_alloc_count.h"
 #include "rb_test_util.h"
 
-/* ---- allocation counter ---------------------------------------------------------------------- */
-extern void *__libc_malloc(size_t n);
-extern void *__libc_calloc(size_t n, size_t sz);
-extern void *__libc_realloc(void *p, size_t n);
-extern void __libc_free(void *p);
-extern void *__libc_memalign(size_t align, size_t n);
-
-static long n_alloc;
-static int counting;
-
-void *malloc(size_t n)
-{
-    if (counting) n_alloc++;
-    return __libc_malloc(n);
-}
-void *calloc(size_t n, size_t sz)
-{
-    if (counting) n_alloc++;
-    return __libc_calloc(n, sz);
-}
-void *realloc(void *p, size_t n)
-{
-    if (counting) n_alloc++;
-    return __libc_realloc(p, n);
-}
-void free(void *p)
-{
-    if (counting && p) n_alloc++;
-    __libc_free(p);
-}
-int posix_memalign(void **p, size_t align, size_t n)
-{
-    if (counting) n_alloc++;
-    *p = __libc_memalign(align, n);
-    return *p ? 0 : ENOMEM;
-}
-void *aligned_alloc(size_t align, size_t n)
-{
-    if (counting) n_alloc++;
-    return __libc_memalign(align, n);
-}
-
-static void count_start(void)
-{
-    n_alloc = 0, counting = 1;
-}
-static long count_stop(void)
-{
-    counting = 0;
-    return n_alloc;
-}
-
 /* ---- helpers --------------------------------------------------------------------------------- */
-static void assert_near_at(double actual, double expected, double tol, const char *what,
-                           const char *file, int line)
-{
-    if (fabs(actual - expected) <= tol) return;
-    print_error("%s = %.17g, expected %.17g +- %.3g (off by %.3g)\n", what, actual, expected, tol,
-                actual - expected);
-    _fail(file, line);
-}
-#define assert_near(actual, expected, tol)                                                         \
-    assert_near_at((actual), (expected), (tol), #actual, __FILE__, __LINE__)
 
 /* Values the compiler computes from O(1) inputs in a few operations: a few ulps. */
 #define TOL 1e-14
@@ -610,9 +548,9 @@ static void test_joint_frames(void **state)
  * The positive control (rb_data_make, counted) shows the counter sees the engine's calloc. */
 static void expect_no_allocation(rb_model *m, const char *what)
 {
-    count_start();
+    rbt_count_start();
     rb_data *d = rb_data_make(m);
-    long made = count_stop();
+    long made = rbt_count_stop();
     assert_non_null(d);
     assert_true(made > 0);
     double *y = malloc(sizeof(double) * (size_t)m->ny),
@@ -621,18 +559,18 @@ static void expect_no_allocation(rb_model *m, const char *what)
     int r0 = rb_rhs(m, d, 0.0, y, yd);
     long nrhs = 0, nother = 0;
     int bad = 0;
-    count_start();
+    rbt_count_start();
     for (int k = 0; k < 100; k++) {
         for (int i = 0; i < m->ny; i++)
             y[i] = d->y[i] + 1e-3 * (k % 7) * yd[i];
         bad |= rb_rhs(m, d, 1e-3 * k, y, yd);
     }
-    nrhs = count_stop();
+    nrhs = rbt_count_stop();
     rb_energy_t e;
-    count_start();
+    rbt_count_start();
     rb_energy(m, d, &e);
     rb_data_reset(m, d);
-    nother = count_stop();
+    nother = rbt_count_stop();
     print_message("%s: rb_data_make %ld allocations; 100 rb_rhs %ld; rb_energy + reset %ld\n", what,
                   made, nrhs, nother);
     assert_int_equal(r0, 0);

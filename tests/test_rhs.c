@@ -25,33 +25,6 @@
 #include "rb_math.h"
 #include "rb_test_util.h"
 
-static void assert_near_at(double actual, double expected, double tol, const char *what,
-                           const char *file, int line)
-{
-    if (fabs(actual - expected) <= tol) return;
-    print_error("%s = %.17g, expected %.17g +- %.3g (off by %.3g)\n", what, actual, expected, tol,
-                actual - expected);
-    _fail(file, line);
-}
-#define assert_near(actual, expected, tol)                                                         \
-    assert_near_at((actual), (expected), (tol), #actual, __FILE__, __LINE__)
-
-static void assert_below_at(double value, double bound, const char *what, const char *file,
-                            int line)
-{
-    if (value <= bound) return;
-    print_error("%s = %.3g, above its bound %.3g\n", what, value, bound);
-    _fail(file, line);
-}
-#define assert_below(value, bound) assert_below_at((value), (bound), #value, __FILE__, __LINE__)
-
-static double v3_dist(const double *a, const double *b)
-{
-    double d[3];
-    v3_sub(d, a, b);
-    return v3_norm(d);
-}
-
 /* ---- the tumbling body ----------------------------------------------------------------------- */
 
 #define TUMBLE_MASS 2.5
@@ -133,12 +106,12 @@ static void tumble_run(int method, const char *name, double ptol)
         assert_near(sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]), 1.0, 1e-12);
         invariants iv = invariants_of(m, d);
         eT = fmax(eT, fabs(iv.T - i0.T) / i0.T);
-        eH = fmax(eH, v3_dist(iv.H, i0.H) / H0n);
-        eP = fmax(eP, v3_dist(iv.P, i0.P) / P0n);
+        eH = fmax(eH, rbt_dist3(iv.H, i0.H) / H0n);
+        eP = fmax(eP, rbt_dist3(iv.P, i0.P) / P0n);
         double rx[3];
         for (int k = 0; k < 3; k++)
             rx[k] = m->body[0].r0[k] + m->body[0].v0[k] * d->t;
-        er = fmax(er, v3_dist(d->y, rx));
+        er = fmax(er, rbt_dist3(d->y, rx));
     }
     print_message("%s tumbling 10 s: energy %.2e, |dH|/|H| %.2e, |dP|/|P| %.2e, r %.2e m, "
                   "%ld rhs\n",
@@ -180,7 +153,7 @@ static void test_symmetric_top_closed_form(void **state)
             rb_reference_integrate_method(m, d, (double)s, 1e-10, 1e-12, RB_REF_DORMAND_PRINCE), 0);
         double t = d->t, c = cos(W * t), sn = sin(W * t);
         double wx[3] = {w0[0] * c - w0[1] * sn, w0[0] * sn + w0[1] * c, w0[2]};
-        err = fmax(err, v3_dist(d->y + m->nq + 3, wx));
+        err = fmax(err, rbt_dist3(d->y + m->nq + 3, wx));
         /* w'dot3 = (I1 - I2) w1 w2 / I3 is zero up to the rounding of I1 w1 w2 - I2 w2 w1 */
         assert_near(d->y[m->nq + 5], w0[2], 1e-14);
     }
@@ -214,8 +187,8 @@ static void test_free_fall(void **state)
             rx[i] = r0[i] + v0[i] * t + 0.5 * g[i] * t * t;
             vx[i] = v0[i] + g[i] * t;
         }
-        er = fmax(er, v3_dist(d->y, rx));
-        ev = fmax(ev, v3_dist(d->y + m->nq, vx));
+        er = fmax(er, rbt_dist3(d->y, rx));
+        ev = fmax(ev, rbt_dist3(d->y + m->nq, vx));
     }
     print_message("free fall, RK4 2 s: |r - exact| %.2e m, |v - exact| %.2e m/s\n", er, ev);
     assert_near(d->t, 2.0, 1e-12);

@@ -17,22 +17,9 @@
 #include <string.h>
 
 #include "rb_tire.h"
+#include "rb_test_util.h"
 
 #define EPS DBL_EPSILON
-
-static void assert_near_at(double actual, double expected, double tol, const char *what,
-                           const char *file, int line)
-{
-    if (fabs(actual - expected) <= tol) return;
-    print_error("%s = %.17g, expected %.17g +- %.3g (off by %.3g)\n", what, actual, expected, tol,
-                actual - expected);
-    _fail(file, line);
-}
-#define assert_near(actual, expected, tol)                                                         \
-    assert_near_at((actual), (expected), (tol), #actual, __FILE__, __LINE__)
-/* Relative tolerance: |actual - expected| <= rel |expected|. */
-#define assert_rel(actual, expected, rel)                                                          \
-    assert_near_at((actual), (expected), (rel)*fabs(expected), #actual, __FILE__, __LINE__)
 
 #define M_FRONT 19.229
 #define DELTA   0.0175 /* static deflection used below: F_z = 3500 N, close to a front wheel's */

@@ -1,0 +1,72 @@
+/* rb_alloc_count.h: count the heap calls of a test program.
+ *
+ * Defines malloc, calloc, realloc, free, posix_memalign and aligned_alloc for the whole program:
+ * each counts one call while counting is on (free(NULL) does not count) and forwards to glibc's
+ * __libc_* entry points. The shared libraries the program loads (SUNDIALS, ...) bind to them
+ * too. Include it in exactly one translation unit of a test program, the test_*.c that counts
+ * allocations; never in rb_test_util.c, which is linked into every test program.
+ */
+#ifndef RB_ALLOC_COUNT_H
+#define RB_ALLOC_COUNT_H
+
+#ifdef RB_TEST_UTIL_C
+#error "rb_alloc_count.h replaces the allocator: include it from one test_*.c, not rb_test_util.c"
+#endif
+
+#include <errno.h>
+#include <stddef.h>
+
+extern void *__libc_malloc(size_t n);
+extern void *__libc_calloc(size_t n, size_t sz);
+extern void *__libc_realloc(void *p, size_t n);
+extern void __libc_free(void *p);
+extern void *__libc_memalign(size_t align, size_t n);
+
+static long rbt_n_alloc;
+static int rbt_counting;
+
+void *malloc(size_t n)
+{
+    if (rbt_counting) rbt_n_alloc++;
+    return __libc_malloc(n);
+}
+void *calloc(size_t n, size_t sz)
+{
+    if (rbt_counting) rbt_n_alloc++;
+    return __libc_calloc(n, sz);
+}
+void *realloc(void *p, size_t n)
+{
+    if (rbt_counting) rbt_n_alloc++;
+    return __libc_realloc(p, n);
+}
+void free(void *p)
+{
+    if (rbt_counting && p) rbt_n_alloc++;
+    __libc_free(p);
+}
+int posix_memalign(void **p, size_t align, size_t n)
+{
+    if (rbt_counting) rbt_n_alloc++;
+    *p = __libc_memalign(align, n);
+    return *p ? 0 : ENOMEM;
+}
+void *aligned_alloc(size_t align, size_t n)
+{
+    if (rbt_counting) rbt_n_alloc++;
+    return __libc_memalign(align, n);
+}
+
+/* Start counting from zero. */
+static inline void rbt_count_start(void)
+{
+    rbt_n_alloc = 0, rbt_counting = 1;
+}
+/* Stop counting; the number of calls since rbt_count_start. */
+static inline long rbt_count_stop(void)
+{
+    rbt_counting = 0;
+    return rbt_n_alloc;
+}
+
+#endif
