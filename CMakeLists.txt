@@ -52,6 +52,12 @@ target_link_libraries(rtbush_engine PUBLIC PkgConfig::YAML ${SUNDIALS_ARKODE} ${
 # ---- LCM messages (msgs/rtbush/*.lcm -> generated C library rtbush_msgs, optional Java jar) ----
 add_subdirectory(msgs)
 
+# ---- the server's LCM-free core: server/rt (timing monitor, input safety, policies, clock, loop)
+file(GLOB RB_RT_SOURCES CONFIGURE_DEPENDS server/rt/*.c)
+add_library(rtbush_rt STATIC ${RB_RT_SOURCES})
+target_include_directories(rtbush_rt PUBLIC server/rt)
+target_link_libraries(rtbush_rt PUBLIC rtbush_engine)
+
 # ---- programs ---------------------------------------------------------------------------------
 file(GLOB RB_TOOL_SOURCES CONFIGURE_DEPENDS server/tools/*.c)
 foreach(src ${RB_TOOL_SOURCES})
@@ -77,7 +83,7 @@ foreach(src ${RB_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} tests/rb_test_util.c)
   target_include_directories(${name} PRIVATE tests)
-  target_link_libraries(${name} PRIVATE rtbush_engine PkgConfig::CMOCKA)
+  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_engine PkgConfig::CMOCKA)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                        ENVIRONMENT "RB_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600)

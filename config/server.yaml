@@ -1,0 +1,134 @@
+# config/server.yaml: the real-time server's configuration (rtbush-server), an example with
+# every key at its default. Paths are relative to this file. SI units unless a key says
+# otherwise (_s seconds, _hz hertz, _rad radians, _kmh km/h). Every key can be overridden on
+# the command line (rtbush-server --help lists them). The loader is server/load (libcyaml);
+# the numbers feed the LCM-free core in server/rt (rb_timing.h, rb_input.h, rb_policy.h,
+# rb_rtpriv.h), whose headers say what each one does in detail.
+
+server:
+  # Tick rate. The simulated step is 1 / rate_hz and never changes with the wall clock: a late
+  # tick is a late tick, and a skipped tick is simulated time lost, not a longer step.
+  rate_hz: 1000
+  # Integrator substeps per tick: auto (from the stable-step check at start-up) or an integer
+  # >= 1. A configured count whose substep is above the stable step is refused at start-up.
+  substeps: auto
+  # Stages of a stabilized (rkc) integrator table: auto (from the stable-step check) or an
+  # integer >= 2. Ignored by the explicit tables.
+  stages: auto
+  # Loop mode: realtime (absolute deadlines on CLOCK_MONOTONIC, clock_nanosleep TIMER_ABSTIME),
+  # asfast (no sleeping: batch runs and tests) or lockstep (one tick per received driver input:
+  # deterministic driver- and hardware-in-the-loop runs; equal inputs give equal streams).
+  mode: realtime
+  # The scenario run at start and after a reset: vehicle, road, initial speed, settling.
+  scenario: scenarios/lane_change_90.yaml
+  # Model variant: ideal, bushing or compliant ("" = the scenario's, else the vehicle's own).
+  variant: bushing
+  # Initial speed (km/h) at the start and after a reset; omit (or null) to keep the
+  # scenario's own speed.
+  initial_speed_kmh: 90
+  # lockstep: the longest wait for an input before the loop checks SIM_CONTROL again (s).
+  lockstep_wait_s: 0.1
+
+lcm:
+  # LCM provider URL. ttl=0 keeps multicast on this host (tests and the demo also run inside a
+  # private network namespace); raise the ttl only on a trusted simulator network.
+  url: "udpm://239.255.76.67:7667?ttl=0"
+  # Prefix of every channel (DRIVER_INPUT, VEHICLE_STATE, BUSHING_LOADS, TIMING, SIM_CONTROL,
+  # SIM_STATUS), so several servers can share one bus: "CAR1." gives CAR1.VEHICLE_STATE.
+  channel_prefix: "CAR1."
+
+# Publication rate per channel (Hz). A channel publishes every k-th tick, k = round(rate_hz /
+# channel rate), at least 1 (at most the tick rate); 0 never publishes it. SIM_STATUS also goes
+# out at every change of state and last before the server exits.
+publish:
+  VEHICLE_STATE: 1000
+  BUSHING_LOADS: 100
+  TIMING: 10
+  SIM_STATUS: 2
+
+timing:
+  # Work budget per tick as a fraction of the period: a tick whose work (receive, input, step,
+  # publish) takes longer is an overrun.
+  budget_fraction: 0.8
+  # Ticks per window of the TIMING window_* figures (then the window resets); default one
+  # second of ticks.
+  window_ticks: 1000
+  # Histograms: largest value resolved (s; longer ticks land in an overflow bin, their maximum
+  # stays exact) and resolution 2^-sub_bits (6: 1.6 % wide bins).
+  histogram_max_s: 10
+  histogram_sub_bits: 6
+  # Write the JSON timing report here at exit ("" = none; --timing-report FILE.json).
+  report: ""
+
+overrun:
+  # What the loop does about late ticks, and how it answers overruns. A list of:
+  #   warn     count and publish only; every missed tick still runs, back to back
+  #   catchup  run at most catchup_max missed ticks back to back, then skip the rest
+  #   skip     drop missed ticks at once (counted and published)
+  #   degrade  on overruns shed optional work (see below), recover after a quiet period
+  #   fault    stop stepping when the leaky bucket of overruns overflows (see below)
+  # At most one of warn / catchup / skip (default catchup); degrade and fault add to it.
+  # Every late, catch-up and skipped tick is counted on TIMING and reported (warnings).
+  policies: [catchup]
+  # catchup: missed ticks run back to back before the rest are skipped.
+  catchup_max: 3
+  degrade:
+    # Each overrun raises the level (up to max_level): 1 publishes VEHICLE_STATE and
+    # BUSHING_LOADS rate_divisor times less often, 2 also drops BUSHING_LOADS. TIMING and
+    # SIM_STATUS are never shed.
+    max_level: 2
+    rate_divisor: 4
+    # After this long without an overrun the level steps down by one (s).
+    quiet_s: 1.0
+  fault:
+    # Each overrun adds one to the bucket, one leaks out per leak_interval_s; more than
+    # capacity in it puts the server in FAULT (the last good state stays published; reset on
+    # SIM_CONTROL brings it back).
+    capacity: 20
+    leak_interval_s: 0.1
+
+input:
+  # Watchdog: no valid driver input for this long (s) and the throttle ramps to 0 and the brake
+  # to max(watchdog_brake, the driver's last brake) at pedal_ramp_per_s; health = degraded.
+  # Driving resumes when valid inputs return, the pedals ramping to the driver's values.
+  watchdog_timeout_s: 0.2
+  watchdog_brake: 0.3
+  pedal_ramp_per_s: 2.0
+  # Pedals up to this much outside 0..1 are clamped into it; further out is rejected (range).
+  pedal_tolerance: 0.05
+  # Steering-wheel lock (rad; 7.85 = 450 degrees, 28 degrees at the road wheels with the
+  # car's 16:1 ratio) and what happens beyond it: clamp (to the lock) or reject.
+  steer_lock_rad: 7.85
+  steer_lock_mode: clamp
+  # Steering-wheel rate limit (rad/s; 0 = none). The paper's fastest manoeuvre (the 60 km/h
+  # lane change) needs 5.1 rad/s.
+  steer_rate_limit_rad_s: 15
+  # Sender restart: a seq that goes backwards is rejected, unless no input was accepted for
+  # this long (s): then the sender is taken to have restarted and its stream is accepted.
+  restart_gap_s: 0.2
+
+faults:
+  # Numeric faults put the server in FAULT with the cause named on SIM_STATUS. A non-finite
+  # state is always one; these limits add the others.
+  # Largest position-level constraint violation |Phi| (m) of the ideal joints.
+  max_constraint_drift: 0.01
+  # Largest bushing deformation, translation (m) and rotation (rad). The bushing car's worst
+  # (RB3 on the 90 km/h bumps) is 28 mm and 0.14 rad.
+  max_bushing_translation: 0.05
+  max_bushing_rotation: 0.5
+
+realtime:
+  # Optional privileges, each tried on its own; when one is not permitted the server says why
+  # and runs without it.
+  # mlockall (current and future pages with CAP_IPC_LOCK or no memlock limit, else current).
+  lock_memory: true
+  # SCHED_FIFO priority 1..99 (needs CAP_SYS_NICE or an rtprio limit); 0 = normal scheduling.
+  fifo_priority: 80
+  # Pin the loop thread to this CPU; -1 = no affinity.
+  cpu: 1
+
+test:
+  # Slow-tick hook for tests of the overrun policies: "FIRST:EXTRA_US[:EVERY[:COUNT]]" adds
+  # EXTRA_US of busy work to tick FIRST (then every EVERY ticks, COUNT of them in all; 0 = no
+  # limit). "" = off. Never set in production (--slow-tick).
+  slow_tick: ""
