@@ -34,20 +34,16 @@ if(NOT SUNDIALS_MAJOR EQUAL 6)
   message(FATAL_ERROR "rtbush needs the SUNDIALS 6.x API (Debian 12: 6.4.1), found major ${SUNDIALS_MAJOR}")
 endif()
 
-# SuiteSparse LDL: sparse LDL^T of the constraint (KKT) system.
-find_path(LDL_INCLUDE_DIR ldl.h PATH_SUFFIXES suitesparse REQUIRED)
-find_library(LDL_LIBRARY ldl REQUIRED)
-
 find_library(M_LIBRARY m REQUIRED)
 
 # ---- the engine: server/engine (no LCM, no clock) + server/load (YAML) ----------------------
 file(GLOB RB_ENGINE_SOURCES CONFIGURE_DEPENDS server/engine/*.c server/load/*.c server/car/*.c)
 add_library(rtbush_engine STATIC ${RB_ENGINE_SOURCES})
 target_include_directories(rtbush_engine PUBLIC server/engine server/load server/car
-                           ${SUNDIALS_INCLUDE_DIR} ${LDL_INCLUDE_DIR})
+                           ${SUNDIALS_INCLUDE_DIR})
 target_link_libraries(rtbush_engine PUBLIC PkgConfig::YAML ${SUNDIALS_ARKODE} ${SUNDIALS_CVODE}
                       ${SUNDIALS_NVECSERIAL} ${SUNDIALS_DENSE} ${SUNDIALS_SUNMATDENSE}
-                      ${LDL_LIBRARY} ${M_LIBRARY})
+                      ${M_LIBRARY})
 
 # ---- LCM messages (msgs/rtbush/*.lcm -> generated C library rtbush_msgs, optional Java jar) ----
 add_subdirectory(msgs)

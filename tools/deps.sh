@@ -3,8 +3,8 @@
 # Uses sudo when not root. Called by `make deps`, and so by `make demo` and `make test`.
 set -euo pipefail
 PKGS=(cmake make gcc pkg-config
-      liblcm-dev liblcm-bin libsundials-dev libsuitesparse-dev
-      libcyaml-dev libyaml-dev libcmocka-dev gnuplot-nox
+      liblcm-dev liblcm-bin libsundials-dev
+      libyaml-dev libcmocka-dev gnuplot-nox
       liblcm-java libjchart2d-java default-jdk-headless iproute2)
 missing=()
 for p in "${PKGS[@]}"; do

@@ -9,21 +9,31 @@
  * pose). The regularised matrix is quasi-definite, so an LDL^T without pivoting exists in any
  * order; redundant rows (the paper car has 4) then give pivots near -eps_r instead of a
  * failure, and the accelerations stay those of the consistent constraints (lambda picks a
- * minimum-norm-like split of the redundant reactions).
+ * minimum-norm-like split of the redundant reactions). One step of iterative refinement
+ * against E = 0 then removes the regularisation from the result.
+ *
+ * E is needed only where rows depend on others. A model without dependent rows at its initial
+ * pose (the factorisation with E = 0 meets no pivot below 100 eps_r) is solved with E = 0,
+ * exactly and without refinement; should a row become dependent on the way (a singular pose),
+ * that row alone gets its eps_r when its pivot is met, and the solve is refined.
  *
  * Sparsity: bodies and joints form a graph; the elimination order is a greedy minimum degree
  * on that graph with one rule for stability: a joint is eliminated only after one of its
  * bodies (then its pivot block is -eps - D_b M_b^-1 D_b^T, negative definite). On a tree this
- * is leaves first, Baraff's linear-time order; loops add local fill only.
+ * is leaves first, Baraff's linear-time order; loops add local fill only. The order is then
+ * regrouped by height in the elimination tree (same pivots, same fill), which interleaves
+ * independent branches.
  *
  * Factorisation: a block LDL^T over that order, supernodal by construction. The nodes are the
- * bodies (6 x 6 pivots) and the joints (nrow x nrow, nrow <= 6); the fill pattern is the
- * elimination graph, fixed at compile time, so each node keeps the list of later nodes it
- * couples to, one dense block each, and a table of the blocks its eliminations update. The
- * numeric phase is small dense arithmetic without index chasing. Quasi-definiteness fixes the
- * sign of every pivot block (bodies positive, joints negative definite), so each pivot is
- * factored as sign * L L^T by a Cholesky without pivoting: K = Lb S Lb^T, S = diag(+-I).
- * Bodies that touch no ideal joint are no node at all: M^-1 is applied to them directly.
+ * bodies (6 x 6 pivot blocks) and the joints (nrow x nrow, nrow <= 6); the fill pattern is
+ * the elimination graph, fixed at compile time, so each node keeps the list of later nodes it
+ * couples to, one dense block each, and a table of the blocks its elimination updates. Every
+ * block is stored as 6 x 6, column-major, zero past its rows, so that the numeric phase runs
+ * on 6-vectors of fixed length without index chasing. Quasi-definiteness fixes the sign of the
+ * pivots of every block (bodies positive, joints negative), which is checked pivot by pivot
+ * inside each block (no pivoting). The forward substitution of the right-hand side runs node
+ * by node with the factorisation. Bodies that touch no ideal joint are no node at all: M^-1
+ * is applied to them directly.
  */
 #include "rb_internal.h"
 #include "rb_math.h"
@@ -40,6 +50,7 @@ typedef struct kkt_node {
     int id;         /* body or joint index */
     int n;          /* size: 6, or the joint's rows */
     int off;        /* first entry in x = [vdot (nv); lambda (nc)] */
+    int row0;       /* a joint's first row (nc), -1 for a body */
     int blk0, nblk; /* its off-diagonal blocks, by increasing position of their targets */
     int pair0;      /* its pair table: nblk (nblk - 1) / 2 block indices */
 } kkt_node;
@@ -47,27 +58,34 @@ typedef struct kkt_node {
 struct rb_kkt {
     int n, nv, nc;
     int nnode, nblk, nfill, nfree, maxblk;
-    kkt_node *node;  /* (nnode) in elimination order */
-    int *blk_tgt;    /* (nblk): the later node a block couples to; block e of node k is
-                        (n of blk_tgt[e]) x (n of k), column-major with stride BMAX */
-    int *pair_blk;   /* for node k, pairs a > b of its blocks (a outer): the block of node
-                        blk_tgt[b] that couples to blk_tgt[a], updated by X_a X_b^T */
-    int *fill;       /* (nfill): blocks that are zero in K (fill-in) */
-    int *free_body;  /* (nfree): bodies without ideal joints */
-    int *cpl;        /* (2 njoint): block of joint q with its body of side s, -1: none */
-    int *cpl_t;      /* (2 njoint): 1 when that block is the joint's (6 x nrow), 0 the body's
-                        (nrow x 6) */
-    int *row_joint;  /* (nc): joint of each row */
-    double *eps;     /* (nc): regularisation of each row */
+    kkt_node *node; /* (nnode) in elimination order */
+    int *blk_tgt;   /* (nblk): the later node a block couples to; block e of node k is
+                       (n of blk_tgt[e]) x (n of k), column-major with stride BMAX */
+    int *pair_blk;  /* for node k, pairs a > b of its blocks (a outer): the block of node
+                       blk_tgt[b] that couples to blk_tgt[a], updated by X_a X_b^T */
+    int *fill;      /* (nfill): blocks that are zero in K (fill-in) */
+    int *free_body; /* (nfree): bodies without ideal joints */
+    int *cpl;       /* (2 njoint): block of joint q with its body of side s, -1: none */
+    int *cpl_t;     /* (2 njoint): 1 when that block is the joint's (6 x nrow), 0 the body's
+                       (nrow x 6) */
+    int nideal;
+    int *ideal;     /* (nideal): the joints with rows (ideal joints), in joint order */
+    int *row_joint; /* (nc): joint of each row */
+    double *eps;    /* (nc): regularisation of each row */
+    double *tiny;   /* (nc): a pivot of a row below this (in magnitude) is a dependent row */
+    int regularize; /* 1: E on every row (models with redundant rows); 0: E = 0, and only a
+                       row found dependent during the factorisation gets its eps_r */
+    int perturbed;  /* (workspace) the last factorisation regularised some row */
     /* numeric workspace (only in the copy owned by rb_data) */
-    double *diag;    /* (36 nnode): pivot blocks P (lower triangle), then P^-1 */
-    double *tmp;     /* (36 max nblk): the U blocks of the node being eliminated */
-    double *blk;     /* (36 nblk): off-diagonal blocks of K, then of Lb */
-    double *Jw;      /* (9 nbody): world inertia A J' A^T as factored */
-    double *x, *b;   /* (n): solution, right-hand side kept for refinement */
-    double *res;     /* (n): residual */
-    double *y;       /* (6 nnode): the solve's vector in node order, zero padded */
-    rb_row *rows;    /* (nc) */
+    double *diag;  /* (36 nnode): pivot blocks P (lower triangle), then L of P = L D L^T */
+    double *dinv;  /* (6 nnode): 1 / D of each pivot block */
+    double *tmp;   /* (36 max nblk): the Y blocks of the node being eliminated */
+    double *blk;   /* (36 nblk): off-diagonal blocks of K, then of Lb */
+    double *Jw;    /* (9 nbody): world inertia A J' A^T as factored */
+    double *x, *b; /* (n): solution, right-hand side kept for refinement */
+    double *res;   /* (n): residual */
+    double *y;     /* (6 nnode): the solve's vector in node order, zero padded */
+    rb_row *rows;  /* (nc) */
 };
 
 /* ---- pattern and ordering (compile time) ------------------------------------------------- */
@@ -85,8 +103,8 @@ static int block_order(int nb, int nj, const int *jb, const int *wgt, int *order
         free(adj), free(done);
         return -1;
     }
-#define ADJ(a, b) (adj[(size_t)(a) * W + (b) / 64] >> ((b) % 64) & 1u)
-#define SET(a, b) (adj[(size_t)(a) * W + (b) / 64] |= (uint64_t)1 << ((b) % 64))
+#define ADJ(a, b) (adj[(size_t)(a)*W + (b) / 64] >> ((b) % 64) & 1u)
+#define SET(a, b) (adj[(size_t)(a)*W + (b) / 64] |= (uint64_t)1 << ((b) % 64))
     for (int c = 0; c < nj; c++)
         for (int s = 0; s < 2; s++) {
             int b = jb[2 * c + s];
@@ -128,12 +146,42 @@ static int block_order(int nb, int nj, const int *jb, const int *wgt, int *order
     return 0;
 }
 
+/* Reorder an elimination order by height in its elimination tree (leaves first, stable): the
+ * same fill and the same pivots, but independent branches (the corners of a car) interleave,
+ * so that their dependency chains overlap in the processor. A node's later neighbours are its
+ * ancestors, hence higher: the order stays valid, a joint still after one of its bodies.
+ * pos: workspace (N). */
+static void level_schedule(int N, int *order, const int *nbr, const int *nnbr, int *pos)
+{
+    int *h = calloc((size_t)N + 1, sizeof(int)), *tmp = malloc(sizeof(int) * ((size_t)N + 1));
+    if (!h || !tmp) { /* keep the order as it is */
+        free(h), free(tmp);
+        return;
+    }
+    for (int s = 0; s < N; s++)
+        pos[order[s]] = s;
+    for (int s = 0; s < N; s++) { /* the parent: the first of the later neighbours */
+        int v = order[s], par = -1;
+        for (int a = 0; a < nnbr[v]; a++) {
+            int u = nbr[(size_t)v * N + a];
+            if (par < 0 || pos[u] < pos[par]) par = u;
+        }
+        if (par >= 0 && h[par] < h[v] + 1) h[par] = h[v] + 1;
+    }
+    int nt = 0;
+    for (int lev = 0; nt < N; lev++)
+        for (int s = 0; s < N; s++)
+            if (h[order[s]] == lev) tmp[nt++] = order[s];
+    memcpy(order, tmp, sizeof(int) * (size_t)N);
+    free(h), free(tmp);
+}
+
 void rb_kkt_free(rb_kkt *k)
 {
     if (!k) return;
     free(k->node), free(k->blk_tgt), free(k->pair_blk), free(k->fill), free(k->free_body);
-    free(k->cpl), free(k->cpl_t), free(k->row_joint), free(k->eps);
-    free(k->diag), free(k->tmp), free(k->blk), free(k->Jw), free(k->x), free(k->b);
+    free(k->cpl), free(k->cpl_t), free(k->ideal), free(k->row_joint), free(k->eps), free(k->tiny);
+    free(k->diag), free(k->tmp), free(k->dinv), free(k->blk), free(k->Jw), free(k->x), free(k->b);
     free(k->res), free(k->y), free(k->rows);
     free(k);
 }
@@ -160,7 +208,7 @@ rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err)
         if (m->joint[q].model == RB_IDEAL) nj++;
     size_t N = (size_t)(nb + nj);
     int *jb = malloc(sizeof(int) * 2 * (size_t)(nj + 1));
-    int *jidx = malloc(sizeof(int) * (size_t)(nj + 1));
+    int *jidx = k->ideal = malloc(sizeof(int) * (size_t)(nj + 1));
     int *wgt = malloc(sizeof(int) * (N + 1));
     int *order = malloc(sizeof(int) * (N + 1));
     int *nbr = malloc(sizeof(int) * (N * N + 1));
@@ -169,12 +217,14 @@ rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err)
     int *used = calloc(N + 1, sizeof(int));    /* per body: ideal joints on it */
     k->row_joint = malloc(sizeof(int) * (size_t)(nc + 1));
     k->eps = calloc((size_t)nc + 1, sizeof(double));
+    k->tiny = calloc((size_t)nc + 1, sizeof(double));
+    k->regularize = 1;
     k->node = calloc(N + 1, sizeof *k->node);
     k->free_body = malloc(sizeof(int) * (size_t)(nb + 1));
     k->cpl = malloc(sizeof(int) * 2 * (size_t)(m->njoint + 1));
     k->cpl_t = malloc(sizeof(int) * 2 * (size_t)(m->njoint + 1));
     if (!jb || !jidx || !wgt || !order || !nbr || !nnbr || !npos || !used || !k->row_joint ||
-        !k->eps || !k->node || !k->free_body || !k->cpl || !k->cpl_t)
+        !k->eps || !k->tiny || !k->node || !k->free_body || !k->cpl || !k->cpl_t)
         goto oom;
     nj = 0;
     for (int q = 0; q < m->njoint; q++) {
@@ -184,13 +234,16 @@ rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err)
         RB_ASSERT(j->nrow >= 1 && j->nrow <= BMAX);
         jb[2 * nj] = j->bi, jb[2 * nj + 1] = j->bj, jidx[nj] = q;
         wgt[nb + nj] = j->nrow;
-        for (int r = 0; r < j->nrow; r++) k->row_joint[j->row0 + r] = q;
+        for (int r = 0; r < j->nrow; r++)
+            k->row_joint[j->row0 + r] = q;
         if (j->bi >= 0) used[j->bi]++;
         if (j->bj >= 0) used[j->bj]++;
         nj++;
     }
-    for (int b = 0; b < nb; b++) wgt[b] = 6;
+    for (int b = 0; b < nb; b++)
+        wgt[b] = 6;
     if (block_order(nb, nj, jb, wgt, order, nbr, nnbr)) goto oom;
+    level_schedule((int)N, order, nbr, nnbr, npos);
 
     /* nodes in elimination order; free bodies (no neighbours ever) are left out */
     int nn = 0, nblk = 0;
@@ -204,11 +257,11 @@ rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err)
         kkt_node *nd = &k->node[nn];
         npos[v] = nn++;
         if (v < nb) {
-            nd->kind = NODE_BODY, nd->id = v, nd->n = 6, nd->off = 6 * v;
+            nd->kind = NODE_BODY, nd->id = v, nd->n = 6, nd->off = 6 * v, nd->row0 = -1;
         } else {
             const rb_joint *j = &m->joint[jidx[v - nb]];
             nd->kind = NODE_JOINT, nd->id = jidx[v - nb], nd->n = j->nrow;
-            nd->off = nv + j->row0;
+            nd->off = nv + j->row0, nd->row0 = j->row0;
         }
         nd->blk0 = nblk;
         nd->nblk = nnbr[v];
@@ -233,7 +286,8 @@ rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err)
         for (int a = 0; a < nd->nblk; a++) {
             int x = npos[nbr[(size_t)v * N + a]], p = a;
             RB_ASSERT(x > npos[v]);
-            while (p > 0 && t[p - 1] > x) t[p] = t[p - 1], p--;
+            while (p > 0 && t[p - 1] > x)
+                t[p] = t[p - 1], p--;
             t[p] = x;
         }
     }
@@ -269,10 +323,11 @@ rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err)
     for (int e = 0; e < nblk; e++)
         if (!orig[e]) k->fill[k->nfill++] = e;
     free(orig);
-    free(jb), free(jidx), free(wgt), free(order), free(nbr), free(nnbr), free(npos), free(used);
+    free(jb), free(wgt), free(order), free(nbr), free(nnbr), free(npos), free(used);
+    k->nideal = nj;
     return k;
 oom:
-    free(jb), free(jidx), free(wgt), free(order), free(nbr), free(nnbr), free(npos), free(used);
+    free(jb), free(wgt), free(order), free(nbr), free(nnbr), free(npos), free(used);
     rb_kkt_free(k);
     rb_error_set(err, m->source, 0, 0, "out of memory building the constraint solver");
     return NULL;
@@ -288,6 +343,7 @@ rb_kkt *rb_kkt_work_make(const rb_model *m)
     w->n = n, w->nv = s->nv, w->nc = s->nc;
     w->diag = calloc((size_t)BSZ * (size_t)s->nnode + 1, sizeof(double));
     w->tmp = calloc((size_t)BSZ * (size_t)s->maxblk + 1, sizeof(double));
+    w->dinv = calloc((size_t)BMAX * (size_t)s->nnode + 1, sizeof(double));
     w->blk = calloc((size_t)BSZ * (size_t)s->nblk + 1, sizeof(double));
     w->Jw = calloc(9 * (size_t)m->nbody + 1, sizeof(double));
     w->x = calloc((size_t)n, sizeof(double));
@@ -295,14 +351,18 @@ rb_kkt *rb_kkt_work_make(const rb_model *m)
     w->res = calloc((size_t)n, sizeof(double));
     w->y = calloc((size_t)BMAX * (size_t)s->nnode + 1, sizeof(double));
     w->rows = calloc((size_t)s->nc + 1, sizeof(rb_row));
-    if (!w->y || !w->diag || !w->tmp || !w->blk || !w->Jw || !w->x || !w->b || !w->res || !w->rows) {
+    if (!w->y || !w->diag || !w->tmp || !w->dinv || !w->blk || !w->Jw || !w->x || !w->b ||
+        !w->res || !w->rows) {
         rb_kkt_free(w);
         return NULL;
     }
     return w;
 }
 
-rb_row *rb_kkt_rows(rb_data *d) { return d->kkt_work->rows; }
+rb_row *rb_kkt_rows(rb_data *d)
+{
+    return d->kkt_work->rows;
+}
 
 /* ---- numeric (every rhs) ---------------------------------------------------------------- */
 
@@ -323,8 +383,8 @@ static void to_world(const rb_data *d, int b, const double *J, double *Jw)
     m3_mul(T, A, J);
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
-            Jw[3 * i + j] = T[3 * i] * A[3 * j] + T[3 * i + 1] * A[3 * j + 1] +
-                            T[3 * i + 2] * A[3 * j + 2];
+            Jw[3 * i + j] =
+                T[3 * i] * A[3 * j] + T[3 * i + 1] * A[3 * j + 1] + T[3 * i + 2] * A[3 * j + 2];
 }
 
 /* K into the blocks: M and -E on the diagonal, D in the coupling blocks, zero fill. Blocks
@@ -332,231 +392,323 @@ static void to_world(const rb_data *d, int b, const double *J, double *Jw)
  * every column is a 6-vector and the kernels below run on fixed lengths. */
 static void kkt_assemble(const rb_model *m, const rb_kkt *s, rb_kkt *w)
 {
-    for (int e = 0; e < s->nfill; e++) memset(w->blk + BSZ * s->fill[e], 0, sizeof(double) * BSZ);
+    for (int e = 0; e < s->nfill; e++) { /* plain stores (a memset compiles to rep stos) */
+        double *B = w->blk + BSZ * s->fill[e];
+        for (int i = 0; i < BSZ; i += 2)
+            B[i] = B[i + 1] = 0.0;
+    }
     for (int k = 0; k < s->nnode; k++) {
         const kkt_node *nd = &s->node[k];
-        double *P = w->diag + BSZ * k;
+        double *P = w->diag + BSZ * k; /* the factor reads the lower triangle only */
         if (nd->kind == NODE_BODY) {
             const double *J = w->Jw + 9 * nd->id, mass = m->body[nd->id].mass;
-            memset(P, 0, sizeof(double) * BSZ);
-            for (int i = 0; i < 3; i++) {
-                P[(BMAX + 1) * i] = mass;
-                for (int j = 0; j < 3; j++) P[BMAX * (3 + j) + 3 + i] = J[3 * i + j];
+            for (int c = 0; c < 3; c++) {
+                double *Pc = P + BMAX * c, *Pr = P + BMAX * (3 + c);
+                Pc[0] = Pc[1] = Pc[2] = Pc[3] = Pc[4] = Pc[5] = 0.0;
+                Pc[c] = mass;
+                Pr[0] = Pr[1] = Pr[2] = 0.0;
+                Pr[3] = J[c], Pr[4] = J[3 + c], Pr[5] = J[6 + c];
             }
             continue;
         }
         const rb_joint *j = &m->joint[nd->id];
         const rb_row *row = w->rows + j->row0;
-        memset(P, 0, sizeof(double) * BMAX * (size_t)nd->n);
-        for (int r = 0; r < nd->n; r++) P[(BMAX + 1) * r] = -s->eps[j->row0 + r];
+        const int n = nd->n;
+        for (int c = 0; c < n; c++) {
+            double *Pc = P + BMAX * c;
+            Pc[0] = Pc[1] = Pc[2] = Pc[3] = Pc[4] = Pc[5] = 0.0;
+            Pc[c] = s->regularize ? -s->eps[j->row0 + c] : 0.0;
+        }
         for (int side = 0; side < 2; side++) {
             int e = s->cpl[2 * nd->id + side];
             if (e < 0) continue;
             double *B = w->blk + BSZ * e;
             if (s->cpl_t[2 * nd->id + side]) { /* the joint's block: 6 x nrow, D^T */
-                for (int r = 0; r < nd->n; r++)
-                    memcpy(B + BMAX * r, row[r].J + 6 * side, 6 * sizeof(double));
-            } else { /* the body's block: nrow x 6, D */
-                for (int c = 0; c < 6; c++)
-                    for (int r = 0; r < BMAX; r++)
-                        B[BMAX * c + r] = r < nd->n ? row[r].J[6 * side + c] : 0.0;
+                for (int r = 0; r < n; r++) {
+                    const double *J = row[r].J + 6 * side;
+                    double *Br = B + BMAX * r;
+                    Br[0] = J[0], Br[1] = J[1], Br[2] = J[2], Br[3] = J[3], Br[4] = J[4],
+                    Br[5] = J[5];
+                }
+            } else { /* the body's block: nrow x 6, D, zero rows past nrow */
+                for (int c = 0; c < 6; c++) {
+                    double *Bc = B + BMAX * c;
+                    Bc[0] = Bc[1] = Bc[2] = Bc[3] = Bc[4] = Bc[5] = 0.0;
+                }
+                for (int r = 0; r < n; r++) {
+                    const double *J = row[r].J + 6 * side;
+                    for (int c = 0; c < 6; c++)
+                        B[BMAX * c + r] = J[c];
+                }
             }
         }
     }
 }
 
-/* y -= a x on the 6-vectors of the blocks */
-static inline void axpy6(double *restrict y, double a, const double *restrict x)
+/* y -= a x on the 6-vectors of the blocks (columns, zero past the block's rows) */
+static inline __attribute__((always_inline)) void axpy6(double *restrict y, double a,
+                                                        const double *restrict x)
 {
-    for (int i = 0; i < BMAX; i++) y[i] -= a * x[i];
+#pragma GCC unroll 6
+    for (int i = 0; i < BMAX; i++)
+        y[i] -= a * x[i];
 }
 
-/* Q = S^-1 for a symmetric positive definite S of order m <= 3 (adjugate; lower triangle of
- * S read, Q full). Column-major, strides ls and lq. Returns -1 when det S <= 0. */
-static inline __attribute__((always_inline)) int inv_small(const double *S, int ls, double *Q,
-                                                            int lq, const int m)
+/* Columns j0, j0 + 1 of a symmetric block: T -= Y U^T on rows j0..5 (the lower part). */
+static inline __attribute__((always_inline)) void
+syrk_pair(double *T, const double *Y, const double *U, const int j0, const int n)
 {
-    if (m == 1) {
-        if (S[0] <= 0.0) return -1;
-        Q[0] = 1.0 / S[0];
-    } else if (m == 2) {
-        double a = S[0], b = S[1], d = S[ls + 1], det = a * d - b * b;
-        if (det <= 0.0) return -1;
-        double r = 1.0 / det;
-        Q[0] = d * r, Q[1] = Q[lq] = -b * r, Q[lq + 1] = a * r;
-    } else {
-        double a = S[0], b = S[1], c = S[2], d = S[ls + 1], e = S[ls + 2], f = S[2 * ls + 2];
-        double c00 = d * f - e * e, c01 = c * e - b * f, c02 = b * e - c * d;
-        double c11 = a * f - c * c, c12 = b * c - a * e, c22 = a * d - b * b;
-        double det = a * c00 + b * c01 + c * c02;
-        if (det <= 0.0) return -1;
-        double r = 1.0 / det;
-        Q[0] = c00 * r, Q[1] = Q[lq] = c01 * r, Q[2] = Q[2 * lq] = c02 * r;
-        Q[lq + 1] = c11 * r, Q[lq + 2] = Q[2 * lq + 1] = c12 * r, Q[2 * lq + 2] = c22 * r;
+    double t0[BMAX], t1[BMAX];
+#pragma GCC unroll 6
+    for (int i = j0; i < BMAX; i++) {
+        t0[i] = T[BMAX * j0 + i];
+        t1[i] = T[BMAX * (j0 + 1) + i];
+    }
+#pragma GCC unroll 6
+    for (int p = 0; p < n; p++) {
+        const double a = Y[BMAX * p + j0], b = Y[BMAX * p + j0 + 1], *u = U + BMAX * p;
+#pragma GCC unroll 6
+        for (int i = j0; i < BMAX; i++) {
+            t0[i] -= a * u[i];
+            t1[i] -= b * u[i];
+        }
+    }
+#pragma GCC unroll 6
+    for (int i = j0; i < BMAX; i++) {
+        T[BMAX * j0 + i] = t0[i];
+        T[BMAX * (j0 + 1) + i] = t1[i];
+    }
+}
+
+/* Elimination of one node of size n. The inner loops run on 6-vectors of fixed length; the
+ * loops over n stay loops: specialising them for each n makes the code five times larger and
+ * slower (the factorisation of the car no longer fits the instruction cache). The pivot
+ * block P = L D L^T (L unit lower in place of P, 1/D into dinv); D has the sign of the node
+ * (positive for a body, negative for a joint: quasi-definiteness), checked pivot by pivot. Its
+ * blocks K_tk become U_t = K_tk L^-T D^-1, the off-diagonal blocks of the unit lower factor, and
+ * the later blocks get the Schur update K_ab -= U_a D U_b^T. The solve uses L and D by
+ * substitution, not an explicit inverse: with the tiny pivots of redundant rows an inverse would
+ * spread their rounding over every entry. A pivot of the wrong sign fails the factorisation (a NaN
+ * passes, and shows up in the result). */
+typedef struct elim {
+    const kkt_node *nd;
+    double sg; /* sign of the pivots */
+    double *L, *ri, *U0, *Y0;
+    double C[BSZ], r[BMAX]; /* C = L D by columns (rows below the diagonal), 1/D */
+} elim;
+
+static inline __attribute__((always_inline)) void elim_begin(const rb_kkt *s, rb_kkt *w, int k,
+                                                             double *Y0, elim *e)
+{
+    e->nd = &s->node[k];
+    e->sg = e->nd->kind == NODE_BODY ? 1.0 : -1.0;
+    e->L = w->diag + BSZ * k, e->ri = w->dinv + BMAX * k;
+    e->U0 = w->blk + BSZ * e->nd->blk0, e->Y0 = Y0;
+}
+
+/* Column j of C (above the diagonal: junk), then column j of each Y = K L^-T (into tmp) and
+ * U = Y D^-1 (in place of K): the substitution trails the factorisation instead of waiting
+ * for it. The pivot is summed apart, in the order that puts a single multiply between one
+ * reciprocal and the next pivot: the chain of divisions is the critical path. */
+static inline __attribute__((always_inline)) int elim_col(const rb_kkt *s, rb_kkt *w, elim *e,
+                                                          const int j)
+{
+    const kkt_node *nd = e->nd;
+    double *C = e->C, *r = e->r, *L = e->L;
+    double dj = L[(BMAX + 1) * j];
+#pragma GCC unroll 6
+    for (int p = 0; p < j; p++)
+        dj -= (C[BMAX * p + j] * C[BMAX * p + j]) * r[p];
+    if (!s->regularize && nd->row0 >= 0 && !(-dj > s->tiny[nd->row0 + j]) && !isnan(dj)) {
+        dj -= s->eps[nd->row0 + j]; /* a dependent row: regularise it alone */
+        w->perturbed = 1;
+    }
+    if (!(e->sg * dj > 0.0) && !isnan(dj)) return -1;
+    r[j] = 1.0 / dj;
+    double v[BMAX];
+#pragma GCC unroll 6
+    for (int i = 0; i < BMAX; i++)
+        v[i] = L[BMAX * j + i];
+#pragma GCC unroll 6
+    for (int p = 0; p < j; p++)
+        axpy6(v, C[BMAX * p + j] * r[p], C + BMAX * p);
+    v[j] = dj;
+#pragma GCC unroll 6
+    for (int i = 0; i < BMAX; i++) {
+        C[BMAX * j + i] = v[i];
+        L[BMAX * j + i] = v[i] * r[j];
+    }
+    e->ri[j] = r[j];
+    for (int a = 0; a < nd->nblk; a++) {
+        double *U = e->U0 + BSZ * a, *Y = e->Y0 + BSZ * a, y[BMAX];
+#pragma GCC unroll 6
+        for (int i = 0; i < BMAX; i++)
+            y[i] = U[BMAX * j + i];
+#pragma GCC unroll 6
+        for (int p = 0; p < j; p++)
+            axpy6(y, C[BMAX * p + j] * r[p], Y + BMAX * p);
+#pragma GCC unroll 6
+        for (int i = 0; i < BMAX; i++) {
+            Y[BMAX * j + i] = y[i];
+            U[BMAX * j + i] = y[i] * r[j];
+        }
     }
     return 0;
 }
 
-/* Q = S^-1 for a symmetric positive definite S of order n <= 6 (lower triangle read, Q full,
- * both column-major with stride BMAX): by the Schur complement of the leading 3 x 3 when
- * n > 3, so that the critical path holds two small adjugates instead of n square roots. */
-static inline __attribute__((always_inline)) int inv_spd(const double *S, double *Q, const int n)
+/* The Schur updates of the later blocks. */
+static inline __attribute__((always_inline)) void elim_end(const rb_kkt *s, rb_kkt *w, elim *e,
+                                                           const int n)
 {
-    if (n <= 3) return inv_small(S, BMAX, Q, BMAX, n);
-    const int m = n - 3;
-    double Ai[9], W[9], Sc[9], Si[9];
-    if (inv_small(S, BMAX, Ai, 3, 3)) return -1;
-    for (int j = 0; j < m; j++) /* W = A^-1 B, B = S[0:3, 3:n] = S[3:n, 0:3]^T */
-        for (int i = 0; i < 3; i++)
-            W[3 * j + i] = Ai[i] * S[3 + j] + Ai[3 + i] * S[BMAX + 3 + j] +
-                           Ai[6 + i] * S[2 * BMAX + 3 + j];
-    for (int j = 0; j < m; j++) /* Sc = C - B^T W */
-        for (int i = j; i < m; i++)
-            Sc[3 * j + i] = S[BMAX * (3 + j) + 3 + i] -
-                            (S[3 + i] * W[3 * j] + S[BMAX + 3 + i] * W[3 * j + 1] +
-                             S[2 * BMAX + 3 + i] * W[3 * j + 2]);
-    if (inv_small(Sc, 3, Si, 3, m)) return -1;
-    for (int j = 0; j < m; j++) { /* Q22 = Si, Q12 = -W Si */
-        for (int i = 0; i < m; i++) Q[BMAX * (3 + j) + 3 + i] = Si[3 * j + i];
-        for (int i = 0; i < 3; i++) {
-            double v = 0.0;
-            for (int p = 0; p < m; p++) v += W[3 * p + i] * Si[3 * j + p];
-            Q[BMAX * (3 + j) + i] = Q[BMAX * i + 3 + j] = -v;
-        }
-    }
-    for (int j = 0; j < 3; j++) /* Q11 = A^-1 - Q12 W^T */
-        for (int i = 0; i < 3; i++) {
-            double v = Ai[3 * j + i];
-            for (int p = 0; p < m; p++) v -= Q[BMAX * (3 + p) + i] * W[3 * p + j];
-            Q[BMAX * j + i] = v;
-        }
-    return 0;
-}
-
-/* Eliminate node k of size n (inlined for each n, so that every loop has a fixed length):
- * its pivot P is replaced by P^-1, its blocks K_tk by U_t = K_tk P^-1 (the blocks of the unit
- * lower factor), and the later blocks get K_ab -= U_a K_bk^T. P is definite of known sign
- * (positive for a body, negative for a joint); returns -1 when it is not (a NaN passes, and
- * shows up in the result). */
-static inline __attribute__((always_inline)) int eliminate_n(const rb_kkt *s, rb_kkt *w, int k,
-                                                              const int n)
-{
-    const kkt_node *nd = &s->node[k];
-    const int nb = nd->nblk;
-    const double sg = nd->kind == NODE_BODY ? 1.0 : -1.0;
-    double *P = w->diag + BSZ * k, S[BSZ];
-    for (int j = 0; j < n; j++)
-        for (int i = j; i < n; i++) S[BMAX * j + i] = sg * P[BMAX * j + i];
-    if (inv_spd(S, P, n)) return -1;
-    for (int j = 0; j < n; j++)
-        for (int i = 0; i < n; i++) P[BMAX * j + i] *= sg;
-    double *K0 = w->blk + BSZ * nd->blk0, *U0 = w->tmp;
-    for (int a = 0; a < nb; a++) { /* U_a = K_a P^-1, column by column */
-        const double *K = K0 + BSZ * a;
-        double *U = U0 + BSZ * a;
-        for (int c = 0; c < n; c++) {
-            double u[BMAX] = {0};
-            for (int p = 0; p < n; p++) axpy6(u, -P[BMAX * c + p], K + BMAX * p);
-            memcpy(U + BMAX * c, u, sizeof u);
-        }
-    }
+    const kkt_node *nd = e->nd;
     const int *pr = s->pair_blk + nd->pair0;
-    for (int a = 0; a < nb; a++) {
+    for (int a = 0; a < nd->nblk; a++) {
         const int ta = s->blk_tgt[nd->blk0 + a], na = s->node[ta].n;
-        const double *Ua = U0 + BSZ * a, *Ka = K0 + BSZ * a;
+        const double *Ua = e->U0 + BSZ * a, *Ya = e->Y0 + BSZ * a;
         double *T = w->diag + BSZ * ta;
-        for (int j = 0; j < na; j++) {
-            double t[BMAX];
-            memcpy(t, T + BMAX * j, sizeof t);
-            for (int p = 0; p < n; p++) axpy6(t, Ka[BMAX * p + j], Ua + BMAX * p);
-            memcpy(T + BMAX * j, t, sizeof t);
-        }
+        syrk_pair(T, Ya, Ua, 0, n);
+        if (na > 2) syrk_pair(T, Ya, Ua, 2, n);
+        if (na > 4) syrk_pair(T, Ya, Ua, 4, n);
         for (int b = 0; b < a; b++) {
-            const int tb = s->blk_tgt[nd->blk0 + b], nbb = s->node[tb].n;
-            const double *Kb = K0 + BSZ * b;
+            const int nbb = s->node[s->blk_tgt[nd->blk0 + b]].n;
+            const double *Yb = e->Y0 + BSZ * b;
             T = w->blk + BSZ * *pr++;
             for (int j = 0; j < nbb; j++) {
                 double t[BMAX];
                 memcpy(t, T + BMAX * j, sizeof t);
-                for (int p = 0; p < n; p++) axpy6(t, Kb[BMAX * p + j], Ua + BMAX * p);
+#pragma GCC unroll 6
+                for (int p = 0; p < n; p++)
+                    axpy6(t, Yb[BMAX * p + j], Ua + BMAX * p);
                 memcpy(T + BMAX * j, t, sizeof t);
             }
         }
     }
-    memcpy(K0, U0, sizeof(double) * BSZ * (size_t)nb);
+}
+
+static inline __attribute__((always_inline)) int eliminate_n(const rb_kkt *s, rb_kkt *w, int k,
+                                                             const int n)
+{
+    elim e;
+    elim_begin(s, w, k, w->tmp, &e);
+#pragma GCC unroll 6
+    for (int j = 0; j < n; j++)
+        if (elim_col(s, w, &e, j)) return -1;
+    elim_end(s, w, &e, n);
     return 0;
 }
 
-static int eliminate(const rb_kkt *s, rb_kkt *w, int k)
+/* Forward step of node k (size n) on the padded vector y: z = L^-1 y_k, y_t -= U_t z,
+ * y_k = D^-1 z. */
+static inline __attribute__((always_inline)) void forward_n(const rb_kkt *s, const rb_kkt *w, int k,
+                                                            double *y, const int n)
 {
-    switch (s->node[k].n) {
-    case 1: return eliminate_n(s, w, k, 1);
-    case 2: return eliminate_n(s, w, k, 2);
-    case 3: return eliminate_n(s, w, k, 3);
-    case 4: return eliminate_n(s, w, k, 4);
-    case 5: return eliminate_n(s, w, k, 5);
-    default: return eliminate_n(s, w, k, 6);
+    const kkt_node *nd = &s->node[k];
+    const double *L = w->diag + BSZ * k, *r = w->dinv + BMAX * k;
+    double *yk = y + BMAX * k, z[BMAX] = {0};
+#pragma GCC unroll 6
+    for (int c = 0; c < n; c++) {
+        double v = yk[c];
+#pragma GCC unroll 6
+        for (int p = 0; p < c; p++)
+            v -= L[BMAX * p + c] * z[p];
+        z[c] = v;
     }
+    const double *U = w->blk + BSZ * nd->blk0;
+    for (int a = 0; a < nd->nblk; a++, U += BSZ) {
+        double *yt = y + BMAX * s->blk_tgt[nd->blk0 + a], t[BMAX];
+        memcpy(t, yt, sizeof t);
+#pragma GCC unroll 6
+        for (int c = 0; c < n; c++)
+            axpy6(t, z[c], U + BMAX * c);
+        memcpy(yt, t, sizeof t);
+    }
+#pragma GCC unroll 6
+    for (int c = 0; c < n; c++)
+        yk[c] = z[c] * r[c];
 }
 
-int rb_kkt_factor(const rb_model *m, rb_data *d, double t)
+/* Backward step: z = y_k - U_t^T x_t, x_k = L^-T z. */
+static inline __attribute__((always_inline)) void backward_n(const rb_kkt *s, const rb_kkt *w,
+                                                             int k, double *y, const int n)
+{
+    const kkt_node *nd = &s->node[k];
+    const double *L = w->diag + BSZ * k;
+    double *yk = y + BMAX * k, z[BMAX];
+#pragma GCC unroll 6
+    for (int c = 0; c < n; c++)
+        z[c] = yk[c];
+    const double *U = w->blk + BSZ * nd->blk0;
+    for (int a = 0; a < nd->nblk; a++, U += BSZ) {
+        const double *xt = y + BMAX * s->blk_tgt[nd->blk0 + a];
+#pragma GCC unroll 6
+        for (int c = 0; c < n; c++) {
+            double v = 0.0;
+#pragma GCC unroll 6
+            for (int i = 0; i < BMAX; i++)
+                v += U[BMAX * c + i] * xt[i];
+            z[c] -= v;
+        }
+    }
+#pragma GCC unroll 6
+    for (int c = n - 1; c >= 0; c--) {
+        double v = z[c];
+#pragma GCC unroll 6
+        for (int p = c + 1; p < n; p++)
+            v -= L[BMAX * c + p] * z[p];
+        z[c] = v;
+    }
+#pragma GCC unroll 6
+    for (int c = 0; c < n; c++)
+        yk[c] = z[c];
+}
+
+/* Eliminate node k, and when y is given, take the forward step of the solve on it at once:
+ * its short dependency chain hides behind the factorisation's. */
+static int eliminate(const rb_kkt *s, rb_kkt *w, int k, double *y)
+{
+    const int n = s->node[k].n < BMAX ? s->node[k].n : BMAX; /* (always): tells the compiler */
+    if (eliminate_n(s, w, k, n)) return -1;
+    if (y) forward_n(s, w, k, y, n);
+    return 0;
+}
+
+/* K (rows and world inertias from kkt_prepare), then its factorisation, with the forward step
+ * on y if given. */
+static int kkt_factor(const rb_model *m, rb_data *d, double *y)
 {
     const rb_kkt *s = m->kkt;
     rb_kkt *w = d->kkt_work;
-    eval_rows(m, d, t);
-    for (int b = 0; b < m->nbody; b++) to_world(d, b, m->body[b].inertia, w->Jw + 9 * b);
     kkt_assemble(m, s, w);
+    w->perturbed = 0;
     for (int k = 0; k < s->nnode; k++)
-        if (eliminate(s, w, k)) {
+        if (eliminate(s, w, k, y)) {
             d->warning[RB_WARN_SOLVE]++;
             return -1;
         }
     return 0;
 }
 
-/* Forward step of node k (size n) on the padded vector y: y_t -= U_t y_k, then y_k = P^-1 y_k. */
-static inline __attribute__((always_inline)) void forward_n(const rb_kkt *s, const rb_kkt *w,
-                                                             int k, double *y, const int n)
+/* The rows of every ideal joint and the world inertias at the kinematics in d. */
+static void kkt_prepare(const rb_model *m, rb_data *d, double t)
 {
-    const kkt_node *nd = &s->node[k];
-    const double *Pi = w->diag + BSZ * k;
-    double *z = y + BMAX * k, zk[BMAX], x[BMAX] = {0};
-    memcpy(zk, z, sizeof zk);
-    const double *U = w->blk + BSZ * nd->blk0;
-    for (int a = 0; a < nd->nblk; a++, U += BSZ) {
-        double *yt = y + BMAX * s->blk_tgt[nd->blk0 + a], t[BMAX];
-        memcpy(t, yt, sizeof t);
-        for (int c = 0; c < n; c++) axpy6(t, zk[c], U + BMAX * c);
-        memcpy(yt, t, sizeof t);
-    }
-    for (int c = 0; c < n; c++) axpy6(x, -zk[c], Pi + BMAX * c);
-    memcpy(z, x, sizeof x);
+    rb_kkt *w = d->kkt_work;
+    eval_rows(m, d, t);
+    for (int b = 0; b < m->nbody; b++)
+        to_world(d, b, m->body[b].inertia, w->Jw + 9 * b);
 }
 
-/* Backward step: x_k -= U_t^T x_t. */
-static inline __attribute__((always_inline)) void backward_n(const rb_kkt *s, const rb_kkt *w,
-                                                              int k, double *y, const int n)
+int rb_kkt_factor(const rb_model *m, rb_data *d, double t)
 {
-    const kkt_node *nd = &s->node[k];
-    double *z = y + BMAX * k;
-    const double *U = w->blk + BSZ * nd->blk0;
-    for (int a = 0; a < nd->nblk; a++, U += BSZ) {
-        const double *xt = y + BMAX * s->blk_tgt[nd->blk0 + a];
-        for (int c = 0; c < n; c++) {
-            double v = 0.0;
-            for (int i = 0; i < BMAX; i++) v += U[BMAX * c + i] * xt[i];
-            z[c] -= v;
-        }
-    }
+    kkt_prepare(m, d, t);
+    return kkt_factor(m, d, NULL);
 }
 
-void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
+/* b (nv + nc) into the padded node order y. Free bodies (no node) get M^-1 b at once, in
+ * place in b, with the inverse inertia in the body frame. */
+static void kkt_gather(const rb_model *m, const rb_data *d, double *b, double *y)
 {
     const rb_kkt *s = m->kkt;
-    rb_kkt *w = d->kkt_work;
-    const int nn = s->nnode;
-    double *y = w->y;
-    for (int q = 0; q < s->nfree; q++) { /* M^-1 b, the inverse inertia in the body frame */
+    for (int q = 0; q < s->nfree; q++) {
         int k = s->free_body[q];
         const rb_body *bd = &m->body[k];
         const double *A = d->R + 9 * k;
@@ -566,33 +718,77 @@ void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
         m3_mulv(v, bd->inv_inertia, u);
         m3_mulv(x + 3, A, v);
     }
-    for (int k = 0; k < nn; k++) { /* into the padded node order */
+    for (int k = 0; k < s->nnode; k++) {
         const kkt_node *nd = &s->node[k];
-        memcpy(y + BMAX * k, b + nd->off, sizeof(double) * (size_t)nd->n);
-        for (int i = nd->n; i < BMAX; i++) y[BMAX * k + i] = 0.0;
+        double *yk = y + BMAX * k;
+        for (int i = 0; i < nd->n; i++)
+            yk[i] = b[nd->off + i];
+        for (int i = nd->n; i < BMAX; i++)
+            yk[i] = 0.0;
     }
-    for (int k = 0; k < nn; k++) /* Lb z = b, then z <- S z */
+}
+
+/* The backward substitution on y, then y back into b. */
+static void kkt_backward(const rb_model *m, const rb_data *d, double *y, double *b)
+{
+    const rb_kkt *s = m->kkt;
+    const rb_kkt *w = d->kkt_work;
+    for (int k = s->nnode - 1; k >= 0; k--)
         switch (s->node[k].n) {
-        case 1: forward_n(s, w, k, y, 1); break;
-        case 2: forward_n(s, w, k, y, 2); break;
-        case 3: forward_n(s, w, k, y, 3); break;
-        case 4: forward_n(s, w, k, y, 4); break;
-        case 5: forward_n(s, w, k, y, 5); break;
-        default: forward_n(s, w, k, y, 6); break;
+        case 1:
+            backward_n(s, w, k, y, 1);
+            break;
+        case 2:
+            backward_n(s, w, k, y, 2);
+            break;
+        case 3:
+            backward_n(s, w, k, y, 3);
+            break;
+        case 4:
+            backward_n(s, w, k, y, 4);
+            break;
+        case 5:
+            backward_n(s, w, k, y, 5);
+            break;
+        default:
+            backward_n(s, w, k, y, 6);
+            break;
         }
-    for (int k = nn - 1; k >= 0; k--) /* Lb^T x = z */
-        switch (s->node[k].n) {
-        case 1: backward_n(s, w, k, y, 1); break;
-        case 2: backward_n(s, w, k, y, 2); break;
-        case 3: backward_n(s, w, k, y, 3); break;
-        case 4: backward_n(s, w, k, y, 4); break;
-        case 5: backward_n(s, w, k, y, 5); break;
-        default: backward_n(s, w, k, y, 6); break;
-        }
-    for (int k = 0; k < nn; k++) {
+    for (int k = 0; k < s->nnode; k++) {
         const kkt_node *nd = &s->node[k];
-        memcpy(b + nd->off, y + BMAX * k, sizeof(double) * (size_t)nd->n);
+        for (int i = 0; i < nd->n; i++)
+            b[nd->off + i] = y[BMAX * k + i];
     }
+}
+
+void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
+{
+    const rb_kkt *s = m->kkt;
+    const rb_kkt *w = d->kkt_work;
+    double *y = d->kkt_work->y;
+    kkt_gather(m, d, b, y);
+    for (int k = 0; k < s->nnode; k++)
+        switch (s->node[k].n) {
+        case 1:
+            forward_n(s, w, k, y, 1);
+            break;
+        case 2:
+            forward_n(s, w, k, y, 2);
+            break;
+        case 3:
+            forward_n(s, w, k, y, 3);
+            break;
+        case 4:
+            forward_n(s, w, k, y, 4);
+            break;
+        case 5:
+            forward_n(s, w, k, y, 5);
+            break;
+        default:
+            forward_n(s, w, k, y, 6);
+            break;
+        }
+    kkt_backward(m, d, y, b);
 }
 
 /* Solve K0 x = b for the unregularised K0 = [M D^T; D 0] (world form) with the factor of
@@ -600,59 +796,65 @@ void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
  * solve is off by the regularisation, D x_v - b_c = E lambda (1e-9 m/s^2 for the reactions of
  * a 17-body chain), and by rounding amplified by the tiny pivots of redundant rows (about
  * unit roundoff / regularization = 1e-6 relative); the step removes both to rounding. For
- * redundant rows with an inconsistent b (drift) it is a second weighted least-squares step. */
-static void kkt_solve_refined(const rb_model *m, rb_data *d, const double *b, double *x)
+ * redundant rows with an inconsistent b (drift) it is a second weighted least-squares step.
+ * With E = 0 (no dependent rows) x is the solution already. */
+static void kkt_refine(const rb_model *m, rb_data *d, const double *b, double *x)
 {
     const rb_kkt *s = m->kkt;
     rb_kkt *w = d->kkt_work;
-    int nv = s->nv, n = s->n;
+    const int nv = s->nv, n = s->n;
     double *res = w->res;
-    memcpy(x, b, sizeof(double) * (size_t)n);
-    rb_kkt_solve(m, d, x);
-    memcpy(res, b, sizeof(double) * (size_t)n);
-    for (int k = 0; k < m->nbody; k++) {
-        const double *Jw = w->Jw + 9 * k; /* the world inertia as factored */
-        double t[3];
-        v3_axpy(res + 6 * k, -m->body[k].mass, x + 6 * k);
-        m3_mulv(t, Jw, x + 6 * k + 3);
-        v3_sub(res + 6 * k + 3, res + 6 * k + 3, t);
+    if (!s->regularize && !w->perturbed) return; /* K0 itself was factored */
+    for (int k = 0; k < m->nbody; k++) { /* res = b - K0 x: M x, the world inertia as factored */
+        const double *Jw = w->Jw + 9 * k, *xk = x + 6 * k, *bk = b + 6 * k, mass = m->body[k].mass;
+        double *rk = res + 6 * k;
+        for (int i = 0; i < 3; i++) {
+            rk[i] = bk[i] - mass * xk[i];
+            rk[3 + i] =
+                bk[3 + i] - (Jw[3 * i] * xk[3] + Jw[3 * i + 1] * xk[4] + Jw[3 * i + 2] * xk[5]);
+        }
     }
-    for (int r = 0; r < s->nc; r++) {
-        const rb_joint *j = &m->joint[s->row_joint[r]];
-        const double *J = w->rows[r].J, lam = x[nv + r];
-        int bs[2] = {j->bi, j->bj};
-        for (int q = 0; q < 2; q++) {
-            if (bs[q] < 0) continue;
-            double *rv = res + 6 * bs[q];
-            const double *xv = x + 6 * bs[q];
-            for (int c = 0; c < 6; c++) {
-                rv[c] -= J[6 * q + c] * lam;
-                res[nv + r] -= J[6 * q + c] * xv[c];
+    for (int q = 0; q < s->nideal; q++) { /* and D^T lambda, D x */
+        const rb_joint *j = &m->joint[s->ideal[q]];
+        const rb_row *rows = w->rows + j->row0;
+        const double *lam = x + nv + j->row0;
+        double *rc = res + nv + j->row0;
+        const int bs[2] = {j->bi, j->bj};
+        for (int r = 0; r < j->nrow; r++)
+            rc[r] = b[nv + j->row0 + r];
+        for (int side = 0; side < 2; side++) {
+            if (bs[side] < 0) continue;
+            const double *xb = x + 6 * bs[side];
+            double f[6] = {0};
+            for (int r = 0; r < j->nrow; r++) {
+                const double *J = rows[r].J + 6 * side;
+                double v = 0.0;
+                for (int c = 0; c < 6; c++)
+                    v += J[c] * xb[c], f[c] += J[c] * lam[r];
+                rc[r] -= v;
             }
+            for (int c = 0; c < 6; c++)
+                res[6 * bs[side] + c] -= f[c];
         }
     }
     rb_kkt_solve(m, d, res);
-    for (int k = 0; k < n; k++) x[k] += res[k];
+    for (int k = 0; k < n; k++)
+        x[k] += res[k];
 }
 
-/* J v for a row (world form). */
-static double row_times_v(const rb_model *m, const rb_data *d, const rb_joint *j, const rb_row *r)
+static void kkt_solve_refined(const rb_model *m, rb_data *d, const double *b, double *x)
 {
-    int bs[2] = {rb_kin(m, j->bi), rb_kin(m, j->bj)};
-    double s = 0.0;
-    for (int q = 0; q < 2; q++) {
-        s += v3_dot(r->J + 6 * q, d->vel + 3 * bs[q]);
-        s += v3_dot(r->J + 6 * q + 3, d->omega + 3 * bs[q]);
-    }
-    return s;
+    memcpy(x, b, sizeof(double) * (size_t)m->kkt->n);
+    rb_kkt_solve(m, d, x);
+    kkt_refine(m, d, b, x);
 }
 
 int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
 {
     const rb_kkt *s = m->kkt;
     rb_kkt *w = d->kkt_work;
-    int nv = s->nv;
-    if (rb_kkt_factor(m, d, t)) return 1;
+    const int nv = s->nv;
+    kkt_prepare(m, d, t);
     double *x = w->x, *rhs = w->b;
     for (int b = 0; b < m->nbody; b++) {
         const double *Jw = w->Jw + 9 * b;
@@ -663,38 +865,52 @@ int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
         v3_copy(rhs + 6 * b, d->frc + 3 * b);
         v3_sub(rhs + 6 * b + 3, d->trq + 3 * b, c);
     }
-    double a = m->baumgarte_alpha, be = m->baumgarte_beta, drift = 0.0;
-    for (int r = 0; r < s->nc; r++) {
-        const rb_row *row = &w->rows[r];
-        const rb_joint *j = &m->joint[s->row_joint[r]];
-        double phid = row_times_v(m, d, j, row) + row->phit;
-        d->phi[r] = row->phi;
-        d->phidot[r] = phid;
-        rhs[nv + r] = row->gamma - 2.0 * a * phid - be * be * row->phi;
-        if (fabs(row->phi) > drift) drift = fabs(row->phi);
+    const double a = m->baumgarte_alpha, be = m->baumgarte_beta;
+    double drift = 0.0;
+    for (int q = 0; q < s->nideal; q++) {
+        const rb_joint *j = &m->joint[s->ideal[q]];
+        const int ki = rb_kin(m, j->bi), kj = rb_kin(m, j->bj);
+        const double *vi = d->vel + 3 * ki, *wi = d->omega + 3 * ki;
+        const double *vj = d->vel + 3 * kj, *wj = d->omega + 3 * kj;
+        for (int r = j->row0; r < j->row0 + j->nrow; r++) {
+            const rb_row *row = &w->rows[r];
+            const double *J = row->J; /* Phi_dot = D v + Phi_t (world form) */
+            double phid = row->phit + J[0] * vi[0] + J[1] * vi[1] + J[2] * vi[2] + J[3] * wi[0] +
+                          J[4] * wi[1] + J[5] * wi[2] + J[6] * vj[0] + J[7] * vj[1] + J[8] * vj[2] +
+                          J[9] * wj[0] + J[10] * wj[1] + J[11] * wj[2];
+            d->phi[r] = row->phi;
+            d->phidot[r] = phid;
+            rhs[nv + r] = row->gamma - 2.0 * a * phid - be * be * row->phi;
+            if (fabs(row->phi) > drift) drift = fabs(row->phi);
+        }
     }
     if (drift > d->max_drift) d->max_drift = drift;
     if (drift > m->drift_warn) d->warning[RB_WARN_CONSTRAINT_DRIFT]++;
-    kkt_solve_refined(m, d, rhs, x);
+    memcpy(x, rhs, sizeof(double) * (size_t)s->n);
+    kkt_gather(m, d, x, w->y);
+    if (kkt_factor(m, d, w->y)) return 1; /* with the forward substitution */
+    kkt_backward(m, d, w->y, x);
+    kkt_refine(m, d, rhs, x);
     for (int b = 0; b < m->nbody; b++) {
         double *acc = d->acc + 6 * b;
         v3_copy(acc, x + 6 * b);
         m3_tmulv(acc + 3, d->R + 9 * b, x + 6 * b + 3); /* w'dot = A^T alpha */
     }
-    for (int r = 0; r < s->nc; r++) d->lambda[r] = x[nv + r];
+    memcpy(d->lambda, x + nv, sizeof(double) * (size_t)s->nc);
     /* reactions on body j of each joint: -D_j^T lambda */
-    for (int q = 0; q < m->njoint; q++) {
-        const rb_joint *j = &m->joint[q];
-        if (j->model != RB_IDEAL) continue;
-        double *re = d->reaction + 6 * q;
-        memset(re, 0, 6 * sizeof(double));
+    for (int q = 0; q < s->nideal; q++) {
+        const rb_joint *j = &m->joint[s->ideal[q]];
+        double re[6] = {0};
         for (int r = j->row0; r < j->row0 + j->nrow; r++)
-            for (int k = 0; k < 6; k++) re[k] -= w->rows[r].J[6 + k] * d->lambda[r];
+            for (int k = 0; k < 6; k++)
+                re[k] -= w->rows[r].J[6 + k] * d->lambda[r];
+        memcpy(d->reaction + 6 * s->ideal[q], re, sizeof re);
     }
     return 0;
 }
 
-/* Mass-weighted eps: regularization times the row's own scale (D M^-1 D^T)_rr. */
+/* Mass-weighted eps: regularization times the row's own scale (D M^-1 D^T)_rr; then whether
+ * the model needs E at all (compile time, at the initial pose). */
 int rb_kkt_set_regularization(const rb_model *m, rb_data *d)
 {
     rb_kkt *s = m->kkt;
@@ -714,7 +930,14 @@ int rb_kkt_set_regularization(const rb_model *m, rb_data *d)
             diag += v3_dot(row->J + 6 * q + 3, tmp);
         }
         s->eps[r] = m->regularization * (diag > 0 ? diag : 1.0);
+        s->tiny[r] = 100.0 * s->eps[r];
     }
+    /* a model without dependent rows at this pose gets E = 0 */
+    long warned = d->warning[RB_WARN_SOLVE];
+    s->regularize = 0;
+    if (rb_kkt_factor(m, d, d->t) || d->kkt_work->perturbed) s->regularize = 1;
+    if (s->regularize) memset(s->tiny, 0, sizeof(double) * (size_t)s->nc);
+    d->warning[RB_WARN_SOLVE] = warned;
     return 0;
 }
 
@@ -737,10 +960,12 @@ void rb_constraint_eval(const rb_model *m, rb_data *d, double t, double *phi, do
             if (bs[q] < 0) continue;
             double *Dr = D + (size_t)r * m->nv + 6 * bs[q];
             /* rdot block as is; the w' block is J_w A (w = A w') */
-            for (int c = 0; c < 3; c++) Dr[c] += row->J[6 * q + c];
+            for (int c = 0; c < 3; c++)
+                Dr[c] += row->J[6 * q + c];
             double wb[3];
             m3_tmulv(wb, d->R + 9 * bs[q], row->J + 6 * q + 3);
-            for (int c = 0; c < 3; c++) Dr[3 + c] += wb[c];
+            for (int c = 0; c < 3; c++)
+                Dr[3 + c] += wb[c];
         }
     }
 }
@@ -781,7 +1006,8 @@ int rb_assemble(const rb_model *m, rb_data *d, double tol, int maxit)
         v3_scale(b + 6 * k, d->vel + 3 * k, m->body[k].mass);
         m3_mulv(b + 6 * k + 3, Jw, d->omega + 3 * k);
     }
-    for (int r = 0; r < s->nc; r++) b[nv + r] = -w->rows[r].phit;
+    for (int r = 0; r < s->nc; r++)
+        b[nv + r] = -w->rows[r].phit;
     kkt_solve_refined(m, d, b, x);
     double *v = d->y + m->nq;
     for (int k = 0; k < m->nbody; k++) {

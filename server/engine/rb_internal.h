@@ -28,7 +28,7 @@ void rb_joint_points(const rb_model *m, const rb_data *d, const rb_joint *j, dou
 rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err);
 void rb_kkt_free(rb_kkt *k);
 rb_kkt *rb_kkt_work_make(const rb_model *m);
-/* Evaluate all rows (into d->scratch rows), assemble and factor K = [M D^T; D -eps I]. */
+/* Evaluate all rows, assemble and factor K = [M D^T; D -E] (E = 0 unless rows are redundant). */
 int rb_kkt_factor(const rb_model *m, rb_data *d, double t);
 /* Solve K x = b in place (b: nv entries then nconstr), world angular form. */
 void rb_kkt_solve(const rb_model *m, rb_data *d, double *b);
