@@ -11,7 +11,6 @@
 #include <string.h>
 #include <time.h>
 
-
 int main(int argc, char **argv)
 {
     const char *root = argc > 1 ? argv[1] : ".";
@@ -33,7 +32,8 @@ int main(int argc, char **argv)
         enum { NRHS = 5000 };
         static double sm[NRHS];
         double *ydot = malloc(sizeof(double) * (size_t)r.m->ny);
-        for (int k = 0; k < 100; k++) rb_rhs(r.m, r.d, r.d->t, r.d->y, ydot);
+        for (int k = 0; k < 100; k++)
+            rb_rhs(r.m, r.d, r.d->t, r.d->y, ydot);
         for (int k = 0; k < NRHS; k++) {
             double t0 = rb_cli_now();
             rb_rhs(r.m, r.d, r.d->t, r.d->y, ydot);
@@ -56,9 +56,8 @@ int main(int argc, char **argv)
         rb_stability st;
         rb_integrator_chosen(r.d, &st);
         printf("%-10s %6.2fus %6.2fus %6d %8d %9.1f %7.1fus %7.1fus %8.1f\n", variants[v],
-               1e6 * rhs50, 1e6 * rhs99, st.stages, st.substeps,
-               (double)(r.d->nrhs - r0) / n, 1e6 * tick[n / 2], 1e6 * tick[(int)(0.99 * n)],
-               2.0 / wall);
+               1e6 * rhs50, 1e6 * rhs99, st.stages, st.substeps, (double)(r.d->nrhs - r0) / n,
+               1e6 * tick[n / 2], 1e6 * tick[(int)(0.99 * n)], 2.0 / wall);
         free(tick);
         free(ydot);
         rb_run_close(&r);

@@ -10,7 +10,6 @@
 #include <string.h>
 #include <time.h>
 
-
 /* A chain of n links (1 kg, 0.2 m, hanging from the ground, tilted 0.3 rad). */
 static rb_model *chain(int n, int model, const char *table)
 {
@@ -67,7 +66,8 @@ static void run(const char *label, int model, const char *table)
     enum { NRHS = 20000, NSTEP = 2000 };
     double *sm = malloc(sizeof(double) * NRHS);
     double *ydot = malloc(sizeof(double) * (size_t)m->ny);
-    for (int k = 0; k < 200; k++) rb_rhs(m, d, 0.0, d->y, ydot); /* warm-up */
+    for (int k = 0; k < 200; k++)
+        rb_rhs(m, d, 0.0, d->y, ydot); /* warm-up */
     for (int k = 0; k < NRHS; k++) {
         double t0 = rb_cli_now();
         rb_rhs(m, d, 0.0, d->y, ydot);

@@ -72,7 +72,8 @@ static void test_fixed_step_vs_reference(void **state)
            "(reference %.4f/%.4f mm)\n",
            lat[0], lat[1], 1e3 * rb1[0][0], 1e3 * rb1[0][1], 1e3 * rb1[1][0], 1e3 * rb1[1][1]);
     assert_true(fabs(lat[0] - lat[1]) < 0.01);
-    for (int s = 0; s < 2; s++) assert_true(fabs(rb1[0][s] - rb1[1][s]) < 0.05 * rb1[1][s]);
+    for (int s = 0; s < 2; s++)
+        assert_true(fabs(rb1[0][s] - rb1[1][s]) < 0.05 * rb1[1][s]);
 }
 
 /* The compliant variant approaches its constrained counterpart as the stiff laws stiffen. Its
@@ -108,7 +109,8 @@ static void test_compliant_converges(void **state)
 static double total_mass(const rb_model *m)
 {
     double s = 0;
-    for (int b = 0; b < m->nbody; b++) s += m->body[b].mass;
+    for (int b = 0; b < m->nbody; b++)
+        s += m->body[b].mass;
     return s;
 }
 
@@ -128,10 +130,12 @@ static void test_static_wheel_loads(void **state)
         rb_car_out o;
         rb_car_outputs(r.m, &r.car, r.d, &o);
         double W = total_mass(r.m) * 9.81, sum = 0, front = o.wheel_load[0] + o.wheel_load[1];
-        for (int k = 0; k < 4; k++) sum += o.wheel_load[k];
-        printf("%s: wheel loads FL %.1f FR %.1f RL %.1f RR %.1f N, sum/weight %.5f, front %.2f %%\n",
-               variants[v], o.wheel_load[0], o.wheel_load[1], o.wheel_load[2], o.wheel_load[3],
-               sum / W, 100 * front / sum);
+        for (int k = 0; k < 4; k++)
+            sum += o.wheel_load[k];
+        printf(
+            "%s: wheel loads FL %.1f FR %.1f RL %.1f RR %.1f N, sum/weight %.5f, front %.2f %%\n",
+            variants[v], o.wheel_load[0], o.wheel_load[1], o.wheel_load[2], o.wheel_load[3],
+            sum / W, 100 * front / sum);
         /* 0.5 %: after 3 s of settling the residual motion is far below that (the body's
          * vertical acceleration is then < 0.05 m/s^2) */
         assert_true(fabs(sum / W - 1.0) < 5e-3);
@@ -185,8 +189,8 @@ static void test_straight_symmetric(void **state)
 static void test_scenarios_all_variants(void **state)
 {
     (void)state;
-    const char *scen[6] = {"bumps_60", "bumps_90", "bumps_120", "lane_change_60", "lane_change_90",
-                           "lane_change_120"};
+    const char *scen[6] = {"bumps_60",       "bumps_90",       "bumps_120",
+                           "lane_change_60", "lane_change_90", "lane_change_120"};
     const char *variants[3] = {"ideal", "bushing", "compliant"};
     for (int s = 0; s < 6; s++)
         for (int v = 0; v < 3; v++) {
@@ -200,7 +204,8 @@ static void test_scenarios_all_variants(void **state)
                 rc = rb_step(r.m, r.d, r.m->integ.dt, 0);
             }
             long nw = 0;
-            for (int w = 0; w < RB_WARN_COUNT; w++) nw += r.d->warning[w];
+            for (int w = 0; w < RB_WARN_COUNT; w++)
+                nw += r.d->warning[w];
             printf("%s/%s: rc %d, %ld warnings, drift %.2e\n", scen[s], variants[v], rc, nw,
                    r.d->max_drift);
             assert_int_equal(rc, 0);
@@ -253,10 +258,13 @@ static void test_variants_structure(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_variants_structure), cmocka_unit_test(test_bad_inputs),
-        cmocka_unit_test(test_static_wheel_loads), cmocka_unit_test(test_straight_symmetric),
+        cmocka_unit_test(test_variants_structure),
+        cmocka_unit_test(test_bad_inputs),
+        cmocka_unit_test(test_static_wheel_loads),
+        cmocka_unit_test(test_straight_symmetric),
         cmocka_unit_test(test_scenarios_all_variants),
-        cmocka_unit_test(test_fixed_step_vs_reference), cmocka_unit_test(test_compliant_converges),
+        cmocka_unit_test(test_fixed_step_vs_reference),
+        cmocka_unit_test(test_compliant_converges),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -12,8 +12,7 @@
 static int need_body(const rb_model *m, const char *name, int *out, rb_error *err)
 {
     *out = rb_model_find_body(m, name);
-    if (*out < 0)
-        return rb_error_set(err, m->source, 0, 0, "the car has no body '%s'", name);
+    if (*out < 0) return rb_error_set(err, m->source, 0, 0, "the car has no body '%s'", name);
     return 0;
 }
 
@@ -79,7 +78,8 @@ static int split_csv(char *line, char **f, int max)
     int n = 0;
     char *p = line;
     while (n < max) {
-        while (*p == ' ' || *p == '\t') p++;
+        while (*p == ' ' || *p == '\t')
+            p++;
         f[n++] = p;
         char *c = strchr(p, ',');
         if (!c) break;
@@ -112,7 +112,8 @@ int rb_inputs_load_csv(const char *path, rb_input_series *s, rb_error *err)
             break;
         }
         char *p = line;
-        while (*p == ' ' || *p == '\t') p++;
+        while (*p == ' ' || *p == '\t')
+            p++;
         if (*p == '#' || *p == '\n' || *p == '\r' || !*p) continue;
         char *fld[16];
         int n = split_csv(p, fld, 16);
@@ -197,11 +198,13 @@ void rb_inputs_at(const rb_input_series *s, double t, double v[4], double rate[4
     const double *cols[4] = {s->steer, s->throttle, s->brake, s->drive_torque};
     int k = 0;
     if (t <= s->t[0] || s->n == 1) {
-        for (int q = 0; q < 4; q++) v[q] = cols[q][0], rate[q] = 0;
+        for (int q = 0; q < 4; q++)
+            v[q] = cols[q][0], rate[q] = 0;
         return;
     }
     if (t >= s->t[s->n - 1]) {
-        for (int q = 0; q < 4; q++) v[q] = cols[q][s->n - 1], rate[q] = 0;
+        for (int q = 0; q < 4; q++)
+            v[q] = cols[q][s->n - 1], rate[q] = 0;
         return;
     }
     int lo = 0, hi = s->n - 1;
@@ -264,7 +267,8 @@ static rb_model *compile_with_road(const char *vehicle, const char *variant, con
     int substeps = o->substeps, stages = o->stages;
     rb_spec *s = rb_spec_load_variant(vehicle, variant, err);
     if (!s) return NULL;
-    if (o->stiff_scale > 0 && o->stiff_scale != 1.0) rb_spec_scale_laws(s, "stiff_", o->stiff_scale);
+    if (o->stiff_scale > 0 && o->stiff_scale != 1.0)
+        rb_spec_scale_laws(s, "stiff_", o->stiff_scale);
     if (road && rb_spec_set_road(s, road)) {
         rb_spec_free(s);
         rb_error_set(err, vehicle, 0, 0, "out of memory");
@@ -294,8 +298,7 @@ int rb_run_open(rb_run *r, const char *scenario_path, const rb_run_opts *opts, r
     r->m = ms ? compile_with_road(r->sc.vehicle, var, &rs->road, o, err) : NULL;
     rb_spec_free(rs);
     rb_road_free(&flat);
-    if (!r->m || rb_car_bind(r->m, &r->car, err) ||
-        rb_inputs_load_csv(r->sc.inputs, &r->in, err)) {
+    if (!r->m || rb_car_bind(r->m, &r->car, err) || rb_inputs_load_csv(r->sc.inputs, &r->in, err)) {
         rb_model_free(ms);
         rb_run_close(r);
         return -1;
@@ -341,7 +344,8 @@ int rb_run_open(rb_run *r, const char *scenario_path, const rb_run_opts *opts, r
     /* start the scenario from the settled state, shifted back so the chassis is at x = 0 */
     memcpy(r->d->y, ds->y, sizeof(double) * (size_t)r->m->ny);
     double dx = ds->y[7 * r->car.chassis];
-    for (int b = 0; b < r->m->nbody; b++) r->d->y[7 * b] -= dx;
+    for (int b = 0; b < r->m->nbody; b++)
+        r->d->y[7 * b] -= dx;
     r->d->t = 0.0;
     rb_data_free(ds);
     rb_model_free(ms);

@@ -16,11 +16,11 @@ enum { RB_CAR_NRB = 6 };
 
 typedef struct rb_car {
     int chassis;
-    int wheel[4];          /* body indices FL FR RL RR */
-    int tire[4];           /* rb_data.tire indices */
-    int steer, drive, brake; /* input channels (-1 when absent) */
+    int wheel[4];             /* body indices FL FR RL RR */
+    int tire[4];              /* rb_data.tire indices */
+    int steer, drive, brake;  /* input channels (-1 when absent) */
     int rb_joint[RB_CAR_NRB]; /* joints rb1_l rb1_r rb2_l rb2_r rb3_l rb3_r (-1 when absent) */
-    double r_eff;          /* effective rolling radius for the initial spin (m) */
+    double r_eff;             /* effective rolling radius for the initial spin (m) */
 } rb_car;
 
 /* Find the car's parts by name in a compiled paper-car model. -1 with err when one is missing. */
@@ -80,17 +80,17 @@ void rb_run_apply_inputs(rb_run *r);
 /* Outputs of the paper's figures at the current state (call after an rhs at that state). */
 typedef struct rb_car_out {
     double t;
-    double pos[3], rpy[3];     /* chassis CoM (m), roll pitch yaw (rad) */
-    double vel_b[3];           /* chassis velocity, chassis frame (m/s) */
-    double acc[3];             /* chassis CoM acceleration, world (m/s^2) */
-    double acc_b[3];           /* chassis CoM acceleration, chassis frame */
-    double omega_b[3];         /* chassis angular velocity, chassis frame (rad/s) */
-    double alpha_b[3];         /* chassis angular acceleration, chassis frame (rad/s^2) */
-    double speed;              /* |v| (m/s) */
-    double rb[RB_CAR_NRB][3];  /* radial (m), tangential = |axial| (m), angular (rad) */
-    double wheel_load[4];      /* F_z (N) */
-    double tire_force[4][3];   /* F_x, F_y, F_z contact frame (N) */
-    double wheel_spin[4];      /* rad/s about the wheel axis */
+    double pos[3], rpy[3];      /* chassis CoM (m), roll pitch yaw (rad) */
+    double vel_b[3];            /* chassis velocity, chassis frame (m/s) */
+    double acc[3];              /* chassis CoM acceleration, world (m/s^2) */
+    double acc_b[3];            /* chassis CoM acceleration, chassis frame */
+    double omega_b[3];          /* chassis angular velocity, chassis frame (rad/s) */
+    double alpha_b[3];          /* chassis angular acceleration, chassis frame (rad/s^2) */
+    double speed;               /* |v| (m/s) */
+    double rb[RB_CAR_NRB][3];   /* radial (m), tangential = |axial| (m), angular (rad) */
+    double wheel_load[4];       /* F_z (N) */
+    double tire_force[4][3];    /* F_x, F_y, F_z contact frame (N) */
+    double wheel_spin[4];       /* rad/s about the wheel axis */
     double road_wheel_angle[2]; /* front wheels' steer angle about the chassis z (rad, left +) */
 } rb_car_out;
 void rb_car_outputs(const rb_model *m, const rb_car *car, rb_data *d, rb_car_out *o);

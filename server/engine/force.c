@@ -8,8 +8,8 @@
 #include "rb_math.h"
 
 /* Length, unit direction i->j, rate, and the two points of a TSDA. */
-static double tsda_geo(const rb_model *m, const rb_data *d, const rb_force *f, double t,
-                       double *Pi, double *Pj, double *n, double *rate)
+static double tsda_geo(const rb_model *m, const rb_data *d, const rb_force *f, double t, double *Pi,
+                       double *Pj, double *n, double *rate)
 {
     double vi[3], vj[3], dv[3], dd[3];
     if (f->point_drive.kind != RB_DRIVE_NONE) {
@@ -49,7 +49,8 @@ static double rsda_geo(const rb_model *m, const rb_data *d, const rb_force *f, d
     m3_mulv(kv, Ai, ab);
     m3_mulv(hj, Aj, f->hj);
     double xa = v3_dot(hi, hj), ya = v3_dot(kv, hj), r2 = xa * xa + ya * ya, t[3];
-    for (int k = 0; k < 3; k++) t[k] = (xa * kv[k] - ya * hi[k]) / (r2 > 1e-30 ? r2 : 1e-30);
+    for (int k = 0; k < 3; k++)
+        t[k] = (xa * kv[k] - ya * hi[k]) / (r2 > 1e-30 ? r2 : 1e-30);
     v3_cross(w, hj, t);
     double wr[3];
     v3_sub(wr, d->omega + 3 * kj, d->omega + 3 * ki);

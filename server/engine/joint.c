@@ -22,18 +22,28 @@ int rb_joint_row_count(const rb_joint *j)
 {
     int n = 0;
     switch (j->type) {
-    case RB_JOINT_SPHERICAL: n = 3; break;
-    case RB_JOINT_CYLINDRICAL: n = 4; break;
-    case RB_JOINT_REVOLUTE: n = 5; break;
-    case RB_JOINT_TRANSLATIONAL: n = 5; break;
-    case RB_JOINT_DISTANCE: n = 1; break;
+    case RB_JOINT_SPHERICAL:
+        n = 3;
+        break;
+    case RB_JOINT_CYLINDRICAL:
+        n = 4;
+        break;
+    case RB_JOINT_REVOLUTE:
+        n = 5;
+        break;
+    case RB_JOINT_TRANSLATIONAL:
+        n = 5;
+        break;
+    case RB_JOINT_DISTANCE:
+        n = 1;
+        break;
     }
     if (j->drive.kind != RB_DRIVE_NONE && j->drive_target == RB_DRIVE_ANGLE) n += 1;
     return n;
 }
 
-void rb_joint_points(const rb_model *m, const rb_data *d, const rb_joint *j, double t,
-                     double *Pi, double *Pj, double *si, double *sj, double *wv, double *wa)
+void rb_joint_points(const rb_model *m, const rb_data *d, const rb_joint *j, double t, double *Pi,
+                     double *Pj, double *si, double *sj, double *wv, double *wa)
 {
     int ki = rb_kin(m, j->bi), kj = rb_kin(m, j->bj);
     const double *Ai = d->R + 9 * ki, *Aj = d->R + 9 * kj;
@@ -59,11 +69,11 @@ void rb_joint_points(const rb_model *m, const rb_data *d, const rb_joint *j, dou
 
 /* Shared geometry of one joint at the current kinematics. */
 typedef struct jgeo {
-    double si[3], sj[3];    /* arms */
-    double d[3], dd[3];     /* P_j - P_i and its full rate */
-    double bd[3];           /* the part of d_ddot without vdot */
-    double wv[3];           /* driven-point velocity extra */
-    const double *wi, *wj;  /* world angular velocities */
+    double si[3], sj[3];   /* arms */
+    double d[3], dd[3];    /* P_j - P_i and its full rate */
+    double bd[3];          /* the part of d_ddot without vdot */
+    double wv[3];          /* driven-point velocity extra */
+    const double *wi, *wj; /* world angular velocities */
     const double *Ai, *Aj;
 } jgeo;
 
@@ -166,7 +176,8 @@ int rb_joint_rows(const rb_model *m, const rb_data *d, const rb_joint *j, double
     case RB_JOINT_SPHERICAL:
     case RB_JOINT_REVOLUTE: {
         static const double e[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-        for (int k = 0; k < 3; k++) row_point(&g, e[k], &rows[n++]);
+        for (int k = 0; k < 3; k++)
+            row_point(&g, e[k], &rows[n++]);
         if (j->type == RB_JOINT_REVOLUTE) {
             row_dot1(&g, hi, aj, zero, zero, &rows[n++]);
             row_dot1(&g, ki, aj, zero, zero, &rows[n++]);

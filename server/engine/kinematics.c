@@ -37,8 +37,12 @@ void rb_drive_eval(const rb_drive *dr, const rb_data *d, double t, double *u, do
 {
     double a0 = dr->a[0], a1 = dr->a[1], a2 = dr->a[2], a3 = dr->a[3];
     switch (dr->kind) {
-    case RB_DRIVE_CONST: *u = a0, *ud = 0, *udd = 0; return;
-    case RB_DRIVE_RAMP: *u = a0 + a1 * t, *ud = a1, *udd = 0; return;
+    case RB_DRIVE_CONST:
+        *u = a0, *ud = 0, *udd = 0;
+        return;
+    case RB_DRIVE_RAMP:
+        *u = a0 + a1 * t, *ud = a1, *udd = 0;
+        return;
     case RB_DRIVE_SINE: {
         double ph = a2 * t + a3;
         *u = a0 + a1 * sin(ph);
@@ -53,6 +57,8 @@ void rb_drive_eval(const rb_drive *dr, const rb_data *d, double t, double *u, do
         *udd = 0;
         return;
     }
-    default: *u = 0, *ud = 0, *udd = 0; return;
+    default:
+        *u = 0, *ud = 0, *udd = 0;
+        return;
     }
 }

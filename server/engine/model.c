@@ -38,8 +38,7 @@ static int spd3(const double *J)
 
 static const char *joint_type_name(int t)
 {
-    static const char *n[] = {"spherical", "cylindrical", "revolute", "translational",
-                              "distance"};
+    static const char *n[] = {"spherical", "cylindrical", "revolute", "translational", "distance"};
     return t >= 0 && t < RB_JOINT_TYPE_COUNT ? n[t] : "?";
 }
 
@@ -56,7 +55,10 @@ static void pose0(const rb_model *m, int b, double *r, double *A)
 }
 
 /* Unit vector in place; 0 when it had no length. */
-static int unit(double *a) { return v3_normalize(a) > 1e-12; }
+static int unit(double *a)
+{
+    return v3_normalize(a) > 1e-12;
+}
 
 /* h made perpendicular to a (or a perpendicular picked when h is parallel). */
 static void perp(double *h, const double *a)
@@ -80,7 +82,10 @@ static void derive_hj(const rb_model *m, int bi, int bj, const double *hi, const
     perp(hj, aj);
 }
 
-static int check_body_index(const rb_model *m, int b) { return b == RB_GROUND || (b >= 0 && b < m->nbody); }
+static int check_body_index(const rb_model *m, int b)
+{
+    return b == RB_GROUND || (b >= 0 && b < m->nbody);
+}
 
 /* A drive's kind is known and its coefficients finite. */
 static int drive_ok(const rb_drive *dr)
@@ -160,12 +165,10 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
         if (!finite_v(b->r0, 3) || !finite_v(b->p0, 4) || !finite_v(b->v0, 3) ||
             !finite_v(b->w0, 3))
             FAIL(b, "body '%s': initial state has a non-finite value", b->name);
-        if (quat_normalize(b->p0) < 1e-12)
-            FAIL(b, "body '%s': Euler parameters are zero", b->name);
+        if (quat_normalize(b->p0) < 1e-12) FAIL(b, "body '%s': Euler parameters are zero", b->name);
         m3_inverse(b->inv_inertia, b->inertia);
         for (int q = 0; q < k; q++)
-            if (!strcmp(m->body[q].name, b->name))
-                FAIL(b, "body '%s' defined twice", b->name);
+            if (!strcmp(m->body[q].name, b->name)) FAIL(b, "body '%s' defined twice", b->name);
         /* rb_model_find_body / rb_spec_find_body resolve these to the ground */
         if (!strcmp(b->name, "ground") || !strcmp(b->name, "world"))
             FAIL(b, "body '%s': the names 'ground' and 'world' are reserved", b->name);
@@ -219,8 +222,7 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
         }
         if (j->type == RB_JOINT_DISTANCE) {
             if (j->model == RB_BUSHING)
-                FAIL(j, "joint '%s': a distance joint is ideal only (use a tsda force)",
-                     j->name);
+                FAIL(j, "joint '%s': a distance joint is ideal only (use a tsda force)", j->name);
             if (j->length < 0) {
                 double ri[3], rj[3], Ai[9], Aj[9], Pi[3], Pj[3], dv[3];
                 pose0(m, j->bi, ri, Ai);
@@ -242,8 +244,8 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
             row += j->nrow;
             j->bushing = -1;
         } else if (j->model == RB_BUSHING) {
-            if (j->law[RB_DIR_RADIAL] < 0 && j->law[RB_DIR_AXIAL] < 0 &&
-                j->law[RB_DIR_TILT] < 0 && j->law[RB_DIR_TORSION] < 0)
+            if (j->law[RB_DIR_RADIAL] < 0 && j->law[RB_DIR_AXIAL] < 0 && j->law[RB_DIR_TILT] < 0 &&
+                j->law[RB_DIR_TORSION] < 0)
                 FAIL(j, "joint '%s': a %s bushing needs at least one law", j->name,
                      joint_type_name(j->type));
             j->row0 = j->nrow = 0;
@@ -252,8 +254,7 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
             FAIL(j, "joint '%s': unknown model %d", j->name, j->model);
         }
         for (int q = 0; q < k; q++)
-            if (!strcmp(m->joint[q].name, j->name))
-                FAIL(j, "joint '%s' defined twice", j->name);
+            if (!strcmp(m->joint[q].name, j->name)) FAIL(j, "joint '%s' defined twice", j->name);
     }
     m->nconstr = row;
     m->nbushing = nbush;
@@ -263,7 +264,8 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
         *f = s->force[k];
         if (f->type < 0 || f->type >= RB_FORCE_TYPE_COUNT)
             FAIL(f, "force '%s': unknown type %d", f->name, f->type);
-        if (!check_body_index(m, f->bi) || (f->type != RB_FORCE_POINT && !check_body_index(m, f->bj)))
+        if (!check_body_index(m, f->bi) ||
+            (f->type != RB_FORCE_POINT && !check_body_index(m, f->bj)))
             FAIL(f, "force '%s': body index out of range", f->name);
         if (f->type == RB_FORCE_POINT && f->bi < 0)
             FAIL(f, "force '%s': a point load needs a body", f->name);
@@ -272,8 +274,7 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
         if (!isfinite(f->k) || !isfinite(f->c) || !isfinite(f->actuator) ||
             !finite_v(f->force, 3) || !finite_v(f->torque, 3) || !finite_v(f->si, 3) ||
             !finite_v(f->sj, 3) || !finite_v(f->ai, 3) || !finite_v(f->aj, 3) ||
-            !finite_v(f->hi, 3) || !finite_v(f->hj, 3) || isnan(f->length0) ||
-            !isfinite(f->angle0))
+            !finite_v(f->hi, 3) || !finite_v(f->hj, 3) || isnan(f->length0) || !isfinite(f->angle0))
             FAIL(f, "force '%s': non-finite parameter", f->name);
         if (!drive_ok(&f->drive))
             FAIL(f, "force '%s': unknown drive kind %d or non-finite drive coefficients", f->name,
@@ -322,8 +323,7 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
             derive_hj(m, f->bi, f->bj, f->hi, f->aj, f->hj);
         }
         for (int q = 0; q < k; q++)
-            if (!strcmp(m->force[q].name, f->name))
-                FAIL(f, "force '%s' defined twice", f->name);
+            if (!strcmp(m->force[q].name, f->name)) FAIL(f, "force '%s' defined twice", f->name);
     }
 
     if (m->nconstr > 0) {
@@ -348,7 +348,8 @@ void rb_model_free(rb_model *m)
 {
     if (!m) return;
     if (m->law)
-        for (int k = 0; k < m->nlaw; k++) rb_law_free_table(&m->law[k]);
+        for (int k = 0; k < m->nlaw; k++)
+            rb_law_free_table(&m->law[k]);
     rb_kkt_free(m->kkt);
     rb_road_free(&m->road);
     free(m->body), free(m->joint), free(m->force), free(m->law), free(m->input_name);
@@ -488,5 +489,6 @@ void rb_energy(const rb_model *m, rb_data *d, rb_energy_t *e)
                 e->elastic += rb_bushing_energy(m, d, j, &d->bushing[j->bushing]);
         }
     }
-    for (int k = 0; k < m->nforce; k++) e->elastic += rb_force_energy(m, d, &m->force[k], d->t);
+    for (int k = 0; k < m->nforce; k++)
+        e->elastic += rb_force_energy(m, d, &m->force[k], d->t);
 }

@@ -28,7 +28,7 @@ extern "C" {
 #endif
 
 #define RB_NAME_MAX 64
-#define RB_GROUND (-1)
+#define RB_GROUND   (-1)
 
 /* ---- errors -------------------------------------------------------------------------------- */
 
@@ -55,11 +55,11 @@ void rb_assert_fail(const char *expr, const char *func, const char *file, int li
 
 /* Run-time warnings: counted in rb_data, never thrown. */
 enum rb_warning {
-    RB_WARN_NONFINITE = 0,   /* NaN/Inf in forces or accelerations (step result rejected) */
+    RB_WARN_NONFINITE = 0,    /* NaN/Inf in forces or accelerations (step result rejected) */
     RB_WARN_CONSTRAINT_DRIFT, /* |Phi| above model.drift_warn */
-    RB_WARN_SOLVE,           /* constraint factorisation hit a tiny pivot (redundant rows) */
-    RB_WARN_LAW_RANGE,       /* a table law was evaluated outside its tabulated range */
-    RB_WARN_INTEGRATOR,      /* the integrator returned an error */
+    RB_WARN_SOLVE,            /* constraint factorisation hit a tiny pivot (redundant rows) */
+    RB_WARN_LAW_RANGE,        /* a table law was evaluated outside its tabulated range */
+    RB_WARN_INTEGRATOR,       /* the integrator returned an error */
     RB_WARN_COUNT
 };
 
@@ -76,19 +76,19 @@ enum rb_damping_kind { RB_DAMP_PROPORTIONAL = 0, RB_DAMP_CONSTANT };
 
 typedef struct rb_law {
     char name[RB_NAME_MAX];
-    int kind;                      /* enum rb_law_kind */
-    double k;                      /* LINEAR: stiffness f = k x */
-    int ncoef;                     /* POLY: f(x) = sgn(x) sum_{i<ncoef} coef[i] |x|^(i+1) */
-    double coef[RB_LAW_POLY_MAX];  /* POLY coefficients */
-    int npts;                      /* PCHIP/PWL: number of table points (>= 2) */
-    double *x, *y;                 /* PCHIP/PWL: abscissae (strictly increasing) and values */
-    double *slope;                 /* tables (2 npts, rb_law_prepare): npts slopes (PCHIP: node
-                                      slopes; PWL: segment slopes), then V(x[i]) (J) */
-    int odd;                       /* tables: 1 when extended to x < 0 by oddness */
-    int damping;                   /* enum rb_damping_kind */
-    double damp;                   /* b (s) or c (N s/m, N m s/rad) */
-    double gap;                    /* clearance half-width (m or rad), >= 0 */
-    int src_line, src_col;         /* where it was defined (loader), 0 if unknown */
+    int kind;                     /* enum rb_law_kind */
+    double k;                     /* LINEAR: stiffness f = k x */
+    int ncoef;                    /* POLY: f(x) = sgn(x) sum_{i<ncoef} coef[i] |x|^(i+1) */
+    double coef[RB_LAW_POLY_MAX]; /* POLY coefficients */
+    int npts;                     /* PCHIP/PWL: number of table points (>= 2) */
+    double *x, *y;                /* PCHIP/PWL: abscissae (strictly increasing) and values */
+    double *slope;                /* tables (2 npts, rb_law_prepare): npts slopes (PCHIP: node
+                                     slopes; PWL: segment slopes), then V(x[i]) (J) */
+    int odd;                      /* tables: 1 when extended to x < 0 by oddness */
+    int damping;                  /* enum rb_damping_kind */
+    double damp;                  /* b (s) or c (N s/m, N m s/rad) */
+    double gap;                   /* clearance half-width (m or rad), >= 0 */
+    int src_line, src_col;        /* where it was defined (loader), 0 if unknown */
 } rb_law;
 
 /* f(x) and df/dx at the signed deformation x (gap applied). Either out pointer may be NULL.
@@ -109,10 +109,10 @@ void rb_law_free_table(rb_law *law);
 /* ---- drives (prescribed motions u(t) for driven constraints and actuators) ------------------ */
 enum rb_drive_kind {
     RB_DRIVE_NONE = 0,
-    RB_DRIVE_CONST,  /* u = a0 */
-    RB_DRIVE_RAMP,   /* u = a0 + a1 t */
-    RB_DRIVE_SINE,   /* u = a0 + a1 sin(a2 t + a3) */
-    RB_DRIVE_INPUT   /* u = a0 + a1 in(t): in = input[channel] + input_rate (t - input_t0) */
+    RB_DRIVE_CONST, /* u = a0 */
+    RB_DRIVE_RAMP,  /* u = a0 + a1 t */
+    RB_DRIVE_SINE,  /* u = a0 + a1 sin(a2 t + a3) */
+    RB_DRIVE_INPUT  /* u = a0 + a1 in(t): in = input[channel] + input_rate (t - input_t0) */
 };
 typedef struct rb_drive {
     int kind;
@@ -123,15 +123,15 @@ typedef struct rb_drive {
 /* ---- bodies ---------------------------------------------------------------------------------- */
 typedef struct rb_body {
     char name[RB_NAME_MAX];
-    double mass;            /* kg, > 0 */
-    double inertia[9];      /* body-frame inertia about the CoM (kg m^2), row-major, SPD */
-    double r0[3];           /* initial CoM position, world (m) */
-    double p0[4];           /* initial Euler parameters (normalised at compile) */
-    double v0[3];           /* initial CoM velocity, world (m/s) */
-    double w0[3];           /* initial angular velocity, body frame (rad/s) */
+    double mass;       /* kg, > 0 */
+    double inertia[9]; /* body-frame inertia about the CoM (kg m^2), row-major, SPD */
+    double r0[3];      /* initial CoM position, world (m) */
+    double p0[4];      /* initial Euler parameters (normalised at compile) */
+    double v0[3];      /* initial CoM velocity, world (m/s) */
+    double w0[3];      /* initial angular velocity, body frame (rad/s) */
     /* compiled */
     double inv_inertia[9];
-    int src_line, src_col;  /* where it was defined (loader), 0 if unknown */
+    int src_line, src_col; /* where it was defined (loader), 0 if unknown */
 } rb_body;
 
 /* ---- joints ----------------------------------------------------------------------------------
@@ -144,7 +144,7 @@ enum rb_joint_type {
     RB_JOINT_CYLINDRICAL,
     RB_JOINT_REVOLUTE,
     RB_JOINT_TRANSLATIONAL,
-    RB_JOINT_DISTANCE,   /* |P_j - P_i| = length (+ u(t) when driven); ideal only */
+    RB_JOINT_DISTANCE, /* |P_j - P_i| = length (+ u(t) when driven); ideal only */
     RB_JOINT_TYPE_COUNT
 };
 enum rb_joint_model { RB_IDEAL = 0, RB_BUSHING };
@@ -163,26 +163,27 @@ enum rb_bushing_dir {
 
 typedef struct rb_joint {
     char name[RB_NAME_MAX];
-    int type;               /* enum rb_joint_type */
-    int model;              /* enum rb_joint_model */
-    int bi, bj;             /* body indices or RB_GROUND */
-    double si[3], sj[3];    /* P_i in body i, P_j in body j (m) */
-    double ai[3], aj[3];    /* unit axis in body i and body j */
-    double hi[3], hj[3];    /* unit references perpendicular to the axes */
-    double length;          /* DISTANCE: length (m); computed from the initial pose if < 0 */
-    rb_drive drive;         /* optional prescribed motion */
-    int drive_target;       /* enum rb_drive_target */
-    double drive_dir[3];    /* RB_DRIVE_POINT: body-i unit direction of the driven point */
-    int law[RB_DIR_COUNT];  /* bushing laws (index into rb_model.law) or -1: no stiffness */
+    int type;              /* enum rb_joint_type */
+    int model;             /* enum rb_joint_model */
+    int bi, bj;            /* body indices or RB_GROUND */
+    double si[3], sj[3];   /* P_i in body i, P_j in body j (m) */
+    double ai[3], aj[3];   /* unit axis in body i and body j */
+    double hi[3], hj[3];   /* unit references perpendicular to the axes */
+    double length;         /* DISTANCE: length (m); computed from the initial pose if < 0 */
+    rb_drive drive;        /* optional prescribed motion */
+    int drive_target;      /* enum rb_drive_target */
+    double drive_dir[3];   /* RB_DRIVE_POINT: body-i unit direction of the driven point */
+    int law[RB_DIR_COUNT]; /* bushing laws (index into rb_model.law) or -1: no stiffness */
     /* compiled */
-    double ki[3], kj[3];    /* ki = ai x hi; kj = aj x hj */
-    double alpha0;          /* translational bushing: initial twist */
-    int row0, nrow;         /* ideal: first row in the constraint vector and row count */
-    int bushing;            /* bushing: index into rb_data.bushing, else -1 */
-    int src_line, src_col;  /* where it was defined (loader), 0 if unknown */
+    double ki[3], kj[3];   /* ki = ai x hi; kj = aj x hj */
+    double alpha0;         /* translational bushing: initial twist */
+    int row0, nrow;        /* ideal: first row in the constraint vector and row count */
+    int bushing;           /* bushing: index into rb_data.bushing, else -1 */
+    int src_line, src_col; /* where it was defined (loader), 0 if unknown */
 } rb_joint;
 
-/* ---- force elements --------------------------------------------------------------------------- */
+/* ---- force elements ---------------------------------------------------------------------------
+ */
 enum rb_force_type {
     RB_FORCE_TSDA = 0, /* translational spring-damper-actuator between P_i and P_j */
     RB_FORCE_RSDA,     /* rotational spring-damper about a common axis (ai on i, aj on j) */
@@ -194,29 +195,30 @@ typedef struct rb_force {
     char name[RB_NAME_MAX];
     int type;
     int bi, bj;
-    double si[3], sj[3];      /* attachment points (body frames) */
-    double ai[3], aj[3];      /* RSDA axis on i and j (body frames) */
-    double hi[3], hj[3];      /* RSDA angle references (body frames, perpendicular to the axis) */
-    double k, c;              /* stiffness (N/m, N m/rad) and damping (N s/m, N m s/rad) */
+    double si[3], sj[3];        /* attachment points (body frames) */
+    double ai[3], aj[3];        /* RSDA axis on i and j (body frames) */
+    double hi[3], hj[3];        /* RSDA angle references (body frames, perpendicular to the axis) */
+    double k, c;                /* stiffness (N/m, N m/rad) and damping (N s/m, N m s/rad) */
     int spring_law, damper_law; /* optional laws (force of deflection, force of rate) or -1 */
-    double length0;           /* TSDA free length (m); from the initial pose if < 0 */
-    double angle0;            /* RSDA free angle (rad) */
-    double actuator;          /* actuator force (N) or torque (N m), times u(t) if driven */
+    double length0;             /* TSDA free length (m); from the initial pose if < 0 */
+    double angle0;              /* RSDA free angle (rad) */
+    double actuator;            /* actuator force (N) or torque (N m), times u(t) if driven */
     double force[3], torque[3]; /* POINT: force and torque */
-    int body_frame;           /* POINT: force/torque given in body i's frame */
-    rb_drive drive;           /* scales the actuator, friction and point load: value * u(t) */
-    double friction;          /* RSDA: friction torque (N m) resisting the relative spin,
-                                 T = friction u(t) tanh(rate / friction_speed): a brake */
-    double friction_speed;    /* RSDA: smoothing speed of the friction sign (rad/s) */
-    rb_drive point_drive;     /* TSDA: P_i driven along point_dir (body i), e.g. a rack */
+    int body_frame;             /* POINT: force/torque given in body i's frame */
+    rb_drive drive;             /* scales the actuator, friction and point load: value * u(t) */
+    double friction;            /* RSDA: friction torque (N m) resisting the relative spin,
+                                   T = friction u(t) tanh(rate / friction_speed): a brake */
+    double friction_speed;      /* RSDA: smoothing speed of the friction sign (rad/s) */
+    rb_drive point_drive;       /* TSDA: P_i driven along point_dir (body i), e.g. a rack */
     double point_dir[3];
-    rb_tire_params tire;      /* TIRE: parameters; ai must point to the wheel's left (rb_tire.h);
-                                 tire.mass <= 0 takes the wheel body's mass */
-    int tire_index;           /* compiled: TIRE index into rb_data.tire, else -1 */
-    int src_line, src_col;  /* where it was defined (loader), 0 if unknown */
+    rb_tire_params tire;   /* TIRE: parameters; ai must point to the wheel's left (rb_tire.h);
+                              tire.mass <= 0 takes the wheel body's mass */
+    int tire_index;        /* compiled: TIRE index into rb_data.tire, else -1 */
+    int src_line, src_col; /* where it was defined (loader), 0 if unknown */
 } rb_force;
 
-/* ---- integrator settings ----------------------------------------------------------------------- */
+/* ---- integrator settings -----------------------------------------------------------------------
+ */
 typedef struct rb_integrator_opts {
     char table[RB_NAME_MAX]; /* "zonneveld_5_3_4", "rk4", "rkc2", ... (integrator.c) */
     int stages;              /* RKC stages s; 0: auto from the stable-step estimate */
@@ -241,9 +243,9 @@ typedef struct rb_spec {
     double drift_warn;                      /* |Phi| above which a warning is counted */
     rb_road road;                           /* the road under the tires (owned) */
     rb_integrator_opts integ;
-    char name[RB_NAME_MAX];                 /* model name */
-    char variant[RB_NAME_MAX];              /* variant loaded ("" when the file has none) */
-    char source[256];                       /* file the spec came from, for messages */
+    char name[RB_NAME_MAX];    /* model name */
+    char variant[RB_NAME_MAX]; /* variant loaded ("" when the file has none) */
+    char source[256];          /* file the spec came from, for messages */
 } rb_spec;
 
 rb_spec *rb_spec_new(void);
@@ -265,27 +267,28 @@ int rb_spec_find_body(const rb_spec *s, const char *name);  /* index, RB_GROUND,
 int rb_spec_find_law(const rb_spec *s, const char *name);   /* index or -1 */
 int rb_spec_find_input(const rb_spec *s, const char *name); /* index or -1 */
 
-/* ---- the model (read-only after compile) ------------------------------------------------------ */
+/* ---- the model (read-only after compile) ------------------------------------------------------
+ */
 typedef struct rb_kkt rb_kkt; /* sparse constraint-solve structure (constraint.c) */
 
 typedef struct rb_model {
     int nbody, njoint, nforce, nlaw, ninput;
-    int nq, nv, ny;          /* 7 nbody, 6 nbody, 13 nbody */
-    int nconstr;             /* rows of ideal constraints */
-    int nbushing;            /* joints modelled as bushings */
-    rb_body *body;           /* (nbody) */
-    rb_joint *joint;         /* (njoint) */
-    rb_force *force;         /* (nforce) */
-    rb_law *law;             /* (nlaw) */
+    int nq, nv, ny;                  /* 7 nbody, 6 nbody, 13 nbody */
+    int nconstr;                     /* rows of ideal constraints */
+    int nbushing;                    /* joints modelled as bushings */
+    rb_body *body;                   /* (nbody) */
+    rb_joint *joint;                 /* (njoint) */
+    rb_force *force;                 /* (nforce) */
+    rb_law *law;                     /* (nlaw) */
     char (*input_name)[RB_NAME_MAX]; /* (ninput) */
     double gravity[3];
     double baumgarte_alpha, baumgarte_beta;
     double regularization;
     double drift_warn;
-    rb_road road;            /* the road under the tires (owned, deep copy of the spec's) */
-    int ntire;               /* tire force elements */
+    rb_road road; /* the road under the tires (owned, deep copy of the spec's) */
+    int ntire;    /* tire force elements */
     rb_integrator_opts integ;
-    rb_kkt *kkt;             /* NULL when nconstr == 0 */
+    rb_kkt *kkt; /* NULL when nconstr == 0 */
     char name[RB_NAME_MAX];
     char variant[RB_NAME_MAX];
     char source[256];
@@ -315,36 +318,36 @@ typedef struct rb_bushing_out {
 } rb_bushing_out;
 
 typedef struct rb_data {
-    double t;                /* simulation time (s) */
-    double *y;               /* state (ny) */
-    double *ydot;            /* last right-hand side (ny) */
+    double t;     /* simulation time (s) */
+    double *y;    /* state (ny) */
+    double *ydot; /* last right-hand side (ny) */
     /* inputs: held over a tick, value(t) = input[k] + input_rate[k] (t - input_t0) */
-    double *input;           /* (ninput) */
-    double *input_rate;      /* (ninput) */
+    double *input;      /* (ninput) */
+    double *input_rate; /* (ninput) */
     double input_t0;
     /* kinematics of the last rhs, (nbody + 1) entries: the last is the ground */
-    double *R;               /* rotation matrices, row-major (9 each) */
-    double *pos;             /* CoM positions, world (3 each) */
-    double *vel;             /* CoM velocities, world (3 each) */
-    double *omega;           /* angular velocities, world (3 each) */
-    double *omega_b;         /* angular velocities, body frame (3 each) */
+    double *R;       /* rotation matrices, row-major (9 each) */
+    double *pos;     /* CoM positions, world (3 each) */
+    double *vel;     /* CoM velocities, world (3 each) */
+    double *omega;   /* angular velocities, world (3 each) */
+    double *omega_b; /* angular velocities, body frame (3 each) */
     /* forces of the last rhs, (nbody + 1) entries */
-    double *frc;             /* applied force, world (3 each) */
-    double *trq;             /* applied torque about the CoM, world (3 each) */
-    double *acc;             /* accelerations [rddot, w'dot] (6 each) */
+    double *frc; /* applied force, world (3 each) */
+    double *trq; /* applied torque about the CoM, world (3 each) */
+    double *acc; /* accelerations [rddot, w'dot] (6 each) */
     /* ideal constraints, (nconstr) */
     double *phi, *phidot, *lambda;
-    double *reaction;        /* constraint reaction on body j of each joint, world [f, n] (6 njoint) */
+    double *reaction; /* constraint reaction on body j of each joint, world [f, n] (6 njoint) */
     rb_bushing_out *bushing; /* (nbushing) */
     rb_tire_out *tire;       /* (ntire) tire outputs of the last rhs */
     double *scratch;         /* rhs scratch (owned) */
     /* counters */
-    long nrhs;               /* right-hand side evaluations */
-    long nstep;              /* integrator steps */
+    long nrhs;  /* right-hand side evaluations */
+    long nstep; /* integrator steps */
     long warning[RB_WARN_COUNT];
-    double max_drift;        /* max |Phi| seen */
-    void *integ;             /* integrator state (integrator.c), or NULL */
-    rb_kkt *kkt_work;        /* numeric factor workspace (constraint.c) */
+    double max_drift; /* max |Phi| seen */
+    void *integ;      /* integrator state (integrator.c), or NULL */
+    rb_kkt *kkt_work; /* numeric factor workspace (constraint.c) */
 } rb_data;
 
 /* The only allocation: everything the model needs, state set to the initial pose. */
@@ -360,7 +363,7 @@ int rb_rhs(const rb_model *m, rb_data *d, double t, const double *y, double *ydo
 
 /* Stages, each reading only what the earlier ones wrote (called by rb_rhs). */
 void rb_kinematics(const rb_model *m, rb_data *d, const double *y);
-void rb_forces_applied(const rb_model *m, rb_data *d, double t); /* gravity, force elements */
+void rb_forces_applied(const rb_model *m, rb_data *d, double t);   /* gravity, force elements */
 void rb_bushings(const rb_model *m, rb_data *d, double t);         /* bushing joints */
 int rb_constraints_solve(const rb_model *m, rb_data *d, double t); /* ideal joints -> acc */
 
@@ -368,7 +371,8 @@ int rb_constraints_solve(const rb_model *m, rb_data *d, double t); /* ideal join
 void rb_drive_eval(const rb_drive *dr, const rb_data *d, double t, double *u, double *ud,
                    double *udd);
 
-/* ---- constraints (joint.c, constraint.c) ------------------------------------------------------ */
+/* ---- constraints (joint.c, constraint.c) ------------------------------------------------------
+ */
 /* Constraint rows of ideal joints at the current kinematics: Phi, Jacobian D (dense, nconstr x
  * nv, row-major; for tests and assembly only), and gamma (D vdot = gamma). */
 void rb_constraint_eval(const rb_model *m, rb_data *d, double t, double *phi, double *D,
@@ -385,7 +389,8 @@ typedef struct rb_energy_t {
 } rb_energy_t;
 void rb_energy(const rb_model *m, rb_data *d, rb_energy_t *e);
 
-/* ---- integration (integrator.c) ----------------------------------------------------------------- */
+/* ---- integration (integrator.c) -----------------------------------------------------------------
+ */
 /* Set up the fixed-step ERK integrator from m->integ (table, stages, substeps). Returns 0, or -1
  * with err filled (unknown table, unstable configured step, ...). No allocation afterwards. */
 int rb_integrator_init(const rb_model *m, rb_data *d, rb_error *err);
@@ -404,11 +409,11 @@ enum rb_step_result {
 };
 
 typedef struct rb_stability {
-    double rho;          /* estimated spectral radius of the Jacobian (1/s) */
-    double interval;     /* the table's real stability interval beta (h |lambda| < beta) */
-    double h_stable;     /* largest stable step: interval / rho (s) */
-    int substeps;        /* substeps chosen for m->integ.dt */
-    int stages;          /* stages chosen (stabilized tables) */
+    double rho;      /* estimated spectral radius of the Jacobian (1/s) */
+    double interval; /* the table's real stability interval beta (h |lambda| < beta) */
+    double h_stable; /* largest stable step: interval / rho (s) */
+    int substeps;    /* substeps chosen for m->integ.dt */
+    int stages;      /* stages chosen (stabilized tables) */
 } rb_stability;
 /* Power iteration on finite-difference Jacobian-vector products at the current state. */
 int rb_stable_step(const rb_model *m, rb_data *d, rb_stability *out);

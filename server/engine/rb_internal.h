@@ -5,7 +5,10 @@
 #include "rb.h"
 
 /* Index of a body in the kinematic arrays: RB_GROUND maps to the extra last entry. */
-static inline int rb_kin(const rb_model *m, int b) { return b < 0 ? m->nbody : b; }
+static inline int rb_kin(const rb_model *m, int b)
+{
+    return b < 0 ? m->nbody : b;
+}
 
 /* One constraint row in world form over v = [rdot_i, w_i, rdot_j, w_j] (w world):
  * Phi, Phi_t (explicit time derivative), the 12 Jacobian entries and gamma
@@ -21,8 +24,8 @@ int rb_joint_rows(const rb_model *m, const rb_data *d, const rb_joint *j, double
 int rb_joint_row_count(const rb_joint *j);
 
 /* World position, velocity and the driven-point extras of P_i (see joint.c). */
-void rb_joint_points(const rb_model *m, const rb_data *d, const rb_joint *j, double t,
-                     double *Pi, double *Pj, double *si, double *sj, double *wv, double *wa);
+void rb_joint_points(const rb_model *m, const rb_data *d, const rb_joint *j, double t, double *Pi,
+                     double *Pj, double *si, double *sj, double *wv, double *wa);
 
 /* constraint.c: the sparse KKT structure. */
 rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err);

@@ -10,14 +10,26 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-static inline void v3_set(double *a, double x, double y, double z) { a[0] = x, a[1] = y, a[2] = z; }
-static inline void v3_copy(double *a, const double *b) { a[0] = b[0], a[1] = b[1], a[2] = b[2]; }
-static inline void v3_zero(double *a) { a[0] = a[1] = a[2] = 0.0; }
+static inline void v3_set(double *a, double x, double y, double z)
+{
+    a[0] = x, a[1] = y, a[2] = z;
+}
+static inline void v3_copy(double *a, const double *b)
+{
+    a[0] = b[0], a[1] = b[1], a[2] = b[2];
+}
+static inline void v3_zero(double *a)
+{
+    a[0] = a[1] = a[2] = 0.0;
+}
 static inline double v3_dot(const double *a, const double *b)
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
-static inline double v3_norm(const double *a) { return sqrt(v3_dot(a, a)); }
+static inline double v3_norm(const double *a)
+{
+    return sqrt(v3_dot(a, a));
+}
 static inline void v3_add(double *r, const double *a, const double *b)
 {
     r[0] = a[0] + b[0], r[1] = a[1] + b[1], r[2] = a[2] + b[2];
@@ -89,15 +101,9 @@ static inline double m3_inverse(double *inv, const double *M)
     double det = M[0] * c0 + M[1] * c1 + M[2] * c2;
     if (det == 0.0) return 0.0;
     double id = 1.0 / det;
-    double T[9] = {c0 * id,
-                   (M[2] * M[7] - M[1] * M[8]) * id,
-                   (M[1] * M[5] - M[2] * M[4]) * id,
-                   c1 * id,
-                   (M[0] * M[8] - M[2] * M[6]) * id,
-                   (M[2] * M[3] - M[0] * M[5]) * id,
-                   c2 * id,
-                   (M[1] * M[6] - M[0] * M[7]) * id,
-                   (M[0] * M[4] - M[1] * M[3]) * id};
+    double T[9] = {c0 * id, (M[2] * M[7] - M[1] * M[8]) * id, (M[1] * M[5] - M[2] * M[4]) * id,
+                   c1 * id, (M[0] * M[8] - M[2] * M[6]) * id, (M[2] * M[3] - M[0] * M[5]) * id,
+                   c2 * id, (M[1] * M[6] - M[0] * M[7]) * id, (M[0] * M[4] - M[1] * M[3]) * id};
     memcpy(inv, T, sizeof T);
     return det;
 }
@@ -131,7 +137,8 @@ static inline double quat_normalize(double *p)
 {
     double n = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
     if (n > 0)
-        for (int k = 0; k < 4; k++) p[k] /= n;
+        for (int k = 0; k < 4; k++)
+            p[k] /= n;
     return n;
 }
 /* q = a * b (Hamilton product; rotation a then b in a's frame). */

@@ -28,7 +28,8 @@ int rb_rhs(const rb_model *m, rb_data *d, double t, const double *y, double *ydo
     if (m->nconstr > 0) {
         if (rb_constraints_solve(m, d, t)) bad = 1;
     } else {
-        for (int k = 0; k < m->nbody; k++) free_body_acc(m, d, k);
+        for (int k = 0; k < m->nbody; k++)
+            free_body_acc(m, d, k);
     }
     const double *v = y + m->nq;
     for (int k = 0; k < m->nbody; k++) {

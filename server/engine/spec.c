@@ -26,7 +26,8 @@ rb_spec *rb_spec_new(void)
 void rb_spec_free(rb_spec *s)
 {
     if (!s) return;
-    for (int k = 0; k < s->nlaw; k++) rb_law_free_table(&s->law[k]);
+    for (int k = 0; k < s->nlaw; k++)
+        rb_law_free_table(&s->law[k]);
     rb_road_free(&s->road);
     free(s->body);
     free(s->joint);
@@ -84,7 +85,8 @@ rb_joint *rb_spec_add_joint(rb_spec *s, const char *name, int type, int model, i
     j->hi[0] = j->hj[0] = 1.0;
     j->length = -1.0;
     j->drive_dir[0] = 1.0;
-    for (int k = 0; k < RB_DIR_COUNT; k++) j->law[k] = -1;
+    for (int k = 0; k < RB_DIR_COUNT; k++)
+        j->law[k] = -1;
     j->bushing = -1;
     return j;
 }
@@ -189,8 +191,10 @@ int rb_spec_scale_laws(rb_spec *s, const char *prefix, double factor)
         rb_law *l = &s->law[k];
         if (strncmp(l->name, prefix, lp)) continue;
         l->k *= factor;
-        for (int c = 0; c < l->ncoef; c++) l->coef[c] *= factor;
-        for (int c = 0; c < l->npts; c++) l->y[c] *= factor;
+        for (int c = 0; c < l->ncoef; c++)
+            l->coef[c] *= factor;
+        for (int c = 0; c < l->npts; c++)
+            l->y[c] *= factor;
         n++;
     }
     return n;

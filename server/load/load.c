@@ -1825,9 +1825,9 @@ static void resolve(char *out, size_t n, const char *base, const char *rel)
 static int load_scenario_doc(loader *L, const yaml_node_t *root, rb_scenario *sc)
 {
     static const char *const top[] = {"scenario", NULL};
-    static const char *const keys[] = {"name",     "vehicle", "road",   "inputs",          "variant",
-                                       "speed_kmh", "speed",   "duration", "settle",
-                                       "max_drive_torque", NULL};
+    static const char *const keys[] = {"name",    "vehicle",          "road",  "inputs",
+                                       "variant", "speed_kmh",        "speed", "duration",
+                                       "settle",  "max_drive_torque", NULL};
     if (root->type != YAML_MAPPING_NODE)
         return fail_raw(L, root, "expected a mapping at the top level (got %s)", got(L, root));
     if (check_keys(L, root, "at the top level", top) < 0) return -1;
@@ -1848,7 +1848,8 @@ static int load_scenario_doc(loader *L, const yaml_node_t *root, rb_scenario *sc
     if (get_name(L, v, "variant", 0, &var) < 0) return -1;
     double kmh = -1, ms = -1;
     sc->duration = 0, sc->settle = 1.0, sc->max_drive_torque = 200.0;
-    if (get_num(L, v, "speed_kmh", 0, NONNEG, &kmh) < 0 || get_num(L, v, "speed", 0, NONNEG, &ms) < 0 ||
+    if (get_num(L, v, "speed_kmh", 0, NONNEG, &kmh) < 0 ||
+        get_num(L, v, "speed", 0, NONNEG, &ms) < 0 ||
         get_num(L, v, "duration", 1, POSITIVE, &sc->duration) < 0 ||
         get_num(L, v, "settle", 0, NONNEG, &sc->settle) < 0 ||
         get_num(L, v, "max_drive_torque", 0, NONNEG, &sc->max_drive_torque) < 0)

@@ -14,19 +14,18 @@
 #include <string.h>
 #include <time.h>
 
-
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: rtbush-batch SCENARIO.yaml [--variant ideal|bushing|compliant] [--reference]\n"
-               "                    [--csv OUT.csv] [--summary-json OUT.json] [--table NAME]\n"
-               "                    [--substeps N|auto] [--stages S|auto] [--every N]\n"
-               "                    [--stiff-scale F]\n"
-               "  --reference   integrate each tick with the variable-step reference (adaptive\n"
-               "                Dormand-Prince at the model's rtol/atol); --reference-bdf: CVODE BDF\n"
-               "  --every N     write every N-th tick to the CSV (default 1)\n"
-               "  --stiff-scale F  scale the stiff laws (stiff_*) of the compliant variant\n");
+    fprintf(f,
+            "usage: rtbush-batch SCENARIO.yaml [--variant ideal|bushing|compliant] [--reference]\n"
+            "                    [--csv OUT.csv] [--summary-json OUT.json] [--table NAME]\n"
+            "                    [--substeps N|auto] [--stages S|auto] [--every N]\n"
+            "                    [--stiff-scale F]\n"
+            "  --reference   integrate each tick with the variable-step reference (adaptive\n"
+            "                Dormand-Prince at the model's rtol/atol); --reference-bdf: CVODE BDF\n"
+            "  --every N     write every N-th tick to the CSV (default 1)\n"
+            "  --stiff-scale F  scale the stiff laws (stiff_*) of the compliant variant\n");
 }
-
 
 static const char *rb_names[RB_CAR_NRB] = {"rb1_l", "rb1_r", "rb2_l", "rb2_r", "rb3_l", "rb3_r"};
 static const char *wheel_names[4] = {"fl", "fr", "rl", "rr"};
@@ -45,8 +44,9 @@ static void csv_header(FILE *f)
 
 static void csv_row(FILE *f, const rb_car_out *o, double z0)
 {
-    fprintf(f, "%.4f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6e,"
-               "%.6e,%.6e,%.6e,%.6e",
+    fprintf(f,
+            "%.4f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6e,"
+            "%.6e,%.6e,%.6e,%.6e",
             o->t, o->pos[0], o->pos[1], o->pos[2], o->pos[2] - z0, o->rpy[0], o->rpy[1], o->rpy[2],
             o->speed, o->vel_b[0], o->vel_b[1], o->acc[0], o->acc[1], o->acc[2], o->acc_b[1],
             o->omega_b[0], o->omega_b[2], o->alpha_b[0], o->road_wheel_angle[0],
@@ -66,7 +66,10 @@ typedef struct peaks {
     double min_wheel_load, max_wheel_load;
 } peaks;
 
-static void peak(double *p, double v) { if (fabs(v) > *p) *p = fabs(v); }
+static void peak(double *p, double v)
+{
+    if (fabs(v) > *p) *p = fabs(v);
+}
 
 int main(int argc, char **argv)
 {
@@ -145,7 +148,8 @@ int main(int argc, char **argv)
         rb_rhs(m, d, d->t, d->y, yd);
         rb_car_outputs(m, &r.car, d, &so);
         double W = 0;
-        for (int b = 0; b < m->nbody; b++) W += m->body[b].mass * 9.81;
+        for (int b = 0; b < m->nbody; b++)
+            W += m->body[b].mass * 9.81;
         printf("start: chassis CoM z %.4f m (%+.1f mm from Table 4), pitch %.3f deg; wheel loads "
                "FL %.0f FR %.0f RL %.0f RR %.0f N (sum/weight %.4f, front %.1f %%)\n",
                so.pos[2], 1e3 * so.pos[2], so.rpy[1] * 180.0 / M_PI, so.wheel_load[0],
@@ -214,7 +218,8 @@ int main(int argc, char **argv)
     double wall = rb_cli_now() - t0;
     if (out) fclose(out);
     long nw = 0;
-    for (int w = 0; w < RB_WARN_COUNT; w++) nw += d->warning[w];
+    for (int w = 0; w < RB_WARN_COUNT; w++)
+        nw += d->warning[w];
     printf("ran %.3f s in %.3f s wall: %.1f times real time, %.1f rhs per tick\n", d->t, wall,
            wall > 0 ? d->t / wall : 0.0, nt ? (double)(d->nrhs - rhs0) / nt : 0.0);
     printf("peaks: vertical displacement %.4f m, roll acceleration %.3f rad/s^2, lateral "
@@ -224,8 +229,8 @@ int main(int argc, char **argv)
         if (r.car.rb_joint[b] >= 0)
             printf("  %s: radial %.3f mm (t %.3f s), tangential %.3f mm (t %.3f s), angular %.3f "
                    "deg (t %.3f s)\n",
-                   rb_names[b], 1e3 * pk.rb[b][0], pk.rb_t[b][0], 1e3 * pk.rb[b][1],
-                   pk.rb_t[b][1], pk.rb[b][2] * 180.0 / M_PI, pk.rb_t[b][2]);
+                   rb_names[b], 1e3 * pk.rb[b][0], pk.rb_t[b][0], 1e3 * pk.rb[b][1], pk.rb_t[b][1],
+                   pk.rb[b][2] * 180.0 / M_PI, pk.rb_t[b][2]);
     printf("warnings: %ld; constraint drift max %.3g\n", nw, d->max_drift);
     if (json) {
         FILE *j = fopen(json, "w");
@@ -235,8 +240,9 @@ int main(int argc, char **argv)
         } else {
             fprintf(j, "{\n  \"scenario\": \"%s\",\n  \"variant\": \"%s\",\n", r.sc.name,
                     m->variant);
-            fprintf(j, "  \"integrator\": {\"table\": \"%s\", \"stages\": %d, \"substeps\": %d, "
-                       "\"dt\": %g, \"reference\": %s},\n",
+            fprintf(j,
+                    "  \"integrator\": {\"table\": \"%s\", \"stages\": %d, \"substeps\": %d, "
+                    "\"dt\": %g, \"reference\": %s},\n",
                     m->integ.table, st.stages, st.substeps, m->integ.dt,
                     reference ? "true" : "false");
             fprintf(j, "  \"speed\": %.6f,\n  \"duration\": %.6f,\n  \"completed\": %s,\n",
@@ -245,18 +251,20 @@ int main(int argc, char **argv)
                     wall > 0 ? d->t / wall : 0.0);
             fprintf(j, "  \"rhs_per_tick\": %.3f,\n  \"warnings\": %ld,\n  \"max_drift\": %.6e,\n",
                     nt ? (double)(d->nrhs - rhs0) / nt : 0.0, nw, d->max_drift);
-            fprintf(j, "  \"peaks\": {\"vertical_displacement\": %.6e, \"roll_acceleration\": "
-                       "%.6e, \"lateral_displacement\": %.6e, \"lateral_acceleration\": %.6e, "
-                       "\"yaw_rate\": %.6e, \"min_speed\": %.6f, \"max_speed\": %.6f, "
-                       "\"min_wheel_load\": %.3f, \"max_wheel_load\": %.3f},\n",
+            fprintf(j,
+                    "  \"peaks\": {\"vertical_displacement\": %.6e, \"roll_acceleration\": "
+                    "%.6e, \"lateral_displacement\": %.6e, \"lateral_acceleration\": %.6e, "
+                    "\"yaw_rate\": %.6e, \"min_speed\": %.6f, \"max_speed\": %.6f, "
+                    "\"min_wheel_load\": %.3f, \"max_wheel_load\": %.3f},\n",
                     pk.z_disp, pk.roll_acc, pk.lat_disp, pk.lat_acc, pk.yaw_rate, pk.min_speed,
                     pk.max_speed, pk.min_wheel_load, pk.max_wheel_load);
             fprintf(j, "  \"bushings\": {");
             int first = 1;
             for (int b = 0; b < RB_CAR_NRB; b++) {
                 if (r.car.rb_joint[b] < 0) continue;
-                fprintf(j, "%s\n    \"%s\": {\"radial\": %.6e, \"radial_t\": %.4f, \"tangential\": "
-                           "%.6e, \"tangential_t\": %.4f, \"angular\": %.6e, \"angular_t\": %.4f}",
+                fprintf(j,
+                        "%s\n    \"%s\": {\"radial\": %.6e, \"radial_t\": %.4f, \"tangential\": "
+                        "%.6e, \"tangential_t\": %.4f, \"angular\": %.6e, \"angular_t\": %.4f}",
                         first ? "" : ",", rb_names[b], pk.rb[b][0], pk.rb_t[b][0], pk.rb[b][1],
                         pk.rb_t[b][1], pk.rb[b][2], pk.rb_t[b][2]);
                 first = 0;

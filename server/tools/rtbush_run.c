@@ -12,22 +12,19 @@
 #include <string.h>
 #include <time.h>
 
-
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "usage: rtbush-run MODEL.yaml [options]\n"
-            "  --time T          simulated time in s (default 2)\n"
-            "  --variant NAME    model variant (for files that declare variants)\n"
-            "  --table NAME      integrator table (overrides the model file)\n"
-            "  --dt H            tick length in s\n"
-            "  --substeps N|auto substeps per tick\n"
-            "  --stages S|auto   stages of a stabilized (rkc) table\n"
-            "  --csv FILE        write a time history (one row per tick)\n"
-            "  --reference       also integrate with the variable-step reference and compare\n"
-            "  --help            this text\n");
+    fprintf(f, "usage: rtbush-run MODEL.yaml [options]\n"
+               "  --time T          simulated time in s (default 2)\n"
+               "  --variant NAME    model variant (for files that declare variants)\n"
+               "  --table NAME      integrator table (overrides the model file)\n"
+               "  --dt H            tick length in s\n"
+               "  --substeps N|auto substeps per tick\n"
+               "  --stages S|auto   stages of a stabilized (rkc) table\n"
+               "  --csv FILE        write a time history (one row per tick)\n"
+               "  --reference       also integrate with the variable-step reference and compare\n"
+               "  --help            this text\n");
 }
-
 
 int main(int argc, char **argv)
 {
@@ -103,8 +100,9 @@ int main(int argc, char **argv)
     if (m->nconstr > 0) {
         int it = rb_assemble(m, d, 1e-10, 20);
         if (it < 0) {
-            fprintf(stderr, "%s: assembly failed: the constraints cannot be satisfied from the "
-                            "initial pose\n",
+            fprintf(stderr,
+                    "%s: assembly failed: the constraints cannot be satisfied from the "
+                    "initial pose\n",
                     path);
             return 1;
         }
@@ -188,25 +186,26 @@ int main(int argc, char **argv)
     printf("ran %.3f s of simulated time in %d ticks: %.1f rhs per tick, real-time factor %.1f\n",
            d->t, done, done ? (double)(d->nrhs - rhs0) / done : 0.0, wall > 0 ? d->t / wall : 0);
     printf("tick compute: median %.1f us, p99 %.1f us, max %.1f us (budget %.0f us)\n",
-           1e6 * rb_cli_percentile(tick, done, 0.5), 1e6 * rb_cli_percentile(tick, done, 0.99), 1e6 * rb_cli_percentile(tick, done, 1.0),
-           1e6 * m->integ.dt);
+           1e6 * rb_cli_percentile(tick, done, 0.5), 1e6 * rb_cli_percentile(tick, done, 0.99),
+           1e6 * rb_cli_percentile(tick, done, 1.0), 1e6 * m->integ.dt);
     printf("energy: start %.6g J, end %.6g J (kinetic %.4g, gravity %.4g, elastic %.4g)\n",
-           e0.kinetic + e0.gravity + e0.elastic, e1.kinetic + e1.gravity + e1.elastic,
-           e1.kinetic, e1.gravity, e1.elastic);
+           e0.kinetic + e0.gravity + e0.elastic, e1.kinetic + e1.gravity + e1.elastic, e1.kinetic,
+           e1.gravity, e1.elastic);
     for (int j = 0; j < m->njoint; j++) {
         const rb_joint *jt = &m->joint[j];
         if (jt->model != RB_BUSHING) continue;
         const rb_bushing_out *o = &d->bushing[jt->bushing];
-        printf("bushing %-12s radial %.4g mm, axial %.4g mm, tilt %.4g deg; |force| %.4g N, "
-               "peak %.4g N\n",
-               jt->name, 1e3 * o->radial, 1e3 * o->axial, o->tilt * 180.0 / M_PI,
-               sqrt(o->force[0] * o->force[0] + o->force[1] * o->force[1] +
-                    o->force[2] * o->force[2]),
-               peak[jt->bushing]);
+        printf(
+            "bushing %-12s radial %.4g mm, axial %.4g mm, tilt %.4g deg; |force| %.4g N, "
+            "peak %.4g N\n",
+            jt->name, 1e3 * o->radial, 1e3 * o->axial, o->tilt * 180.0 / M_PI,
+            sqrt(o->force[0] * o->force[0] + o->force[1] * o->force[1] + o->force[2] * o->force[2]),
+            peak[jt->bushing]);
     }
     if (m->nconstr) printf("constraint drift: max |Phi| %.3g\n", d->max_drift);
     long nw = 0;
-    for (int w = 0; w < RB_WARN_COUNT; w++) nw += d->warning[w];
+    for (int w = 0; w < RB_WARN_COUNT; w++)
+        nw += d->warning[w];
     printf("warnings: %ld (non-finite %ld, drift %ld, solve %ld, table range %ld, integrator "
            "%ld)\n",
            nw, d->warning[RB_WARN_NONFINITE], d->warning[RB_WARN_CONSTRAINT_DRIFT],
