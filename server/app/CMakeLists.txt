@@ -1,0 +1,23 @@
+# server/app: rtbush-server (LCM I/O and the state machine around server/rt).
+# Included from the top level after the tests block (it links test_server).
+add_library(rtbush_server_core STATIC rb_server.c server_config.c)
+target_include_directories(rtbush_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rtbush_server_core PUBLIC rtbush_rt rtbush_engine rtbush_msgs PkgConfig::YAML)
+
+add_executable(rtbush-server rtbush_server.c)
+target_link_libraries(rtbush-server PRIVATE rtbush_server_core)
+
+foreach(t test_server test_server_alloc)
+  if(TARGET ${t})
+    target_link_libraries(${t} PRIVATE rtbush_server_core)
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_SOURCE_DIR}/tests/server_netns_test.sh)
+  add_test(NAME test_server_netns
+           COMMAND sh ${CMAKE_SOURCE_DIR}/tests/server_netns_test.sh $<TARGET_FILE:rtbush-server>
+                   $<TARGET_FILE:server_netns_client>)
+  set_tests_properties(test_server_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                       SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
+add_executable(server_netns_client ${CMAKE_SOURCE_DIR}/tests/server_netns_client.c)
+target_link_libraries(server_netns_client PRIVATE rtbush_server_core)

@@ -1,0 +1,813 @@
+/* rb_server.c: the server's state machine, LCM receive and publish around server/rt's loop. */
+#include "rb_server.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rb_car.h"
+#include "rb_clock.h"
+#include "rb_tickloop.h"
+#include "rtbush_bushing_loads_t.h"
+#include "rtbush_driver_input_t.h"
+#include "rtbush_sim_control_t.h"
+#include "rtbush_sim_status_t.h"
+#include "rtbush_timing_t.h"
+#include "rtbush_vehicle_state_t.h"
+
+enum { CH_INPUT = 0, CH_CONTROL, CH_STATE, CH_LOADS, CH_TIMING, CH_STATUS, CH_COUNT };
+static const char *const ch_names[CH_COUNT] = {"DRIVER_INPUT",  "SIM_CONTROL", "VEHICLE_STATE",
+                                               "BUSHING_LOADS", "TIMING",      "SIM_STATUS"};
+/* the step phase stopped because a control command left RUNNING (not a fault) */
+enum { STEP_LEFT_RUNNING = 1000, STEP_FAULT = 1001 };
+/* most messages handled per drain, so a flood cannot stall a tick forever */
+enum { DRAIN_MAX = 256 };
+
+struct rb_server {
+    rb_server_config cfg;
+    lcm_t *lcm;
+    lcm_subscription_t *sub[2];
+    char ch[CH_COUNT][128];
+    rb_run run;
+    rb_run_opts opts; /* how the run was opened (set_scenario opens the same way) */
+    double *y0;       /* the initial (settled) state, for reset (ny) */
+    rb_clock clock;
+    rb_tickloop loop;
+    rb_tick_phases phases;
+    rb_input_filter in;
+    rb_input_held held;
+    int state;
+    int64_t tick; /* ticks since start or reset */
+    int64_t period_ns;
+    double dt;
+    int substeps;
+    int decim[CH_COUNT];
+    int stopped_published;
+    char message[RB_SERVER_MSG_MAX];
+    char model_name[RB_NAME_MAX], variant_name[RB_NAME_MAX];
+    /* control channel */
+    int have_ctl_seq;
+    int64_t ctl_seq, ctl_ok_ns;
+    int64_t ctl_rej[RB_INPUT_NREASON + 1]; /* by rb_input_reason, [NREASON]: other */
+    int input_accepted;                    /* lockstep: inputs accepted during this wait */
+    int64_t last_reject_count;             /* to notice new input rejections */
+    int64_t idle_status_ns;                /* wall time of the last SIM_STATUS while idle */
+    /* messages and their buffers (sized at open) */
+    rtbush_vehicle_state_t vs; /* the last good state */
+    rtbush_bushing_loads_t bl;
+    rtbush_timing_t tm;
+    rtbush_sim_status_t st;
+    double *bl_rows; /* deformation (6 n), force (3 n), moment (3 n), peak (n) */
+    double **bl_ptr; /* row pointers (3 n) */
+    char **bl_names; /* (n), pointing into the model's joint names */
+    uint8_t *buf[CH_COUNT];
+    int buf_size[CH_COUNT];
+    double fault_drift, fault_trans, fault_rot;
+};
+
+/* ---- helpers ---- */
+
+const char *rb_server_state_name(int state)
+{
+    static const char *const n[] = {"init", "ready", "running", "paused", "fault", "stopped"};
+    return state >= 0 && state <= 5 ? n[state] : "?";
+}
+
+/* the watchdog's clock: monotonic in realtime, simulated time otherwise (reproducible runs) */
+static int64_t wd_now(rb_server *s)
+{
+    if (s->cfg.mode == RB_MODE_REALTIME) return rb_monotonic_ns();
+    return s->tick * s->period_ns;
+}
+
+static void set_message(rb_server *s, const char *msg)
+{
+    snprintf(s->message, sizeof s->message, "%s", msg);
+}
+
+static void publish_buf(rb_server *s, int ch, int n)
+{
+    if (n > 0) lcm_publish(s->lcm, s->ch[ch], s->buf[ch], (unsigned)n);
+}
+
+static void publish_status(rb_server *s)
+{
+    rtbush_sim_status_t *m = &s->st;
+    const rb_input_counts *c = &s->in.n;
+    m->utime = (int64_t)llround((double)s->tick * s->dt * 1e6);
+    m->state = (int8_t)s->state;
+    m->message = s->message;
+    m->rejected_nonfinite = c->rejected[RB_INPUT_NONFINITE] + s->ctl_rej[RB_INPUT_NONFINITE];
+    m->rejected_range =
+        c->rejected[RB_INPUT_RANGE] + c->rejected[RB_INPUT_STEER_LOCK] + s->ctl_rej[RB_INPUT_RANGE];
+    m->rejected_fingerprint = c->rejected[RB_INPUT_FINGERPRINT] + s->ctl_rej[RB_INPUT_FINGERPRINT];
+    m->rejected_truncated = c->rejected[RB_INPUT_TRUNCATED] + s->ctl_rej[RB_INPUT_TRUNCATED];
+    m->rejected_sequence = c->rejected[RB_INPUT_SEQUENCE] + s->ctl_rej[RB_INPUT_SEQUENCE];
+    m->rejected_other = s->ctl_rej[RB_INPUT_NREASON];
+    int n = rtbush_sim_status_t_encode(s->buf[CH_STATUS], 0, s->buf_size[CH_STATUS], m);
+    publish_buf(s, CH_STATUS, n);
+    if (s->state == RTBUSH_SIM_STATUS_T_STOPPED) s->stopped_published = 1;
+}
+
+static void set_state(rb_server *s, int state)
+{
+    if (s->state == state) return;
+    s->state = state;
+    publish_status(s);
+}
+
+static void publish_state(rb_server *s)
+{
+    int n = rtbush_vehicle_state_t_encode(s->buf[CH_STATE], 0, s->buf_size[CH_STATE], &s->vs);
+    publish_buf(s, CH_STATE, n);
+}
+
+static double norm3(const double *v)
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+/* VEHICLE_STATE from the engine's state (outputs of the last rhs at that state). */
+static void fill_state(rb_server *s, double steer_applied)
+{
+    rtbush_vehicle_state_t *v = &s->vs;
+    rb_car_out o;
+    rb_car_outputs(s->run.m, &s->run.car, s->run.d, &o);
+    const double *y = s->run.d->y + 7 * s->run.car.chassis;
+    v->utime = (int64_t)llround((double)s->tick * s->dt * 1e6);
+    v->tick = s->tick;
+    memcpy(v->position, o.pos, sizeof v->position);
+    memcpy(v->orientation, y + 3, sizeof v->orientation);
+    memcpy(v->rpy, o.rpy, sizeof v->rpy);
+    memcpy(v->velocity, o.vel_b, sizeof v->velocity);
+    memcpy(v->acceleration, o.acc_b, sizeof v->acceleration);
+    memcpy(v->angular_velocity, o.omega_b, sizeof v->angular_velocity);
+    v->speed = o.speed;
+    v->steering_wheel_angle = steer_applied;
+    memcpy(v->road_wheel_angle, o.road_wheel_angle, sizeof v->road_wheel_angle);
+    memcpy(v->wheel_spin, o.wheel_spin, sizeof v->wheel_spin);
+    memcpy(v->wheel_load, o.wheel_load, sizeof v->wheel_load);
+    memcpy(v->tire_force, o.tire_force, sizeof v->tire_force);
+    v->input_seq = s->held.seq;
+}
+
+static void update_peaks(rb_server *s)
+{
+    const rb_data *d = s->run.d;
+    for (int b = 0; b < s->bl.n; b++) {
+        double f = norm3(d->bushing[b].force);
+        if (f > s->bl.peak_force[b]) s->bl.peak_force[b] = f;
+    }
+}
+
+/* Numeric fault checks on the state after a step: 0, or 1 with the cause in message. */
+static int check_faults(rb_server *s)
+{
+    const rb_model *m = s->run.m;
+    const rb_data *d = s->run.d;
+    for (int i = 0; i < m->ny; i++)
+        if (!isfinite(d->y[i])) {
+            snprintf(s->message, sizeof s->message,
+                     "fault: non-finite state (entry %d) at t = %.6f s", i, d->t);
+            return 1;
+        }
+    double drift = 0;
+    int row = -1;
+    for (int i = 0; i < m->nconstr; i++)
+        if (fabs(d->phi[i]) > drift) drift = fabs(d->phi[i]), row = i;
+    if (drift > s->fault_drift) {
+        snprintf(s->message, sizeof s->message,
+                 "fault: constraint drift %.3g m (row %d) above faults.max_constraint_drift %.3g m "
+                 "at t = %.6f s",
+                 drift, row, s->fault_drift, d->t);
+        return 1;
+    }
+    for (int b = 0; b < m->nbushing; b++) {
+        double tr = norm3(d->bushing[b].deformation), rot = norm3(d->bushing[b].deformation + 3);
+        if (tr > s->fault_trans || rot > s->fault_rot) {
+            snprintf(s->message, sizeof s->message,
+                     "fault: bushing %s deformed %.3g m, %.3g rad, beyond the limits %.3g m, "
+                     "%.3g rad at t = %.6f s",
+                     s->bl.name[b], tr, rot, s->fault_trans, s->fault_rot, d->t);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* ---- receive ---- */
+
+static int fingerprint_differs(const uint8_t *p, uint32_t n, int64_t hash)
+{
+    if (n < 8) return 0;
+    uint64_t h = 0;
+    for (int i = 0; i < 8; i++)
+        h = (h << 8) | p[i];
+    return (int64_t)h != hash;
+}
+
+static void on_input(const lcm_recv_buf_t *rb, const char *channel, void *user)
+{
+    rb_server *s = user;
+    rtbush_driver_input_t m;
+    int n = rtbush_driver_input_t_decode(rb->data, 0, (int)rb->data_size, &m);
+    if (n < 0) {
+        int why = fingerprint_differs(rb->data, rb->data_size, __rtbush_driver_input_t_get_hash())
+                      ? RB_INPUT_FINGERPRINT
+                      : RB_INPUT_TRUNCATED;
+        rb_input_count_reject(&s->in, why);
+        snprintf(s->message, sizeof s->message, "input rejected (%s): %u bytes on %s",
+                 rb_input_reason_name(why), (unsigned)rb->data_size, channel);
+        return;
+    }
+    rb_input_raw raw = {m.seq,  m.utime, m.steering_wheel_angle, m.throttle, m.brake,
+                        m.gear, m.flags};
+    int r = rb_input_offer(&s->in, &raw, wd_now(s));
+    if (r == RB_INPUT_ACCEPTED) {
+        s->input_accepted++;
+        if (s->cfg.mode == RB_MODE_LOCKSTEP && s->state == RTBUSH_SIM_STATUS_T_RUNNING)
+            rb_policy_input_event(&s->loop.policy);
+    } else {
+        rb_input_describe_reject(&s->in, s->message, sizeof s->message);
+    }
+}
+
+static void do_reset(rb_server *s)
+{
+    rb_data *d = s->run.d;
+    memcpy(d->y, s->y0, sizeof(double) * (size_t)s->run.m->ny);
+    d->t = 0.0;
+    for (int i = 0; i < s->run.m->ninput; i++)
+        d->input[i] = 0, d->input_rate[i] = 0;
+    d->input_t0 = 0;
+    rb_integrator_inputs_changed(s->run.m, d);
+    rb_rhs(s->run.m, d, d->t, d->y, d->ydot); /* outputs at the initial state */
+    s->tick = 0;
+    rb_input_reset(&s->in, wd_now(s));
+    memset(&s->held, 0, sizeof s->held);
+    s->held.seq = -1, s->held.input_age_ns = -1;
+    for (int b = 0; b < s->bl.n; b++)
+        s->bl.peak_force[b] = 0;
+    s->loop.policy.inputs_pending = 0;
+    rb_policy_reset_fault(&s->loop.policy, rb_clock_now(&s->clock));
+    fill_state(s, 0.0);
+}
+
+/* SET_SCENARIO: open the new scenario the way the first was opened (settling included, so it
+ * allocates and takes a moment: a command, not the tick path), keep the model's shape, reset
+ * into READY. On any error the old scenario stays, with the cause in the message. */
+static void switch_scenario(rb_server *s, const char *path)
+{
+    rb_run nr;
+    rb_error e;
+    char b[700];
+    if (!path[0] || strlen(path) >= RB_SERVER_MSG_MAX) {
+        snprintf(s->message, sizeof s->message,
+                 "set_scenario: expected a scenario path (got %zu characters)", strlen(path));
+        return publish_status(s);
+    }
+    if (rb_run_open(&nr, path, &s->opts, &e)) {
+        snprintf(s->message, sizeof s->message, "set_scenario failed, scenario kept: %s",
+                 rb_error_str(&e, b, sizeof b));
+        return publish_status(s);
+    }
+    if (nr.m->ny != s->run.m->ny || nr.m->nbushing != s->run.m->nbushing) {
+        snprintf(s->message, sizeof s->message,
+                 "set_scenario %.200s: another model shape (%d bodies, %d bushings; running %d, "
+                 "%d), scenario kept",
+                 path, nr.m->nbody, nr.m->nbushing, s->run.m->nbody, s->run.m->nbushing);
+        rb_run_close(&nr);
+        return publish_status(s);
+    }
+    rb_run_close(&s->run);
+    s->run = nr;
+    const rb_model *m = s->run.m;
+    for (int j = 0; j < m->njoint; j++)
+        if (m->joint[j].bushing >= 0) s->bl_names[m->joint[j].bushing] = (char *)m->joint[j].name;
+    int need = rtbush_bushing_loads_t_encoded_size(&s->bl);
+    if (need > s->buf_size[CH_LOADS]) {
+        uint8_t *nb = realloc(s->buf[CH_LOADS], (size_t)need);
+        if (nb) s->buf[CH_LOADS] = nb, s->buf_size[CH_LOADS] = need;
+    }
+    memcpy(s->y0, s->run.d->y, sizeof(double) * (size_t)m->ny);
+    snprintf(s->cfg.scenario, sizeof s->cfg.scenario, "%s", path);
+    snprintf(s->model_name, sizeof s->model_name, "%s", m->name);
+    snprintf(s->variant_name, sizeof s->variant_name, "%s", m->variant);
+    do_reset(s);
+    snprintf(s->message, sizeof s->message, "scenario %.400s loaded", path);
+    s->state = -1; /* always announce */
+    set_state(s, RTBUSH_SIM_STATUS_T_READY);
+    publish_state(s);
+}
+
+static void control(rb_server *s, int cmd, const char *arg)
+{
+    int st = s->state;
+    char msg[RB_SERVER_MSG_MAX];
+    msg[0] = 0;
+    switch (cmd) {
+    case RTBUSH_SIM_CONTROL_T_START:
+        if (st == RTBUSH_SIM_STATUS_T_READY) {
+            rb_policy_reset_fault(&s->loop.policy, rb_clock_now(&s->clock));
+            s->message[0] = 0;
+            set_state(s, RTBUSH_SIM_STATUS_T_RUNNING);
+            publish_state(s);
+            return;
+        }
+        break;
+    case RTBUSH_SIM_CONTROL_T_PAUSE:
+        if (st == RTBUSH_SIM_STATUS_T_RUNNING) return set_state(s, RTBUSH_SIM_STATUS_T_PAUSED);
+        break;
+    case RTBUSH_SIM_CONTROL_T_RESUME:
+        if (st == RTBUSH_SIM_STATUS_T_PAUSED) {
+            rb_policy_reset_fault(&s->loop.policy, rb_clock_now(&s->clock));
+            return set_state(s, RTBUSH_SIM_STATUS_T_RUNNING);
+        }
+        break;
+    case RTBUSH_SIM_CONTROL_T_RESET:
+        if (st != RTBUSH_SIM_STATUS_T_STOPPED) {
+            do_reset(s);
+            set_message(s, "reset to the initial state");
+            s->state = -1; /* always announce */
+            set_state(s, RTBUSH_SIM_STATUS_T_READY);
+            publish_state(s);
+            return;
+        }
+        break;
+    case RTBUSH_SIM_CONTROL_T_STOP:
+        set_message(s, "stopped by SIM_CONTROL");
+        return set_state(s, RTBUSH_SIM_STATUS_T_STOPPED);
+    case RTBUSH_SIM_CONTROL_T_SET_SCENARIO:
+        if (st == RTBUSH_SIM_STATUS_T_STOPPED) break;
+        switch_scenario(s, arg);
+        return;
+    }
+    static const char *const names[] = {"start", "pause", "resume", "reset", "stop"};
+    snprintf(msg, sizeof msg, "%s ignored in state %s", names[cmd], rb_server_state_name(st));
+    set_message(s, msg);
+    publish_status(s);
+}
+
+static void on_control(const lcm_recv_buf_t *rb, const char *channel, void *user)
+{
+    rb_server *s = user;
+    rtbush_sim_control_t m;
+    memset(&m, 0, sizeof m);
+    int n = rtbush_sim_control_t_decode(rb->data, 0, (int)rb->data_size, &m);
+    int why = -1;
+    if (n < 0) {
+        why = fingerprint_differs(rb->data, rb->data_size, __rtbush_sim_control_t_get_hash())
+                  ? RB_INPUT_FINGERPRINT
+                  : RB_INPUT_TRUNCATED;
+        /* lcm 1.3.1: a failed decode may leave the string allocated */
+        if (m.argument) free(m.argument);
+        m.argument = NULL;
+    } else if ((uint32_t)n != rb->data_size || rb->data_size <= 29 ||
+               ((const uint8_t *)rb->data)[rb->data_size - 1] != 0) {
+        why = RB_INPUT_NREASON; /* an argument not NUL-terminated, or trailing bytes */
+    } else if (m.command < RTBUSH_SIM_CONTROL_T_START ||
+               m.command > RTBUSH_SIM_CONTROL_T_SET_SCENARIO) {
+        why = RB_INPUT_RANGE;
+    } else {
+        int64_t now = rb_monotonic_ns();
+        int restarted = s->have_ctl_seq && now - s->ctl_ok_ns >= s->cfg.input.restart_gap_ns;
+        if (s->have_ctl_seq && m.seq <= s->ctl_seq && !restarted)
+            why = RB_INPUT_SEQUENCE;
+        else
+            s->have_ctl_seq = 1, s->ctl_seq = m.seq, s->ctl_ok_ns = now;
+    }
+    if (why >= 0) {
+        s->ctl_rej[why]++;
+        snprintf(s->message, sizeof s->message, "control rejected (%s): %u bytes on %s",
+                 why == RB_INPUT_NREASON ? "malformed string" : rb_input_reason_name(why),
+                 (unsigned)rb->data_size, channel);
+        publish_status(s);
+    } else {
+        control(s, m.command, m.argument ? m.argument : "");
+    }
+    if (n >= 0) rtbush_sim_control_t_decode_cleanup(&m);
+}
+
+/* Handle what is queued without blocking (at most DRAIN_MAX messages). */
+static void drain(rb_server *s)
+{
+    for (int i = 0; i < DRAIN_MAX; i++)
+        if (lcm_handle_timeout(s->lcm, 0) <= 0) break;
+}
+
+/* ---- the tick's phases ---- */
+
+static int phase_step(void *user, const rb_tick_decision *dec, int64_t looptick)
+{
+    rb_server *s = user;
+    if (s->cfg.mode != RB_MODE_LOCKSTEP) drain(s);
+    if (s->state != RTBUSH_SIM_STATUS_T_RUNNING) return STEP_LEFT_RUNNING;
+    rb_run *r = &s->run;
+    rb_data *d = r->d;
+    double t0 = (double)s->tick * s->dt;
+    rb_input_tick(&s->in, wd_now(s), t0, s->dt, &s->held);
+    const rb_input_held *h = &s->held;
+    const rb_car *c = &r->car;
+    d->t = t0; /* the tick's time is exact: tick * dt */
+    d->input_t0 = t0;
+    if (c->steer >= 0) d->input[c->steer] = h->steer, d->input_rate[c->steer] = h->steer_rate;
+    if (c->drive >= 0) {
+        double T = r->sc.max_drive_torque;
+        d->input[c->drive] = T * h->throttle, d->input_rate[c->drive] = T * h->throttle_rate;
+    }
+    if (c->brake >= 0) d->input[c->brake] = h->brake, d->input_rate[c->brake] = h->brake_rate;
+    rb_integrator_inputs_changed(r->m, d);
+    int rc = rb_step(r->m, d, s->dt, s->substeps);
+    if (rc) {
+        snprintf(s->message, sizeof s->message,
+                 "fault: integrator step failed (code %d) at t = %.6f s", rc, d->t);
+        return STEP_FAULT;
+    }
+    if (check_faults(s)) return STEP_FAULT;
+    s->tick++;
+    fill_state(s, h->steer + h->steer_rate * s->dt);
+    update_peaks(s);
+    return 0;
+}
+
+static void fill_timing(rb_server *s)
+{
+    rtbush_timing_t *m = &s->tm;
+    const rb_timing *t = &s->loop.timing;
+    rb_timing_stats all, win;
+    rb_timing_total(t, &all);
+    const rb_timing_stats *lw = rb_timing_last_window(t);
+    if (lw)
+        win = *lw;
+    else
+        rb_timing_window(t, &win);
+    m->utime = s->vs.utime;
+    m->tick = s->tick;
+    m->rate_hz = s->cfg.rate_hz;
+    m->substeps = s->substeps;
+    m->budget_ns = t->budget_ns;
+    m->window_ticks = (int32_t)t->cfg.window_ticks;
+    m->window_compute_p50_ns = win.q[RB_TQ_COMPUTE].p50;
+    m->window_compute_p99_ns = win.q[RB_TQ_COMPUTE].p99;
+    m->window_compute_max_ns = win.q[RB_TQ_COMPUTE].max;
+    m->window_wake_latency_p50_ns = win.q[RB_TQ_WAKE].p50;
+    m->window_wake_latency_p99_ns = win.q[RB_TQ_WAKE].p99;
+    m->window_wake_latency_max_ns = win.q[RB_TQ_WAKE].max;
+    m->window_tick_overruns = win.c.overruns;
+    m->window_skipped_ticks = win.c.skipped;
+    m->window_late_publishes = win.c.late_publishes;
+    m->total_compute_p50_ns = all.q[RB_TQ_COMPUTE].p50;
+    m->total_compute_p99_ns = all.q[RB_TQ_COMPUTE].p99;
+    m->total_compute_max_ns = all.q[RB_TQ_COMPUTE].max;
+    m->total_wake_latency_p50_ns = all.q[RB_TQ_WAKE].p50;
+    m->total_wake_latency_p99_ns = all.q[RB_TQ_WAKE].p99;
+    m->total_wake_latency_max_ns = all.q[RB_TQ_WAKE].max;
+    m->total_tick_overruns = all.c.overruns;
+    m->total_skipped_ticks = all.c.skipped;
+    m->total_late_publishes = all.c.late_publishes;
+    m->real_time_factor = win.real_time_factor;
+    m->input_age_us = s->held.input_age_ns < 0 ? -1 : s->held.input_age_ns / 1000;
+    int health = s->held.health;
+    if (s->loop.last.degrade_level > 0) health = RB_HEALTH_DEGRADED;
+    if (s->state == RTBUSH_SIM_STATUS_T_FAULT) health = RB_HEALTH_FAULT;
+    m->health = (int8_t)health;
+}
+
+static void publish_timing(rb_server *s)
+{
+    fill_timing(s);
+    int n = rtbush_timing_t_encode(s->buf[CH_TIMING], 0, s->buf_size[CH_TIMING], &s->tm);
+    publish_buf(s, CH_TIMING, n);
+}
+
+static void phase_publish(void *user, const rb_tick_decision *dec, int64_t looptick)
+{
+    rb_server *s = user;
+    int lvl = dec->degrade_level, f = s->cfg.degrade_rate_divisor;
+    int64_t k = s->tick - 1; /* the tick just run, from 0 */
+    if (rb_publish_due(k, s->decim[CH_STATE], lvl, f, 0)) publish_state(s);
+    if (rb_publish_due(k, s->decim[CH_LOADS], lvl, f, 2)) {
+        const rb_data *d = s->run.d;
+        for (int b = 0; b < s->bl.n; b++) {
+            memcpy(s->bl.deformation[b], d->bushing[b].deformation, 6 * sizeof(double));
+            memcpy(s->bl.force[b], d->bushing[b].force, 3 * sizeof(double));
+            memcpy(s->bl.moment[b], d->bushing[b].moment, 3 * sizeof(double));
+        }
+        s->bl.utime = s->vs.utime, s->bl.tick = s->tick;
+        int n = rtbush_bushing_loads_t_encode(s->buf[CH_LOADS], 0, s->buf_size[CH_LOADS], &s->bl);
+        publish_buf(s, CH_LOADS, n);
+    }
+    if (rb_publish_due(k, s->decim[CH_TIMING], 0, 1, 0)) publish_timing(s);
+    int64_t rej = 0;
+    for (int i = 1; i < RB_INPUT_NREASON; i++)
+        rej += s->in.n.rejected[i];
+    if (rej != s->last_reject_count || rb_publish_due(k, s->decim[CH_STATUS], 0, 1, 0)) {
+        s->last_reject_count = rej;
+        publish_status(s);
+    }
+}
+
+static void phase_wait_input(void *user, rb_policy *p, int64_t timeout_ns)
+{
+    rb_server *s = user;
+    int64_t end = rb_monotonic_ns() + timeout_ns;
+    s->input_accepted = 0;
+    /* one message per lcm_handle: stop at the first accepted input, so each tick gets one */
+    while (!s->input_accepted && s->state == RTBUSH_SIM_STATUS_T_RUNNING) {
+        int64_t left = end - rb_monotonic_ns();
+        if (left <= 0) break;
+        int ms = (int)((left + 999999) / 1000000);
+        if (lcm_handle_timeout(s->lcm, ms) < 0) break;
+    }
+}
+
+/* ---- open, tick, close ---- */
+
+static int size_buffers(rb_server *s, rb_error *err)
+{
+    const rb_model *m = s->run.m;
+    int nb = m->nbushing;
+    s->bl.n = nb;
+    s->bl_rows = calloc((size_t)(13 * nb + 1), sizeof(double));
+    s->bl_ptr = calloc((size_t)(3 * nb + 1), sizeof(double *));
+    s->bl_names = calloc((size_t)nb + 1, sizeof(char *));
+    if (!s->bl_rows || !s->bl_ptr || !s->bl_names)
+        return rb_error_set(err, "server", 0, 0, "out of memory");
+    for (int j = 0; j < m->njoint; j++)
+        if (m->joint[j].bushing >= 0) s->bl_names[m->joint[j].bushing] = (char *)m->joint[j].name;
+    for (int b = 0; b < nb; b++) {
+        if (!s->bl_names[b]) s->bl_names[b] = (char *)"";
+        s->bl_ptr[b] = s->bl_rows + 6 * b;
+        s->bl_ptr[nb + b] = s->bl_rows + 6 * nb + 3 * b;
+        s->bl_ptr[2 * nb + b] = s->bl_rows + 9 * nb + 3 * b;
+    }
+    s->bl.name = s->bl_names;
+    s->bl.deformation = s->bl_ptr;
+    s->bl.force = s->bl_ptr + nb;
+    s->bl.moment = s->bl_ptr + 2 * nb;
+    s->bl.peak_force = s->bl_rows + 12 * nb;
+
+    snprintf(s->model_name, sizeof s->model_name, "%s", m->name);
+    snprintf(s->variant_name, sizeof s->variant_name, "%s", m->variant);
+    s->st.model = s->model_name;
+    s->st.variant = s->variant_name;
+    s->st.scenario = s->cfg.scenario;
+    s->st.message = s->message;
+    /* sizes: every string at its capacity */
+    char full[RB_SERVER_MSG_MAX];
+    memset(full, 'x', sizeof full - 1);
+    full[sizeof full - 1] = 0;
+    s->st.message = full;
+    s->st.scenario = full; /* RB_SERVER_MSG_MAX - 1 characters at most (switch_scenario) */
+    s->buf_size[CH_STATUS] = rtbush_sim_status_t_encoded_size(&s->st);
+    s->st.message = s->message;
+    s->st.scenario = s->cfg.scenario;
+    s->buf_size[CH_STATE] = rtbush_vehicle_state_t_encoded_size(&s->vs);
+    s->buf_size[CH_LOADS] = rtbush_bushing_loads_t_encoded_size(&s->bl);
+    s->buf_size[CH_TIMING] = rtbush_timing_t_encoded_size(&s->tm);
+    for (int c = CH_STATE; c < CH_COUNT; c++) {
+        s->buf[c] = malloc((size_t)s->buf_size[c]);
+        if (!s->buf[c]) return rb_error_set(err, "server", 0, 0, "out of memory");
+    }
+    return 0;
+}
+
+static int choose_substeps(rb_server *s, rb_error *err)
+{
+    const rb_model *m = s->run.m;
+    rb_stability st;
+    if (rb_integrator_chosen(s->run.d, &st))
+        return rb_error_set(err, s->cfg.scenario, 0, 0, "integrator not initialised");
+    double h_model = m->integ.dt / (st.substeps > 0 ? st.substeps : 1);
+    if (s->cfg.substeps > 0) {
+        s->substeps = s->cfg.substeps;
+        if (st.h_stable > 0 && s->dt / s->substeps > st.h_stable)
+            return rb_error_set(err, "configuration", 0, 0,
+                                "server.substeps: %d substeps give %.3g s, above the stable step "
+                                "%.3g s (use auto or at least %d)",
+                                s->substeps, s->dt / s->substeps, st.h_stable,
+                                (int)ceil(s->dt / st.h_stable));
+    } else {
+        s->substeps = (int)ceil(s->dt / h_model - 1e-9);
+        if (s->substeps < 1) s->substeps = 1;
+    }
+    return 0;
+}
+
+rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err)
+{
+    if (rb_server_config_check(c, err)) return NULL;
+    rb_server *s = calloc(1, sizeof *s);
+    if (!s) {
+        rb_error_set(err, "server", 0, 0, "out of memory");
+        return NULL;
+    }
+    s->cfg = *c;
+    s->lcm = lcm;
+    s->state = RTBUSH_SIM_STATUS_T_INIT;
+    s->period_ns = (int64_t)llround(1e9 / c->rate_hz);
+    s->dt = (double)s->period_ns * 1e-9;
+    s->fault_drift = c->max_constraint_drift;
+    s->fault_trans = c->max_bushing_translation;
+    s->fault_rot = c->max_bushing_rotation;
+    for (int i = 0; i < CH_COUNT; i++)
+        snprintf(s->ch[i], sizeof s->ch[i], "%s%s", c->prefix, ch_names[i]);
+
+    rb_run_opts o = rb_run_opts_default();
+    if (strlen(c->scenario) >= RB_SERVER_MSG_MAX) {
+        rb_error_set(err, c->scenario, 0, 0, "scenario path longer than %d characters",
+                     RB_SERVER_MSG_MAX - 1);
+        free(s);
+        return NULL;
+    }
+    o.variant = c->variant[0] ? c->variant : NULL;
+    o.substeps = c->substeps > 0 ? -1 : 0; /* a configured count is applied per tick below */
+    o.stages = c->stages > 0 ? c->stages : -1;
+    s->opts = o;
+    if (rb_run_open(&s->run, c->scenario, &o, err)) {
+        free(s);
+        return NULL;
+    }
+    if (c->initial_speed_kmh >= 0 && fabs(c->initial_speed_kmh / 3.6 - s->run.sc.speed) > 1e-9)
+        fprintf(stderr,
+                "rtbush-server: warning: server.initial_speed_kmh %g differs from the scenario's "
+                "%g km/h; the scenario's speed is used (rb_run_open has no speed override yet)\n",
+                c->initial_speed_kmh, s->run.sc.speed * 3.6);
+    s->y0 = malloc(sizeof(double) * (size_t)s->run.m->ny);
+    if (!s->y0 || choose_substeps(s, err) || size_buffers(s, err)) goto fail;
+    memcpy(s->y0, s->run.d->y, sizeof(double) * (size_t)s->run.m->ny);
+
+    rb_clock_monotonic(&s->clock);
+    rb_policy_config pc = c->policy;
+    pc.mode = c->mode;
+    pc.period_ns = s->period_ns;
+    rb_timing_config tc = c->timing;
+    tc.period_ns = s->period_ns;
+    if (tc.window_ticks <= 0) tc.window_ticks = c->rate_hz;
+    if (rb_policy_config_check(&pc, err) || rb_tickloop_init(&s->loop, &s->clock, &pc, &tc, err))
+        goto fail;
+    s->loop.wait_input_ns = (int64_t)llround(c->lockstep_wait_s * 1e9);
+    if (c->slow_tick[0]) rb_slow_tick_parse(c->slow_tick, &s->loop.slow);
+    if (rb_input_init(&s->in, &c->input, 0, err)) goto fail;
+    double rate = c->rate_hz;
+    s->decim[CH_STATE] = rb_publish_decimation(rate, c->pub_state_hz);
+    s->decim[CH_LOADS] = rb_publish_decimation(rate, c->pub_bushing_hz);
+    s->decim[CH_TIMING] = rb_publish_decimation(rate, c->pub_timing_hz);
+    s->decim[CH_STATUS] = rb_publish_decimation(rate, c->pub_status_hz);
+    s->phases.user = s;
+    s->phases.step = phase_step;
+    s->phases.publish = phase_publish;
+    s->phases.wait_input = phase_wait_input;
+
+    s->sub[0] = lcm_subscribe(lcm, s->ch[CH_INPUT], on_input, s);
+    s->sub[1] = lcm_subscribe(lcm, s->ch[CH_CONTROL], on_control, s);
+    if (!s->sub[0] || !s->sub[1]) {
+        rb_error_set(err, "server", 0, 0, "lcm_subscribe failed");
+        goto fail;
+    }
+    do_reset(s);       /* outputs, held input, input filter at the initial state */
+    publish_status(s); /* INIT */
+    set_state(s, RTBUSH_SIM_STATUS_T_READY);
+    if (c->autostart) control(s, RTBUSH_SIM_CONTROL_T_START, "");
+    s->idle_status_ns = rb_monotonic_ns();
+    return s;
+fail:
+    rb_server_close(s);
+    return NULL;
+}
+
+void rb_server_stop(rb_server *s, const char *why)
+{
+    if (s->state == RTBUSH_SIM_STATUS_T_STOPPED) return;
+    if (why) set_message(s, why);
+    set_state(s, RTBUSH_SIM_STATUS_T_STOPPED);
+}
+
+static void enter_fault(rb_server *s)
+{
+    publish_state(s); /* the last good state stays published */
+    set_state(s, RTBUSH_SIM_STATUS_T_FAULT);
+    publish_timing(s);
+}
+
+/* Not running: handle control, keep SIM_STATUS going at 1..10 Hz, pace the pass. */
+static int idle_pass(rb_server *s)
+{
+    double hz = fmin(10.0, fmax(1.0, s->cfg.pub_status_hz));
+    int64_t now = rb_monotonic_ns();
+    if (now - s->idle_status_ns >= (int64_t)(1e9 / hz)) {
+        s->idle_status_ns = now;
+        publish_status(s);
+    }
+    if (s->cfg.mode == RB_MODE_ASFAST) {
+        drain(s);
+    } else {
+        int ms = (int)(s->period_ns / 1000000);
+        lcm_handle_timeout(s->lcm, ms > 0 ? ms : 1);
+        drain(s);
+    }
+    return s->state == RTBUSH_SIM_STATUS_T_STOPPED ? RB_SERVER_STOPPED : RB_SERVER_IDLE;
+}
+
+int rb_server_tick(rb_server *s)
+{
+    if (s->state == RTBUSH_SIM_STATUS_T_STOPPED) {
+        if (!s->stopped_published) publish_status(s);
+        return RB_SERVER_STOPPED;
+    }
+    if (s->state != RTBUSH_SIM_STATUS_T_RUNNING) return idle_pass(s);
+    int r = rb_tickloop_once(&s->loop, &s->phases);
+    switch (r) {
+    case RB_LOOP_TICKED:
+        if (s->cfg.duration_s > 0 && (double)s->tick * s->dt >= s->cfg.duration_s - 0.5 * s->dt) {
+            publish_timing(s);
+            char msg[128];
+            snprintf(msg, sizeof msg, "duration %.6g s reached", s->cfg.duration_s);
+            rb_server_stop(s, msg);
+            return RB_SERVER_STOPPED;
+        }
+        return RB_SERVER_TICKED;
+    case RB_LOOP_FAULT:
+        set_message(s, "fault: overrun bucket overflowed (overrun.fault); reset to go on");
+        enter_fault(s);
+        return RB_SERVER_IDLE;
+    case RB_LOOP_STEP_FAILED:
+        if (s->loop.step_rc == STEP_FAULT) enter_fault(s);
+        /* the loop consumed the decision: lockstep's input event or a realtime release is lost */
+        return s->state == RTBUSH_SIM_STATUS_T_STOPPED ? RB_SERVER_STOPPED : RB_SERVER_IDLE;
+    case RB_LOOP_WAITED:
+        if (s->cfg.mode == RB_MODE_LOCKSTEP) {
+            /* control only (no DRIVER_INPUT) may arrive while waiting: keep SIM_STATUS alive */
+            int64_t now = rb_monotonic_ns();
+            if (now - s->idle_status_ns >= 1000000000) s->idle_status_ns = now, publish_status(s);
+        }
+        return s->state == RTBUSH_SIM_STATUS_T_STOPPED ? RB_SERVER_STOPPED : RB_SERVER_IDLE;
+    default:
+        return RB_SERVER_IDLE;
+    }
+}
+
+void rb_server_close(rb_server *s)
+{
+    if (!s) return;
+    if (s->lcm && s->buf[CH_STATUS]) {
+        s->state = RTBUSH_SIM_STATUS_T_STOPPED;
+        if (!s->stopped_published) publish_status(s);
+    }
+    if (s->cfg.timing_report[0] && s->loop.timing.storage) {
+        rb_error e;
+        char b[800];
+        if (rb_timing_write_json_file(&s->loop.timing, s->cfg.timing_report, &e))
+            fprintf(stderr, "rtbush-server: %s\n", rb_error_str(&e, b, sizeof b));
+    }
+    for (int i = 0; i < 2; i++)
+        if (s->sub[i]) lcm_unsubscribe(s->lcm, s->sub[i]);
+    rb_tickloop_free(&s->loop);
+    if (s->run.m) rb_run_close(&s->run);
+    for (int c = 0; c < CH_COUNT; c++)
+        free(s->buf[c]);
+    free(s->bl_rows), free(s->bl_ptr), free(s->bl_names), free(s->y0);
+    free(s);
+}
+
+int rb_server_state(const rb_server *s)
+{
+    return s->state;
+}
+const char *rb_server_message(const rb_server *s)
+{
+    return s->message;
+}
+int64_t rb_server_ticks(const rb_server *s)
+{
+    return s->tick;
+}
+const rb_input_held *rb_server_input(const rb_server *s)
+{
+    return &s->held;
+}
+const rb_input_filter *rb_server_filter(const rb_server *s)
+{
+    return &s->in;
+}
+const rb_timing *rb_server_timing(const rb_server *s)
+{
+    return &s->loop.timing;
+}
+const rb_data *rb_server_data(const rb_server *s)
+{
+    return s->run.d;
+}
+const rb_model *rb_server_model(const rb_server *s)
+{
+    return s->run.m;
+}
+int rb_server_substeps(const rb_server *s)
+{
+    return s->substeps;
+}
+
+void rb_server_set_fault_limits(rb_server *s, double drift, double translation, double rotation)
+{
+    s->fault_drift = drift, s->fault_trans = translation, s->fault_rot = rotation;
+}

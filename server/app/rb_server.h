@@ -1,0 +1,127 @@
+/* rb_server.h: the real-time server (rtbush-server) as a library: configuration, LCM I/O and
+ * the state machine around the LCM-free core of server/rt.
+ *
+ * A program (or a test) fills an rb_server_config (defaults, config/server.yaml, command-line
+ * overrides), opens a server on an lcm_t of its own (udpm:// in production, memq:// in tests),
+ * and calls rb_server_tick until it returns RB_SERVER_STOPPED. Everything the tick path needs
+ * is sized in rb_server_open: encode buffers, bushing-load rows, strings; a tick allocates
+ * nothing (the memq:// provider itself copies each published message).
+ *
+ * States (rtbush_sim_status_t constants): INIT while opening, then READY (waiting for START)
+ * or RUNNING (autostart); RUNNING <-> PAUSED (PAUSE, RESUME); FAULT on a numeric fault (step
+ * failure, non-finite state, constraint drift or bushing deformation beyond the limits) or an
+ * overflowing overrun bucket, with the cause in SIM_STATUS.message and the last good
+ * VEHICLE_STATE kept; RESET (from any state but STOPPED) restores the initial state and goes
+ * to READY; SET_SCENARIO opens another scenario of the same model shape (settling: it
+ * allocates and takes a moment) and goes to READY, or keeps the old one and names the cause;
+ * STOP (or the configured duration, or rb_server_stop) -> STOPPED after a final SIM_STATUS.
+ */
+#ifndef RB_SERVER_H
+#define RB_SERVER_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include <lcm/lcm.h>
+
+#include "rb.h"
+#include "rb_input.h"
+#include "rb_policy.h"
+#include "rb_rtpriv.h"
+#include "rb_timing.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define RB_SERVER_PATH_MAX 1024
+#define RB_SERVER_MSG_MAX  512
+
+/* Everything config/server.yaml holds (the file documents each key), plus run options. */
+typedef struct rb_server_config {
+    /* server: */
+    int rate_hz;                       /* tick rate (Hz), 1..100000 */
+    int substeps;                      /* integrator substeps per tick, 0: auto */
+    int stages;                        /* stabilized-table stages, 0: auto */
+    int mode;                          /* RB_MODE_* */
+    char scenario[RB_SERVER_PATH_MAX]; /* scenario file (as the process sees it) */
+    char variant[RB_NAME_MAX];         /* "" = the scenario's */
+    double initial_speed_kmh;          /* < 0: the scenario's own */
+    double lockstep_wait_s;            /* lockstep: longest wait for an input per pass (s) */
+    int autostart;     /* 1: READY -> RUNNING at once (default); 0: wait for START */
+    double duration_s; /* > 0: stop after this much simulated time (s) */
+    /* lcm: */
+    char lcm_url[512];
+    char prefix[64];
+    /* publish: (Hz; 0 never) */
+    double pub_state_hz, pub_bushing_hz, pub_timing_hz, pub_status_hz;
+    /* timing: (period_ns filled at open) */
+    rb_timing_config timing;
+    char timing_report[RB_SERVER_PATH_MAX]; /* "" none */
+    /* overrun: (period_ns and mode filled at open) */
+    rb_policy_config policy;
+    int degrade_rate_divisor;
+    /* input: */
+    rb_input_config input;
+    /* faults: */
+    double max_constraint_drift;    /* m */
+    double max_bushing_translation; /* m */
+    double max_bushing_rotation;    /* rad */
+    /* realtime: */
+    rb_rt_request rt;
+    /* test: */
+    char slow_tick[64];
+} rb_server_config;
+
+/* Every key at its config/server.yaml default; scenario "" (it must be set). */
+void rb_server_config_default(rb_server_config *c);
+/* Read a config file over c (keys absent from the file keep their value). Relative paths in the
+ * file (scenario, report) are resolved against the file's directory. 0, or -1 with err:
+ * file:line:col: what is wrong (got X). */
+int rb_server_config_load(const char *path, rb_server_config *c, rb_error *err);
+/* Set one key as in the file, "section.key" = value (a YAML-like scalar; overrun.policies takes
+ * a comma-separated list). 0, or -1 with err (file "<command line>"). */
+int rb_server_config_set(rb_server_config *c, const char *dotted_key, const char *value,
+                         rb_error *err);
+/* Cross-field checks (scenario given, limits positive, ...). 0, or -1 with err. */
+int rb_server_config_check(const rb_server_config *c, rb_error *err);
+/* The list of keys with a line of help each, for --help. */
+void rb_server_config_print_keys(FILE *f);
+
+typedef struct rb_server rb_server;
+
+/* Open the scenario, settle, size every buffer, subscribe on lcm (not owned; its lifetime
+ * covers the server's). NULL with err. Publishes the first SIM_STATUS. */
+rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err);
+/* Publish the final SIM_STATUS (state STOPPED) if not done, write the timing report if one is
+ * configured, free everything. */
+void rb_server_close(rb_server *s);
+
+enum rb_server_pass {
+    RB_SERVER_TICKED = 0, /* a tick ran */
+    RB_SERVER_IDLE,       /* no tick (READY, PAUSED, FAULT, lockstep waiting, interrupted) */
+    RB_SERVER_STOPPED     /* STOPPED: stop calling */
+};
+/* One pass of the loop: receive, decide, step, publish. RB_SERVER_*. */
+int rb_server_tick(rb_server *s);
+/* Ask for a clean stop (signal handlers set a flag; the caller calls this outside them). */
+void rb_server_stop(rb_server *s, const char *why);
+
+/* ---- introspection (tests, the program's summary) ---- */
+int rb_server_state(const rb_server *s);                  /* RTBUSH_SIM_STATUS_T_* */
+const char *rb_server_state_name(int state);              /* "init", "ready", ... */
+const char *rb_server_message(const rb_server *s);        /* last warning or fault */
+int64_t rb_server_ticks(const rb_server *s);              /* ticks since start or reset */
+const rb_input_held *rb_server_input(const rb_server *s); /* the last tick's input */
+const rb_input_filter *rb_server_filter(const rb_server *s);
+const rb_timing *rb_server_timing(const rb_server *s);
+const rb_data *rb_server_data(const rb_server *s);
+const rb_model *rb_server_model(const rb_server *s);
+int rb_server_substeps(const rb_server *s);
+/* Tests: change the fault limits of a running server (the config struct's faults: keys). */
+void rb_server_set_fault_limits(rb_server *s, double drift, double translation, double rotation);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,374 @@
+/* server_config.c: config/server.yaml (libyaml document API) and command-line overrides into
+ * rb_server_config. One table of keys serves the file, --set and --help. */
+#include "rb_server.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <yaml.h>
+
+#include "rb_clock.h"
+
+enum key_kind {
+    K_INT,
+    K_NUM,
+    K_STR,
+    K_PATH,
+    K_BOOL,
+    K_MODE,
+    K_SUBSTEPS,
+    K_LOCKMODE,
+    K_POLICIES,
+    K_SPEED
+};
+
+typedef struct key_def {
+    const char *name; /* "section.key" */
+    int kind;
+    size_t off;    /* into rb_server_config */
+    size_t size;   /* strings: capacity */
+    double lo, hi; /* numbers: accepted range */
+    double scale;  /* numbers: stored value = value * scale (s -> ns) */
+    int i64;       /* K_NUM stored as int64_t (after scale) */
+    const char *help;
+} key_def;
+
+#define OFF(f) offsetof(rb_server_config, f), sizeof(((rb_server_config *)0)->f)
+static const key_def keys[] = {
+    {"server.rate_hz", K_INT, OFF(rate_hz), 1, 100000, 1, 0, "tick rate (Hz)"},
+    {"server.substeps", K_SUBSTEPS, OFF(substeps), 1, 1000, 1, 0, "substeps per tick: auto or N"},
+    {"server.stages", K_SUBSTEPS, OFF(stages), 2, 1000, 1, 0, "rkc stages: auto or N >= 2"},
+    {"server.mode", K_MODE, OFF(mode), 0, 0, 1, 0, "realtime, asfast or lockstep"},
+    {"server.scenario", K_PATH, OFF(scenario), 0, 0, 1, 0, "scenario file"},
+    {"server.variant", K_STR, OFF(variant), 0, 0, 1, 0, "ideal, bushing, compliant or \"\""},
+    {"server.initial_speed_kmh", K_SPEED, OFF(initial_speed_kmh), 0, 1000, 1, 0,
+     "initial speed (km/h), null: the scenario's"},
+    {"server.lockstep_wait_s", K_NUM, OFF(lockstep_wait_s), 1e-6, 3600, 1, 0,
+     "lockstep: longest wait for an input (s)"},
+    {"server.autostart", K_BOOL, OFF(autostart), 0, 0, 1, 0, "start running at once (true)"},
+    {"server.duration_s", K_NUM, OFF(duration_s), 0, 1e9, 1, 0,
+     "stop after N s simulated, 0 never"},
+    {"lcm.url", K_STR, OFF(lcm_url), 0, 0, 1, 0, "LCM provider URL"},
+    {"lcm.channel_prefix", K_STR, OFF(prefix), 0, 0, 1, 0, "channel prefix"},
+    {"publish.VEHICLE_STATE", K_NUM, OFF(pub_state_hz), 0, 1e6, 1, 0, "rate (Hz), 0 never"},
+    {"publish.BUSHING_LOADS", K_NUM, OFF(pub_bushing_hz), 0, 1e6, 1, 0, "rate (Hz), 0 never"},
+    {"publish.TIMING", K_NUM, OFF(pub_timing_hz), 0, 1e6, 1, 0, "rate (Hz), 0 never"},
+    {"publish.SIM_STATUS", K_NUM, OFF(pub_status_hz), 0, 1e6, 1, 0, "rate (Hz; idle: 1..10)"},
+    {"timing.budget_fraction", K_NUM, OFF(timing.budget_fraction), 1e-3, 10, 1, 0,
+     "budget per tick, fraction of the period"},
+    {"timing.window_ticks", K_NUM, OFF(timing.window_ticks), 1, 1e9, 1, 1, "ticks per window"},
+    {"timing.histogram_max_s", K_NUM, OFF(timing.hist_max_ns), 1e-6, 3600, 1e9, 1,
+     "largest value resolved (s)"},
+    {"timing.histogram_sub_bits", K_INT, OFF(timing.hist_sub_bits), 1, 10, 1, 0,
+     "histogram resolution 2^-bits"},
+    {"timing.report", K_PATH, OFF(timing_report), 0, 0, 1, 0, "JSON timing report at exit"},
+    {"overrun.policies", K_POLICIES, OFF(policy), 0, 0, 1, 0,
+     "list of warn|catchup|skip, degrade, fault"},
+    {"overrun.catchup_max", K_INT, OFF(policy.catchup_max), 0, 1000000, 1, 0, "catch-up ticks"},
+    {"overrun.degrade.max_level", K_INT, OFF(policy.degrade_max_level), 1, 2, 1, 0, "1 or 2"},
+    {"overrun.degrade.rate_divisor", K_INT, OFF(degrade_rate_divisor), 1, 1000000, 1, 0,
+     "publication rate divisor at level >= 1"},
+    {"overrun.degrade.quiet_s", K_NUM, OFF(policy.degrade_quiet_ns), 0, 3600, 1e9, 1,
+     "quiet time before a level down (s)"},
+    {"overrun.fault.capacity", K_INT, OFF(policy.fault_capacity), 1, 1000000000, 1, 0,
+     "overrun bucket capacity"},
+    {"overrun.fault.leak_interval_s", K_NUM, OFF(policy.fault_leak_ns), 1e-6, 3600, 1e9, 1,
+     "one overrun leaks per interval (s)"},
+    {"input.watchdog_timeout_s", K_NUM, OFF(input.watchdog_ns), 1e-6, 3600, 1e9, 1,
+     "no input this long: watchdog (s)"},
+    {"input.watchdog_brake", K_NUM, OFF(input.watchdog_brake), 0, 1, 1, 0, "brake (0..1)"},
+    {"input.pedal_ramp_per_s", K_NUM, OFF(input.pedal_ramp), 1e-6, 1e6, 1, 0, "pedal ramp (1/s)"},
+    {"input.pedal_tolerance", K_NUM, OFF(input.pedal_tolerance), 0, 1, 1, 0,
+     "pedal excess clamped"},
+    {"input.steer_lock_rad", K_NUM, OFF(input.steer_lock), 1e-6, 1000, 1, 0,
+     "steering-wheel lock (rad)"},
+    {"input.steer_lock_mode", K_LOCKMODE, OFF(input.steer_lock_mode), 0, 0, 1, 0,
+     "clamp or reject"},
+    {"input.steer_rate_limit_rad_s", K_NUM, OFF(input.steer_rate_max), 0, 1e6, 1, 0,
+     "steering rate limit (rad/s), 0 none"},
+    {"input.restart_gap_s", K_NUM, OFF(input.restart_gap_ns), 0, 3600, 1e9, 1,
+     "sender-restart gap (s)"},
+    {"faults.max_constraint_drift", K_NUM, OFF(max_constraint_drift), 0, 1e9, 1, 0,
+     "largest |Phi| (m)"},
+    {"faults.max_bushing_translation", K_NUM, OFF(max_bushing_translation), 0, 1e9, 1, 0,
+     "largest bushing translation (m)"},
+    {"faults.max_bushing_rotation", K_NUM, OFF(max_bushing_rotation), 0, 1e9, 1, 0,
+     "largest bushing rotation (rad)"},
+    {"realtime.lock_memory", K_BOOL, OFF(rt.lock_memory), 0, 0, 1, 0, "mlockall"},
+    {"realtime.fifo_priority", K_INT, OFF(rt.fifo_priority), 0, 99, 1, 0,
+     "SCHED_FIFO priority, 0 none"},
+    {"realtime.cpu", K_INT, OFF(rt.cpu), -1, 4096, 1, 0, "CPU to pin to, -1 none"},
+    {"test.slow_tick", K_STR, OFF(slow_tick), 0, 0, 1, 0, "FIRST:EXTRA_US[:EVERY[:COUNT]]"},
+};
+#define NKEYS ((int)(sizeof keys / sizeof keys[0]))
+
+void rb_server_config_default(rb_server_config *c)
+{
+    memset(c, 0, sizeof *c);
+    c->rate_hz = 1000;
+    c->mode = RB_MODE_REALTIME;
+    snprintf(c->variant, sizeof c->variant, "bushing");
+    c->initial_speed_kmh = -1;
+    c->lockstep_wait_s = 0.1;
+    c->autostart = 1;
+    snprintf(c->lcm_url, sizeof c->lcm_url, "udpm://239.255.76.67:7667?ttl=0");
+    snprintf(c->prefix, sizeof c->prefix, "CAR1.");
+    c->pub_state_hz = 1000, c->pub_bushing_hz = 100, c->pub_timing_hz = 10, c->pub_status_hz = 2;
+    c->timing = rb_timing_config_default(1000000);
+    c->timing.window_ticks = 0; /* 0: one second of ticks, fixed at open */
+    c->policy = rb_policy_config_default(1000000);
+    c->degrade_rate_divisor = 4;
+    c->input = rb_input_config_default();
+    c->max_constraint_drift = 0.01;
+    c->max_bushing_translation = 0.05;
+    c->max_bushing_rotation = 0.5;
+    c->rt.lock_memory = 1, c->rt.fifo_priority = 80, c->rt.cpu = 1;
+}
+
+void rb_server_config_print_keys(FILE *f)
+{
+    for (int i = 0; i < NKEYS; i++)
+        fprintf(f, "  %-34s %s\n", keys[i].name, keys[i].help);
+}
+
+static const key_def *find_key(const char *name)
+{
+    for (int i = 0; i < NKEYS; i++)
+        if (!strcmp(keys[i].name, name)) return &keys[i];
+    return NULL;
+}
+
+static int parse_num(const char *v, double *x)
+{
+    char *end;
+    errno = 0;
+    *x = strtod(v, &end);
+    return (end == v || *end || errno || !isfinite(*x)) ? -1 : 0;
+}
+
+/* Join a relative path to the directory of base (a file path); absolute paths and "" stay. */
+static void resolve(char *out, size_t n, const char *base, const char *p)
+{
+    if (!base || !p[0] || p[0] == '/') {
+        snprintf(out, n, "%s", p);
+        return;
+    }
+    const char *slash = strrchr(base, '/');
+    if (!slash)
+        snprintf(out, n, "%s", p);
+    else
+        snprintf(out, n, "%.*s/%s", (int)(slash - base), base, p);
+}
+
+#define BAD(...) rb_error_set(err, file, line, col, __VA_ARGS__)
+
+/* Set one key; values[nval] are scalars (a list only for K_POLICIES). base: the file whose
+ * directory relative paths are resolved against (NULL: as given). */
+static int set_key(rb_server_config *c, const key_def *k, const char *const *values, int nval,
+                   int is_list, const char *base, const char *file, int line, int col,
+                   rb_error *err)
+{
+    char *dst = (char *)c + k->off;
+    const char *v = nval > 0 ? values[0] : "";
+    if (k->kind != K_POLICIES && is_list)
+        return BAD("%s: expected a single value (got a list)", k->name);
+    switch (k->kind) {
+    case K_INT:
+    case K_NUM:
+    case K_SUBSTEPS:
+    case K_SPEED: {
+        double x;
+        if ((k->kind == K_SUBSTEPS && !strcmp(v, "auto")) ||
+            (k->kind == K_SPEED && (!strcmp(v, "null") || !strcmp(v, "~") || !v[0]))) {
+            if (k->kind == K_SUBSTEPS)
+                *(int *)dst = 0;
+            else
+                *(double *)dst = -1;
+            return 0;
+        }
+        if (parse_num(v, &x)) return BAD("%s: expected a number (got \"%s\")", k->name, v);
+        if (x < k->lo || x > k->hi)
+            return BAD("%s: %g is outside [%g, %g]", k->name, x, k->lo, k->hi);
+        if (k->kind == K_INT || k->kind == K_SUBSTEPS) {
+            if (x != floor(x)) return BAD("%s: expected an integer (got %s)", k->name, v);
+            *(int *)dst = (int)x;
+        } else if (k->i64) {
+            *(int64_t *)dst = (int64_t)llround(x * k->scale);
+        } else {
+            *(double *)dst = x;
+        }
+        return 0;
+    }
+    case K_STR:
+    case K_PATH: {
+        char tmp[RB_SERVER_PATH_MAX];
+        if (k->kind == K_PATH)
+            resolve(tmp, sizeof tmp, base, v);
+        else
+            snprintf(tmp, sizeof tmp, "%s", v);
+        if (strlen(tmp) >= k->size)
+            return BAD("%s: longer than %zu characters (got \"%s\")", k->name, k->size - 1, v);
+        memcpy(dst, tmp, strlen(tmp) + 1);
+        return 0;
+    }
+    case K_BOOL:
+        if (!strcmp(v, "true") || !strcmp(v, "yes") || !strcmp(v, "on") || !strcmp(v, "1"))
+            *(int *)dst = 1;
+        else if (!strcmp(v, "false") || !strcmp(v, "no") || !strcmp(v, "off") || !strcmp(v, "0"))
+            *(int *)dst = 0;
+        else
+            return BAD("%s: expected true or false (got \"%s\")", k->name, v);
+        return 0;
+    case K_MODE: {
+        int m = rb_loop_mode_from_name(v);
+        if (m < 0) return BAD("%s: expected realtime, asfast or lockstep (got \"%s\")", k->name, v);
+        *(int *)dst = m;
+        return 0;
+    }
+    case K_LOCKMODE:
+        if (!strcmp(v, "clamp"))
+            *(int *)dst = RB_STEER_LOCK_CLAMP;
+        else if (!strcmp(v, "reject"))
+            *(int *)dst = RB_STEER_LOCK_REJECT;
+        else
+            return BAD("%s: expected clamp or reject (got \"%s\")", k->name, v);
+        return 0;
+    case K_POLICIES: {
+        rb_policy_config *p = &c->policy;
+        int nlate = 0;
+        p->late = RB_LATE_CATCHUP, p->degrade = 0, p->fault = 0;
+        for (int i = 0; i < nval; i++) {
+            if (rb_policy_config_add(p, values[i]))
+                return BAD("%s: unknown policy \"%s\" (warn, catchup, skip, degrade, fault)",
+                           k->name, values[i]);
+            nlate += !strcmp(values[i], "warn") || !strcmp(values[i], "catchup") ||
+                     !strcmp(values[i], "skip");
+        }
+        if (nlate > 1) return BAD("%s: at most one of warn, catchup, skip", k->name);
+        return 0;
+    }
+    }
+    return BAD("%s: internal error", k->name);
+}
+
+int rb_server_config_set(rb_server_config *c, const char *dotted_key, const char *value,
+                         rb_error *err)
+{
+    const char *file = "<command line>";
+    int line = 0, col = 0;
+    const key_def *k = find_key(dotted_key);
+    if (!k) return BAD("unknown key \"%s\" (rtbush-server --help lists them)", dotted_key);
+    if (k->kind != K_POLICIES) return set_key(c, k, &value, 1, 0, NULL, file, 0, 0, err);
+    /* comma-separated list */
+    char buf[256];
+    const char *items[8];
+    int n = 0;
+    snprintf(buf, sizeof buf, "%s", value);
+    for (char *save = NULL, *t = strtok_r(buf, ", []", &save); t && n < 8;
+         t = strtok_r(NULL, ", []", &save))
+        items[n++] = t;
+    return set_key(c, k, items, n, 1, NULL, file, 0, 0, err);
+}
+
+/* Walk a mapping node; prefix is the dotted path so far. */
+static int walk(yaml_document_t *doc, yaml_node_t *map, const char *prefix, const char *path,
+                rb_server_config *c, rb_error *err)
+{
+    const char *file = path;
+    for (yaml_node_pair_t *pr = map->data.mapping.pairs.start; pr < map->data.mapping.pairs.top;
+         pr++) {
+        yaml_node_t *kn = yaml_document_get_node(doc, pr->key);
+        yaml_node_t *vn = yaml_document_get_node(doc, pr->value);
+        int line = (int)kn->start_mark.line + 1, col = (int)kn->start_mark.column + 1;
+        if (kn->type != YAML_SCALAR_NODE) return BAD("expected a key (got a collection)");
+        char name[160];
+        snprintf(name, sizeof name, "%s%s%s", prefix, prefix[0] ? "." : "",
+                 (const char *)kn->data.scalar.value);
+        const key_def *k = find_key(name);
+        if (!k && vn->type == YAML_MAPPING_NODE) {
+            size_t len = strlen(name);
+            int any = 0;
+            for (int i = 0; i < NKEYS; i++)
+                any |= !strncmp(keys[i].name, name, len) && keys[i].name[len] == '.';
+            if (!any) return BAD("unknown section \"%s\"", name);
+            if (walk(doc, vn, name, path, c, err)) return -1;
+            continue;
+        }
+        if (!k) return BAD("unknown key \"%s\"", name);
+        line = (int)vn->start_mark.line + 1, col = (int)vn->start_mark.column + 1;
+        if (vn->type == YAML_SCALAR_NODE) {
+            const char *v = (const char *)vn->data.scalar.value;
+            /* a plain empty or ~ value is null */
+            if (k->kind == K_POLICIES) {
+                if (set_key(c, k, &v, 1, 1, path, file, line, col, err)) return -1;
+            } else if (set_key(c, k, &v, 1, 0, path, file, line, col, err)) {
+                return -1;
+            }
+        } else if (vn->type == YAML_SEQUENCE_NODE) {
+            const char *items[8];
+            int n = 0;
+            for (yaml_node_item_t *it = vn->data.sequence.items.start;
+                 it < vn->data.sequence.items.top; it++) {
+                yaml_node_t *in = yaml_document_get_node(doc, *it);
+                if (in->type != YAML_SCALAR_NODE || n == 8)
+                    return BAD("%s: expected a short list of names", name);
+                items[n++] = (const char *)in->data.scalar.value;
+            }
+            if (set_key(c, k, items, n, 1, path, file, line, col, err)) return -1;
+        } else {
+            return BAD("%s: expected a value (got a mapping)", name);
+        }
+    }
+    return 0;
+}
+
+int rb_server_config_load(const char *path, rb_server_config *c, rb_error *err)
+{
+    const char *file = path;
+    FILE *f = fopen(path, "rb");
+    if (!f) return rb_error_set(err, path, 0, 0, "cannot open: %s", strerror(errno));
+    yaml_parser_t p;
+    yaml_document_t doc;
+    yaml_parser_initialize(&p);
+    yaml_parser_set_input_file(&p, f);
+    int rc = 0;
+    if (!yaml_parser_load(&p, &doc)) {
+        rc = rb_error_set(err, path, (int)p.problem_mark.line + 1, (int)p.problem_mark.column + 1,
+                          "YAML: %s", p.problem ? p.problem : "syntax error");
+        yaml_parser_delete(&p);
+        fclose(f);
+        return rc;
+    }
+    yaml_node_t *root = yaml_document_get_root_node(&doc);
+    if (root && root->type != YAML_MAPPING_NODE) {
+        int line = (int)root->start_mark.line + 1, col = (int)root->start_mark.column + 1;
+        rc = BAD("expected a mapping of sections at the top");
+    } else if (root) {
+        rc = walk(&doc, root, "", path, c, err);
+    }
+    yaml_document_delete(&doc);
+    yaml_parser_delete(&p);
+    fclose(f);
+    return rc;
+}
+
+int rb_server_config_check(const rb_server_config *c, rb_error *err)
+{
+    const char *file = "configuration";
+    int line = 0, col = 0;
+    if (!c->scenario[0]) return BAD("no scenario (server.scenario or --scenario)");
+    if (!c->lcm_url[0]) return BAD("no LCM URL (lcm.url or --lcm-url)");
+    if (strlen(c->prefix) > 40) return BAD("lcm.channel_prefix longer than 40 characters");
+    if (c->max_constraint_drift <= 0 || c->max_bushing_translation <= 0 ||
+        c->max_bushing_rotation <= 0)
+        return BAD("faults: every limit must be > 0");
+    rb_slow_tick h;
+    if (c->slow_tick[0] && rb_slow_tick_parse(c->slow_tick, &h))
+        return BAD("test.slow_tick: expected FIRST:EXTRA_US[:EVERY[:COUNT]] (got \"%s\")",
+                   c->slow_tick);
+    rb_input_config ic = c->input;
+    if (rb_input_config_check(&ic, err)) return -1;
+    return 0;
+}

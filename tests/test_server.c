@@ -1,0 +1,464 @@
+/* test_server.c: rtbush-server driven in-process over memq:// (server/app/rb_server.h):
+ * steering response, lockstep determinism, input rejection, watchdog, fault and reset. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "rb_server.h"
+#include "rb_test_util.h"
+#include "rtbush_driver_input_t.h"
+#include "rtbush_sim_control_t.h"
+#include "rtbush_sim_status_t.h"
+#include "rtbush_timing_t.h"
+#include "rtbush_vehicle_state_t.h"
+
+/* What the test sees on the bus. */
+typedef struct bus {
+    uint8_t *states; /* encoded VEHICLE_STATE messages, back to back */
+    size_t nbytes, cap;
+    int nstates;
+    uint8_t first_state[512], last_state[512];
+    int state_size;
+    rtbush_vehicle_state_t last;
+    rtbush_timing_t timing;
+    int ntiming;
+    rtbush_sim_status_t status; /* strings not kept */
+    int nstatus;
+} bus;
+
+static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    bus *b = u;
+    if (b->nbytes + rb->data_size > b->cap) {
+        b->cap = 2 * (b->cap + rb->data_size);
+        b->states = realloc(b->states, b->cap);
+    }
+    memcpy(b->states + b->nbytes, rb->data, rb->data_size);
+    b->nbytes += rb->data_size;
+    assert_true(rb->data_size <= sizeof b->last_state);
+    if (!b->nstates) memcpy(b->first_state, rb->data, rb->data_size);
+    memcpy(b->last_state, rb->data, rb->data_size);
+    b->state_size = (int)rb->data_size;
+    b->nstates++;
+    assert_true(rtbush_vehicle_state_t_decode(rb->data, 0, (int)rb->data_size, &b->last) > 0);
+}
+
+static void on_timing(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    bus *b = u;
+    assert_true(rtbush_timing_t_decode(rb->data, 0, (int)rb->data_size, &b->timing) > 0);
+    b->ntiming++;
+}
+
+static void on_status(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    bus *b = u;
+    rtbush_sim_status_t m;
+    assert_true(rtbush_sim_status_t_decode(rb->data, 0, (int)rb->data_size, &m) > 0);
+    b->status = m;
+    b->status.model = b->status.variant = b->status.scenario = b->status.message = NULL;
+    rtbush_sim_status_t_decode_cleanup(&m);
+    b->nstatus++;
+}
+
+typedef struct fixture {
+    lcm_t *lcm;
+    rb_server *s;
+    bus b;
+    int64_t seq;
+} fixture;
+
+/* Applied to the configuration of the next open_fixture, then cleared. */
+static void (*g_tweak)(rb_server_config *c);
+
+static void open_fixture(fixture *f, int mode)
+{
+    memset(f, 0, sizeof *f);
+    f->lcm = lcm_create("memq://");
+    assert_non_null(f->lcm);
+    lcm_subscribe(f->lcm, "T.VEHICLE_STATE", on_state, &f->b);
+    lcm_subscribe(f->lcm, "T.TIMING", on_timing, &f->b);
+    lcm_subscribe(f->lcm, "T.SIM_STATUS", on_status, &f->b);
+    rb_server_config c;
+    rb_server_config_default(&c);
+    snprintf(c.scenario, sizeof c.scenario, "%s", rbt_path("tests/data/server/flat_90.yaml"));
+    snprintf(c.lcm_url, sizeof c.lcm_url, "memq://");
+    snprintf(c.prefix, sizeof c.prefix, "T.");
+    c.mode = mode;
+    c.lockstep_wait_s = 0.002;
+    if (g_tweak) g_tweak(&c), g_tweak = NULL;
+    rb_error e;
+    f->s = rb_server_open(&c, f->lcm, &e);
+    if (!f->s) {
+        char buf[900];
+        fail_msg("rb_server_open: %s", rb_error_str(&e, buf, sizeof buf));
+    }
+    assert_int_equal(rb_server_state(f->s), RTBUSH_SIM_STATUS_T_RUNNING);
+}
+
+static void close_fixture(fixture *f)
+{
+    rb_server_close(f->s);
+    lcm_destroy(f->lcm);
+    free(f->b.states);
+}
+
+static void send_control_arg(fixture *f, int cmd, const char *arg);
+static void send_control(fixture *f, int cmd)
+{
+    send_control_arg(f, cmd, "");
+}
+
+static void send_input_raw(fixture *f, int64_t seq, double steer, double throttle, double brake)
+{
+    rtbush_driver_input_t m = {0, seq, steer, throttle, brake, 1, 0};
+    uint8_t buf[128];
+    int n = rtbush_driver_input_t_encode(buf, 0, sizeof buf, &m);
+    assert_true(n > 0);
+    assert_int_equal(lcm_publish(f->lcm, "T.DRIVER_INPUT", buf, (unsigned)n), 0);
+}
+
+static void send_input(fixture *f, double steer, double throttle)
+{
+    send_input_raw(f, ++f->seq, steer, throttle, 0.0);
+}
+
+static void send_control_arg(fixture *f, int cmd, const char *arg)
+{
+    rtbush_sim_control_t m = {0, ++f->seq, (int8_t)cmd, (char *)arg};
+    uint8_t buf[1200];
+    int n = rtbush_sim_control_t_encode(buf, 0, sizeof buf, &m);
+    assert_int_equal(lcm_publish(f->lcm, "T.SIM_CONTROL", buf, (unsigned)n), 0);
+}
+
+/* One tick (lockstep: the input sent before it is its event); fails after many idle passes. */
+static void tick(fixture *f)
+{
+    for (int i = 0; i < 50; i++) {
+        int r = rb_server_tick(f->s);
+        if (r == RB_SERVER_TICKED) return;
+        assert_int_not_equal(r, RB_SERVER_STOPPED);
+    }
+    fail_msg("no tick in 50 passes (state %s: %s)", rb_server_state_name(rb_server_state(f->s)),
+             rb_server_message(f->s));
+}
+
+/* Drain what the server published into the test's handlers. */
+static void flush(fixture *f)
+{
+    while (lcm_handle_timeout(f->lcm, 0) > 0) {
+    }
+}
+
+/* (1) A steering step to the left at 90 km/h gives a positive yaw rate within 1 s, in both
+ * asfast and lockstep. Step of 0.5 rad at the hand wheel (~1.8 deg at the road wheels). */
+static void steering_step(int mode)
+{
+    fixture f;
+    open_fixture(&f, mode);
+    double yaw_max = -1, yaw_before = 0;
+    for (int k = 0; k < 1100; k++) {
+        send_input(&f, k < 100 ? 0.0 : 0.5, 0.1);
+        tick(&f);
+        flush(&f);
+        if (k == 99) yaw_before = f.b.last.angular_velocity[2];
+        if (k >= 100) yaw_max = fmax(yaw_max, f.b.last.angular_velocity[2]);
+    }
+    printf("%s: yaw rate %.3g before the step, up to %.4f rad/s after, speed %.2f m/s\n",
+           mode == RB_MODE_ASFAST ? "asfast" : "lockstep", yaw_before, yaw_max, f.b.last.speed);
+    /* a left turn: yaw rate positive and well above straight-running noise (steady state for
+     * 1.8 deg at 25 m/s on a ~2.5 m wheelbase is ~0.3 rad/s) */
+    assert_true(fabs(yaw_before) < 1e-3);
+    assert_true(yaw_max > 0.02);
+    assert_true(f.b.last.angular_velocity[2] > 0.02);
+    assert_true(f.b.last.steering_wheel_angle == 0.5);
+    assert_true(f.b.last.road_wheel_angle[0] > 0 && f.b.last.road_wheel_angle[1] > 0);
+    assert_int_equal(f.b.last.input_seq, f.seq);
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_RUNNING);
+    close_fixture(&f);
+}
+static void test_steer_step_asfast(void **st)
+{
+    steering_step(RB_MODE_ASFAST);
+}
+static void test_steer_step_lockstep(void **st)
+{
+    steering_step(RB_MODE_LOCKSTEP);
+}
+
+/* (2) Lockstep: two runs with the same inputs give bitwise identical VEHICLE_STATE streams. */
+static void lockstep_run(bus *out)
+{
+    fixture f;
+    open_fixture(&f, RB_MODE_LOCKSTEP);
+    for (int k = 0; k < 400; k++) {
+        send_input(&f, 0.3 * sin(0.02 * k), 0.2 + 0.1 * cos(0.01 * k));
+        tick(&f);
+        flush(&f);
+    }
+    *out = f.b;
+    f.b.states = NULL;
+    close_fixture(&f);
+}
+static void test_lockstep_bitwise(void **st)
+{
+    bus a, b;
+    lockstep_run(&a);
+    lockstep_run(&b);
+    assert_int_equal(a.nstates, 401); /* the initial state, then one per tick */
+    assert_int_equal(a.nstates, b.nstates);
+    assert_int_equal(a.nbytes, b.nbytes);
+    assert_memory_equal(a.states, b.states, a.nbytes);
+    free(a.states), free(b.states);
+}
+
+/* (3) Bad inputs are rejected, counted by reason (on SIM_STATUS too) and the server runs on. */
+static void test_bad_inputs(void **st)
+{
+    fixture f;
+    open_fixture(&f, RB_MODE_ASFAST);
+    send_input_raw(&f, 10, 0.1, 0.2, 0);
+    tick(&f);
+    send_input_raw(&f, 11, NAN, 0.2, 0);
+    tick(&f);
+    send_input_raw(&f, 12, 0.1, 2.0, 0);
+    tick(&f);
+    send_input_raw(&f, 9, 0.1, 0.2, 0);
+    tick(&f);
+    rtbush_driver_input_t m = {0, 13, 0.1, 0.2, 0, 1, 0};
+    uint8_t buf[128];
+    int n = rtbush_driver_input_t_encode(buf, 0, sizeof buf, &m);
+    lcm_publish(f.lcm, "T.DRIVER_INPUT", buf, (unsigned)(n - 5)); /* truncated */
+    tick(&f);
+    rtbush_sim_control_t c = {0, 14, RTBUSH_SIM_CONTROL_T_STOP, (char *)""};
+    n = rtbush_sim_control_t_encode(buf, 0, sizeof buf, &c);
+    lcm_publish(f.lcm, "T.DRIVER_INPUT", buf, (unsigned)n); /* another type */
+    tick(&f);
+    send_input_raw(&f, 15, 0.1, 0.2, 0);
+    tick(&f);
+    tick(&f);
+    flush(&f);
+    const rb_input_filter *in = rb_server_filter(f.s);
+    assert_int_equal(in->n.rejected[RB_INPUT_NONFINITE], 1);
+    assert_int_equal(in->n.rejected[RB_INPUT_RANGE], 1);
+    assert_int_equal(in->n.rejected[RB_INPUT_SEQUENCE], 1);
+    assert_int_equal(in->n.rejected[RB_INPUT_TRUNCATED], 1);
+    assert_int_equal(in->n.rejected[RB_INPUT_FINGERPRINT], 1);
+    assert_int_equal(in->n.accepted, 2);
+    assert_int_equal(f.b.status.rejected_nonfinite, 1);
+    assert_int_equal(f.b.status.rejected_range, 1);
+    assert_int_equal(f.b.status.rejected_sequence, 1);
+    assert_int_equal(f.b.status.rejected_truncated, 1);
+    assert_int_equal(f.b.status.rejected_fingerprint, 1);
+    assert_int_equal(f.b.status.rejected_other, 0);
+    assert_int_equal(f.b.status.state, RTBUSH_SIM_STATUS_T_RUNNING);
+    assert_int_equal(rb_server_ticks(f.s), 8);
+    assert_int_equal(f.b.last.input_seq, 15);
+    close_fixture(&f);
+}
+
+/* (4) Watchdog: inputs stop, the throttle ramps to 0 (2 /s from 0.5: 0.25 s after the 0.2 s
+ * timeout), the brake to 0.3, and TIMING reports health degraded. */
+static void test_watchdog(void **st)
+{
+    fixture f;
+    open_fixture(&f, RB_MODE_ASFAST);
+    for (int k = 0; k < 200; k++) {
+        send_input(&f, 0.0, 0.5);
+        tick(&f);
+    }
+    flush(&f);
+    assert_true(rb_server_input(f.s)->throttle == 0.5);
+    assert_int_equal(f.b.timing.health, RTBUSH_TIMING_T_HEALTH_OK);
+    for (int k = 0; k < 600; k++)
+        tick(&f);
+    flush(&f);
+    const rb_input_held *h = rb_server_input(f.s);
+    assert_true(h->throttle == 0.0 && h->throttle_rate == 0.0);
+    assert_true(fabs(h->brake - 0.3) < 1e-12);
+    assert_int_equal(h->health, RB_HEALTH_DEGRADED);
+    assert_int_equal(f.b.timing.health, RTBUSH_TIMING_T_HEALTH_DEGRADED);
+    assert_true(f.b.timing.input_age_us >=
+                490000); /* TIMING at 10 Hz: the last one 100 ticks back */
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_RUNNING);
+    close_fixture(&f);
+}
+
+/* (5) A forced fault (a bushing translation limit of 1 nm, below the static deflection) puts
+ * the server in FAULT with the cause named and the last good state kept; RESET brings back the
+ * initial state bitwise; START runs again. */
+static void test_fault_reset(void **st)
+{
+    fixture f;
+    open_fixture(&f, RB_MODE_ASFAST);
+    for (int k = 0; k < 50; k++) {
+        send_input(&f, 0.2, 0.3);
+        tick(&f);
+    }
+    flush(&f);
+    uint8_t initial[512], good[512];
+    int size = f.b.state_size;
+    memcpy(initial, f.b.first_state, (size_t)size);
+    memcpy(good, f.b.last_state, (size_t)size);
+    rb_server_set_fault_limits(f.s, 0.01, 1e-9, 0.5);
+    send_input(&f, 0.2, 0.3);
+    assert_int_equal(rb_server_tick(f.s), RB_SERVER_IDLE);
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_FAULT);
+    assert_non_null(strstr(rb_server_message(f.s), "bushing"));
+    printf("%s\n", rb_server_message(f.s));
+    flush(&f);
+    assert_int_equal(f.b.status.state, RTBUSH_SIM_STATUS_T_FAULT);
+    assert_int_equal(f.b.timing.health, RTBUSH_TIMING_T_HEALTH_FAULT);
+    assert_memory_equal(f.b.last_state, good, (size_t)size); /* the last good one */
+    for (int k = 0; k < 5; k++)
+        assert_int_equal(rb_server_tick(f.s), RB_SERVER_IDLE);
+    rb_server_set_fault_limits(f.s, 0.01, 0.05, 0.5);
+    send_control(&f, RTBUSH_SIM_CONTROL_T_RESET);
+    assert_int_equal(rb_server_tick(f.s), RB_SERVER_IDLE);
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_READY);
+    flush(&f);
+    assert_int_equal(f.b.state_size, size);
+    assert_memory_equal(f.b.last_state, initial, (size_t)size);
+    assert_int_equal(rb_server_ticks(f.s), 0);
+    send_control(&f, RTBUSH_SIM_CONTROL_T_START);
+    send_input(&f, 0.0, 0.1);
+    tick(&f);
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_RUNNING);
+    assert_int_equal(rb_server_ticks(f.s), 1);
+    /* pause, resume, stop */
+    send_control(&f, RTBUSH_SIM_CONTROL_T_PAUSE);
+    rb_server_tick(f.s);
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_PAUSED);
+    assert_int_equal(rb_server_tick(f.s), RB_SERVER_IDLE);
+    send_control(&f, RTBUSH_SIM_CONTROL_T_RESUME);
+    tick(&f);
+    assert_int_equal(rb_server_ticks(f.s), 2);
+    send_control(&f, RTBUSH_SIM_CONTROL_T_STOP);
+    assert_int_equal(rb_server_tick(f.s), RB_SERVER_STOPPED);
+    flush(&f);
+    assert_int_equal(f.b.status.state, RTBUSH_SIM_STATUS_T_STOPPED);
+    close_fixture(&f);
+}
+
+/* SET_SCENARIO: a missing file keeps the scenario (cause named); a good one is loaded and the
+ * server waits in READY at its initial state. A malformed control packet is counted as other. */
+static void test_set_scenario(void **st)
+{
+    fixture f;
+    open_fixture(&f, RB_MODE_ASFAST);
+    for (int k = 0; k < 20; k++)
+        send_input(&f, 0.1, 0.2), tick(&f);
+    send_control_arg(&f, RTBUSH_SIM_CONTROL_T_SET_SCENARIO, "/nonexistent/scenario.yaml");
+    tick(&f);
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_RUNNING);
+    assert_non_null(strstr(rb_server_message(f.s), "scenario kept"));
+    flush(&f);
+    uint8_t initial[512];
+    int size = f.b.state_size;
+    memcpy(initial, f.b.first_state, (size_t)size);
+    send_control_arg(&f, RTBUSH_SIM_CONTROL_T_SET_SCENARIO,
+                     rbt_path("tests/data/server/flat_90.yaml"));
+    assert_int_equal(rb_server_tick(f.s), RB_SERVER_IDLE);
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_READY);
+    assert_non_null(strstr(rb_server_message(f.s), "loaded"));
+    flush(&f);
+    assert_memory_equal(f.b.last_state, initial, (size_t)size); /* same file, same start */
+    /* a control packet whose string is not NUL-terminated */
+    rtbush_sim_control_t m = {0, ++f.seq, RTBUSH_SIM_CONTROL_T_START, (char *)"ab"};
+    uint8_t buf[128];
+    int n = rtbush_sim_control_t_encode(buf, 0, sizeof buf, &m);
+    buf[n - 1] = 'c';
+    lcm_publish(f.lcm, "T.SIM_CONTROL", buf, (unsigned)n);
+    rb_server_tick(f.s);
+    flush(&f);
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_READY);
+    assert_int_equal(f.b.status.rejected_other, 1);
+    send_control(&f, RTBUSH_SIM_CONTROL_T_START);
+    send_input(&f, 0.0, 0.1);
+    tick(&f);
+    assert_int_equal(rb_server_ticks(f.s), 1);
+    close_fixture(&f);
+}
+
+/* The overrun fault policy through the slow-tick hook: from tick 10 every tick carries 2 ms of
+ * busy work (2.5 budgets of 0.8 ms), the bucket holds 3 and leaks one per 100 ms, so the 4th
+ * overrun (a few ms later) faults the server; RESET brings it back to READY. */
+static void tweak_overrun_fault(rb_server_config *c)
+{
+    snprintf(c->slow_tick, sizeof c->slow_tick, "10:2000:1:0");
+    c->policy.fault = 1;
+    c->policy.fault_capacity = 3;
+}
+static void test_overrun_fault(void **st)
+{
+    fixture f;
+    g_tweak = tweak_overrun_fault;
+    open_fixture(&f, RB_MODE_ASFAST);
+    int k = 0;
+    while (k < 100 && rb_server_tick(f.s) == RB_SERVER_TICKED)
+        k++;
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_FAULT);
+    /* ticks 10..13 overrun, the 4th overflows the bucket of 3 (fewer if the machine adds one) */
+    assert_true(k >= 4 && k <= 14);
+    assert_non_null(strstr(rb_server_message(f.s), "overrun"));
+    flush(&f);
+    assert_int_equal(f.b.timing.health, RTBUSH_TIMING_T_HEALTH_FAULT);
+    assert_true(f.b.timing.total_tick_overruns >= 4);
+    send_control(&f, RTBUSH_SIM_CONTROL_T_RESET);
+    rb_server_tick(f.s);
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_READY);
+    close_fixture(&f);
+}
+
+/* The configuration file: config/server.yaml loads, and errors name file:line:col. */
+static void test_config(void **st)
+{
+    rb_server_config c;
+    rb_error e;
+    rb_server_config_default(&c);
+    assert_int_equal(rb_server_config_load(rbt_path("config/server.yaml"), &c, &e), 0);
+    assert_int_equal(c.rate_hz, 1000);
+    assert_int_equal(c.substeps, 0);
+    assert_int_equal(c.mode, RB_MODE_REALTIME);
+    assert_non_null(strstr(c.scenario, "config/scenarios/lane_change_90.yaml"));
+    assert_int_equal(c.input.watchdog_ns, 200000000);
+    assert_string_equal(c.prefix, "CAR1.");
+    assert_int_equal(rb_server_config_set(&c, "server.mode", "lockstep", &e), 0);
+    assert_int_equal(c.mode, RB_MODE_LOCKSTEP);
+    assert_int_equal(rb_server_config_set(&c, "overrun.policies", "skip,fault", &e), 0);
+    assert_int_equal(c.policy.late, RB_LATE_SKIP);
+    assert_int_equal(c.policy.fault, 1);
+    assert_int_equal(rb_server_config_set(&c, "server.rate_hz", "0", &e), -1);
+    assert_int_equal(rb_server_config_set(&c, "nope.key", "1", &e), -1);
+    const char *bad = "/tmp/rtbush_test_server_bad.yaml";
+    FILE *f = fopen(bad, "w");
+    fprintf(f, "server:\n  rate_hz: 1000\n  mode: sometimes\n");
+    fclose(f);
+    assert_int_equal(rb_server_config_load(bad, &c, &e), -1);
+    assert_int_equal(e.line, 3);
+    assert_int_equal(e.col, 9);
+    assert_non_null(strstr(e.msg, "sometimes"));
+    remove(bad);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_config),
+        cmocka_unit_test(test_steer_step_asfast),
+        cmocka_unit_test(test_steer_step_lockstep),
+        cmocka_unit_test(test_lockstep_bitwise),
+        cmocka_unit_test(test_bad_inputs),
+        cmocka_unit_test(test_watchdog),
+        cmocka_unit_test(test_fault_reset),
+        cmocka_unit_test(test_set_scenario),
+        cmocka_unit_test(test_overrun_fault),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
