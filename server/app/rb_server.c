@@ -623,16 +623,12 @@ rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err)
     o.variant = c->variant[0] ? c->variant : NULL;
     o.substeps = c->substeps > 0 ? -1 : 0; /* a configured count is applied per tick below */
     o.stages = c->stages > 0 ? c->stages : -1;
+    o.speed = c->initial_speed_kmh >= 0 ? c->initial_speed_kmh / 3.6 : -1.0;
     s->opts = o;
     if (rb_run_open(&s->run, c->scenario, &o, err)) {
         free(s);
         return NULL;
     }
-    if (c->initial_speed_kmh >= 0 && fabs(c->initial_speed_kmh / 3.6 - s->run.sc.speed) > 1e-9)
-        fprintf(stderr,
-                "rtbush-server: warning: server.initial_speed_kmh %g differs from the scenario's "
-                "%g km/h; the scenario's speed is used (rb_run_open has no speed override yet)\n",
-                c->initial_speed_kmh, s->run.sc.speed * 3.6);
     s->y0 = malloc(sizeof(double) * (size_t)s->run.m->ny);
     if (!s->y0 || choose_substeps(s, err) || size_buffers(s, err)) goto fail;
     memcpy(s->y0, s->run.d->y, sizeof(double) * (size_t)s->run.m->ny);

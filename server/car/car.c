@@ -256,7 +256,7 @@ void rb_run_apply_inputs(rb_run *r)
 
 rb_run_opts rb_run_opts_default(void)
 {
-    rb_run_opts o = {NULL, NULL, -1, -1, 1.0};
+    rb_run_opts o = {NULL, NULL, -1, -1, 1.0, -1.0};
     return o;
 }
 
@@ -288,6 +288,7 @@ int rb_run_open(rb_run *r, const char *scenario_path, const rb_run_opts *opts, r
     const rb_run_opts *o = opts ? opts : &dflt;
     memset(r, 0, sizeof *r);
     if (rb_scenario_load(scenario_path, &r->sc, err)) return -1;
+    if (o->speed >= 0) r->sc.speed = o->speed;
     const char *var = o->variant && o->variant[0] ? o->variant : r->sc.variant;
     rb_spec *rs = rb_spec_load(r->sc.road, err);
     if (!rs) return -1;

@@ -69,6 +69,7 @@ typedef struct rb_run_opts {
     const char *table;    /* NULL: the vehicle file's integrator table */
     int substeps, stages; /* -1 (or 0 when the struct is zeroed... use rb_run_opts_default) */
     double stiff_scale;   /* factor on the laws named stiff_* (the compliant variant), 0: 1 */
+    double speed;         /* initial speed (m/s) instead of the scenario's; < 0: the scenario's */
 } rb_run_opts;
 rb_run_opts rb_run_opts_default(void);
 /* 0, or -1 with err filled. opts may be NULL (defaults). */
