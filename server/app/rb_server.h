@@ -2,10 +2,10 @@
  * the state machine around the LCM-free core of server/rt.
  *
  * A program (or a test) fills an rb_server_config (defaults, config/server.yaml, command-line
- * overrides), opens a server on an lcm_t of its own (udpm:// in production, memq:// in tests),
- * and calls rb_server_tick until it returns RB_SERVER_STOPPED. Everything the tick path needs
- * is sized in rb_server_open: encode buffers, bushing-load rows, strings; a tick allocates
- * nothing (the memq:// provider itself copies each published message).
+ * overrides), opens a server on an lcm_t of its own (udpm://...?ttl=0 in a private namespace,
+ * memq:// in tests), and calls rb_server_tick until it returns RB_SERVER_STOPPED. Everything the
+ * tick path needs is sized in rb_server_open: encode buffers, bushing-load rows, strings; a tick
+ * allocates nothing (the memq:// provider itself copies each published message).
  *
  * States (rtbush_sim_status_t constants): INIT while opening, then READY (waiting for START)
  * or RUNNING (autostart); RUNNING <-> PAUSED (PAUSE, RESUME); FAULT on a numeric fault (step

@@ -404,26 +404,30 @@ static double pchip_end_slope(double h0, double h1, double del0, double del1)
     return d;
 }
 
+/* Slope of node k of the PCHIP through (x, y), MATLAB's rules: interior nodes the weighted
+ * harmonic mean of the two secants (0 where they change sign), end nodes pchipend. */
+double rb_pchip_slope(const double *x, const double *y, int n, int k)
+{
+    if (n == 2) return (y[1] - y[0]) / (x[1] - x[0]);
+    if (k == 0) {
+        double h0 = x[1] - x[0], h1 = x[2] - x[1];
+        return pchip_end_slope(h0, h1, (y[1] - y[0]) / h0, (y[2] - y[1]) / h1);
+    }
+    if (k == n - 1) {
+        double hn = x[n - 1] - x[n - 2], hm = x[n - 2] - x[n - 3];
+        return pchip_end_slope(hn, hm, (y[n - 1] - y[n - 2]) / hn, (y[n - 2] - y[n - 3]) / hm);
+    }
+    double hl = x[k] - x[k - 1], hr = x[k + 1] - x[k];
+    double dl = (y[k] - y[k - 1]) / hl, dr = (y[k + 1] - y[k]) / hr;
+    if (sign_of(dl) * sign_of(dr) <= 0.0) return 0.0;
+    double w1 = 2.0 * hr + hl, w2 = hr + 2.0 * hl;
+    return (w1 + w2) / (w1 / dl + w2 / dr);
+}
+
 static void pchip_slopes(int n, const double *x, const double *y, double *d)
 {
-    if (n == 2) {
-        d[0] = d[1] = (y[1] - y[0]) / (x[1] - x[0]);
-        return;
-    }
-    for (int i = 1; i < n - 1; i++) {
-        double hl = x[i] - x[i - 1], hr = x[i + 1] - x[i];
-        double dl = (y[i] - y[i - 1]) / hl, dr = (y[i + 1] - y[i]) / hr;
-        if (sign_of(dl) * sign_of(dr) > 0.0) {
-            double w1 = 2.0 * hr + hl, w2 = hr + 2.0 * hl;
-            d[i] = (w1 + w2) / (w1 / dl + w2 / dr);
-        } else {
-            d[i] = 0.0;
-        }
-    }
-    double h0 = x[1] - x[0], h1 = x[2] - x[1];
-    d[0] = pchip_end_slope(h0, h1, (y[1] - y[0]) / h0, (y[2] - y[1]) / h1);
-    double hn = x[n - 1] - x[n - 2], hm = x[n - 2] - x[n - 3];
-    d[n - 1] = pchip_end_slope(hn, hm, (y[n - 1] - y[n - 2]) / hn, (y[n - 2] - y[n - 3]) / hm);
+    for (int k = 0; k < n; k++)
+        d[k] = rb_pchip_slope(x, y, n, k);
 }
 
 /* V(x[i]) = int_0^x[i] f, from the piece touching 0 outwards (no cancellation near 0). */

@@ -1,12 +1,11 @@
 /* road.c: rigid road surface z(x, y): base height, optional PCHIP profile table z(x) and
  * 1 - cos / half-sine bumps with smooth lateral edges (conventions in rb_tire.h).
  *
- * The PCHIP node slopes are those of MATLAB pchip (the same rules as law.c): interior nodes take
- * the weighted harmonic mean of the neighbouring secants (w1 = 2h_r + h_l on the left secant,
- * w2 = h_r + 2h_l on the right one), 0 where the secants change sign or one is 0; end nodes the
- * three-point formula with pchipend's clamps. A node slope needs only its two neighbouring
- * secants, so slopes are computed on the fly: nothing to prepare, nothing allocated.
+ * The PCHIP node slopes are law.c's (rb_pchip_slope, MATLAB pchip's rules). A node slope needs
+ * only its two neighbouring secants, so slopes are computed on the fly: nothing to prepare,
+ * nothing allocated.
  */
+#include "rb.h"
 #include "rb_tire.h"
 
 #include <math.h>
@@ -136,36 +135,6 @@ static double sign_of(double v)
     return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0);
 }
 
-/* pchipend: slope at an end node from the two secants nearest it (h0, d0 the end interval). */
-static double pchip_end_slope(double h0, double h1, double d0, double d1)
-{
-    double s = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
-    if (sign_of(s) != sign_of(d0))
-        s = 0.0;
-    else if (sign_of(d0) != sign_of(d1) && fabs(s) > fabs(3.0 * d0))
-        s = 3.0 * d0;
-    return s;
-}
-
-static double secant(const double *x, const double *z, int i)
-{
-    return (z[i + 1] - z[i]) / (x[i + 1] - x[i]);
-}
-
-static double pchip_node_slope(const double *x, const double *z, int n, int k)
-{
-    if (n == 2) return secant(x, z, 0);
-    if (k == 0) return pchip_end_slope(x[1] - x[0], x[2] - x[1], secant(x, z, 0), secant(x, z, 1));
-    if (k == n - 1)
-        return pchip_end_slope(x[n - 1] - x[n - 2], x[n - 2] - x[n - 3], secant(x, z, n - 2),
-                               secant(x, z, n - 3));
-    double hl = x[k] - x[k - 1], hr = x[k + 1] - x[k];
-    double dl = secant(x, z, k - 1), dr = secant(x, z, k);
-    if (sign_of(dl) * sign_of(dr) <= 0.0) return 0.0;
-    double w1 = 2.0 * hr + hl, w2 = hr + 2.0 * hl;
-    return (w1 + w2) / (w1 / dl + w2 / dr);
-}
-
 static double profile_height(const rb_road *r, double x, double *dzdx)
 {
     int n = r->nprofile;
@@ -183,7 +152,7 @@ static double profile_height(const rb_road *r, double x, double *dzdx)
             hi = mid;
     }
     double h = px[hi] - px[lo], t = (x - px[lo]) / h;
-    double d0 = pchip_node_slope(px, pz, n, lo), d1 = pchip_node_slope(px, pz, n, hi);
+    double d0 = rb_pchip_slope(px, pz, n, lo), d1 = rb_pchip_slope(px, pz, n, hi);
     double t2 = t * t, t3 = t2 * t;
     double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
     double g00 = 6 * t2 - 6 * t, g10 = 3 * t2 - 4 * t + 1, g01 = -g00, g11 = 3 * t2 - 2 * t;
