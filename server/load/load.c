@@ -1486,29 +1486,14 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
     for (int copy = 0; copy <= mirror; copy++) {
         rb_force *e = rb_spec_add_force(L->s, copy ? mname : name, type, b[0], b[1]);
         if (!e) return oom(L, map);
+        char ename[RB_NAME_MAX];
+        memcpy(ename, e->name, sizeof ename);
+        *e = f; /* every parameter as loaded; then the identity of this element */
+        memcpy(e->name, ename, sizeof ename);
+        e->type = type;
+        e->bi = b[0];
         e->bj = one_body ? RB_GROUND : b[1];
-        e->tire = f.tire;
-        v3_copy(e->si, f.si);
-        v3_copy(e->sj, f.sj);
-        v3_copy(e->ai, f.ai);
-        v3_copy(e->aj, f.aj);
-        v3_copy(e->hi, f.hi);
-        v3_copy(e->hj, f.hj);
-        e->k = f.k;
-        e->c = f.c;
-        e->spring_law = f.spring_law;
-        e->damper_law = f.damper_law;
-        e->length0 = f.length0;
-        e->angle0 = f.angle0;
-        e->actuator = f.actuator;
-        v3_copy(e->force, f.force);
-        v3_copy(e->torque, f.torque);
-        e->body_frame = f.body_frame;
-        e->drive = f.drive;
-        e->friction = f.friction;
-        e->friction_speed = f.friction_speed;
-        e->point_drive = f.point_drive;
-        v3_copy(e->point_dir, f.point_dir);
+        e->tire_index = -1;
         e->src_line = line_of(map);
         e->src_col = col_of(map);
         if (!copy) continue;
