@@ -3,6 +3,8 @@
 # (The real-time server demo replaces this once the server exists.)
 set -euo pipefail
 BUILD=${1:-build}
+tools/demo_server.sh "$BUILD"
+echo
 MODEL=config/models/arm_bushing.yaml
 echo "== rtbush demo: $MODEL =="
 echo

@@ -21,3 +21,24 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/tests/server_netns_test.sh)
 endif()
 add_executable(server_netns_client ${CMAKE_SOURCE_DIR}/tests/server_netns_client.c)
 target_link_libraries(server_netns_client PRIVATE rtbush_server_core)
+
+# The server's benchmark (make bench: tools/bench.sh runs every $BUILD/bench_*, so it lands in
+# the top of the build tree like bench/*.c).
+add_executable(bench_server bench_server.c)
+target_link_libraries(bench_server PRIVATE rtbush_server_core)
+set_target_properties(bench_server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# rtbush-csvpub (CSV input history onto DRIVER_INPUT) and rtbush-logsum (summary of an LCM log):
+# the demo (tools/demo_server.sh) and the logger / 10 s real-time tests use them.
+add_executable(rtbush-csvpub rtbush_csvpub.c)
+target_link_libraries(rtbush-csvpub PRIVATE rtbush_server_core m)
+add_executable(rtbush-logsum rtbush_logsum.c)
+target_link_libraries(rtbush-logsum PRIVATE rtbush_msgs m)
+foreach(t logger_netns server_rt10)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/tests/test_${t}.sh)
+    add_test(NAME test_${t}
+             COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_${t}.sh ${CMAKE_BINARY_DIR})
+    set_tests_properties(test_${t} PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                         SKIP_RETURN_CODE 77 TIMEOUT 120)
+  endif()
+endforeach()

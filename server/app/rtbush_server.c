@@ -119,15 +119,17 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
 
-    rb_server *s = rb_server_open(&c, lcm, &e);
-    if (!s) {
-        lcm_destroy(lcm);
-        return bad(&e);
-    }
+    /* privileges before opening: the timing starts at open, and mlockall's first faults
+     * would otherwise land on the first ticks (measured: 2 skipped ticks, 0 this way) */
     if (!no_rt && c.mode == 0) {
         char msg[1024];
         rb_rt_privileges(&c.rt, msg, sizeof msg);
         fprintf(stderr, "rtbush-server: real-time privileges:\n%s", msg);
+    }
+    rb_server *s = rb_server_open(&c, lcm, &e);
+    if (!s) {
+        lcm_destroy(lcm);
+        return bad(&e);
     }
     fprintf(stderr, "rtbush-server: %s (%s) at %d Hz, %d substeps, mode %s, prefix \"%s\"\n",
             c.scenario, rb_server_model(s)->variant, c.rate_hz, rb_server_substeps(s),

@@ -1,0 +1,379 @@
+/* rtbush_csvpub.c: the rtbush-csvpub program: plays a CSV input history (config/inputs/ files:
+ * time, steering_wheel_angle, throttle, brake, drive_torque; '#' lines are comments) onto
+ * <prefix>DRIVER_INPUT as rtbush_driver_input_t, each row at its time (divided by --speed) from
+ * the start of play, with increasing seq. The whole file is read and checked before anything is
+ * sent; a malformed row is reported as file:line: field: what (got X) and nothing is published.
+ *
+ * drive_torque (N m at the differential) is sent as throttle: throttle + drive_torque / T with
+ * T = --max-drive-torque (the scenario's max_drive_torque, default 200), which must stay in 0..1.
+ *
+ * --start waits for the server's SIM_STATUS and sends SIM_CONTROL START when it is READY (run the
+ * server with --wait-start so that simulated time 0 is the CSV's time 0); --stop sends STOP after
+ * the last row (and --hold S). Exit 0 when every row was sent, 1 on a run-time failure, 2 on bad
+ * options or a bad file. */
+#include <ctype.h>
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <lcm/lcm.h>
+
+#include "rb_clock.h"
+#include "rtbush_driver_input_t.h"
+#include "rtbush_sim_control_t.h"
+#include "rtbush_sim_status_t.h"
+
+typedef struct row {
+    double t, steer, throttle, brake, torque;
+} row;
+
+enum { C_TIME, C_STEER, C_THROTTLE, C_BRAKE, C_TORQUE, C_N };
+static const char *const col_name[C_N] = {"time", "steering_wheel_angle", "throttle", "brake",
+                                          "drive_torque"};
+
+static char *trim(char *s)
+{
+    while (isspace((unsigned char)*s))
+        s++;
+    char *e = s + strlen(s);
+    while (e > s && isspace((unsigned char)e[-1]))
+        *--e = 0;
+    return s;
+}
+
+/* Read and check the whole file. 0 with *rows, *n; or -1 after printing file:line: ... */
+static int load_csv(const char *path, double tmax, double until, row **rows, int *n)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) return fprintf(stderr, "%s: cannot open: %s\n", path, strerror(errno)), -1;
+    char line[4096];
+    int lineno = 0, have_header = 0, idx[C_N], ncol = 0, cap = 0, cnt = 0, bad = 0;
+    row *r = NULL;
+    for (int c = 0; c < C_N; c++)
+        idx[c] = -1;
+    while (fgets(line, sizeof line, f)) {
+        lineno++;
+        size_t len = strlen(line);
+        if (len == sizeof line - 1 && line[len - 1] != '\n') {
+            fprintf(stderr, "%s:%d: line longer than %zu characters\n", path, lineno,
+                    sizeof line - 2);
+            bad = 1;
+            break;
+        }
+        char *s = trim(line);
+        if (!*s || *s == '#') continue;
+        char *fields[64];
+        int nf = 0, toomany = 0;
+        for (char *p = s;;) {
+            char *comma = strchr(p, ',');
+            if (nf == 64) {
+                fprintf(stderr, "%s:%d: more than 64 fields\n", path, lineno);
+                bad = toomany = 1;
+                break;
+            }
+            if (comma) *comma = 0;
+            fields[nf++] = trim(p);
+            if (!comma) break;
+            p = comma + 1;
+        }
+        if (toomany) continue;
+        if (!have_header) {
+            have_header = 1, ncol = nf;
+            for (int i = 0; i < nf; i++)
+                for (int c = 0; c < C_N; c++)
+                    if (!strcmp(fields[i], col_name[c])) {
+                        if (idx[c] >= 0) {
+                            fprintf(stderr, "%s:%d: column \"%s\" given twice\n", path, lineno,
+                                    col_name[c]);
+                            bad = 1;
+                        }
+                        idx[c] = i;
+                    }
+            if (idx[C_TIME] < 0 || idx[C_STEER] < 0) {
+                fprintf(stderr,
+                        "%s:%d: header needs the columns time and steering_wheel_angle (got "
+                        "\"%s\"...)\n",
+                        path, lineno, fields[0]);
+                bad = 1;
+            }
+            if (bad) break;
+            continue;
+        }
+        if (nf != ncol) {
+            fprintf(stderr, "%s:%d: %d fields, the header has %d\n", path, lineno, nf, ncol);
+            bad = 1;
+            continue;
+        }
+        double v[C_N] = {0, 0, 0, 0, 0};
+        int rowbad = 0;
+        for (int c = 0; c < C_N; c++) {
+            if (idx[c] < 0) continue;
+            const char *txt = fields[idx[c]];
+            char *end;
+            errno = 0;
+            v[c] = strtod(txt, &end);
+            if (!*txt || *end || errno == ERANGE || !isfinite(v[c])) {
+                fprintf(stderr, "%s:%d: field %s: not a finite number (got \"%s\")\n", path, lineno,
+                        col_name[c], txt);
+                rowbad = 1;
+            }
+        }
+        if (!rowbad) {
+            if (v[C_TIME] < 0)
+                fprintf(stderr, "%s:%d: field time: negative (got %g)\n", path, lineno, v[C_TIME]),
+                    rowbad = 1;
+            else if (cnt && v[C_TIME] <= r[cnt - 1].t)
+                fprintf(stderr, "%s:%d: field time: not after the previous row's %g (got %g)\n",
+                        path, lineno, r[cnt - 1].t, v[C_TIME]),
+                    rowbad = 1;
+            for (int c = C_THROTTLE; c <= C_BRAKE; c++)
+                if (v[c] < 0 || v[c] > 1)
+                    fprintf(stderr, "%s:%d: field %s: outside 0..1 (got %g)\n", path, lineno,
+                            col_name[c], v[c]),
+                        rowbad = 1;
+            double thr = v[C_THROTTLE] + (tmax > 0 ? v[C_TORQUE] / tmax : 0);
+            if (rowbad) {
+            } else if (v[C_TORQUE] != 0 && tmax <= 0)
+                fprintf(stderr, "%s:%d: field drive_torque: nonzero with --max-drive-torque 0\n",
+                        path, lineno),
+                    rowbad = 1;
+            else if (thr < 0 || thr > 1)
+                fprintf(stderr,
+                        "%s:%d: field drive_torque: throttle + drive_torque / %g = %g outside "
+                        "0..1 (got %g)\n",
+                        path, lineno, tmax, thr, v[C_TORQUE]),
+                    rowbad = 1;
+        }
+        if (rowbad) {
+            bad = 1;
+            continue;
+        }
+        if (until >= 0 && v[C_TIME] > until) continue;
+        if (cnt == cap) {
+            cap = cap ? 2 * cap : 512;
+            row *nr = realloc(r, (size_t)cap * sizeof *r);
+            if (!nr) {
+                fprintf(stderr, "%s: out of memory\n", path);
+                bad = 1;
+                break;
+            }
+            r = nr;
+        }
+        r[cnt++] = (row){v[C_TIME], v[C_STEER], v[C_THROTTLE], v[C_BRAKE], v[C_TORQUE]};
+    }
+    if (!bad && ferror(f)) fprintf(stderr, "%s: read error\n", path), bad = 1;
+    fclose(f);
+    if (!bad && !have_header) fprintf(stderr, "%s:%d: no header line\n", path, lineno), bad = 1;
+    if (!bad && !cnt) fprintf(stderr, "%s:%d: no data rows\n", path, lineno), bad = 1;
+    if (bad) {
+        free(r);
+        return -1;
+    }
+    *rows = r, *n = cnt;
+    return 0;
+}
+
+static int g_state = -1;
+static void on_status(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch, (void)u;
+    rtbush_sim_status_t m;
+    if (rtbush_sim_status_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) return;
+    g_state = m.state;
+    rtbush_sim_status_t_decode_cleanup(&m);
+}
+
+static int send_control(lcm_t *lcm, const char *prefix, int64_t seq, int cmd)
+{
+    char ch[160];
+    snprintf(ch, sizeof ch, "%sSIM_CONTROL", prefix);
+    rtbush_sim_control_t m = {rb_monotonic_ns() / 1000, seq, (int8_t)cmd, (char *)""};
+    return rtbush_sim_control_t_publish(lcm, ch, &m);
+}
+
+static void sleep_until(int64_t t_ns)
+{
+    struct timespec ts = {(time_t)(t_ns / 1000000000), (long)(t_ns % 1000000000)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR) {
+    }
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: rtbush-csvpub [OPTIONS] FILE.csv\n"
+               "Plays a CSV input history onto <prefix>DRIVER_INPUT (rtbush.driver_input_t).\n\n"
+               "  --lcm-url URL            LCM provider (default udpm://239.255.76.67:7667?ttl=0)\n"
+               "  --prefix P               channel prefix (default CAR1.)\n"
+               "  --speed F                play F times faster than real time (default 1)\n"
+               "  --max-drive-torque T     drive torque at full throttle, N m (default 200)\n"
+               "  --until S                play the rows up to time S only\n"
+               "  --seq0 N                 seq of the first row (default 1)\n"
+               "  --start                  wait for the server's SIM_STATUS (up to --wait S) and\n"
+               "                           send SIM_CONTROL START when it is READY\n"
+               "  --wait S                 longest wait for the server with --start (default 20)\n"
+               "  --stop                   send SIM_CONTROL STOP after the last row (and --hold)\n"
+               "  --hold S                 keep sending the last row for S s before stopping\n"
+               "  --check                  check the file only, send nothing\n"
+               "  -q, --quiet              no progress lines\n"
+               "  -h, --help               this help\n"
+               "Exit status: 0 when every row was sent, 1 on a run-time failure, 2 on bad options "
+               "or a bad file.\n");
+}
+
+int main(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"lcm-url", required_argument, 0, 'u'}, {"prefix", required_argument, 0, 'p'},
+        {"speed", required_argument, 0, 'x'},   {"max-drive-torque", required_argument, 0, 'T'},
+        {"until", required_argument, 0, 'U'},   {"seq0", required_argument, 0, 'Q'},
+        {"start", no_argument, 0, 's'},         {"wait", required_argument, 0, 'w'},
+        {"stop", no_argument, 0, 'S'},          {"hold", required_argument, 0, 'H'},
+        {"check", no_argument, 0, 'c'},         {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
+    const char *url = "udpm://239.255.76.67:7667?ttl=0", *prefix = "CAR1.";
+    double speed = 1, tmax = 200, until = -1, wait_s = 20, hold = 0;
+    long long seq0 = 1;
+    int start = 0, stop = 0, check = 0, quiet = 0, o;
+    while ((o = getopt_long(argc, argv, "qh", opts, NULL)) != -1) {
+        char *end = NULL;
+        double *num = o == 'x'   ? &speed
+                      : o == 'T' ? &tmax
+                      : o == 'U' ? &until
+                      : o == 'w' ? &wait_s
+                      : o == 'H' ? &hold
+                                 : NULL;
+        if (num) {
+            *num = strtod(optarg, &end);
+            if (end == optarg || *end || !isfinite(*num) || *num < 0 || (o == 'x' && *num <= 0))
+                return fprintf(stderr, "rtbush-csvpub: --%s %s: expected a %s number\n",
+                               o == 'x'   ? "speed"
+                               : o == 'T' ? "max-drive-torque"
+                               : o == 'U' ? "until"
+                               : o == 'w' ? "wait"
+                                          : "hold",
+                               optarg, o == 'x' ? "positive" : "non-negative"),
+                       2;
+            continue;
+        }
+        switch (o) {
+        case 'u':
+            url = optarg;
+            break;
+        case 'p':
+            prefix = optarg;
+            break;
+        case 'Q':
+            seq0 = strtoll(optarg, &end, 10);
+            if (end == optarg || *end)
+                return fprintf(stderr, "rtbush-csvpub: --seq0 %s: expected an integer\n", optarg),
+                       2;
+            break;
+        case 's':
+            start = 1;
+            break;
+        case 'S':
+            stop = 1;
+            break;
+        case 'c':
+            check = 1;
+            break;
+        case 'q':
+            quiet = 1;
+            break;
+        case 'h':
+            return usage(stdout), 0;
+        default:
+            return fprintf(stderr, "rtbush-csvpub: see --help\n"), 2;
+        }
+    }
+    if (optind != argc - 1) return usage(stderr), 2;
+    const char *path = argv[optind];
+    row *rows;
+    int n;
+    if (load_csv(path, tmax, until, &rows, &n)) return 2;
+    if (!quiet)
+        fprintf(stderr, "rtbush-csvpub: %s: %d rows, %.3f .. %.3f s, checked\n", path, n, rows[0].t,
+                rows[n - 1].t);
+    if (check) return free(rows), 0;
+
+    lcm_t *lcm = lcm_create(url);
+    if (!lcm)
+        return fprintf(stderr, "rtbush-csvpub: cannot open LCM at \"%s\"\n", url), free(rows), 1;
+    char ch[160];
+    snprintf(ch, sizeof ch, "%sDRIVER_INPUT", prefix);
+    int64_t cseq = 1;
+    if (start) {
+        char sch[160];
+        snprintf(sch, sizeof sch, "%sSIM_STATUS", prefix);
+        lcm_subscribe(lcm, sch, on_status, NULL);
+        int64_t deadline = rb_monotonic_ns() + (int64_t)(wait_s * 1e9);
+        while (g_state != RTBUSH_SIM_STATUS_T_READY && g_state != RTBUSH_SIM_STATUS_T_RUNNING &&
+               rb_monotonic_ns() < deadline)
+            lcm_handle_timeout(lcm, 20);
+        if (g_state != RTBUSH_SIM_STATUS_T_READY && g_state != RTBUSH_SIM_STATUS_T_RUNNING) {
+            fprintf(stderr, "rtbush-csvpub: no READY server on %s within %g s (state %d)\n", sch,
+                    wait_s, g_state);
+            lcm_destroy(lcm);
+            free(rows);
+            return 1;
+        }
+        if (g_state == RTBUSH_SIM_STATUS_T_READY &&
+            send_control(lcm, prefix, cseq++, RTBUSH_SIM_CONTROL_T_START) != 0) {
+            fprintf(stderr, "rtbush-csvpub: cannot publish START\n");
+            lcm_destroy(lcm);
+            free(rows);
+            return 1;
+        }
+    }
+    uint8_t buf[128];
+    int64_t t0 = rb_monotonic_ns(), seq = seq0;
+    int rc = 0;
+    for (int i = 0; i < n; i++) {
+        sleep_until(t0 + (int64_t)llround((rows[i].t - rows[0].t) / speed * 1e9));
+        rtbush_driver_input_t in = {rb_monotonic_ns() / 1000,
+                                    seq++,
+                                    rows[i].steer,
+                                    rows[i].throttle + (tmax > 0 ? rows[i].torque / tmax : 0),
+                                    rows[i].brake,
+                                    RTBUSH_DRIVER_INPUT_T_GEAR_DRIVE,
+                                    0};
+        int len = rtbush_driver_input_t_encode(buf, 0, sizeof buf, &in);
+        if (len < 0 || lcm_publish(lcm, ch, buf, (unsigned)len) != 0) {
+            fprintf(stderr, "rtbush-csvpub: publish failed at %s row %d\n", path, i + 1);
+            rc = 1;
+            break;
+        }
+        while (lcm_handle_timeout(lcm, 0) > 0) {
+        }
+    }
+    if (!rc && hold > 0) {
+        /* hold the last row (so the watchdog stays quiet) at the rows' mean interval */
+        double dt = n > 1 ? (rows[n - 1].t - rows[0].t) / (n - 1) / speed : 0.01;
+        if (dt <= 0) dt = 0.01;
+        int64_t end = rb_monotonic_ns() + (int64_t)(hold * 1e9), next = rb_monotonic_ns();
+        while ((next += (int64_t)(dt * 1e9)) < end) {
+            sleep_until(next);
+            rtbush_driver_input_t in = {rb_monotonic_ns() / 1000,
+                                        seq++,
+                                        rows[n - 1].steer,
+                                        rows[n - 1].throttle +
+                                            (tmax > 0 ? rows[n - 1].torque / tmax : 0),
+                                        rows[n - 1].brake,
+                                        RTBUSH_DRIVER_INPUT_T_GEAR_DRIVE,
+                                        0};
+            int len = rtbush_driver_input_t_encode(buf, 0, sizeof buf, &in);
+            if (len > 0) lcm_publish(lcm, ch, buf, (unsigned)len);
+        }
+    }
+    if (!rc && stop) send_control(lcm, prefix, cseq++, RTBUSH_SIM_CONTROL_T_STOP);
+    if (!quiet)
+        fprintf(stderr, "rtbush-csvpub: sent %lld inputs on %s in %.3f s\n",
+                (long long)(seq - seq0), ch, (rb_monotonic_ns() - t0) * 1e-9);
+    lcm_destroy(lcm);
+    free(rows);
+    return rc;
+}
