@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# make demo: run the engine on the bushing arm of config/models/ and say what happened.
-# (The real-time server demo replaces this once the server exists.)
+# make demo: the real-time server in a private network namespace driving the paper's car through
+# the 90 km/h lane change over LCM (tools/demo_server.sh), then the engine on its own: the
+# bushing arm with a stabilized explicit table, the car in a batch run, and the refusal of an
+# unstable step.
 set -euo pipefail
 BUILD=${1:-build}
 tools/demo_server.sh "$BUILD"
