@@ -22,6 +22,7 @@
 #include <string.h>
 
 #include "rb.h"
+#include "rb_integrator.h"
 #include "rb_test_util.h"
 
 #define NDIR  RB_DIR_COUNT
@@ -1172,10 +1173,18 @@ static void conservation_type(int type)
         double E0 = e0.kinetic + e0.elastic, Eprev = E0, sp, sl;
         double P0 = d->bushing[0].power, Pmid = 0.0, dissipated = 0.0;
         momentum_scales(m, d, &sp, &sl);
-        const double h = damped ? 5e-6 : 1e-5;
-        int nstep = 100000, every = damped ? 1 : 100;
+        /* undamped: the variable-step reference (adaptive Dormand-Prince, rtol 1e-10) over 1 s
+         * in 100 segments; damped: RK4 at 5 us, so that the reported power can be integrated
+         * step by step (Simpson) */
+        const double h = damped ? 5e-6 : 1e-2;
+        int nstep = damped ? 100000 : 100, every = 1;
         for (int k = 1; k <= nstep; k++) {
-            rbt_rk4(m, d, h, 1);
+            if (damped)
+                rbt_rk4(m, d, h, 1);
+            else
+                assert_int_equal(rb_reference_integrate_method(m, d, d->t + h, 1e-10, 1e-12,
+                                                               RB_REF_DORMAND_PRINCE),
+                                 0);
             if (k % every) continue;
             rb_energy(m, d, &e);
             double E = e.kinetic + e.elastic;
