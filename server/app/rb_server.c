@@ -45,6 +45,7 @@ struct rb_server {
     int stopped_published;
     char message[RB_SERVER_MSG_MAX];
     char model_name[RB_NAME_MAX], variant_name[RB_NAME_MAX];
+    int faulted; /* entered FAULT at least once (the exit status says so) */
     /* control channel */
     int have_ctl_seq;
     int64_t ctl_seq, ctl_ok_ns;
@@ -342,7 +343,8 @@ static void control(rb_server *s, int cmd, const char *arg)
         switch_scenario(s, arg);
         return;
     }
-    static const char *const names[] = {"start", "pause", "resume", "reset", "stop"};
+    static const char *const names[RTBUSH_SIM_CONTROL_T_SET_SCENARIO + 1] = {
+        "start", "pause", "resume", "reset", "stop", "set_scenario"};
     snprintf(msg, sizeof msg, "%s ignored in state %s", names[cmd], rb_server_state_name(st));
     set_message(s, msg);
     publish_status(s);
@@ -411,8 +413,8 @@ static int phase_step(void *user, const rb_tick_decision *dec, int64_t looptick)
     d->t = t0; /* the tick's time is exact: tick * dt */
     d->input_t0 = t0;
     if (c->steer >= 0) d->input[c->steer] = h->steer, d->input_rate[c->steer] = h->steer_rate;
-    if (c->drive >= 0) {
-        double T = r->sc.max_drive_torque;
+    if (c->drive >= 0) { /* gear: 1 drive, 0 neutral (no drive torque), -1 reverse */
+        double T = r->sc.max_drive_torque * (double)h->gear;
         d->input[c->drive] = T * h->throttle, d->input_rate[c->drive] = T * h->throttle_rate;
     }
     if (c->brake >= 0) d->input[c->brake] = h->brake, d->input_rate[c->brake] = h->brake_rate;
@@ -559,9 +561,15 @@ static int size_buffers(rb_server *s, rb_error *err)
     full[sizeof full - 1] = 0;
     s->st.message = full;
     s->st.scenario = full; /* RB_SERVER_MSG_MAX - 1 characters at most (switch_scenario) */
+    char name_full[RB_NAME_MAX];
+    memset(name_full, 'x', sizeof name_full - 1);
+    name_full[sizeof name_full - 1] = 0;
+    s->st.model = s->st.variant = name_full; /* a later scenario may have longer names */
     s->buf_size[CH_STATUS] = rtbush_sim_status_t_encoded_size(&s->st);
     s->st.message = s->message;
     s->st.scenario = s->cfg.scenario;
+    s->st.model = s->model_name;
+    s->st.variant = s->variant_name;
     s->buf_size[CH_STATE] = rtbush_vehicle_state_t_encoded_size(&s->vs);
     s->buf_size[CH_LOADS] = rtbush_bushing_loads_t_encoded_size(&s->bl);
     s->buf_size[CH_TIMING] = rtbush_timing_t_encoded_size(&s->tm);
@@ -620,7 +628,7 @@ rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err)
         free(s);
         return NULL;
     }
-    o.variant = c->variant[0] ? c->variant : NULL;
+    o.variant = s->cfg.variant[0] ? s->cfg.variant : NULL; /* kept for set_scenario: own copy */
     o.substeps = c->substeps > 0 ? -1 : 0; /* a configured count is applied per tick below */
     o.stages = c->stages > 0 ? c->stages : -1;
     o.speed = c->initial_speed_kmh >= 0 ? c->initial_speed_kmh / 3.6 : -1.0;
@@ -681,6 +689,7 @@ void rb_server_stop(rb_server *s, const char *why)
 
 static void enter_fault(rb_server *s)
 {
+    s->faulted = 1;
     publish_state(s); /* the last good state stays published */
     set_state(s, RTBUSH_SIM_STATUS_T_FAULT);
     publish_timing(s);
@@ -743,9 +752,10 @@ int rb_server_tick(rb_server *s)
     }
 }
 
-void rb_server_close(rb_server *s)
+int rb_server_close(rb_server *s)
 {
-    if (!s) return;
+    if (!s) return 0;
+    int rc = s->faulted;
     if (s->lcm && s->buf[CH_STATUS]) {
         s->state = RTBUSH_SIM_STATUS_T_STOPPED;
         if (!s->stopped_published) publish_status(s);
@@ -753,8 +763,10 @@ void rb_server_close(rb_server *s)
     if (s->cfg.timing_report[0] && s->loop.timing.storage) {
         rb_error e;
         char b[800];
-        if (rb_timing_write_json_file(&s->loop.timing, s->cfg.timing_report, &e))
+        if (rb_timing_write_json_file(&s->loop.timing, s->cfg.timing_report, &e)) {
             fprintf(stderr, "rtbush-server: %s\n", rb_error_str(&e, b, sizeof b));
+            rc = 1;
+        }
     }
     for (int i = 0; i < 2; i++)
         if (s->sub[i]) lcm_unsubscribe(s->lcm, s->sub[i]);
@@ -764,6 +776,7 @@ void rb_server_close(rb_server *s)
         free(s->buf[c]);
     free(s->bl_rows), free(s->bl_ptr), free(s->bl_names), free(s->y0);
     free(s);
+    return rc;
 }
 
 int rb_server_state(const rb_server *s)

@@ -95,7 +95,9 @@ typedef struct rb_server rb_server;
 rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err);
 /* Publish the final SIM_STATUS (state STOPPED) if not done, write the timing report if one is
  * configured, free everything. */
-void rb_server_close(rb_server *s);
+/* Final SIM_STATUS, timing report, release. Returns 1 when the run entered FAULT or the
+ * timing report could not be written, else 0. */
+int rb_server_close(rb_server *s);
 
 enum rb_server_pass {
     RB_SERVER_TICKED = 0, /* a tick ran */

@@ -36,8 +36,8 @@ static void usage(FILE *f)
            "  -h, --help             this help\n\n"
            "Configuration keys (config/server.yaml documents each one):\n");
     rb_server_config_print_keys(f);
-    fprintf(f, "\nExit status: 0 after a clean stop, 1 on a run-time failure, 2 on bad options or "
-               "configuration.\n");
+    fprintf(f, "\nExit status: 0 after a clean stop, 1 when the run entered FAULT or the timing "
+               "report could not be written, 2 on bad options or configuration.\n");
 }
 
 static int bad(const rb_error *e)
@@ -121,7 +121,7 @@ int main(int argc, char **argv)
 
     /* privileges before opening: the timing starts at open, and mlockall's first faults
      * would otherwise land on the first ticks (measured: 2 skipped ticks, 0 this way) */
-    if (!no_rt && c.mode == 0) {
+    if (!no_rt && c.mode == RB_MODE_REALTIME) {
         char msg[1024];
         rb_rt_privileges(&c.rt, msg, sizeof msg);
         fprintf(stderr, "rtbush-server: real-time privileges:\n%s", msg);
@@ -140,7 +140,7 @@ int main(int argc, char **argv)
     fprintf(stderr, "rtbush-server: stopped after %lld ticks: %s\n", (long long)rb_server_ticks(s),
             rb_server_message(s));
     rb_timing_write_summary(rb_server_timing(s), stderr);
-    rb_server_close(s);
+    int rc = rb_server_close(s);
     lcm_destroy(lcm);
-    return 0;
+    return rc;
 }

@@ -42,11 +42,14 @@ int rb_car_bind(const rb_model *m, rb_car *car, rb_error *err)
         int j = rb_model_find_joint(m, rbs[k]);
         car->rb_joint[k] = (j >= 0 && m->joint[j].model == RB_BUSHING) ? j : -1;
     }
-    /* effective rolling radius R1 - delta/3 with the static deflection (M16) */
-    const rb_force *t = NULL;
-    for (int f = 0; f < m->nforce && !t; f++)
+    /* effective rolling radius R1 - delta/3 (M16) with the mean static deflection W/4/K_z */
+    const rb_force *t = &m->force[0];
+    for (int f = 0; f < m->nforce; f++)
         if (m->force[f].type == RB_FORCE_TIRE) t = &m->force[f];
-    car->r_eff = t->tire.R1 - 0.0177 / 3.0;
+    double W = 0.0;
+    for (int b = 0; b < m->nbody; b++)
+        W += m->body[b].mass * v3_norm(m->gravity);
+    car->r_eff = t->tire.R1 - (0.25 * W / t->tire.Kz) / 3.0;
     return 0;
 }
 

@@ -209,6 +209,9 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
                 (j->drive.channel < 0 || j->drive.channel >= m->ninput))
                 FAIL(j, "joint '%s': drive input channel %d out of range", j->name,
                      j->drive.channel);
+            if (j->drive.kind == RB_DRIVE_INPUT && j->drive.a[1] == 0.0)
+                FAIL(j, "joint '%s': input drive with zero gain (a[1]; 1 passes the input on)",
+                     j->name);
             if (j->drive_target == RB_DRIVE_POINT && !unit(j->drive_dir))
                 FAIL(j, "joint '%s': zero drive direction", j->name);
             if (j->drive_target == RB_DRIVE_LENGTH && j->type != RB_JOINT_DISTANCE)
@@ -285,12 +288,19 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
         if (f->drive.kind == RB_DRIVE_INPUT &&
             (f->drive.channel < 0 || f->drive.channel >= m->ninput))
             FAIL(f, "force '%s': drive input channel out of range", f->name);
+        if (f->drive.kind == RB_DRIVE_INPUT && f->drive.a[1] == 0.0)
+            FAIL(f, "force '%s': input drive with zero gain (a[1]; 1 passes the input on)",
+                 f->name);
         if (f->point_drive.kind != RB_DRIVE_NONE) {
+            if (!drive_ok(&f->point_drive))
+                FAIL(f, "force '%s': unknown point drive kind or non-finite coefficients", f->name);
             if (f->type != RB_FORCE_TSDA)
                 FAIL(f, "force '%s': a point drive needs a tsda", f->name);
             if (f->point_drive.kind == RB_DRIVE_INPUT &&
                 (f->point_drive.channel < 0 || f->point_drive.channel >= m->ninput))
                 FAIL(f, "force '%s': point drive input channel out of range", f->name);
+            if (f->point_drive.kind == RB_DRIVE_INPUT && f->point_drive.a[1] == 0.0)
+                FAIL(f, "force '%s': point drive input with zero gain", f->name);
             if (!finite_v(f->point_dir, 3) || !unit(f->point_dir))
                 FAIL(f, "force '%s': zero point drive direction", f->name);
         }

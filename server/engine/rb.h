@@ -398,7 +398,9 @@ void rb_energy(const rb_model *m, rb_data *d, rb_energy_t *e);
  * with err filled (unknown table, unstable configured step, ...). No allocation afterwards. */
 int rb_integrator_init(const rb_model *m, rb_data *d, rb_error *err);
 /* Advance one tick of length h in n substeps (n <= 0: the configured/auto substeps). Euler
- * parameters renormalised after each substep. Returns 0 or a fault code (>0). */
+ * parameters renormalised after each substep. Returns 0 or a fault code (>0). On return the
+ * outputs in d (accelerations, bushing and tire outputs, multipliers) are those of the final
+ * state: SUNDIALS 6.4.1 evaluates f at the renormalised y(n+1) after each step. */
 int rb_step(const rb_model *m, rb_data *d, double h, int substeps);
 /* Release the integrator state in d (called by rb_data_free). */
 void rb_integrator_free(rb_data *d);

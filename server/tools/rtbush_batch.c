@@ -197,7 +197,9 @@ int main(int argc, char **argv)
             fault = 1;
             break;
         }
-        rb_rhs(m, d, d->t, d->y, ydot); /* outputs consistent with the end-of-tick state */
+        /* rb_step leaves the outputs (accelerations, tires, bushings) at the end-of-tick state
+         * (SUNDIALS evaluates f at the renormalised y(n+1)); the reference does not */
+        if (reference) rb_rhs(m, d, d->t, d->y, ydot);
         rb_car_outputs(m, &r.car, d, &o);
         if (out && (k + 1) % every == 0) csv_row(out, &o, z0);
         peak(&pk.z_disp, o.pos[2] - z0);
