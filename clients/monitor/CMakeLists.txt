@@ -1,0 +1,23 @@
+# clients/monitor: rtbush-monitor, a terminal view (ncurses) of what an rtbush-server is doing
+# (SIM_STATUS, TIMING, VEHICLE_STATE, BUSHING_LOADS), --once [--json] snapshots for scripts and
+# --send CMD for SIM_CONTROL. Needs ncurses (Debian: libncurses-dev).
+set(CURSES_NEED_NCURSES TRUE)
+find_package(Curses REQUIRED)
+
+add_executable(rtbush-monitor rtbush_monitor.c)
+target_include_directories(rtbush-monitor PRIVATE ${CURSES_INCLUDE_DIRS})
+target_link_libraries(rtbush-monitor PRIVATE rtbush_msgs ${CURSES_LIBRARIES} m)
+
+# Options, --help, exit statuses and the --once / --send paths over memq:// (no network).
+add_test(NAME test_monitor_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_monitor_cli.sh $<TARGET_FILE:rtbush-monitor>)
+set_tests_properties(test_monitor_cli PROPERTIES TIMEOUT 30)
+
+# A 1 kHz realtime server in the private namespace: --once --json shows its tick rate (within
+# 5 %) and RUNNING, --send pause makes it PAUSED, --send resume lets it finish; the ncurses view
+# in tmux (skipped inside the test when tmux is missing).
+add_test(NAME test_monitor_netns
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_monitor_netns.sh $<TARGET_FILE:rtbush-server>
+                 $<TARGET_FILE:rtbush-monitor>)
+set_tests_properties(test_monitor_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     SKIP_RETURN_CODE 77 TIMEOUT 120)

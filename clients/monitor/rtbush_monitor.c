@@ -1,0 +1,790 @@
+/* rtbush-monitor: what an rtbush-server is doing, from its LCM messages (msgs/README.md).
+ *
+ * Live terminal view (ncurses) of SIM_STATUS, TIMING, VEHICLE_STATE and the BUSHING_LOADS peaks;
+ * --once prints one snapshot (text or --json) for scripts; --send CMD sends one SIM_CONTROL.
+ */
+#include <curses.h>
+#include <errno.h>
+#include <lcm/lcm.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "rtbush_bushing_loads_t.h"
+#include "rtbush_sim_control_t.h"
+#include "rtbush_sim_status_t.h"
+#include "rtbush_timing_t.h"
+#include "rtbush_vehicle_state_t.h"
+
+#define DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
+#define DEFAULT_PREFIX "CAR1."
+#define STR_MAX 256
+#define MAX_BUSHINGS 64
+#define RATE_RING 64
+#define RAD2DEG 57.29577951308232
+
+/* ---- options ------------------------------------------------------------------------------- */
+
+typedef struct {
+    const char *url, *prefix;
+    int once, json;
+    double timeout_s, span_s, refresh_hz;
+    int send_cmd; /* -1: none */
+    int need; /* --once waits for: 1 SIM_STATUS, 2 TIMING, 3 both */
+    const char *argument;
+} options;
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: rtbush-monitor [OPTIONS]\n"
+            "Shows what an rtbush-server is doing, from its LCM messages (msgs/README.md):\n"
+            "SIM_STATUS, TIMING, VEHICLE_STATE and the BUSHING_LOADS peaks.\n"
+            "\n"
+            "  --lcm-url URL      LCM provider (default " DEFAULT_URL ")\n"
+            "  --prefix P         channel prefix (default " DEFAULT_PREFIX "; \"\" for none)\n"
+            "  --refresh HZ       live view: redraws per second (default 4)\n"
+            "  --once             print one snapshot and exit: waits up to --timeout s for at\n"
+            "                     least one TIMING and one SIM_STATUS, and at least --span s\n"
+            "                     between the first and last TIMING to measure the tick rate\n"
+            "  --json             with --once: the snapshot as JSON (default: text)\n"
+            "  --timeout S        with --once: longest wait (default 5)\n"
+            "  --span S           with --once: TIMING span for the measured rate (default 1)\n"
+            "  --need WHAT        with --once: wait for status (SIM_STATUS only; a paused server\n"
+            "                     publishes no TIMING), timing or both (default)\n"
+            "  --send CMD         send one SIM_CONTROL and exit; CMD is start, pause, resume,\n"
+            "                     reset, stop or set_scenario (with --argument FILE); seq is\n"
+            "                     the sender's CLOCK_REALTIME in us, so it increases across runs\n"
+            "  --argument FILE    with --send set_scenario: the scenario file as the server\n"
+            "                     sees it\n"
+            "  -h, --help         this help\n"
+            "\n"
+            "Live view keys: q quit, p pause, r resume, R reset, s start, x stop.\n"
+            "The measured tick rate is the ticks per wall-clock second between received TIMING\n"
+            "messages; the simulated rate is ticks per second of their utime.\n"
+            "\n"
+            "Exit status: 0; 1 when LCM cannot be opened or a message cannot be sent; 2 on bad\n"
+            "options; 3 when --once timed out before what --need asks for (the snapshot printed\n"
+            "then has null for what is missing).\n");
+}
+
+static int bad(const char *fmt, const char *a)
+{
+    fprintf(stderr, "rtbush-monitor: ");
+    fprintf(stderr, fmt, a);
+    fprintf(stderr, " (--help for the options)\n");
+    return 2;
+}
+
+static int parse_double(const char *s, double lo, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v) || v < lo) return -1;
+    *out = v;
+    return 0;
+}
+
+static const char *const CMD_NAMES[] = {"start", "pause", "resume", "reset", "stop", "set_scenario"};
+
+static int parse_cmd(const char *s)
+{
+    for (int i = 0; i < (int)(sizeof CMD_NAMES / sizeof CMD_NAMES[0]); i++)
+        if (!strcmp(s, CMD_NAMES[i])) return i;
+    return -1;
+}
+
+static int parse_options(int argc, char **argv, options *o)
+{
+    *o = (options){DEFAULT_URL, DEFAULT_PREFIX, 0, 0, 5.0, 1.0, 4.0, -1, 3, NULL};
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            usage(stdout);
+            exit(0);
+        }
+        if (!strcmp(a, "--once")) {
+            o->once = 1;
+            continue;
+        }
+        if (!strcmp(a, "--json")) {
+            o->json = 1;
+            continue;
+        }
+        static const char *const with_value[] = {"--lcm-url", "--prefix", "--refresh", "--timeout",
+                                                 "--span",    "--send",   "--argument", "--need"};
+        int k = -1;
+        const char *val = NULL;
+        for (int j = 0; j < (int)(sizeof with_value / sizeof with_value[0]); j++) {
+            size_t n = strlen(with_value[j]);
+            if (!strncmp(a, with_value[j], n) && (a[n] == 0 || a[n] == '=')) {
+                k = j;
+                val = a[n] == '=' ? a + n + 1 : NULL;
+                break;
+            }
+        }
+        if (k < 0) return bad("unknown option '%s'", a);
+        if (!val) {
+            if (i + 1 >= argc) return bad("%s needs a value", a);
+            val = argv[++i];
+        }
+        switch (k) {
+        case 0:
+            if (!*val) return bad("--lcm-url needs a value%s", "");
+            o->url = val;
+            break;
+        case 1: o->prefix = val; break;
+        case 2:
+            if (parse_double(val, 0.1, &o->refresh_hz) || o->refresh_hz > 100)
+                return bad("--refresh: '%s' is not a rate in 0.1..100 Hz", val);
+            break;
+        case 3:
+            if (parse_double(val, 0, &o->timeout_s) || o->timeout_s > 3600)
+                return bad("--timeout: '%s' is not a time in 0..3600 s", val);
+            break;
+        case 4:
+            if (parse_double(val, 0, &o->span_s) || o->span_s > 3600)
+                return bad("--span: '%s' is not a time in 0..3600 s", val);
+            break;
+        case 5:
+            o->send_cmd = parse_cmd(val);
+            if (o->send_cmd < 0)
+                return bad("--send: unknown command '%s' (start, pause, resume, reset, stop, "
+                           "set_scenario)",
+                           val);
+            break;
+        case 6: o->argument = val; break;
+        case 7:
+            if (!strcmp(val, "status")) o->need = 1;
+            else if (!strcmp(val, "timing")) o->need = 2;
+            else if (!strcmp(val, "both")) o->need = 3;
+            else return bad("--need: '%s' is not status, timing or both", val);
+            break;
+        }
+    }
+    if (o->json && !o->once) return bad("--json needs --once%s", "");
+    if (o->send_cmd >= 0 && o->once) return bad("--send and --once do not go together%s", "");
+    if (o->send_cmd == RTBUSH_SIM_CONTROL_T_SET_SCENARIO && (!o->argument || !*o->argument))
+        return bad("--send set_scenario needs --argument FILE%s", "");
+    if (o->argument && o->send_cmd != RTBUSH_SIM_CONTROL_T_SET_SCENARIO)
+        return bad("--argument goes only with --send set_scenario%s", "");
+    if (strlen(o->prefix) > 200) return bad("--prefix is too long%s", "");
+    return 0;
+}
+
+/* ---- what was received ------------------------------------------------------------------- */
+
+typedef struct {
+    double t; /* CLOCK_MONOTONIC at receipt (s) */
+    int64_t tick, utime;
+} rate_sample;
+
+typedef struct {
+    int have_status, have_timing, have_vehicle, have_loads;
+    double status_t, timing_t, vehicle_t, loads_t; /* receipt times */
+    long n_status, n_timing, n_vehicle, n_loads, n_bad;
+
+    rtbush_sim_status_t status; /* strings point into the buffers below */
+    char model[STR_MAX], variant[STR_MAX], scenario[STR_MAX], message[STR_MAX];
+
+    rtbush_timing_t timing;
+    rate_sample first, ring[RATE_RING];
+    int ring_n, ring_head;
+
+    rtbush_vehicle_state_t vehicle;
+
+    int64_t loads_tick, loads_utime;
+    int nb;
+    char bname[MAX_BUSHINGS][64];
+    double bforce[MAX_BUSHINGS], bpeak[MAX_BUSHINGS];
+    int nb_total; /* n as sent (may exceed MAX_BUSHINGS) */
+} monitor;
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void copy_str(char *dst, size_t cap, const char *src)
+{
+    snprintf(dst, cap, "%s", src ? src : "");
+}
+
+static void on_status(const lcm_recv_buf_t *rbuf, const char *ch, void *u)
+{
+    monitor *m = u;
+    rtbush_sim_status_t s;
+    if (rtbush_sim_status_t_decode(rbuf->data, 0, (int)rbuf->data_size, &s) < 0) {
+        m->n_bad++;
+        return;
+    }
+    m->status = s;
+    copy_str(m->model, sizeof m->model, s.model);
+    copy_str(m->variant, sizeof m->variant, s.variant);
+    copy_str(m->scenario, sizeof m->scenario, s.scenario);
+    copy_str(m->message, sizeof m->message, s.message);
+    m->status.model = m->model, m->status.variant = m->variant;
+    m->status.scenario = m->scenario, m->status.message = m->message;
+    rtbush_sim_status_t_decode_cleanup(&s);
+    m->have_status = 1, m->n_status++, m->status_t = now_s();
+}
+
+static void on_timing(const lcm_recv_buf_t *rbuf, const char *ch, void *u)
+{
+    monitor *m = u;
+    rtbush_timing_t t;
+    if (rtbush_timing_t_decode(rbuf->data, 0, (int)rbuf->data_size, &t) < 0) {
+        m->n_bad++;
+        return;
+    }
+    double now = now_s();
+    rate_sample smp = {now, t.tick, t.utime};
+    if (m->have_timing && t.tick < m->timing.tick) m->ring_n = 0; /* a reset: start over */
+    if (m->ring_n == 0) m->first = smp;
+    m->ring[m->ring_head] = smp;
+    m->ring_head = (m->ring_head + 1) % RATE_RING;
+    if (m->ring_n < RATE_RING) m->ring_n++;
+    m->timing = t;
+    m->have_timing = 1, m->n_timing++, m->timing_t = now;
+}
+
+static void on_vehicle(const lcm_recv_buf_t *rbuf, const char *ch, void *u)
+{
+    monitor *m = u;
+    rtbush_vehicle_state_t v;
+    if (rtbush_vehicle_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, &v) < 0) {
+        m->n_bad++;
+        return;
+    }
+    m->vehicle = v;
+    m->have_vehicle = 1, m->n_vehicle++, m->vehicle_t = now_s();
+}
+
+static void on_loads(const lcm_recv_buf_t *rbuf, const char *ch, void *u)
+{
+    monitor *m = u;
+    rtbush_bushing_loads_t b;
+    if (rtbush_bushing_loads_t_decode(rbuf->data, 0, (int)rbuf->data_size, &b) < 0) {
+        m->n_bad++;
+        return;
+    }
+    m->loads_tick = b.tick, m->loads_utime = b.utime;
+    m->nb_total = b.n < 0 ? 0 : b.n;
+    m->nb = m->nb_total < MAX_BUSHINGS ? m->nb_total : MAX_BUSHINGS;
+    for (int i = 0; i < m->nb; i++) {
+        copy_str(m->bname[i], sizeof m->bname[i], b.name[i]);
+        m->bforce[i] = sqrt(b.force[i][0] * b.force[i][0] + b.force[i][1] * b.force[i][1] +
+                            b.force[i][2] * b.force[i][2]);
+        m->bpeak[i] = b.peak_force[i];
+    }
+    rtbush_bushing_loads_t_decode_cleanup(&b);
+    m->have_loads = 1, m->n_loads++, m->loads_t = now_s();
+}
+
+/* Tick rates from the TIMING samples: over the wall clock of their receipt and over their
+ * simulated time. from_first: since the first sample (--once), else over the ring. */
+static void tick_rates(const monitor *m, int from_first, double *wall_hz, double *sim_hz,
+                       double *span)
+{
+    *wall_hz = *sim_hz = NAN, *span = 0;
+    if (m->ring_n < 2) return;
+    const rate_sample *last = &m->ring[(m->ring_head + RATE_RING - 1) % RATE_RING];
+    const rate_sample *old =
+        from_first ? &m->first : &m->ring[(m->ring_head + RATE_RING - m->ring_n) % RATE_RING];
+    double dt = last->t - old->t;
+    double dticks = (double)(last->tick - old->tick);
+    double dsim = 1e-6 * (double)(last->utime - old->utime);
+    *span = dt;
+    if (dt > 0) *wall_hz = dticks / dt;
+    if (dsim > 0) *sim_hz = dticks / dsim;
+}
+
+static const char *state_name(int s)
+{
+    static const char *const n[] = {"init", "ready", "running", "paused", "fault", "stopped"};
+    return s >= 0 && s <= 5 ? n[s] : "unknown";
+}
+
+static const char *health_name(int h)
+{
+    static const char *const n[] = {"ok", "degraded", "fault"};
+    return h >= 0 && h <= 2 ? n[h] : "unknown";
+}
+
+static void upper(char *dst, size_t cap, const char *src)
+{
+    size_t i = 0;
+    for (; src[i] && i + 1 < cap; i++) dst[i] = (char)(src[i] >= 'a' && src[i] <= 'z' ? src[i] - 32 : src[i]);
+    dst[i] = 0;
+}
+
+/* ---- JSON -------------------------------------------------------------------------------- */
+
+static void jstr(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        if (*p == '"' || *p == '\\') fprintf(f, "\\%c", *p);
+        else if (*p == '\n') fputs("\\n", f);
+        else if (*p == '\t') fputs("\\t", f);
+        else if (*p < 0x20 || *p == 0x7f) fprintf(f, "\\u%04x", *p);
+        else fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+static void jnum(FILE *f, double v)
+{
+    if (isfinite(v)) fprintf(f, "%.10g", v);
+    else fputs("null", f);
+}
+
+static void jvec(FILE *f, const double *v, int n)
+{
+    fputc('[', f);
+    for (int i = 0; i < n; i++) {
+        if (i) fputs(", ", f);
+        jnum(f, v[i]);
+    }
+    fputc(']', f);
+}
+
+static void print_json(FILE *f, const monitor *m, const options *o, double waited)
+{
+    double now = now_s();
+    fputs("{\n  \"lcm_url\": ", f);
+    jstr(f, o->url);
+    fputs(",\n  \"prefix\": ", f);
+    jstr(f, o->prefix);
+    fprintf(f, ",\n  \"waited_s\": %.3f,\n  \"complete\": %s,\n", waited,
+            m->have_status && m->have_timing ? "true" : "false");
+    fprintf(f, "  \"received\": {\"SIM_STATUS\": %ld, \"TIMING\": %ld, \"VEHICLE_STATE\": %ld, "
+               "\"BUSHING_LOADS\": %ld, \"undecodable\": %ld},\n",
+            m->n_status, m->n_timing, m->n_vehicle, m->n_loads, m->n_bad);
+
+    fputs("  \"sim_status\": ", f);
+    if (m->have_status) {
+        const rtbush_sim_status_t *s = &m->status;
+        fprintf(f, "{\n    \"age_s\": %.3f,\n    \"utime\": %lld,\n    \"state\": ", now - m->status_t,
+                (long long)s->utime);
+        jstr(f, state_name(s->state));
+        fprintf(f, ",\n    \"state_code\": %d,\n    \"model\": ", s->state);
+        jstr(f, s->model);
+        fputs(",\n    \"variant\": ", f);
+        jstr(f, s->variant);
+        fputs(",\n    \"scenario\": ", f);
+        jstr(f, s->scenario);
+        fputs(",\n    \"message\": ", f);
+        jstr(f, s->message);
+        fprintf(f,
+                ",\n    \"rejected\": {\"nonfinite\": %lld, \"range\": %lld, \"fingerprint\": %lld, "
+                "\"truncated\": %lld, \"sequence\": %lld, \"other\": %lld}\n  }",
+                (long long)s->rejected_nonfinite, (long long)s->rejected_range,
+                (long long)s->rejected_fingerprint, (long long)s->rejected_truncated,
+                (long long)s->rejected_sequence, (long long)s->rejected_other);
+    } else {
+        fputs("null", f);
+    }
+
+    fputs(",\n  \"timing\": ", f);
+    if (m->have_timing) {
+        const rtbush_timing_t *t = &m->timing;
+        fprintf(f,
+                "{\n    \"age_s\": %.3f,\n    \"utime\": %lld,\n    \"tick\": %lld,\n"
+                "    \"rate_hz\": %d,\n    \"substeps\": %d,\n    \"budget_ns\": %lld,\n",
+                now - m->timing_t, (long long)t->utime, (long long)t->tick, t->rate_hz,
+                t->substeps, (long long)t->budget_ns);
+        fprintf(f,
+                "    \"window\": {\"ticks\": %d, \"compute_p50_ns\": %lld, \"compute_p99_ns\": %lld, "
+                "\"compute_max_ns\": %lld, \"wake_latency_p50_ns\": %lld, "
+                "\"wake_latency_p99_ns\": %lld, \"wake_latency_max_ns\": %lld, "
+                "\"tick_overruns\": %lld, \"skipped_ticks\": %lld, \"late_publishes\": %lld},\n",
+                t->window_ticks, (long long)t->window_compute_p50_ns,
+                (long long)t->window_compute_p99_ns, (long long)t->window_compute_max_ns,
+                (long long)t->window_wake_latency_p50_ns, (long long)t->window_wake_latency_p99_ns,
+                (long long)t->window_wake_latency_max_ns, (long long)t->window_tick_overruns,
+                (long long)t->window_skipped_ticks, (long long)t->window_late_publishes);
+        fprintf(f,
+                "    \"total\": {\"compute_p50_ns\": %lld, \"compute_p99_ns\": %lld, "
+                "\"compute_max_ns\": %lld, \"wake_latency_p50_ns\": %lld, "
+                "\"wake_latency_p99_ns\": %lld, \"wake_latency_max_ns\": %lld, "
+                "\"tick_overruns\": %lld, \"skipped_ticks\": %lld, \"late_publishes\": %lld},\n",
+                (long long)t->total_compute_p50_ns, (long long)t->total_compute_p99_ns,
+                (long long)t->total_compute_max_ns, (long long)t->total_wake_latency_p50_ns,
+                (long long)t->total_wake_latency_p99_ns, (long long)t->total_wake_latency_max_ns,
+                (long long)t->total_tick_overruns, (long long)t->total_skipped_ticks,
+                (long long)t->total_late_publishes);
+        fputs("    \"real_time_factor\": ", f);
+        jnum(f, t->real_time_factor);
+        fprintf(f, ",\n    \"input_age_us\": %lld,\n    \"health\": ", (long long)t->input_age_us);
+        jstr(f, health_name(t->health));
+        fprintf(f, ",\n    \"health_code\": %d\n  }", t->health);
+    } else {
+        fputs("null", f);
+    }
+
+    double wall_hz, sim_hz, span;
+    tick_rates(m, 1, &wall_hz, &sim_hz, &span);
+    fputs(",\n  \"measured\": {\"tick_rate_hz\": ", f);
+    jnum(f, wall_hz);
+    fputs(", \"sim_tick_rate_hz\": ", f);
+    jnum(f, sim_hz);
+    fprintf(f, ", \"span_s\": %.3f, \"timing_samples\": %d}", span, m->ring_n);
+
+    fputs(",\n  \"vehicle_state\": ", f);
+    if (m->have_vehicle) {
+        const rtbush_vehicle_state_t *v = &m->vehicle;
+        fprintf(f, "{\n    \"age_s\": %.3f,\n    \"utime\": %lld,\n    \"tick\": %lld,\n    \"speed\": ",
+                now - m->vehicle_t, (long long)v->utime, (long long)v->tick);
+        jnum(f, v->speed);
+        fputs(",\n    \"speed_kmh\": ", f);
+        jnum(f, 3.6 * v->speed);
+        fputs(",\n    \"position\": ", f);
+        jvec(f, v->position, 3);
+        fputs(",\n    \"rpy\": ", f);
+        jvec(f, v->rpy, 3);
+        fputs(",\n    \"yaw_rate\": ", f);
+        jnum(f, v->angular_velocity[2]);
+        fputs(",\n    \"steering_wheel_angle\": ", f);
+        jnum(f, v->steering_wheel_angle);
+        fprintf(f, ",\n    \"input_seq\": %lld\n  }", (long long)v->input_seq);
+    } else {
+        fputs("null", f);
+    }
+
+    fputs(",\n  \"bushing_loads\": ", f);
+    if (m->have_loads) {
+        fprintf(f, "{\n    \"age_s\": %.3f,\n    \"tick\": %lld,\n    \"n\": %d,\n    \"bushings\": [",
+                now - m->loads_t, (long long)m->loads_tick, m->nb_total);
+        for (int i = 0; i < m->nb; i++) {
+            fputs(i ? ",\n      {\"name\": " : "\n      {\"name\": ", f);
+            jstr(f, m->bname[i]);
+            fputs(", \"force\": ", f);
+            jnum(f, m->bforce[i]);
+            fputs(", \"peak_force\": ", f);
+            jnum(f, m->bpeak[i]);
+            fputc('}', f);
+        }
+        fputs(m->nb ? "\n    ]\n  }" : "]\n  }", f);
+    } else {
+        fputs("null", f);
+    }
+    fputs("\n}\n", f);
+}
+
+/* ---- text (--once without --json, and the live view share the lines) -------------------- */
+
+typedef void (*line_fn)(void *ctx, int attr, const char *fmt, ...);
+
+static void us(char *b, size_t cap, int64_t ns)
+{
+    snprintf(b, cap, "%9.1f", 1e-3 * (double)ns);
+}
+
+/* The snapshot as lines; attr: 0 plain, 1 title, 2 warning, 3 bad, 4 good. */
+static void render(const monitor *m, const options *o, line_fn line, void *ctx, int bar_width)
+{
+    double now = now_s();
+    char up[32];
+    line(ctx, 1, "rtbush-monitor  %s  prefix \"%s\"", o->url, o->prefix);
+    if (m->have_status) {
+        const rtbush_sim_status_t *s = &m->status;
+        upper(up, sizeof up, state_name(s->state));
+        int a = s->state == RTBUSH_SIM_STATUS_T_RUNNING ? 4
+                : s->state == RTBUSH_SIM_STATUS_T_FAULT ? 3
+                                                        : 2;
+        line(ctx, a, "SIM_STATUS  %-8s  model %s  variant %s  (%.1f s ago)", up, s->model,
+             s->variant, now - m->status_t);
+        line(ctx, 0, "  scenario  %s", *s->scenario ? s->scenario : "(none)");
+        line(ctx, *s->message ? 2 : 0, "  message   %s", *s->message ? s->message : "(none)");
+        int64_t rej = s->rejected_nonfinite + s->rejected_range + s->rejected_fingerprint +
+                      s->rejected_truncated + s->rejected_sequence + s->rejected_other;
+        line(ctx, rej ? 2 : 0,
+             "  rejected  nonfinite %lld  range %lld  fingerprint %lld  truncated %lld  "
+             "sequence %lld  other %lld",
+             (long long)s->rejected_nonfinite, (long long)s->rejected_range,
+             (long long)s->rejected_fingerprint, (long long)s->rejected_truncated,
+             (long long)s->rejected_sequence, (long long)s->rejected_other);
+    } else {
+        line(ctx, 2, "SIM_STATUS  (none received)");
+    }
+    line(ctx, 0, "");
+    if (m->have_timing) {
+        const rtbush_timing_t *t = &m->timing;
+        double wall_hz, sim_hz, span;
+        tick_rates(m, o->once, &wall_hz, &sim_hz, &span);
+        upper(up, sizeof up, health_name(t->health));
+        line(ctx, t->health == 0 ? 4 : t->health == 1 ? 2 : 3,
+             "TIMING  tick %lld  rate %d Hz (measured %.1f Hz over %.1f s)  health %s  "
+             "(%.1f s ago)",
+             (long long)t->tick, t->rate_hz, wall_hz, span, up, now - m->timing_t);
+        char age[32];
+        if (t->input_age_us < 0) snprintf(age, sizeof age, "(no input yet)");
+        else snprintf(age, sizeof age, "%lld us", (long long)t->input_age_us);
+        line(ctx, 0, "  substeps %d  budget %.1f us  real-time factor %.4f  input age %s",
+             t->substeps, 1e-3 * (double)t->budget_ns, t->real_time_factor, age);
+        char a[16], b[16], c[16];
+        line(ctx, 0, "  (us)                        p50       p99       max");
+        us(a, sizeof a, t->window_compute_p50_ns), us(b, sizeof b, t->window_compute_p99_ns);
+        us(c, sizeof c, t->window_compute_max_ns);
+        line(ctx, 0, "  compute  window %6d  %s %s %s", t->window_ticks, a, b, c);
+        us(a, sizeof a, t->total_compute_p50_ns), us(b, sizeof b, t->total_compute_p99_ns);
+        us(c, sizeof c, t->total_compute_max_ns);
+        line(ctx, 0, "           total          %s %s %s", a, b, c);
+        us(a, sizeof a, t->window_wake_latency_p50_ns), us(b, sizeof b, t->window_wake_latency_p99_ns);
+        us(c, sizeof c, t->window_wake_latency_max_ns);
+        line(ctx, 0, "  wake     window         %s %s %s", a, b, c);
+        us(a, sizeof a, t->total_wake_latency_p50_ns), us(b, sizeof b, t->total_wake_latency_p99_ns);
+        us(c, sizeof c, t->total_wake_latency_max_ns);
+        line(ctx, 0, "           total          %s %s %s", a, b, c);
+        int64_t wbad = t->window_tick_overruns + t->window_skipped_ticks + t->window_late_publishes;
+        int64_t tbad = t->total_tick_overruns + t->total_skipped_ticks + t->total_late_publishes;
+        line(ctx, wbad ? 3 : tbad ? 2 : 0,
+             "  overruns %lld / %lld   skipped %lld / %lld   late publishes %lld / %lld   "
+             "(window / total)",
+             (long long)t->window_tick_overruns, (long long)t->total_tick_overruns,
+             (long long)t->window_skipped_ticks, (long long)t->total_skipped_ticks,
+             (long long)t->window_late_publishes, (long long)t->total_late_publishes);
+    } else {
+        line(ctx, 2, "TIMING  (none received)");
+    }
+    line(ctx, 0, "");
+    if (m->have_vehicle) {
+        const rtbush_vehicle_state_t *v = &m->vehicle;
+        line(ctx, 1, "VEHICLE_STATE  tick %lld  t %.3f s  (%.1f s ago)", (long long)v->tick,
+             1e-6 * (double)v->utime, now - m->vehicle_t);
+        line(ctx, 0,
+             "  speed %.2f m/s (%.1f km/h)  position x %.2f y %.2f z %.3f m",
+             v->speed, 3.6 * v->speed, v->position[0], v->position[1], v->position[2]);
+        line(ctx, 0, "  yaw %.1f deg  yaw rate %.3f rad/s (%.1f deg/s)  steering wheel %.1f deg",
+             v->rpy[2] * RAD2DEG, v->angular_velocity[2], v->angular_velocity[2] * RAD2DEG,
+             v->steering_wheel_angle * RAD2DEG);
+    } else {
+        line(ctx, 2, "VEHICLE_STATE  (none received)");
+    }
+    line(ctx, 0, "");
+    if (m->have_loads) {
+        line(ctx, 1, "BUSHING_LOADS  %d bushings, |force| against its peak  (%.1f s ago)",
+             m->nb_total, now - m->loads_t);
+        for (int i = 0; i < m->nb; i++) {
+            char bar[128];
+            int w = bar_width < (int)sizeof bar - 1 ? bar_width : (int)sizeof bar - 1;
+            if (w < 4) w = 4;
+            double frac = m->bpeak[i] > 0 ? m->bforce[i] / m->bpeak[i] : 0;
+            if (!(frac >= 0)) frac = 0;
+            if (frac > 1) frac = 1;
+            int fill = (int)lround(frac * w);
+            for (int j = 0; j < w; j++) bar[j] = j < fill ? '#' : '.';
+            bar[w] = 0;
+            line(ctx, 0, "  %-12.12s [%s] %9.1f N  peak %9.1f N", m->bname[i], bar, m->bforce[i],
+                 m->bpeak[i]);
+        }
+    } else {
+        line(ctx, 2, "BUSHING_LOADS  (none received)");
+    }
+}
+
+static void text_line(void *ctx, int attr, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf((FILE *)ctx, fmt, ap);
+    va_end(ap);
+    fputc('\n', (FILE *)ctx);
+}
+
+/* ---- the live view ----------------------------------------------------------------------- */
+
+typedef struct {
+    int row, rows, cols, color;
+} screen;
+
+static void curses_line(void *ctx, int attr, const char *fmt, ...)
+{
+    screen *s = ctx;
+    if (s->row >= s->rows - 1) return;
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    int a = attr == 1 ? A_BOLD : 0;
+    if (s->color && attr >= 2) a |= COLOR_PAIR(attr - 1);
+    if (attr == 3) a |= A_BOLD;
+    attron(a);
+    mvaddnstr(s->row++, 0, buf, s->cols);
+    attroff(a);
+}
+
+static volatile sig_atomic_t g_stop;
+static void on_signal(int sig)
+{
+    g_stop = 1;
+}
+
+static int send_control(lcm_t *lcm, const char *prefix, int cmd, const char *arg, int verbose)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    int64_t t_us = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+    static int64_t last_seq;
+    int64_t seq = t_us > last_seq ? t_us : last_seq + 1;
+    last_seq = seq;
+    char argbuf[1024];
+    copy_str(argbuf, sizeof argbuf, arg);
+    rtbush_sim_control_t c = {t_us, seq, (int8_t)cmd, argbuf};
+    char channel[256];
+    snprintf(channel, sizeof channel, "%sSIM_CONTROL", prefix);
+    if (rtbush_sim_control_t_publish(lcm, channel, &c) != 0) {
+        fprintf(stderr, "rtbush-monitor: could not publish on %s\n", channel);
+        return 1;
+    }
+    if (verbose)
+        printf("sent %s (seq %lld) on %s\n", CMD_NAMES[cmd], (long long)seq, channel);
+    return 0;
+}
+
+static int live(lcm_t *lcm, monitor *m, const options *o)
+{
+    initscr();
+    cbreak();
+    noecho();
+    curs_set(0);
+    nodelay(stdscr, TRUE);
+    keypad(stdscr, TRUE);
+    screen s = {0, 0, 0, has_colors()};
+    if (s.color) {
+        start_color();
+        use_default_colors();
+        init_pair(1, COLOR_YELLOW, -1);
+        init_pair(2, COLOR_RED, -1);
+        init_pair(3, COLOR_GREEN, -1);
+    }
+    double period = 1.0 / o->refresh_hz, next = 0;
+    char note[160] = "";
+    while (!g_stop) {
+        double now = now_s();
+        if (now >= next) {
+            next = now + period;
+            erase();
+            getmaxyx(stdscr, s.rows, s.cols);
+            s.row = 0;
+            int bar = s.cols - 50;
+            render(m, o, curses_line, &s, bar > 60 ? 60 : bar);
+            attron(A_DIM);
+            mvaddnstr(s.rows - 1, 0,
+                      *note ? note
+                            : "q quit  p pause  r resume  R reset  s start  x stop",
+                      s.cols);
+            attroff(A_DIM);
+            refresh();
+        }
+        int ms = (int)((next - now_s()) * 1000);
+        if (ms > 50) ms = 50;
+        if (ms < 0) ms = 0;
+        if (lcm_handle_timeout(lcm, ms) < 0) {
+            snprintf(note, sizeof note, "LCM error");
+            struct timespec ts = {0, 50000000};
+            nanosleep(&ts, NULL);
+        }
+        int ch, cmd = -1;
+        while ((ch = getch()) != ERR) {
+            switch (ch) {
+            case 'q':
+            case 'Q': g_stop = 1; break;
+            case 'p': cmd = RTBUSH_SIM_CONTROL_T_PAUSE; break;
+            case 'r': cmd = RTBUSH_SIM_CONTROL_T_RESUME; break;
+            case 'R': cmd = RTBUSH_SIM_CONTROL_T_RESET; break;
+            case 's': cmd = RTBUSH_SIM_CONTROL_T_START; break;
+            case 'x': cmd = RTBUSH_SIM_CONTROL_T_STOP; break;
+            case KEY_RESIZE: next = 0; break;
+            default: break;
+            }
+            if (cmd >= 0) {
+                int rc = send_control(lcm, o->prefix, cmd, "", 0);
+                snprintf(note, sizeof note, rc ? "could not send %s" : "sent %s", CMD_NAMES[cmd]);
+                cmd = -1, next = 0;
+            }
+        }
+    }
+    endwin();
+    return 0;
+}
+
+/* ---- main -------------------------------------------------------------------------------- */
+
+int main(int argc, char **argv)
+{
+    options o;
+    int rc = parse_options(argc, argv, &o);
+    if (rc) return rc;
+
+    lcm_t *lcm = lcm_create(o.url);
+    if (!lcm) {
+        fprintf(stderr, "rtbush-monitor: cannot open LCM at '%s'\n", o.url);
+        return 1;
+    }
+    if (o.send_cmd >= 0) {
+        rc = send_control(lcm, o.prefix, o.send_cmd, o.argument, 1);
+        lcm_destroy(lcm);
+        return rc;
+    }
+
+    static monitor m;
+    char ch[256];
+    snprintf(ch, sizeof ch, "%sSIM_STATUS", o.prefix);
+    lcm_subscribe(lcm, ch, on_status, &m);
+    snprintf(ch, sizeof ch, "%sTIMING", o.prefix);
+    lcm_subscribe(lcm, ch, on_timing, &m);
+    snprintf(ch, sizeof ch, "%sVEHICLE_STATE", o.prefix);
+    lcm_subscription_t *vs = lcm_subscribe(lcm, ch, on_vehicle, &m);
+    if (vs) lcm_subscription_set_queue_capacity(vs, 4); /* 1 kHz: keep only the newest few */
+    snprintf(ch, sizeof ch, "%sBUSHING_LOADS", o.prefix);
+    lcm_subscribe(lcm, ch, on_loads, &m);
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    if (!o.once) {
+        rc = live(lcm, &m, &o);
+        lcm_destroy(lcm);
+        return rc;
+    }
+
+    double t0 = now_s(), deadline = t0 + o.timeout_s;
+    for (;;) {
+        double now = now_s(), wall, sim, span;
+        tick_rates(&m, 1, &wall, &sim, &span);
+        int complete = (!(o.need & 1) || m.have_status) && (!(o.need & 2) || m.have_timing);
+        /* Done once what is needed arrived and, when TIMING is needed, the rate has its span. */
+        if (complete && (!(o.need & 2) || span >= o.span_s)) break;
+        if (now >= deadline || g_stop) break;
+        int ms = (int)((deadline - now) * 1000) + 1;
+        if (ms > 100) ms = 100;
+        if (lcm_handle_timeout(lcm, ms) < 0) {
+            struct timespec ts = {0, 10000000};
+            nanosleep(&ts, NULL);
+        }
+    }
+    double waited = now_s() - t0;
+    if (o.json) print_json(stdout, &m, &o, waited);
+    else render(&m, &o, text_line, stdout, 40);
+    int miss_t = (o.need & 2) && !m.have_timing, miss_s = (o.need & 1) && !m.have_status;
+    rc = miss_t || miss_s ? 3 : 0;
+    if (rc)
+        fprintf(stderr, "rtbush-monitor: timed out after %.1f s without %s%s%s\n", waited,
+                miss_t ? "TIMING" : "", miss_t && miss_s ? " and " : "", miss_s ? "SIM_STATUS" : "");
+    lcm_destroy(lcm);
+    return rc;
+}

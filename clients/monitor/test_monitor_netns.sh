@@ -1,0 +1,105 @@
+#!/bin/sh
+# test_monitor_netns.sh SERVER MONITOR: rtbush-server in realtime at 1 kHz (the 90 km/h lane
+# change on the flat road, 4 s simulated) over udpm://239.255.76.67:7667?ttl=0 inside a private
+# network namespace (tools/netns.sh; exit 77 = skipped when none can be made). Checks that
+#  1. rtbush-monitor --once --json shows state running, rate_hz 1000 and a measured tick rate
+#     (ticks per wall second between TIMING messages, and ticks per simulated second) within 5 %
+#     of 1000 Hz;
+#  2. --send pause makes SIM_STATUS paused (another --once), --send resume lets the run finish
+#     and the server exits 0;
+#  3. when tmux is installed, the ncurses view in a detached tmux pane shows the server RUNNING
+#     with its tick rate (a second server run; skipped without tmux).
+# Needs python3 to read the JSON.
+set -eu
+SERVER=$1 MONITOR=$2
+DIR=$(cd "$(dirname "$0")/../.." && pwd)
+if [ "${RB_NETNS_STAGE_MONITOR:-}" != inside ]; then
+    RB_NETNS_STAGE_MONITOR=inside exec "$DIR/tools/netns.sh" sh "$0" "$SERVER" "$MONITOR"
+fi
+command -v python3 >/dev/null || { echo "python3 not found: skipped"; exit 77; }
+URL='udpm://239.255.76.67:7667?ttl=0'
+TMP=$(mktemp -d /tmp/rtbush_monitor_test.XXXXXX)
+SPID=
+cleanup() {
+    if [ -n "$SPID" ] && kill -0 "$SPID" 2>/dev/null; then
+        "$MONITOR" --lcm-url "$URL" --prefix MON. --send stop >/dev/null 2>&1 || true
+        sleep 0.5
+        kill "$SPID" 2>/dev/null || true
+    fi
+    [ -n "${TMUX_SOCK:-}" ] && tmux -L "$TMUX_SOCK" kill-server 2>/dev/null || true
+    rm -rf "$TMP"
+}
+trap cleanup EXIT
+start_server() {
+    "$SERVER" --config "$DIR/config/server.yaml" \
+        --scenario "$DIR/config/scenarios/lane_change_90.yaml" --mode realtime --rate 1000 \
+        --lcm-url "$URL" --prefix MON. --duration 4 \
+        --set realtime.cpu=-1 --set realtime.fifo_priority=0 2>"$TMP/server.stderr" &
+    SPID=$!
+}
+mon() { "$MONITOR" --lcm-url "$URL" --prefix MON. "$@"; }
+
+# 1. running at 1 kHz
+start_server
+sleep 0.3
+mon --once --json --timeout 3 --span 1 >"$TMP/running.json"
+python3 - "$TMP/running.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+st, t, m = d["sim_status"], d["timing"], d["measured"]
+print("state %s, rate_hz %d, measured %.2f Hz (wall) %.2f Hz (sim) over %.2f s, %d TIMING, "
+      "rtf %.4f, health %s, compute p99 %.1f us" % (st["state"], t["rate_hz"], m["tick_rate_hz"],
+      m["sim_tick_rate_hz"], m["span_s"], m["timing_samples"], t["real_time_factor"],
+      t["health"], t["window"]["compute_p99_ns"] / 1e3))
+assert d["complete"], "no TIMING or SIM_STATUS"
+assert st["state"] == "running", st
+assert st["model"] and st["variant"], st
+assert t["rate_hz"] == 1000, t["rate_hz"]
+assert m["timing_samples"] >= 2 and m["span_s"] >= 0.5, m
+assert abs(m["tick_rate_hz"] - 1000) <= 50, "measured tick rate %r" % m["tick_rate_hz"]
+assert abs(m["sim_tick_rate_hz"] - 1000) <= 50, "simulated tick rate %r" % m["sim_tick_rate_hz"]
+assert d["vehicle_state"] is not None and d["vehicle_state"]["speed"] > 10, d["vehicle_state"]
+assert d["bushing_loads"] is not None and d["bushing_loads"]["n"] > 0
+PY
+echo "ok: --once --json shows the server running at 1 kHz"
+
+# 2. pause, then resume to the end
+mon --send pause
+mon --once --json --need status --timeout 2 >"$TMP/paused.json"
+python3 - "$TMP/paused.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["sim_status"]["state"] == "paused", d["sim_status"]
+print("state after --send pause: paused")
+PY
+mon --send resume
+rc=0
+wait "$SPID" || rc=$?
+SPID=
+[ "$rc" -eq 0 ] || { echo "server exit $rc"; cat "$TMP/server.stderr"; exit 1; }
+echo "ok: paused, resumed, server exit 0"
+
+# 3. the ncurses view through tmux
+if ! command -v tmux >/dev/null; then
+    echo "tmux not found: ncurses view not checked"
+    exit 0
+fi
+TMUX_SOCK=rtbush_monitor_test_$$
+start_server
+tmux -L "$TMUX_SOCK" -f /dev/null new-session -d -x 110 -y 40 \
+    "TERM=xterm-256color '$MONITOR' --lcm-url '$URL' --prefix MON. --refresh 5"
+sleep 2
+tmux -L "$TMUX_SOCK" capture-pane -p >"$TMP/view.txt"
+cat "$TMP/view.txt"
+tmux -L "$TMUX_SOCK" send-keys x # stop the server from the view
+rc=0
+wait "$SPID" || rc=$?
+SPID=
+tmux -L "$TMUX_SOCK" send-keys q
+sleep 0.3
+grep -q "SIM_STATUS  RUNNING" "$TMP/view.txt" || { echo "view: no RUNNING"; exit 1; }
+grep -Eq "rate 1000 Hz \(measured (9[5-9][0-9]|10[0-4][0-9])\.[0-9] Hz" "$TMP/view.txt" ||
+    { echo "view: no tick rate near 1000 Hz"; exit 1; }
+grep -q "rb1_l" "$TMP/view.txt" || { echo "view: no bushing bars"; exit 1; }
+[ "$rc" -eq 0 ] || { echo "server exit $rc after x (stop) in the view"; exit 1; }
+echo "ok: the ncurses view shows the server running at 1 kHz; x in the view stopped it"
