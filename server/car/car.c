@@ -252,6 +252,10 @@ static void set_inputs(rb_run *r, const double v[4], const double rate[4])
 
 void rb_run_apply_inputs(rb_run *r)
 {
+    /* the tick's time is exact, k dt, as in the server: ARKODE's running sum of steps drifts by
+     * roundoff, which near a CSV node would pick the neighbouring segment's slope */
+    double dt = r->m->integ.dt;
+    r->d->t = dt * (double)llround(r->d->t / dt);
     double v[4], rate[4];
     rb_inputs_at(&r->in, r->d->t, v, rate);
     set_inputs(r, v, rate);

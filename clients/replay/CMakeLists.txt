@@ -1,0 +1,40 @@
+# clients/replay: rtbush-replay (driver-input history onto DRIVER_INPUT: CSV or LCM log, real
+# time, speed factor or lockstep; --record) and rtbush-log2csv (an rtbush LCM log as one CSV per
+# channel). The replay logic is a library (rtbush_replay) so that the in-process tests drive an
+# rb_server over memq:// with it.
+add_library(rtbush_replay STATIC rb_replay.c)
+target_include_directories(rtbush_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# rtbush_server_core brings rtbush_engine (rb_car: rb_inputs_load_csv), rtbush_rt (rb_clock)
+# and rtbush_msgs (the types, lcm)
+target_link_libraries(rtbush_replay PUBLIC rtbush_server_core rtbush_engine rtbush_msgs m)
+
+add_executable(rtbush-replay rtbush_replay.c)
+target_link_libraries(rtbush-replay PRIVATE rtbush_replay)
+add_executable(rtbush-log2csv rtbush_log2csv.c)
+target_link_libraries(rtbush-log2csv PRIVATE rtbush_msgs)
+
+# (1) the issue's test: lockstep replay of the 90 km/h lane change against an in-process
+# lockstep server (memq://), recorded trajectory vs the same integrator, bitwise
+add_executable(test_replay_lockstep test_replay_lockstep.c)
+target_link_libraries(test_replay_lockstep PRIVATE rtbush_replay rtbush_server_core)
+add_test(NAME test_replay_lockstep COMMAND test_replay_lockstep
+         --record ${CMAKE_CURRENT_BINARY_DIR}/test_replay_lockstep.lcmlog)
+set_tests_properties(test_replay_lockstep PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     TIMEOUT 300)
+
+# (2) options and a malformed CSV (file:line and field, nothing published); (3) log2csv on a
+# recorded log (row counts, column names)
+add_test(NAME test_replay_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_replay_cli.sh $<TARGET_FILE:rtbush-replay>
+                 $<TARGET_FILE:rtbush-log2csv> $<TARGET_FILE:test_replay_lockstep>)
+set_tests_properties(test_replay_cli PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     TIMEOUT 120)
+
+# the programs over udpm in a private network namespace (tools/netns.sh, ttl=0): rtbush-server
+# in lockstep, rtbush-replay --lockstep --record, lcm-logger seeing nothing from a bad CSV
+add_test(NAME test_replay_netns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_replay_netns.sh $<TARGET_FILE:rtbush-replay>
+                 $<TARGET_FILE:rtbush-log2csv> $<TARGET_FILE:rtbush-server>
+                 $<TARGET_FILE:test_replay_lockstep>)
+set_tests_properties(test_replay_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     SKIP_RETURN_CODE 77 TIMEOUT 180)
