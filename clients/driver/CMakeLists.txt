@@ -1,0 +1,33 @@
+# clients/driver: rtbush-driver, the closed-loop path-following test driver (ISO 3888 tracks).
+add_library(rtbush_driver_core STATIC driver.c sim.c)
+target_include_directories(rtbush_driver_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rtbush_driver_core PUBLIC rtbush_server_core rtbush_msgs rtbush_engine
+                      PkgConfig::YAML m)
+
+add_executable(rtbush-driver rtbush_driver.c)
+target_link_libraries(rtbush-driver PRIVATE rtbush_driver_core)
+
+add_executable(test_driver test_driver.c)
+target_link_libraries(test_driver PRIVATE rtbush_driver_core)
+add_test(NAME test_driver COMMAND test_driver ${CMAKE_SOURCE_DIR})
+set_tests_properties(test_driver PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} TIMEOUT 300)
+
+# The maximum speed of each variant (bisection, a fresh in-process server per run): slow, so
+# opt-in: ctest -C maxspeed -L maxspeed.
+foreach(v ideal bushing compliant)
+  add_test(NAME driver_max_speed_${v}
+           COMMAND rtbush-driver --scenario ${CMAKE_CURRENT_SOURCE_DIR}/flat_driver.yaml
+                   --track ${CMAKE_CURRENT_SOURCE_DIR}/iso3888_2.yaml --variant ${v}
+                   --find-max-speed --json ${CMAKE_BINARY_DIR}/driver_max_speed_${v}.json -v
+           CONFIGURATIONS maxspeed)
+  set_tests_properties(driver_max_speed_${v} PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                       LABELS maxspeed TIMEOUT 1800)
+endforeach()
+
+# rtbush-driver as an LCM program against a separate lockstep rtbush-server over udpm, inside a
+# private network namespace (skipped, 77, where none can be made).
+add_test(NAME test_driver_lcm
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_driver_lcm.sh $<TARGET_FILE:rtbush-server>
+                 $<TARGET_FILE:rtbush-driver> ${CMAKE_SOURCE_DIR})
+set_tests_properties(test_driver_lcm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     SKIP_RETURN_CODE 77 TIMEOUT 120)

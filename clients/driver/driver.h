@@ -1,0 +1,106 @@
+/* driver.h: the closed-loop test driver of rtbush-driver, LCM-free: a track of gates (ISO 3888-2
+ * obstacle avoidance, ISO 3888-1 double lane change) from YAML, a path follower (pure pursuit on
+ * the lane centre line, preview distance scaled with speed), a speed controller on throttle and
+ * brake (hold the entry speed until the first gate, then release the throttle, as the annex of
+ * the standards describes), and the scoring (cones hit by the body rectangle, entry speed,
+ * pass/fail).
+ *
+ * Coordinates: the track's x and y are relative to the car's CoM at the first state seen plus
+ * the track's approach distance: the car starts `approach` m before x = 0 of the track, on its
+ * y = 0 line. ISO 8855 axes; positive steering turns left (+y). */
+#ifndef RB_DRIVER_H
+#define RB_DRIVER_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#define DRV_MAX_SECTIONS 8
+#define DRV_MAX_CONES    256
+
+typedef struct drv_section {
+    char name[32];
+    double x0, length, width, y_center; /* m */
+} drv_section;
+
+typedef struct drv_track {
+    char name[64];
+    double vehicle_width; /* b (m), for the record */
+    double approach;      /* run-in before the first gate (m) */
+    double run_out;       /* distance driven past the last gate before the run ends (m) */
+    double cone_spacing;  /* largest spacing of the cones along a section edge (m) */
+    int n;
+    drv_section s[DRV_MAX_SECTIONS];
+    /* cones (computed from the sections): position and the section they belong to */
+    int ncones;
+    double cone_x[DRV_MAX_CONES], cone_y[DRV_MAX_CONES];
+    int cone_section[DRV_MAX_CONES];
+} drv_track;
+
+/* Load a track YAML (track: name, vehicle_width, approach, run_out, cone_spacing, sections: [
+ * {name, x0, length, width, y_center} ]). 0, or -1 with a message in err. */
+int drv_track_load(const char *path, drv_track *t, char *err, size_t errn);
+/* Place the cones on both edges of each section (called by drv_track_load). */
+void drv_track_cones(drv_track *t);
+/* The reference path (lane centre in the gates, smooth transitions between them) at x. */
+double drv_track_yref(const drv_track *t, double x);
+
+typedef struct drv_params {
+    double wheelbase;    /* m */
+    double steer_ratio;  /* steering wheel / road wheel (16) */
+    double preview_min;  /* m */
+    double preview_time; /* s: preview distance = max(preview_min, preview_time * v) */
+    double steer_lock;   /* rad at the hand wheel */
+    double kp_speed, ki_speed, kb_speed; /* throttle per m/s, per m, brake per m/s */
+    double throttle_ff;                  /* feed-forward throttle per (m/s)^2 (drag) */
+    double body_length, body_width;      /* scoring rectangle around the CoM (m) */
+} drv_params;
+drv_params drv_params_default(void);
+
+/* What the driver reads of VEHICLE_STATE. */
+typedef struct drv_state {
+    double t;         /* s */
+    double x, y, yaw; /* world CoM position, yaw (rad) */
+    double speed;     /* m/s */
+} drv_state;
+
+typedef struct drv_input {
+    double steering_wheel_angle; /* rad, positive left */
+    double throttle, brake;      /* 0..1 */
+} drv_input;
+
+typedef struct drv_result {
+    double target_speed;       /* m/s */
+    double entry_speed;        /* at the first gate (CoM crossing its x0), m/s; -1 not reached */
+    double exit_speed;         /* at the end of the last gate, m/s */
+    int cones_hit;             /* distinct cones inside the body rectangle at some time */
+    int edge_violations;       /* sections whose edges a body corner crossed */
+    double max_lateral_excess; /* largest distance a corner went beyond a gate edge (m) */
+    double max_steer;          /* largest |steering-wheel angle| (rad) */
+    int completed;             /* the car passed the last gate */
+    int passed;                /* completed, entry speed within tolerance, no cone, no edge */
+    double time;               /* s at the end */
+} drv_result;
+
+typedef struct drv_driver {
+    drv_params p;
+    const drv_track *track;
+    double target_speed; /* m/s */
+    int started;
+    double x_origin, y_origin; /* world position of the track's origin */
+    double t_prev, i_err;
+    int released; /* throttle released at the first gate */
+    int done;     /* ran past the last gate + run_out */
+    unsigned char cone_hit[DRV_MAX_CONES];
+    unsigned char section_violated[DRV_MAX_SECTIONS];
+    drv_result r;
+} drv_driver;
+
+void drv_init(drv_driver *d, const drv_track *t, const drv_params *p, double target_speed);
+/* One step: read the state, score it, return the input. Sets d->done at the end of the run. */
+drv_input driver_step(drv_driver *d, const drv_state *s);
+/* Final scores (passed computed with an entry-speed tolerance of tol m/s; < 0: none). */
+drv_result drv_finish(drv_driver *d, double tol);
+/* The result as a JSON object (no trailing newline). */
+void drv_result_json(FILE *f, const drv_result *r, const char *indent);
+
+#endif

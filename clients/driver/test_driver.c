@@ -1,0 +1,112 @@
+/* test_driver.c: rtbush-driver's core: the track and its cones, the reference path, the scoring,
+ * and the ideal-joint car through ISO 3888-2 at 60 km/h with no cone hit, in-process in lockstep
+ * over memq://. argv[1]: the source directory. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "driver.h"
+#include "sim.h"
+
+static int failures;
+#define CHECK(c)                                                                                   \
+    do {                                                                                           \
+        if (!(c)) {                                                                                \
+            fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #c);                  \
+            failures++;                                                                            \
+        }                                                                                          \
+    } while (0)
+
+static char g_src[1024];
+static const char *src(const char *rel, char *buf, size_t n)
+{
+    snprintf(buf, n, "%s/%s", g_src, rel);
+    return buf;
+}
+
+static void test_track(void)
+{
+    char b[1200], err[1200];
+    drv_track t;
+    CHECK(drv_track_load(src("clients/driver/iso3888_2.yaml", b, sizeof b), &t, err, sizeof err) ==
+          0);
+    CHECK(t.n == 3);
+    CHECK(fabs(t.s[1].y_center - 3.305) < 1e-12 && fabs(t.s[2].width - 2.33) < 1e-12);
+    /* 12 m at <= 3 m: 5 cones per edge; 11 m: 5; two edges each */
+    CHECK(t.ncones == 2 * (5 + 5 + 5));
+    CHECK(drv_track_yref(&t, -5) == 0 && drv_track_yref(&t, 30) == 3.305);
+    CHECK(fabs(drv_track_yref(&t, 18.75) - 3.305 / 2) < 1e-12);
+    CHECK(drv_track_yref(&t, 55) == 0.16);
+    /* the first track file and the ISO 3888-1 one load too */
+    CHECK(drv_track_load(src("config/tracks/iso3888_2.yaml", b, sizeof b), &t, err, sizeof err) ==
+          0);
+    CHECK(drv_track_load(src("config/tracks/iso3888_1.yaml", b, sizeof b), &t, err, sizeof err) ==
+          0);
+    CHECK(t.n == 3 && fabs(t.s[1].y_center - 4.585) < 1e-12);
+    CHECK(drv_track_load(src("no/such/track.yaml", b, sizeof b), &t, err, sizeof err) < 0);
+}
+
+/* Scoring on synthetic states: straight down the centre passes; 0.3 m off in the entry gate
+ * (0.205 m margin) is an edge violation and a cone. */
+static void test_scoring(void)
+{
+    char b[1200], err[1200];
+    drv_track t;
+    CHECK(drv_track_load(src("clients/driver/iso3888_2.yaml", b, sizeof b), &t, err, sizeof err) ==
+          0);
+    for (int off = 0; off < 2; off++) {
+        drv_driver d;
+        drv_params p = drv_params_default();
+        drv_init(&d, &t, &p, 10.0);
+        for (int k = 0; k <= 2000; k++) {
+            double x = 0.05 * k;
+            double y = drv_track_yref(&t, x - 30) + (off && x > 28 && x < 40 ? 0.3 : 0);
+            drv_state s = {0.005 * k, x, y, 0.0, 10.0};
+            driver_step(&d, &s);
+        }
+        drv_result r = drv_finish(&d, 1.0);
+        CHECK(r.completed && fabs(r.entry_speed - 10.0) < 1e-12);
+        if (!off)
+            CHECK(r.passed && r.cones_hit == 0 && r.edge_violations == 0);
+        else
+            CHECK(!r.passed && r.cones_hit > 0 && r.edge_violations == 1 &&
+                  fabs(r.max_lateral_excess - 0.095) < 1e-9);
+    }
+}
+
+static void test_ideal_60(void)
+{
+    char b1[1200], b2[1200], err[1200] = "";
+    drv_track t;
+    CHECK(drv_track_load(src("clients/driver/iso3888_2.yaml", b1, sizeof b1), &t, err,
+                         sizeof err) == 0);
+    drv_sim_opts o = {NULL, src("clients/driver/flat_driver.yaml", b2, sizeof b2), "ideal", 20.0, 1,
+                      NULL};
+    drv_params p = drv_params_default();
+    drv_result r;
+    int rc = drv_sim_run(&o, &t, &p, 60.0, &r, err, sizeof err);
+    if (rc) fprintf(stderr, "drv_sim_run: %s\n", err);
+    CHECK(rc == 0);
+    printf("ideal 60 km/h: entry %.2f km/h, exit %.2f km/h, %d cones, %d edges, max excess %.3f m, "
+           "max steer %.3f rad, %s\n",
+           r.entry_speed * 3.6, r.exit_speed * 3.6, r.cones_hit, r.edge_violations,
+           r.max_lateral_excess, r.max_steer, r.passed ? "pass" : "fail");
+    drv_result_json(stdout, &r, "");
+    printf("\n");
+    CHECK(r.completed && r.passed && r.cones_hit == 0 && r.edge_violations == 0);
+    CHECK(fabs(r.entry_speed * 3.6 - 60.0) < 1.0);
+}
+
+int main(int argc, char **argv)
+{
+    snprintf(g_src, sizeof g_src, "%s", argc > 1 ? argv[1] : ".");
+    test_track();
+    test_scoring();
+    test_ideal_60();
+    if (failures)
+        fprintf(stderr, "test_driver: %d checks failed\n", failures);
+    else
+        printf("test_driver: all checks passed\n");
+    return failures != 0;
+}
