@@ -1,0 +1,26 @@
+# clients/drive: rtbush-drive, driver in the loop (SDL2 joystick / game controller or keyboard,
+# DRIVER_INPUT at a fixed rate, a live SDL window). Needs SDL2 >= 2.0.18 (SDL_RenderGeometry;
+# the test needs SDL_JoystickAttachVirtual, 2.0.14) found with pkg-config: Debian libsdl2-dev.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2>=2.0.18)
+find_package(Threads REQUIRED)
+
+add_executable(rtbush-drive rtbush_drive.c controls.c)
+target_link_libraries(rtbush-drive PRIVATE rtbush_msgs PkgConfig::SDL2 PkgConfig::YAML
+                      Threads::Threads m)
+
+# Options, --help, controls.yaml errors with file:line:col, --calibrate on the virtual joystick
+# and a headless screenshot with no server (SDL_VIDEODRIVER=dummy, memq://).
+add_test(NAME test_drive_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_drive_cli.sh $<TARGET_FILE:rtbush-drive>
+                 ${CMAKE_SOURCE_DIR}/config/controls.yaml)
+set_tests_properties(test_drive_cli PROPERTIES TIMEOUT 60)
+
+# A 1 kHz realtime server (flat road, 90 km/h) in the private namespace; the virtual joystick
+# steers left (then right): the car turns left (right), the server applied our seq, and the
+# headless screenshot is not blank and shows the car.
+add_test(NAME test_drive_netns
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_drive_netns.sh $<TARGET_FILE:rtbush-server>
+                 $<TARGET_FILE:rtbush-drive> $<TARGET_FILE:rtbush-monitor>)
+set_tests_properties(test_drive_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     SKIP_RETURN_CODE 77 TIMEOUT 120)

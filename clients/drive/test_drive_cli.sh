@@ -1,0 +1,54 @@
+#!/bin/sh
+# test_drive_cli.sh DRIVE CONTROLS_YAML: rtbush-drive without a server or a network:
+# --help, option errors (exit 2), controls file errors with file:line:col (exit 2), --calibrate
+# printing the virtual joystick's raw axes, and a headless (SDL_VIDEODRIVER=dummy) window over
+# memq:// saved with --screenshot: not blank, the car drawn (check_bmp.py; needs python3).
+set -eu
+DRIVE=$1 CONTROLS=$2
+HERE=$(cd "$(dirname "$0")" && pwd)
+TMP=$(mktemp -d /tmp/rtbush_drive_cli.XXXXXX)
+trap 'rm -rf "$TMP"' EXIT
+export SDL_VIDEODRIVER=dummy SDL_AUDIODRIVER=dummy
+fail() { echo "FAIL: $*"; exit 1; }
+status() { rc=0; "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?; echo "$rc"; }
+
+[ "$(status "$DRIVE" --help)" -eq 0 ] || fail "--help"
+grep -q -- "--virtual-steer" "$TMP/out" || fail "--help lacks --virtual-steer"
+for bad in "--bogus" "--rate" "--rate 0" "--rate abc" "--duration -1" "--virtual-steer 2" \
+           "--no-window --screenshot x.bmp"; do
+    # shellcheck disable=SC2086
+    [ "$(status "$DRIVE" $bad)" -eq 2 ] || fail "'$bad' not exit 2"
+done
+echo "ok: --help and option errors"
+
+printf 'steering:\n  axis: 0\n  gain: abc\n' >"$TMP/bad1.yaml"
+[ "$(status "$DRIVE" --controls "$TMP/bad1.yaml")" -eq 2 ] || fail "bad1 exit"
+grep -q "bad1.yaml:3:9: gain: 'abc' is not a number" "$TMP/err" || { cat "$TMP/err"; fail bad1; }
+printf 'steering:\n  axis: 0\nbrake:\n  dead_zone: 0.95\n' >"$TMP/bad2.yaml"
+[ "$(status "$DRIVE" --controls "$TMP/bad2.yaml")" -eq 2 ] || fail "bad2 exit"
+grep -q "bad2.yaml:4:14: dead_zone: 0.95 is outside" "$TMP/err" || { cat "$TMP/err"; fail bad2; }
+printf 'steering:\n  axis: [0\n' >"$TMP/bad3.yaml"
+[ "$(status "$DRIVE" --controls "$TMP/bad3.yaml")" -eq 2 ] || fail "bad3 exit"
+grep -Eq "bad3.yaml:[0-9]+:[0-9]+: " "$TMP/err" || { cat "$TMP/err"; fail bad3; }
+printf 'steering:\n  axes: 0\n' >"$TMP/bad4.yaml"
+[ "$(status "$DRIVE" --controls "$TMP/bad4.yaml")" -eq 2 ] || fail "bad4 exit"
+grep -q "bad4.yaml:2:3: steering: unknown key 'axes'" "$TMP/err" || { cat "$TMP/err"; fail bad4; }
+[ "$(status "$DRIVE" --controls "$TMP/none.yaml")" -eq 2 ] || fail "missing file"
+echo "ok: controls file errors with file:line:col"
+
+[ "$(status "$DRIVE" --controls "$CONTROLS" --calibrate --virtual-steer -0.5 --duration 0.3)" \
+    -eq 0 ] || { cat "$TMP/err"; fail "--calibrate"; }
+cat "$TMP/out" | head -3
+grep -q "Virtual" "$TMP/out" || fail "--calibrate: no virtual joystick listed"
+grep -q "^js0 a0=-16384 .*a4=-32768 a5=-32768" "$TMP/out" || fail "--calibrate: raw axes"
+echo "ok: --calibrate prints the raw axes"
+
+[ "$(status "$DRIVE" --lcm-url memq:// --controls "$CONTROLS" --virtual-steer -0.3 \
+      --duration 0.5 --screenshot "$TMP/shot.bmp")" -eq 0 ] || { cat "$TMP/err"; fail screenshot; }
+if command -v python3 >/dev/null; then
+    python3 "$HERE/check_bmp.py" "$TMP/shot.bmp" 100 || fail "screenshot check"
+    echo "ok: headless screenshot over memq://"
+else
+    [ -s "$TMP/shot.bmp" ] || fail "no screenshot"
+    echo "python3 not found: screenshot saved, not inspected"
+fi
