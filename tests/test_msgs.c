@@ -180,6 +180,7 @@ static void vehicle_state_fill(msg_storage *s)
     fill_doubles(m->wheel_spin, 4);
     fill_doubles(m->wheel_load, 4);
     fill_doubles(&m->tire_force[0][0], 12);
+    fill_doubles(m->aligning_moment, 4);
     m->input_seq = INT64_MIN;
 }
 
@@ -190,7 +191,7 @@ static void vehicle_state_check_same(const void *pa, const void *pb)
     SAME(a, b, rpy), SAME(a, b, velocity), SAME(a, b, acceleration);
     SAME(a, b, angular_velocity), SAME(a, b, speed), SAME(a, b, steering_wheel_angle);
     SAME(a, b, road_wheel_angle), SAME(a, b, wheel_spin), SAME(a, b, wheel_load);
-    SAME(a, b, tire_force), SAME(a, b, input_seq);
+    SAME(a, b, tire_force), SAME(a, b, aligning_moment), SAME(a, b, input_seq);
 }
 
 /* As the server will: every row points into storage made once, nothing allocated to encode. */
@@ -343,7 +344,8 @@ ADAPTERS(sim_status)
 
 static const msg_type TYPES[] = {
     TYPE(driver_input, HASH + 2 * I64 + 3 * F64 + I8 + I32),
-    TYPE(vehicle_state, HASH + 3 * I64 + (3 + 4 + 3 + 3 + 3 + 3 + 1 + 1 + 2 + 4 + 4 + 12) * F64),
+    TYPE(vehicle_state,
+         HASH + 3 * I64 + (3 + 4 + 3 + 3 + 3 + 3 + 1 + 1 + 2 + 4 + 4 + 12 + 4) * F64),
     /* the three names of bushing_loads_fill and, per bushing, 6 + 3 + 3 + 1 doubles */
     TYPE(bushing_loads,
          HASH + 2 * I64 + I32 + (4 + 5 + 1) + (4 + 0 + 1) + (4 + 29 + 1) + MAX_BUSHINGS * 13 * F64),

@@ -5,9 +5,15 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2>=2.0.18)
 find_package(Threads REQUIRED)
 
-add_executable(rtbush-drive rtbush_drive.c controls.c)
+add_executable(rtbush-drive rtbush_drive.c controls.c ffb.c)
 target_link_libraries(rtbush-drive PRIVATE rtbush_msgs PkgConfig::SDL2 PkgConfig::YAML
                       Threads::Threads m)
+
+# ffb_level: the force-feedback level from the front aligning moments (zero, sign, linear below
+# saturation with exact values, saturation at +-32767).
+add_executable(test_ffb test_ffb.c ffb.c)
+target_link_libraries(test_ffb PRIVATE m)
+add_test(NAME test_ffb COMMAND test_ffb)
 
 # Options, --help, controls.yaml errors with file:line:col, --calibrate on the virtual joystick
 # and a headless screenshot with no server (SDL_VIDEODRIVER=dummy, memq://).

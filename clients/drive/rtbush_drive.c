@@ -1,7 +1,8 @@
 /* rtbush-drive: driver in the loop for rtbush-server. SDL2 joystick or keyboard input shaped by
  * controls.yaml, DRIVER_INPUT published at a fixed rate from its own thread, and a live SDL
  * window (top view with the path, speed, steering, lateral acceleration, bushing loads against
- * their peaks, a red mark on overruns or faults). */
+ * their peaks, a red mark on overruns or faults), and force feedback on a haptic wheel from the
+ * front tires' aligning moments (ffb.h). */
 #define _GNU_SOURCE
 #include <SDL.h>
 #include <errno.h>
@@ -16,6 +17,7 @@
 #include <time.h>
 
 #include "controls.h"
+#include "ffb.h"
 #include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_status_t.h"
@@ -42,7 +44,9 @@ static void usage(FILE *f)
           "the keyboard (arrows: left/right steer, returning to centre when released; up\n"
           "throttle; down brake; Esc or q quits), DRIVER_INPUT published at --rate with an\n"
           "increasing seq and gear DRIVE, and a live window of the car from VEHICLE_STATE,\n"
-          "BUSHING_LOADS, TIMING and SIM_STATUS.\n"
+          "BUSHING_LOADS, TIMING and SIM_STATUS. A joystick with a haptic device and a constant-\n"
+          "force effect gets force feedback from the front tires' aligning moments (a positive\n"
+          "moment, turning the wheels left, pushes the steering wheel left), updated at 100 Hz.\n"
           "  --lcm-url URL      LCM URL (default: LCM's own default)\n"
           "  --prefix P         channel prefix (default \"\")\n"
           "  --controls FILE    axis mapping YAML (default: built-in, the same as\n"
@@ -53,6 +57,11 @@ static void usage(FILE *f)
           "  --calibrate        print the raw axis values of every joystick (10 Hz) and exit\n"
           "                     after --duration or Ctrl-C; no window, nothing published\n"
           "  --no-window        publish without a window (keyboard unavailable)\n"
+          "  --ffb-gain G       force feedback gain on the front tires' aligning moments,\n"
+          "                     -1000..1000 (default 1; negative flips the direction)\n"
+          "  --ffb-max NM       aligning moment (sum of FL and FR, times the gain) of full\n"
+          "                     force, 0.01..10000 N m (default 30)\n"
+          "  --no-ffb           no force feedback even if the joystick has it\n"
           "  --virtual-steer V  test only: attach SDL's virtual joystick and hold its steering\n"
           "                     axis at raw V (-1..1, SDL sign: negative = left with the default\n"
           "                     invert: true); its pedal axes rest released\n"
@@ -483,11 +492,81 @@ static SDL_Joystick *open_joystick(const controls_t *c)
     return NULL;
 }
 
+/* Force feedback: an SDL_HAPTIC_CONSTANT effect whose level follows ffb_level. */
+typedef struct {
+    SDL_Haptic *h;
+    int id;    /* effect id, -1 without */
+    int level; /* last level sent */
+    SDL_HapticEffect eff;
+} ffb_t;
+
+/* Opens force feedback on joy; returns 0 and fills *f, or -1 with the reason in why. */
+static int ffb_open(ffb_t *f, SDL_Joystick *joy, const char **why)
+{
+    f->h = NULL, f->id = -1, f->level = 0;
+    if (!joy) return *why = "no joystick", -1;
+    if (!SDL_WasInit(SDL_INIT_HAPTIC) && SDL_InitSubSystem(SDL_INIT_HAPTIC))
+        return *why = "SDL haptic subsystem unavailable", -1;
+    if (SDL_JoystickIsHaptic(joy) != SDL_TRUE) return *why = "joystick has no haptic device", -1;
+    if (!(f->h = SDL_HapticOpenFromJoystick(joy))) return *why = "cannot open haptic device", -1;
+    if (!(SDL_HapticQuery(f->h) & SDL_HAPTIC_CONSTANT)) {
+        SDL_HapticClose(f->h);
+        f->h = NULL;
+        return *why = "haptic device has no constant-force effect", -1;
+    }
+    unsigned q = SDL_HapticQuery(f->h);
+    if (q & SDL_HAPTIC_GAIN) SDL_HapticSetGain(f->h, 100);
+    if (q & SDL_HAPTIC_AUTOCENTER) SDL_HapticSetAutocenter(f->h, 0); /* the tires centre it */
+    memset(&f->eff, 0, sizeof f->eff);
+    f->eff.type = SDL_HAPTIC_CONSTANT;
+    /* SDL's direction is where the force comes from: from +x (the right), so a positive level
+     * pushes the wheel to the left */
+    f->eff.constant.direction.type = SDL_HAPTIC_CARTESIAN;
+    f->eff.constant.direction.dir[0] = 1;
+    f->eff.constant.length = SDL_HAPTIC_INFINITY;
+    f->eff.constant.level = 0;
+    f->id = SDL_HapticNewEffect(f->h, &f->eff);
+    if (f->id < 0 || SDL_HapticRunEffect(f->h, f->id, 1)) {
+        if (f->id >= 0) SDL_HapticDestroyEffect(f->h, f->id);
+        SDL_HapticClose(f->h);
+        f->h = NULL, f->id = -1;
+        return *why = "cannot start the constant-force effect", -1;
+    }
+    return 0;
+}
+
+static void ffb_set(ffb_t *f, int level)
+{
+    if (!f->h || level == f->level) return;
+    f->eff.constant.level = (Sint16)level;
+    if (!SDL_HapticUpdateEffect(f->h, f->id, &f->eff)) f->level = level;
+}
+
+static void ffb_close(ffb_t *f)
+{
+    if (!f->h) return;
+    SDL_HapticStopEffect(f->h, f->id);
+    SDL_HapticDestroyEffect(f->h, f->id);
+    SDL_HapticClose(f->h);
+    f->h = NULL, f->id = -1;
+}
+
+static void ffb_report(int ok, const char *why, double gain, double max_nm)
+{
+    if (ok)
+        fprintf(stderr,
+                "rtbush-drive: force feedback: on (constant force, gain %g, full at %g N m)\n",
+                gain, max_nm);
+    else
+        fprintf(stderr, "rtbush-drive: force feedback: off (%s)\n", why);
+}
+
 int main(int argc, char **argv)
 {
     const char *url = NULL, *prefix = "", *controls_file = NULL, *shot = NULL;
     double rate = 500, duration = -1, vsteer = 0;
-    int calibrate = 0, virt = 0, nowin = 0;
+    double ffb_gain = 1.0, ffb_max = 30.0;
+    int calibrate = 0, virt = 0, nowin = 0, noffb = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -502,9 +581,13 @@ int main(int argc, char **argv)
             nowin = 1;
             continue;
         }
-        static const char *const with_value[] = {"--lcm-url",      "--prefix",   "--controls",
-                                                 "--rate",         "--duration", "--screenshot",
-                                                 "--virtual-steer"};
+        if (!strcmp(a, "--no-ffb")) {
+            noffb = 1;
+            continue;
+        }
+        static const char *const with_value[] = {"--lcm-url",       "--prefix",   "--controls",
+                                                 "--rate",          "--duration", "--screenshot",
+                                                 "--virtual-steer", "--ffb-gain", "--ffb-max"};
         int known = 0;
         for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++)
             if (!strcmp(a, with_value[k])) known = 1;
@@ -541,6 +624,16 @@ int main(int argc, char **argv)
                 return 2;
             }
             virt = 1;
+        } else if (!strcmp(a, "--ffb-gain")) {
+            if (parse_double(val, -1000, 1000, &ffb_gain)) {
+                fprintf(stderr, "rtbush-drive: --ffb-gain: '%s' is not in -1000..1000\n", val);
+                return 2;
+            }
+        } else if (!strcmp(a, "--ffb-max")) {
+            if (parse_double(val, 0.01, 10000, &ffb_max)) {
+                fprintf(stderr, "rtbush-drive: --ffb-max: '%s' is not in 0.01..10000 N m\n", val);
+                return 2;
+            }
         }
     }
     if (shot && nowin) {
@@ -634,10 +727,10 @@ int main(int argc, char **argv)
                 SDL_JoystickNumAxes(joy));
     else
         fprintf(stderr, "rtbush-drive: no joystick: keyboard (arrows)\n");
-    /* TODO(force feedback): open SDL_HapticOpenFromJoystick(joy) when SDL_JoystickIsHaptic, and
-     * drive an SDL_HAPTIC_CONSTANT effect from the front tires' aligning moments. VEHICLE_STATE
-     * carries no aligning moment (tire_force is Fx, Fy, Fz only), so this needs either a new
-     * field or an estimate (pneumatic trail x front F_y). Not implemented. */
+    ffb_t ffb = {NULL, -1, 0, {0}};
+    const char *ffb_why = "--no-ffb";
+    int ffb_ok = !noffb && !ffb_open(&ffb, joy, &ffb_why);
+    ffb_report(ffb_ok, ffb_why, ffb_gain, ffb_max);
 
     SDL_Window *win = NULL;
     SDL_Renderer *ren = NULL;
@@ -681,7 +774,7 @@ int main(int argc, char **argv)
         return 1;
     }
 
-    double kb_steer = 0, kb_thr = 0, kb_brk = 0, tprev = now_s(), next_frame = 0;
+    double kb_steer = 0, kb_thr = 0, kb_brk = 0, tprev = now_s(), next_frame = 0, next_ffb = 0;
     int rc = 0, kb_used = 0;
     while (!g_quit) {
         double t = now_s();
@@ -694,7 +787,13 @@ int main(int argc, char **argv)
             if (e.type == SDL_KEYDOWN &&
                 (e.key.keysym.sym == SDLK_ESCAPE || e.key.keysym.sym == SDLK_q))
                 g_quit = 1;
-            if (e.type == SDL_JOYDEVICEADDED && !joy) joy = open_joystick(&ctl);
+            if (e.type == SDL_JOYDEVICEADDED && !joy) {
+                joy = open_joystick(&ctl);
+                if (joy && !noffb) {
+                    ffb_ok = !ffb_open(&ffb, joy, &ffb_why);
+                    ffb_report(ffb_ok, ffb_why, ffb_gain, ffb_max);
+                }
+            }
         }
         SDL_JoystickUpdate();
         /* keyboard */
@@ -737,6 +836,12 @@ int main(int argc, char **argv)
         /* LCM: drain, at most ~2 ms */
         for (int k = 0; k < 200; k++)
             if (lcm_handle_timeout(sub, 0) <= 0) break;
+        if (ffb.h && t >= next_ffb) { /* 100 Hz */
+            ffb_set(&ffb, view.have_vs ? ffb_level(view.vs.aligning_moment[0],
+                                                   view.vs.aligning_moment[1], ffb_gain, ffb_max)
+                                       : 0);
+            next_ffb = t + 0.01;
+        }
         if (ren && t >= next_frame) {
             draw(ren, &view, &pub, use_kb, t);
             SDL_RenderPresent(ren);
@@ -753,6 +858,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "rtbush-drive: screenshot %s\n", shot);
         }
     }
+    ffb_close(&ffb);
     pub.stop = 1;
     pthread_join(th, NULL);
     fprintf(stderr, "rtbush-drive: %lld DRIVER_INPUT sent\n", pub.sent);

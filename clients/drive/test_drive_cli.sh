@@ -14,8 +14,10 @@ status() { rc=0; "$@" >"$TMP/out" 2>"$TMP/err" || rc=$?; echo "$rc"; }
 
 [ "$(status "$DRIVE" --help)" -eq 0 ] || fail "--help"
 grep -q -- "--virtual-steer" "$TMP/out" || fail "--help lacks --virtual-steer"
+grep -q -- "--ffb-gain" "$TMP/out" || fail "--help lacks --ffb-gain"
 for bad in "--bogus" "--rate" "--rate 0" "--rate abc" "--duration -1" "--virtual-steer 2" \
-           "--no-window --screenshot x.bmp"; do
+           "--no-window --screenshot x.bmp" "--ffb-gain" "--ffb-gain abc" "--ffb-gain 2000" \
+           "--ffb-max 0" "--ffb-max -5"; do
     # shellcheck disable=SC2086
     [ "$(status "$DRIVE" $bad)" -eq 2 ] || fail "'$bad' not exit 2"
 done
@@ -45,6 +47,9 @@ echo "ok: --calibrate prints the raw axes"
 
 [ "$(status "$DRIVE" --lcm-url memq:// --controls "$CONTROLS" --virtual-steer -0.3 \
       --duration 0.5 --screenshot "$TMP/shot.bmp")" -eq 0 ] || { cat "$TMP/err"; fail screenshot; }
+# the virtual joystick has no haptic device: one line says force feedback is off, and why
+grep -q "force feedback: off (joystick has no haptic device)\|force feedback: off (SDL haptic" \
+    "$TMP/err" || { cat "$TMP/err"; fail "no force feedback line"; }
 if command -v python3 >/dev/null; then
     python3 "$HERE/check_bmp.py" "$TMP/shot.bmp" 100 || fail "screenshot check"
     echo "ok: headless screenshot over memq://"
@@ -52,3 +57,8 @@ else
     [ -s "$TMP/shot.bmp" ] || fail "no screenshot"
     echo "python3 not found: screenshot saved, not inspected"
 fi
+
+[ "$(status "$DRIVE" --lcm-url memq:// --no-window --no-ffb --ffb-gain -2 --ffb-max 10 \
+      --virtual-steer 0 --duration 0.2)" -eq 0 ] || { cat "$TMP/err"; fail "--no-ffb"; }
+grep -q "force feedback: off (--no-ffb)" "$TMP/err" || { cat "$TMP/err"; fail "--no-ffb line"; }
+echo "ok: force feedback options and status line"

@@ -96,6 +96,7 @@ static void w_vehicle_state(col *c, const rtbush_vehicle_state_t *m)
     for (int i = 0; i < 4; i++)
         for (int j = 0; j < 3; j++)
             D(c, "tire_force", i, j, m->tire_force[i][j]);
+    DA(c, "aligning_moment", m->aligning_moment, 4);
     I(c, "input_seq", m->input_seq);
 }
 static void w_bushing_loads(col *c, const rtbush_bushing_loads_t *m)

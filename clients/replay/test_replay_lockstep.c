@@ -59,10 +59,11 @@ static void fill(const rb_run *r, double steer_applied, rtbush_vehicle_state_t *
     memcpy(v->wheel_spin, o.wheel_spin, sizeof v->wheel_spin);
     memcpy(v->wheel_load, o.wheel_load, sizeof v->wheel_load);
     memcpy(v->tire_force, o.tire_force, sizeof v->tire_force);
+    memcpy(v->aligning_moment, o.aligning_moment, sizeof v->aligning_moment);
 }
 
 /* The doubles compared (every state-derived field): pointers into v, count. */
-#define NCMP (3 + 4 + 3 + 3 + 3 + 3 + 1 + 1 + 2 + 4 + 4 + 12)
+#define NCMP (3 + 4 + 3 + 3 + 3 + 3 + 1 + 1 + 2 + 4 + 4 + 12 + 4)
 static void flat(const rtbush_vehicle_state_t *v, double *out)
 {
     int k = 0;
@@ -73,7 +74,7 @@ static void flat(const rtbush_vehicle_state_t *v, double *out)
     PUT(v->acceleration, 3) PUT(v->angular_velocity, 3);
     out[k++] = v->speed, out[k++] = v->steering_wheel_angle;
     PUT(v->road_wheel_angle, 2) PUT(v->wheel_spin, 4) PUT(v->wheel_load, 4);
-    PUT(&v->tire_force[0][0], 12);
+    PUT(&v->tire_force[0][0], 12) PUT(v->aligning_moment, 4);
 #undef PUT
 }
 

@@ -149,6 +149,7 @@ static void fill_state(rb_server *s, double steer_applied)
     memcpy(v->wheel_spin, o.wheel_spin, sizeof v->wheel_spin);
     memcpy(v->wheel_load, o.wheel_load, sizeof v->wheel_load);
     memcpy(v->tire_force, o.tire_force, sizeof v->tire_force);
+    memcpy(v->aligning_moment, o.aligning_moment, sizeof v->aligning_moment);
     v->input_seq = s->held.seq;
 }
 

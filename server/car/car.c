@@ -395,6 +395,7 @@ void rb_car_outputs(const rb_model *m, const rb_car *car, rb_data *d, rb_car_out
         const rb_tire_out *t = &d->tire[car->tire[k]];
         o->wheel_load[k] = t->Fz;
         o->tire_force[k][0] = t->Fx, o->tire_force[k][1] = t->Fy, o->tire_force[k][2] = t->Fz;
+        o->aligning_moment[k] = t->Mz;
         int b = car->wheel[k];
         o->wheel_spin[k] = d->y[m->nq + 6 * b + 4]; /* w'_y: the wheel frames' y is the axle */
     }

@@ -91,6 +91,7 @@ typedef struct rb_car_out {
     double rb[RB_CAR_NRB][3];   /* radial (m), tangential = |axial| (m), angular (rad) */
     double wheel_load[4];       /* F_z (N) */
     double tire_force[4][3];    /* F_x, F_y, F_z contact frame (N) */
+    double aligning_moment[4];  /* M_z about the road normal, contact frame (N m, left +) */
     double wheel_spin[4];       /* rad/s about the wheel axis */
     double road_wheel_angle[2]; /* front wheels' steer angle about the chassis z (rad, left +) */
 } rb_car_out;
