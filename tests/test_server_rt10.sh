@@ -11,18 +11,11 @@ set -euo pipefail
 DIR=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${1:-$DIR/build}
 case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
-if [ "${RB_RT10_STAGE:-}" != inside ]; then
-    RB_RT10_STAGE=inside exec "$DIR/tools/netns.sh" bash "$0" "$BUILD"
-fi
+RB_DIR=$DIR
+. "$DIR/tools/rb_netns_lib.sh"
+rb_in_netns "$0" "$BUILD"
 cd "$DIR"
-bin() {
-    local b
-    for b in "$BUILD/$1" "$BUILD/server/app/$1"; do
-        [ -x "$b" ] && { echo "$b"; return 0; }
-    done
-    echo "test_server_rt10.sh: $1 not found under $BUILD" >&2
-    return 1
-}
+bin() { rb_bin "$BUILD" "$1"; }
 SERVER=$(bin rtbush-server) CSVPUB=$(bin rtbush-csvpub) LOGSUM=$(bin rtbush-logsum)
 command -v lcm-logger >/dev/null || { echo "test_server_rt10.sh: lcm-logger not found (Debian: liblcm-bin)" >&2; exit 77; }
 URL='udpm://239.255.76.67:7667?ttl=0'

@@ -15,18 +15,11 @@ set -euo pipefail
 DIR=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${1:-build}
 case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
-if [ "${RB_DEMO_STAGE:-}" != inside ]; then
-    RB_DEMO_STAGE=inside exec "$DIR/tools/netns.sh" bash "$0" "$BUILD"
-fi
+RB_DIR=$DIR
+. "$DIR/tools/rb_netns_lib.sh"
+rb_in_netns "$0" "$BUILD"
 cd "$DIR"
-bin() {
-    local b
-    for b in "$BUILD/$1" "$BUILD/server/app/$1"; do
-        [ -x "$b" ] && { echo "$b"; return 0; }
-    done
-    echo "demo_server.sh: $1 not found under $BUILD (build it first)" >&2
-    return 1
-}
+bin() { rb_bin "$BUILD" "$1"; }
 SERVER=$(bin rtbush-server) CSVPUB=$(bin rtbush-csvpub) LOGSUM=$(bin rtbush-logsum)
 for t in lcm-logger gnuplot; do
     command -v $t >/dev/null || { echo "demo_server.sh: $t not found" >&2; exit 1; }

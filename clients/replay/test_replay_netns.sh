@@ -14,9 +14,9 @@ set -euo pipefail
 DIR=$(cd "$(dirname "$0")/../.." && pwd)
 abs() { case $1 in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac; }
 REPLAY=$(abs "$1") LOG2CSV=$(abs "$2") SERVER=$(abs "$3") LOCKSTEP=${4:+$(abs "$4")}
-if [ "${RB_REPLAY_STAGE:-}" != inside ]; then
-    RB_REPLAY_STAGE=inside exec "$DIR/tools/netns.sh" bash "$0" "$REPLAY" "$LOG2CSV" "$SERVER" ${LOCKSTEP:+"$LOCKSTEP"}
-fi
+RB_DIR=$DIR
+. "$DIR/tools/rb_netns_lib.sh"
+rb_in_netns "$0" "$REPLAY" "$LOG2CSV" "$SERVER" ${LOCKSTEP:+"$LOCKSTEP"}
 cd "$DIR"
 URL='udpm://239.255.76.67:7667?ttl=0'
 URL2='udpm://239.255.76.67:7668?ttl=0'
