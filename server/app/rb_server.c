@@ -258,6 +258,8 @@ static void do_reset(rb_server *s)
 /* SET_SCENARIO: open the new scenario the way the first was opened (settling included, so it
  * allocates and takes a moment: a command, not the tick path), keep the model's shape, reset
  * into READY. On any error the old scenario stays, with the cause in the message. */
+static int choose_substeps(rb_server *s, rb_error *err);
+
 static void switch_scenario(rb_server *s, const char *path)
 {
     rb_run nr;
@@ -281,16 +283,35 @@ static void switch_scenario(rb_server *s, const char *path)
         rb_run_close(&nr);
         return publish_status(s);
     }
-    rb_run_close(&s->run);
+    /* check the new run (its substeps, its BUSHING_LOADS buffer) before replacing the old one */
+    rb_run old = s->run;
+    int old_substeps = s->substeps;
     s->run = nr;
     const rb_model *m = s->run.m;
     for (int j = 0; j < m->njoint; j++)
         if (m->joint[j].bushing >= 0) s->bl_names[m->joint[j].bushing] = (char *)m->joint[j].name;
-    int need = rtbush_bushing_loads_t_encoded_size(&s->bl);
-    if (need > s->buf_size[CH_LOADS]) {
+    int need = rtbush_bushing_loads_t_encoded_size(&s->bl), fail = choose_substeps(s, &e);
+    if (fail)
+        snprintf(s->message, sizeof s->message, "set_scenario failed, scenario kept: %s",
+                 rb_error_str(&e, b, sizeof b));
+    if (!fail && need > s->buf_size[CH_LOADS]) {
         uint8_t *nb = realloc(s->buf[CH_LOADS], (size_t)need);
-        if (nb) s->buf[CH_LOADS] = nb, s->buf_size[CH_LOADS] = need;
+        if (nb)
+            s->buf[CH_LOADS] = nb, s->buf_size[CH_LOADS] = need;
+        else
+            fail = 1,
+            snprintf(s->message, sizeof s->message, "set_scenario: out of memory, scenario kept");
     }
+    if (fail) {
+        s->run = old;
+        s->substeps = old_substeps;
+        for (int j = 0; j < old.m->njoint; j++)
+            if (old.m->joint[j].bushing >= 0)
+                s->bl_names[old.m->joint[j].bushing] = (char *)old.m->joint[j].name;
+        rb_run_close(&nr);
+        return publish_status(s);
+    }
+    rb_run_close(&old);
     memcpy(s->y0, s->run.d->y, sizeof(double) * (size_t)m->ny);
     snprintf(s->cfg.scenario, sizeof s->cfg.scenario, "%s", path);
     snprintf(s->model_name, sizeof s->model_name, "%s", m->name);
