@@ -431,16 +431,12 @@ static int phase_step(void *user, const rb_tick_decision *dec, int64_t looptick)
     double t0 = (double)s->tick * s->dt;
     rb_input_tick(&s->in, wd_now(s), t0, s->dt, &s->held);
     const rb_input_held *h = &s->held;
-    const rb_car *c = &r->car;
     d->t = t0; /* the tick's time is exact: tick * dt */
-    d->input_t0 = t0;
-    if (c->steer >= 0) d->input[c->steer] = h->steer, d->input_rate[c->steer] = h->steer_rate;
-    if (c->drive >= 0) { /* gear: 1 drive, 0 neutral (no drive torque), -1 reverse */
-        double T = r->sc.max_drive_torque * (double)h->gear;
-        d->input[c->drive] = T * h->throttle, d->input_rate[c->drive] = T * h->throttle_rate;
-    }
-    if (c->brake >= 0) d->input[c->brake] = h->brake, d->input_rate[c->brake] = h->brake_rate;
-    rb_integrator_inputs_changed(r->m, d);
+    /* gear: 1 drive, 0 neutral (no drive torque), -1 reverse */
+    double g = (double)h->gear;
+    const double v[4] = {h->steer, g * h->throttle, h->brake, 0.0};
+    const double rate[4] = {h->steer_rate, g * h->throttle_rate, h->brake_rate, 0.0};
+    rb_run_set_inputs(r, v, rate);
     int rc = rb_step(r->m, d, s->dt, s->substeps);
     if (rc) {
         snprintf(s->message, sizeof s->message,

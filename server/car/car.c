@@ -236,7 +236,7 @@ void rb_run_close(rb_run *r)
     memset(r, 0, sizeof *r);
 }
 
-static void set_inputs(rb_run *r, const double v[4], const double rate[4])
+void rb_run_set_inputs(rb_run *r, const double v[4], const double rate[4])
 {
     const rb_car *c = &r->car;
     rb_data *d = r->d;
@@ -258,7 +258,7 @@ void rb_run_apply_inputs(rb_run *r)
     r->d->t = dt * (double)llround(r->d->t / dt);
     double v[4], rate[4];
     rb_inputs_at(&r->in, r->d->t, v, rate);
-    set_inputs(r, v, rate);
+    rb_run_set_inputs(r, v, rate);
 }
 
 rb_run_opts rb_run_opts_default(void)
@@ -340,7 +340,7 @@ int rb_run_open(rb_run *r, const char *scenario_path, const rb_run_opts *opts, r
         double v[4] = {0, 0, 0, kp * e + ki * integ}, rate[4] = {0, 0, 0, 0};
         rb_data *keep = r->d;
         r->d = ds; /* set_inputs works on r->d */
-        set_inputs(r, v, rate);
+        rb_run_set_inputs(r, v, rate);
         r->d = keep;
         if (rb_step(ms, ds, dt, 0)) {
             rb_data_free(ds), rb_model_free(ms), rb_run_close(r);

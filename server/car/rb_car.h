@@ -75,6 +75,10 @@ rb_run_opts rb_run_opts_default(void);
 /* 0, or -1 with err filled. opts may be NULL (defaults). */
 int rb_run_open(rb_run *r, const char *scenario_path, const rb_run_opts *opts, rb_error *err);
 void rb_run_close(rb_run *r);
+/* Hold driver inputs over the tick starting at d->t: values v and rates of (steering-wheel
+ * angle, throttle, brake, drive torque); the car's drive torque is drive_torque + throttle
+ * times the scenario's max_drive_torque. Tells the integrator the inputs changed. */
+void rb_run_set_inputs(rb_run *r, const double v[4], const double rate[4]);
 /* Sample the inputs at the tick start d->t and hold them (linear) over the tick. */
 void rb_run_apply_inputs(rb_run *r);
 
