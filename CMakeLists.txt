@@ -15,6 +15,15 @@ if(RB_WERROR)
   add_compile_options(-Werror)
 endif()
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
+# AddressSanitizer + UndefinedBehaviorSanitizer for every target (engine, msgs, server, clients,
+# tests): make test-sanitize. Set before any target is defined so that all of them inherit it.
+option(RB_SANITIZE "Build with -fsanitize=address,undefined (make test-sanitize)" OFF)
+if(RB_SANITIZE)
+  set(RB_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+                        -fno-sanitize-recover=undefined)
+  add_compile_options(${RB_SANITIZE_FLAGS})
+  add_link_options(${RB_SANITIZE_FLAGS})
+endif()
 
 # ---- dependencies (Debian packages; see tools/deps.sh) ----------------------------------------
 find_package(PkgConfig REQUIRED)

@@ -490,6 +490,7 @@ static int rot_rhs(double t, const double *y, double *yd, void *user)
 
 static void test_no_allocation_after_first_step(void **state)
 {
+    RBT_COUNT_OR_SKIP();
     (void)state;
     const char *names[] = {"rk4", "zonneveld_5_3_4", "dormand_prince", "rkc2"};
     for (int k = 0; k < 4; k++) {
@@ -761,6 +762,7 @@ static rb_model *pendulum_model(const char *name)
 
 static void test_engine_no_allocation_over_100_ticks(void **state)
 {
+    RBT_COUNT_OR_SKIP();
     (void)state;
     rb_model *models[4] = {spring_model(2, 1.5e6, 0.01, "zonneveld_5_3_4", 0, 0, 1e-3),
                            spring_model(2, 3.09e6, 0.05, "rkc2", 0, 1, 1e-3),

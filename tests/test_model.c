@@ -584,6 +584,7 @@ static void expect_no_allocation(rb_model *m, const char *what)
 
 static void test_no_allocation_free_bodies(void **state)
 {
+    RBT_COUNT_OR_SKIP();
     (void)state;
     rb_spec *s = base_spec();
     s->njoint = 0; /* free bodies: the force elements only */
@@ -594,6 +595,7 @@ static void test_no_allocation_free_bodies(void **state)
 
 static void test_no_allocation_bushing(void **state)
 {
+    RBT_COUNT_OR_SKIP();
     (void)state;
     rb_spec *s = base_spec();
     rb_joint *j = joint_named(s, "pivot");
@@ -608,6 +610,7 @@ static void test_no_allocation_bushing(void **state)
 
 static void test_no_allocation_ideal_joints(void **state)
 {
+    RBT_COUNT_OR_SKIP();
     (void)state;
     rb_spec *s = base_spec(); /* an ideal revolute to the ground and a revolute bushing */
     rb_joint *j = rb_spec_add_joint(s, "link", RB_JOINT_DISTANCE, RB_IDEAL, RB_GROUND, 1);

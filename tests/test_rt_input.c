@@ -419,6 +419,7 @@ static void test_config_errors(void **state)
  * reset, allocate nothing. */
 static void test_no_allocation(void **state)
 {
+    RBT_COUNT_OR_SKIP();
     (void)state;
     rb_input_filter f = make_filter(NULL);
     rb_input_held h;

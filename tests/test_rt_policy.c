@@ -605,6 +605,7 @@ static void test_sleep_interrupted_resumes(void **state)
  * (large bucket), windows closing, decisions and publication checks: no allocation. */
 static void test_no_allocation(void **state)
 {
+    RBT_COUNT_OR_SKIP();
     (void)state;
     harness *h = calloc(1, sizeof *h);
     rb_policy_config c = policy(RB_LATE_CATCHUP, 2);

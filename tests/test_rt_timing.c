@@ -392,6 +392,7 @@ static void test_config_errors(void **state)
 /* Recording 5000 ticks (5 windows closing), skips and queries allocate nothing. */
 static void test_no_allocation(void **state)
 {
+    RBT_COUNT_OR_SKIP();
     (void)state;
     rb_timing t = make_timing(1000000, 1000);
     rb_timing_stats s;

@@ -15,6 +15,7 @@
 
 static void test_tick_allocates_nothing(void **st)
 {
+    RBT_COUNT_OR_SKIP();
     lcm_t *lcm = lcm_create("memq://");
     assert_non_null(lcm);
     rb_server_config c;

@@ -757,13 +757,17 @@ int main(int argc, char **argv)
     static view_t view;
     char ch[256];
     snprintf(ch, sizeof ch, "%sVEHICLE_STATE", prefix);
-    rtbush_vehicle_state_t_subscribe(sub, ch, on_vs, &view);
+    /* Kept to unsubscribe at exit: each subscription is a malloc'd wrapper lcm_destroy does not
+     * free. */
+    rtbush_vehicle_state_t_subscription_t *s_vs =
+        rtbush_vehicle_state_t_subscribe(sub, ch, on_vs, &view);
     snprintf(ch, sizeof ch, "%sBUSHING_LOADS", prefix);
-    rtbush_bushing_loads_t_subscribe(sub, ch, on_bl, &view);
+    rtbush_bushing_loads_t_subscription_t *s_bl =
+        rtbush_bushing_loads_t_subscribe(sub, ch, on_bl, &view);
     snprintf(ch, sizeof ch, "%sTIMING", prefix);
-    rtbush_timing_t_subscribe(sub, ch, on_tm, &view);
+    rtbush_timing_t_subscription_t *s_tm = rtbush_timing_t_subscribe(sub, ch, on_tm, &view);
     snprintf(ch, sizeof ch, "%sSIM_STATUS", prefix);
-    rtbush_sim_status_t_subscribe(sub, ch, on_st, &view);
+    rtbush_sim_status_t_subscription_t *s_st = rtbush_sim_status_t_subscribe(sub, ch, on_st, &view);
     snprintf(pub.channel, sizeof pub.channel, "%sDRIVER_INPUT", prefix);
     pub.rate = rate;
     pthread_mutex_init(&pub.mu, NULL);
@@ -862,6 +866,10 @@ int main(int argc, char **argv)
     pub.stop = 1;
     pthread_join(th, NULL);
     fprintf(stderr, "rtbush-drive: %lld DRIVER_INPUT sent\n", pub.sent);
+    if (s_vs) rtbush_vehicle_state_t_unsubscribe(sub, s_vs);
+    if (s_bl) rtbush_bushing_loads_t_unsubscribe(sub, s_bl);
+    if (s_tm) rtbush_timing_t_unsubscribe(sub, s_tm);
+    if (s_st) rtbush_sim_status_t_unsubscribe(sub, s_st);
     lcm_destroy(sub);
     lcm_destroy(pub.lcm);
     if (ren) SDL_DestroyRenderer(ren);
