@@ -43,23 +43,8 @@ static void pump(void *user)
 /* The state fields of VEHICLE_STATE as the server fills them, from a run's data. */
 static void fill(const rb_run *r, double steer_applied, rtbush_vehicle_state_t *v)
 {
-    rb_car_out o;
-    rb_car_outputs(r->m, &r->car, r->d, &o);
-    const double *y = r->d->y + 7 * r->car.chassis;
     memset(v, 0, sizeof *v);
-    memcpy(v->position, o.pos, sizeof v->position);
-    memcpy(v->orientation, y + 3, sizeof v->orientation);
-    memcpy(v->rpy, o.rpy, sizeof v->rpy);
-    memcpy(v->velocity, o.vel_b, sizeof v->velocity);
-    memcpy(v->acceleration, o.acc_b, sizeof v->acceleration);
-    memcpy(v->angular_velocity, o.omega_b, sizeof v->angular_velocity);
-    v->speed = o.speed;
-    v->steering_wheel_angle = steer_applied;
-    memcpy(v->road_wheel_angle, o.road_wheel_angle, sizeof v->road_wheel_angle);
-    memcpy(v->wheel_spin, o.wheel_spin, sizeof v->wheel_spin);
-    memcpy(v->wheel_load, o.wheel_load, sizeof v->wheel_load);
-    memcpy(v->tire_force, o.tire_force, sizeof v->tire_force);
-    memcpy(v->aligning_moment, o.aligning_moment, sizeof v->aligning_moment);
+    rb_server_fill_vehicle_state(r, steer_applied, v);
 }
 
 /* The doubles compared (every state-derived field): pointers into v, count. */

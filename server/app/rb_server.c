@@ -128,15 +128,12 @@ static double norm3(const double *v)
     return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
 }
 
-/* VEHICLE_STATE from the engine's state (outputs of the last rhs at that state). */
-static void fill_state(rb_server *s, double steer_applied)
+/* The state-derived fields of VEHICLE_STATE (outputs of the last rhs at that state). */
+void rb_server_fill_vehicle_state(const rb_run *r, double steer_applied, rtbush_vehicle_state_t *v)
 {
-    rtbush_vehicle_state_t *v = &s->vs;
     rb_car_out o;
-    rb_car_outputs(s->run.m, &s->run.car, s->run.d, &o);
-    const double *y = s->run.d->y + 7 * s->run.car.chassis;
-    v->utime = (int64_t)llround((double)s->tick * s->dt * 1e6);
-    v->tick = s->tick;
+    rb_car_outputs(r->m, &r->car, r->d, &o);
+    const double *y = r->d->y + 7 * r->car.chassis;
     memcpy(v->position, o.pos, sizeof v->position);
     memcpy(v->orientation, y + 3, sizeof v->orientation);
     memcpy(v->rpy, o.rpy, sizeof v->rpy);
@@ -150,6 +147,14 @@ static void fill_state(rb_server *s, double steer_applied)
     memcpy(v->wheel_load, o.wheel_load, sizeof v->wheel_load);
     memcpy(v->tire_force, o.tire_force, sizeof v->tire_force);
     memcpy(v->aligning_moment, o.aligning_moment, sizeof v->aligning_moment);
+}
+
+static void fill_state(rb_server *s, double steer_applied)
+{
+    rtbush_vehicle_state_t *v = &s->vs;
+    rb_server_fill_vehicle_state(&s->run, steer_applied, v);
+    v->utime = (int64_t)llround((double)s->tick * s->dt * 1e6);
+    v->tick = s->tick;
     v->input_seq = s->held.seq;
 }
 

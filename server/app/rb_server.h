@@ -25,6 +25,8 @@
 #include <lcm/lcm.h>
 
 #include "rb.h"
+#include "rb_car.h"
+#include "rtbush_vehicle_state_t.h"
 #include "rb_input.h"
 #include "rb_policy.h"
 #include "rb_rtpriv.h"
@@ -93,6 +95,9 @@ typedef struct rb_server rb_server;
 /* Open the scenario, settle, size every buffer, subscribe on lcm (not owned; its lifetime
  * covers the server's). NULL with err. Publishes the first SIM_STATUS. */
 rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err);
+/* The state-derived fields of a VEHICLE_STATE from a run (all but utime, tick, input_seq), as
+ * the server publishes them; tests compare runs through it. */
+void rb_server_fill_vehicle_state(const rb_run *r, double steer_applied, rtbush_vehicle_state_t *v);
 /* Publish the final SIM_STATUS (state STOPPED) if not done, write the timing report if one is
  * configured, free everything. */
 /* Final SIM_STATUS, timing report, release. Returns 1 when the run entered FAULT or the
