@@ -27,19 +27,7 @@ URL1='udpm://239.255.76.67:7667?ttl=0'
 URL2='udpm://239.255.76.67:7668?ttl=0'
 P=LG.
 SCEN=config/scenarios/lane_change_90.yaml
-TMP=$(mktemp -d /tmp/rtbush_logger_test.XXXXXX)
-pids=()
-cleanup() {
-    local p
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-    rm -rf "$TMP"
-}
-trap cleanup EXIT
-fail() {
-    echo "test_logger_netns.sh: FAIL: $*" >&2
-    for f in "$TMP"/*.err; do [ -s "$f" ] && { echo "--- $f" >&2; tail -20 "$f" >&2; }; done
-    exit 1
-}
+rb_scratch rtbush_logger_test
 server_up() { # wait for the server's start-up line (printed once it is open)
     local i
     for i in $(seq 200); do

@@ -20,19 +20,7 @@ SERVER=$(bin rtbush-server) CSVPUB=$(bin rtbush-csvpub) LOGSUM=$(bin rtbush-logs
 command -v lcm-logger >/dev/null || { echo "test_server_rt10.sh: lcm-logger not found (Debian: liblcm-bin)" >&2; exit 77; }
 URL='udpm://239.255.76.67:7667?ttl=0'
 P=RT10.
-TMP=$(mktemp -d /tmp/rtbush_rt10.XXXXXX)
-pids=()
-cleanup() {
-    local p
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-    rm -rf "$TMP"
-}
-trap cleanup EXIT
-fail() {
-    echo "test_server_rt10.sh: FAIL: $*" >&2
-    for f in "$TMP"/*.err; do [ -s "$f" ] && { echo "--- $f" >&2; tail -25 "$f" >&2; }; done
-    exit 1
-}
+rb_scratch rtbush_rt10
 awk 'BEGIN { print "time,steering_wheel_angle,throttle,brake";
              for (i = 0; i <= 1050; i++) { t = i / 100;
                  printf "%.2f,%.6f,0.05,0\n", t, 0.05 * sin(2 * 3.14159265358979 * 0.5 * t) } }' \

@@ -19,3 +19,24 @@ rb_bin() {
     echo "$(basename "$0"): $2 not found under $1 (build it first)" >&2
     return 1
 }
+
+# rb_scratch NAME: a temporary folder TMP and an array pids of background processes, both cleaned
+# up at exit (the processes killed, the folder removed); fail MESSAGE prints the tails of the
+# TMP/*.err logs and exits 1.
+rb_scratch() {
+    TMP=$(mktemp -d "/tmp/$1.XXXXXX")
+    pids=()
+    trap rb_scratch_cleanup EXIT
+}
+
+rb_scratch_cleanup() {
+    local p
+    for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+    rm -rf "$TMP"
+}
+
+fail() {
+    echo "$(basename "$0"): FAIL: $*" >&2
+    for f in "$TMP"/*.err; do [ -s "$f" ] && { echo "--- $f" >&2; tail -25 "$f" >&2; }; done
+    exit 1
+}

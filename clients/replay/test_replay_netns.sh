@@ -22,19 +22,7 @@ URL='udpm://239.255.76.67:7667?ttl=0'
 URL2='udpm://239.255.76.67:7668?ttl=0'
 SCEN=config/scenarios/lane_change_90.yaml
 CSV=config/inputs/lane_change_90.csv
-TMP=$(mktemp -d /tmp/rtbush_replay_netns.XXXXXX)
-pids=()
-cleanup() {
-    local p
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-    rm -rf "$TMP"
-}
-trap cleanup EXIT
-fail() {
-    echo "test_replay_netns.sh: FAIL: $*" >&2
-    for f in "$TMP"/*.err; do [ -s "$f" ] && { echo "--- $f" >&2; tail -20 "$f" >&2; }; done
-    exit 1
-}
+rb_scratch rtbush_replay_netns
 server_up() {
     local i
     for i in $(seq 200); do
