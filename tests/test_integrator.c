@@ -397,6 +397,85 @@ static void test_rkc_stages_on_stiff_decay(void **state)
     assert_true(y2m > 1e100 && y1m > 1e100);
 }
 
+/* ---- the stage sums ---------------------------------------------------------------------------- */
+/* y' = A y, n = 37 (not a multiple of the fused operation's block of 8), A fixed and dense. */
+enum { LC_N = 37 };
+static int lin_rhs(double t, const double *y, double *yd, void *user)
+{
+    (void)t;
+    const double *A = user;
+    for (int i = 0; i < LC_N; i++) {
+        double a = 0;
+        for (int j = 0; j < LC_N; j++)
+            a += A[LC_N * i + j] * y[j];
+        yd[i] = a;
+    }
+    return 0;
+}
+
+/* ERKStep forms its stages with the project's fused linear combination (integrator.c). The same
+ * table stepped by a plain loop, summing in ARKODE's order (h a_ij F_j over j, then + y_n), must
+ * give the same numbers to the last bit: 20 steps of rkc2 with 15 stages (O(s^2) sums of up to
+ * 16 vectors) and of rk4. Any slip in the blocking, the remainder loop or the order of the sums
+ * shows as a difference. */
+static void test_fused_stage_sums_bitwise(void **state)
+{
+    (void)state;
+    static double A[LC_N * LC_N];
+    uint64_t seed = 12345;
+    for (int i = 0; i < LC_N * LC_N; i++) {
+        seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+        A[i] = ((double)(seed >> 11) / 9007199254740992.0 - 0.5) * 40.0;
+    }
+    for (int i = 0; i < LC_N; i++)
+        A[LC_N * i + i] -= 400.0; /* decaying: rho ~ 500, h rho ~ 0.5 */
+    const char *tables[2] = {"rkc2", "rk4"};
+    const int stages[2] = {15, 0};
+    for (int tb = 0; tb < 2; tb++) {
+        const double h = 1e-3;
+        double y[LC_N], yr[LC_N], t;
+        for (int i = 0; i < LC_N; i++)
+            y[i] = yr[i] = cos(0.7 * i);
+        rb_error err;
+        ARKodeButcherTable B;
+        assert_int_equal(rb_table_create(tables[tb], stages[tb], &B, &err), 0);
+        rb_erk *e = rb_erk_create(LC_N, y, 0, tables[tb], stages[tb], h, lin_rhs, NULL, A, &err);
+        assert_non_null(e);
+        const int S = B->stages;
+        double(*F)[LC_N] = malloc(sizeof(double) * LC_N * (size_t)S);
+        double z[LC_N];
+        assert_non_null(F);
+        for (int step = 0; step < 20; step++) {
+            assert_int_equal(rb_erk_step(e, h, &t), 0);
+            lin_rhs(0, yr, F[0], A);
+            for (int is = 1; is < S; is++) {
+                for (int i = 0; i < LC_N; i++) {
+                    double a = (h * B->A[is][0]) * F[0][i];
+                    for (int js = 1; js < is; js++)
+                        a = a + (h * B->A[is][js]) * F[js][i];
+                    z[i] = a + 1.0 * yr[i];
+                }
+                lin_rhs(0, z, F[is], A);
+            }
+            for (int i = 0; i < LC_N; i++) {
+                double a = (h * B->b[0]) * F[0][i];
+                for (int js = 1; js < S; js++)
+                    a = a + (h * B->b[js]) * F[js][i];
+                yr[i] = a + 1.0 * yr[i];
+            }
+        }
+        int same = 0;
+        for (int i = 0; i < LC_N; i++)
+            same += memcmp(&y[i], &yr[i], sizeof(double)) == 0;
+        print_message("  %s (%d stages): %d of %d entries bitwise equal to the plain loop, |y| %.3g\n",
+                      tables[tb], S, same, LC_N, fabs(y[0]) + fabs(y[LC_N - 1]));
+        assert_int_equal(same, LC_N);
+        free(F);
+        rb_erk_free(e);
+        ARKodeButcherTable_Free(B);
+    }
+}
+
 /* ---- restarts, failures, allocation ---------------------------------------------------------- */
 typedef struct held {
     double a, u; /* y' = -a y + u, u held between steps */
@@ -835,6 +914,7 @@ int main(void)
         cmocka_unit_test(test_postprocess_disables_reuse),
         cmocka_unit_test(test_real_stability_intervals),
         cmocka_unit_test(test_rkc_stages_on_stiff_decay),
+        cmocka_unit_test(test_fused_stage_sums_bitwise),
         cmocka_unit_test(test_reset_recomputes_first_stage),
         cmocka_unit_test(test_failure_leaves_state),
         cmocka_unit_test(test_no_allocation_after_first_step),

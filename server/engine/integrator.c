@@ -330,6 +330,51 @@ int rb_table_min_stages(const char *name, double h_rho, double safety)
 
 /* ---- the generic fixed-step ERKStep wrapper -------------------------------------------------- */
 
+/* ERKStep forms every stage as one linear combination z = sum_j c_j X_j of the previous stages'
+ * derivatives (tech-reference f: an s-stage RKC table costs O(s^2) vector passes). The serial
+ * N_Vector's own fused version streams z once per vector; for our state (a few hundred doubles)
+ * that is load/store bound. This one keeps a block of z in registers and runs the vectors inside
+ * it, so z is written once. The sum runs over j in the same order as the serial version
+ * (c_0 X_0, then + c_j X_j), in separate multiplies and adds (no contraction into FMA: the
+ * result does not depend on the machine's instruction set), so it is bitwise equal to it. */
+#define RB_LC_BLOCK 8
+static int rb_nv_linear_combination(int nvec, realtype *c, N_Vector *X, N_Vector z)
+{
+    const sunindextype n = NV_LENGTH_S(z);
+    realtype *zd = NV_DATA_S(z);
+    enum { NMAX = 64 };
+    const realtype *xd[NMAX];
+    if (nvec < 1 || nvec > NMAX) return -1;
+    for (int j = 0; j < nvec; j++)
+        xd[j] = NV_DATA_S(X[j]);
+    sunindextype i = 0;
+    for (; i + RB_LC_BLOCK <= n; i += RB_LC_BLOCK) {
+        realtype acc[RB_LC_BLOCK];
+#pragma GCC ivdep
+        for (int k = 0; k < RB_LC_BLOCK; k++)
+            acc[k] = c[0] * xd[0][i + k];
+        for (int j = 1; j < nvec; j++) {
+            const realtype cj = c[j], *x = xd[j] + i;
+#pragma GCC ivdep
+            for (int k = 0; k < RB_LC_BLOCK; k++) {
+                realtype p = cj * x[k];
+                acc[k] = acc[k] + p;
+            }
+        }
+        for (int k = 0; k < RB_LC_BLOCK; k++)
+            zd[i + k] = acc[k];
+    }
+    for (; i < n; i++) {
+        realtype a = c[0] * xd[0][i];
+        for (int j = 1; j < nvec; j++) {
+            realtype p = c[j] * xd[j][i];
+            a = a + p;
+        }
+        zd[i] = a;
+    }
+    return 0;
+}
+
 struct rb_erk {
     SUNContext ctx;
     N_Vector y; /* wraps the caller's array */
@@ -381,8 +426,9 @@ rb_erk *rb_erk_create_table(int n, double *y, double t0, ARKodeButcherTable B, d
         return NULL;
     }
     rb_erk *e = calloc(1, sizeof *e);
-    if (!e || SUNContext_Create(NULL, &e->ctx) || !(e->y = N_VMake_Serial(n, y, e->ctx)) ||
-        !(e->B = ARKodeButcherTable_Copy(B)) ||
+    if (e && !SUNContext_Create(NULL, &e->ctx) && (e->y = N_VMake_Serial(n, y, e->ctx)))
+        e->y->ops->nvlinearcombination = rb_nv_linear_combination; /* ERKStep's clones copy it */
+    if (!e || !e->y || !(e->B = ARKodeButcherTable_Copy(B)) ||
         !(e->mem = ERKStepCreate(erk_rhs, t0, e->y, e->ctx))) {
         rb_error_set(err, NULL, 0, 0, "rb_erk: cannot create the ERKStep integrator");
         rb_erk_free(e);
