@@ -35,6 +35,6 @@ set_tests_properties(test_replay_cli PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE
 add_test(NAME test_replay_netns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_replay_netns.sh $<TARGET_FILE:rtbush-replay>
                  $<TARGET_FILE:rtbush-log2csv> $<TARGET_FILE:rtbush-server>
-                 $<TARGET_FILE:test_replay_lockstep>)
+                 $<TARGET_FILE:test_replay_lockstep> $<TARGET_FILE:rtbush-batch>)
 set_tests_properties(test_replay_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      SKIP_RETURN_CODE 77 TIMEOUT 180)

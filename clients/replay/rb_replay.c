@@ -162,14 +162,13 @@ void rb_replay_lockstep_sample(const rb_replay_source *src, const rb_replay_opts
                                rb_replay_sample *out)
 {
     double dt = rb_replay_tick_dt(o->rate_hz);
-    double v[4], rate[4];
-    /* the same expression as the server's tick start time, tick * dt */
+    double v[3];
+    /* the same expression as the server's tick start time, tick * dt (and rb_run_apply_inputs) */
     double t = o->start_at + (double)(k + 1) * dt;
-    rb_inputs_at(&src->ser, t, v, rate);
-    double T = src->max_drive_torque;
+    rb_inputs_driver_at(&src->ser, src->max_drive_torque, t, v);
     out->t = t;
     out->steer = v[0];
-    out->throttle = v[1] + (v[3] != 0 ? v[3] / T : 0);
+    out->throttle = v[1];
     out->brake = v[2];
     out->gear = RTBUSH_DRIVER_INPUT_T_GEAR_DRIVE;
 }

@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# test_replay_netns.sh REPLAY LOG2CSV SERVER [TEST_REPLAY_LOCKSTEP]: the programs over udpm
+# test_replay_netns.sh REPLAY LOG2CSV SERVER [TEST_REPLAY_LOCKSTEP [BATCH]]: the programs over udpm
 # (ttl=0) inside a private network namespace (tools/netns.sh; exit 77 = skipped when none can be
 # made). Run from the source tree's top.
-#   1. rtbush-server in lockstep (bushing, 90 km/h lane change, steering rate limit off, prefix
-#      RP.) and rtbush-replay --lockstep --duration 0.5 --record: every input answered, the
-#      recorded log has 500 VEHICLE_STATE events (rtbush-log2csv), and, when
+#   1. rtbush-server in lockstep (bushing, 90 km/h lane change, config/server.yaml's input
+#      filter, prefix RP.) and rtbush-replay --lockstep --duration 0.5 --record: every input
+#      answered, the recorded log has 500 VEHICLE_STATE events (rtbush-log2csv), and, when
 #      TEST_REPLAY_LOCKSTEP is given, its trajectory is the in-process memq:// one to the last
-#      digit of %.17g (every column but the log's own receive time).
+#      digit of %.17g (every column but the log's own receive time); when BATCH is given,
+#      rtbush-batch --exact of the same scenario has the same trajectory columns, every digit
+#      (check_batch_csv.py).
 #   2. A malformed CSV while lcm-logger listens: exit 2, file:line, and the logger saw nothing.
 #   3. rtbush-replay plays the recorded log's DRIVER_INPUT (timed, --speed 4) into a second
 #      lockstep server: all 500 answered.
@@ -14,9 +16,10 @@ set -euo pipefail
 DIR=$(cd "$(dirname "$0")/../.." && pwd)
 abs() { case $1 in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac; }
 REPLAY=$(abs "$1") LOG2CSV=$(abs "$2") SERVER=$(abs "$3") LOCKSTEP=${4:+$(abs "$4")}
+BATCH=${5:+$(abs "$5")}
 RB_DIR=$DIR
 . "$DIR/tools/rb_netns_lib.sh"
-rb_in_netns "$0" "$REPLAY" "$LOG2CSV" "$SERVER" ${LOCKSTEP:+"$LOCKSTEP"}
+rb_in_netns "$0" "$REPLAY" "$LOG2CSV" "$SERVER" ${LOCKSTEP:+"$LOCKSTEP"} ${BATCH:+"$BATCH"}
 cd "$DIR"
 URL='udpm://239.255.76.67:7667?ttl=0'
 URL2='udpm://239.255.76.67:7668?ttl=0'
@@ -33,7 +36,7 @@ server_up() {
     return 1
 }
 COMMON=(--config config/server.yaml --scenario "$SCEN" --variant bushing --rate 1000 --prefix RP.
-        --mode lockstep --set input.steer_rate_limit_rad_s=0 --set realtime.cpu=-1
+        --mode lockstep --set realtime.cpu=-1
         --set realtime.fifo_priority=0 --no-rt)
 
 echo "-- 1. lockstep replay against rtbush-server over udpm"
@@ -57,6 +60,12 @@ if [ -n "$LOCKSTEP" ]; then
     cut -d, -f2- "$TMP/csvm/RP.VEHICLE_STATE.csv" >"$TMP/b"
     cmp -s "$TMP/a" "$TMP/b" || { diff "$TMP/a" "$TMP/b" | head -5; fail "udpm and memq trajectories differ"; }
     echo "udpm trajectory = in-process memq trajectory (500 ticks, every field, %.17g)"
+fi
+if [ -n "$BATCH" ]; then
+    "$BATCH" "$SCEN" --variant bushing --exact --csv "$TMP/batch.csv" >"$TMP/batch.out" ||
+        fail "rtbush-batch"
+    python3 "$DIR/clients/replay/check_batch_csv.py" "$TMP/batch.csv" \
+        "$TMP/csv/RP.VEHICLE_STATE.csv" || fail "rtbush-batch and the udpm replay differ"
 fi
 
 echo "-- 2. a malformed CSV publishes nothing"

@@ -250,14 +250,36 @@ void rb_run_set_inputs(rb_run *r, const double v[4], const double rate[4])
     rb_integrator_inputs_changed(r->m, d);
 }
 
+static double clamp_pedal(double v)
+{
+    return v < 0 ? 0 : (v > 1 ? 1 : v);
+}
+
+void rb_inputs_driver_at(const rb_input_series *s, double max_drive_torque, double t, double out[3])
+{
+    double v[4], rate[4];
+    rb_inputs_at(s, t, v, rate);
+    out[0] = v[0];
+    out[1] = clamp_pedal(v[1] + (v[3] != 0 && max_drive_torque > 0 ? v[3] / max_drive_torque : 0));
+    out[2] = clamp_pedal(v[2]);
+}
+
 void rb_run_apply_inputs(rb_run *r)
 {
     /* the tick's time is exact, k dt, as in the server: ARKODE's running sum of steps drifts by
      * roundoff, which near a CSV node would pick the neighbouring segment's slope */
     double dt = r->m->integ.dt;
-    r->d->t = dt * (double)llround(r->d->t / dt);
-    double v[4], rate[4];
-    rb_inputs_at(&r->in, r->d->t, v, rate);
+    int64_t k = llround(r->d->t / dt);
+    r->d->t = (double)k * dt;
+    /* what rtbush-server applies over tick k when rtbush-replay --lockstep plays the history:
+     * from the input of tick k - 1 (the sample at k dt; rest, 0, before the first) to the input
+     * of tick k (the sample at (k + 1) dt), linear, in the same arithmetic as the server's input
+     * filter (server/rt/input.c) and rb_server's phase_step */
+    double a[3] = {0, 0, 0}, b[3];
+    if (k > 0) rb_inputs_driver_at(&r->in, r->sc.max_drive_torque, (double)k * dt, a);
+    rb_inputs_driver_at(&r->in, r->sc.max_drive_torque, (double)(k + 1) * dt, b);
+    const double v[4] = {a[0], a[1], a[2], 0.0};
+    const double rate[4] = {(b[0] - a[0]) / dt, (b[1] - a[1]) / dt, (b[2] - a[2]) / dt, 0.0};
     rb_run_set_inputs(r, v, rate);
 }
 

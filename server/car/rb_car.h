@@ -79,7 +79,16 @@ void rb_run_close(rb_run *r);
  * angle, throttle, brake, drive torque); the car's drive torque is drive_torque + throttle
  * times the scenario's max_drive_torque. Tells the integrator the inputs changed. */
 void rb_run_set_inputs(rb_run *r, const double v[4], const double rate[4]);
-/* Sample the inputs at the tick start d->t and hold them (linear) over the tick. */
+/* The history at time t as a driver_input_t carries it to the server: steering-wheel angle,
+ * throttle (the drive torque added as drive_torque / max_drive_torque), brake; the pedals
+ * clamped to 0..1 as the server clamps them. rtbush-replay sends these, batch runs use them. */
+void rb_inputs_driver_at(const rb_input_series *s, double max_drive_torque, double t,
+                         double out[3]);
+/* Hold the inputs over the tick k starting at d->t (snapped to k dt) as rtbush-server does when
+ * the history is replayed in lockstep (input k = rb_inputs_driver_at((k + 1) dt)): linear from
+ * input k - 1 to input k, starting from rest (all 0) before input 0, the car's drive torque
+ * max_drive_torque x throttle. Bitwise what the server applies while its steering-rate limit
+ * (15 rad/s by default) and steering lock are not reached (clients/replay/README.md). */
 void rb_run_apply_inputs(rb_run *r);
 
 /* Outputs of the paper's figures at the current state (call after an rhs at that state). */

@@ -20,10 +20,11 @@ static void usage(FILE *f)
             "usage: rtbush-batch SCENARIO.yaml [--variant ideal|bushing|compliant] [--reference]\n"
             "                    [--csv OUT.csv] [--summary-json OUT.json] [--table NAME]\n"
             "                    [--substeps N|auto] [--stages S|auto] [--every N]\n"
-            "                    [--stiff-scale F]\n"
+            "                    [--stiff-scale F] [--exact]\n"
             "  --reference   integrate each tick with the variable-step reference (adaptive\n"
             "                Dormand-Prince at the model's rtol/atol); --reference-bdf: CVODE BDF\n"
             "  --every N     write every N-th tick to the CSV (default 1)\n"
+            "  --exact       CSV values as %%.17g (read back to the same double)\n"
             "  --stiff-scale F  scale the stiff laws (stiff_*) of the compliant variant\n");
 }
 
@@ -42,20 +43,51 @@ static void csv_header(FILE *f)
     fprintf(f, "\n");
 }
 
+/* exact (--exact): every value as %.17g, which reads back to the same double (tests compare
+ * the columns bitwise with rtbush-log2csv's output) */
+static int csv_exact;
+static void csv_put(FILE *f, const char *fmt, double v, int first)
+{
+    if (!first) fputc(',', f);
+    fprintf(f, csv_exact ? "%.17g" : fmt, v);
+}
+
 static void csv_row(FILE *f, const rb_car_out *o, double z0)
 {
-    fprintf(f,
-            "%.4f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6e,"
-            "%.6e,%.6e,%.6e,%.6e",
-            o->t, o->pos[0], o->pos[1], o->pos[2], o->pos[2] - z0, o->rpy[0], o->rpy[1], o->rpy[2],
-            o->speed, o->vel_b[0], o->vel_b[1], o->acc[0], o->acc[1], o->acc[2], o->acc_b[1],
-            o->omega_b[0], o->omega_b[2], o->alpha_b[0], o->road_wheel_angle[0],
-            o->road_wheel_angle[1]);
+    const double a[20] = {o->t,
+                          o->pos[0],
+                          o->pos[1],
+                          o->pos[2],
+                          o->pos[2] - z0,
+                          o->rpy[0],
+                          o->rpy[1],
+                          o->rpy[2],
+                          o->speed,
+                          o->vel_b[0],
+                          o->vel_b[1],
+                          o->acc[0],
+                          o->acc[1],
+                          o->acc[2],
+                          o->acc_b[1],
+                          o->omega_b[0],
+                          o->omega_b[2],
+                          o->alpha_b[0],
+                          o->road_wheel_angle[0],
+                          o->road_wheel_angle[1]};
+    static const char *fmt[20] = {"%.4f", "%.6f", "%.6f", "%.6f", "%.6e", "%.6e", "%.6e",
+                                  "%.6e", "%.6f", "%.6f", "%.6f", "%.6e", "%.6e", "%.6e",
+                                  "%.6e", "%.6e", "%.6e", "%.6e", "%.6e", "%.6e"};
+    for (int k = 0; k < 20; k++)
+        csv_put(f, fmt[k], a[k], k == 0);
     for (int k = 0; k < RB_CAR_NRB; k++)
-        fprintf(f, ",%.6e,%.6e,%.6e", o->rb[k][0], o->rb[k][1], o->rb[k][2]);
-    for (int k = 0; k < 4; k++)
-        fprintf(f, ",%.3f,%.3f,%.3f,%.4f", o->wheel_load[k], o->tire_force[k][0],
-                o->tire_force[k][1], o->wheel_spin[k]);
+        for (int q = 0; q < 3; q++)
+            csv_put(f, "%.6e", o->rb[k][q], 0);
+    for (int k = 0; k < 4; k++) {
+        csv_put(f, "%.3f", o->wheel_load[k], 0);
+        csv_put(f, "%.3f", o->tire_force[k][0], 0);
+        csv_put(f, "%.3f", o->tire_force[k][1], 0);
+        csv_put(f, "%.4f", o->wheel_spin[k], 0);
+    }
     fprintf(f, "\n");
 }
 
@@ -87,6 +119,8 @@ int main(int argc, char **argv)
             reference = 1;
         } else if (!strcmp(a, "--reference-bdf")) {
             reference = 2;
+        } else if (!strcmp(a, "--exact")) {
+            csv_exact = 1;
         } else if (a[0] == '-' && a[1] == '-' && !more) {
             fprintf(stderr, "rtbush-batch: option %s needs a value\n", a);
             return 1;
