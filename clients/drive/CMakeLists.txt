@@ -5,7 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2>=2.0.18)
 find_package(Threads REQUIRED)
 
-add_executable(rtbush-drive rtbush_drive.c controls.c ffb.c)
+add_executable(rtbush-drive rtbush_drive.c controls.c ffb.c keyboard.c)
 target_link_libraries(rtbush-drive PRIVATE rtbush_msgs PkgConfig::SDL2 PkgConfig::YAML
                       Threads::Threads m)
 
@@ -14,6 +14,12 @@ target_link_libraries(rtbush-drive PRIVATE rtbush_msgs PkgConfig::SDL2 PkgConfig
 add_executable(test_ffb test_ffb.c ffb.c)
 target_link_libraries(test_ffb PRIVATE m)
 add_test(NAME test_ffb COMMAND test_ffb)
+
+# the keyboard driver (keyboard.h): left steers left at the rate, the limit, the exponential
+# return to centre (1/e after one time constant, monotone, small steps), the pedals.
+add_executable(test_keyboard test_keyboard.c keyboard.c controls.c)
+target_link_libraries(test_keyboard PRIVATE PkgConfig::YAML m)
+add_test(NAME test_keyboard COMMAND test_keyboard)
 
 # Options, --help, controls.yaml errors with file:line:col, --calibrate on the virtual joystick
 # and a headless screenshot with no server (SDL_VIDEODRIVER=dummy, memq://).
@@ -24,9 +30,11 @@ set_tests_properties(test_drive_cli PROPERTIES TIMEOUT 60)
 
 # A 1 kHz realtime server (flat road, 90 km/h) in the private namespace; the virtual joystick
 # steers left (then right): the car turns left (right), the server applied our seq, and the
-# headless screenshot is not blank and shows the car.
+# headless screenshot is not blank and shows the car; then the keyboard (--keys: pushed arrow
+# events) steers left at its rate and returns to centre smoothly (check_keys.py, lcm-logger).
 add_test(NAME test_drive_netns
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_drive_netns.sh $<TARGET_FILE:rtbush-server>
-                 $<TARGET_FILE:rtbush-drive> $<TARGET_FILE:rtbush-monitor>)
+                 $<TARGET_FILE:rtbush-drive> $<TARGET_FILE:rtbush-monitor>
+                 $<TARGET_FILE:rtbush-log2csv>)
 set_tests_properties(test_drive_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      SKIP_RETURN_CODE 77 TIMEOUT 120)

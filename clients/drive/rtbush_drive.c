@@ -18,6 +18,7 @@
 
 #include "controls.h"
 #include "ffb.h"
+#include "keyboard.h"
 #include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_status_t.h"
@@ -65,6 +66,10 @@ static void usage(FILE *f)
           "  --virtual-steer V  test only: attach SDL's virtual joystick and hold its steering\n"
           "                     axis at raw V (-1..1, SDL sign: negative = left with the default\n"
           "                     invert: true); its pedal axes rest released\n"
+          "  --keys SCRIPT      test only: press arrow keys on a schedule, KEY@T0-T1[,...] (KEY\n"
+          "                     left|right|up|down, pressed T0 and released T1 wall seconds\n"
+          "                     after the start; at most 16), as SDL key events pushed into\n"
+          "                     the event queue (SDL_PushEvent); needs the window\n"
           "  --help             this text\n"
           "Exit status: 0 done, 1 runtime error (SDL, LCM, screenshot), 2 bad options or\n"
           "controls file.\n",
@@ -561,12 +566,87 @@ static void ffb_report(int ok, const char *why, double gain, double max_nm)
         fprintf(stderr, "rtbush-drive: force feedback: off (%s)\n", why);
 }
 
+/* --keys: one scheduled press of an arrow key */
+typedef struct {
+    int key;
+    double t0, t1; /* press and release, wall seconds after the loop starts */
+    int down_sent, up_sent;
+} key_press_t;
+
+/* "left@0.5-1.0,up@0-0.2" -> presses; 0, or -1 when malformed. */
+static int parse_keys(const char *s, key_press_t *k, int *n)
+{
+    *n = 0;
+    while (*s) {
+        char name[16];
+        int len = 0;
+        while (s[len] && s[len] != '@' && len < 15)
+            name[len] = s[len], len++;
+        name[len] = 0;
+        if (s[len] != '@' || *n >= 16) return -1;
+        int key = kb_key_by_name(name);
+        char *end;
+        double a = strtod(s + len + 1, &end);
+        if (key < 0 || end == s + len + 1 || *end != '-') return -1;
+        const char *b0 = end + 1;
+        double b = strtod(b0, &end);
+        if (end == b0 || (*end && *end != ',') || !(a >= 0 && b > a && b < 1e6)) return -1;
+        k[*n] = (key_press_t){key, a, b, 0, 0};
+        (*n)++;
+        s = *end ? end + 1 : end;
+    }
+    return *n ? 0 : -1;
+}
+
+static int arrow_key(SDL_Scancode sc)
+{
+    switch (sc) {
+    case SDL_SCANCODE_LEFT:
+        return KB_LEFT;
+    case SDL_SCANCODE_RIGHT:
+        return KB_RIGHT;
+    case SDL_SCANCODE_UP:
+        return KB_UP;
+    case SDL_SCANCODE_DOWN:
+        return KB_DOWN;
+    default:
+        return -1;
+    }
+}
+
+/* Push the key events of the presses due at time t (s after the start) into SDL's queue. */
+static void push_scripted_keys(key_press_t *k, int n, double t)
+{
+    static const SDL_Scancode sc[KB_NKEYS] = {SDL_SCANCODE_LEFT, SDL_SCANCODE_RIGHT,
+                                              SDL_SCANCODE_UP, SDL_SCANCODE_DOWN};
+    for (int i = 0; i < n; i++) {
+        int down = !k[i].down_sent && t >= k[i].t0,
+            up = k[i].down_sent && !k[i].up_sent && t >= k[i].t1;
+        if (!down && !up) continue;
+        SDL_Event e;
+        memset(&e, 0, sizeof e);
+        e.type = down ? SDL_KEYDOWN : SDL_KEYUP;
+        e.key.state = down ? SDL_PRESSED : SDL_RELEASED;
+        e.key.keysym.scancode = sc[k[i].key];
+        e.key.keysym.sym = SDL_GetKeyFromScancode(sc[k[i].key]);
+        if (SDL_PushEvent(&e) < 0)
+            fprintf(stderr, "rtbush-drive: SDL_PushEvent: %s\n", SDL_GetError());
+        if (down)
+            k[i].down_sent = 1;
+        else
+            k[i].up_sent = 1;
+        fprintf(stderr, "rtbush-drive: key %s %s at %.3f s\n",
+                (const char *[]){"left", "right", "up", "down"}[k[i].key], down ? "down" : "up", t);
+    }
+}
+
 int main(int argc, char **argv)
 {
     const char *url = NULL, *prefix = "", *controls_file = NULL, *shot = NULL;
     double rate = 500, duration = -1, vsteer = 0;
     double ffb_gain = 1.0, ffb_max = 30.0;
-    int calibrate = 0, virt = 0, nowin = 0, noffb = 0;
+    int calibrate = 0, virt = 0, nowin = 0, noffb = 0, nkeys = 0;
+    key_press_t keys[16];
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -585,9 +665,9 @@ int main(int argc, char **argv)
             noffb = 1;
             continue;
         }
-        static const char *const with_value[] = {"--lcm-url",       "--prefix",   "--controls",
-                                                 "--rate",          "--duration", "--screenshot",
-                                                 "--virtual-steer", "--ffb-gain", "--ffb-max"};
+        static const char *const with_value[] = {
+            "--lcm-url",    "--prefix",        "--controls", "--rate",    "--duration",
+            "--screenshot", "--virtual-steer", "--ffb-gain", "--ffb-max", "--keys"};
         int known = 0;
         for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++)
             if (!strcmp(a, with_value[k])) known = 1;
@@ -624,6 +704,14 @@ int main(int argc, char **argv)
                 return 2;
             }
             virt = 1;
+        } else if (!strcmp(a, "--keys")) {
+            if (parse_keys(val, keys, &nkeys)) {
+                fprintf(stderr,
+                        "rtbush-drive: --keys: '%s' is not KEY@T0-T1[,...] (KEY left, "
+                        "right, up or down; 0 <= T0 < T1; at most 16)\n",
+                        val);
+                return 2;
+            }
         } else if (!strcmp(a, "--ffb-gain")) {
             if (parse_double(val, -1000, 1000, &ffb_gain)) {
                 fprintf(stderr, "rtbush-drive: --ffb-gain: '%s' is not in -1000..1000\n", val);
@@ -641,6 +729,10 @@ int main(int argc, char **argv)
         return 2;
     }
     if (shot && duration < 0) duration = 3;
+    if (nkeys && nowin) {
+        fprintf(stderr, "rtbush-drive: --keys needs the window (drop --no-window)\n");
+        return 2;
+    }
 
     controls_t ctl;
     if (controls_file) {
@@ -778,19 +870,27 @@ int main(int argc, char **argv)
         return 1;
     }
 
-    double kb_steer = 0, kb_thr = 0, kb_brk = 0, tprev = now_s(), next_frame = 0, next_ffb = 0;
-    int rc = 0, kb_used = 0;
+    kb_state kb;
+    kb_init(&kb);
+    double tprev = now_s(), next_frame = 0, next_ffb = 0, tk0 = tprev;
+    int rc = 0;
     while (!g_quit) {
         double t = now_s();
         if (duration >= 0 && t - t0 >= duration) break;
         double dt = t - tprev;
         tprev = t;
+        push_scripted_keys(keys, nkeys, t - tk0);
         SDL_Event e;
         while (SDL_PollEvent(&e)) {
             if (e.type == SDL_QUIT) g_quit = 1;
             if (e.type == SDL_KEYDOWN &&
                 (e.key.keysym.sym == SDLK_ESCAPE || e.key.keysym.sym == SDLK_q))
                 g_quit = 1;
+            /* the arrows, from the key events (so that pushed events drive it too) */
+            if (win && (e.type == SDL_KEYDOWN || e.type == SDL_KEYUP) && !e.key.repeat) {
+                int k = arrow_key(e.key.keysym.scancode);
+                if (k >= 0) kb_set(&kb, (kb_key)k, e.type == SDL_KEYDOWN);
+            }
             if (e.type == SDL_JOYDEVICEADDED && !joy) {
                 joy = open_joystick(&ctl);
                 if (joy && !noffb) {
@@ -800,25 +900,9 @@ int main(int argc, char **argv)
             }
         }
         SDL_JoystickUpdate();
-        /* keyboard */
-        const Uint8 *ks = SDL_GetKeyboardState(NULL);
-        int left = win && ks[SDL_SCANCODE_LEFT], right = win && ks[SDL_SCANCODE_RIGHT];
-        int up = win && ks[SDL_SCANCODE_UP], down = win && ks[SDL_SCANCODE_DOWN];
-        if (left || right || up || down) kb_used = 1;
-        if (left != right) {
-            kb_steer += (left ? 1 : -1) * ctl.kb_steer_rate * dt;
-            if (kb_steer > ctl.kb_max_angle_rad) kb_steer = ctl.kb_max_angle_rad;
-            if (kb_steer < -ctl.kb_max_angle_rad) kb_steer = -ctl.kb_max_angle_rad;
-        } else {
-            kb_steer *= exp(-dt / ctl.kb_return_time); /* smooth return to centre */
-            if (fabs(kb_steer) < 1e-4) kb_steer = 0;
-        }
-        kb_thr += (up ? 1 : -1) * ctl.kb_pedal_rate * dt;
-        kb_brk += (down ? 1 : -1) * ctl.kb_pedal_rate * dt;
-        kb_thr = kb_thr < 0 ? 0 : kb_thr > 1 ? 1 : kb_thr;
-        kb_brk = kb_brk < 0 ? 0 : kb_brk > 1 ? 1 : kb_brk;
+        kb_step(&kb, &ctl, dt); /* keyboard */
         double st = 0, th_ = 0, br = 0;
-        int use_kb = !joy || kb_used;
+        int use_kb = !joy || kb.used;
         if (joy && !use_kb) {
             int na = SDL_JoystickNumAxes(joy);
             if (ctl.steering.axis >= 0 && ctl.steering.axis < na)
@@ -828,9 +912,9 @@ int main(int argc, char **argv)
             if (ctl.brake.axis >= 0 && ctl.brake.axis < na)
                 br = controls_pedal(&ctl.brake, SDL_JoystickGetAxis(joy, ctl.brake.axis));
         } else {
-            st = kb_steer;
-            th_ = kb_thr;
-            br = kb_brk;
+            st = kb.steer;
+            th_ = kb.throttle;
+            br = kb.brake;
         }
         pthread_mutex_lock(&pub.mu);
         pub.steer = st;
@@ -854,7 +938,7 @@ int main(int argc, char **argv)
         lcm_handle_timeout(sub, 2);
     }
     if (shot && ren) {
-        draw(ren, &view, &pub, !joy || kb_used, now_s());
+        draw(ren, &view, &pub, !joy || kb.used, now_s());
         if (save_bmp(ren, shot)) {
             fprintf(stderr, "rtbush-drive: screenshot %s: %s\n", shot, SDL_GetError());
             rc = 1;

@@ -17,7 +17,8 @@ grep -q -- "--virtual-steer" "$TMP/out" || fail "--help lacks --virtual-steer"
 grep -q -- "--ffb-gain" "$TMP/out" || fail "--help lacks --ffb-gain"
 for bad in "--bogus" "--rate" "--rate 0" "--rate abc" "--duration -1" "--virtual-steer 2" \
            "--no-window --screenshot x.bmp" "--ffb-gain" "--ffb-gain abc" "--ffb-gain 2000" \
-           "--ffb-max 0" "--ffb-max -5"; do
+           "--ffb-max 0" "--ffb-max -5" "--keys" "--keys space@0-1" "--keys left@1-0.5" \
+           "--keys left@0.1" "--keys left@0-1,," "--no-window --keys left@0-1"; do
     # shellcheck disable=SC2086
     [ "$(status "$DRIVE" $bad)" -eq 2 ] || fail "'$bad' not exit 2"
 done

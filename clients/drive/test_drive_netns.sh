@@ -1,6 +1,6 @@
 #!/bin/sh
-# test_drive_netns.sh SERVER DRIVE MONITOR: rtbush-server in realtime at 1 kHz on the flat road at
-# 90 km/h (tests/data/server/flat_90.yaml, zero inputs) over udpm://239.255.76.67:7667?ttl=0
+# test_drive_netns.sh SERVER DRIVE MONITOR [LOG2CSV]: rtbush-server in realtime at 1 kHz on the
+# flat road at 90 km/h (tests/data/server/flat_90.yaml, zero inputs) over udpm://239.255.76.67:7667?ttl=0
 # inside a private network namespace (tools/netns.sh; exit 77 = skipped when none can be made),
 # driven headless (SDL_VIDEODRIVER=dummy) by rtbush-drive with SDL's virtual joystick:
 #  1. a left steer (--virtual-steer -0.4, raw SDL sign) held for ~2 s: a VEHICLE_STATE snapshot
@@ -8,21 +8,27 @@
 #     our inputs (input_seq >= 500, the hand-wheel angle that controls.yaml's dead zone,
 #     curve and scale give), yaw rate > 0, yaw > 0 and y > 0;
 #     rtbush-drive's screenshot at the end is not blank and shows the car (check_bmp.py);
-#  2. the same with a right steer (+0.4) on a fresh server: yaw rate < 0, y < 0.
+#  2. the same with a right steer (+0.4) on a fresh server: yaw rate < 0, y < 0;
+#  3. with LOG2CSV (rtbush-log2csv) and lcm-logger: the keyboard, no joystick: --keys
+#     left@0.6-1.1 pushes the left arrow's key events into SDL's queue; the logged DRIVER_INPUT
+#     rises at controls.yaml's steer_rate, returns to centre with its return_time, smoothly,
+#     and the car turns left (check_keys.py).
 # Needs python3.
 set -eu
-SERVER=$1 DRIVE=$2 MONITOR=$3
+SERVER=$1 DRIVE=$2 MONITOR=$3 LOG2CSV=${4:-}
 DIR=$(cd "$(dirname "$0")/../.." && pwd)
 HERE=$DIR/clients/drive
 if [ "${RB_NETNS_STAGE_DRIVE:-}" != inside ]; then
-    RB_NETNS_STAGE_DRIVE=inside exec "$DIR/tools/netns.sh" sh "$0" "$SERVER" "$DRIVE" "$MONITOR"
+    RB_NETNS_STAGE_DRIVE=inside exec "$DIR/tools/netns.sh" sh "$0" "$SERVER" "$DRIVE" "$MONITOR" \
+        $LOG2CSV
 fi
 command -v python3 >/dev/null || { echo "python3 not found: skipped"; exit 77; }
 URL='udpm://239.255.76.67:7667?ttl=0'
 TMP=$(mktemp -d /tmp/rtbush_drive_test.XXXXXX)
-SPID= DPID=
+SPID= DPID= LPID=
 cleanup() {
     [ -n "$DPID" ] && kill "$DPID" 2>/dev/null || true
+    [ -n "$LPID" ] && kill "$LPID" 2>/dev/null || true
     if [ -n "$SPID" ] && kill -0 "$SPID" 2>/dev/null; then
         "$MONITOR" --lcm-url "$URL" --prefix DRV. --send stop >/dev/null 2>&1 || true
         sleep 0.5
@@ -89,3 +95,35 @@ if [ -n "${RB_DRIVE_KEEP_SHOT:-}" ]; then cp "$TMP/left.bmp" "$RB_DRIVE_KEEP_SHO
 run right 0.4
 check right -1
 echo "ok: a right steer turns the car right"
+
+# 3. the keyboard
+if [ -z "$LOG2CSV" ]; then echo "no rtbush-log2csv given: keyboard run skipped"; exit 0; fi
+command -v lcm-logger >/dev/null || { echo "lcm-logger not found (Debian: liblcm-bin)"; exit 77; }
+"$SERVER" --config "$DIR/config/server.yaml" \
+    --scenario "$DIR/tests/data/server/flat_90.yaml" --mode realtime --rate 1000 \
+    --lcm-url "$URL" --prefix DRV. --duration 6 \
+    --set realtime.cpu=-1 --set realtime.fifo_priority=0 2>"$TMP/server_keys.stderr" &
+SPID=$!
+lcm-logger -q -f --lcm-url="$URL" -c 'DRV\.(DRIVER_INPUT|VEHICLE_STATE)' "$TMP/keys.lcmlog" \
+    2>"$TMP/logger.stderr" &
+LPID=$!
+sleep 0.3
+rc=0
+"$DRIVE" --lcm-url "$URL" --prefix DRV. --controls "$DIR/config/controls.yaml" \
+    --keys left@0.6-1.1 --duration 3.8 2>"$TMP/drive_keys.stderr" || rc=$?
+cat "$TMP/drive_keys.stderr"
+[ "$rc" -eq 0 ] || { echo "rtbush-drive --keys exit $rc"; exit 1; }
+grep -q "no joystick: keyboard" "$TMP/drive_keys.stderr" || { echo "not on the keyboard"; exit 1; }
+sleep 0.2
+kill -INT "$LPID"; wait "$LPID" || true
+LPID=
+"$MONITOR" --lcm-url "$URL" --prefix DRV. --send stop
+rc=0
+wait "$SPID" || rc=$?
+SPID=
+[ "$rc" -eq 0 ] || { echo "server exit $rc"; cat "$TMP/server_keys.stderr"; exit 1; }
+"$LOG2CSV" "$TMP/keys.lcmlog" "$TMP/keys" >"$TMP/l2c.out" || { cat "$TMP/l2c.out"; exit 1; }
+# config/controls.yaml's keyboard: steer_rate 2 rad/s, return_time 0.25 s; held 0.5 s
+python3 "$HERE/check_keys.py" "$TMP/keys/DRV.DRIVER_INPUT.csv" "$TMP/keys/DRV.VEHICLE_STATE.csv" \
+    2.0 0.25 0.5 || exit 1
+echo "ok: the left arrow steers left at the keyboard rate and the wheel returns to centre smoothly"
