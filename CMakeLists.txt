@@ -78,7 +78,8 @@ foreach(src ${RB_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE server/tools)
-  target_link_libraries(${name} PRIVATE rtbush_engine)
+  # rtbush_rt (the tick loop, for bench_wake) brings rtbush_engine with it
+  target_link_libraries(${name} PRIVATE rtbush_rt)
 endforeach()
 
 # ---- tests: one cmocka program per module, tests/test_<module>.c -------------------------------

@@ -35,8 +35,12 @@ test-sanitize: deps
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS)
 
+# The measuring instrument (docs/performance.md): figures printed, bench/results.json,
+# docs/figures/perf_*.png; the full run refreshes the table of docs/performance.md.
+# make bench BENCH_QUICK=1: the same in about a minute (the document is left alone).
+BENCH_QUICK ?= 0
 bench: build
-	@tools/bench.sh $(BUILD)
+	@BENCH_QUICK=$(BENCH_QUICK) tools/bench.sh $(BUILD)
 
 figures: build
 	@tools/figures.sh $(BUILD)

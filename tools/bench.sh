@@ -1,9 +1,64 @@
 #!/usr/bin/env bash
-# make bench: engine benchmarks; prints figures (not a test).
+# make bench: the project's measuring instrument (issue 6, docs/performance.md). Prints figures;
+# it is not a test (nothing here passes or fails on a number).
+#
+#   tools/bench.sh [BUILD] [--quick] [--no-doc]     (make bench, make bench BENCH_QUICK=1)
+#
+# Runs, from BUILD:
+#   bench_suite   right-hand side by stage, 1 kHz tick against a plain loop of the same table,
+#                 highest sustainable rate, scaling (chains, N cars)
+#   bench_wake    wake latency of the server/rt tick loop at 1, 2, 4 kHz, with neighbours
+#   bench_server  the server's own tick (asfast over memq://) and the input-to-state latency
+#                 over LCM udpm (?ttl=0) inside tools/netns.sh
+#   bench_integrator  (full mode) the integrator tables on the stiff arm bushing, text only
+# then bench/bench_report.py merges everything with the machine (CPU model, load average before
+# and after, date, git commit) into bench/results.json, prints the summary, draws
+# docs/figures/perf_*.png (gnuplot) and, in full mode, refreshes the generated table of
+# docs/performance.md (--no-doc: leave the document alone). BENCH_QUICK=1 is --quick: the whole
+# suite in about a minute and a half; full mode takes about 6-8 minutes.
 set -euo pipefail
-BUILD=${1:-build}
-for b in "$BUILD"/bench_*; do
-    [ -x "$b" ] || continue
-    echo "== $(basename "$b")"
-    "$b" "$(pwd)"
+BUILD=build
+QUICK=${BENCH_QUICK:-0}
+[ "$QUICK" = 0 ] || QUICK=1
+DOC=1
+for a in "$@"; do
+    case "$a" in
+    --quick) QUICK=1 ;;
+    --no-doc) DOC=0 ;;
+    -*) echo "usage: tools/bench.sh [BUILD] [--quick] [--no-doc]" >&2; exit 2 ;;
+    *) BUILD=$a ;;
+    esac
 done
+ROOT=$(pwd)
+OUT=$BUILD/bench-out
+mkdir -p "$OUT"
+rm -f "$OUT"/*.json "$OUT"/*.txt
+q=()
+[ "$QUICK" = 1 ] && q=(--quick)
+for b in bench_suite bench_wake bench_server; do
+    [ -x "$BUILD/$b" ] || { echo "bench.sh: $BUILD/$b is missing (build first: make build)" >&2; exit 1; }
+done
+
+cat /proc/loadavg >"$OUT/loadavg_start.txt"
+t0=$(date +%s)
+echo "== make bench ($([ "$QUICK" = 1 ] && echo quick || echo full) mode), $(date -u +%FT%TZ)," \
+     "load average $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) CPUs"
+
+"$BUILD/bench_suite" "$ROOT" "${q[@]}" --json "$OUT/suite.json" | tee "$OUT/suite.txt"
+echo
+"$BUILD/bench_wake" "${q[@]}" --json "$OUT/wake.json" | tee "$OUT/wake.txt"
+echo
+echo "== bench_server: the server's tick and input-to-state latency over LCM (namespace)"
+"$BUILD/bench_server" "$ROOT" --skip-wake "${q[@]}" --json "$OUT/server.json" | tee "$OUT/server.txt"
+if [ "$QUICK" = 0 ] && [ -x "$BUILD/bench_integrator" ]; then
+    echo
+    echo "== bench_integrator: tables on the stiff arm bushing (tech-reference f)"
+    "$BUILD/bench_integrator" 5000 | tee "$OUT/integrator.txt"
+fi
+cat /proc/loadavg >"$OUT/loadavg_end.txt"
+
+args=(--out "$OUT" --results bench/results.json --figures docs/figures --wall $(($(date +%s) - t0)))
+[ "$QUICK" = 1 ] && args+=(--quick)
+[ "$QUICK" = 0 ] && [ "$DOC" = 1 ] && args+=(--doc docs/performance.md)
+echo
+python3 bench/bench_report.py "${args[@]}"

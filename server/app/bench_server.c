@@ -3,6 +3,10 @@
  * <root>/bench/results_server.json. Usage: bench_server [ROOT] (make bench passes the source
  * directory). Every figure is a percentile or a ratio from this one run.
  *
+ * Options of the make bench suite (issue 6; tools/bench.sh): --quick (2 s simulated per variant,
+ * 500 latency samples, 1 s per wake case), --skip-wake (bench_wake measures the wake latency
+ * through the tick loop instead), --json FILE (instead of <root>/bench/results_server.json).
+ *
  *  1. Tick cost per variant (ideal, bushing, compliant) at 1 kHz: the server in asfast mode over
  *     memq:// for 5 s simulated each; the compute part of the tick (receive, input, step) and the
  *     whole tick (compute + publish) from the server's own timing monitor (rb_timing, 1.6 %
@@ -42,6 +46,13 @@
 #define LAT_PREFIX  "BS."
 #define LAT_SAMPLES 2000
 #define LAT_MAX_S   20.0
+
+/* ---- make bench suite options (issue 6) ---- */
+static int g_quick;        /* --quick */
+static int g_skip_wake;    /* --skip-wake */
+static const char *g_json; /* --json FILE */
+static int g_lat_samples = LAT_SAMPLES;
+/* ---- end make bench suite options ---- */
 
 static int cmp_i64(const void *a, const void *b)
 {
@@ -117,7 +128,7 @@ static int bench_tick(const char *root, const char *variant, tick_fig *f)
     }
     c.rate_hz = 1000;
     c.mode = RB_MODE_ASFAST;
-    c.duration_s = 5.0;
+    c.duration_s = g_quick ? 2.0 : 5.0;
     c.autostart = 1;
     c.timing_report[0] = 0;
     snprintf(c.variant, sizeof c.variant, "%s", variant);
@@ -156,7 +167,7 @@ static int bench_tick(const char *root, const char *variant, tick_fig *f)
     f->t50 = t->p50, f->t99 = t->p99, f->tmax = t->max;
     f->budget = rb_server_timing(s)->budget_ns;
     f->rtf = ts.real_time_factor;
-    f->ok = f->ticks >= 4999;
+    f->ok = f->ticks >= (int64_t)(c.duration_s * 1000) - 1;
     rb_server_close(s);
     lcm_destroy(lcm);
     return f->ok ? 0 : -1;
@@ -324,7 +335,7 @@ static int latency_main(const char *root)
     int64_t seq = 0, t_end = rb_monotonic_ns() + (int64_t)(LAT_MAX_S * 1e9);
     uint32_t rnd = 12345u;
     uint8_t buf[128];
-    while (cl.nstate >= 200 && n < LAT_SAMPLES && rb_monotonic_ns() < t_end) {
+    while (cl.nstate >= 200 && n < g_lat_samples && rb_monotonic_ns() < t_end) {
         /* drain what is queued, then a pseudo-random phase against the server's ticks */
         while (lcm_handle_timeout(lcm, 0) > 0) {
         }
@@ -395,7 +406,8 @@ static void bench_latency(const char *root, lat_fig *f)
         return;
     }
     self[k] = 0;
-    snprintf(cmd, sizeof cmd, "'%s/tools/netns.sh' '%s' --latency '%s' 2>&1", root, self, root);
+    snprintf(cmd, sizeof cmd, "'%s/tools/netns.sh' '%s' --latency '%s'%s 2>&1", root, self, root,
+             g_quick ? " --quick" : "");
     fflush(stdout);
     FILE *p = popen(cmd, "r");
     if (!p) {
@@ -455,8 +467,24 @@ static void json_str(FILE *f, const char *s)
 
 int main(int argc, char **argv)
 {
-    if (argc > 2 && !strcmp(argv[1], "--latency")) return latency_main(argv[2]);
-    const char *root = argc > 1 ? argv[1] : ".";
+    /* ---- make bench suite options (issue 6) ---- */
+    const char *root = ".";
+    int latency = 0;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--quick"))
+            g_quick = 1;
+        else if (!strcmp(argv[i], "--skip-wake"))
+            g_skip_wake = 1;
+        else if (!strcmp(argv[i], "--json") && i + 1 < argc)
+            g_json = argv[++i];
+        else if (!strcmp(argv[i], "--latency") && i + 1 < argc)
+            root = argv[++i], latency = 1;
+        else
+            root = argv[i];
+    }
+    if (g_quick) g_lat_samples = 500;
+    if (latency) return latency_main(root);
+    /* ---- end make bench suite options ---- */
     int ncpu = (int)sysconf(_SC_NPROCESSORS_ONLN);
     double la0[3], la1[3];
     long long b0, tot0, b1, tot1;
@@ -476,7 +504,8 @@ int main(int argc, char **argv)
     /* 1 */
     const char *variants[3] = {"ideal", "bushing", "compliant"};
     tick_fig tf[3];
-    printf("\n1. tick cost at 1 kHz (server asfast over memq://, 5 s simulated each; us)\n");
+    printf("\n1. tick cost at 1 kHz (server asfast over memq://, %d s simulated each; us)\n",
+           g_quick ? 2 : 5);
     printf("%-10s %6s %8s %8s %9s %9s %9s %9s %9s %9s %8s\n", "variant", "stages", "substeps",
            "rhs/tick", "comp p50", "comp p99", "comp max", "tick p50", "tick p99", "tick max",
            "x real");
@@ -512,7 +541,9 @@ int main(int argc, char **argv)
         fclose(sf);
     }
     int nwf = 0, fifo_ok = 1;
-    for (int fifo = 0; fifo < 2; fifo++) {
+    if (g_skip_wake)
+        printf("(skipped: --skip-wake; bench_wake measures it through the tick loop)\n");
+    for (int fifo = 0; fifo < 2 && !g_skip_wake; fifo++) {
         if (fifo) {
             struct sched_param sp = {.sched_priority = 80};
             if (sched_setscheduler(0, SCHED_FIFO, &sp)) {
@@ -524,7 +555,7 @@ int main(int argc, char **argv)
         for (int b = 0; b < 2; b++)
             for (int i = 0; i < 3; i++) {
                 wake_fig *f = &wf[nwf++];
-                bench_wake(rates[i], 3.0, b, fifo, ncpu, f);
+                bench_wake(rates[i], g_quick ? 1.0 : 3.0, b, fifo, ncpu, f);
                 printf("%-6d %-11s %-20s %7d %8.1f %8.1f %8.1f %8.1f\n", f->hz,
                        fifo ? "SCHED_FIFO" : "SCHED_OTHER",
                        b ? (ncpu > 1 ? "busy child on CPU 1" : "busy child (1 CPU)") : "none", f->n,
@@ -569,6 +600,7 @@ int main(int argc, char **argv)
 
     char path[1200];
     snprintf(path, sizeof path, "%s/bench/results_server.json", root);
+    if (g_json) snprintf(path, sizeof path, "%s", g_json);
     FILE *f = fopen(path, "w");
     if (!f) {
         fprintf(stderr, "bench_server: cannot write %s\n", path);
@@ -580,8 +612,10 @@ int main(int argc, char **argv)
         "\"loadavg_end\": [%.2f, %.2f, %.2f], \"cpu_busy_fraction_before\": %.3f, "
         "\"cpu_busy_fraction_run\": %.3f, \"cpu_steal_fraction_run\": %.4f, \"wall_s\": %.1f},\n",
         ncpu, la0[0], la0[1], la0[2], la1[0], la1[1], la1[2], idle_busy, busy, steal, wall);
-    fprintf(f, "  \"tick_cost_1khz\": {\n    \"method\": \"server asfast over memq://, 5 s "
-               "simulated, rb_timing histograms (1.6 %% bins, upper bound)\",\n");
+    fprintf(f,
+            "  \"tick_cost_1khz\": {\n    \"method\": \"server asfast over memq://, %d s "
+            "simulated, rb_timing histograms (1.6 %% bins, upper bound)\",\n",
+            g_quick ? 2 : 5);
     for (int v = 0; v < 3; v++) {
         tick_fig *t = &tf[v];
         fprintf(f,

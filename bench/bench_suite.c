@@ -1,0 +1,879 @@
+/* bench_suite: the engine's and the car's figures of make bench (issue 6, "The suite"). Prints
+ * them and writes them as one JSON object (--json FILE). Every figure is a percentile of
+ * samples or a ratio between samples taken in this one run; nothing here passes or fails.
+ *
+ *   rhs       right-hand side of each variant of config/vehicles/paper_car.yaml (opened through
+ *             rb_run_open like the server: lane_change_90, substeps and stages auto), whole and
+ *             split into the stages of rhs.c (rb_kinematics, rb_forces_applied incl. tires,
+ *             rb_bushings, rb_constraints_solve incl. the mass solve; "rest" = whole - stages:
+ *             the free-body Newton-Euler of bushing models, packing ydot, the finite check)
+ *   tick      1 kHz tick as the server steps it (inputs held with rb_run_set_inputs, rb_step with
+ *             the auto substeps), interleaved tick by tick with the same right-hand side stepped
+ *             by a plain loop of the same Butcher table (rb_table_create of the chosen table and
+ *             stages; stages no later stage or b uses are skipped): SUNDIALS' own share
+ *   rate      highest sustainable tick rate: tick cost measured at each rate with the server's
+ *             substeps for it (ceil(period / chosen substep)), asfast; the rate where p99 of the
+ *             tick reaches 80 % of the period (log-interpolated between the bracketing rates)
+ *   scaling   cost per simulated second at 1 kHz against model size: chains of 17..340 links
+ *             (ideal revolute joints with zonneveld_5_3_4, revolute bushings with rkc2, auto
+ *             substeps/stages) and 1, 2, 4, 8 paper cars in one model (specs merged with name
+ *             prefixes, 4 m apart on the scenario's road, each started from the settled state)
+ *
+ * Usage: bench_suite [ROOT] [--quick] [--json FILE] [--only rhs,tick,rate,scaling] */
+#define _GNU_SOURCE /* RUSAGE_THREAD */
+#include "rb.h"
+#include "rb_car.h"
+#include "rb_cli.h"
+#include "rb_integrator.h"
+#include "rb_internal.h"
+#include "rb_load.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+static int g_quick;
+static FILE *g_json;
+static const char *g_root = ".";
+
+/* ---- samples and statistics ------------------------------------------------------------------ */
+typedef struct stats {
+    int n;
+    double p50, p99, p999, max, mean; /* seconds */
+} stats;
+
+/* Sorts v. */
+static stats stats_of(double *v, int n)
+{
+    stats s = {n, 0, 0, 0, 0, 0};
+    if (n <= 0) return s;
+    double sum = 0;
+    for (int k = 0; k < n; k++)
+        sum += v[k];
+    qsort(v, (size_t)n, sizeof *v, rb_cli_cmp_double);
+    s.p50 = rb_cli_percentile(v, n, 0.5);
+    s.p99 = rb_cli_percentile(v, n, 0.99);
+    s.p999 = rb_cli_percentile(v, n, 0.999);
+    s.max = v[n - 1];
+    s.mean = sum / n;
+    return s;
+}
+
+static void json_stats(const char *key, stats s)
+{
+    fprintf(g_json,
+            "\"%s\": {\"n\": %d, \"p50_us\": %.4f, \"p99_us\": %.4f, \"p999_us\": %.4f, "
+            "\"max_us\": %.4f, \"mean_us\": %.4f}",
+            key, s.n, 1e6 * s.p50, 1e6 * s.p99, 1e6 * s.p999, 1e6 * s.max, 1e6 * s.mean);
+}
+
+static double *alloc_d(size_t n)
+{
+    double *p = calloc(n ? n : 1, sizeof *p);
+    if (!p) {
+        fprintf(stderr, "bench_suite: out of memory\n");
+        exit(1);
+    }
+    return p;
+}
+
+static void die_err(const char *what, const rb_error *e)
+{
+    char buf[1200];
+    fprintf(stderr, "bench_suite: %s: %s\n", what, rb_error_str(e, buf, sizeof buf));
+    exit(1);
+}
+
+/* The calling thread's CPU time (s): a tick's CPU time below its wall time is time the thread
+ * was not running (preempted by another process on a busy machine). */
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Involuntary context switches of this thread so far (preemptions). */
+static long preemptions(void)
+{
+    struct rusage ru;
+    return getrusage(RUSAGE_THREAD, &ru) ? -1 : ru.ru_nivcsw;
+}
+
+/* Median cost of one clock read (subtracted nowhere, reported so small stages can be judged). */
+static double clock_cost(void)
+{
+    enum { N = 20001 };
+    static double v[N];
+    for (int k = 0; k < N; k++) {
+        double a = rb_cli_now();
+        v[k] = rb_cli_now() - a;
+    }
+    return stats_of(v, N).p50;
+}
+
+/* ---- opening the car like the server (rb_server_open: substeps auto, stages as the file) ---- */
+static const char *g_variants[3] = {"ideal", "bushing", "compliant"};
+
+static void open_car(rb_run *r, const char *variant, int stages)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/config/scenarios/lane_change_90.yaml", g_root);
+    rb_run_opts o = rb_run_opts_default();
+    o.variant = variant;
+    o.substeps = 0;
+    o.stages = stages;
+    rb_error e;
+    if (rb_run_open(r, path, &o, &e)) die_err(variant, &e);
+}
+
+/* The server's tick: inputs sampled at the exact tick time and held, then rb_step. */
+static void hold_inputs(rb_run *r, rb_data *d, double t)
+{
+    double v[4], rate[4];
+    rb_inputs_at(&r->in, t, v, rate);
+    rb_data *keep = r->d;
+    r->d = d; /* rb_run_set_inputs works on r->d; without an integrator it only sets inputs */
+    d->t = t;
+    rb_run_set_inputs(r, v, rate);
+    r->d = keep;
+}
+
+/* ---- a plain fixed-step loop of a Butcher table ---------------------------------------------- */
+typedef struct plain_rk {
+    ARKodeButcherTable B;
+    int s, nused;
+    int *used;     /* (s) 1: stage i feeds b or a later stage */
+    double *K, *Y; /* (s ny), (ny) */
+} plain_rk;
+
+static void plain_make(plain_rk *p, const rb_model *m, const char *table, int stages)
+{
+    rb_error e;
+    if (rb_table_create(table, stages, &p->B, &e)) die_err("table", &e);
+    p->s = p->B->stages;
+    p->used = calloc((size_t)p->s, sizeof *p->used);
+    p->K = alloc_d((size_t)p->s * (size_t)m->ny);
+    p->Y = alloc_d((size_t)m->ny);
+    p->nused = 0;
+    for (int i = 0; i < p->s; i++) {
+        int u = p->B->b[i] != 0.0 || i == 0;
+        for (int k = i + 1; k < p->s; k++)
+            if (p->B->A[k][i] != 0.0) u = 1;
+        p->used[i] = u;
+        p->nused += u;
+    }
+}
+
+static void plain_free(plain_rk *p)
+{
+    ARKodeButcherTable_Free(p->B);
+    free(p->used), free(p->K), free(p->Y);
+}
+
+/* n substeps of h from (d->t, d->y), Euler parameters renormalised after each (as rb_step). */
+static void plain_tick(plain_rk *p, const rb_model *m, rb_data *d, double h, int n)
+{
+    const int ny = m->ny, s = p->s;
+    double *y = d->y;
+    for (int st = 0; st < n; st++) {
+        double t = d->t;
+        for (int i = 0; i < s; i++) {
+            if (!p->used[i]) continue;
+            const double *Yi = y;
+            if (i > 0) {
+                memcpy(p->Y, y, sizeof(double) * (size_t)ny);
+                for (int j = 0; j < i; j++) {
+                    double a = h * p->B->A[i][j];
+                    if (a == 0.0) continue;
+                    const double *Kj = p->K + (size_t)j * ny;
+                    for (int k = 0; k < ny; k++)
+                        p->Y[k] += a * Kj[k];
+                }
+                Yi = p->Y;
+            }
+            rb_rhs(m, d, t + p->B->c[i] * h, Yi, p->K + (size_t)i * ny);
+        }
+        for (int i = 0; i < s; i++) {
+            double bh = h * p->B->b[i];
+            if (bh == 0.0) continue;
+            const double *Ki = p->K + (size_t)i * ny;
+            for (int k = 0; k < ny; k++)
+                y[k] += bh * Ki[k];
+        }
+        for (int b = 0; b < m->nbody; b++) {
+            double *q = y + 7 * b + 3;
+            double nq = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+            for (int c = 0; c < 4; c++)
+                q[c] /= nq;
+        }
+        d->t = t + h;
+    }
+}
+
+/* ---- 1. right-hand side, whole and by stage -------------------------------------------------- */
+enum { ST_KIN = 0, ST_FORCES, ST_BUSH, ST_SOLVE, ST_SUM, ST_WHOLE, ST_COUNT };
+static const char *g_stage_names[ST_COUNT] = {"kinematics",       "applied_forces", "bushings",
+                                              "constraint_solve", "stages_sum",     "whole"};
+
+static void bench_rhs(double tclock)
+{
+    int n = g_quick ? 3000 : 20000;
+    printf("\n== right-hand side per variant (us; %d samples at the settled 90 km/h state; "
+           "clock read %.3f us)\n",
+           n, 1e6 * tclock);
+    printf("%-10s %-17s %9s %9s %9s\n", "variant", "stage", "p50", "p99", "max");
+    fprintf(g_json,
+            "  \"rhs\": {\"samples\": %d, \"state\": \"lane_change_90 settled, t = 0\", "
+            "\"clock_read_us\": %.4f,\n",
+            n, 1e6 * tclock);
+    for (int v = 0; v < 3; v++) {
+        rb_run r;
+        open_car(&r, g_variants[v], -1);
+        const rb_model *m = r.m;
+        rb_data *d = r.d;
+        double *ydot = alloc_d((size_t)m->ny);
+        double *y = alloc_d((size_t)m->ny);
+        memcpy(y, d->y, sizeof(double) * (size_t)m->ny);
+        double t = d->t;
+        double *smp[ST_COUNT];
+        for (int k = 0; k < ST_COUNT; k++)
+            smp[k] = alloc_d((size_t)n);
+        for (int k = 0; k < 200; k++)
+            rb_rhs(m, d, t, y, ydot);
+        for (int k = 0; k < n; k++) {
+            double t0 = rb_cli_now();
+            rb_kinematics(m, d, y);
+            double t1 = rb_cli_now();
+            rb_forces_applied(m, d, t);
+            double t2 = rb_cli_now();
+            rb_bushings(m, d, t);
+            double t3 = rb_cli_now();
+            if (m->nconstr) rb_constraints_solve(m, d, t);
+            double t4 = rb_cli_now();
+            rb_rhs(m, d, t, y, ydot);
+            double t5 = rb_cli_now();
+            smp[ST_KIN][k] = t1 - t0, smp[ST_FORCES][k] = t2 - t1, smp[ST_BUSH][k] = t3 - t2;
+            smp[ST_SOLVE][k] = t4 - t3, smp[ST_SUM][k] = t4 - t0, smp[ST_WHOLE][k] = t5 - t4;
+        }
+        stats st[ST_COUNT];
+        for (int k = 0; k < ST_COUNT; k++)
+            st[k] = stats_of(smp[k], n);
+        fprintf(g_json,
+                "    \"%s\": {\"bodies\": %d, \"ny\": %d, \"constraint_rows\": %d, "
+                "\"bushings\": %d, \"tires\": %d, ",
+                g_variants[v], m->nbody, m->ny, m->nconstr, m->nbushing, m->ntire);
+        for (int k = 0; k < ST_COUNT; k++) {
+            printf("%-10s %-17s %9.3f %9.3f %9.3f\n", k ? "" : g_variants[v], g_stage_names[k],
+                   1e6 * st[k].p50, 1e6 * st[k].p99, 1e6 * st[k].max);
+            json_stats(g_stage_names[k], st[k]);
+            fprintf(g_json, ", ");
+        }
+        double rest = st[ST_WHOLE].p50 - st[ST_SUM].p50;
+        printf("%-10s %-17s %9.3f   (whole p50 - stages p50: free-body Newton-Euler, ydot, "
+               "checks)\n",
+               "", "rest", 1e6 * rest);
+        fprintf(g_json, "\"rest_p50_us\": %.4f}%s\n", 1e6 * rest, v < 2 ? "," : "");
+        for (int k = 0; k < ST_COUNT; k++)
+            free(smp[k]);
+        free(ydot), free(y);
+        rb_run_close(&r);
+    }
+    fprintf(g_json, "  },\n");
+}
+
+/* ---- 2. tick at 1 kHz: rb_step (SUNDIALS) against the plain loop ----------------------------- */
+static void bench_tick(void)
+{
+    int n = g_quick ? 2000 : 8000;
+    printf("\n== 1 kHz tick per variant: the server's rb_step (SUNDIALS ERKStep) and a plain loop "
+           "of the same table, interleaved, %d ticks from the settled start (us; cpu = the "
+           "thread's CPU time in the tick, wall minus cpu = preempted)\n",
+           n);
+    printf("%-10s %-6s %6s %5s %8s %8s %8s %8s %8s %8s %8s %8s\n", "variant", "table", "stages",
+           "subst", "rhs/tick", "p50", "p99", "max", "cpu p99", "plainp50", "plainp99", "plainrhs");
+    fprintf(g_json,
+            "  \"tick_1khz\": {\"ticks\": %d, \"method\": \"rb_run_set_inputs + rb_step "
+            "at 1 ms, auto substeps, asfast; plain = hand-written loop of the same "
+            "Butcher table on a second rb_data, interleaved tick by tick; rhs_p50 = one "
+            "rb_rhs per tick at the tick's state, interleaved too; cpu = "
+            "CLOCK_THREAD_CPUTIME_ID over the tick\",\n",
+            n);
+    for (int v = 0; v < 3; v++) {
+        rb_run r;
+        open_car(&r, g_variants[v], -1);
+        const rb_model *m = r.m;
+        rb_data *d = r.d;
+        rb_stability chosen;
+        rb_integrator_chosen(d, &chosen);
+        plain_rk p;
+        plain_make(&p, m, m->integ.table, chosen.stages);
+        rb_data *d2 = rb_data_make(m), *d3 = rb_data_make(m);
+        memcpy(d2->y, d->y, sizeof(double) * (size_t)m->ny);
+        const double dt = m->integ.dt;
+        double *ts = alloc_d((size_t)n), *tp = alloc_d((size_t)n), *tc = alloc_d((size_t)n);
+        double *tpc = alloc_d((size_t)n), *tr = alloc_d((size_t)n), *ydot3 = alloc_d((size_t)m->ny);
+        long rs = 0, rp = 0, pre0 = 0;
+        for (int k = -50; k < n; k++) { /* 50 warm-up ticks */
+            if (k == 0) pre0 = preemptions();
+            double t = dt * k + 50 * dt;
+            long r0 = d->nrhs;
+            double ca = cpu_now(), a = rb_cli_now();
+            hold_inputs(&r, d, t);
+            int rc = rb_step(m, d, dt, 0);
+            double b = rb_cli_now(), cb = cpu_now();
+            long r1 = d2->nrhs;
+            double b2 = rb_cli_now();
+            hold_inputs(&r, d2, t);
+            plain_tick(&p, m, d2, dt / chosen.substeps, chosen.substeps);
+            double c = rb_cli_now(), cc = cpu_now();
+            /* one right-hand side at the tick's state, under the same conditions */
+            memcpy(d3->y, d->y, sizeof(double) * (size_t)m->ny);
+            hold_inputs(&r, d3, d->t);
+            double ra = rb_cli_now();
+            rb_rhs(m, d3, d3->t, d3->y, ydot3);
+            double rr = rb_cli_now() - ra;
+            if (rc)
+                fprintf(stderr, "bench_suite: %s: rb_step failed at t = %g\n", g_variants[v], t);
+            if (k < 0) continue;
+            ts[k] = b - a, tp[k] = c - b2, tc[k] = cb - ca, tpc[k] = cc - cb, tr[k] = rr;
+            rs += d->nrhs - r0, rp += d2->nrhs - r1;
+        }
+        long npre = preemptions() - pre0;
+        /* the same method: the two trajectories agree to roundoff (checked, reported) */
+        double dev = 0, scale = 0;
+        for (int k = 0; k < m->nq; k++) {
+            dev = fmax(dev, fabs(d->y[k] - d2->y[k]));
+            scale = fmax(scale, fabs(d->y[k]));
+        }
+        stats S = stats_of(ts, n), P = stats_of(tp, n), C = stats_of(tc, n), PC = stats_of(tpc, n);
+        double rhs_p50 = stats_of(tr, n).p50;
+        double rpt = (double)rs / n, ppt = (double)rp / n;
+        double over_s = S.p50 - rpt * rhs_p50, over_p = P.p50 - ppt * rhs_p50;
+        printf("%-10s %-6s %6d %5d %8.2f %8.1f %8.1f %8.1f %8.1f %8.1f %8.1f %8.2f\n",
+               g_variants[v], m->integ.table, chosen.stages, chosen.substeps, rpt, 1e6 * S.p50,
+               1e6 * S.p99, 1e6 * S.max, 1e6 * C.p99, 1e6 * P.p50, 1e6 * P.p99, ppt);
+        printf("%-10s   rb_step/plain %.3f (p50); beyond rhs/tick x rhs p50 (%.2f us): SUNDIALS "
+               "%.1f us, plain %.1f us; x real time %.1f (p50); |y - y_plain| %.1e m after "
+               "%.2f s; %ld preemptions\n",
+               "", S.p50 / P.p50, 1e6 * rhs_p50, 1e6 * over_s, 1e6 * over_p, dt / S.p50, dev,
+               n * dt + 50 * dt, npre);
+        fprintf(g_json,
+                "    \"%s\": {\"table\": \"%s\", \"stages\": %d, \"table_stages\": %d, "
+                "\"plain_stages_used\": %d, \"substeps\": %d, \"h_stable_s\": %.4e, "
+                "\"spectral_radius\": %.4e, \"rhs_per_tick\": %.3f, \"plain_rhs_per_tick\": %.3f, ",
+                g_variants[v], m->integ.table, chosen.stages, p.s, p.nused, chosen.substeps,
+                chosen.h_stable, chosen.rho, rpt, ppt);
+        json_stats("tick", S);
+        fprintf(g_json, ", ");
+        json_stats("tick_cpu", C);
+        fprintf(g_json, ", ");
+        json_stats("plain_tick", P);
+        fprintf(g_json, ", ");
+        json_stats("plain_tick_cpu", PC);
+        fprintf(g_json,
+                ", \"preemptions\": %ld, \"tick_over_plain_p50\": %.4f, \"rhs_p50_us\": %.4f, "
+                "\"sundials_overhead_p50_us\": %.3f, \"plain_overhead_p50_us\": %.3f, "
+                "\"real_time_factor_p50\": %.3f, \"real_time_factor_mean\": %.3f, "
+                "\"plain_real_time_factor_p50\": %.3f, \"max_position_deviation_m\": %.3e, "
+                "\"position_scale_m\": %.3e}%s\n",
+                npre, S.p50 / P.p50, 1e6 * rhs_p50, 1e6 * over_s, 1e6 * over_p, dt / S.p50,
+                dt / S.mean, dt / P.p50, dev, scale, v < 2 ? "," : "");
+        free(ts), free(tp), free(tc), free(tpc), free(tr), free(ydot3);
+        rb_data_free(d3);
+        plain_free(&p);
+        rb_data_free(d2);
+        rb_run_close(&r);
+    }
+    fprintf(g_json, "  },\n");
+}
+
+/* ---- 3. highest sustainable rate ---------------------------------------------------------------
+ */
+static const int g_rates[] = {500,  630,  800,  1000,  1250,  1600,  2000,  2500,  3150,  4000,
+                              5000, 6300, 8000, 10000, 12500, 16000, 20000, 25000, 31500, 40000};
+enum { NRATES = sizeof g_rates / sizeof g_rates[0] };
+
+/* The rate where f(rate) = p99 / (0.8 period) crosses 1, log-interpolated between the last
+ * rate below and the first above; -rate when never crossed (bounded below), 0 when the first
+ * rate is already above (bounded above by it). */
+typedef struct crossing {
+    int prev_r, done;
+    double prev_f, rate;
+} crossing;
+
+static void crossing_add(crossing *c, int R, double f)
+{
+    if (c->done) return;
+    if (f > 1.0) {
+        c->done = 1;
+        c->rate = c->prev_r
+                      ? exp(log(c->prev_r) + (log(R) - log(c->prev_r)) * (0 - log(c->prev_f)) /
+                                                 (log(f) - log(c->prev_f)))
+                      : 0.0;
+        return;
+    }
+    c->prev_r = R, c->prev_f = f, c->rate = -R;
+}
+
+static void crossing_print(const char *what, const crossing *c)
+{
+    if (c->rate > 0)
+        printf("%s %.0f Hz", what, c->rate);
+    else if (c->rate < 0)
+        printf("%s >= %.0f Hz (the last rate tried)", what, -c->rate);
+    else
+        printf("%s < %d Hz (the lowest rate tried)", what, g_rates[0]);
+}
+
+static void bench_rate(void)
+{
+    int n = g_quick ? 1000 : 4000;
+    printf("\n== highest sustainable tick rate: p99 of the tick (server substeps at each rate, "
+           "asfast, %d ticks per rate) against 80 %% of the period; rate:p99/budget (wall, cpu)\n",
+           n);
+    fprintf(g_json,
+            "  \"sustainable_rate\": {\"ticks_per_rate\": %d, \"budget_fraction\": 0.8, "
+            "\"method\": \"asfast; substeps = ceil(period / chosen substep) as "
+            "rb_server; stages as chosen at 1 kHz; criterion p99(tick) <= 0.8 period, "
+            "crossing log-interpolated; cpu: the same with the thread's CPU time (what "
+            "a quiet machine would give)\",\n",
+            n);
+    for (int v = 0; v < 3; v++) {
+        rb_run r;
+        open_car(&r, g_variants[v], -1);
+        const rb_model *m = r.m;
+        rb_data *d = r.d;
+        rb_stability chosen;
+        rb_integrator_chosen(d, &chosen);
+        double h_model = m->integ.dt / chosen.substeps;
+        double *ts = alloc_d((size_t)n), *tc = alloc_d((size_t)n);
+        crossing cw = {0, 0, 0, 0}, cc = {0, 0, 0, 0};
+        int nr = 0;
+        double t = 0;
+        printf("%-10s", g_variants[v]);
+        fprintf(g_json, "    \"%s\": {\"points\": [", g_variants[v]);
+        for (int i = 0; i < NRATES && !(cw.done && cc.done); i++) {
+            int R = g_rates[i];
+            double dt = 1.0 / R;
+            int sub = (int)ceil(dt / h_model - 1e-9);
+            if (sub < 1) sub = 1;
+            for (int k = -20; k < n; k++) {
+                double ca = cpu_now(), a = rb_cli_now();
+                hold_inputs(&r, d, t);
+                rb_step(m, d, dt, sub);
+                double b = rb_cli_now(), cb = cpu_now();
+                t += dt;
+                if (k >= 0) ts[k] = b - a, tc[k] = cb - ca;
+            }
+            stats S = stats_of(ts, n), C = stats_of(tc, n);
+            double fw = S.p99 / (0.8 * dt), fc = C.p99 / (0.8 * dt);
+            crossing_add(&cw, R, fw);
+            crossing_add(&cc, R, fc);
+            printf(" %d:%.2f,%.2f", R, fw, fc);
+            fprintf(g_json,
+                    "%s{\"rate_hz\": %d, \"substeps\": %d, \"p50_us\": %.3f, \"p99_us\": %.3f, "
+                    "\"cpu_p50_us\": %.3f, \"cpu_p99_us\": %.3f, \"p99_over_budget\": %.4f, "
+                    "\"cpu_p99_over_budget\": %.4f}",
+                    nr++ ? ", " : "", R, sub, 1e6 * S.p50, 1e6 * S.p99, 1e6 * C.p50, 1e6 * C.p99,
+                    fw, fc);
+        }
+        printf("\n%-10s ", "");
+        crossing_print("highest sustainable rate (wall p99)", &cw);
+        crossing_print("; from CPU time p99", &cc);
+        printf("\n");
+        fprintf(g_json,
+                "], \"max_rate_hz\": %.0f, \"max_rate_bound\": \"%s\", \"max_rate_cpu_hz\": %.0f, "
+                "\"max_rate_cpu_bound\": \"%s\"}%s\n",
+                cw.rate != 0 ? fabs(cw.rate) : g_rates[0],
+                cw.rate > 0   ? "crossing"
+                : cw.rate < 0 ? "at_least"
+                              : "below",
+                cc.rate != 0 ? fabs(cc.rate) : g_rates[0],
+                cc.rate > 0   ? "crossing"
+                : cc.rate < 0 ? "at_least"
+                              : "below",
+                v < 2 ? "," : "");
+        free(ts), free(tc);
+        rb_run_close(&r);
+    }
+    fprintf(g_json, "  },\n");
+}
+
+/* ---- 4. scaling -------------------------------------------------------------------------------
+ */
+/* A chain of n links (1 kg, 0.2 m) hanging from the ground, tilted 0.3 rad, joined by revolute
+ * joints: ideal, or bushings (radial 1.5e6 N/m, axial 3e5 N/m, tilt 210 N m/rad, b = 0.01 s). */
+static rb_model *chain(int n, int model, const char *table)
+{
+    rb_spec *s = rb_spec_new();
+    double L = 0.2, th = 0.3;
+    int lr = -1, la = -1, lt = -1;
+    if (model == RB_BUSHING) {
+        rb_law *l = rb_spec_add_law(s, "radial", RB_LAW_LINEAR);
+        l->k = 1.5e6, l->damp = 0.01;
+        l = rb_spec_add_law(s, "axial", RB_LAW_LINEAR);
+        l->k = 3e5, l->damp = 0.01;
+        l = rb_spec_add_law(s, "tilt", RB_LAW_LINEAR);
+        l->k = 210;
+        lr = 0, la = 1, lt = 2;
+    }
+    for (int k = 0; k < n; k++) {
+        char name[32];
+        snprintf(name, sizeof name, "link%d", k);
+        rb_body *b = rb_spec_add_body(s, name);
+        b->mass = 1.0;
+        b->inertia[0] = b->inertia[8] = 1.0 / 12.0 * L * L + 1e-3;
+        b->inertia[4] = 1e-3 + 1.0 / 12.0 * L * L;
+        b->r0[0] = (k + 0.5) * L * sin(th);
+        b->r0[2] = -(k + 0.5) * L * cos(th);
+        b->p0[0] = cos(th / 2), b->p0[2] = -sin(th / 2);
+        snprintf(name, sizeof name, "j%d", k);
+        rb_joint *j = rb_spec_add_joint(s, name, RB_JOINT_REVOLUTE, model, k - 1, k);
+        j->si[2] = k == 0 ? 0.0 : -0.5 * L;
+        j->sj[2] = 0.5 * L;
+        j->ai[0] = 0, j->ai[1] = 1, j->ai[2] = 0;
+        j->aj[0] = 0, j->aj[1] = 1, j->aj[2] = 0;
+        j->law[RB_DIR_RADIAL] = lr, j->law[RB_DIR_AXIAL] = la, j->law[RB_DIR_TILT] = lt;
+    }
+    snprintf(s->integ.table, sizeof s->integ.table, "%s", table);
+    s->integ.dt = 1e-3;
+    s->integ.substeps = 0;
+    s->integ.stages = 0;
+    rb_error err;
+    rb_model *m = rb_model_compile(s, &err);
+    rb_spec_free(s);
+    if (!m) die_err("chain", &err);
+    return m;
+}
+
+/* Append copy number c of the car spec src to dst: names prefixed, indices shifted. */
+static void spec_append(rb_spec *dst, const rb_spec *src, int c)
+{
+    int b0 = dst->nbody, l0 = dst->nlaw, i0 = dst->ninput;
+    char name[RB_NAME_MAX];
+#define PREFIXED(n) (snprintf(name, sizeof name, "c%d.%.50s", c & 1023, (n)), name)
+    for (int k = 0; k < src->nlaw; k++) {
+        rb_law *l = rb_spec_add_law(dst, "", src->law[k].kind);
+        if (!l || rb_law_copy(l, &src->law[k])) exit(1);
+        memcpy(l->name, PREFIXED(src->law[k].name), RB_NAME_MAX);
+    }
+    for (int k = 0; k < src->ninput; k++)
+        rb_spec_add_input(dst, PREFIXED(src->input_name[k]));
+    for (int k = 0; k < src->nbody; k++) {
+        rb_body *b = rb_spec_add_body(dst, "");
+        *b = src->body[k];
+        memcpy(b->name, PREFIXED(src->body[k].name), RB_NAME_MAX);
+        b->r0[1] += 4.0 * c;
+    }
+#define SHIFT_BODY(x) ((x) >= 0 ? (x) + b0 : (x))
+#define SHIFT_LAW(x)  ((x) >= 0 ? (x) + l0 : (x))
+#define SHIFT_DRIVE(dr)                                                                            \
+    if ((dr).kind == RB_DRIVE_INPUT) (dr).channel += i0
+    for (int k = 0; k < src->njoint; k++) {
+        const rb_joint *sj = &src->joint[k];
+        rb_joint *j = rb_spec_add_joint(dst, "", sj->type, sj->model, 0, 0);
+        *j = *sj;
+        memcpy(j->name, PREFIXED(sj->name), RB_NAME_MAX);
+        j->bi = SHIFT_BODY(j->bi), j->bj = SHIFT_BODY(j->bj);
+        for (int q = 0; q < RB_DIR_COUNT; q++)
+            j->law[q] = SHIFT_LAW(j->law[q]);
+        SHIFT_DRIVE(j->drive);
+    }
+    for (int k = 0; k < src->nforce; k++) {
+        const rb_force *sf = &src->force[k];
+        rb_force *f = rb_spec_add_force(dst, "", sf->type, 0, 0);
+        *f = *sf;
+        memcpy(f->name, PREFIXED(sf->name), RB_NAME_MAX);
+        f->bi = SHIFT_BODY(f->bi), f->bj = SHIFT_BODY(f->bj);
+        f->spring_law = SHIFT_LAW(f->spring_law), f->damper_law = SHIFT_LAW(f->damper_law);
+        SHIFT_DRIVE(f->drive);
+        SHIFT_DRIVE(f->point_drive);
+    }
+#undef PREFIXED
+#undef SHIFT_BODY
+#undef SHIFT_LAW
+#undef SHIFT_DRIVE
+}
+
+/* ncar paper cars (variant) in one model, each started from the settled state of r. */
+static rb_model *cars_model(const rb_run *r, const char *variant, int ncar)
+{
+    rb_error e;
+    rb_spec *one = rb_spec_load_variant(r->sc.vehicle, variant, &e);
+    if (!one) die_err("vehicle", &e);
+    rb_spec *s = rb_spec_new();
+    for (int c = 0; c < ncar; c++)
+        spec_append(s, one, c);
+    memcpy(s->gravity, one->gravity, sizeof s->gravity);
+    s->baumgarte_alpha = one->baumgarte_alpha, s->baumgarte_beta = one->baumgarte_beta;
+    s->regularization = one->regularization, s->drift_warn = one->drift_warn;
+    s->integ = one->integ;
+    s->integ.substeps = 0;
+    snprintf(s->name, sizeof s->name, "%d_paper_cars", ncar);
+    snprintf(s->variant, sizeof s->variant, "%s", variant);
+    if (rb_spec_set_road(s, &r->m->road)) exit(1);
+    rb_model *m = rb_model_compile(s, &e);
+    rb_spec_free(s);
+    rb_spec_free(one);
+    if (!m) die_err("cars", &e);
+    return m;
+}
+
+typedef struct scale_pt {
+    int size, nbody, stages, substeps;
+    double rhs_p50, rhs_per_tick, tick_p50, tick_p99, cost_per_sim_s, wall_per_sim_s;
+} scale_pt;
+
+/* rhs and tick figures of (m, d), integrator initialised; inputs(u, d, t) holds inputs. */
+static void measure(const rb_model *m, rb_data *d, int nrhs, int nticks,
+                    void (*inputs)(void *, rb_data *, double), void *u, scale_pt *p)
+{
+    double *ydot = alloc_d((size_t)m->ny), *v = alloc_d((size_t)(nrhs > nticks ? nrhs : nticks));
+    for (int k = 0; k < 20; k++)
+        rb_rhs(m, d, d->t, d->y, ydot);
+    for (int k = 0; k < nrhs; k++) {
+        double a = rb_cli_now();
+        rb_rhs(m, d, d->t, d->y, ydot);
+        v[k] = rb_cli_now() - a;
+    }
+    p->rhs_p50 = stats_of(v, nrhs).p50;
+    rb_stability st;
+    rb_integrator_chosen(d, &st);
+    p->stages = st.stages, p->substeps = st.substeps, p->nbody = m->nbody;
+    const double dt = m->integ.dt;
+    double t0 = d->t;
+    long r0 = 0;
+    double w = 0;
+    for (int k = -5; k < nticks; k++) {
+        if (k == 0) r0 = d->nrhs;
+        double t = t0 + (k + 5) * dt;
+        double a = rb_cli_now();
+        if (inputs) inputs(u, d, t);
+        rb_step(m, d, dt, 0);
+        double b = rb_cli_now();
+        if (k >= 0) v[k] = b - a, w += b - a;
+    }
+    p->rhs_per_tick = (double)(d->nrhs - r0) / nticks;
+    stats S = stats_of(v, nticks);
+    p->tick_p50 = S.p50, p->tick_p99 = S.p99;
+    p->cost_per_sim_s = S.p50 / dt; /* a percentile: robust against preemption */
+    p->wall_per_sim_s = w / (nticks * dt);
+    free(ydot), free(v);
+}
+
+/* Least squares y = a + b x; R^2. */
+static void fit(const scale_pt *p, int n, double *a, double *b, double *r2)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+    for (int k = 0; k < n; k++) {
+        double x = p[k].nbody, y = p[k].cost_per_sim_s;
+        sx += x, sy += y, sxx += x * x, sxy += x * y, syy += y * y;
+    }
+    double den = n * sxx - sx * sx;
+    *b = den != 0 ? (n * sxy - sx * sy) / den : 0;
+    *a = (sy - *b * sx) / n;
+    double ss_tot = syy - sy * sy / n, ss_res = 0;
+    for (int k = 0; k < n; k++) {
+        double e = p[k].cost_per_sim_s - (*a + *b * p[k].nbody);
+        ss_res += e * e;
+    }
+    *r2 = ss_tot > 0 ? 1 - ss_res / ss_tot : 1;
+}
+
+static void report_series(const char *key, const char *label, scale_pt *p, int n, int last)
+{
+    double a, b, r2;
+    fit(p, n, &a, &b, &r2);
+    double first = p[0].cost_per_sim_s / p[0].nbody,
+           lastpb = p[n - 1].cost_per_sim_s / p[n - 1].nbody;
+    printf("%-28s fit: cost/sim s = %.4g + %.4g x bodies (s), R^2 %.4f; per body: %.3g s "
+           "(%d bodies) .. %.3g s (%d bodies), ratio %.2f\n",
+           label, a, b, r2, first, p[0].nbody, lastpb, p[n - 1].nbody, lastpb / first);
+    fprintf(g_json, "    \"%s\": {\"points\": [", key);
+    for (int k = 0; k < n; k++)
+        fprintf(g_json,
+                "%s{\"size\": %d, \"bodies\": %d, \"stages\": %d, \"substeps\": %d, "
+                "\"rhs_p50_us\": %.3f, \"rhs_per_tick\": %.2f, \"tick_p50_us\": %.3f, "
+                "\"tick_p99_us\": %.3f, \"cost_per_sim_s\": %.5f, \"wall_per_sim_s\": %.5f, "
+                "\"real_time_factor\": %.3f, \"rhs_p50_per_body_us\": %.4f}",
+                k ? ", " : "", p[k].size, p[k].nbody, p[k].stages, p[k].substeps,
+                1e6 * p[k].rhs_p50, p[k].rhs_per_tick, 1e6 * p[k].tick_p50, 1e6 * p[k].tick_p99,
+                p[k].cost_per_sim_s, p[k].wall_per_sim_s, 1.0 / p[k].cost_per_sim_s,
+                1e6 * p[k].rhs_p50 / p[k].nbody);
+    fprintf(g_json,
+            "], \"fit_intercept_s\": %.6g, \"fit_slope_s_per_body\": %.6g, \"fit_r2\": %.5f, "
+            "\"cost_per_body_first_s\": %.6g, \"cost_per_body_last_s\": %.6g, "
+            "\"cost_per_body_ratio_last_first\": %.4f}%s\n",
+            a, b, r2, first, lastpb, lastpb / first, last ? "" : ",");
+}
+
+typedef struct cars_in {
+    const rb_model *m;
+    rb_run *r;
+    int ncar, ninput_car;
+} cars_in;
+
+/* Every car gets the scenario's inputs at t (the car's channels shifted per copy). */
+static void cars_inputs(void *u, rb_data *d, double t)
+{
+    cars_in *ci = u;
+    rb_run *r = ci->r;
+    double v[4], rate[4];
+    rb_inputs_at(&r->in, t, v, rate);
+    d->t = t;
+    d->input_t0 = t;
+    const rb_car *c = &r->car;
+    for (int k = 0; k < ci->ncar; k++) {
+        int o = k * ci->ninput_car;
+        if (c->steer >= 0) d->input[o + c->steer] = v[0], d->input_rate[o + c->steer] = rate[0];
+        if (c->drive >= 0) {
+            d->input[o + c->drive] = v[3] + r->sc.max_drive_torque * v[1];
+            d->input_rate[o + c->drive] = rate[3] + r->sc.max_drive_torque * rate[1];
+        }
+        if (c->brake >= 0) d->input[o + c->brake] = v[2], d->input_rate[o + c->brake] = rate[2];
+    }
+    rb_integrator_inputs_changed(ci->m, d);
+}
+
+static void bench_scaling(void)
+{
+    const int sizes[] = {17, 34, 85, 170, 340};
+    const int ncars[] = {1, 2, 4, 8};
+    int nrhs = g_quick ? 200 : 1000;
+    double sim = g_quick ? 0.1 : 0.5; /* simulated seconds per point */
+    printf("\n== scaling: cost per simulated second at 1 kHz = tick p50 x 1000 (asfast, %.2f s "
+           "simulated per point, auto substeps/stages)\n",
+           sim);
+    printf("%-28s %6s %6s %5s %9s %8s %10s %10s %11s %8s\n", "model", "bodies", "stages", "subst",
+           "rhs p50", "rhs/tick", "tick p50", "tick p99", "s / sim s", "x real");
+    fprintf(g_json, "  \"scaling\": {\"simulated_s_per_point\": %.3f, \"rhs_samples\": %d,\n", sim,
+            nrhs);
+    scale_pt pts[5];
+    const char *labels[2] = {"chain, ideal revolute", "chain, revolute bushings"};
+    const char *keys[2] = {"chain_ideal", "chain_bushing"};
+    for (int c = 0; c < 2; c++) {
+        for (int i = 0; i < 5; i++) {
+            rb_model *m =
+                chain(sizes[i], c ? RB_BUSHING : RB_IDEAL, c ? "rkc2" : "zonneveld_5_3_4");
+            rb_data *d = rb_data_make(m);
+            rb_error e;
+            if (m->nconstr) rb_assemble(m, d, 1e-12, 20);
+            if (rb_integrator_init(m, d, &e)) die_err("chain integrator", &e);
+            pts[i].size = sizes[i];
+            measure(m, d, nrhs, (int)lround(sim / m->integ.dt), NULL, NULL, &pts[i]);
+            printf("%-28s %6d %6d %5d %9.2f %8.1f %10.1f %10.1f %11.4f %8.2f\n", labels[c],
+                   pts[i].nbody, pts[i].stages, pts[i].substeps, 1e6 * pts[i].rhs_p50,
+                   pts[i].rhs_per_tick, 1e6 * pts[i].tick_p50, 1e6 * pts[i].tick_p99,
+                   pts[i].cost_per_sim_s, 1.0 / pts[i].cost_per_sim_s);
+            rb_data_free(d);
+            rb_model_free(m);
+        }
+        report_series(keys[c], labels[c], pts, 5, 0);
+    }
+    int nv = g_quick ? 1 : 3;
+    for (int v = 0; v < nv; v++) {
+        const char *var = g_quick ? "bushing" : g_variants[v];
+        rb_run r;
+        open_car(&r, var, -1);
+        for (int i = 0; i < 4; i++) {
+            rb_model *m = cars_model(&r, var, ncars[i]);
+            rb_data *d = rb_data_make(m);
+            int nb = r.m->nbody;
+            if (m->nbody != nb * ncars[i] || m->ny != r.m->ny * ncars[i]) {
+                fprintf(stderr, "bench_suite: merged model has %d bodies, expected %d\n", m->nbody,
+                        nb * ncars[i]);
+                exit(1);
+            }
+            for (int k = 0; k < ncars[i]; k++)
+                for (int b = 0; b < nb; b++) {
+                    int B = k * nb + b;
+                    memcpy(d->y + 7 * B, r.d->y + 7 * b, 7 * sizeof(double));
+                    d->y[7 * B + 1] += 4.0 * k;
+                    memcpy(d->y + m->nq + 6 * B, r.d->y + r.m->nq + 6 * b, 6 * sizeof(double));
+                }
+            rb_error e;
+            if (m->nconstr && rb_assemble(m, d, 1e-10, 30) < 0)
+                fprintf(stderr, "bench_suite: %d cars: assembly did not converge\n", ncars[i]);
+            if (rb_integrator_init(m, d, &e)) die_err("cars integrator", &e);
+            cars_in ci = {m, &r, ncars[i], r.m->ninput};
+            pts[i].size = ncars[i];
+            measure(m, d, nrhs, (int)lround(sim / m->integ.dt), cars_inputs, &ci, &pts[i]);
+            char label[64];
+            snprintf(label, sizeof label, "%d x paper car, %s", ncars[i], var);
+            printf("%-28s %6d %6d %5d %9.2f %8.1f %10.1f %10.1f %11.4f %8.2f\n", label,
+                   pts[i].nbody, pts[i].stages, pts[i].substeps, 1e6 * pts[i].rhs_p50,
+                   pts[i].rhs_per_tick, 1e6 * pts[i].tick_p50, 1e6 * pts[i].tick_p99,
+                   pts[i].cost_per_sim_s, 1.0 / pts[i].cost_per_sim_s);
+            rb_data_free(d);
+            rb_model_free(m);
+        }
+        char key[64], label[64];
+        snprintf(key, sizeof key, "cars_%s", var);
+        snprintf(label, sizeof label, "cars, %s", var);
+        report_series(key, label, pts, 4, v == nv - 1);
+        rb_run_close(&r);
+    }
+    fprintf(g_json, "  },\n");
+}
+
+static void loadavg(double la[3])
+{
+    la[0] = la[1] = la[2] = -1;
+    FILE *f = fopen("/proc/loadavg", "r");
+    if (f) {
+        if (fscanf(f, "%lf %lf %lf", &la[0], &la[1], &la[2]) != 3) la[0] = la[1] = la[2] = -1;
+        fclose(f);
+    }
+}
+
+int main(int argc, char **argv)
+{
+    const char *json = NULL, *only = "rhs,tick,rate,scaling";
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--quick"))
+            g_quick = 1;
+        else if (!strcmp(argv[i], "--json") && i + 1 < argc)
+            json = argv[++i];
+        else if (!strcmp(argv[i], "--only") && i + 1 < argc)
+            only = argv[++i];
+        else if (argv[i][0] != '-')
+            g_root = argv[i];
+        else {
+            fprintf(stderr, "usage: bench_suite [ROOT] [--quick] [--json FILE] [--only "
+                            "rhs,tick,rate,scaling]\n");
+            return 2;
+        }
+    }
+    const char *q = getenv("BENCH_QUICK");
+    if (q && *q && strcmp(q, "0")) g_quick = 1;
+    g_json = json ? fopen(json, "w") : fopen("/dev/null", "w");
+    if (!g_json) {
+        fprintf(stderr, "bench_suite: cannot write %s\n", json);
+        return 1;
+    }
+    double la0[3], la1[3];
+    loadavg(la0);
+    double w0 = rb_cli_now();
+    double tclock = clock_cost();
+    printf("bench_suite (%s mode); load average %.2f %.2f %.2f\n", g_quick ? "quick" : "full",
+           la0[0], la0[1], la0[2]);
+    fprintf(g_json, "{\n  \"mode\": \"%s\",\n", g_quick ? "quick" : "full");
+    if (strstr(only, "rhs")) bench_rhs(tclock);
+    if (strstr(only, "tick")) bench_tick();
+    if (strstr(only, "rate")) bench_rate();
+    if (strstr(only, "scaling")) bench_scaling();
+    loadavg(la1);
+    fprintf(g_json,
+            "  \"loadavg_start\": [%.2f, %.2f, %.2f], \"loadavg_end\": [%.2f, %.2f, %.2f], "
+            "\"wall_s\": %.1f\n}\n",
+            la0[0], la0[1], la0[2], la1[0], la1[1], la1[2], rb_cli_now() - w0);
+    fclose(g_json);
+    printf("\nbench_suite: %.1f s wall; load average %.2f %.2f %.2f at end\n", rb_cli_now() - w0,
+           la1[0], la1[1], la1[2]);
+    return 0;
+}
