@@ -97,3 +97,13 @@ endforeach()
 target_link_libraries(test_msgs PRIVATE rtbush_msgs)
 add_subdirectory(server/app)
 add_subdirectory(clients)
+
+# ---- rtbush-bushing (issue 8): bushing laws from rubber and geometry, server/rubber ------------
+add_library(rtbush_rubber STATIC server/rubber/rubber.c)
+target_include_directories(rtbush_rubber PUBLIC server/rubber)
+target_link_libraries(rtbush_rubber PUBLIC ${M_LIBRARY})
+target_link_libraries(rtbush-bushing PRIVATE rtbush_rubber)
+target_link_libraries(test_rubber PRIVATE rtbush_rubber)
+set_tests_properties(test_rubber PROPERTIES ENVIRONMENT
+                     "RB_SOURCE_DIR=${CMAKE_SOURCE_DIR};RB_BUSHING_EXE=$<TARGET_FILE:rtbush-bushing>")
+# ---- end rtbush-bushing ------------------------------------------------------------------------

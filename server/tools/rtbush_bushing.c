@@ -1,0 +1,389 @@
+/* rtbush-bushing: bushing laws from rubber and geometry (issue 8). From a bonded cylindrical
+ * bush's radii and length and a hyperelastic rubber law, compute the radial, axial, torsional and
+ * conical stiffness curves and write them as `laws:` items of a model file (or CSV). Equations,
+ * assumptions and a worked example: docs/bushings.md. */
+#include "rb_rubber.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PROG     "rtbush-bushing"
+#define MAXPTS   10000
+#define EXIT_BAD 2 /* bad options */
+
+static void usage(FILE *f)
+{
+    fprintf(
+        f,
+        "usage: " PROG " [options]\n"
+        "Bushing laws from rubber and geometry: the radial, axial, torsional and conical\n"
+        "(tilt) force-deflection curves of a bonded cylindrical rubber bush, written as the\n"
+        "`laws:` items of a model file (config/models/README.md). See docs/bushings.md.\n"
+        "\n"
+        "geometry (m; defaults: the M10 bush of paper-data.md, a = 10 mm, b = 25 mm, L = 45 mm)\n"
+        "  --inner A            inner (bonded sleeve) radius a, m, > 0 (default 0.010)\n"
+        "  --outer B            outer radius b, m, > a (default 0.025)\n"
+        "  --length L           rubber length, m, > 0 (default 0.045)\n"
+        "rubber law (coefficients in MPa, as in the paper's Tables 1-2)\n"
+        "  --law NAME           paper (default): polynomial (Table 1) for radial and axial,\n"
+        "                       Ogden (Table 2) for torsional and conical, as the paper uses\n"
+        "                       them; polynomial | ogden | neo-hookean for every mode\n"
+        "  --C10 V ... --C03 V  polynomial coefficients C_ij, i + j <= 3 (default Table 1,\n"
+        "                       C03 = 0); keys --C10 --C01 --C20 --C11 --C02 --C30 --C21\n"
+        "                       --C12 --C03\n"
+        "  --ogden M:A[,M:A...] Ogden terms mu_i:alpha_i, 1 to 6 (default Table 2)\n"
+        "  --mu V               neo-Hookean shear modulus, MPa, > 0 (default 2 (C10 + C01) of\n"
+        "                       Table 1 = 1.050122)\n"
+        "  --gamma-limit G      largest shear strain the law may be used at; it must increase\n"
+        "                       monotonically up to there (default 3)\n"
+        "curves\n"
+        "  --mode M             radial | axial | torsional | conical | all (default all)\n"
+        "  --max-deflection X   largest deflection of the table, m (radial, axial) or rad\n"
+        "                       (torsional, conical); with --mode all give per-mode values:\n"
+        "                       radial=X,axial=X,torsional=X,conical=X (any subset). Defaults:\n"
+        "                       radial, axial 0.5 (b - a); torsional 0.5 rad; conical\n"
+        "                       min((b - a) / L, 0.5) rad (nominal shear strain 0.5); radial\n"
+        "                       deflections must stay below b - a\n"
+        "  --points N           table points per curve, 2..%d, including x = 0 (default 41)\n"
+        "  --closed K           finite (default): linear stiffnesses with the finite-length\n"
+        "                       factors of tech-reference d.1; long: the long-bush formulas\n"
+        "output\n"
+        "  --format F           yaml (default): `laws:` items; csv: mode,x,f,f_linear\n"
+        "  --type T             pchip (default) | pwl: the law type of the YAML tables\n"
+        "  --name P             law name prefix (default rb): P_radial, P_axial, P_torsion,\n"
+        "                       P_tilt (the bushing directions of config/models/README.md)\n"
+        "  --damping B          stiffness-proportional damping b, s, >= 0, on the radial and\n"
+        "                       axial laws (default 0.01, paper-data M12; 0: none)\n"
+        "  --out FILE           write to FILE (default standard output)\n"
+        "  --help               this text\n"
+        "\n"
+        "Exit status: 0 ok, 1 the curve could not be computed or written, 2 bad options.\n",
+        MAXPTS);
+}
+
+static int bad(const char *fmt, const char *opt, const char *val)
+{
+    fprintf(stderr, PROG ": ");
+    fprintf(stderr, fmt, opt, val);
+    fprintf(stderr, "\n" PROG ": see " PROG " --help\n");
+    return -1;
+}
+
+/* A finite number for option opt: > 0 (sign 1), >= 0 (sign 0) or any (sign -1). */
+static int num(const char *opt, const char *s, int sign, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v))
+        return bad("%s expects a number (got '%s')", opt, s);
+    if (sign == 1 && !(v > 0)) return bad("%s expects a positive number (got '%s')", opt, s);
+    if (sign == 0 && !(v >= 0)) return bad("%s expects a non-negative number (got '%s')", opt, s);
+    *out = v;
+    return 0;
+}
+
+static int mode_index(const char *s)
+{
+    for (int k = 0; k < RB_BUSH_NMODE; k++)
+        if (!strcmp(s, rb_bush_mode_name[k])) return k;
+    return -1;
+}
+
+/* "M:A,M:A,..." (MPa) into an Ogden law. */
+static int parse_ogden(const char *s, rb_rubber *m)
+{
+    char buf[512];
+    if (strlen(s) >= sizeof buf) return bad("%s: the list is too long (got '%s')", "--ogden", s);
+    strcpy(buf, s);
+    m->kind = RB_RUBBER_OGDEN;
+    m->nterm = 0;
+    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok;
+         tok = strtok_r(NULL, ",", &save)) {
+        if (m->nterm == RB_RUBBER_OGDEN_MAX)
+            return bad("%s takes at most 6 terms mu:alpha (got '%s')", "--ogden", s);
+        char *colon = strchr(tok, ':');
+        if (!colon)
+            return bad("%s expects terms mu:alpha separated by commas (got '%s')", "--ogden", s);
+        *colon = 0;
+        double mu, al;
+        if (num("--ogden (mu)", tok, -1, &mu) < 0 || num("--ogden (alpha)", colon + 1, -1, &al) < 0)
+            return -1;
+        if (al == 0.0) return bad("%s: alpha must be non-zero (got '%s')", "--ogden", s);
+        m->mu[m->nterm] = mu * 1e6;
+        m->alpha[m->nterm] = al;
+        m->nterm++;
+    }
+    if (m->nterm == 0) return bad("%s expects at least one term mu:alpha (got '%s')", "--ogden", s);
+    return 0;
+}
+
+/* "X" (one mode) or "radial=X,axial=X,..." into xmax[] (0: not given). */
+static int parse_max(const char *s, int mode, double *xmax)
+{
+    if (!strchr(s, '=')) {
+        if (mode < 0)
+            return bad("%s with --mode all needs per-mode values radial=X,axial=X,torsional=X,"
+                       "conical=X (got '%s')",
+                       "--max-deflection", s);
+        return num("--max-deflection", s, 1, &xmax[mode]);
+    }
+    char buf[256];
+    if (strlen(s) >= sizeof buf)
+        return bad("%s: the list is too long (got '%s')", "--max-deflection", s);
+    strcpy(buf, s);
+    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok;
+         tok = strtok_r(NULL, ",", &save)) {
+        char *eq = strchr(tok, '=');
+        if (!eq)
+            return bad("%s expects mode=X items separated by commas (got '%s')", "--max-deflection",
+                       s);
+        *eq = 0;
+        int k = mode_index(tok);
+        if (k < 0)
+            return bad("%s: unknown mode '%s' (radial, axial, torsional, conical)",
+                       "--max-deflection", tok);
+        if (num("--max-deflection", eq + 1, 1, &xmax[k]) < 0) return -1;
+    }
+    return 0;
+}
+
+static const char *law_label(const rb_rubber *m)
+{
+    return m->kind == RB_RUBBER_POLYNOMIAL ? "polynomial"
+           : m->kind == RB_RUBBER_OGDEN    ? "Ogden"
+                                           : "neo-Hookean";
+}
+
+int main(int argc, char **argv)
+{
+    rb_bush_geom g = {0.010, 0.025, 0.045};
+    rb_rubber poly, ogden, neo;
+    rb_rubber_paper_polynomial(&poly);
+    rb_rubber_paper_ogden(&ogden);
+    double mu = -1.0, damping = 0.01, glim = 3.0, xmax[RB_BUSH_NMODE] = {0};
+    int mode = -1, npts = 41, finite = 1, csv = 0, have_max = 0;
+    const char *law = "paper", *out_path = NULL, *prefix = "rb", *type = "pchip", *max_arg = NULL;
+    int poly_given = 0, ogden_given = 0;
+
+    for (int k = 1; k < argc; k++) {
+        const char *a = argv[k], *v = k + 1 < argc ? argv[k + 1] : NULL;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            return 0;
+        }
+        if (strncmp(a, "--", 2) != 0)
+            return bad("unexpected argument %s%s (options start with --)", a, ""), EXIT_BAD;
+        if (!v) return bad("%s needs a value%s", a, ""), EXIT_BAD;
+        k++;
+        int r = 0;
+        if (!strcmp(a, "--inner"))
+            r = num(a, v, 1, &g.a);
+        else if (!strcmp(a, "--outer"))
+            r = num(a, v, 1, &g.b);
+        else if (!strcmp(a, "--length"))
+            r = num(a, v, 1, &g.L);
+        else if (!strcmp(a, "--law")) {
+            if (strcmp(v, "paper") && strcmp(v, "polynomial") && strcmp(v, "ogden") &&
+                strcmp(v, "neo-hookean"))
+                r = bad("%s expects paper, polynomial, ogden or neo-hookean (got '%s')", a, v);
+            law = v;
+        } else if (strlen(a) == 5 && a[2] == 'C' && a[3] >= '0' && a[3] <= '3' && a[4] >= '0' &&
+                   a[4] <= '3' && a[3] - '0' + a[4] - '0' >= 1 && a[3] - '0' + a[4] - '0' <= 3) {
+            double c = 0.0;
+            r = num(a, v, -1, &c);
+            poly.c[a[3] - '0'][a[4] - '0'] = c * 1e6;
+            poly_given = 1;
+        } else if (!strcmp(a, "--ogden")) {
+            r = parse_ogden(v, &ogden);
+            ogden_given = 1;
+        } else if (!strcmp(a, "--mu"))
+            r = num(a, v, 1, &mu);
+        else if (!strcmp(a, "--gamma-limit"))
+            r = num(a, v, 1, &glim);
+        else if (!strcmp(a, "--mode")) {
+            if (!strcmp(v, "all"))
+                mode = -1;
+            else if ((mode = mode_index(v)) < 0)
+                r = bad("%s expects radial, axial, torsional, conical or all (got '%s')", a, v);
+        } else if (!strcmp(a, "--max-deflection"))
+            max_arg = v, have_max = 1;
+        else if (!strcmp(a, "--points")) {
+            char *end;
+            errno = 0;
+            long n = strtol(v, &end, 10);
+            if (errno || end == v || *end || n < 2 || n > MAXPTS)
+                r = bad("%s expects an integer from 2 to 10000 (got '%s')", a, v);
+            npts = (int)n;
+        } else if (!strcmp(a, "--closed")) {
+            if (strcmp(v, "finite") && strcmp(v, "long"))
+                r = bad("%s expects finite or long (got '%s')", a, v);
+            finite = !strcmp(v, "finite");
+        } else if (!strcmp(a, "--format")) {
+            if (strcmp(v, "yaml") && strcmp(v, "csv"))
+                r = bad("%s expects yaml or csv (got '%s')", a, v);
+            csv = !strcmp(v, "csv");
+        } else if (!strcmp(a, "--type")) {
+            if (strcmp(v, "pchip") && strcmp(v, "pwl"))
+                r = bad("%s expects pchip or pwl (got '%s')", a, v);
+            type = v;
+        } else if (!strcmp(a, "--name")) {
+            int okname = strlen(v) >= 1 && strlen(v) <= 50;
+            for (const char *c = v; *c; c++)
+                if (*c <= ' ' || *c == ':' || *c == '#' || *c == ',' || *c == '[' || *c == ']' ||
+                    *c == '{' || *c == '}')
+                    okname = 0;
+            if (!okname)
+                r = bad("%s expects 1 to 50 characters without blanks or YAML punctuation (got "
+                        "'%s')",
+                        a, v);
+            prefix = v;
+        } else if (!strcmp(a, "--damping"))
+            r = num(a, v, 0, &damping);
+        else if (!strcmp(a, "--out"))
+            out_path = v;
+        else
+            r = bad("unknown option %s%s", a, "");
+        if (r < 0) return EXIT_BAD;
+    }
+
+    char msg[512];
+    if (rb_bush_geom_check(&g, msg, sizeof msg) < 0) {
+        fprintf(stderr, PROG ": --inner/--outer/--length: %s\n", msg);
+        return EXIT_BAD;
+    }
+    if (have_max && parse_max(max_arg, mode, xmax) < 0) return EXIT_BAD;
+    if (mu > 0 && strcmp(law, "neo-hookean")) {
+        fprintf(stderr, PROG ": --mu applies to --law neo-hookean (got --law %s)\n", law);
+        return EXIT_BAD;
+    }
+    if (mu < 0) { /* G0 of Table 1, whatever --Cij say */
+        rb_rubber table1;
+        rb_rubber_paper_polynomial(&table1);
+        mu = rb_rubber_modulus(&table1) * 1e-6;
+    }
+    rb_rubber_neo_hookean(&neo, mu * 1e6);
+    if (poly_given && (!strcmp(law, "ogden") || !strcmp(law, "neo-hookean"))) {
+        fprintf(stderr,
+                PROG ": --Cij coefficients apply to --law polynomial or paper (got --law %s)\n",
+                law);
+        return EXIT_BAD;
+    }
+    if (ogden_given && (!strcmp(law, "polynomial") || !strcmp(law, "neo-hookean"))) {
+        fprintf(stderr, PROG ": --ogden applies to --law ogden or paper (got --law %s)\n", law);
+        return EXIT_BAD;
+    }
+
+    /* The law of each mode. */
+    const rb_rubber *mat[RB_BUSH_NMODE];
+    for (int k = 0; k < RB_BUSH_NMODE; k++) {
+        if (!strcmp(law, "paper"))
+            mat[k] = (k == RB_BUSH_RADIAL || k == RB_BUSH_AXIAL) ? &poly : &ogden;
+        else if (!strcmp(law, "polynomial"))
+            mat[k] = &poly;
+        else if (!strcmp(law, "ogden"))
+            mat[k] = &ogden;
+        else
+            mat[k] = &neo;
+    }
+    double t = g.b - g.a;
+    const double xdef[RB_BUSH_NMODE] = {0.5 * t, 0.5 * t, 0.5, fmin(t / g.L, 0.5)};
+    for (int k = 0; k < RB_BUSH_NMODE; k++)
+        if (!(xmax[k] > 0)) xmax[k] = xdef[k];
+    if (!(xmax[RB_BUSH_RADIAL] < t)) {
+        fprintf(stderr,
+                PROG ": --max-deflection: a radial deflection of %g m closes the rubber wall "
+                     "(b - a = %g m)\n",
+                xmax[RB_BUSH_RADIAL], t);
+        return EXIT_BAD;
+    }
+    for (int k = 0; k < RB_BUSH_NMODE; k++) {
+        if (mode >= 0 && k != mode) continue;
+        if (rb_rubber_check(mat[k], glim, msg, sizeof msg) < 0) {
+            fprintf(stderr, PROG ": the %s law (%s mode): %s; lower --gamma-limit (got %g)\n",
+                    law_label(mat[k]), rb_bush_mode_name[k], msg, glim);
+            return EXIT_BAD;
+        }
+    }
+    double beta = g.b / g.a;
+    if (finite && (beta < 2.0 || beta > 3.2))
+        fprintf(stderr,
+                PROG ": note: the finite-length factors were measured at b/a = 2.5 (got %.3g); "
+                     "treat the finite-length stiffnesses as estimates\n",
+                beta);
+
+    rb_bush_opts o = {finite, glim};
+    static double xs[RB_BUSH_NMODE][MAXPTS], fs[RB_BUSH_NMODE][MAXPTS];
+    for (int k = 0; k < RB_BUSH_NMODE; k++) {
+        if (mode >= 0 && k != mode) continue;
+        if (rb_bush_curve(mat[k], &g, &o, k, xmax[k], npts, xs[k], fs[k], msg, sizeof msg) < 0) {
+            fprintf(stderr, PROG ": %s curve: %s\n", rb_bush_mode_name[k], msg);
+            return 1;
+        }
+    }
+
+    FILE *out = stdout;
+    if (out_path && !(out = fopen(out_path, "w"))) {
+        fprintf(stderr, PROG ": --out %s: %s\n", out_path, strerror(errno));
+        return 1;
+    }
+    double Kf[RB_BUSH_NMODE], Kl[RB_BUSH_NMODE], K[RB_BUSH_NMODE];
+    int werr = 0;
+    if (csv) {
+        werr |= fprintf(out, "mode,x,f,f_linear\n") < 0;
+        for (int k = 0; k < RB_BUSH_NMODE; k++) {
+            if (mode >= 0 && k != mode) continue;
+            (finite ? rb_bush_finite : rb_bush_long)(rb_rubber_modulus(mat[k]), &g, K);
+            for (int i = 0; i < npts; i++)
+                werr |= fprintf(out, "%s,%.9g,%.9g,%.9g\n", rb_bush_mode_name[k], xs[k][i],
+                                fs[k][i], K[k] * xs[k][i]) < 0;
+        }
+    } else {
+        werr |=
+            fprintf(out, "# Bushing laws from " PROG " (docs/bushings.md). Paste the items under a "
+                         "model file's `laws:`\n# section and name them in a bushing joint's "
+                         "`laws: {radial: ..., axial: ..., tilt: ...}`.\n") < 0;
+        werr |= fprintf(out,
+                        "# bush: a = %.6g m, b = %.6g m, L = %.6g m (b/a = %.4g, L/(b-a) = %.4g)\n",
+                        g.a, g.b, g.L, beta, g.L / t) < 0;
+        werr |= fprintf(out, "# law: %s; closed forms: %s\n", law,
+                        finite ? "finite-length (tech-reference d.1 factors)" : "long bush") < 0;
+        werr |=
+            fprintf(
+                out,
+                "# linear stiffness (N/m, N/m, N m/rad, N m/rad) | long-bush formula | factor\n") <
+            0;
+        const char *dir[RB_BUSH_NMODE] = {"radial", "axial", "torsion", "tilt"};
+        for (int k = 0; k < RB_BUSH_NMODE; k++) {
+            if (mode >= 0 && k != mode) continue;
+            double G = rb_rubber_modulus(mat[k]);
+            rb_bush_finite(G, &g, Kf);
+            rb_bush_long(G, &g, Kl);
+            werr |=
+                fprintf(out, "#   %-9s %s G = %.6g MPa: K = %.6g | %.6g | %.3f; table to %.6g %s\n",
+                        rb_bush_mode_name[k], law_label(mat[k]), G * 1e-6, finite ? Kf[k] : Kl[k],
+                        Kl[k], finite ? Kf[k] / Kl[k] : 1.0, xmax[k],
+                        k < RB_BUSH_TORSIONAL ? "m" : "rad") < 0;
+        }
+        werr |= fprintf(out, "laws:\n") < 0;
+        for (int k = 0; k < RB_BUSH_NMODE; k++) {
+            if (mode >= 0 && k != mode) continue;
+            char name[64];
+            snprintf(name, sizeof name, "%s_%s", prefix, dir[k]);
+            double b = (k == RB_BUSH_RADIAL || k == RB_BUSH_AXIAL) ? damping : 0.0;
+            werr |= rb_bush_write_law_yaml(out, name, type, npts, xs[k], fs[k], b) < 0;
+        }
+    }
+    if (out != stdout)
+        werr |= fclose(out) != 0;
+    else
+        werr |= fflush(out) != 0;
+    if (werr) {
+        fprintf(stderr, PROG ": writing %s failed\n", out_path ? out_path : "standard output");
+        return 1;
+    }
+    return 0;
+}
