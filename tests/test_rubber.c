@@ -185,6 +185,65 @@ static void test_finite_default_bush(void **state)
     assert_rel(K[RB_BUSH_TORSIONAL], 70.7, 0.001);
 }
 
+/* Independent check of rb_bush_conical_plate: the clamped annular Kirchhoff plate (D = G L^3 / 3,
+ * nu = 1/2) whose boss tilts by theta, solved here for W(r) = C1 r + C2 r^3 + C3 / r + C4 r ln r
+ * (w = W cos phi, W = theta a and W' = theta at r = a, W = W' = 0 at r = b) and its stiffness
+ * taken from the full bending energy (twist term included) by Simpson's rule. */
+static double plate_tilt_energy_stiffness(double G, const rb_bush_geom *g, double nu)
+{
+    double a = g->a, b = g->b, D = G * g->L * g->L * g->L / 3.0;
+    double M[4][5] = {{a, a * a * a, 1 / a, a * log(a), a},
+                      {1, 3 * a * a, -1 / (a * a), log(a) + 1, 1},
+                      {b, b * b * b, 1 / b, b * log(b), 0},
+                      {1, 3 * b * b, -1 / (b * b), log(b) + 1, 0}};
+    for (int c = 0; c < 4; c++) { /* Gauss-Jordan with partial pivoting */
+        int p = c;
+        for (int r = c + 1; r < 4; r++)
+            if (fabs(M[r][c]) > fabs(M[p][c])) p = r;
+        for (int k = 0; k < 5; k++) {
+            double tmp = M[c][k];
+            M[c][k] = M[p][k];
+            M[p][k] = tmp;
+        }
+        for (int r = 0; r < 4; r++)
+            if (r != c) {
+                double f = M[r][c] / M[c][c];
+                for (int k = c; k < 5; k++)
+                    M[r][k] -= f * M[c][k];
+            }
+    }
+    double C[4];
+    for (int i = 0; i < 4; i++)
+        C[i] = M[i][4] / M[i][i];
+    const int n = 4000;
+    double h = (b - a) / n, U = 0;
+    for (int k = 0; k <= n; k++) {
+        double r = a + k * h;
+        double W = C[0] * r + C[1] * r * r * r + C[2] / r + C[3] * r * log(r);
+        double W1 = C[0] + 3 * C[1] * r * r - C[2] / (r * r) + C[3] * (log(r) + 1);
+        double W2 = 6 * C[1] * r + 2 * C[2] / (r * r * r) + C[3] / r;
+        double q = W1 / r - W / (r * r), lap = W2 + q, twist = (W1 * r - W) / (r * r);
+        double e = (lap * lap - 2 * (1 - nu) * (W2 * q - twist * twist)) * r;
+        U += (k == 0 || k == n ? 1.0 : (k % 2 ? 4.0 : 2.0)) * e;
+    }
+    U *= h / 3.0 * D * M_PI / 2.0; /* int cos^2 = int sin^2 = pi */
+    return 2.0 * U;                /* theta = 1 */
+}
+
+static void test_conical_plate_limit(void **state)
+{
+    (void)state;
+    const double betas[3] = {1.5, 2.5, 4.0};
+    for (int i = 0; i < 3; i++) {
+        rb_bush_geom g = {0.010, 0.010 * betas[i], 0.0005};
+        double K = rb_bush_conical_plate(1e6, &g);
+        /* Simpson with 4000 intervals: ~1e-12; 1e-8 relative */
+        assert_rel(plate_tilt_energy_stiffness(1e6, &g, 0.5), K, 1e-8);
+        /* clamped edges: the Gaussian-curvature term integrates to zero, nu drops out */
+        assert_rel(plate_tilt_energy_stiffness(1e6, &g, 0.0), K, 1e-8);
+    }
+}
+
 /* Long-bush limit: as L / (b - a) grows the factors tend to 1 like 1 - c / s (end zones of a
  * length ~ b - a), so the finite forms tend to the long-bush formulas; torsion is exact for
  * every length. The factor curves are continuous at the table ends s = 1 and s = 8. */
@@ -221,6 +280,10 @@ static void test_long_and_short_limits(void **state)
     rb_bush_long(1e6, &g, Kl);
     assert_rel(K[RB_BUSH_RADIAL], rb_bush_radial_plane(1e6, &g, 5.0 / 3.0), 1e-4);
     assert_rel(K[RB_BUSH_TORSIONAL], Kl[RB_BUSH_TORSIONAL], 1e-12);
+    /* Tilt: thin-plate bending, K_c -> K_r,long L^2 / 3 (the shear term ~ L^3 / L drops out
+     * like s^2: 1e-5 at s = 1e-5 leaves ~1e-10). */
+    assert_rel(K[RB_BUSH_CONICAL], rb_bush_conical_plate(1e6, &g), 1e-5);
+    assert_rel(rb_bush_conical_plate(1e6, &g), 4 * Kl[RB_BUSH_CONICAL], 1e-12);
     double Ka1 = K[RB_BUSH_AXIAL];
     g.L *= 0.5;
     rb_bush_finite(1e6, &g, K);
@@ -492,6 +555,7 @@ int main(void)
         cmocka_unit_test(test_long_bush_formulas),
         cmocka_unit_test(test_finite_default_bush),
         cmocka_unit_test(test_long_and_short_limits),
+        cmocka_unit_test(test_conical_plate_limit),
         cmocka_unit_test(test_linear_limits),
         cmocka_unit_test(test_axial_integral_reference),
         cmocka_unit_test(test_paper_rb1_band),

@@ -1,5 +1,5 @@
 # clients/driver: rtbush-driver, the closed-loop path-following test driver (ISO 3888 tracks).
-add_library(rtbush_driver_core STATIC driver.c sim.c)
+add_library(rtbush_driver_core STATIC driver.c sim.c lcm_run.c)
 target_include_directories(rtbush_driver_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rtbush_driver_core PUBLIC rtbush_server_core rtbush_msgs rtbush_engine
                       PkgConfig::YAML m)
@@ -25,9 +25,10 @@ foreach(v ideal bushing compliant)
 endforeach()
 
 # rtbush-driver as an LCM program against a separate lockstep rtbush-server over udpm, inside a
-# private network namespace (skipped, 77, where none can be made).
+# private network namespace (skipped, 77, where none can be made): one run; --over-lcm (runs put
+# at their speed by set_scenario) at 60 km/h and a short --find-max-speed equal to in-process.
 add_test(NAME test_driver_lcm
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_driver_lcm.sh $<TARGET_FILE:rtbush-server>
                  $<TARGET_FILE:rtbush-driver> ${CMAKE_SOURCE_DIR})
 set_tests_properties(test_driver_lcm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                     SKIP_RETURN_CODE 77 TIMEOUT 120)
+                     SKIP_RETURN_CODE 77 TIMEOUT 240)

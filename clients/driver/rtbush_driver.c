@@ -3,7 +3,9 @@
  * LCM mode (default): reads <prefix>VEHICLE_STATE from a running server and answers each state
  * with a <prefix>DRIVER_INPUT (so a lockstep server runs at the driver's pace), until the car
  * has passed the last gate; then scores the run. In-process mode (--scenario FILE): a fresh
- * server per run, in lockstep over memq://; --find-max-speed bisects the entry speed. */
+ * server per run, in lockstep over memq://; --find-max-speed bisects the entry speed. With
+ * --over-lcm the runs of --scenario go to a separate lockstep server instead, each one started
+ * at its speed through SIM_CONTROL set_scenario (lcm_run.h). */
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>
@@ -11,12 +13,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <lcm/lcm.h>
 
 #include "driver.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_vehicle_state_t.h"
+#include "lcm_run.h"
 #include "sim.h"
 
 static volatile sig_atomic_t g_stop;
@@ -42,7 +46,12 @@ static void usage(FILE *f)
             "  --server-config FILE  in-process: server configuration over the defaults\n"
             "  --variant V           in-process: ideal, bushing or compliant\n"
             "  --max-time T          in-process: simulated seconds before giving up (default 60)\n"
-            "  --find-max-speed      in-process: bisection over the entry speed\n"
+            "  --find-max-speed      with --scenario: bisection over the entry speed\n"
+            "  --over-lcm            with --scenario: each run on the server at --lcm-url\n"
+            "                        (--mode lockstep, --set server.initial_speed_kmh=null),\n"
+            "                        put at the run's speed by SIM_CONTROL set_scenario with a\n"
+            "                        copy of FILE (absolute paths, in /tmp: the server must see\n"
+            "                        them); --variant checks the server's; --timeout-s per run\n"
             "  --min-kmh A --max-kmh B --tol-kmh D   its bracket and resolution (30, 120, 0.5)\n"
             "  --preview-time S      preview distance per m/s of speed (default 0.42 s)\n"
             "  --preview-min M       shortest preview distance (default 3 m)\n"
@@ -104,6 +113,82 @@ static int write_json(const char *out, const char *body_fmt_track, const drv_res
     return 0;
 }
 
+/* --over-lcm: every run on a separate lockstep server through SIM_CONTROL set_scenario. */
+typedef struct over_lcm_args {
+    const char *url, *prefix, *scenario, *variant, *json, *trace;
+    double speed, lo, hi, tol, max_time, timeout;
+    int find_max, verbose;
+} over_lcm_args;
+
+static int run_over_lcm(const over_lcm_args *a, const drv_track *t, const drv_params *p)
+{
+    char err[1200], dir[] = "/tmp/rtbush_driver.XXXXXX";
+    FILE *tf = NULL;
+    if (a->trace && !(tf = fopen(a->trace, "w"))) {
+        fprintf(stderr, "rtbush-driver: %s: %s\n", a->trace, strerror(errno));
+        return 2;
+    }
+    if (tf) fprintf(tf, "t,x,y,yaw,speed,steer,throttle,brake\n");
+    lcm_t *lcm = lcm_create(a->url);
+    if (!lcm || !mkdtemp(dir)) {
+        fprintf(stderr, "rtbush-driver: %s\n", lcm ? strerror(errno) : "lcm_create failed");
+        if (lcm) lcm_destroy(lcm);
+        if (tf) fclose(tf);
+        return 2;
+    }
+    drv_lcm_opts o = {lcm,         a->prefix,  a->scenario, dir, a->variant,
+                      a->max_time, a->timeout, a->verbose,  tf};
+    drv_lcm_ctx *c = drv_lcm_open(&o, t, p);
+    drv_result r;
+    memset(&r, 0, sizeof r);
+    int rc = 0, nr = 0;
+    double vmax = -1;
+    err[0] = 0;
+    if (!c) {
+        snprintf(err, sizeof err, "out of memory");
+        rc = -1;
+    } else if (a->find_max) {
+        vmax = drv_bisect_speed(drv_lcm_run_fn, c, a->lo, a->hi, a->tol, &nr, &r, err, sizeof err);
+    } else {
+        rc = drv_lcm_run(c, a->speed, &r, err, sizeof err);
+    }
+    char variant[64];
+    snprintf(variant, sizeof variant, "%s", c ? drv_lcm_variant(c) : "");
+    drv_lcm_close(c);
+    lcm_destroy(lcm);
+    if (tf) fclose(tf);
+    for (int k = 1; k < 1000; k++) { /* the trial scenario files */
+        char f[sizeof dir + 32];
+        snprintf(f, sizeof f, "%s/trial_%03d.yaml", dir, k);
+        if (remove(f)) break;
+    }
+    rmdir(dir);
+    if (a->find_max) {
+        char extra[512];
+        snprintf(extra, sizeof extra,
+                 "  \"variant\": \"%s\",\n  \"over_lcm\": true,\n  \"find_max_speed\": "
+                 "{\"max_speed_kmh\": %.3f, \"min_kmh\": %g, \"max_kmh\": %g, \"tol_kmh\": %g, "
+                 "\"runs\": %d},\n",
+                 variant, vmax, a->lo, a->hi, a->tol, nr);
+        printf("%s: %s max speed %.2f km/h (%d runs over LCM)\n", t->name, variant, vmax, nr);
+        if (vmax < 0)
+            fprintf(stderr, "rtbush-driver: %.1f km/h fails%s%s\n", a->lo, *err ? ": " : "", err);
+        if (a->json && write_json(a->json, t->name, &r, extra) < 0) return 2;
+        return vmax < 0;
+    }
+    if (rc < 0) fprintf(stderr, "rtbush-driver: %s\n", err);
+    if (rc < 0 && r.entry_speed < 0) return 2;
+    printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s (over LCM, %s)\n",
+           t->name, a->speed, r.entry_speed * 3.6, r.cones_hit, r.edge_violations,
+           r.passed ? "PASS" : "FAIL", variant);
+    if (a->json) {
+        char extra[128];
+        snprintf(extra, sizeof extra, "  \"variant\": \"%s\",\n  \"over_lcm\": true,\n", variant);
+        if (write_json(a->json, t->name, &r, extra) < 0) return 2;
+    }
+    return r.passed ? 0 : 1;
+}
+
 int main(int argc, char **argv)
 {
     const char *track_path = "config/tracks/iso3888_2.yaml", *json = NULL, *scenario = NULL,
@@ -111,6 +196,7 @@ int main(int argc, char **argv)
     const char *url = "udpm://239.255.76.67:7667?ttl=0", *prefix = "CAR1.";
     double speed = 60, lo = 30, hi = 120, tol = 0.5, max_time = 60, timeout = 60;
     int find_max = 0, verbose = 0;
+    int over_lcm = 0; /* --over-lcm */
     drv_params p = drv_params_default();
     enum {
         O_TRACK = 256,
@@ -142,6 +228,7 @@ int main(int argc, char **argv)
                                             {"variant", 1, 0, O_VAR},
                                             {"max-time", 1, 0, O_MAXT},
                                             {"find-max-speed", 0, 0, O_FIND},
+                                            {"over-lcm", 0, 0, 'L'},
                                             {"min-kmh", 1, 0, O_LO},
                                             {"max-kmh", 1, 0, O_HI},
                                             {"tol-kmh", 1, 0, O_TOL},
@@ -186,6 +273,9 @@ int main(int argc, char **argv)
             break;
         case 'v':
             verbose = 1;
+            break;
+        case 'L':
+            over_lcm = 1;
             break;
         case 'h':
             usage(stdout);
@@ -236,8 +326,22 @@ int main(int argc, char **argv)
         return 2;
     }
     if (find_max && !scenario) {
-        fprintf(stderr, "rtbush-driver: --find-max-speed runs in-process: give --scenario\n");
+        fprintf(stderr, "rtbush-driver: --find-max-speed needs --scenario (in-process, or on a "
+                        "server with --over-lcm)\n");
         return 2;
+    }
+    if (over_lcm && !scenario) {
+        fprintf(stderr, "rtbush-driver: --over-lcm needs --scenario (the base of each run)\n");
+        return 2;
+    }
+    if (find_max && (!(lo < hi) || tol <= 0)) {
+        fprintf(stderr, "rtbush-driver: need --min-kmh < --max-kmh, --tol-kmh > 0\n");
+        return 2;
+    }
+    if (over_lcm) {
+        over_lcm_args a = {url, prefix, scenario, variant,  json,    trace,    speed,
+                           lo,  hi,     tol,      max_time, timeout, find_max, verbose};
+        return run_over_lcm(&a, &t, &p);
     }
     drv_result r;
     if (scenario) {

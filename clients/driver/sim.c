@@ -126,18 +126,17 @@ int drv_sim_run(const drv_sim_opts *o, const drv_track *t, const drv_params *p, 
     return rc;
 }
 
-double drv_find_max_speed(const drv_sim_opts *o, const drv_track *t, const drv_params *p, double lo,
-                          double hi, double tol, int *n_runs, drv_result *best, char *err,
-                          size_t errn)
+double drv_bisect_speed(drv_run_fn run, void *ctx, double lo, double hi, double tol, int *n_runs,
+                        drv_result *best, char *err, size_t errn)
 {
     drv_result r;
     *n_runs = 0;
-    int rc0 = drv_sim_run(o, t, p, lo, &r, err, errn);
+    int rc0 = run(ctx, lo, &r, err, errn);
     ++*n_runs;
     if (rc0 < 0 || !r.passed) return -1;
     *best = r;
     double good = lo, bad = hi;
-    int rc = drv_sim_run(o, t, p, hi, &r, err, errn);
+    int rc = run(ctx, hi, &r, err, errn);
     ++*n_runs;
     if (rc == 0 && r.passed) {
         *best = r;
@@ -145,7 +144,7 @@ double drv_find_max_speed(const drv_sim_opts *o, const drv_track *t, const drv_p
     }
     while (bad - good > tol) {
         double mid = 0.5 * (good + bad);
-        rc = drv_sim_run(o, t, p, mid, &r, err, errn);
+        rc = run(ctx, mid, &r, err, errn);
         ++*n_runs;
         if (rc == 0 && r.passed)
             good = mid, *best = r;
@@ -153,4 +152,24 @@ double drv_find_max_speed(const drv_sim_opts *o, const drv_track *t, const drv_p
             bad = mid;
     }
     return good;
+}
+
+typedef struct sim_ctx {
+    const drv_sim_opts *o;
+    const drv_track *t;
+    const drv_params *p;
+} sim_ctx;
+
+static int sim_run_fn(void *ctx, double speed_kmh, drv_result *r, char *err, size_t errn)
+{
+    const sim_ctx *c = ctx;
+    return drv_sim_run(c->o, c->t, c->p, speed_kmh, r, err, errn);
+}
+
+double drv_find_max_speed(const drv_sim_opts *o, const drv_track *t, const drv_params *p, double lo,
+                          double hi, double tol, int *n_runs, drv_result *best, char *err,
+                          size_t errn)
+{
+    sim_ctx c = {o, t, p};
+    return drv_bisect_speed(sim_run_fn, &c, lo, hi, tol, n_runs, best, err, errn);
 }

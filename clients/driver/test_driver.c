@@ -98,10 +98,46 @@ static void test_ideal_60(void)
     CHECK(fabs(r.entry_speed * 3.6 - 60.0) < 1.0);
 }
 
+/* drv_bisect_speed with a stand-in run that passes up to 61.7 km/h: runs at 30, 120, then
+ * midpoints; the answer is the last pass, within tol below the limit, after 2 + 8 runs
+ * (90 km/h halved 8 times is 0.35 <= 0.5); a failing lower bound gives -1 after one run. */
+static double g_limit;
+static int g_calls;
+static double g_first[3];
+static int fake_run(void *ctx, double v, drv_result *r, char *err, size_t errn)
+{
+    (void)ctx, (void)err, (void)errn;
+    memset(r, 0, sizeof *r);
+    if (g_calls < 3) g_first[g_calls] = v;
+    g_calls++;
+    r->passed = v <= g_limit;
+    r->entry_speed = v / 3.6;
+    return 0;
+}
+
+static void test_bisect(void)
+{
+    drv_result best;
+    char err[64];
+    int n = 0;
+    g_limit = 61.7, g_calls = 0;
+    double v = drv_bisect_speed(fake_run, NULL, 30, 120, 0.5, &n, &best, err, sizeof err);
+    CHECK(n == 10 && g_calls == 10);
+    CHECK(g_first[0] == 30 && g_first[1] == 120 && g_first[2] == 75);
+    CHECK(v <= 61.7 && v > 61.7 - 0.5 && best.passed && fabs(best.entry_speed * 3.6 - v) < 1e-12);
+    g_limit = 20, g_calls = 0;
+    CHECK(drv_bisect_speed(fake_run, NULL, 30, 120, 0.5, &n, &best, err, sizeof err) == -1);
+    CHECK(n == 1);
+    g_limit = 500, g_calls = 0;
+    CHECK(drv_bisect_speed(fake_run, NULL, 30, 120, 0.5, &n, &best, err, sizeof err) == 120);
+    CHECK(n == 2);
+}
+
 int main(int argc, char **argv)
 {
     snprintf(g_src, sizeof g_src, "%s", argc > 1 ? argv[1] : ".");
     test_track();
+    test_bisect();
     test_scoring();
     test_ideal_60();
     if (failures)

@@ -86,6 +86,10 @@ double rb_bush_radial_plane(double G, const rb_bush_geom *g, double kappa);
 /* Axial stiffness of the short bush as an annular Kirchhoff plate (D = G L^3 / 3) clamped to
  * both sleeves, in series with the wall's shear stiffness 2 pi G L / ln(beta). */
 double rb_bush_axial_plate(double G, const rb_bush_geom *g);
+/* Conical (tilt) stiffness of the short bush as a thin annular plate in bending, s -> 0:
+ * K_r,long L^2 / 3, four times the long-bush K_r L^2 / 12 (derived and checked numerically,
+ * docs/bushings.md). */
+double rb_bush_conical_plate(double G, const rb_bush_geom *g);
 /* Finite-length factors K_finite / K_long (conical: against K_r,long L^2 / 12) at
  * s = L / (b - a): the FE table of tech-reference d.1 interpolated in s, tails for s > 8 and
  * s < 1 as documented in docs/bushings.md. */

@@ -225,6 +225,15 @@ double rb_bush_axial_plate(double G, const rb_bush_geom *g)
     return 1.0 / (1.0 / Kbend + 1.0 / Kshear);
 }
 
+double rb_bush_conical_plate(double G, const rb_bush_geom *g)
+{
+    /* Tilt of the boss w = theta r cos(phi) on r = a, clamped at r = b: W = C1 r + C2 r^3 +
+     * C3 / r + C4 r ln r; the bending energy (Gaussian-curvature term zero for clamped edges)
+     * equals 4 K_r,long L^2 / 12 for every b/a (the plate is the biharmonic analogue of the
+     * incompressible plane-strain bush, docs/bushings.md). */
+    return rb_bush_radial_plane(G, g, 1.0) * g->L * g->L / 3.0;
+}
+
 /* tech-reference d.1, FE / long-bush formula at beta = 2.5 against s = L / (b - a). The s = 3
  * row is the finer mesh of the default bush (the values behind paper_car.yaml's laws); the
  * others are the coarser-mesh sweep. */
@@ -256,8 +265,9 @@ void rb_bush_finite_factors(const rb_bush_geom *g, double f[RB_BUSH_NMODE])
         return;
     }
     /* s < 1: radial from the plane-stress limit at s = 0 to the table at s = 1 (linear in s);
-     * axial by the plate-in-series-with-shear model scaled to the table at s = 1; conical held at
-     * its s = 1 value (no short-bush closed form). */
+     * axial by the plate-in-series-with-shear model scaled to the table at s = 1; conical: the
+     * thin-plate bending limit 4 (rb_bush_conical_plate) in series with a shear term ~ L whose
+     * size is fitted to the table at s = 1. */
     double K0[RB_BUSH_NMODE], K1[RB_BUSH_NMODE];
     rb_bush_geom g1 = *g;
     g1.L = t;
@@ -268,7 +278,7 @@ void rb_bush_finite_factors(const rb_bush_geom *g, double f[RB_BUSH_NMODE])
     double a_s = rb_bush_axial_plate(1.0, g) / K0[RB_BUSH_AXIAL];
     double a_1 = rb_bush_axial_plate(1.0, &g1) / K1[RB_BUSH_AXIAL];
     f[RB_BUSH_AXIAL] = a_s * FAC_A[0] / a_1;
-    f[RB_BUSH_CONICAL] = FAC_C[0];
+    f[RB_BUSH_CONICAL] = 1.0 / (0.25 + s * s * (1.0 / FAC_C[0] - 0.25));
 }
 
 void rb_bush_finite(double G, const rb_bush_geom *g, double K[RB_BUSH_NMODE])
