@@ -289,8 +289,8 @@ rb_run_opts rb_run_opts_default(void)
     return o;
 }
 
-static rb_model *compile_with_road(const char *vehicle, const char *variant, const rb_road *road,
-                                   const rb_run_opts *o, rb_error *err)
+rb_model *rb_run_compile(const char *vehicle, const char *variant, const rb_road *road,
+                         const rb_run_opts *o, rb_error *err)
 {
     const char *table = o->table;
     int substeps = o->substeps, stages = o->stages;
@@ -324,8 +324,8 @@ int rb_run_open(rb_run *r, const char *scenario_path, const rb_run_opts *opts, r
     rb_road flat;
     rb_road_init(&flat, rs->road.z0);
     /* settle on flat ground at the road's base height, then drive onto the scenario's road */
-    rb_model *ms = compile_with_road(r->sc.vehicle, var, &flat, o, err);
-    r->m = ms ? compile_with_road(r->sc.vehicle, var, &rs->road, o, err) : NULL;
+    rb_model *ms = rb_run_compile(r->sc.vehicle, var, &flat, o, err);
+    r->m = ms ? rb_run_compile(r->sc.vehicle, var, &rs->road, o, err) : NULL;
     rb_spec_free(rs);
     rb_road_free(&flat);
     if (!r->m || rb_car_bind(r->m, &r->car, err) || rb_inputs_load_csv(r->sc.inputs, &r->in, err)) {

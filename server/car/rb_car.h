@@ -72,6 +72,10 @@ typedef struct rb_run_opts {
     double speed;         /* initial speed (m/s) instead of the scenario's; < 0: the scenario's */
 } rb_run_opts;
 rb_run_opts rb_run_opts_default(void);
+/* The vehicle file's variant compiled with a road (NULL: the file's) and the options' table,
+ * substeps, stages and law overrides: the model rb_run_open runs. NULL with err. */
+rb_model *rb_run_compile(const char *vehicle, const char *variant, const rb_road *road,
+                         const rb_run_opts *o, rb_error *err);
 /* 0, or -1 with err filled. opts may be NULL (defaults). */
 int rb_run_open(rb_run *r, const char *scenario_path, const rb_run_opts *opts, rb_error *err);
 void rb_run_close(rb_run *r);
