@@ -5,7 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2>=2.0.18)
 find_package(Threads REQUIRED)
 
-add_executable(rtbush-drive rtbush_drive.c controls.c ffb.c keyboard.c)
+add_executable(rtbush-drive rtbush_drive.c controls.c ffb.c keyboard.c haptic.c)
 target_link_libraries(rtbush-drive PRIVATE rtbush_msgs PkgConfig::SDL2 PkgConfig::YAML
                       Threads::Threads m)
 
@@ -14,6 +14,12 @@ target_link_libraries(rtbush-drive PRIVATE rtbush_msgs PkgConfig::SDL2 PkgConfig
 add_executable(test_ffb test_ffb.c ffb.c)
 target_link_libraries(test_ffb PRIVATE m)
 add_test(NAME test_ffb COMMAND test_ffb)
+
+# the haptic path (haptic.c) on a stand-in device (ffb_ops): refusals, the constant effect and
+# its direction, gain and autocentre, levels on change only, the close sequence.
+add_executable(test_haptic test_haptic.c haptic.c ffb.c)
+target_link_libraries(test_haptic PRIVATE PkgConfig::SDL2 m)
+add_test(NAME test_haptic COMMAND test_haptic)
 
 # the keyboard driver (keyboard.h): left steers left at the rate, the limit, the exponential
 # return to centre (1/e after one time constant, monotone, small steps), the pedals.

@@ -18,6 +18,7 @@
 
 #include "controls.h"
 #include "ffb.h"
+#include "haptic.h"
 #include "keyboard.h"
 #include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
@@ -497,65 +498,6 @@ static SDL_Joystick *open_joystick(const controls_t *c)
     return NULL;
 }
 
-/* Force feedback: an SDL_HAPTIC_CONSTANT effect whose level follows ffb_level. */
-typedef struct {
-    SDL_Haptic *h;
-    int id;    /* effect id, -1 without */
-    int level; /* last level sent */
-    SDL_HapticEffect eff;
-} ffb_t;
-
-/* Opens force feedback on joy; returns 0 and fills *f, or -1 with the reason in why. */
-static int ffb_open(ffb_t *f, SDL_Joystick *joy, const char **why)
-{
-    f->h = NULL, f->id = -1, f->level = 0;
-    if (!joy) return *why = "no joystick", -1;
-    if (!SDL_WasInit(SDL_INIT_HAPTIC) && SDL_InitSubSystem(SDL_INIT_HAPTIC))
-        return *why = "SDL haptic subsystem unavailable", -1;
-    if (SDL_JoystickIsHaptic(joy) != SDL_TRUE) return *why = "joystick has no haptic device", -1;
-    if (!(f->h = SDL_HapticOpenFromJoystick(joy))) return *why = "cannot open haptic device", -1;
-    if (!(SDL_HapticQuery(f->h) & SDL_HAPTIC_CONSTANT)) {
-        SDL_HapticClose(f->h);
-        f->h = NULL;
-        return *why = "haptic device has no constant-force effect", -1;
-    }
-    unsigned q = SDL_HapticQuery(f->h);
-    if (q & SDL_HAPTIC_GAIN) SDL_HapticSetGain(f->h, 100);
-    if (q & SDL_HAPTIC_AUTOCENTER) SDL_HapticSetAutocenter(f->h, 0); /* the tires centre it */
-    memset(&f->eff, 0, sizeof f->eff);
-    f->eff.type = SDL_HAPTIC_CONSTANT;
-    /* SDL's direction is where the force comes from: from +x (the right), so a positive level
-     * pushes the wheel to the left */
-    f->eff.constant.direction.type = SDL_HAPTIC_CARTESIAN;
-    f->eff.constant.direction.dir[0] = 1;
-    f->eff.constant.length = SDL_HAPTIC_INFINITY;
-    f->eff.constant.level = 0;
-    f->id = SDL_HapticNewEffect(f->h, &f->eff);
-    if (f->id < 0 || SDL_HapticRunEffect(f->h, f->id, 1)) {
-        if (f->id >= 0) SDL_HapticDestroyEffect(f->h, f->id);
-        SDL_HapticClose(f->h);
-        f->h = NULL, f->id = -1;
-        return *why = "cannot start the constant-force effect", -1;
-    }
-    return 0;
-}
-
-static void ffb_set(ffb_t *f, int level)
-{
-    if (!f->h || level == f->level) return;
-    f->eff.constant.level = (Sint16)level;
-    if (!SDL_HapticUpdateEffect(f->h, f->id, &f->eff)) f->level = level;
-}
-
-static void ffb_close(ffb_t *f)
-{
-    if (!f->h) return;
-    SDL_HapticStopEffect(f->h, f->id);
-    SDL_HapticDestroyEffect(f->h, f->id);
-    SDL_HapticClose(f->h);
-    f->h = NULL, f->id = -1;
-}
-
 static void ffb_report(int ok, const char *why, double gain, double max_nm)
 {
     if (ok)
@@ -819,9 +761,9 @@ int main(int argc, char **argv)
                 SDL_JoystickNumAxes(joy));
     else
         fprintf(stderr, "rtbush-drive: no joystick: keyboard (arrows)\n");
-    ffb_t ffb = {NULL, -1, 0, {0}};
+    ffb_t ffb = {NULL, NULL, -1, 0, {0}};
     const char *ffb_why = "--no-ffb";
-    int ffb_ok = !noffb && !ffb_open(&ffb, joy, &ffb_why);
+    int ffb_ok = !noffb && !ffb_open(&ffb, &ffb_sdl_ops, joy, &ffb_why);
     ffb_report(ffb_ok, ffb_why, ffb_gain, ffb_max);
 
     SDL_Window *win = NULL;
@@ -894,7 +836,7 @@ int main(int argc, char **argv)
             if (e.type == SDL_JOYDEVICEADDED && !joy) {
                 joy = open_joystick(&ctl);
                 if (joy && !noffb) {
-                    ffb_ok = !ffb_open(&ffb, joy, &ffb_why);
+                    ffb_ok = !ffb_open(&ffb, &ffb_sdl_ops, joy, &ffb_why);
                     ffb_report(ffb_ok, ffb_why, ffb_gain, ffb_max);
                 }
             }
