@@ -196,8 +196,9 @@ def table(res):
     L.append("")
     L.append("| variant | table, stages x substeps | rhs/tick | tick p50 (us) | p99 | max | "
              "cpu p99 | x real (p50) | plain loop p50 | rb_step / plain | SUNDIALS beyond rhs "
-             "(us) | server tick p50 / p99 (us) | max rate (Hz), wall / cpu |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+             "(us) | server tick p50 / p99 (us) | max rate (Hz), wall / cpu | stages tuned per rate, "
+             "wall / cpu |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for v in ("ideal", "bushing", "compliant"):
         t = g(res, "tick_1khz", v)
         if not t:
@@ -220,7 +221,9 @@ def table(res):
                  f"{fmt(t['plain_tick']['p50_us'])} ({fmt(t['plain_rhs_per_tick'], 0)} rhs) | "
                  f"{fmt(t['tick_over_plain_p50'], 2)} | {fmt(t['sundials_overhead_p50_us'])} | "
                  f"{sp} | {rate('max_rate_hz', 'max_rate_bound')} / "
-                 f"{rate('max_rate_cpu_hz', 'max_rate_cpu_bound')} |")
+                 f"{rate('max_rate_cpu_hz', 'max_rate_cpu_bound')} | "
+                 f"{rate('tuned_max_rate_hz', 'tuned_max_rate_bound')} / "
+                 f"{rate('tuned_max_rate_cpu_hz', 'tuned_max_rate_cpu_bound')} |")
     L.append("")
     wake = g(res, "wake_latency", "cases") or []
     if wake:
@@ -382,12 +385,16 @@ def plots(res, out, figdir):
             continue
         dat = os.path.join(out, f"rate_{v}.dat")
         with open(dat, "w") as f:
-            f.write("# rate p99/budget cpu_p99/budget\n")
+            f.write("# rate p99/budget cpu_p99/budget tuned_cpu_p99/budget\n")
             for p in s["points"]:
-                f.write(f"{p['rate_hz']} {p['p99_over_budget']} {p['cpu_p99_over_budget']}\n")
+                tuned = p.get("tuned_cpu_p99_over_budget", "NaN")
+                f.write(f"{p['rate_hz']} {p['p99_over_budget']} {p['cpu_p99_over_budget']} "
+                        f"{tuned}\n")
         lc = f"lc rgb '{colours[v]}'"
         parts.append(f"'{dat}' u 1:2 w lp pt 7 {lc} t '{v} wall p99'")
         parts.append(f"'{dat}' u 1:3 w lp dt 3 pt 6 {lc} t '{v} cpu-time p99'")
+        if any("tuned_cpu_p99_over_budget" in p for p in s["points"]):
+            parts.append(f"'{dat}' u 1:4 w lp dt 4 pt 4 {lc} t '{v} cpu-time p99, stages tuned'")
     if parts:
         gp("perf_rate",
            f"set title \"Tick p99 over its budget (80 % of the period) against the tick rate "

@@ -430,6 +430,39 @@ static void crossing_print(const char *what, const crossing *c)
         printf("%s < %d Hz (the lowest rate tried)", what, g_rates[0]);
 }
 
+/* Tick cost at rate R with sub substeps: n ticks of run r from its time *t (advanced). */
+static void rate_point(rb_run *r, int R, int sub, int n, double *ts, double *tc, double *t,
+                       stats *S, stats *C)
+{
+    double dt = 1.0 / R;
+    for (int k = -20; k < n; k++) {
+        double ca = cpu_now(), a = rb_cli_now();
+        hold_inputs(r, r->d, *t);
+        rb_step(r->m, r->d, dt, sub);
+        double b = rb_cli_now(), cb = cpu_now();
+        *t += dt;
+        if (k >= 0) ts[k] = b - a, tc[k] = cb - ca;
+    }
+    *S = stats_of(ts, n), *C = stats_of(tc, n);
+}
+
+static int server_substeps(const rb_run *r, double dt)
+{
+    rb_stability st;
+    rb_integrator_chosen(r->d, &st);
+    int sub = (int)ceil(dt / (r->m->integ.dt / st.substeps) - 1e-9);
+    return sub < 1 ? 1 : sub;
+}
+
+static void crossing_json(const char *key, const crossing *c)
+{
+    fprintf(g_json, "\"%s_hz\": %.0f, \"%s_bound\": \"%s\"", key,
+            c->rate != 0 ? fabs(c->rate) : g_rates[0], key,
+            c->rate > 0   ? "crossing"
+            : c->rate < 0 ? "at_least"
+                          : "below");
+}
+
 static void bench_rate(void)
 {
     int n = g_quick ? 1000 : 4000;
@@ -441,36 +474,33 @@ static void bench_rate(void)
             "\"method\": \"asfast; substeps = ceil(period / chosen substep) as "
             "rb_server; stages as chosen at 1 kHz; criterion p99(tick) <= 0.8 period, "
             "crossing log-interpolated; cpu: the same with the thread's CPU time (what "
-            "a quiet machine would give)\",\n",
+            "a quiet machine would give); tuned: RKC stages re-chosen for each rate's step "
+            "(rb_table_min_stages at h = period, safety as the model, one substep, run "
+            "reopened), which the server does not do today\",\n",
             n);
     for (int v = 0; v < 3; v++) {
         rb_run r;
         open_car(&r, g_variants[v], -1);
-        const rb_model *m = r.m;
-        rb_data *d = r.d;
         rb_stability chosen;
-        rb_integrator_chosen(d, &chosen);
-        double h_model = m->integ.dt / chosen.substeps;
+        rb_integrator_chosen(r.d, &chosen);
+        const rb_table_info *info = rb_table_find(r.m->integ.table);
+        int tune = info && info->stabilized;
+        double safety = r.m->integ.safety > 0 ? r.m->integ.safety : 0.8;
         double *ts = alloc_d((size_t)n), *tc = alloc_d((size_t)n);
-        crossing cw = {0, 0, 0, 0}, cc = {0, 0, 0, 0};
-        int nr = 0;
-        double t = 0;
+        crossing cw = {0, 0, 0, 0}, cc = {0, 0, 0, 0}, tw = {0, 0, 0, 0}, tcpu = {0, 0, 0, 0};
+        int nr = 0, tuned_stages = -1;
+        double t = 0, tt = 0;
+        rb_run rt; /* the run with stages tuned for the current rate */
+        memset(&rt, 0, sizeof rt);
         printf("%-10s", g_variants[v]);
         fprintf(g_json, "    \"%s\": {\"points\": [", g_variants[v]);
-        for (int i = 0; i < NRATES && !(cw.done && cc.done); i++) {
+        for (int i = 0; i < NRATES && !(cw.done && cc.done && (!tune || (tw.done && tcpu.done)));
+             i++) {
             int R = g_rates[i];
             double dt = 1.0 / R;
-            int sub = (int)ceil(dt / h_model - 1e-9);
-            if (sub < 1) sub = 1;
-            for (int k = -20; k < n; k++) {
-                double ca = cpu_now(), a = rb_cli_now();
-                hold_inputs(&r, d, t);
-                rb_step(m, d, dt, sub);
-                double b = rb_cli_now(), cb = cpu_now();
-                t += dt;
-                if (k >= 0) ts[k] = b - a, tc[k] = cb - ca;
-            }
-            stats S = stats_of(ts, n), C = stats_of(tc, n);
+            int sub = server_substeps(&r, dt);
+            stats S, C, TS = {0}, TC = {0};
+            rate_point(&r, R, sub, n, ts, tc, &t, &S, &C);
             double fw = S.p99 / (0.8 * dt), fc = C.p99 / (0.8 * dt);
             crossing_add(&cw, R, fw);
             crossing_add(&cc, R, fc);
@@ -478,26 +508,53 @@ static void bench_rate(void)
             fprintf(g_json,
                     "%s{\"rate_hz\": %d, \"substeps\": %d, \"p50_us\": %.3f, \"p99_us\": %.3f, "
                     "\"cpu_p50_us\": %.3f, \"cpu_p99_us\": %.3f, \"p99_over_budget\": %.4f, "
-                    "\"cpu_p99_over_budget\": %.4f}",
+                    "\"cpu_p99_over_budget\": %.4f",
                     nr++ ? ", " : "", R, sub, 1e6 * S.p50, 1e6 * S.p99, 1e6 * C.p50, 1e6 * C.p99,
                     fw, fc);
+            if (tune && !(tw.done && tcpu.done)) {
+                int sR = rb_table_min_stages(r.m->integ.table, dt * chosen.rho, safety);
+                if (sR > 0 && sR != tuned_stages) {
+                    if (rt.m) rb_run_close(&rt);
+                    open_car(&rt, g_variants[v], sR);
+                    tuned_stages = sR, tt = 0;
+                }
+                if (rt.m) {
+                    /* sR stages are stable at h = period by construction: one substep (the
+                     * server's formula would derive them from the 1 ms choice instead) */
+                    int tsub = 1;
+                    rate_point(&rt, R, tsub, n, ts, tc, &tt, &TS, &TC);
+                    double gw = TS.p99 / (0.8 * dt), gc = TC.p99 / (0.8 * dt);
+                    crossing_add(&tw, R, gw);
+                    crossing_add(&tcpu, R, gc);
+                    fprintf(g_json,
+                            ", \"tuned_stages\": %d, \"tuned_substeps\": %d, \"tuned_p50_us\": "
+                            "%.3f, \"tuned_p99_us\": %.3f, \"tuned_cpu_p99_us\": %.3f, "
+                            "\"tuned_p99_over_budget\": %.4f, \"tuned_cpu_p99_over_budget\": %.4f",
+                            sR, tsub, 1e6 * TS.p50, 1e6 * TS.p99, 1e6 * TC.p99, gw, gc);
+                }
+            }
+            fprintf(g_json, "}");
         }
+        if (rt.m) rb_run_close(&rt);
         printf("\n%-10s ", "");
         crossing_print("highest sustainable rate (wall p99)", &cw);
         crossing_print("; from CPU time p99", &cc);
+        if (tune) {
+            crossing_print(";\n           stages tuned per rate: wall p99", &tw);
+            crossing_print(", CPU time p99", &tcpu);
+        }
         printf("\n");
-        fprintf(g_json,
-                "], \"max_rate_hz\": %.0f, \"max_rate_bound\": \"%s\", \"max_rate_cpu_hz\": %.0f, "
-                "\"max_rate_cpu_bound\": \"%s\"}%s\n",
-                cw.rate != 0 ? fabs(cw.rate) : g_rates[0],
-                cw.rate > 0   ? "crossing"
-                : cw.rate < 0 ? "at_least"
-                              : "below",
-                cc.rate != 0 ? fabs(cc.rate) : g_rates[0],
-                cc.rate > 0   ? "crossing"
-                : cc.rate < 0 ? "at_least"
-                              : "below",
-                v < 2 ? "," : "");
+        fprintf(g_json, "], ");
+        crossing_json("max_rate", &cw);
+        fprintf(g_json, ", ");
+        crossing_json("max_rate_cpu", &cc);
+        if (tune) {
+            fprintf(g_json, ", ");
+            crossing_json("tuned_max_rate", &tw);
+            fprintf(g_json, ", ");
+            crossing_json("tuned_max_rate_cpu", &tcpu);
+        }
+        fprintf(g_json, "}%s\n", v < 2 ? "," : "");
         free(ts), free(tc);
         rb_run_close(&r);
     }
