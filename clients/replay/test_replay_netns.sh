@@ -8,7 +8,7 @@
 #      TEST_REPLAY_LOCKSTEP is given, its trajectory is the in-process memq:// one to the last
 #      digit of %.17g (every column but the log's own receive time); when BATCH is given,
 #      rtbush-batch --exact of the same scenario has the same trajectory columns, every digit
-#      (check_batch_csv.py).
+#      (check_batch_csv.py), and so has a second replay of the whole scenario (3000 ticks).
 #   2. A malformed CSV while lcm-logger listens: exit 2, file:line, and the logger saw nothing.
 #   3. rtbush-replay plays the recorded log's DRIVER_INPUT (timed, --speed 4) into a second
 #      lockstep server: all 500 answered.
@@ -66,6 +66,22 @@ if [ -n "$BATCH" ]; then
         fail "rtbush-batch"
     python3 "$DIR/clients/replay/check_batch_csv.py" "$TMP/batch.csv" \
         "$TMP/csv/RP.VEHICLE_STATE.csv" || fail "rtbush-batch and the udpm replay differ"
+    echo "-- 1b. the whole scenario (3 s, 3000 ticks) over udpm against rtbush-batch --exact"
+    "$SERVER" "${COMMON[@]}" --lcm-url "$URL" 2>"$TMP/server1b.err" &
+    S1=$!; pids+=("$S1")
+    server_up "$TMP/server1b.err" "$S1" || fail "server 1b did not start"
+    "$REPLAY" --lcm-url "$URL" --prefix RP. --lockstep --scenario "$SCEN" \
+        --record "$TMP/full.lcmlog" "$CSV" 2>"$TMP/replay1b.err" || fail "rtbush-replay (full)"
+    grep -q "sent 3000 inputs on RP.DRIVER_INPUT, 3000 answered" "$TMP/replay1b.err" ||
+        fail "full run: not all answered"
+    kill -TERM "$S1"; rc=0; wait "$S1" || rc=$?
+    [ "$rc" -eq 0 ] || fail "server 1b exit $rc"
+    "$LOG2CSV" "$TMP/full.lcmlog" "$TMP/csvfull" >/dev/null || fail "rtbush-log2csv (full)"
+    python3 "$DIR/clients/replay/check_batch_csv.py" "$TMP/batch.csv" \
+        "$TMP/csvfull/RP.VEHICLE_STATE.csv" || fail "rtbush-batch and the full udpm replay differ"
+    n=$(python3 -c 'import sys; print(sum(1 for _ in open(sys.argv[1])) - 1)' \
+        "$TMP/csvfull/RP.VEHICLE_STATE.csv")
+    [ "$n" -eq 3000 ] || fail "full run: $n VEHICLE_STATE rows, want 3000"
 fi
 
 echo "-- 2. a malformed CSV publishes nothing"
