@@ -37,7 +37,8 @@ test-sanitize: deps
 
 # The measuring instrument (docs/performance.md): figures printed, bench/results.json,
 # docs/figures/perf_*.png; the full run refreshes the table of docs/performance.md.
-# make bench BENCH_QUICK=1: the same in about a minute (the document is left alone).
+# make bench BENCH_QUICK=1: the same in about a minute (the document and its plots are left
+# alone; plots in $(BUILD)/bench-out/figures).
 BENCH_QUICK ?= 0
 bench: build
 	@BENCH_QUICK=$(BENCH_QUICK) tools/bench.sh $(BUILD)

@@ -52,13 +52,16 @@ def run(cmd):
 
 
 def machine(out):
-    cpu = ""
+    cpu, ident = "", {}
     try:
         with open("/proc/cpuinfo") as f:
             for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
+                k, _, v = line.partition(":")
+                k = k.strip()
+                if k == "model name" and not cpu:
+                    cpu = v.strip()
+                elif k in ("cpu family", "model", "stepping", "cache size") and k not in ident:
+                    ident[k] = v.strip()
     except OSError:
         pass
     lscpu = run(["lscpu"])
@@ -75,6 +78,7 @@ def machine(out):
     return {
         "cpu_model": cpu or platform.processor(),
         "cpus_online": os.cpu_count(),
+        "cpu_id": ident,
         "cpu_max_mhz": float(mhz.group(1)) if mhz else None,
         "hypervisor": virt.group(1).strip() if virt else None,
         "kernel": platform.release(),

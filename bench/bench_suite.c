@@ -350,6 +350,10 @@ static void bench_tick(void)
             dev = fmax(dev, fabs(d->y[k] - d2->y[k]));
             scale = fmax(scale, fabs(d->y[k]));
         }
+        if (!(dev <= 1e-8 * fmax(1.0, scale)))
+            printf("WARNING: %s: the plain loop and rb_step end %.3e m apart: not the same method "
+                   "(the integrator's share below compares different things)\n",
+                   g_variants[v], dev);
         stats S = stats_of(ts, n), P = stats_of(tp, n), C = stats_of(tc, n), PC = stats_of(tpc, n);
         double rhs_p50 = stats_of(tr, n).p50;
         double rpt = (double)rs / n, ppt = (double)rp / n;

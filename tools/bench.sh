@@ -13,8 +13,9 @@
 #   bench_integrator  (full mode) the integrator tables on the stiff arm bushing, text only
 # then bench/bench_report.py merges everything with the machine (CPU model, load average before
 # and after, date, git commit) into bench/results.json, prints the summary, draws
-# docs/figures/perf_*.png (gnuplot) and, in full mode, refreshes the generated table of
-# docs/performance.md (--no-doc: leave the document alone). BENCH_QUICK=1 is --quick: the whole
+# the plots (gnuplot) and, in full mode, refreshes the generated table of docs/performance.md
+# and its plots docs/figures/perf_*.png (--no-doc, or --quick: the document and its plots are
+# left alone, the plots go to BUILD/bench-out/figures). BENCH_QUICK=1 is --quick: the whole
 # suite in about a minute and a half; full mode takes about 6-8 minutes.
 set -euo pipefail
 BUILD=build
@@ -57,8 +58,13 @@ if [ "$QUICK" = 0 ] && [ -x "$BUILD/bench_integrator" ]; then
 fi
 cat /proc/loadavg >"$OUT/loadavg_end.txt"
 
-args=(--out "$OUT" --results bench/results.json --figures docs/figures --wall $(($(date +%s) - t0)))
+# the document's table and plots come from one full run; other runs draw into $OUT/figures
+args=(--out "$OUT" --results bench/results.json --wall $(($(date +%s) - t0)))
 [ "$QUICK" = 1 ] && args+=(--quick)
-[ "$QUICK" = 0 ] && [ "$DOC" = 1 ] && args+=(--doc docs/performance.md)
+if [ "$QUICK" = 0 ] && [ "$DOC" = 1 ]; then
+    args+=(--figures docs/figures --doc docs/performance.md)
+else
+    args+=(--figures "$OUT/figures")
+fi
 echo
 python3 bench/bench_report.py "${args[@]}"
