@@ -95,6 +95,26 @@ foreach(src ${RB_TEST_SOURCES})
                        ENVIRONMENT "RB_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600)
 endforeach()
 target_link_libraries(test_msgs PRIVATE rtbush_msgs)
+
+# ---- authenticated control (server/auth, docs/security.md): key files, HMAC-SHA-256 envelopes
+# and the replay window, one library for the server and every client that sends DRIVER_INPUT or
+# SIM_CONTROL; rtbush-keygen. libsodium: Debian libsodium-dev (tools/deps.sh).
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+add_library(rtbush_auth STATIC server/auth/auth.c)
+target_include_directories(rtbush_auth PUBLIC server/auth)
+target_link_libraries(rtbush_auth PUBLIC rtbush_msgs rtbush_engine PkgConfig::SODIUM)
+add_executable(rtbush-keygen server/auth/rtbush_keygen.c)
+target_link_libraries(rtbush-keygen PRIVATE rtbush_auth)
+# test_auth (tests/test_*.c) links rtbush_server_core in server/app; the namespace test: a signed
+# rtbush-replay drives a lockstep server, unsigned, replayed and wrong-key senders are rejected
+# and counted on SIM_STATUS (read by auth_netns_status)
+add_executable(auth_netns_status tests/auth_netns_status.c)
+target_link_libraries(auth_netns_status PRIVATE rtbush_msgs)
+add_test(NAME test_auth_netns
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_auth_netns.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(test_auth_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     SKIP_RETURN_CODE 77 TIMEOUT 120)
+# ---- end authenticated control ----
 add_subdirectory(server/app)
 add_subdirectory(clients)
 

@@ -117,6 +117,23 @@ faults:
   max_bushing_translation: 0.05
   max_bushing_rotation: 0.5
 
+auth:
+  # Authenticated control (docs/security.md). Off by default: on a simulator's own network with
+  # ttl=0 (or a private namespace) every sender is on this host, and the bus is as trusted as
+  # the host. With a key file the server accepts on DRIVER_INPUT and SIM_CONTROL only envelopes
+  # (signed_driver_input_t, signed_sim_control_t) whose HMAC-SHA-256 under this key checks, that
+  # are fresh and that were not seen before; the rest is rejected and counted on SIM_STATUS
+  # (rejected_unauthenticated, rejected_replay, rejected_stale). The clients sign with --key FILE.
+  # The file: 64 hexadecimal digits (32 bytes), owned by the user running the server, mode 0600
+  # or 0400 (anything else stops the server at start, naming the file); `rtbush-keygen FILE`
+  # writes one. Relative to this file; "" = off (--key FILE on the command line).
+  key_file: ""
+  # An envelope's utime (the signer's CLOCK_REALTIME) must be within this of the server's clock,
+  # either way (s). It bounds how long after a server restart (the replay windows are then lost)
+  # a recorded message could be played again, so keep it short; it must cover the clock skew
+  # between hosts (none on one host; NTP on a LAN: milliseconds) plus the delivery delay.
+  max_age_s: 1.0
+
 realtime:
   # Optional privileges, each tried on its own; when one is not permitted the server says why
   # and runs without it.

@@ -8,6 +8,7 @@ find_package(Threads REQUIRED)
 add_executable(rtbush-drive rtbush_drive.c controls.c ffb.c keyboard.c haptic.c)
 target_link_libraries(rtbush-drive PRIVATE rtbush_msgs PkgConfig::SDL2 PkgConfig::YAML
                       Threads::Threads m)
+target_link_libraries(rtbush-drive PRIVATE rtbush_auth) # --key: signed DRIVER_INPUT
 
 # ffb_level: the force-feedback level from the front aligning moments (zero, sign, linear below
 # saturation with exact values, saturation at +-32767).

@@ -20,6 +20,7 @@
 #include "ffb.h"
 #include "haptic.h"
 #include "keyboard.h"
+#include "rb_auth.h"
 #include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_status_t.h"
@@ -64,6 +65,8 @@ static void usage(FILE *f)
           "  --ffb-max NM       aligning moment (sum of FL and FR, times the gain) of full\n"
           "                     force, 0.01..10000 N m (default 30)\n"
           "  --no-ffb           no force feedback even if the joystick has it\n"
+          "  --key FILE         sign every DRIVER_INPUT with this shared key (a server with\n"
+          "                     auth.key_file; docs/security.md)\n"
           "  --virtual-steer V  test only: attach SDL's virtual joystick and hold its steering\n"
           "                     axis at raw V (-1..1, SDL sign: negative = left with the default\n"
           "                     invert: true); its pedal axes rest released\n"
@@ -87,6 +90,7 @@ typedef struct {
     char channel[256];
     double rate;
     long long sent;
+    rb_auth_signer *signer; /* --key: signed inputs; NULL: plain */
 } pub_t;
 
 typedef struct {
@@ -145,10 +149,7 @@ static void *publisher(void *arg)
         pthread_mutex_unlock(&p->mu);
         m.utime = utime_now();
         m.seq = seq++;
-        if (rtbush_driver_input_t_encode(buf, 0, size, &m) == size) {
-            lcm_publish(p->lcm, p->channel, buf, (unsigned)size);
-            p->sent++;
-        }
+        if (rb_auth_publish_driver_input(p->lcm, p->channel, &m, p->signer) == 0) p->sent++;
         next.tv_nsec += period_ns;
         while (next.tv_nsec >= 1000000000L) {
             next.tv_nsec -= 1000000000L;
@@ -585,6 +586,7 @@ static void push_scripted_keys(key_press_t *k, int n, double t)
 int main(int argc, char **argv)
 {
     const char *url = NULL, *prefix = "", *controls_file = NULL, *shot = NULL;
+    const char *key = NULL; /* --key: authenticated control */
     double rate = 500, duration = -1, vsteer = 0;
     double ffb_gain = 1.0, ffb_max = 30.0;
     int calibrate = 0, virt = 0, nowin = 0, noffb = 0, nkeys = 0;
@@ -609,7 +611,8 @@ int main(int argc, char **argv)
         }
         static const char *const with_value[] = {
             "--lcm-url",    "--prefix",        "--controls", "--rate",    "--duration",
-            "--screenshot", "--virtual-steer", "--ffb-gain", "--ffb-max", "--keys"};
+            "--screenshot", "--virtual-steer", "--ffb-gain", "--ffb-max", "--keys",
+            "--key"};
         int known = 0;
         for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++)
             if (!strcmp(a, with_value[k])) known = 1;
@@ -630,6 +633,8 @@ int main(int argc, char **argv)
             controls_file = val;
         else if (!strcmp(a, "--screenshot"))
             shot = val;
+        else if (!strcmp(a, "--key"))
+            key = val;
         else if (!strcmp(a, "--rate")) {
             if (parse_double(val, 1, 5000, &rate)) {
                 fprintf(stderr, "rtbush-drive: --rate: '%s' is not a rate in 1..5000 Hz\n", val);
@@ -664,6 +669,15 @@ int main(int argc, char **argv)
                 fprintf(stderr, "rtbush-drive: --ffb-max: '%s' is not in 0.01..10000 N m\n", val);
                 return 2;
             }
+        }
+    }
+    static rb_auth_signer signer; /* --key */
+    if (key) {
+        rb_error e;
+        char b[900];
+        if (rb_auth_signer_open(&signer, key, &e)) {
+            fprintf(stderr, "rtbush-drive: %s\n", rb_error_str(&e, b, sizeof b));
+            return 2;
         }
     }
     if (shot && nowin) {
@@ -804,6 +818,7 @@ int main(int argc, char **argv)
     rtbush_sim_status_t_subscription_t *s_st = rtbush_sim_status_t_subscribe(sub, ch, on_st, &view);
     snprintf(pub.channel, sizeof pub.channel, "%sDRIVER_INPUT", prefix);
     pub.rate = rate;
+    pub.signer = key ? &signer : NULL;
     pthread_mutex_init(&pub.mu, NULL);
     pthread_t th;
     if (pthread_create(&th, NULL, publisher, &pub)) {

@@ -18,6 +18,7 @@
 #include <lcm/lcm.h>
 
 #include "driver.h"
+#include "rb_auth.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_vehicle_state_t.h"
 #include "lcm_run.h"
@@ -42,6 +43,8 @@ static void usage(FILE *f)
             "  --lcm-url URL         LCM mode: the bus (default udpm://239.255.76.67:7667?ttl=0)\n"
             "  --prefix P            LCM mode: channel prefix (default CAR1.)\n"
             "  --timeout-s T         LCM mode: give up after T s of wall time (default 60)\n"
+            "  --key FILE            LCM mode: sign every input with this shared key (a server\n"
+            "                        with auth.key_file; docs/security.md)\n"
             "  --scenario FILE       in-process mode: a fresh server (lockstep, memq://) on FILE\n"
             "  --server-config FILE  in-process: server configuration over the defaults\n"
             "  --variant V           in-process: ideal, bushing or compliant\n"
@@ -66,7 +69,8 @@ typedef struct lcm_ctx {
     char chan_in[128];
     int64_t seq;
     int nstates;
-    drv_input last; /* the last input sent */
+    drv_input last;         /* the last input sent */
+    rb_auth_signer *signer; /* --key: signed inputs; NULL: plain */
 } lcm_ctx;
 
 static void send_input(lcm_ctx *c, const drv_input *in)
@@ -80,9 +84,7 @@ static void send_input(lcm_ctx *c, const drv_input *in)
                                  in->brake,
                                  RTBUSH_DRIVER_INPUT_T_GEAR_DRIVE,
                                  0};
-    uint8_t buf[128];
-    int n = rtbush_driver_input_t_encode(buf, 0, sizeof buf, &msg);
-    if (n > 0) lcm_publish(c->lcm, c->chan_in, buf, (unsigned)n);
+    rb_auth_publish_driver_input(c->lcm, c->chan_in, &msg, c->signer);
     c->last = *in;
 }
 
@@ -194,6 +196,7 @@ int main(int argc, char **argv)
     const char *track_path = "config/tracks/iso3888_2.yaml", *json = NULL, *scenario = NULL,
                *server_config = NULL, *variant = NULL, *trace = NULL;
     const char *url = "udpm://239.255.76.67:7667?ttl=0", *prefix = "CAR1.";
+    const char *key = NULL; /* --key: authenticated control */
     double speed = 60, lo = 30, hi = 120, tol = 0.5, max_time = 60, timeout = 60;
     int find_max = 0, verbose = 0;
     int over_lcm = 0; /* --over-lcm */
@@ -215,7 +218,8 @@ int main(int argc, char **argv)
         O_TOL,
         O_PT,
         O_PM,
-        O_TRACE
+        O_TRACE,
+        O_KEY
     };
     static const struct option lo_opts[] = {{"track", 1, 0, O_TRACK},
                                             {"speed-kmh", 1, 0, O_SPEED},
@@ -235,6 +239,7 @@ int main(int argc, char **argv)
                                             {"preview-time", 1, 0, O_PT},
                                             {"preview-min", 1, 0, O_PM},
                                             {"trace", 1, 0, O_TRACE},
+                                            {"key", 1, 0, O_KEY},
                                             {"verbose", 0, 0, 'v'},
                                             {"help", 0, 0, 'h'},
                                             {0, 0, 0, 0}};
@@ -267,6 +272,9 @@ int main(int argc, char **argv)
             break;
         case O_TRACE:
             trace = optarg;
+            break;
+        case O_KEY:
+            key = optarg;
             break;
         case O_FIND:
             find_max = 1;
@@ -323,6 +331,12 @@ int main(int argc, char **argv)
     char err[1200];
     if (drv_track_load(track_path, &t, err, sizeof err) < 0) {
         fprintf(stderr, "rtbush-driver: %s\n", err);
+        return 2;
+    }
+    if (key && scenario) { /* authenticated control: LCM mode only, so far */
+        fprintf(stderr, "rtbush-driver: --key %s\n",
+                over_lcm ? "does not go with --over-lcm yet (its runs send unsigned messages)"
+                         : "is for LCM mode (the in-process server has none)");
         return 2;
     }
     if (find_max && !scenario) {
@@ -386,7 +400,14 @@ int main(int argc, char **argv)
         }
         drv_driver d;
         drv_init(&d, &t, &p, speed / 3.6);
-        lcm_ctx c = {&d, lcm, "", 0, 0, {0, 0, 0}};
+        static rb_auth_signer signer; /* --key */
+        rb_error ke;
+        if (key && rb_auth_signer_open(&signer, key, &ke)) {
+            fprintf(stderr, "rtbush-driver: %s\n", rb_error_str(&ke, err, sizeof err));
+            lcm_destroy(lcm);
+            return 2;
+        }
+        lcm_ctx c = {&d, lcm, "", 0, 0, {0, 0, 0}, key ? &signer : NULL};
         char chan_state[128];
         snprintf(c.chan_in, sizeof c.chan_in, "%sDRIVER_INPUT", prefix);
         snprintf(chan_state, sizeof chan_state, "%sVEHICLE_STATE", prefix);

@@ -7,6 +7,7 @@ find_package(Curses REQUIRED)
 add_executable(rtbush-monitor rtbush_monitor.c)
 target_include_directories(rtbush-monitor PRIVATE ${CURSES_INCLUDE_DIRS})
 target_link_libraries(rtbush-monitor PRIVATE rtbush_msgs ${CURSES_LIBRARIES} m)
+target_link_libraries(rtbush-monitor PRIVATE rtbush_auth) # --key: signed SIM_CONTROL
 
 # Options, --help, exit statuses and the --once / --send paths over memq:// (no network).
 add_test(NAME test_monitor_cli

@@ -16,6 +16,7 @@
 #include <time.h>
 
 #include "rtbush_bushing_loads_t.h"
+#include "rb_auth.h"
 #include "rtbush_sim_control_t.h"
 #include "rtbush_sim_status_t.h"
 #include "rtbush_timing_t.h"
@@ -37,6 +38,7 @@ typedef struct {
     int send_cmd; /* -1: none */
     int need; /* --once waits for: 1 SIM_STATUS, 2 TIMING, 3 both */
     const char *argument;
+    const char *key; /* --key: sign SIM_CONTROL (authenticated control) */
 } options;
 
 static void usage(FILE *f)
@@ -62,6 +64,8 @@ static void usage(FILE *f)
             "                     the sender's CLOCK_REALTIME in us, so it increases across runs\n"
             "  --argument FILE    with --send set_scenario: the scenario file as the server\n"
             "                     sees it\n"
+            "  --key FILE         sign SIM_CONTROL (--send and the live keys) with this shared\n"
+            "                     key (a server with auth.key_file; docs/security.md)\n"
             "  -h, --help         this help\n"
             "\n"
             "Live view keys: q quit, p pause, r resume, R reset, s start, x stop.\n"
@@ -102,7 +106,7 @@ static int parse_cmd(const char *s)
 
 static int parse_options(int argc, char **argv, options *o)
 {
-    *o = (options){DEFAULT_URL, DEFAULT_PREFIX, 0, 0, 5.0, 1.0, 4.0, -1, 3, NULL};
+    *o = (options){DEFAULT_URL, DEFAULT_PREFIX, 0, 0, 5.0, 1.0, 4.0, -1, 3, NULL, NULL};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -118,7 +122,8 @@ static int parse_options(int argc, char **argv, options *o)
             continue;
         }
         static const char *const with_value[] = {"--lcm-url", "--prefix", "--refresh", "--timeout",
-                                                 "--span",    "--send",   "--argument", "--need"};
+                                                 "--span",    "--send",   "--argument", "--need",
+                                                 "--key"};
         int k = -1;
         const char *val = NULL;
         for (int j = 0; j < (int)(sizeof with_value / sizeof with_value[0]); j++) {
@@ -160,6 +165,7 @@ static int parse_options(int argc, char **argv, options *o)
                            val);
             break;
         case 6: o->argument = val; break;
+        case 8: o->key = val; break;
         case 7:
             if (!strcmp(val, "status")) o->need = 1;
             else if (!strcmp(val, "timing")) o->need = 2;
@@ -630,6 +636,8 @@ static void on_signal(int sig)
     g_stop = 1;
 }
 
+static rb_auth_signer *g_signer; /* --key; NULL: plain SIM_CONTROL */
+
 static int send_control(lcm_t *lcm, const char *prefix, int cmd, const char *arg, int verbose)
 {
     struct timespec ts;
@@ -643,7 +651,7 @@ static int send_control(lcm_t *lcm, const char *prefix, int cmd, const char *arg
     rtbush_sim_control_t c = {t_us, seq, (int8_t)cmd, argbuf};
     char channel[256];
     snprintf(channel, sizeof channel, "%sSIM_CONTROL", prefix);
-    if (rtbush_sim_control_t_publish(lcm, channel, &c) != 0) {
+    if (rb_auth_publish_sim_control(lcm, channel, &c, g_signer) != 0) {
         fprintf(stderr, "rtbush-monitor: could not publish on %s\n", channel);
         return 1;
     }
@@ -726,6 +734,16 @@ int main(int argc, char **argv)
     options o;
     int rc = parse_options(argc, argv, &o);
     if (rc) return rc;
+    static rb_auth_signer signer;
+    if (o.key) {
+        rb_error e;
+        char b[900];
+        if (rb_auth_signer_open(&signer, o.key, &e)) {
+            fprintf(stderr, "rtbush-monitor: %s\n", rb_error_str(&e, b, sizeof b));
+            return 2;
+        }
+        g_signer = &signer;
+    }
 
     lcm_t *lcm = lcm_create(o.url);
     if (!lcm) {

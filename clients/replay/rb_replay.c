@@ -9,6 +9,7 @@
 
 #include <lcm/eventlog.h>
 
+#include "rb_auth.h"
 #include "rb_clock.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_vehicle_state_t.h"
@@ -242,13 +243,12 @@ static void sleep_until(int64_t t_ns)
     }
 }
 
-static int publish(lcm_t *lcm, const char *ch, int64_t seq, const rb_replay_sample *s)
+static int publish(lcm_t *lcm, const char *ch, int64_t seq, const rb_replay_sample *s,
+                   rb_auth_signer *signer)
 {
-    uint8_t buf[128];
     rtbush_driver_input_t in = {rb_monotonic_ns() / 1000, seq, s->steer, s->throttle, s->brake,
                                 (int8_t)s->gear,          0};
-    int len = rtbush_driver_input_t_encode(buf, 0, sizeof buf, &in);
-    return len < 0 || lcm_publish(lcm, ch, buf, (unsigned)len) != 0 ? -1 : 0;
+    return rb_auth_publish_driver_input(lcm, ch, &in, signer); /* signed with --key */
 }
 
 /* Lockstep: wait until the server answered seq. 0, or -1 on timeout. */
@@ -317,7 +317,7 @@ int rb_replay_run(const rb_replay_opts *o, const rb_replay_source *src, lcm_t *l
                 if (!o->lockstep)
                     sleep_until(t0 + (int64_t)llround((smp.t - src->s[i0].t) / o->speed * 1e9));
             }
-            if (publish(lcm, ch_in, seq, &smp)) {
+            if (publish(lcm, ch_in, seq, &smp, o->signer)) {
                 fprintf(stderr, "rtbush-replay: publish failed on %s (input %lld)\n", ch_in,
                         (long long)(i + 1));
                 rc = 1;

@@ -66,6 +66,7 @@ typedef struct rb_replay_opts {
     int64_t seq0;
     const char *record; /* NULL or the LCM log to write (every <prefix>* channel) */
     int quiet;
+    struct rb_auth_signer *signer; /* --key: sign every input (rb_auth.h); NULL: plain */
 } rb_replay_opts;
 rb_replay_opts rb_replay_opts_default(void);
 

@@ -10,6 +10,7 @@
 
 #include <lcm/lcm.h>
 
+#include "rb_auth.h"
 #include "rb_car.h"
 #include "rb_replay.h"
 
@@ -48,6 +49,8 @@ static void usage(FILE *f)
         "  --scenario FILE.yaml   take --max-drive-torque from a scenario file\n"
         "  --seq0 N               seq of the first input (default 1)\n"
         "  --check                load and check the file only, send nothing\n"
+        "  --key FILE             sign every input with this shared key (a server with\n"
+        "                         auth.key_file; docs/security.md)\n"
         "  -q, --quiet            no summary line\n"
         "  -h, --help             this help\n"
         "Exit status: 0 when every input was sent (and answered in lockstep), 1 on a run-time\n"
@@ -86,7 +89,8 @@ int main(int argc, char **argv)
         O_TMAX,
         O_SCEN,
         O_SEQ0,
-        O_CHECK
+        O_CHECK,
+        O_KEY
     };
     static const struct option lo[] = {{"lcm-url", required_argument, 0, O_URL},
                                        {"prefix", required_argument, 0, O_PREFIX},
@@ -104,6 +108,7 @@ int main(int argc, char **argv)
                                        {"scenario", required_argument, 0, O_SCEN},
                                        {"seq0", required_argument, 0, O_SEQ0},
                                        {"check", no_argument, 0, O_CHECK},
+                                       {"key", required_argument, 0, O_KEY},
                                        {"quiet", no_argument, 0, 'q'},
                                        {"help", no_argument, 0, 'h'},
                                        {0, 0, 0, 0}};
@@ -111,6 +116,7 @@ int main(int argc, char **argv)
     const char *url = "udpm://239.255.76.67:7667?ttl=0", *format = NULL, *logch = NULL;
     const char *scen = NULL;
     double tmax = 200;
+    const char *key = NULL; /* --key: authenticated control */
     int check = 0, tmax_given = 0, c;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":qh", lo, NULL)) != -1) {
@@ -191,6 +197,9 @@ int main(int argc, char **argv)
         case O_CHECK:
             check = 1;
             break;
+        case O_KEY:
+            key = optarg;
+            break;
         case 'q':
             o.quiet = 1;
             break;
@@ -250,6 +259,17 @@ int main(int argc, char **argv)
         rb_replay_source_free(&src);
         return 2;
     }
+    rb_auth_signer signer; /* --key */
+    if (key) {
+        rb_error e;
+        char b[900];
+        if (rb_auth_signer_open(&signer, key, &e)) {
+            fprintf(stderr, "rtbush-replay: %s\n", rb_error_str(&e, b, sizeof b));
+            rb_replay_source_free(&src);
+            return 2;
+        }
+        o.signer = &signer;
+    }
     if (check) return rb_replay_source_free(&src), 0;
     lcm_t *lcm = lcm_create(url);
     if (!lcm) {
@@ -259,6 +279,7 @@ int main(int argc, char **argv)
     }
     rb_replay_stats st;
     int rc = rb_replay_run(&o, &src, lcm, NULL, NULL, &st);
+    if (key) rb_auth_signer_close(&signer);
     lcm_destroy(lcm);
     rb_replay_source_free(&src);
     return rc;

@@ -2,12 +2,13 @@
 # Included from the top level after the tests block (it links test_server).
 add_library(rtbush_server_core STATIC rb_server.c server_config.c)
 target_include_directories(rtbush_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rtbush_server_core PUBLIC rtbush_rt rtbush_engine rtbush_msgs PkgConfig::YAML)
+target_link_libraries(rtbush_server_core PUBLIC rtbush_rt rtbush_engine rtbush_msgs rtbush_auth
+                      PkgConfig::YAML)
 
 add_executable(rtbush-server rtbush_server.c)
 target_link_libraries(rtbush-server PRIVATE rtbush_server_core)
 
-foreach(t test_server test_server_alloc)
+foreach(t test_server test_server_alloc test_auth)
   if(TARGET ${t})
     target_link_libraries(${t} PRIVATE rtbush_server_core)
   endif()

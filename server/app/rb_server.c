@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rb_auth.h"
 #include "rb_car.h"
 #include "rb_clock.h"
 #include "rb_tickloop.h"
@@ -64,6 +65,8 @@ struct rb_server {
     uint8_t *buf[CH_COUNT];
     int buf_size[CH_COUNT];
     double fault_drift, fault_trans, fault_rot;
+    /* authenticated control (auth.key_file): auth points at auth_v when on, else NULL */
+    rb_auth_verifier auth_v, *auth;
 };
 
 /* ---- helpers ---- */
@@ -105,6 +108,15 @@ static void publish_status(rb_server *s)
     m->rejected_truncated = c->rejected[RB_INPUT_TRUNCATED] + s->ctl_rej[RB_INPUT_TRUNCATED];
     m->rejected_sequence = c->rejected[RB_INPUT_SEQUENCE] + s->ctl_rej[RB_INPUT_SEQUENCE];
     m->rejected_other = s->ctl_rej[RB_INPUT_NREASON];
+    if (s->auth) { /* authenticated control: envelope rejections, both channels */
+        const int64_t *a = s->auth->rejected;
+        m->rejected_unauthenticated = a[RB_AUTH_UNSIGNED] + a[RB_AUTH_BAD_MAC];
+        m->rejected_replay = a[RB_AUTH_REPLAY];
+        m->rejected_stale = a[RB_AUTH_STALE];
+        m->rejected_fingerprint += a[RB_AUTH_WRONG_TYPE];
+        m->rejected_truncated += a[RB_AUTH_TRUNCATED];
+        m->rejected_other += a[RB_AUTH_MALFORMED] + a[RB_AUTH_SENDERS_FULL];
+    }
     int n = rtbush_sim_status_t_encode(s->buf[CH_STATUS], 0, s->buf_size[CH_STATUS], m);
     publish_buf(s, CH_STATUS, n);
     if (s->state == RTBUSH_SIM_STATUS_T_STOPPED) s->stopped_published = 1;
@@ -213,11 +225,28 @@ static int fingerprint_differs(const uint8_t *p, uint32_t n, int64_t hash)
     return (int64_t)h != hash;
 }
 
+/* Authenticated control: name a rejected envelope in the message (counted by the verifier). */
+static void auth_rejected(rb_server *s, int why, const char *what, const lcm_recv_buf_t *rb,
+                          const char *channel)
+{
+    snprintf(s->message, sizeof s->message, "%s rejected (%s): %u bytes on %s%s", what,
+             rb_auth_reason_name(why), (unsigned)rb->data_size, channel,
+             why == RB_AUTH_UNSIGNED ? " (the server has a key: sign with --key)" : "");
+}
+
 static void on_input(const lcm_recv_buf_t *rb, const char *channel, void *user)
 {
     rb_server *s = user;
     rtbush_driver_input_t m;
-    int n = rtbush_driver_input_t_decode(rb->data, 0, (int)rb->data_size, &m);
+    int n;
+    if (s->auth) { /* authenticated control: the envelope first, no allocation */
+        int a = rb_auth_verify_driver_input(s->auth, channel, rb->data, rb->data_size,
+                                            rb_auth_now_us(), &m);
+        if (a) return auth_rejected(s, a, "input", rb, channel);
+        n = (int)rb->data_size;
+    } else {
+        n = rtbush_driver_input_t_decode(rb->data, 0, (int)rb->data_size, &m);
+    }
     if (n < 0) {
         int why = fingerprint_differs(rb->data, rb->data_size, __rtbush_driver_input_t_get_hash())
                       ? RB_INPUT_FINGERPRINT
@@ -382,7 +411,19 @@ static void on_control(const lcm_recv_buf_t *rb, const char *channel, void *user
     rb_server *s = user;
     rtbush_sim_control_t m;
     memset(&m, 0, sizeof m);
-    int n = rtbush_sim_control_t_decode(rb->data, 0, (int)rb->data_size, &m);
+    int n;
+    if (s->auth) { /* authenticated control: the envelope first; m as decoded without a key */
+        int a = rb_auth_verify_sim_control(s->auth, channel, rb->data, rb->data_size,
+                                           rb_auth_now_us(), &m);
+        if (a) {
+            auth_rejected(s, a, "control", rb, channel);
+            publish_status(s);
+            return;
+        }
+        n = (int)rb->data_size;
+    } else {
+        n = rtbush_sim_control_t_decode(rb->data, 0, (int)rb->data_size, &m);
+    }
     int why = -1;
     if (n < 0) {
         why = fingerprint_differs(rb->data, rb->data_size, __rtbush_sim_control_t_get_hash())
@@ -391,8 +432,8 @@ static void on_control(const lcm_recv_buf_t *rb, const char *channel, void *user
         /* lcm 1.3.1: a failed decode may leave the string allocated */
         if (m.argument) free(m.argument);
         m.argument = NULL;
-    } else if ((uint32_t)n != rb->data_size || rb->data_size <= 29 ||
-               ((const uint8_t *)rb->data)[rb->data_size - 1] != 0) {
+    } else if (!s->auth && ((uint32_t)n != rb->data_size || rb->data_size <= 29 ||
+                            ((const uint8_t *)rb->data)[rb->data_size - 1] != 0)) {
         why = RB_INPUT_NREASON; /* an argument not NUL-terminated, or trailing bytes */
     } else if (m.command < RTBUSH_SIM_CONTROL_T_START ||
                m.command > RTBUSH_SIM_CONTROL_T_SET_SCENARIO) {
@@ -526,6 +567,8 @@ static void phase_publish(void *user, const rb_tick_decision *dec, int64_t loopt
     int64_t rej = 0;
     for (int i = 1; i < RB_INPUT_NREASON; i++)
         rej += s->in.n.rejected[i];
+    for (int i = 1; s->auth && i < RB_AUTH_NREASON; i++) /* authenticated control */
+        rej += s->auth->rejected[i];
     if (rej != s->last_reject_count || rb_publish_due(k, s->decim[CH_STATUS], 0, 1, 0)) {
         s->last_reject_count = rej;
         publish_status(s);
@@ -651,12 +694,22 @@ rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err)
         free(s);
         return NULL;
     }
+    /* authenticated control: the key before the settling, so that a bad key file fails at once */
+    if (c->auth_key_file[0]) {
+        if (rb_auth_verifier_open(&s->auth_v, c->auth_key_file, c->auth_max_age_s, err)) {
+            rb_auth_verifier_close(&s->auth_v);
+            free(s);
+            return NULL;
+        }
+        s->auth = &s->auth_v;
+    }
     o.variant = s->cfg.variant[0] ? s->cfg.variant : NULL; /* kept for set_scenario: own copy */
     o.substeps = c->substeps > 0 ? -1 : 0; /* a configured count is applied per tick below */
     o.stages = c->stages > 0 ? c->stages : -1;
     o.speed = c->initial_speed_kmh >= 0 ? c->initial_speed_kmh / 3.6 : -1.0;
     s->opts = o;
     if (rb_run_open(&s->run, c->scenario, &o, err)) {
+        rb_auth_verifier_close(&s->auth_v);
         free(s);
         return NULL;
     }
@@ -798,6 +851,7 @@ int rb_server_close(rb_server *s)
     for (int c = 0; c < CH_COUNT; c++)
         free(s->buf[c]);
     free(s->bl_rows), free(s->bl_ptr), free(s->bl_names), free(s->y0);
+    rb_auth_verifier_close(&s->auth_v); /* wipes the key */
     free(s);
     return rc;
 }
@@ -837,6 +891,10 @@ const rb_model *rb_server_model(const rb_server *s)
 int rb_server_substeps(const rb_server *s)
 {
     return s->substeps;
+}
+const rb_auth_verifier *rb_server_auth(const rb_server *s)
+{
+    return s->auth;
 }
 
 void rb_server_set_fault_limits(rb_server *s, double drift, double translation, double rotation)

@@ -69,6 +69,9 @@ typedef struct rb_server_config {
     double max_constraint_drift;    /* m */
     double max_bushing_translation; /* m */
     double max_bushing_rotation;    /* rad */
+    /* auth: (authenticated control, server/auth/rb_auth.h; docs/security.md) */
+    char auth_key_file[RB_SERVER_PATH_MAX]; /* "" off (the default) */
+    double auth_max_age_s;                  /* signed utime within this of the clock (s) */
     /* realtime: */
     rb_rt_request rt;
     /* test: */
@@ -125,6 +128,8 @@ const rb_timing *rb_server_timing(const rb_server *s);
 const rb_data *rb_server_data(const rb_server *s);
 const rb_model *rb_server_model(const rb_server *s);
 int rb_server_substeps(const rb_server *s);
+/* Authenticated control: the verifier (its counters by rb_auth_reason), NULL when off. */
+const struct rb_auth_verifier *rb_server_auth(const rb_server *s);
 /* Tests: change the fault limits of a running server (the config struct's faults: keys). */
 void rb_server_set_fault_limits(rb_server *s, double drift, double translation, double rotation);
 

@@ -22,6 +22,7 @@
 
 #include <lcm/lcm.h>
 
+#include "rb_auth.h"
 #include "rb_clock.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
@@ -187,12 +188,14 @@ static void on_status(const lcm_recv_buf_t *rb, const char *ch, void *u)
     rtbush_sim_status_t_decode_cleanup(&m);
 }
 
+static rb_auth_signer *g_signer; /* --key: signed DRIVER_INPUT and SIM_CONTROL; NULL: plain */
+
 static int send_control(lcm_t *lcm, const char *prefix, int64_t seq, int cmd)
 {
     char ch[160];
     snprintf(ch, sizeof ch, "%sSIM_CONTROL", prefix);
     rtbush_sim_control_t m = {rb_monotonic_ns() / 1000, seq, (int8_t)cmd, (char *)""};
-    return rtbush_sim_control_t_publish(lcm, ch, &m);
+    return rb_auth_publish_sim_control(lcm, ch, &m, g_signer);
 }
 
 static void sleep_until(int64_t t_ns)
@@ -218,6 +221,8 @@ static void usage(FILE *f)
                "  --stop                   send SIM_CONTROL STOP after the last row (and --hold)\n"
                "  --hold S                 keep sending the last row for S s before stopping\n"
                "  --check                  check the file only, send nothing\n"
+               "  --key FILE               sign every message with this shared key (a server\n"
+               "                           with auth.key_file; docs/security.md)\n"
                "  -q, --quiet              no progress lines\n"
                "  -h, --help               this help\n"
                "Exit status: 0 when every row was sent, 1 on a run-time failure, 2 on bad options "
@@ -233,11 +238,13 @@ int main(int argc, char **argv)
         {"start", no_argument, 0, 's'},         {"wait", required_argument, 0, 'w'},
         {"stop", no_argument, 0, 'S'},          {"hold", required_argument, 0, 'H'},
         {"check", no_argument, 0, 'c'},         {"quiet", no_argument, 0, 'q'},
-        {"help", no_argument, 0, 'h'},          {0, 0, 0, 0}};
+        {"help", no_argument, 0, 'h'},          {"key", required_argument, 0, 'K'},
+        {0, 0, 0, 0}};
     const char *url = "udpm://239.255.76.67:7667?ttl=0", *prefix = "CAR1.";
     double speed = 1, tmax = 200, until = -1, wait_s = 20, hold = 0;
     long long seq0 = 1;
     int start = 0, stop = 0, check = 0, quiet = 0, o;
+    const char *key = NULL; /* --key: authenticated control */
     while ((o = getopt_long(argc, argv, "qh", opts, NULL)) != -1) {
         char *end = NULL;
         double *num = o == 'x'   ? &speed
@@ -284,6 +291,9 @@ int main(int argc, char **argv)
         case 'q':
             quiet = 1;
             break;
+        case 'K':
+            key = optarg;
+            break;
         case 'h':
             return usage(stdout), 0;
         default:
@@ -298,6 +308,15 @@ int main(int argc, char **argv)
     if (!quiet)
         fprintf(stderr, "rtbush-csvpub: %s: %d rows, %.3f .. %.3f s, checked\n", path, n, rows[0].t,
                 rows[n - 1].t);
+    static rb_auth_signer signer; /* --key */
+    if (key) {
+        rb_error e;
+        char b[900];
+        if (rb_auth_signer_open(&signer, key, &e))
+            return fprintf(stderr, "rtbush-csvpub: %s\n", rb_error_str(&e, b, sizeof b)),
+                   free(rows), 2;
+        g_signer = &signer;
+    }
     if (check) return free(rows), 0;
 
     lcm_t *lcm = lcm_create(url);
@@ -329,7 +348,6 @@ int main(int argc, char **argv)
             return 1;
         }
     }
-    uint8_t buf[128];
     int64_t t0 = rb_monotonic_ns(), seq = seq0;
     int rc = 0;
     for (int i = 0; i < n; i++) {
@@ -341,8 +359,7 @@ int main(int argc, char **argv)
                                     rows[i].brake,
                                     RTBUSH_DRIVER_INPUT_T_GEAR_DRIVE,
                                     0};
-        int len = rtbush_driver_input_t_encode(buf, 0, sizeof buf, &in);
-        if (len < 0 || lcm_publish(lcm, ch, buf, (unsigned)len) != 0) {
+        if (rb_auth_publish_driver_input(lcm, ch, &in, g_signer) != 0) {
             fprintf(stderr, "rtbush-csvpub: publish failed at %s row %d\n", path, i + 1);
             rc = 1;
             break;
@@ -365,8 +382,7 @@ int main(int argc, char **argv)
                                         rows[n - 1].brake,
                                         RTBUSH_DRIVER_INPUT_T_GEAR_DRIVE,
                                         0};
-            int len = rtbush_driver_input_t_encode(buf, 0, sizeof buf, &in);
-            if (len > 0) lcm_publish(lcm, ch, buf, (unsigned)len);
+            rb_auth_publish_driver_input(lcm, ch, &in, g_signer);
         }
     }
     if (!rc && stop) send_control(lcm, prefix, cseq++, RTBUSH_SIM_CONTROL_T_STOP);

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rb_auth.h"
 #include "rb_server.h"
 
 static volatile sig_atomic_t g_stop;
@@ -32,6 +33,8 @@ static void usage(FILE *f)
            "  --slow-tick SPEC       test hook FIRST:EXTRA_US[:EVERY[:COUNT]] (test.slow_tick)\n"
            "  --wait-start           stay READY until a START on SIM_CONTROL\n"
            "  --no-rt                do not ask for real-time privileges\n"
+           "  --key FILE             shared key: accept only signed DRIVER_INPUT and\n"
+           "                         SIM_CONTROL (auth.key_file; docs/security.md)\n"
            "  --set KEY=VALUE        set any configuration key (list below)\n"
            "  -h, --help             this help\n\n"
            "Configuration keys (config/server.yaml documents each one):\n");
@@ -63,6 +66,7 @@ int main(int argc, char **argv)
                                          {"wait-start", no_argument, 0, 'w'},
                                          {"no-rt", no_argument, 0, 'R'},
                                          {"set", required_argument, 0, 'S'},
+                                         {"key", required_argument, 0, 'K'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     const char *config = NULL;
@@ -87,7 +91,7 @@ int main(int argc, char **argv)
             ['s'] = "server.scenario",    ['v'] = "server.variant",    ['m'] = "server.mode",
             ['r'] = "server.rate_hz",     ['n'] = "server.substeps",   ['u'] = "lcm.url",
             ['p'] = "lcm.channel_prefix", ['d'] = "server.duration_s", ['t'] = "timing.report",
-            ['k'] = "test.slow_tick"};
+            ['k'] = "test.slow_tick",     ['K'] = "auth.key_file"};
         if (o == '?') return fprintf(stderr, "rtbush-server: see --help\n"), 2;
         if (o == 'c') continue;
         if (o == 'w')
@@ -131,15 +135,24 @@ int main(int argc, char **argv)
         lcm_destroy(lcm);
         return bad(&e);
     }
-    fprintf(stderr, "rtbush-server: %s (%s) at %d Hz, %d substeps, mode %s, prefix \"%s\"\n",
+    fprintf(stderr, "rtbush-server: %s (%s) at %d Hz, %d substeps, mode %s, prefix \"%s\"%s%s\n",
             c.scenario, rb_server_model(s)->variant, c.rate_hz, rb_server_substeps(s),
-            rb_loop_mode_name(c.mode), c.prefix);
+            rb_loop_mode_name(c.mode), c.prefix, c.auth_key_file[0] ? ", signed control with " : "",
+            c.auth_key_file);
     while (rb_server_tick(s) != RB_SERVER_STOPPED)
         if (g_stop)
             rb_server_stop(s, g_stop == SIGINT ? "stopped by SIGINT" : "stopped by SIGTERM");
     fprintf(stderr, "rtbush-server: stopped after %lld ticks: %s\n", (long long)rb_server_ticks(s),
             rb_server_message(s));
     rb_timing_write_summary(rb_server_timing(s), stderr);
+    const rb_auth_verifier *av = rb_server_auth(s); /* authenticated control */
+    if (av) {
+        fprintf(stderr, "rtbush-server: signed control: %lld accepted; rejected:",
+                (long long)av->accepted);
+        for (int i = 1; i < RB_AUTH_NREASON; i++)
+            fprintf(stderr, " %s %lld%s", rb_auth_reason_name(i), (long long)av->rejected[i],
+                    i + 1 < RB_AUTH_NREASON ? "," : "\n");
+    }
     int rc = rb_server_close(s);
     lcm_destroy(lcm);
     return rc;

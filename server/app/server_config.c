@@ -96,6 +96,10 @@ static const key_def keys[] = {
      "largest bushing translation (m)"},
     {"faults.max_bushing_rotation", K_NUM, OFF(max_bushing_rotation), 0, 1e9, 1, 0,
      "largest bushing rotation (rad)"},
+    {"auth.key_file", K_PATH, OFF(auth_key_file), 0, 0, 1, 0,
+     "shared key: only signed DRIVER_INPUT, SIM_CONTROL (\"\" off)"},
+    {"auth.max_age_s", K_NUM, OFF(auth_max_age_s), 1e-3, 3600, 1, 0,
+     "signed message's utime within this of the clock (s)"},
     {"realtime.lock_memory", K_BOOL, OFF(rt.lock_memory), 0, 0, 1, 0, "mlockall"},
     {"realtime.fifo_priority", K_INT, OFF(rt.fifo_priority), 0, 99, 1, 0,
      "SCHED_FIFO priority, 0 none"},
@@ -125,6 +129,7 @@ void rb_server_config_default(rb_server_config *c)
     c->max_bushing_translation = 0.05;
     c->max_bushing_rotation = 0.5;
     c->rt.lock_memory = 1, c->rt.fifo_priority = 80, c->rt.cpu = 1;
+    c->auth_max_age_s = 1.0; /* auth: RB_AUTH_MAX_AGE_S */
 }
 
 void rb_server_config_print_keys(FILE *f)
