@@ -127,3 +127,10 @@ target_link_libraries(test_rubber PRIVATE rtbush_rubber)
 set_tests_properties(test_rubber PROPERTIES ENVIRONMENT
                      "RB_SOURCE_DIR=${CMAKE_SOURCE_DIR};RB_BUSHING_EXE=$<TARGET_FILE:rtbush-bushing>")
 # ---- end rtbush-bushing ------------------------------------------------------------------------
+# ---- rtbush-sweep (issue 8): parameter sweeps on GNU parallel / Slurm, docs/sweeps.md ----------
+# (rtbush-sweep itself is built by the server/tools glob above)
+add_test(NAME test_sweep COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_sweep.sh
+                                 $<TARGET_FILE_DIR:rtbush-sweep>)
+set_tests_properties(test_sweep PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     SKIP_RETURN_CODE 77 TIMEOUT 300)
+# ---- end rtbush-sweep --------------------------------------------------------------------------

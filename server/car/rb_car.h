@@ -70,8 +70,16 @@ typedef struct rb_run_opts {
     int substeps, stages; /* -1 (or 0 when the struct is zeroed... use rb_run_opts_default) */
     double stiff_scale;   /* factor on the laws named stiff_* (the compliant variant), 0: 1 */
     double speed;         /* initial speed (m/s) instead of the scenario's; < 0: the scenario's */
+    /* Overrides of the bushings' own laws (every law a bushing joint of the variant uses, except
+     * the stiff_* laws): rtbush-batch --bushing-stiffness-scale, --damping-scale, --clearance,
+     * applied by rb_run_apply_overrides (run_overrides.c). No effect on the ideal variant. */
+    double bushing_stiffness_scale; /* factor on their force (k, coefficients, tables); 0: 1 */
+    double damping_scale;           /* factor on their damping (b, or a constant c); 0: 1 */
+    double clearance;               /* gap (m) of their radial and axial laws; < 0: the file's */
 } rb_run_opts;
 rb_run_opts rb_run_opts_default(void);
+/* Apply the law overrides of o to a loaded vehicle spec. Returns the number of laws changed. */
+int rb_run_apply_overrides(rb_spec *s, const rb_run_opts *o);
 /* The vehicle file's variant compiled with a road (NULL: the file's) and the options' table,
  * substeps, stages and law overrides: the model rb_run_open runs. NULL with err. */
 rb_model *rb_run_compile(const char *vehicle, const char *variant, const rb_road *road,

@@ -21,11 +21,22 @@ static void usage(FILE *f)
             "                    [--csv OUT.csv] [--summary-json OUT.json] [--table NAME]\n"
             "                    [--substeps N|auto] [--stages S|auto] [--every N]\n"
             "                    [--stiff-scale F] [--exact]\n"
+            "                    [--bushing-stiffness-scale F] [--damping-scale F]\n"
+            "                    [--clearance G] [--speed V] [--duration T]\n"
             "  --reference   integrate each tick with the variable-step reference (adaptive\n"
             "                Dormand-Prince at the model's rtol/atol); --reference-bdf: CVODE BDF\n"
             "  --every N     write every N-th tick to the CSV (default 1)\n"
             "  --exact       CSV values as %%.17g (read back to the same double)\n"
-            "  --stiff-scale F  scale the stiff laws (stiff_*) of the compliant variant\n");
+            "  --stiff-scale F  scale the stiff laws (stiff_*) of the compliant variant\n"
+            /* parameter overrides (rb_run_apply_overrides; rtbush-sweep varies them) */
+            "parameter overrides (the bushings' own laws: every law a bushing of the variant\n"
+            "uses except stiff_*; RB1-RB3 and the strut top mounts of paper_car.yaml; none in\n"
+            "the ideal variant):\n"
+            "  --bushing-stiffness-scale F  factor on their force-deformation laws\n"
+            "  --damping-scale F  factor on their damping (the b of c = b df/dx, or c)\n"
+            "  --clearance G      clearance half-width (m) of their radial and axial laws\n"
+            "  --speed V          initial speed (m/s) instead of the scenario's\n"
+            "  --duration T       run T s instead of the scenario's duration\n");
 }
 
 static const char *rb_names[RB_CAR_NRB] = {"rb1_l", "rb1_r", "rb2_l", "rb2_r", "rb3_l", "rb3_r"};
@@ -96,6 +107,7 @@ typedef struct peaks {
     double rb[RB_CAR_NRB][3];
     double rb_t[RB_CAR_NRB][3];
     double min_wheel_load, max_wheel_load;
+    double roll; /* |roll angle - its start value| (rad) */
 } peaks;
 
 static void peak(double *p, double v)
@@ -109,6 +121,7 @@ int main(int argc, char **argv)
     const char *scen = NULL, *variant = NULL, *csv = NULL, *json = NULL, *table = NULL;
     int substeps = -1, stages = -1, reference = 0, every = 1;
     double stiff_scale = 1.0;
+    double bushing_scale = 1.0, damping_scale = 1.0, clearance = -1.0, speed = -1.0, duration = 0;
     for (int k = 1; k < argc; k++) {
         const char *a = argv[k];
         int more = k + 1 < argc;
@@ -138,6 +151,24 @@ int main(int argc, char **argv)
             if (rb_cli_count("rtbush-batch", a, argv[++k], &stages)) return 1;
         } else if (!strcmp(a, "--stiff-scale")) {
             if (rb_cli_positive("rtbush-batch", a, argv[++k], &stiff_scale)) return 1;
+        } else if (!strcmp(a, "--bushing-stiffness-scale")) {
+            if (rb_cli_positive("rtbush-batch", a, argv[++k], &bushing_scale)) return 1;
+        } else if (!strcmp(a, "--damping-scale")) {
+            if (rb_cli_positive("rtbush-batch", a, argv[++k], &damping_scale)) return 1;
+        } else if (!strcmp(a, "--clearance")) {
+            /* 0 is allowed: --clearance 0 removes the file's clearance */
+            char *end;
+            errno = 0;
+            clearance = strtod(argv[++k], &end);
+            if (errno || end == argv[k] || *end || !isfinite(clearance) || clearance < 0) {
+                fprintf(stderr, "rtbush-batch: --clearance expects a number >= 0 (m) (got '%s')\n",
+                        argv[k]);
+                return 1;
+            }
+        } else if (!strcmp(a, "--speed")) {
+            if (rb_cli_positive("rtbush-batch", a, argv[++k], &speed)) return 1;
+        } else if (!strcmp(a, "--duration")) {
+            if (rb_cli_positive("rtbush-batch", a, argv[++k], &duration)) return 1;
         } else if (!strcmp(a, "--every")) {
             if (rb_cli_count("rtbush-batch", a, argv[++k], &every) || every < 1) return 1;
         } else if (a[0] == '-') {
@@ -161,6 +192,8 @@ int main(int argc, char **argv)
     rb_run_opts ro = rb_run_opts_default();
     ro.variant = variant, ro.table = table, ro.substeps = substeps, ro.stages = stages;
     ro.stiff_scale = stiff_scale;
+    ro.bushing_stiffness_scale = bushing_scale, ro.damping_scale = damping_scale;
+    ro.clearance = clearance, ro.speed = speed;
     if (rb_run_open(&r, scen, &ro, &err)) {
         fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
         return 1;
@@ -211,12 +244,13 @@ int main(int argc, char **argv)
     rb_car_out o;
     rb_rhs(m, d, d->t, d->y, ydot);
     rb_car_outputs(m, &r.car, d, &o);
-    double z0 = o.pos[2], y0 = o.pos[1];
+    double z0 = o.pos[2], y0 = o.pos[1], roll0 = o.rpy[0];
     peaks pk;
     memset(&pk, 0, sizeof pk);
     pk.min_speed = pk.max_speed = o.speed;
     pk.min_wheel_load = 1e30;
     if (out) csv_row(out, &o, z0);
+    if (duration > 0) r.sc.duration = duration;
     int nt = (int)ceil(r.sc.duration / m->integ.dt - 1e-9), fault = 0;
     long rhs0 = d->nrhs;
     double t0 = rb_cli_now();
@@ -237,6 +271,7 @@ int main(int argc, char **argv)
         rb_car_outputs(m, &r.car, d, &o);
         if (out && (k + 1) % every == 0) csv_row(out, &o, z0);
         peak(&pk.z_disp, o.pos[2] - z0);
+        peak(&pk.roll, o.rpy[0] - roll0);
         peak(&pk.roll_acc, o.alpha_b[0]);
         peak(&pk.lat_disp, o.pos[1] - y0);
         peak(&pk.lat_acc, o.acc[1]);
@@ -291,9 +326,13 @@ int main(int argc, char **argv)
                     "  \"peaks\": {\"vertical_displacement\": %.6e, \"roll_acceleration\": "
                     "%.6e, \"lateral_displacement\": %.6e, \"lateral_acceleration\": %.6e, "
                     "\"yaw_rate\": %.6e, \"min_speed\": %.6f, \"max_speed\": %.6f, "
-                    "\"min_wheel_load\": %.3f, \"max_wheel_load\": %.3f},\n",
+                    "\"min_wheel_load\": %.3f, \"max_wheel_load\": %.3f, \"roll\": %.6e},\n",
                     pk.z_disp, pk.roll_acc, pk.lat_disp, pk.lat_acc, pk.yaw_rate, pk.min_speed,
-                    pk.max_speed, pk.min_wheel_load, pk.max_wheel_load);
+                    pk.max_speed, pk.min_wheel_load, pk.max_wheel_load, pk.roll);
+            fprintf(j,
+                    "  \"overrides\": {\"stiff_scale\": %.17g, \"bushing_stiffness_scale\": "
+                    "%.17g, \"damping_scale\": %.17g, \"clearance\": %.17g},\n",
+                    stiff_scale, bushing_scale, damping_scale, clearance);
             fprintf(j, "  \"bushings\": {");
             int first = 1;
             for (int b = 0; b < RB_CAR_NRB; b++) {

@@ -1,0 +1,1354 @@
+/* rtbush-sweep: a parameter sweep over the paper's car, each point one rtbush-batch run.
+ *
+ * SWEEP.yaml (docs/sweeps.md) names a scenario, a design (a grid, or N points drawn uniformly or
+ * by Latin hypercube with a seed) over the run parameters rtbush-batch exposes (bushing
+ * stiffness scale, damping scale, clearance, speed, variant, table, substeps, stages, stiff
+ * scale) and the summary fields to gather. The points run on GNU parallel (local cores, or the
+ * hosts of --sshloginfile), or one per Slurm array task (--point K, tools/slurm_sweep.sh); the
+ * gather step writes one CSV row per point and gnuplot plots of each output against each
+ * parameter. There is no scheduler here: parallel or Slurm runs the points, each point is a
+ * separate process that writes its own files, and the gather step only reads them.
+ *
+ * Output directory: points.csv (the design), points/pNNNNN.{cmd,out,err,json,status} (one
+ * point), results.csv, plots/OUTPUT.png, parallel.joblog.
+ *
+ * Exit status: 0 every point ok; 1 bad input (the sweep file, options); 2 the sweep could not
+ * run or gather (GNU parallel or gnuplot missing or failing, unwritable output); 3 one or more
+ * points failed (they are listed with their parameters and error, and marked in the CSV). */
+#define _XOPEN_SOURCE 700 /* realpath */
+#include "rb.h"
+#include "rb_cli.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml.h>
+
+#ifndef PATH_MAX
+#define PATH_MAX 4096
+#endif
+/* File names are built with snprintf into PATH_MAX-sized buffers; main refuses an output
+ * directory longer than PATH_MAX - 64, so the suffixes added here always fit. */
+#pragma GCC diagnostic ignored "-Wformat-truncation"
+
+enum { VAL_MAX = 32, MAX_POINTS = 100000, MAX_OUTPUTS = 64, OUT_MAX = 64 };
+
+/* ---- the parameters a sweep can vary (each one rtbush-batch option) ------------------------ */
+enum param_kind { NUM_POSITIVE, NUM_NONNEG, COUNT_OR_AUTO, NAME };
+typedef struct param_def {
+    const char *name;   /* key in SWEEP.yaml and column of the CSV */
+    const char *option; /* rtbush-batch option */
+    int kind;           /* enum param_kind */
+    double to_option;   /* factor from the file's unit to the option's (speed_kmh: 1 / 3.6) */
+} param_def;
+static const param_def param_defs[] = {
+    {"bushing_stiffness_scale", "--bushing-stiffness-scale", NUM_POSITIVE, 1.0},
+    {"damping_scale", "--damping-scale", NUM_POSITIVE, 1.0},
+    {"clearance", "--clearance", NUM_NONNEG, 1.0},
+    {"speed", "--speed", NUM_POSITIVE, 1.0},
+    {"speed_kmh", "--speed", NUM_POSITIVE, 1.0 / 3.6},
+    {"stiff_scale", "--stiff-scale", NUM_POSITIVE, 1.0},
+    {"variant", "--variant", NAME, 1.0},
+    {"table", "--table", NAME, 1.0},
+    {"substeps", "--substeps", COUNT_OR_AUTO, 1.0},
+    {"stages", "--stages", COUNT_OR_AUTO, 1.0},
+};
+enum { NPARAM_DEF = (int)(sizeof param_defs / sizeof param_defs[0]) };
+
+/* The fields of rtbush-batch's JSON summary a sweep may gather. */
+static const char *known_outputs[] = {"speed",
+                                      "duration",
+                                      "completed",
+                                      "wall_time",
+                                      "real_time_factor",
+                                      "rhs_per_tick",
+                                      "warnings",
+                                      "max_drift",
+                                      "integrator.table",
+                                      "integrator.stages",
+                                      "integrator.substeps",
+                                      "integrator.dt",
+                                      "peaks.vertical_displacement",
+                                      "peaks.roll_acceleration",
+                                      "peaks.lateral_displacement",
+                                      "peaks.lateral_acceleration",
+                                      "peaks.yaw_rate",
+                                      "peaks.min_speed",
+                                      "peaks.max_speed",
+                                      "peaks.min_wheel_load",
+                                      "peaks.max_wheel_load",
+                                      "peaks.roll",
+                                      NULL};
+static const char *known_bushings[] = {"rb1_l", "rb1_r", "rb2_l", "rb2_r", "rb3_l", "rb3_r", NULL};
+static const char *known_bushing_fields[] = {"radial",  "radial_t",  "tangential", "tangential_t",
+                                             "angular", "angular_t", NULL};
+static const char *default_outputs[] = {
+    "peaks.lateral_acceleration",  "peaks.roll",     "peaks.roll_acceleration",
+    "peaks.vertical_displacement", "peaks.yaw_rate", "bushings.rb1_l.radial",
+    "bushings.rb1_r.radial",       "warnings",       NULL};
+
+enum design { GRID, UNIFORM, LHS };
+static const char *design_names[] = {"grid", "uniform", "lhs"};
+
+typedef struct sweep_param {
+    int def;       /* index into param_defs */
+    int line, col; /* of its key */
+    int nval;      /* values (a list, or a grid range expanded) */
+    char (*val)[VAL_MAX];
+    int range; /* random designs: a continuous range min..max */
+    double min, max;
+    int log; /* range spacing: logarithmic */
+} sweep_param;
+
+typedef struct sweep {
+    char file[PATH_MAX]; /* the sweep file (absolute) */
+    char name[RB_NAME_MAX];
+    char scenario[PATH_MAX]; /* absolute */
+    double duration;         /* > 0: rtbush-batch --duration */
+    int design;              /* enum design */
+    int npoints;
+    uint64_t seed;
+    int nparam;
+    sweep_param param[NPARAM_DEF];
+    int noutput;
+    char output[MAX_OUTPUTS][OUT_MAX];
+    int plots;
+    char (*point)[VAL_MAX]; /* (npoints x nparam) values as text */
+} sweep;
+
+static void sweep_free(sweep *s)
+{
+    for (int p = 0; p < s->nparam; p++)
+        free(s->param[p].val);
+    free(s->point);
+    s->point = NULL, s->nparam = 0;
+}
+
+/* ---- reading SWEEP.yaml (libyaml's document API: every node keeps its line and column) ----- */
+
+typedef struct reader {
+    const char *file;
+    yaml_document_t doc;
+    rb_error *err;
+} reader;
+
+static int fail_at(reader *r, const yaml_node_t *n, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static int fail_at(reader *r, const yaml_node_t *n, const char *fmt, ...)
+{
+    char msg[sizeof r->err->msg];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    return rb_error_set(r->err, r->file, n ? (int)n->start_mark.line + 1 : 0,
+                        n ? (int)n->start_mark.column + 1 : 0, "%s", msg);
+}
+
+static const char *scalar(const yaml_node_t *n)
+{
+    return n && n->type == YAML_SCALAR_NODE ? (const char *)n->data.scalar.value : NULL;
+}
+
+static const char *kind_name(const yaml_node_t *n)
+{
+    return n->type == YAML_SCALAR_NODE ? "a scalar"
+                                       : (n->type == YAML_SEQUENCE_NODE ? "a list" : "a mapping");
+}
+
+/* The shortest %g text that reads back to the same double, so that the value in the CSV, the
+ * value on rtbush-batch's command line and the double the run uses are the same number. */
+static void format_number(char *buf, size_t n, double v)
+{
+    for (int p = 1; p <= 17; p++) {
+        snprintf(buf, n, "%.*g", p, v);
+        if (strtod(buf, NULL) == v) return;
+    }
+}
+
+static int read_number(reader *r, const yaml_node_t *n, const char *what, double *out)
+{
+    const char *t = scalar(n);
+    if (!t) return fail_at(r, n, "%s: expected a number (got %s)", what, kind_name(n));
+    char *end;
+    errno = 0;
+    double v = strtod(t, &end);
+    if (errno || end == t || *end || !isfinite(v))
+        return fail_at(r, n, "%s: expected a number (got '%s')", what, t);
+    *out = v;
+    return 0;
+}
+
+static int read_int(reader *r, const yaml_node_t *n, const char *what, long lo, long hi, long *out)
+{
+    const char *t = scalar(n);
+    if (!t) return fail_at(r, n, "%s: expected an integer (got %s)", what, kind_name(n));
+    char *end;
+    errno = 0;
+    long v = strtol(t, &end, 10);
+    if (errno || end == t || *end || v < lo || v > hi)
+        return fail_at(r, n, "%s: expected an integer in %ld..%ld (got '%s')", what, lo, hi, t);
+    *out = v;
+    return 0;
+}
+
+/* One value of parameter def from a list node, checked and normalised into buf. */
+static int read_value(reader *r, const yaml_node_t *n, const param_def *def, char *buf)
+{
+    const char *t = scalar(n);
+    if (!t) return fail_at(r, n, "%s: expected a value (got %s)", def->name, kind_name(n));
+    if (def->kind == NAME) {
+        size_t len = strlen(t);
+        if (len == 0 || len >= VAL_MAX)
+            return fail_at(r, n, "%s: expected a name of 1..%d characters (got '%s')", def->name,
+                           VAL_MAX - 1, t);
+        for (size_t k = 0; k < len; k++)
+            if (!(t[k] == '_' || t[k] == '-' || t[k] == '.' || (t[k] >= '0' && t[k] <= '9') ||
+                  (t[k] >= 'a' && t[k] <= 'z') || (t[k] >= 'A' && t[k] <= 'Z')))
+                return fail_at(r, n, "%s: names are letters, digits, '_', '-', '.' (got '%s')",
+                               def->name, t);
+        memcpy(buf, t, len + 1);
+        return 0;
+    }
+    if (def->kind == COUNT_OR_AUTO) {
+        if (!strcmp(t, "auto")) return snprintf(buf, VAL_MAX, "auto"), 0;
+        long v;
+        if (read_int(r, n, def->name, 1, 100000, &v)) {
+            return fail_at(r, n, "%s: expected 'auto' or an integer in 1..100000 (got '%s')",
+                           def->name, t);
+        }
+        snprintf(buf, VAL_MAX, "%ld", v);
+        return 0;
+    }
+    double v;
+    if (read_number(r, n, def->name, &v)) return -1;
+    if (def->kind == NUM_POSITIVE && !(v > 0))
+        return fail_at(r, n, "%s: expected a number > 0 (got '%s')", def->name, t);
+    if (def->kind == NUM_NONNEG && v < 0)
+        return fail_at(r, n, "%s: expected a number >= 0 (got '%s')", def->name, t);
+    format_number(buf, VAL_MAX, v);
+    return 0;
+}
+
+/* A range {min, max, n (grid only), spacing: linear|log}. */
+static int read_range(reader *r, const yaml_node_t *n, sweep_param *sp, int design)
+{
+    const param_def *def = &param_defs[sp->def];
+    if (def->kind == NAME || def->kind == COUNT_OR_AUTO)
+        return fail_at(r, n, "%s takes a list of values, not a range", def->name);
+    const yaml_node_t *nmin = NULL, *nmax = NULL, *nn = NULL, *nsp = NULL;
+    for (yaml_node_pair_t *pr = n->data.mapping.pairs.start; pr < n->data.mapping.pairs.top; pr++) {
+        const yaml_node_t *k = yaml_document_get_node(&r->doc, pr->key);
+        const yaml_node_t *v = yaml_document_get_node(&r->doc, pr->value);
+        const char *key = scalar(k);
+        const yaml_node_t **slot = !key                      ? NULL
+                                   : !strcmp(key, "min")     ? &nmin
+                                   : !strcmp(key, "max")     ? &nmax
+                                   : !strcmp(key, "n")       ? &nn
+                                   : !strcmp(key, "spacing") ? &nsp
+                                                             : NULL;
+        if (!slot)
+            return fail_at(r, k, "%s: unknown key '%s' in a range (expected min, max, n, spacing)",
+                           def->name, key ? key : "?");
+        if (*slot) return fail_at(r, k, "%s: '%s' given twice", def->name, key);
+        *slot = v;
+    }
+    if (!nmin || !nmax) return fail_at(r, n, "%s: a range needs min and max", def->name);
+    if (read_number(r, nmin, "min", &sp->min) || read_number(r, nmax, "max", &sp->max)) return -1;
+    if (nsp) {
+        const char *t = scalar(nsp);
+        if (t && !strcmp(t, "log"))
+            sp->log = 1;
+        else if (!t || strcmp(t, "linear"))
+            return fail_at(r, nsp, "%s: spacing is linear or log (got '%s')", def->name,
+                           t ? t : kind_name(nsp));
+    }
+    char tmp[VAL_MAX];
+    if (def->kind == NUM_POSITIVE ? !(sp->min > 0) : sp->min < 0)
+        return fail_at(r, nmin, "%s: min must be %s (got %g)", def->name,
+                       def->kind == NUM_POSITIVE ? "> 0" : ">= 0", sp->min);
+    if (sp->log && !(sp->min > 0))
+        return fail_at(r, nmin, "%s: log spacing needs min > 0 (got %g)", def->name, sp->min);
+    long count = 0;
+    if (design == GRID) {
+        if (!nn) return fail_at(r, n, "%s: a grid range needs n (the number of values)", def->name);
+        if (read_int(r, nn, "n", 1, 10000, &count)) return -1;
+    } else if (nn) {
+        return fail_at(r, nn, "%s: n is for grids; a %s design draws sweep.points values",
+                       def->name, design_names[design]);
+    }
+    if (sp->max < sp->min || (sp->max == sp->min && count != 1))
+        return fail_at(r, nmax, "%s: max must be above min (got min %g, max %g)", def->name,
+                       sp->min, sp->max);
+    if (design != GRID) {
+        sp->range = 1;
+        return 0;
+    }
+    sp->val = calloc((size_t)count, VAL_MAX);
+    if (!sp->val) return fail_at(r, n, "out of memory");
+    sp->nval = (int)count;
+    for (long k = 0; k < count; k++) {
+        double a = count > 1 ? (double)k / (double)(count - 1) : 0.0;
+        double v =
+            sp->log ? sp->min * pow(sp->max / sp->min, a) : sp->min + a * (sp->max - sp->min);
+        if (k == count - 1 && count > 1) v = sp->max; /* the end points exactly */
+        if (k == 0) v = sp->min;
+        format_number(tmp, sizeof tmp, v);
+        memcpy(sp->val[k], tmp, VAL_MAX);
+    }
+    return 0;
+}
+
+static int read_parameters(reader *r, const yaml_node_t *n, sweep *s)
+{
+    if (n->type != YAML_MAPPING_NODE)
+        return fail_at(r, n, "parameters: expected a mapping of parameter: values (got %s)",
+                       kind_name(n));
+    for (yaml_node_pair_t *pr = n->data.mapping.pairs.start; pr < n->data.mapping.pairs.top; pr++) {
+        const yaml_node_t *k = yaml_document_get_node(&r->doc, pr->key);
+        const yaml_node_t *v = yaml_document_get_node(&r->doc, pr->value);
+        const char *key = scalar(k);
+        int def = -1;
+        for (int q = 0; q < NPARAM_DEF && key; q++)
+            if (!strcmp(key, param_defs[q].name)) def = q;
+        if (def < 0) {
+            char list[400] = "";
+            for (int q = 0; q < NPARAM_DEF; q++)
+                snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", q ? ", " : "",
+                         param_defs[q].name);
+            return fail_at(r, k, "unknown parameter '%s' (expected one of %s)", key ? key : "?",
+                           list);
+        }
+        for (int p = 0; p < s->nparam; p++) {
+            const char *other = param_defs[s->param[p].def].name;
+            if (s->param[p].def == def)
+                return fail_at(r, k, "parameter '%s' given twice (first at line %d)", key,
+                               s->param[p].line);
+            if (!strcmp(param_defs[s->param[p].def].option, param_defs[def].option))
+                return fail_at(r, k, "'%s' and '%s' set the same option; give one", key, other);
+        }
+        sweep_param *sp = &s->param[s->nparam++];
+        memset(sp, 0, sizeof *sp);
+        sp->def = def, sp->line = (int)k->start_mark.line + 1,
+        sp->col = (int)k->start_mark.column + 1;
+        if (v->type == YAML_MAPPING_NODE) {
+            if (read_range(r, v, sp, s->design)) return -1;
+        } else if (v->type == YAML_SEQUENCE_NODE) {
+            int nv = (int)(v->data.sequence.items.top - v->data.sequence.items.start);
+            if (nv == 0) return fail_at(r, v, "%s: the list of values is empty", key);
+            sp->val = calloc((size_t)nv, VAL_MAX);
+            if (!sp->val) return fail_at(r, v, "out of memory");
+            for (int q = 0; q < nv; q++) {
+                const yaml_node_t *it =
+                    yaml_document_get_node(&r->doc, v->data.sequence.items.start[q]);
+                if (read_value(r, it, &param_defs[def], sp->val[q])) return -1;
+                for (int o = 0; o < q; o++)
+                    if (!strcmp(sp->val[o], sp->val[q]))
+                        return fail_at(r, it, "%s: value '%s' is listed twice", key, sp->val[q]);
+                sp->nval = q + 1;
+            }
+        } else {
+            /* a single value: the parameter is fixed */
+            sp->val = calloc(1, VAL_MAX);
+            if (!sp->val) return fail_at(r, v, "out of memory");
+            if (read_value(r, v, &param_defs[def], sp->val[0])) return -1;
+            sp->nval = 1;
+        }
+    }
+    if (s->nparam == 0) return fail_at(r, n, "parameters: give at least one parameter");
+    return 0;
+}
+
+static int output_known(const char *o)
+{
+    for (int k = 0; known_outputs[k]; k++)
+        if (!strcmp(o, known_outputs[k])) return 1;
+    if (strncmp(o, "bushings.", 9)) return 0;
+    for (int b = 0; known_bushings[b]; b++) {
+        size_t lb = strlen(known_bushings[b]);
+        if (strncmp(o + 9, known_bushings[b], lb) || o[9 + lb] != '.') continue;
+        for (int f = 0; known_bushing_fields[f]; f++)
+            if (!strcmp(o + 10 + lb, known_bushing_fields[f])) return 1;
+    }
+    return 0;
+}
+
+static int read_outputs(reader *r, const yaml_node_t *n, sweep *s)
+{
+    if (n->type != YAML_SEQUENCE_NODE)
+        return fail_at(r, n, "outputs: expected a list of summary fields (got %s)", kind_name(n));
+    for (yaml_node_item_t *it = n->data.sequence.items.start; it < n->data.sequence.items.top;
+         it++) {
+        const yaml_node_t *v = yaml_document_get_node(&r->doc, *it);
+        const char *t = scalar(v);
+        if (!t) return fail_at(r, v, "outputs: expected a field name (got %s)", kind_name(v));
+        if (!output_known(t))
+            return fail_at(r, v,
+                           "outputs: '%s' is not a field of rtbush-batch's summary (e.g. "
+                           "peaks.lateral_acceleration, peaks.roll, bushings.rb1_l.radial, "
+                           "warnings; docs/sweeps.md lists them)",
+                           t);
+        for (int o = 0; o < s->noutput; o++)
+            if (!strcmp(s->output[o], t)) return fail_at(r, v, "outputs: '%s' listed twice", t);
+        if (s->noutput == MAX_OUTPUTS) return fail_at(r, v, "outputs: at most %d", MAX_OUTPUTS);
+        snprintf(s->output[s->noutput++], OUT_MAX, "%s", t);
+    }
+    if (s->noutput == 0) return fail_at(r, n, "outputs: the list is empty");
+    return 0;
+}
+
+/* splitmix64: a small generator with a fixed sequence for a seed on every platform, so that a
+ * random design is the same points on every host that regenerates it (each Slurm task does). */
+static uint64_t rng_next(uint64_t *st)
+{
+    uint64_t z = (*st += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+static double rng_uniform(uint64_t *st) /* [0, 1) */
+{
+    return (double)(rng_next(st) >> 11) * 0x1.0p-53;
+}
+
+/* The value of parameter p at the unit coordinate u in [0, 1). */
+static void value_at(const sweep_param *sp, double u, char *buf)
+{
+    if (sp->range) {
+        double v =
+            sp->log ? sp->min * pow(sp->max / sp->min, u) : sp->min + u * (sp->max - sp->min);
+        /* 6 significant digits: a legible CSV, and the run uses exactly the number it shows */
+        char r6[VAL_MAX];
+        snprintf(r6, sizeof r6, "%.6g", v);
+        v = fmin(sp->max, fmax(sp->min, strtod(r6, NULL)));
+        format_number(buf, VAL_MAX, v);
+    } else {
+        int k = (int)(u * sp->nval);
+        memcpy(buf, sp->val[k < sp->nval ? k : sp->nval - 1], VAL_MAX);
+    }
+}
+
+static int make_design(reader *r, const yaml_node_t *where, sweep *s)
+{
+    if (s->design == GRID) {
+        long n = 1;
+        for (int p = 0; p < s->nparam; p++) {
+            n *= s->param[p].nval;
+            if (n > MAX_POINTS)
+                return fail_at(r, where, "the grid has more than %d points", MAX_POINTS);
+        }
+        s->npoints = (int)n;
+    }
+    s->point = calloc((size_t)s->npoints * (size_t)s->nparam, VAL_MAX);
+    if (!s->point) return fail_at(r, where, "out of memory");
+    uint64_t st = s->seed;
+    if (s->design == GRID) { /* nested loops in the file's order: the last parameter fastest */
+        for (int i = 0; i < s->npoints; i++) {
+            int rest = i;
+            for (int p = s->nparam - 1; p >= 0; p--) {
+                const sweep_param *sp = &s->param[p];
+                memcpy(s->point[i * s->nparam + p], sp->val[rest % sp->nval], VAL_MAX);
+                rest /= sp->nval;
+            }
+        }
+    } else if (s->design == UNIFORM) {
+        for (int i = 0; i < s->npoints; i++)
+            for (int p = 0; p < s->nparam; p++)
+                value_at(&s->param[p], rng_uniform(&st), s->point[i * s->nparam + p]);
+    } else { /* Latin hypercube: one point in each of N strata per parameter, strata shuffled */
+        int *perm = malloc(sizeof(int) * (size_t)s->npoints);
+        if (!perm) return fail_at(r, where, "out of memory");
+        for (int p = 0; p < s->nparam; p++) {
+            for (int i = 0; i < s->npoints; i++)
+                perm[i] = i;
+            for (int i = s->npoints - 1; i > 0; i--) {
+                int j = (int)(rng_next(&st) % (uint64_t)(i + 1)), t = perm[i];
+                perm[i] = perm[j], perm[j] = t;
+            }
+            for (int i = 0; i < s->npoints; i++) {
+                double u = ((double)perm[i] + rng_uniform(&st)) / (double)s->npoints;
+                value_at(&s->param[p], u, s->point[i * s->nparam + p]);
+            }
+        }
+        free(perm);
+    }
+    return 0;
+}
+
+/* Read and check SWEEP.yaml and make its design. 0, or -1 with err (file:line:col). */
+static int sweep_load(const char *path, sweep *s, rb_error *err)
+{
+    memset(s, 0, sizeof *s);
+    s->plots = 1, s->seed = 1;
+    reader r;
+    memset(&r, 0, sizeof r);
+    r.file = path, r.err = err;
+    FILE *f = fopen(path, "rb");
+    if (!f) return rb_error_set(err, path, 0, 0, "cannot open the sweep file: %s", strerror(errno));
+    if (!realpath(path, s->file)) snprintf(s->file, sizeof s->file, "%s", path);
+    yaml_parser_t parser;
+    yaml_parser_initialize(&parser);
+    yaml_parser_set_input_file(&parser, f);
+    if (!yaml_parser_load(&parser, &r.doc)) {
+        rb_error_set(err, path, (int)parser.problem_mark.line + 1,
+                     (int)parser.problem_mark.column + 1, "YAML syntax: %s%s%s",
+                     parser.problem ? parser.problem : "error", parser.context ? " " : "",
+                     parser.context ? parser.context : "");
+        yaml_parser_delete(&parser);
+        fclose(f);
+        return -1;
+    }
+    yaml_parser_delete(&parser);
+    fclose(f);
+    int rc = -1;
+    const yaml_node_t *root = yaml_document_get_root_node(&r.doc), *sw = NULL;
+    const yaml_node_t *nscen = NULL, *nparams = NULL, *nout = NULL, *npoints = NULL,
+                      *ndesign = NULL;
+    const yaml_node_t *nseed = NULL;
+    if (!root || root->type != YAML_MAPPING_NODE) {
+        rb_error_set(err, path, root ? (int)root->start_mark.line + 1 : 1,
+                     root ? (int)root->start_mark.column + 1 : 1,
+                     "expected a mapping with the key 'sweep'");
+        goto done;
+    }
+    for (yaml_node_pair_t *pr = root->data.mapping.pairs.start; pr < root->data.mapping.pairs.top;
+         pr++) {
+        const yaml_node_t *k = yaml_document_get_node(&r.doc, pr->key);
+        const char *key = scalar(k);
+        if (!key || strcmp(key, "sweep")) {
+            fail_at(&r, k, "unknown top-level key '%s' (expected sweep)", key ? key : "?");
+            goto done;
+        }
+        sw = yaml_document_get_node(&r.doc, pr->value);
+    }
+    if (!sw || sw->type != YAML_MAPPING_NODE) {
+        fail_at(&r, sw ? sw : root, "sweep: expected a mapping");
+        goto done;
+    }
+    /* the keys; design and points first, since the parameters' form depends on the design */
+    static const char *keys[] = {"name", "scenario",   "duration", "design", "points",
+                                 "seed", "parameters", "outputs",  "plots",  NULL};
+    const yaml_node_t *val[9] = {0}, *keynode[9] = {0};
+    for (yaml_node_pair_t *pr = sw->data.mapping.pairs.start; pr < sw->data.mapping.pairs.top;
+         pr++) {
+        const yaml_node_t *k = yaml_document_get_node(&r.doc, pr->key);
+        const char *key = scalar(k);
+        int q = -1;
+        for (int t = 0; keys[t] && key; t++)
+            if (!strcmp(key, keys[t])) q = t;
+        if (q < 0) {
+            fail_at(&r, k,
+                    "unknown key '%s' in sweep (expected name, scenario, duration, design, "
+                    "points, seed, parameters, outputs, plots)",
+                    key ? key : "?");
+            goto done;
+        }
+        if (val[q]) {
+            fail_at(&r, k, "'%s' given twice", key);
+            goto done;
+        }
+        val[q] = yaml_document_get_node(&r.doc, pr->value), keynode[q] = k;
+    }
+    nscen = val[1], ndesign = val[3], npoints = val[4], nseed = val[5], nparams = val[6];
+    nout = val[7];
+    if (val[0]) {
+        const char *t = scalar(val[0]);
+        if (!t || !*t || strlen(t) >= RB_NAME_MAX || strchr(t, '/')) {
+            fail_at(&r, val[0], "name: expected a short name without '/' (got '%s')",
+                    t ? t : kind_name(val[0]));
+            goto done;
+        }
+        snprintf(s->name, sizeof s->name, "%s", t);
+    } else { /* the file's name without .yaml */
+        const char *b = strrchr(path, '/');
+        snprintf(s->name, sizeof s->name, "%s", b ? b + 1 : path);
+        char *dot = strrchr(s->name, '.');
+        if (dot && dot != s->name) *dot = 0;
+    }
+    if (!nscen) {
+        fail_at(&r, sw,
+                "sweep: 'scenario' is missing (a scenario file, e.g. "
+                "../scenarios/lane_change_90.yaml)");
+        goto done;
+    }
+    {
+        const char *t = scalar(nscen);
+        if (!t || !*t) {
+            fail_at(&r, nscen, "scenario: expected a file name");
+            goto done;
+        }
+        char rel[PATH_MAX];
+        if (t[0] == '/') {
+            snprintf(rel, sizeof rel, "%s", t);
+        } else { /* relative to the sweep file, like the paths inside a scenario file */
+            const char *slash = strrchr(s->file, '/');
+            int dl = slash ? (int)(slash - s->file) : 1;
+            snprintf(rel, sizeof rel, "%.*s/%s", dl, slash ? s->file : ".", t);
+        }
+        if (!realpath(rel, s->scenario) || access(s->scenario, R_OK)) {
+            fail_at(&r, nscen,
+                    "scenario: cannot read '%s' (%s; paths are relative to the sweep "
+                    "file)",
+                    rel, strerror(errno ? errno : ENOENT));
+            goto done;
+        }
+    }
+    if (val[2]) {
+        if (read_number(&r, val[2], "duration", &s->duration)) goto done;
+        if (!(s->duration > 0)) {
+            fail_at(&r, val[2], "duration: expected a number > 0 (s) (got '%s')", scalar(val[2]));
+            goto done;
+        }
+    }
+    if (ndesign) {
+        const char *t = scalar(ndesign);
+        s->design = -1;
+        for (int d = 0; d < 3 && t; d++)
+            if (!strcmp(t, design_names[d])) s->design = d;
+        if (s->design < 0) {
+            fail_at(&r, ndesign, "design: expected grid, uniform or lhs (got '%s')",
+                    t ? t : kind_name(ndesign));
+            goto done;
+        }
+    }
+    if (s->design == GRID) {
+        if (npoints || nseed) {
+            fail_at(&r, npoints ? keynode[4] : keynode[5],
+                    "'%s' is for the random designs (design: uniform or lhs); a grid runs every "
+                    "combination",
+                    npoints ? "points" : "seed");
+            goto done;
+        }
+    } else {
+        long v;
+        if (!npoints) {
+            fail_at(&r, ndesign, "design %s needs 'points' (how many)", design_names[s->design]);
+            goto done;
+        }
+        if (read_int(&r, npoints, "points", 1, MAX_POINTS, &v)) goto done;
+        s->npoints = (int)v;
+        if (nseed) {
+            if (read_int(&r, nseed, "seed", 0, LONG_MAX, &v)) goto done;
+            s->seed = (uint64_t)v;
+        }
+    }
+    if (!nparams) {
+        fail_at(&r, sw, "sweep: 'parameters' is missing");
+        goto done;
+    }
+    if (read_parameters(&r, nparams, s)) goto done;
+    if (nout) {
+        if (read_outputs(&r, nout, s)) goto done;
+    } else {
+        for (int k = 0; default_outputs[k]; k++)
+            snprintf(s->output[s->noutput++], OUT_MAX, "%s", default_outputs[k]);
+    }
+    if (val[8]) {
+        const char *t = scalar(val[8]);
+        if (t && (!strcmp(t, "true") || !strcmp(t, "false"))) {
+            s->plots = !strcmp(t, "true");
+        } else {
+            fail_at(&r, val[8], "plots: expected true or false (got '%s')", t ? t : "?");
+            goto done;
+        }
+    }
+    rc = make_design(&r, nparams, s);
+done:
+    yaml_document_delete(&r.doc);
+    if (rc) sweep_free(s);
+    return rc;
+}
+
+/* ---- files and processes ----------------------------------------------------------------- */
+
+static int mkdir_p(const char *dir)
+{
+    char tmp[PATH_MAX];
+    snprintf(tmp, sizeof tmp, "%s", dir);
+    for (char *p = tmp + 1; *p; p++)
+        if (*p == '/') {
+            *p = 0;
+            if (mkdir(tmp, 0777) && errno != EEXIST) return -1;
+            *p = '/';
+        }
+    return mkdir(tmp, 0777) && errno != EEXIST ? -1 : 0;
+}
+
+static void point_base(char *buf, size_t n, const char *out, int k)
+{
+    snprintf(buf, n, "%s/points/p%05d", out, k);
+}
+
+/* "name=value, name=value" of point k */
+static void point_params(const sweep *s, int k, char *buf, size_t n)
+{
+    buf[0] = 0;
+    for (int p = 0; p < s->nparam; p++)
+        snprintf(buf + strlen(buf), n - strlen(buf), "%s%s=%s", p ? " " : "",
+                 param_defs[s->param[p].def].name, s->point[k * s->nparam + p]);
+}
+
+/* The rtbush-batch command of point k (argv, NULL-terminated; strings in store). */
+enum { MAX_ARGS = 2 * NPARAM_DEF + 8 };
+static void point_argv(const sweep *s, int k, const char *batch, const char *json,
+                       char store[MAX_ARGS][PATH_MAX], char *argv[MAX_ARGS + 1])
+{
+    int n = 0;
+    snprintf(store[n++], PATH_MAX, "%s", batch);
+    snprintf(store[n++], PATH_MAX, "%s", s->scenario);
+    snprintf(store[n++], PATH_MAX, "--summary-json");
+    snprintf(store[n++], PATH_MAX, "%s", json);
+    if (s->duration > 0) {
+        snprintf(store[n++], PATH_MAX, "--duration");
+        format_number(store[n++], PATH_MAX, s->duration);
+    }
+    for (int p = 0; p < s->nparam; p++) {
+        const param_def *def = &param_defs[s->param[p].def];
+        const char *v = s->point[k * s->nparam + p];
+        snprintf(store[n++], PATH_MAX, "%s", def->option);
+        if (def->to_option != 1.0)
+            format_number(store[n++], PATH_MAX, strtod(v, NULL) * def->to_option);
+        else
+            snprintf(store[n++], PATH_MAX, "%s", v);
+    }
+    for (int q = 0; q < n; q++)
+        argv[q] = store[q];
+    argv[n] = NULL;
+}
+
+/* Run argv with stdout and stderr to files (NULL: inherited); the exit status as waitpid's. */
+static int run_program(char *const argv[], const char *out, const char *errf, int search_path)
+{
+    fflush(stdout), fflush(stderr);
+    pid_t pid = fork();
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        if (out) {
+            int fd = open(out, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+            if (fd < 0 || dup2(fd, 1) < 0) _exit(126);
+            close(fd);
+        }
+        if (errf) {
+            int fd = open(errf, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+            if (fd < 0 || dup2(fd, 2) < 0) _exit(126);
+            close(fd);
+        }
+        if (search_path)
+            execvp(argv[0], argv);
+        else
+            execv(argv[0], argv);
+        fprintf(stderr, "rtbush-sweep: cannot run '%s': %s\n", argv[0], strerror(errno));
+        _exit(127);
+    }
+    int st;
+    while (waitpid(pid, &st, 0) < 0)
+        if (errno != EINTR) return -1;
+    return st;
+}
+
+/* The last non-empty line of a file into buf ("" when none). */
+static void last_line(const char *path, char *buf, size_t n)
+{
+    buf[0] = 0;
+    FILE *f = fopen(path, "r");
+    if (!f) return;
+    char line[1024];
+    while (fgets(line, sizeof line, f)) {
+        size_t l = strlen(line);
+        while (l && (line[l - 1] == '\n' || line[l - 1] == '\r'))
+            line[--l] = 0;
+        if (l) snprintf(buf, n, "%s", line);
+    }
+    fclose(f);
+}
+
+/* ---- the batch's JSON summary, read with libyaml (JSON is YAML's flow style) -------------- */
+
+typedef struct summary {
+    yaml_document_t doc;
+    int ok;
+} summary;
+
+static int summary_load(const char *path, summary *sm)
+{
+    memset(sm, 0, sizeof *sm);
+    FILE *f = fopen(path, "rb");
+    if (!f) return -1;
+    yaml_parser_t p;
+    yaml_parser_initialize(&p);
+    yaml_parser_set_input_file(&p, f);
+    sm->ok = yaml_parser_load(&p, &sm->doc) && yaml_document_get_root_node(&sm->doc);
+    yaml_parser_delete(&p);
+    fclose(f);
+    if (!sm->ok) return -1;
+    return 0;
+}
+
+/* The scalar text at a dotted path, or NULL. */
+static const char *summary_get(summary *sm, const char *path)
+{
+    yaml_node_t *n = yaml_document_get_root_node(&sm->doc);
+    char key[OUT_MAX];
+    const char *p = path;
+    while (n && *p) {
+        const char *dot = strchr(p, '.');
+        size_t l = dot ? (size_t)(dot - p) : strlen(p);
+        snprintf(key, sizeof key, "%.*s", (int)l, p);
+        p += l + (dot ? 1 : 0);
+        if (n->type != YAML_MAPPING_NODE) return NULL;
+        yaml_node_t *next = NULL;
+        for (yaml_node_pair_t *pr = n->data.mapping.pairs.start; pr < n->data.mapping.pairs.top;
+             pr++) {
+            const char *k = scalar(yaml_document_get_node(&sm->doc, pr->key));
+            if (k && !strcmp(k, key)) next = yaml_document_get_node(&sm->doc, pr->value);
+        }
+        n = next;
+    }
+    return scalar(n);
+}
+
+static void summary_free(summary *sm)
+{
+    if (sm->ok) yaml_document_delete(&sm->doc);
+    sm->ok = 0;
+}
+
+/* ---- one point (a parallel job or a Slurm array task) ----------------------------------- */
+
+/* Why point k failed, from its files (status text st, exit code rc). */
+static void point_error(const char *base, const char *st, char *buf, size_t n)
+{
+    char path[PATH_MAX + 16], line[600];
+    snprintf(path, sizeof path, "%s.err", base);
+    last_line(path, line, sizeof line);
+    summary sm;
+    snprintf(path, sizeof path, "%s.json", base);
+    const char *w = NULL;
+    if (!summary_load(path, &sm)) w = summary_get(&sm, "warnings");
+    if (line[0])
+        snprintf(buf, n, "rtbush-batch %s: %s", st, line);
+    else if (w && strcmp(w, "0"))
+        snprintf(buf, n, "rtbush-batch %s: %s warnings counted (see %s.out)", st, w, base);
+    else
+        snprintf(buf, n, "rtbush-batch %s", st);
+    summary_free(&sm);
+}
+
+static int run_point(const sweep *s, int k, const char *out, const char *batch)
+{
+    char base[PATH_MAX], path[PATH_MAX + 16], json[PATH_MAX + 16];
+    point_base(base, sizeof base, out, k);
+    snprintf(path, sizeof path, "%s/points", out);
+    if (mkdir_p(path)) {
+        fprintf(stderr, "rtbush-sweep: cannot create '%s': %s\n", path, strerror(errno));
+        return 2;
+    }
+    snprintf(json, sizeof json, "%s.json", base);
+    snprintf(path, sizeof path, "%s.status", base);
+    remove(path), remove(json); /* a rerun leaves no stale result */
+    static char store[MAX_ARGS][PATH_MAX];
+    char *argv[MAX_ARGS + 1];
+    point_argv(s, k, batch, json, store, argv);
+    snprintf(path, sizeof path, "%s.cmd", base);
+    FILE *f = fopen(path, "w");
+    if (f) {
+        for (int q = 0; argv[q]; q++)
+            fprintf(f, "%s'%s'", q ? " " : "", argv[q]); /* no value holds a quote */
+        fprintf(f, "\n");
+        fclose(f);
+    }
+    char outp[PATH_MAX + 16], errp[PATH_MAX + 16];
+    snprintf(outp, sizeof outp, "%s.out", base);
+    snprintf(errp, sizeof errp, "%s.err", base);
+    double t0 = rb_cli_now();
+    int st = run_program(argv, outp, errp, 0);
+    double wall = rb_cli_now() - t0;
+    char status[64];
+    if (st == -1)
+        snprintf(status, sizeof status, "error %d", errno);
+    else if (WIFEXITED(st))
+        snprintf(status, sizeof status, "exit %d", WEXITSTATUS(st));
+    else
+        snprintf(status, sizeof status, "signal %d", WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+    snprintf(path, sizeof path, "%s.status", base);
+    if (!(f = fopen(path, "w"))) {
+        fprintf(stderr, "rtbush-sweep: cannot write '%s': %s\n", path, strerror(errno));
+        return 2;
+    }
+    fprintf(f, "%s\n", status);
+    fclose(f);
+    char params[1024], why[1200];
+    point_params(s, k, params, sizeof params);
+    if (!strcmp(status, "exit 0")) {
+        printf("point %d ok (%.2f s): %s\n", k, wall, params);
+        return 0;
+    }
+    point_error(base, status, why, sizeof why);
+    printf("point %d FAILED (%.2f s): %s: %s\n", k, wall, params, why);
+    return 3;
+}
+
+/* ---- gather: one CSV row per point, plots ------------------------------------------------ */
+
+static void csv_field(FILE *f, const char *v)
+{
+    if (!strpbrk(v, ",\"\n")) {
+        fputs(v, f);
+        return;
+    }
+    fputc('"', f);
+    for (; *v; v++) {
+        if (*v == '"') fputc('"', f);
+        fputc(*v == '\n' ? ' ' : *v, f);
+    }
+    fputc('"', f);
+}
+
+static int varies(const sweep_param *sp)
+{
+    return sp->range || sp->nval > 1;
+}
+
+static int is_categorical(const sweep_param *sp)
+{
+    int kind = param_defs[sp->def].kind;
+    return kind == NAME || kind == COUNT_OR_AUTO;
+}
+
+/* Position of point value v of a categorical parameter in its list. */
+static int category_index(const sweep_param *sp, const char *v)
+{
+    for (int q = 0; q < sp->nval; q++)
+        if (!strcmp(sp->val[q], v)) return q;
+    return -1;
+}
+
+static int write_plots(const sweep *s, const char *out, const int *ok)
+{
+    char dir[PATH_MAX + 16], data[PATH_MAX + 32], gp[PATH_MAX + 32];
+    snprintf(dir, sizeof dir, "%s/plots", out);
+    if (mkdir_p(dir)) {
+        fprintf(stderr, "rtbush-sweep: cannot create '%s': %s\n", dir, strerror(errno));
+        return -1;
+    }
+    snprintf(data, sizeof data, "%s/data.tsv", dir);
+    snprintf(gp, sizeof gp, "%s/plots.gp", dir);
+    FILE *fd = fopen(data, "w"), *fg = fopen(gp, "w");
+    if (!fd || !fg) {
+        fprintf(stderr, "rtbush-sweep: cannot write into '%s': %s\n", dir, strerror(errno));
+        if (fd) fclose(fd);
+        if (fg) fclose(fg);
+        return -1;
+    }
+    /* data: point, the parameters (categorical ones as their list index), the outputs; ok
+     * points only ("?" where a field is absent, e.g. the bushings of the ideal variant) */
+    int nok = 0;
+    for (int k = 0; k < s->npoints; k++) {
+        if (!ok[k]) continue;
+        char base[PATH_MAX], path[PATH_MAX + 16];
+        point_base(base, sizeof base, out, k);
+        snprintf(path, sizeof path, "%s.json", base);
+        summary sm;
+        if (summary_load(path, &sm)) continue;
+        fprintf(fd, "%d", k);
+        for (int p = 0; p < s->nparam; p++) {
+            const sweep_param *sp = &s->param[p];
+            const char *v = s->point[k * s->nparam + p];
+            if (is_categorical(sp))
+                fprintf(fd, "\t%d", category_index(sp, v));
+            else
+                fprintf(fd, "\t%s", v);
+        }
+        for (int o = 0; o < s->noutput; o++) {
+            const char *v = summary_get(&sm, s->output[o]);
+            char *end = NULL;
+            if (v) strtod(v, &end);
+            fprintf(fd, "\t%s",
+                    v && end != v && !*end
+                        ? v
+                        : (v && !strcmp(v, "true") ? "1" : (v && !strcmp(v, "false") ? "0" : "?")));
+        }
+        fprintf(fd, "\n");
+        summary_free(&sm);
+        nok++;
+    }
+    fclose(fd);
+    int nvary = 0;
+    for (int p = 0; p < s->nparam; p++)
+        nvary += varies(&s->param[p]);
+    int panels = nvary ? nvary : 1, cols = panels <= 3 ? panels : (panels == 4 ? 2 : 3);
+    int rows = (panels + cols - 1) / cols;
+    fprintf(fg, "# rtbush-sweep %s: each output against each parameter (data.tsv)\n", s->name);
+    fprintf(fg, "set terminal pngcairo size %d,%d noenhanced font \"sans,9\"\n", 380 * cols,
+            300 * rows + 30);
+    fprintf(fg, "set datafile separator \"\\t\"\nset datafile missing \"?\"\n");
+    fprintf(fg,
+            "set grid\nset key off\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n");
+    for (int o = 0; o < s->noutput; o++) {
+        char file[OUT_MAX];
+        snprintf(file, sizeof file, "%s", s->output[o]);
+        for (char *c = file; *c; c++)
+            if (*c == '.') *c = '_';
+        fprintf(fg, "\nset output '%s/%s.png'\n", dir, file);
+        fprintf(fg, "set multiplot layout %d,%d title \"%s: %s (%d points)\"\n", rows, cols,
+                s->name, s->output[o], nok);
+        int col_out = 2 + s->nparam + o;
+        if (!nvary) {
+            fprintf(fg, "set xlabel \"point\"\nset ylabel \"%s\"\n", s->output[o]);
+            fprintf(fg, "plot '%s' using 1:%d with points pt 7 ps 0.8\n", data, col_out);
+        }
+        for (int p = 0; p < s->nparam; p++) {
+            const sweep_param *sp = &s->param[p];
+            if (!varies(sp)) continue;
+            fprintf(fg, "set xlabel \"%s\"\nset ylabel \"%s\"\n", param_defs[sp->def].name,
+                    s->output[o]);
+            if (is_categorical(sp)) {
+                fprintf(fg, "set xtics (");
+                for (int q = 0; q < sp->nval; q++)
+                    fprintf(fg, "%s\"%s\" %d", q ? ", " : "", sp->val[q], q);
+                fprintf(fg, ")\nset xrange [-0.5:%d.5]\n", sp->nval - 1);
+            }
+            if (sp->log) /* the offsets would stretch a log axis by decades */
+                fprintf(fg,
+                        "set logscale x\nset xrange [%.17g:%.17g]\nset xtics add (%.17g, %.17g)\n",
+                        sp->min / 1.15, sp->max * 1.15, sp->min, sp->max);
+            fprintf(fg, "plot '%s' using %d:%d with points pt 7 ps 0.8\n", data, 2 + p, col_out);
+            fprintf(fg, "unset logscale x\nset xtics autofreq\nset autoscale x\n");
+        }
+        fprintf(fg, "unset multiplot\n");
+    }
+    fclose(fg);
+    if (nok == 0) {
+        fprintf(stderr, "rtbush-sweep: no point succeeded: no plots\n");
+        return 0;
+    }
+    char *argv[] = {"gnuplot", gp, NULL};
+    char log[PATH_MAX + 32];
+    snprintf(log, sizeof log, "%s/gnuplot.log", dir);
+    int st = run_program(argv, NULL, log, 1);
+    if (st == -1 || !WIFEXITED(st) || WEXITSTATUS(st)) {
+        char line[600];
+        last_line(log, line, sizeof line);
+        fprintf(stderr, "rtbush-sweep: gnuplot %s failed: %s\n", gp,
+                line[0] ? line : "(see gnuplot.log)");
+        return -1;
+    }
+    return 0;
+}
+
+/* 0 every point ok, 3 some failed or missing, 2 when the CSV or the plots cannot be written. */
+static int gather(const sweep *s, const char *out)
+{
+    char path[PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/results.csv", out);
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        fprintf(stderr, "rtbush-sweep: cannot write '%s': %s\n", path, strerror(errno));
+        return 2;
+    }
+    int *ok = calloc((size_t)s->npoints, sizeof(int)), nfail = 0;
+    if (!ok) {
+        fclose(f);
+        return 2;
+    }
+    fprintf(f, "point");
+    for (int p = 0; p < s->nparam; p++)
+        fprintf(f, ",%s", param_defs[s->param[p].def].name);
+    for (int o = 0; o < s->noutput; o++)
+        fprintf(f, ",%s", s->output[o]);
+    fprintf(f, ",status,error\n");
+    for (int k = 0; k < s->npoints; k++) {
+        char base[PATH_MAX], st[64] = "", why[1200] = "", p2[PATH_MAX + 16];
+        point_base(base, sizeof base, out, k);
+        snprintf(p2, sizeof p2, "%s.status", base);
+        last_line(p2, st, sizeof st);
+        summary sm;
+        snprintf(p2, sizeof p2, "%s.json", base);
+        int have = !summary_load(p2, &sm);
+        const char *status = "ok";
+        if (!st[0]) {
+            status = "missing";
+            snprintf(why, sizeof why, "no result: the point did not run (or is still running)");
+        } else if (strcmp(st, "exit 0")) {
+            status = "failed";
+            point_error(base, st, why, sizeof why);
+        } else if (!have) {
+            status = "failed";
+            snprintf(why, sizeof why, "the summary %s.json is missing or unreadable", base);
+        }
+        ok[k] = !strcmp(status, "ok");
+        fprintf(f, "%d", k);
+        for (int p = 0; p < s->nparam; p++)
+            fprintf(f, ",%s", s->point[k * s->nparam + p]);
+        for (int o = 0; o < s->noutput; o++) {
+            const char *v = have ? summary_get(&sm, s->output[o]) : NULL;
+            fputc(',', f);
+            if (v) csv_field(f, v);
+        }
+        fprintf(f, ",%s,", status);
+        csv_field(f, why);
+        fputc('\n', f);
+        if (!ok[k]) {
+            char params[1024];
+            point_params(s, k, params, sizeof params);
+            fprintf(stderr, "rtbush-sweep: point %d %s (%s): %s\n", k, status, params, why);
+            nfail++;
+        }
+        if (have) summary_free(&sm);
+    }
+    fclose(f);
+    printf("gathered %d points (%d ok, %d failed) into %s\n", s->npoints, s->npoints - nfail, nfail,
+           path);
+    int rc = nfail ? 3 : 0;
+    if (s->plots) {
+        if (write_plots(s, out, ok))
+            rc = 2;
+        else if (nfail < s->npoints)
+            printf("plots: %s/plots/*.png\n", out);
+    }
+    free(ok);
+    return rc;
+}
+
+/* ---- the whole sweep on GNU parallel ----------------------------------------------------- */
+
+static int write_plan(const sweep *s, const char *out)
+{
+    char path[PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/points.csv", out);
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        fprintf(stderr, "rtbush-sweep: cannot write '%s': %s\n", path, strerror(errno));
+        return -1;
+    }
+    fprintf(f, "point");
+    for (int p = 0; p < s->nparam; p++)
+        fprintf(f, ",%s", param_defs[s->param[p].def].name);
+    fprintf(f, "\n");
+    for (int k = 0; k < s->npoints; k++) {
+        fprintf(f, "%d", k);
+        for (int p = 0; p < s->nparam; p++)
+            fprintf(f, ",%s", s->point[k * s->nparam + p]);
+        fprintf(f, "\n");
+    }
+    fclose(f);
+    snprintf(path, sizeof path, "%s/ids.txt", out);
+    if (!(f = fopen(path, "w"))) {
+        fprintf(stderr, "rtbush-sweep: cannot write '%s': %s\n", path, strerror(errno));
+        return -1;
+    }
+    for (int k = 0; k < s->npoints; k++)
+        fprintf(f, "%d\n", k);
+    fclose(f);
+    return 0;
+}
+
+static int run_parallel(const sweep *s, const char *self, const char *batch, const char *out,
+                        const char *jobs, const char *sshlogins)
+{
+    char ids[PATH_MAX + 16], joblog[PATH_MAX + 32];
+    snprintf(ids, sizeof ids, "%s/ids.txt", out);
+    snprintf(joblog, sizeof joblog, "%s/parallel.joblog", out);
+    char *argv[32];
+    int n = 0;
+    argv[n++] = "parallel";
+    argv[n++] = "--will-cite";
+    argv[n++] = "--halt", argv[n++] = "never";
+    argv[n++] = "--joblog", argv[n++] = joblog;
+    if (jobs) argv[n++] = "--jobs", argv[n++] = (char *)jobs;
+    if (sshlogins) argv[n++] = "--sshloginfile", argv[n++] = (char *)sshlogins;
+    /* -q: parallel quotes the command, so no shell (local or remote) reinterprets the paths */
+    argv[n++] = "-q";
+    argv[n++] = (char *)self;
+    argv[n++] = "--batch", argv[n++] = (char *)batch;
+    argv[n++] = "--out", argv[n++] = (char *)out;
+    argv[n++] = (char *)s->file;
+    argv[n++] = "--point", argv[n++] = "{}";
+    argv[n++] = "::::", argv[n++] = ids;
+    argv[n] = NULL;
+    int st = run_program(argv, NULL, NULL, 1);
+    if (st == -1 || !WIFEXITED(st)) {
+        fprintf(stderr, "rtbush-sweep: GNU parallel did not run\n");
+        return -1;
+    }
+    int code = WEXITSTATUS(st);
+    if (code == 127) {
+        fprintf(stderr, "rtbush-sweep: GNU parallel is not installed (tools/deps.sh installs "
+                        "it)\n");
+        return -1;
+    }
+    if (code == 255) { /* parallel's own error (bad option, unreachable hosts, ...) */
+        fprintf(stderr, "rtbush-sweep: GNU parallel failed (exit 255)\n");
+        return -1;
+    }
+    return 0; /* 1..100: that many points failed; their files say why */
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: rtbush-sweep SWEEP.yaml [--out DIR] [--jobs N] [--sshloginfile FILE]\n"
+            "                    [--batch PATH] [--list | --count | --point K | --gather]\n"
+            "  Runs every point of the sweep (docs/sweeps.md) as one rtbush-batch run on GNU\n"
+            "  parallel, then gathers DIR/results.csv (one row per point: parameters, outputs,\n"
+            "  status, error) and DIR/plots/<output>.png (gnuplot).\n"
+            "  --out DIR     output directory (default ./sweep-NAME)\n"
+            "  --jobs N      points at a time (parallel --jobs; default: one per core, per host)\n"
+            "  --sshloginfile FILE  run the points on the hosts of FILE (parallel's format; ':'\n"
+            "                is this machine); the binaries, the config files and DIR must be at\n"
+            "                the same paths on every host (a shared file system)\n"
+            "  --batch PATH  the rtbush-batch to run (default: the one beside rtbush-sweep)\n"
+            "  --list        print the points and their rtbush-batch commands; run nothing\n"
+            "  --count       print the number of points (Slurm: --array=0-(count-1))\n"
+            "  --point K     run point K only (0-based; a parallel job or a Slurm array task)\n"
+            "  --gather      write results.csv and the plots from the points' files\n"
+            "Exit: 0 all points ok, 1 bad input, 2 could not run or gather, 3 points failed.\n");
+}
+
+int main(int argc, char **argv)
+{
+    setvbuf(stdout, NULL, _IOLBF, 0);
+    const char *file = NULL, *out_arg = NULL, *jobs = NULL, *ssh = NULL, *batch_arg = NULL;
+    int mode = 0, point = -1; /* 0 run all, 1 list, 2 count, 3 point, 4 gather */
+    for (int k = 1; k < argc; k++) {
+        const char *a = argv[k];
+        int more = k + 1 < argc;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--list")) {
+            mode = 1;
+        } else if (!strcmp(a, "--count")) {
+            mode = 2;
+        } else if (!strcmp(a, "--gather")) {
+            mode = 4;
+        } else if (a[0] == '-' && a[1] == '-' && !more) {
+            fprintf(stderr, "rtbush-sweep: option %s needs a value\n", a);
+            return 1;
+        } else if (!strcmp(a, "--out")) {
+            out_arg = argv[++k];
+        } else if (!strcmp(a, "--jobs")) {
+            jobs = argv[++k];
+            if (!*jobs || strspn(jobs, "0123456789+-%") != strlen(jobs)) {
+                fprintf(stderr,
+                        "rtbush-sweep: --jobs expects a count as parallel takes it "
+                        "(N, +N, -N, N%%) (got '%s')\n",
+                        jobs);
+                return 1;
+            }
+        } else if (!strcmp(a, "--sshloginfile")) {
+            ssh = argv[++k];
+        } else if (!strcmp(a, "--batch")) {
+            batch_arg = argv[++k];
+        } else if (!strcmp(a, "--point")) {
+            char *end;
+            errno = 0;
+            long v = strtol(argv[++k], &end, 10);
+            if (errno || end == argv[k] || *end || v < 0 || v >= MAX_POINTS) {
+                fprintf(stderr, "rtbush-sweep: --point expects a point number (got '%s')\n",
+                        argv[k]);
+                return 1;
+            }
+            mode = 3, point = (int)v;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "rtbush-sweep: unknown option '%s' (see --help)\n", a);
+            return 1;
+        } else if (!file) {
+            file = a;
+        } else {
+            fprintf(stderr, "rtbush-sweep: one sweep file only (got '%s' and '%s')\n", file, a);
+            return 1;
+        }
+    }
+    if (!file) {
+        usage(stderr);
+        return 1;
+    }
+    sweep s;
+    rb_error err;
+    char buf[1200];
+    if (sweep_load(file, &s, &err)) {
+        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
+        return 1;
+    }
+    char self[PATH_MAX], batch[PATH_MAX], out[PATH_MAX];
+    ssize_t ls = readlink("/proc/self/exe", self, sizeof self - 1);
+    self[ls > 0 ? ls : 0] = 0;
+    if (batch_arg) {
+        if (!realpath(batch_arg, batch)) snprintf(batch, sizeof batch, "%s", batch_arg);
+    } else {
+        char *slash = strrchr(self, '/');
+        snprintf(batch, sizeof batch, "%.*s/rtbush-batch", slash ? (int)(slash - self) : 1,
+                 slash ? self : ".");
+    }
+    if (mode == 2) {
+        printf("%d\n", s.npoints);
+        sweep_free(&s);
+        return 0;
+    }
+    if (mode == 1) {
+        printf("sweep %s: %d points (%s) of %s\n", s.name, s.npoints, design_names[s.design],
+               s.scenario);
+        static char store[MAX_ARGS][PATH_MAX];
+        char *av[MAX_ARGS + 1], params[1024];
+        for (int k = 0; k < s.npoints; k++) {
+            point_params(&s, k, params, sizeof params);
+            point_argv(&s, k, batch, "OUT.json", store, av);
+            printf("%d: %s\n   ", k, params);
+            for (int q = 0; av[q]; q++)
+                printf(" %s", av[q]);
+            printf("\n");
+        }
+        sweep_free(&s);
+        return 0;
+    }
+    if (access(batch, X_OK) && mode != 4) {
+        fprintf(stderr, "rtbush-sweep: cannot run rtbush-batch '%s' (--batch PATH)\n", batch);
+        sweep_free(&s);
+        return 2;
+    }
+    if (out_arg)
+        snprintf(buf, sizeof buf, "%s", out_arg);
+    else
+        snprintf(buf, sizeof buf, "sweep-%s", s.name);
+    if (strlen(buf) > PATH_MAX - 64 || mkdir_p(buf) || !realpath(buf, out) ||
+        strlen(out) > PATH_MAX - 64) {
+        fprintf(stderr, "rtbush-sweep: cannot create the output directory '%s': %s\n", buf,
+                strerror(errno));
+        sweep_free(&s);
+        return 2;
+    }
+    int rc;
+    if (mode == 3) {
+        if (point >= s.npoints) {
+            fprintf(stderr, "rtbush-sweep: --point %d: the sweep has %d points (0..%d)\n", point,
+                    s.npoints, s.npoints - 1);
+            rc = 1;
+        } else {
+            rc = run_point(&s, point, out, batch);
+        }
+    } else if (mode == 4) {
+        rc = gather(&s, out);
+    } else {
+        printf("sweep %s: %d points (%s design, %d parameters) of %s into %s\n", s.name, s.npoints,
+               design_names[s.design], s.nparam, s.scenario, out);
+        double t0 = rb_cli_now();
+        if (write_plan(&s, out) || run_parallel(&s, self, batch, out, jobs, ssh)) {
+            rc = 2;
+        } else {
+            printf("ran %d points in %.2f s wall\n", s.npoints, rb_cli_now() - t0);
+            rc = gather(&s, out);
+        }
+    }
+    sweep_free(&s);
+    return rc;
+}

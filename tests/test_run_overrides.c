@@ -1,0 +1,123 @@
+/* test_run_overrides.c: rb_run_apply_overrides (server/car/run_overrides.c), the bushing
+ * stiffness scale, damping scale and clearance that rtbush-batch and rtbush-sweep apply to the
+ * paper car's laws. The numbers are the file's (paper_car.yaml) times the factors, exactly:
+ * one multiplication each, so the tolerance is one rounding. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include "rb.h"
+#include "rb_car.h"
+#include "rb_load.h"
+#include "rb_test_util.h"
+
+#include <stdio.h>
+#include <string.h>
+
+static rb_spec *load_car(const char *variant)
+{
+    rb_error err;
+    char buf[1200];
+    rb_spec *s = rb_spec_load_variant(rbt_path("config/vehicles/paper_car.yaml"), variant, &err);
+    if (!s) {
+        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
+        fail();
+    }
+    return s;
+}
+
+static const rb_law *law(const rb_spec *s, const char *name)
+{
+    int k = rb_spec_find_law(s, name);
+    assert_true(k >= 0);
+    return &s->law[k];
+}
+
+static rb_run_opts overrides(void)
+{
+    rb_run_opts o = rb_run_opts_default();
+    o.bushing_stiffness_scale = 2.0, o.damping_scale = 3.0, o.clearance = 4e-4;
+    return o;
+}
+
+/* bushing variant: RB1-RB3 and the top mount change, the stiff_* laws do not; the clearance
+ * goes to the radial and axial laws only */
+static void test_bushing_variant(void **state)
+{
+    rb_spec *s = load_car("bushing");
+    rb_run_opts o = overrides();
+    assert_int_equal(rb_run_apply_overrides(s, &o),
+                     4); /* rb_radial, rb_axial, rb_tilt, top_mount */
+    assert_near(law(s, "rb_radial")->k, 3.0e6, 1e-9 * 3.0e6);
+    assert_near(law(s, "rb_radial")->damp, 0.03, 1e-15);
+    assert_near(law(s, "rb_radial")->gap, 4e-4, 0.0);
+    assert_near(law(s, "rb_axial")->k, 6.0e5, 1e-9 * 6.0e5);
+    assert_near(law(s, "rb_axial")->gap, 4e-4, 0.0);
+    assert_near(law(s, "rb_tilt")->k, 420.0, 1e-12);
+    assert_near(law(s, "rb_tilt")->gap, 0.0, 0.0); /* angular: keeps the file's */
+    assert_near(law(s, "top_mount")->k, 2.0e6, 1e-9 * 2.0e6);
+    assert_near(law(s, "top_mount")->gap, 4e-4, 0.0);
+    assert_near(law(s, "stiff_radial")->k, 2.0e7, 0.0);
+    assert_near(law(s, "stiff_radial")->damp, 0.0005, 0.0);
+    assert_near(law(s, "stiff_radial")->gap, 0.0, 0.0);
+    rb_spec_free(s);
+}
+
+/* defaults change nothing; the ideal variant has no bushing to change */
+static void test_defaults_and_ideal(void **state)
+{
+    rb_spec *s = load_car("bushing");
+    rb_run_opts d = rb_run_opts_default();
+    assert_int_equal(rb_run_apply_overrides(s, &d), 0);
+    assert_near(law(s, "rb_radial")->k, 1.5e6, 0.0);
+    rb_spec_free(s);
+    s = load_car("ideal");
+    rb_run_opts o = overrides();
+    assert_int_equal(rb_run_apply_overrides(s, &o), 0);
+    assert_near(law(s, "rb_radial")->k, 1.5e6, 0.0);
+    rb_spec_free(s);
+}
+
+/* compliant variant: the same four laws; its stiff_* laws are --stiff-scale's */
+static void test_compliant_variant(void **state)
+{
+    rb_spec *s = load_car("compliant");
+    rb_run_opts o = overrides();
+    assert_int_equal(rb_run_apply_overrides(s, &o), 4);
+    assert_near(law(s, "rb_radial")->k, 3.0e6, 1e-9 * 3.0e6);
+    assert_near(law(s, "stiff_axial")->k, 2.0e7, 0.0);
+    rb_spec_free(s);
+}
+
+/* through rb_run_open: the compiled model carries the overrides (the path rtbush-batch takes) */
+static void test_run_open(void **state)
+{
+    rb_run r;
+    rb_error err;
+    char buf[1200];
+    rb_run_opts o = rb_run_opts_default();
+    o.bushing_stiffness_scale = 2.0, o.damping_scale = 0.5;
+    if (rb_run_open(&r, rbt_path("config/scenarios/bumps_60.yaml"), &o, &err)) {
+        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
+        fail();
+    }
+    int k = -1;
+    for (int l = 0; l < r.m->nlaw; l++)
+        if (!strcmp(r.m->law[l].name, "rb_radial")) k = l;
+    assert_true(k >= 0);
+    assert_near(r.m->law[k].k, 3.0e6, 1e-9 * 3.0e6);
+    assert_near(r.m->law[k].damp, 0.005, 1e-15);
+    rb_run_close(&r);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_bushing_variant),
+        cmocka_unit_test(test_defaults_and_ideal),
+        cmocka_unit_test(test_compliant_variant),
+        cmocka_unit_test(test_run_open),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
