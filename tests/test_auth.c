@@ -629,7 +629,7 @@ static void test_cost(void **st)
     rtbush_driver_input_t m = input_n(1), out;
     uint8_t plain[128];
     int pn = rtbush_driver_input_t_encode(plain, 0, sizeof plain, &m);
-    double sign_us = 1e9, verify_us = 1e9, decode_us = 1e9;
+    double sign_us = 1e9, verify_us = 1e9, decode_us = 1e9, badmac_us = 1e9, unsigned_us = 1e9;
     int64_t ok = 0;
     for (int r = 0; r < ROUNDS; r++) {
         double t0 = now_s();
@@ -642,17 +642,32 @@ static void test_cost(void **st)
         for (int i = 0; i < N; i++)
             ok += rtbush_driver_input_t_decode(plain, 0, pn, &out) == pn;
         double t3 = now_s();
+        /* what a flood costs: envelopes with a bad MAC (one MAC each), plain messages (none) */
+        for (int i = 0; i < N; i++) {
+            e[i].b[e[i].n - 1] ^= 1;
+            ok += verify(&v, CH_IN, &e[i], T0) == RB_AUTH_BAD_MAC;
+        }
+        double t4 = now_s();
+        for (int i = 0; i < N; i++)
+            ok += rb_auth_verify_driver_input(&v, CH_IN, plain, (uint32_t)pn, T0, &out) ==
+                  RB_AUTH_UNSIGNED;
+        double t5 = now_s();
         sign_us = fmin(sign_us, (t1 - t0) / N * 1e6);
         verify_us = fmin(verify_us, (t2 - t1) / N * 1e6);
         decode_us = fmin(decode_us, (t3 - t2) / N * 1e6);
+        badmac_us = fmin(badmac_us, (t4 - t3) / N * 1e6);
+        unsigned_us = fmin(unsigned_us, (t5 - t4) / N * 1e6);
     }
-    assert_int_equal(ok, 2 * N * ROUNDS);
+    assert_int_equal(ok, 4 * N * ROUNDS);
     print_message("  per DRIVER_INPUT (109 bytes), best of %d x %d: sign %.2f us, verify %.2f us "
-                  "(plain decode %.3f us)\n",
-                  ROUNDS, N, sign_us, verify_us, decode_us);
-    /* generous (ASan, a loaded machine): at 1 kHz a verification must stay far below the tick */
-    assert_true(verify_us < 20.0);
+                  "(plain decode %.3f us); rejecting a bad MAC %.2f us, an unsigned message "
+                  "%.3f us\n",
+                  ROUNDS, N, sign_us, verify_us, decode_us, badmac_us, unsigned_us);
     free(e);
+    /* generous (ASan, a loaded machine): at 1 kHz a verification must stay far below the tick;
+     * not under valgrind (LD_PRELOAD holds its vgpreload library), about 100 times slower */
+    const char *pre = getenv("LD_PRELOAD");
+    if (!(pre && strstr(pre, "vgpreload"))) assert_true(verify_us < 20.0);
 }
 
 int main(void)

@@ -9,6 +9,8 @@
 #      stop are rejected (the server keeps running and applies none); lcm-logplayer replays the
 #      recorded signed inputs: all rejected by the replay window (auth.max_age_s 30 here).
 #      SIM_STATUS shows each count exactly; a signed rtbush-monitor --send stop stops the server.
+#   4. rtbush-driver --over-lcm --key (signed set_scenario, start and inputs) passes ISO 3888-2 at
+#      60 km/h on a keyed server, every message accepted.
 set -euo pipefail
 DIR=$(cd "$(dirname "$0")/.." && pwd)
 abs() { case $1 in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac; }
@@ -115,4 +117,20 @@ grep -q "signed control: 501 accepted; rejected: unsigned $((NPLAIN + 1)), .* ba
     "$TMP/server.err" || fail "the server's exit summary of signed control"
 grep -q "stopped after 500 ticks: stopped by SIM_CONTROL" "$TMP/server.err" ||
     { tail -3 "$TMP/server.err"; fail "the server ticked on a rejected input"; }
+
+echo "-- 4. rtbush-driver --over-lcm --key: signed set_scenario, start and inputs"
+DRIVER=$(bin rtbush-driver)
+"$SERVER" --config config/server.yaml --scenario clients/driver/flat_driver.yaml --variant ideal \
+    --mode lockstep --no-rt --lcm-url "$URL" --prefix AUD. --set server.initial_speed_kmh=null \
+    --key "$TMP/k.key" 2>"$TMP/server4.err" &
+S4=$!; pids+=("$S4")
+"$DRIVER" --over-lcm --key "$TMP/k.key" --scenario clients/driver/flat_driver.yaml \
+    --variant ideal --lcm-url "$URL" --prefix AUD. --track clients/driver/iso3888_2.yaml \
+    --timeout-s 60 --speed-kmh 60 --json "$TMP/drv.json" 2>"$TMP/driver.err" ||
+    fail "rtbush-driver --over-lcm --key"
+grep -q '"passed": true' "$TMP/drv.json" || fail "the signed driver did not pass"
+kill -TERM "$S4"; wait "$S4" || true
+grep "signed control:" "$TMP/server4.err"
+grep -q "signed control: [1-9][0-9]* accepted; rejected: unsigned 0, wrong type 0, truncated envelope 0, bad MAC 0, malformed 0, stale 0, replay 0," \
+    "$TMP/server4.err" || fail "the driver's messages were not all accepted"
 echo "test_auth_netns: OK"

@@ -10,6 +10,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "rb_auth.h"
 #include "rb_car.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
@@ -110,7 +111,7 @@ static int send_control(drv_lcm_ctx *c, int command, const char *arg)
     int64_t now = utime_now();
     c->ctl_seq = now > c->ctl_seq ? now : c->ctl_seq + 1;
     rtbush_sim_control_t m = {now, c->ctl_seq, (int8_t)command, (char *)arg};
-    return rtbush_sim_control_t_publish(c->o.lcm, c->ch_ctl, &m);
+    return rb_auth_publish_sim_control(c->o.lcm, c->ch_ctl, &m, c->o.signer); /* --key */
 }
 
 static int send_input(drv_lcm_ctx *c, const drv_input *in)
@@ -123,7 +124,7 @@ static int send_input(drv_lcm_ctx *c, const drv_input *in)
                                RTBUSH_DRIVER_INPUT_T_GEAR_DRIVE,
                                0};
     c->fresh = 0;
-    return rtbush_driver_input_t_publish(c->o.lcm, c->ch_in, &m);
+    return rb_auth_publish_driver_input(c->o.lcm, c->ch_in, &m, c->o.signer); /* --key */
 }
 
 /* Handle LCM until done(c) or the wall deadline: 0, or -1 on timeout. */

@@ -26,6 +26,7 @@ typedef struct drv_lcm_opts {
     double timeout;       /* wall s for one run (set_scenario, settling and the drive) */
     int verbose;
     FILE *trace; /* optional CSV: t,x,y,yaw,speed,steer,throttle,brake */
+    struct rb_auth_signer *signer; /* --key: sign every message (rb_auth.h); NULL: plain */
 } drv_lcm_opts;
 
 typedef struct drv_lcm_ctx drv_lcm_ctx;

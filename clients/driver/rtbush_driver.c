@@ -43,8 +43,8 @@ static void usage(FILE *f)
             "  --lcm-url URL         LCM mode: the bus (default udpm://239.255.76.67:7667?ttl=0)\n"
             "  --prefix P            LCM mode: channel prefix (default CAR1.)\n"
             "  --timeout-s T         LCM mode: give up after T s of wall time (default 60)\n"
-            "  --key FILE            LCM mode: sign every input with this shared key (a server\n"
-            "                        with auth.key_file; docs/security.md)\n"
+            "  --key FILE            LCM mode and --over-lcm: sign every message with this shared\n"
+            "                        key (a server with auth.key_file; docs/security.md)\n"
             "  --scenario FILE       in-process mode: a fresh server (lockstep, memq://) on FILE\n"
             "  --server-config FILE  in-process: server configuration over the defaults\n"
             "  --variant V           in-process: ideal, bushing or compliant\n"
@@ -120,6 +120,7 @@ typedef struct over_lcm_args {
     const char *url, *prefix, *scenario, *variant, *json, *trace;
     double speed, lo, hi, tol, max_time, timeout;
     int find_max, verbose;
+    rb_auth_signer *signer; /* --key; NULL: plain */
 } over_lcm_args;
 
 static int run_over_lcm(const over_lcm_args *a, const drv_track *t, const drv_params *p)
@@ -139,7 +140,7 @@ static int run_over_lcm(const over_lcm_args *a, const drv_track *t, const drv_pa
         return 2;
     }
     drv_lcm_opts o = {lcm,         a->prefix,  a->scenario, dir, a->variant,
-                      a->max_time, a->timeout, a->verbose,  tf};
+                      a->max_time, a->timeout, a->verbose,  tf,  a->signer};
     drv_lcm_ctx *c = drv_lcm_open(&o, t, p);
     drv_result r;
     memset(&r, 0, sizeof r);
@@ -333,10 +334,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "rtbush-driver: %s\n", err);
         return 2;
     }
-    if (key && scenario) { /* authenticated control: LCM mode only, so far */
-        fprintf(stderr, "rtbush-driver: --key %s\n",
-                over_lcm ? "does not go with --over-lcm yet (its runs send unsigned messages)"
-                         : "is for LCM mode (the in-process server has none)");
+    if (key && scenario && !over_lcm) { /* authenticated control: LCM modes only */
+        fprintf(stderr, "rtbush-driver: --key is for LCM mode (the in-process server has none)\n");
         return 2;
     }
     if (find_max && !scenario) {
@@ -353,8 +352,15 @@ int main(int argc, char **argv)
         return 2;
     }
     if (over_lcm) {
-        over_lcm_args a = {url, prefix, scenario, variant,  json,    trace,    speed,
-                           lo,  hi,     tol,      max_time, timeout, find_max, verbose};
+        static rb_auth_signer signer; /* --key */
+        rb_error ke;
+        if (key && rb_auth_signer_open(&signer, key, &ke)) {
+            fprintf(stderr, "rtbush-driver: %s\n", rb_error_str(&ke, err, sizeof err));
+            return 2;
+        }
+        over_lcm_args a = {url,      prefix,  scenario, variant, json,
+                           trace,    speed,   lo,       hi,      tol,
+                           max_time, timeout, find_max, verbose, key ? &signer : NULL};
         return run_over_lcm(&a, &t, &p);
     }
     drv_result r;
