@@ -24,6 +24,18 @@ foreach(v ideal bushing compliant)
                        LABELS maxspeed TIMEOUT 1800)
 endforeach()
 
+# The same searches over LCM (--over-lcm against one lockstep server per variant in a private
+# network namespace), each checked equal to the in-process one: ctest -C maxspeed -L maxspeed.
+foreach(v ideal bushing compliant)
+  add_test(NAME driver_max_speed_lcm_${v}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_driver_maxspeed_lcm.sh
+                   $<TARGET_FILE:rtbush-server> $<TARGET_FILE:rtbush-driver> ${CMAKE_SOURCE_DIR}
+                   ${v} ${CMAKE_BINARY_DIR}/driver_max_speed_lcm_${v}.json
+           CONFIGURATIONS maxspeed)
+  set_tests_properties(driver_max_speed_lcm_${v} PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                       LABELS maxspeed SKIP_RETURN_CODE 77 TIMEOUT 1800)
+endforeach()
+
 # rtbush-driver as an LCM program against a separate lockstep rtbush-server over udpm, inside a
 # private network namespace (skipped, 77, where none can be made): one run; --over-lcm (runs put
 # at their speed by set_scenario) at 60 km/h and a short --find-max-speed equal to in-process.
