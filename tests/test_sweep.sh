@@ -225,6 +225,13 @@ grep -q -- "--array=0-3" "$TMP/sbatch.log" || { cat "$TMP/sbatch.log"; fail "no 
 grep -q -- "--dependency=afterany:1234" "$TMP/sbatch.log" || fail "no gather job after the array"
 cmp -s "$TMP/four/results.csv" "$TMP/slurm/results.csv" ||
     fail "the Slurm sweep's results differ from the parallel sweep's"
+# a sweep file edited after planning: the gather (and any task) refuses to mix designs
+sed 's/bushing_stiffness_scale: \[0.5, 1.5\]/bushing_stiffness_scale: [0.25, 1.5]/' \
+    "$TMP/four_slurm.yaml" >"$TMP/four_edited.yaml"
+"$SWEEP" "$TMP/four_edited.yaml" --out "$TMP/slurm" --gather >"$TMP/edited.log" 2>&1
+rc=$?
+[ $rc = 1 ] && grep -q "was planned from another design" "$TMP/edited.log" ||
+    { cat "$TMP/edited.log"; fail "a gather with an edited sweep file exited $rc"; }
 echo "slurm script: array of 4 + gather, same CSV (at $(since "$T_START") s)"
 
 # ---- 5. bad sweep files: file:line:col and what is wrong --------------------------------------

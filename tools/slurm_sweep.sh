@@ -46,7 +46,7 @@ command -v sbatch >/dev/null || { echo "slurm_sweep.sh: sbatch not found (no Slu
 n=$("$bin" "$sweep_file" --count) # also checks the sweep file (file:line:col errors)
 mkdir -p "$out"
 out=$(realpath "$out")
-"$bin" "$sweep_file" --list >"$out/points.txt"
+"$bin" "$sweep_file" --out "$out" --plan # plan.txt: the tasks and the gather check it
 array="0-$((n - 1))${RTBUSH_SLURM_ARRAY_LIMIT:+%$RTBUSH_SLURM_ARRAY_LIMIT}"
 self=$(realpath "$0")
 

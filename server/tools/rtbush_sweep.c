@@ -1121,9 +1121,69 @@ static int gather(const sweep *s, const char *out)
 
 /* ---- the whole sweep on GNU parallel ----------------------------------------------------- */
 
-static int write_plan(const sweep *s, const char *out)
+/* The points and their rtbush-batch commands (--list; DIR/plan.txt). */
+static void print_plan(FILE *f, const sweep *s, const char *batch)
+{
+    fprintf(f, "sweep %s: %d points (%s) of %s\n", s->name, s->npoints, design_names[s->design],
+            s->scenario);
+    static char store[MAX_ARGS][PATH_MAX];
+    char *av[MAX_ARGS + 1], params[1024];
+    for (int k = 0; k < s->npoints; k++) {
+        point_params(s, k, params, sizeof params);
+        point_argv(s, k, batch, "OUT.json", store, av);
+        fprintf(f, "%d: %s\n   ", k, params);
+        for (int q = 0; av[q]; q++)
+            fprintf(f, " %s", av[q]);
+        fprintf(f, "\n");
+    }
+}
+
+/* A point run or a gather on a directory planned from another design (the sweep file edited
+ * while its Slurm array runs, another sweep's directory) would mix results: DIR/plan.txt, when
+ * present, must be what this sweep file plans. 0 ok, -1 with a message. */
+static int check_plan(const sweep *s, const char *out, const char *batch)
 {
     char path[PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/plan.txt", out);
+    FILE *f = fopen(path, "rb");
+    if (!f) return 0;
+    char *want = NULL, *have = NULL;
+    size_t nwant = 0, nhave = 0;
+    FILE *m = open_memstream(&want, &nwant), *h = open_memstream(&have, &nhave);
+    int same = 0;
+    if (m && h) {
+        print_plan(m, s, batch);
+        char chunk[4096];
+        size_t n;
+        while ((n = fread(chunk, 1, sizeof chunk, f)) > 0)
+            fwrite(chunk, 1, n, h);
+        fflush(m), fflush(h);
+        same = nwant == nhave && !memcmp(want, have, nwant);
+    }
+    if (m) fclose(m);
+    if (h) fclose(h);
+    fclose(f);
+    free(want), free(have);
+    if (!same)
+        fprintf(stderr,
+                "rtbush-sweep: %s was planned from another design than %s (the sweep file, "
+                "the scenario path or rtbush-batch changed since): use a new --out directory, "
+                "or run the whole sweep again there\n",
+                out, s->file);
+    return same ? 0 : -1;
+}
+
+static int write_plan(const sweep *s, const char *out, const char *batch)
+{
+    char path[PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/plan.txt", out);
+    FILE *fp = fopen(path, "w");
+    if (!fp) {
+        fprintf(stderr, "rtbush-sweep: cannot write '%s': %s\n", path, strerror(errno));
+        return -1;
+    }
+    print_plan(fp, s, batch);
+    fclose(fp);
     snprintf(path, sizeof path, "%s/points.csv", out);
     FILE *f = fopen(path, "w");
     if (!f) {
@@ -1195,30 +1255,32 @@ static int run_parallel(const sweep *s, const char *self, const char *batch, con
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "usage: rtbush-sweep SWEEP.yaml [--out DIR] [--jobs N] [--sshloginfile FILE]\n"
-            "                    [--batch PATH] [--list | --count | --point K | --gather]\n"
-            "  Runs every point of the sweep (docs/sweeps.md) as one rtbush-batch run on GNU\n"
-            "  parallel, then gathers DIR/results.csv (one row per point: parameters, outputs,\n"
-            "  status, error) and DIR/plots/<output>.png (gnuplot).\n"
-            "  --out DIR     output directory (default ./sweep-NAME)\n"
-            "  --jobs N      points at a time (parallel --jobs; default: one per core, per host)\n"
-            "  --sshloginfile FILE  run the points on the hosts of FILE (parallel's format; ':'\n"
-            "                is this machine); the binaries, the config files and DIR must be at\n"
-            "                the same paths on every host (a shared file system)\n"
-            "  --batch PATH  the rtbush-batch to run (default: the one beside rtbush-sweep)\n"
-            "  --list        print the points and their rtbush-batch commands; run nothing\n"
-            "  --count       print the number of points (Slurm: --array=0-(count-1))\n"
-            "  --point K     run point K only (0-based; a parallel job or a Slurm array task)\n"
-            "  --gather      write results.csv and the plots from the points' files\n"
-            "Exit: 0 all points ok, 1 bad input, 2 could not run or gather, 3 points failed.\n");
+    fprintf(
+        f, "usage: rtbush-sweep SWEEP.yaml [--out DIR] [--jobs N] [--sshloginfile FILE]\n"
+           "                    [--batch PATH] [--list | --count | --plan | --point K | --gather]\n"
+           "  Runs every point of the sweep (docs/sweeps.md) as one rtbush-batch run on GNU\n"
+           "  parallel, then gathers DIR/results.csv (one row per point: parameters, outputs,\n"
+           "  status, error) and DIR/plots/<output>.png (gnuplot).\n"
+           "  --out DIR     output directory (default ./sweep-NAME)\n"
+           "  --jobs N      points at a time (parallel --jobs; default: one per core, per host)\n"
+           "  --sshloginfile FILE  run the points on the hosts of FILE (parallel's format; ':'\n"
+           "                is this machine); the binaries, the config files and DIR must be at\n"
+           "                the same paths on every host (a shared file system)\n"
+           "  --batch PATH  the rtbush-batch to run (default: the one beside rtbush-sweep)\n"
+           "  --list        print the points and their rtbush-batch commands; run nothing\n"
+           "  --count       print the number of points (Slurm: --array=0-(count-1))\n"
+           "  --plan        write DIR/plan.txt and DIR/points.csv only (before a Slurm array)\n"
+           "  --point K     run point K only (0-based; a parallel job or a Slurm array task)\n"
+           "  --gather      write results.csv and the plots from the points' files\n"
+           "  (--point and --gather refuse a DIR whose plan.txt another design wrote)\n"
+           "Exit: 0 all points ok, 1 bad input, 2 could not run or gather, 3 points failed.\n");
 }
 
 int main(int argc, char **argv)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
     const char *file = NULL, *out_arg = NULL, *jobs = NULL, *ssh = NULL, *batch_arg = NULL;
-    int mode = 0, point = -1; /* 0 run all, 1 list, 2 count, 3 point, 4 gather */
+    int mode = 0, point = -1; /* 0 run all, 1 list, 2 count, 3 point, 4 gather, 5 plan */
     for (int k = 1; k < argc; k++) {
         const char *a = argv[k];
         int more = k + 1 < argc;
@@ -1231,6 +1293,8 @@ int main(int argc, char **argv)
             mode = 2;
         } else if (!strcmp(a, "--gather")) {
             mode = 4;
+        } else if (!strcmp(a, "--plan")) {
+            mode = 5;
         } else if (a[0] == '-' && a[1] == '-' && !more) {
             fprintf(stderr, "rtbush-sweep: option %s needs a value\n", a);
             return 1;
@@ -1296,18 +1360,7 @@ int main(int argc, char **argv)
         return 0;
     }
     if (mode == 1) {
-        printf("sweep %s: %d points (%s) of %s\n", s.name, s.npoints, design_names[s.design],
-               s.scenario);
-        static char store[MAX_ARGS][PATH_MAX];
-        char *av[MAX_ARGS + 1], params[1024];
-        for (int k = 0; k < s.npoints; k++) {
-            point_params(&s, k, params, sizeof params);
-            point_argv(&s, k, batch, "OUT.json", store, av);
-            printf("%d: %s\n   ", k, params);
-            for (int q = 0; av[q]; q++)
-                printf(" %s", av[q]);
-            printf("\n");
-        }
+        print_plan(stdout, &s, batch);
         sweep_free(&s);
         return 0;
     }
@@ -1328,7 +1381,12 @@ int main(int argc, char **argv)
         return 2;
     }
     int rc;
-    if (mode == 3) {
+    if ((mode == 3 || mode == 4) && check_plan(&s, out, batch)) {
+        rc = 1;
+    } else if (mode == 5) {
+        rc = write_plan(&s, out, batch) ? 2 : 0;
+        if (!rc) printf("planned %d points into %s (plan.txt, points.csv)\n", s.npoints, out);
+    } else if (mode == 3) {
         if (point >= s.npoints) {
             fprintf(stderr, "rtbush-sweep: --point %d: the sweep has %d points (0..%d)\n", point,
                     s.npoints, s.npoints - 1);
@@ -1342,7 +1400,7 @@ int main(int argc, char **argv)
         printf("sweep %s: %d points (%s design, %d parameters) of %s into %s\n", s.name, s.npoints,
                design_names[s.design], s.nparam, s.scenario, out);
         double t0 = rb_cli_now();
-        if (write_plan(&s, out) || run_parallel(&s, self, batch, out, jobs, ssh)) {
+        if (write_plan(&s, out, batch) || run_parallel(&s, self, batch, out, jobs, ssh)) {
             rc = 2;
         } else {
             printf("ran %d points in %.2f s wall\n", s.npoints, rb_cli_now() - t0);
