@@ -520,7 +520,7 @@ static void test_server_signed_control(void **st)
     /* control: plain PAUSE is rejected, signed PAUSE pauses */
     rtbush_sim_control_t pause = {0, 1, RTBUSH_SIM_CONTROL_T_PAUSE, (char *)""};
     assert_int_equal(rb_auth_publish_sim_control(lcm, CH_CTL, &pause, NULL), 0);
-    tick(s, 1);
+    tick(s, 2); /* rejected in the first, its SIM_STATUS delivered to us in the second */
     assert_int_equal(rb_server_state(s), RTBUSH_SIM_STATUS_T_RUNNING);
     assert_non_null(strstr(rb_server_message(s), "control rejected (unsigned)"));
     assert_int_equal(b.st.rejected_unauthenticated, 3);

@@ -415,9 +415,8 @@ static void on_control(const lcm_recv_buf_t *rb, const char *channel, void *user
     if (s->auth) { /* authenticated control: the envelope first; m as decoded without a key */
         int a = rb_auth_verify_sim_control(s->auth, channel, rb->data, rb->data_size,
                                            rb_auth_now_us(), &m);
-        if (a) {
+        if (a) { /* on SIM_STATUS at the next publication: no status per flooded message */
             auth_rejected(s, a, "control", rb, channel);
-            publish_status(s);
             return;
         }
         n = (int)rb->data_size;
