@@ -5,11 +5,13 @@
  * Lockstep (the server runs with server.mode lockstep, one tick per accepted input): for a CSV,
  * input k (k = 0, 1, ...) carries the CSV's piecewise-linear history sampled at the END of
  * server tick k, t = start_at + (k + 1) dt with dt = llround(1e9 / rate_hz) * 1e-9 exactly as the
- * server computes it; with the steering rate limit off (input.steer_rate_limit_rad_s=0) the
- * server then holds, over tick k, the value the previous input gave (the sample at the tick
- * start) and the rate (sample(k+1) - sample(k)) / dt: the CSV's history sampled at the tick
- * boundaries, linear in between. Throttle sent = throttle + drive_torque / max_drive_torque (the
- * server maps throttle back to drive torque with the scenario's max_drive_torque). For a log,
+ * server computes it (rb_inputs_driver_at); while the history's steering rate stays below the
+ * server's limit (input.steer_rate_limit_rad_s) the server then holds, over tick k, the value
+ * the previous input gave (the sample at the tick start; rest before the first) and the rate
+ * (sample(k+1) - sample(k)) / dt: the CSV's history sampled at the tick boundaries, linear in
+ * between, which is what rb_run_apply_inputs holds in rtbush-batch (the same trajectory, to the
+ * last bit). Throttle sent = throttle + drive_torque / max_drive_torque (the server maps
+ * throttle back to drive torque with the scenario's max_drive_torque). For a log,
  * input k is the k-th recorded DRIVER_INPUT. After each input the player waits for the
  * VEHICLE_STATE whose input_seq is that input's seq.
  *
