@@ -117,6 +117,9 @@ set_tests_properties(test_auth_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE
 # ---- end authenticated control ----
 add_subdirectory(server/app)
 add_subdirectory(clients)
+# ---- reliability (issue 7: flood, soak, faults, log at SIGTERM, valgrind): tests/reliability ----
+add_subdirectory(tests/reliability)
+# ---- end reliability ---------------------------------------------------------------------------
 
 # ---- rtbush-bushing (issue 8): bushing laws from rubber and geometry, server/rubber ------------
 add_library(rtbush_rubber STATIC server/rubber/rubber.c)

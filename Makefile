@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps build demo test test-sanitize bench figures clean format
+.PHONY: all deps build demo test test-sanitize bench figures clean format soak
 
 all: build
 
@@ -45,6 +45,12 @@ bench: build
 
 figures: build
 	@tools/figures.sh $(BUILD)
+
+# The reliability soak (tests/reliability/test_soak_netns.sh) for SOAK_SECONDS (default 10 min;
+# the ctest suite runs it for 60 s: ctest -L soak).
+SOAK_SECONDS ?= 600
+soak: build
+	RB_SOAK_SECONDS=$(SOAK_SECONDS) bash tests/reliability/test_soak_netns.sh $(BUILD)
 
 format:
 	clang-format -i $$(git ls-files '*.c' '*.h')

@@ -149,3 +149,12 @@ test:
   # EXTRA_US of busy work to tick FIRST (then every EVERY ticks, COUNT of them in all; 0 = no
   # limit). "" = off. Never set in production (--slow-tick).
   slow_tick: ""
+  # Reliability hooks (tests/reliability). inject_nonfinite "TICK[:ENTRY]" forces a NaN into
+  # state entry ENTRY (default 0) after the step of loop tick TICK (ticks run since the process
+  # started), once: the server must enter FAULT with "fault: non-finite state (entry ENTRY)"
+  # and recover with reset. "" = off.
+  inject_nonfinite: ""
+  # Tick accounting JSON written at exit ("" = none): in realtime, the releases due while
+  # RUNNING (elapsed_periods, from CLOCK_MONOTONIC) against ticks run + skipped + left (taken
+  # but not run: a command or a fault during the tick) + pending (due, not yet taken).
+  accounting_report: ""

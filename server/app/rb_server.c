@@ -65,6 +65,21 @@ struct rb_server {
     uint8_t *buf[CH_COUNT];
     int buf_size[CH_COUNT];
     double fault_drift, fault_trans, fault_rot;
+    /* ---- reliability test hooks (tests/reliability) ---- */
+    int64_t inject_tick; /* test.inject_nonfinite: loop tick of the NaN, -1 off */
+    int inject_entry, injected;
+    /* Tick accounting (realtime; test.accounting_report). A running segment goes from entering
+     * RUNNING (the schedule re-anchored: its first release is then) to leaving it; elapsed
+     * counts the releases due in each segment on CLOCK_MONOTONIC, floor((leave - first) /
+     * period) + 1. They are accounted as ticks run + skipped (the timing monitor) + left
+     * (releases the loop had taken but did not run: a control command or a fault during the
+     * tick, a sleep cut by a stop) + pending (releases due at the leave but not yet taken;
+     * -1 for a taken one not yet due). */
+    struct {
+        int open;
+        int64_t first_ns, segments, elapsed, left, pending, running_ns;
+    } acct;
+    /* ---- end of the reliability test hooks ---- */
     /* authenticated control (auth.key_file): auth points at auth_v when on, else NULL */
     rb_auth_verifier auth_v, *auth;
 };
@@ -122,9 +137,56 @@ static void publish_status(rb_server *s)
     if (s->state == RTBUSH_SIM_STATUS_T_STOPPED) s->stopped_published = 1;
 }
 
+/* ---- reliability test hooks: tick accounting (see the acct struct) ---- */
+static void acct_enter(rb_server *s)
+{
+    const rb_policy *p = &s->loop.policy;
+    s->acct.open = 1;
+    s->acct.first_ns = p->t0_ns + p->next * p->cfg.period_ns;
+}
+
+static void acct_leave(rb_server *s)
+{
+    if (!s->acct.open) return;
+    const rb_policy *p = &s->loop.policy;
+    const int64_t P = p->cfg.period_ns, now = rb_clock_now(&s->clock);
+    s->acct.open = 0;
+    s->acct.segments++;
+    if (s->loop.resume) s->acct.left++; /* a release taken, its sleep cut short */
+    if (now < s->acct.first_ns) return;
+    s->acct.running_ns += now - s->acct.first_ns;
+    s->acct.elapsed += (now - s->acct.first_ns) / P + 1;
+    s->acct.pending += (now - p->t0_ns) / P + 1 - p->next;
+}
+
+static void acct_write(rb_server *s)
+{
+    FILE *f = fopen(s->cfg.accounting_report, "w");
+    if (!f) {
+        fprintf(stderr, "rtbush-server: %s: cannot write the accounting report\n",
+                s->cfg.accounting_report);
+        return;
+    }
+    rb_timing_stats all;
+    rb_timing_total(&s->loop.timing, &all);
+    fprintf(f,
+            "{\n  \"mode\": \"%s\",\n  \"period_ns\": %lld,\n  \"segments\": %lld,\n"
+            "  \"running_s\": %.9f,\n  \"elapsed_periods\": %lld,\n  \"ticks\": %lld,\n"
+            "  \"skipped\": %lld,\n  \"left\": %lld,\n  \"pending\": %lld,\n"
+            "  \"accounted\": %lld\n}\n",
+            rb_loop_mode_name(s->cfg.mode), (long long)s->period_ns, (long long)s->acct.segments,
+            (double)s->acct.running_ns * 1e-9, (long long)s->acct.elapsed, (long long)all.c.ticks,
+            (long long)all.c.skipped, (long long)s->acct.left, (long long)s->acct.pending,
+            (long long)(all.c.ticks + all.c.skipped + s->acct.left + s->acct.pending));
+    fclose(f);
+}
+/* ---- end of the reliability test hooks ---- */
+
 static void set_state(rb_server *s, int state)
 {
     if (s->state == state) return;
+    if (s->state == RTBUSH_SIM_STATUS_T_RUNNING) acct_leave(s); /* reliability hook */
+    if (state == RTBUSH_SIM_STATUS_T_RUNNING) acct_enter(s);    /* reliability hook */
     s->state = state;
     publish_status(s);
 }
@@ -270,6 +332,7 @@ static void on_input(const lcm_recv_buf_t *rb, const char *channel, void *user)
 
 static void do_reset(rb_server *s)
 {
+    acct_leave(s); /* reliability hook: before the schedule is re-anchored */
     rb_data *d = s->run.d;
     memcpy(d->y, s->y0, sizeof(double) * (size_t)s->run.m->ny);
     d->t = 0.0;
@@ -488,6 +551,9 @@ static int phase_step(void *user, const rb_tick_decision *dec, int64_t looptick)
                  "fault: integrator step failed (code %d) at t = %.6f s", rc, d->t);
         return STEP_FAULT;
     }
+    /* reliability hook (test.inject_nonfinite): a NaN forced into the state, once */
+    if (s->inject_tick >= 0 && !s->injected && looptick >= s->inject_tick)
+        d->y[s->inject_entry] = NAN, s->injected = 1;
     if (check_faults(s)) return STEP_FAULT;
     s->tick++;
     fill_state(s, h->steer + h->steer_rate * s->dt);
@@ -727,6 +793,16 @@ rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err)
         goto fail;
     s->loop.wait_input_ns = (int64_t)llround(c->lockstep_wait_s * 1e9);
     if (c->slow_tick[0]) rb_slow_tick_parse(c->slow_tick, &s->loop.slow);
+    /* reliability hook: test.inject_nonfinite */
+    s->inject_tick = -1;
+    if (c->inject_nonfinite[0] &&
+        rb_server_parse_inject(c->inject_nonfinite, &s->inject_tick, &s->inject_entry) == 0 &&
+        s->inject_entry >= s->run.m->ny) {
+        rb_error_set(err, "configuration", 0, 0,
+                     "test.inject_nonfinite: entry %d outside the state (%d entries)",
+                     s->inject_entry, s->run.m->ny);
+        goto fail;
+    }
     if (rb_input_init(&s->in, &c->input, 0, err)) goto fail;
     double rate = c->rate_hz;
     s->decim[CH_STATE] = rb_publish_decimation(rate, c->pub_state_hz);
@@ -744,6 +820,11 @@ rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err)
         rb_error_set(err, "server", 0, 0, "lcm_subscribe failed");
         goto fail;
     }
+    /* reliability: LCM queues 30 messages per subscription by default and drops the newest
+     * beyond (silently); a flood of 50 inputs per tick then loses the newest inputs and any
+     * garbage among them goes uncounted. Let each drain (DRAIN_MAX) see a whole tick's. */
+    for (int i = 0; i < 2; i++)
+        lcm_subscription_set_queue_capacity(s->sub[i], DRAIN_MAX);
     do_reset(s);       /* outputs, held input, input filter at the initial state */
     publish_status(s); /* INIT */
     set_state(s, RTBUSH_SIM_STATUS_T_READY);
@@ -808,10 +889,12 @@ int rb_server_tick(rb_server *s)
         }
         return RB_SERVER_TICKED;
     case RB_LOOP_FAULT:
+        s->acct.left++; /* reliability hook: the release taken is not run */
         set_message(s, "fault: overrun bucket overflowed (overrun.fault); reset to go on");
         enter_fault(s);
         return RB_SERVER_IDLE;
     case RB_LOOP_STEP_FAILED:
+        s->acct.left++; /* reliability hook: the release taken is not run */
         if (s->loop.step_rc == STEP_FAULT) enter_fault(s);
         /* the loop consumed the decision: lockstep's input event or a realtime release is lost */
         return s->state == RTBUSH_SIM_STATUS_T_STOPPED ? RB_SERVER_STOPPED : RB_SERVER_IDLE;
@@ -831,6 +914,9 @@ int rb_server_close(rb_server *s)
 {
     if (!s) return 0;
     int rc = s->faulted;
+    /* reliability hook: close the running segment, write the accounting report */
+    acct_leave(s);
+    if (s->cfg.accounting_report[0] && s->loop.timing.storage) acct_write(s);
     if (s->lcm && s->buf[CH_STATUS]) {
         s->state = RTBUSH_SIM_STATUS_T_STOPPED;
         if (!s->stopped_published) publish_status(s);

@@ -76,6 +76,9 @@ typedef struct rb_server_config {
     rb_rt_request rt;
     /* test: */
     char slow_tick[64];
+    /* reliability hooks (tests/reliability): */
+    char inject_nonfinite[64];                  /* "TICK[:ENTRY]": NaN into y[ENTRY] once */
+    char accounting_report[RB_SERVER_PATH_MAX]; /* "" none: tick accounting JSON at exit */
 } rb_server_config;
 
 /* Every key at its config/server.yaml default; scenario "" (it must be set). */
@@ -130,6 +133,8 @@ const rb_model *rb_server_model(const rb_server *s);
 int rb_server_substeps(const rb_server *s);
 /* Authenticated control: the verifier (its counters by rb_auth_reason), NULL when off. */
 const struct rb_auth_verifier *rb_server_auth(const rb_server *s);
+/* test.inject_nonfinite "TICK[:ENTRY]" (ENTRY default 0): 0 with *tick, *entry, -1 if bad. */
+int rb_server_parse_inject(const char *spec, int64_t *tick, int *entry);
 /* Tests: change the fault limits of a running server (the config struct's faults: keys). */
 void rb_server_set_fault_limits(rb_server *s, double drift, double translation, double rotation);
 

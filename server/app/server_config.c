@@ -105,6 +105,10 @@ static const key_def keys[] = {
      "SCHED_FIFO priority, 0 none"},
     {"realtime.cpu", K_INT, OFF(rt.cpu), -1, 4096, 1, 0, "CPU to pin to, -1 none"},
     {"test.slow_tick", K_STR, OFF(slow_tick), 0, 0, 1, 0, "FIRST:EXTRA_US[:EVERY[:COUNT]]"},
+    {"test.inject_nonfinite", K_STR, OFF(inject_nonfinite), 0, 0, 1, 0,
+     "TICK[:ENTRY]: NaN into the state once, \"\" off"},
+    {"test.accounting_report", K_PATH, OFF(accounting_report), 0, 0, 1, 0,
+     "tick accounting JSON at exit, \"\" none"},
 };
 #define NKEYS ((int)(sizeof keys / sizeof keys[0]))
 
@@ -373,7 +377,29 @@ int rb_server_config_check(const rb_server_config *c, rb_error *err)
     if (c->slow_tick[0] && rb_slow_tick_parse(c->slow_tick, &h))
         return BAD("test.slow_tick: expected FIRST:EXTRA_US[:EVERY[:COUNT]] (got \"%s\")",
                    c->slow_tick);
+    int64_t it;
+    int ie;
+    if (c->inject_nonfinite[0] && rb_server_parse_inject(c->inject_nonfinite, &it, &ie))
+        return BAD("test.inject_nonfinite: expected TICK[:ENTRY], both >= 0 (got \"%s\")",
+                   c->inject_nonfinite);
     rb_input_config ic = c->input;
     if (rb_input_config_check(&ic, err)) return -1;
+    return 0;
+}
+
+int rb_server_parse_inject(const char *spec, int64_t *tick, int *entry)
+{
+    char *end;
+    errno = 0;
+    long long t = strtoll(spec, &end, 10);
+    long e = 0;
+    if (errno || end == spec || t < 0) return -1;
+    if (*end == ':') {
+        const char *p = end + 1;
+        e = strtol(p, &end, 10);
+        if (errno || end == p || e < 0 || e > 1000000000) return -1;
+    }
+    if (*end) return -1;
+    *tick = t, *entry = (int)e;
     return 0;
 }

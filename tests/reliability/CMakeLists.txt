@@ -1,0 +1,38 @@
+# tests/reliability: issue 7's load and fault tests (flood, soak, fault injection, the log at a
+# SIGTERM, valgrind). Every LCM exchange over UDP runs inside a private network namespace
+# (tools/netns.sh; exit 77 = skipped when none can be made) with ttl=0 in the URL.
+# Labels: reliability (all of them), soak (the 60 s soak; make soak runs it for 10 min).
+# the load and check programs (rb_flood.c, rb_soak.c, rb_faults.c say what each one judges)
+foreach(p rb_flood rb_soak rb_faults)
+  add_executable(${p} ${p}.c)
+  target_link_libraries(${p} PRIVATE rtbush_msgs m)
+  target_include_directories(${p} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  set_target_properties(${p} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endforeach()
+
+set(RB_REL ${CMAKE_CURRENT_SOURCE_DIR})
+# name | script | timeout (s)
+foreach(t flood:test_flood_netns.sh:120 soak:test_soak_netns.sh:180 faults:test_faults_netns.sh:120
+          logger_sigterm:test_logger_sigterm_netns.sh:90 valgrind:test_valgrind_server.sh:300)
+  string(REPLACE ":" ";" parts ${t})
+  list(GET parts 0 name)
+  list(GET parts 1 script)
+  list(GET parts 2 timeout)
+  if(EXISTS ${RB_REL}/${script})
+    add_test(NAME test_reliability_${name} COMMAND bash ${RB_REL}/${script} ${CMAKE_BINARY_DIR})
+    set_tests_properties(test_reliability_${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                         SKIP_RETURN_CODE 77 TIMEOUT ${timeout} LABELS reliability)
+  endif()
+endforeach()
+# The flood loads the whole machine (up to 60000 datagrams a second and the threads that read
+# them), the valgrind session keeps a core busy for its whole length: each runs alone, so that
+# it neither disturbs nor is disturbed by the other timing- and log-based tests.
+foreach(t test_reliability_flood test_reliability_valgrind)
+  if(TEST ${t})
+    set_tests_properties(${t} PROPERTIES RUN_SERIAL ON)
+  endif()
+endforeach()
+if(TEST test_reliability_soak)
+  set_tests_properties(test_reliability_soak PROPERTIES LABELS "reliability;soak"
+                       ENVIRONMENT "RB_SOAK_SECONDS=60")
+endif()

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# test_flood_netns.sh BUILD: the flood test of issue 7, inside a private network namespace
+# (tools/netns.sh; exit 77 = skipped when none can be made; the LCM URL carries ttl=0).
+# rtbush-server in realtime at 1 kHz (bushing variant, straight at 90 km/h), 500-tick TIMING
+# windows published at 2 Hz so that each TIMING carries a fresh window; rb_flood drives it
+# through quiet (DRIVER_INPUT at the normal 500 Hz), x10 and x100 (5 and 50 kHz) plus garbage
+# datagrams on all six channels, quiet phases in between, and judges: compute percentiles of
+# the flood phases within 20 % of the quiet ones (medians of windows), VmRSS flat, the rejected
+# counters equal to the garbage sent, no fault (rb_flood.c says why each bound holds).
+# RB_FLOOD_PHASES overrides the phases (name:seconds,...).
+set -euo pipefail
+DIR=$(cd "$(dirname "$0")/../.." && pwd)
+BUILD=${1:-$DIR/build}
+case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
+RB_DIR=$DIR
+. "$DIR/tools/rb_netns_lib.sh"
+rb_in_netns "$0" "$BUILD"
+cd "$DIR"
+SERVER=$(rb_bin "$BUILD" rtbush-server) FLOOD=$(rb_bin "$BUILD" rb_flood)
+URL='udpm://239.255.76.67:7667?ttl=0'
+P=FLOOD.
+rb_scratch rtbush_flood
+"$SERVER" --config config/server.yaml --scenario tests/data/server/flat_90.yaml --variant bushing \
+    --mode realtime --rate 1000 --lcm-url "$URL" --prefix "$P" \
+    --timing-report "$TMP/timing.json" --set timing.window_ticks=250 --set publish.TIMING=4 \
+    --set realtime.cpu=-1 --set realtime.fifo_priority=0 2>"$TMP/server.err" &
+S=$!; pids+=("$S")
+frc=0
+"$FLOOD" --lcm-url "$URL" --prefix "$P" --server-pid "$S" --json "$TMP/flood.json" \
+    ${RB_FLOOD_PHASES:+--phases "$RB_FLOOD_PHASES"} 2>"$TMP/flood.err" || frc=$?
+cat "$TMP/flood.err" >&2
+kill -TERM "$S" 2>/dev/null || true
+rc=0; wait "$S" || rc=$?
+grep "stopped after" "$TMP/server.err" || true
+[ "$frc" -ne 2 ] || fail "rb_flood could not run"
+if [ "$frc" -eq 3 ]; then
+    echo "test_flood_netns.sh: skipped: the machine could not send the flood at its rate" >&2
+    exit 77
+fi
+[ "$rc" -eq 0 ] || fail "rtbush-server exit $rc"
+[ "$frc" -eq 0 ] || fail "flood criteria (above)"
+echo "test_flood_netns.sh: ok"
