@@ -23,6 +23,11 @@ server:
   scenario: scenarios/lane_change_90.yaml
   # Model variant: ideal, bushing or compliant ("" = the scenario's, else the vehicle's own).
   variant: bushing
+  # Variants a running car may be switched to with SIM_CONTROL SET_VARIANT (argument: the
+  # name), at a tick boundary: to ideal joints the state is projected onto them, to bushings
+  # they start from zero deformation (the switch's jumps and energy change go to SIM_STATUS
+  # message). Each is compiled and set up at start (a moment more); "" turns switching off.
+  switch_variants: ideal,bushing
   # Initial speed (km/h) at the start and after a reset; omit (or null) to keep the
   # scenario's own speed.
   initial_speed_kmh: 90

@@ -386,6 +386,59 @@ static void test_set_scenario(void **st)
     close_fixture(&f);
 }
 
+/* SET_VARIANT (server.switch_variants, default ideal,bushing): the running car goes to ideal
+ * joints at a tick boundary and keeps running; the message carries the switch report; an
+ * unknown variant is refused with the prepared ones named; RESET goes back to the configured
+ * variant and its initial state. (The continuity of the switch itself: tests/test_switch.c.) */
+static void test_set_variant(void **st)
+{
+    fixture f;
+    open_fixture(&f, RB_MODE_ASFAST);
+    assert_string_equal(rb_server_model(f.s)->variant, "bushing");
+    int nb_bushing = rb_server_model(f.s)->nbushing;
+    for (int k = 0; k < 100; k++)
+        send_input(&f, 0.3, 0.2), tick(&f);
+    flush(&f);
+    rtbush_vehicle_state_t before = f.b.last;
+    send_control_arg(&f, RTBUSH_SIM_CONTROL_T_SET_VARIANT, "ideal");
+    send_input(&f, 0.3, 0.2);
+    tick(&f);
+    flush(&f);
+    print_message("  %s\n", rb_server_message(f.s));
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_RUNNING);
+    assert_string_equal(rb_server_model(f.s)->variant, "ideal");
+    assert_non_null(strstr(rb_server_message(f.s), "bushing -> ideal"));
+    assert_true(rb_server_model(f.s)->nconstr > 0);
+    /* one tick later the chassis is where its velocity took it (25 m/s x 1 ms), within 1 mm */
+    double moved = 0;
+    for (int i = 0; i < 3; i++) {
+        double e = f.b.last.position[i] - before.position[i] - 1e-3 * before.velocity[i] *
+                   (i == 0 ? 1.0 : 0.0);
+        moved += e * e;
+    }
+    print_message("  chassis one tick after the switch: %.3g mm off the straight-line step\n",
+                  1e3 * sqrt(moved));
+    assert_true(sqrt(moved) < 1e-3);
+    for (int k = 0; k < 50; k++)
+        send_input(&f, 0.3, 0.2), tick(&f);
+    send_control_arg(&f, RTBUSH_SIM_CONTROL_T_SET_VARIANT, "stiff");
+    send_input(&f, 0.3, 0.2);
+    tick(&f);
+    assert_string_equal(rb_server_model(f.s)->variant, "ideal");
+    assert_non_null(strstr(rb_server_message(f.s), "unknown variant 'stiff'"));
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_RUNNING);
+    send_control(&f, RTBUSH_SIM_CONTROL_T_RESET);
+    assert_int_equal(rb_server_tick(f.s), RB_SERVER_IDLE);
+    assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_READY);
+    assert_string_equal(rb_server_model(f.s)->variant, "bushing");
+    assert_int_equal(rb_server_model(f.s)->nbushing, nb_bushing);
+    send_control(&f, RTBUSH_SIM_CONTROL_T_START);
+    send_input(&f, 0.0, 0.1);
+    tick(&f);
+    assert_int_equal(rb_server_ticks(f.s), 1);
+    close_fixture(&f);
+}
+
 /* The overrun fault policy through the slow-tick hook: from tick 10 every tick carries 2 ms of
  * busy work (2.5 budgets of 0.8 ms), the bucket holds 3 and leaks one per 100 ms, so the 4th
  * overrun (a few ms later) faults the server; RESET brings it back to READY. */
@@ -458,6 +511,7 @@ int main(void)
         cmocka_unit_test(test_watchdog),
         cmocka_unit_test(test_fault_reset),
         cmocka_unit_test(test_set_scenario),
+        cmocka_unit_test(test_set_variant),
         cmocka_unit_test(test_overrun_fault),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -8,8 +8,8 @@ log. The published hand-wheel angle (DRIVER_INPUT, by seq) must be:
     for PRESS_S (peak RATE * PRESS_S within 5 %);
   - after the release, back to centre smoothly: monotone non-increasing, an exponential with
     time constant TAU (ln(angle) against time, least squares, within 10 %), no step between two
-    inputs above 0.03 rad (at 500 Hz the largest is peak / TAU * 2 ms = 0.008 rad), and 0 at the
-    end;
+    inputs beyond the fastest documented rate times their time apart (at 500 Hz the largest is
+    peak / TAU * 2 ms = 0.008 rad), and 0 at the end;
 and the server's answer (VEHICLE_STATE) turns left: yaw rate peaks above +0.05 rad/s and never
 goes below -0.5 times that peak. Prints the measured figures; exit 1 on a failure."""
 import csv
@@ -53,10 +53,20 @@ def main():
     ret = a[ip:]
     if any(ret[i + 1] > ret[i] for i in range(len(ret) - 1)):
         fails.append("the return to centre is not monotone")
+    # smooth: between two inputs the angle moves at most at the fastest documented rate (the
+    # rise RATE, or the return's peak / TAU right after the release) over the time between them
+    # plus one 2 ms publication period (utime is stamped when a message is sent, the angle was
+    # integrated to the loop's own clock just before: the two can be a period apart), 10 % and
+    # 1 mrad of slack. A stalled process (a loaded machine) sends its inputs further apart, and
+    # their steps grow with the gap, not beyond it; a jump (0.1 rad or more) breaks this at once.
+    vmax = max(rate, peak / tau)
     big = max(abs(a[i + 1] - a[i]) for i in range(len(a) - 1))
-    print("largest step between two inputs %.4f rad" % big)
-    if big > 0.03:
-        fails.append("a step of %.4f rad" % big)
+    worst = max(abs(a[i + 1] - a[i]) - (vmax * (1.1 * (t[i + 1] - t[i]) + 2e-3) + 1e-3)
+                for i in range(len(a) - 1))
+    print("largest step between two inputs %.4f rad; worst margin to %.2f rad/s x gap: %.4f rad" %
+          (big, vmax, worst))
+    if worst > 0:
+        fails.append("a step %.4f rad above the rate limit times the gap" % worst)
     dec = [(t[i], math.log(a[i])) for i in range(ip, len(a)) if 0.02 < a[i] < 0.9 * peak]
     if len(dec) < 50:
         fails.append("only %d inputs on the return" % len(dec))

@@ -84,7 +84,13 @@ static void usage(FILE *f)
 
 typedef struct {
     pthread_mutex_t mu;
-    double steer, throttle, brake;
+    double steer, throttle, brake; /* joystick values, or the keyboard's last (read by draw) */
+    /* keyboard: the UI thread sets the keys, the publisher integrates them at each message so
+     * that the published angle moves at the documented rates over the time between messages,
+     * whatever stalls the UI thread (drawing, a loaded machine) */
+    kb_state kb;
+    const controls_t *ctl;
+    int use_kb;
     atomic_int stop;
     lcm_t *lcm;
     char channel[256];
@@ -141,8 +147,13 @@ static void *publisher(void *arg)
     struct timespec next;
     clock_gettime(CLOCK_MONOTONIC, &next);
     int64_t seq = 0;
+    double tprev = now_s();
     while (!p->stop) {
+        double t = now_s();
         pthread_mutex_lock(&p->mu);
+        kb_step(&p->kb, p->ctl, t - tprev); /* the keys as the UI thread last saw them */
+        tprev = t;
+        if (p->use_kb) p->steer = p->kb.steer, p->throttle = p->kb.throttle, p->brake = p->kb.brake;
         m.steering_wheel_angle = p->steer;
         m.throttle = p->throttle;
         m.brake = p->brake;
@@ -821,21 +832,19 @@ int main(int argc, char **argv)
     pub.signer = key ? &signer : NULL;
     pthread_mutex_init(&pub.mu, NULL);
     pthread_t th;
+    kb_init(&pub.kb);
+    pub.ctl = &ctl; /* before the publisher starts: it integrates the keyboard */
     if (pthread_create(&th, NULL, publisher, &pub)) {
         fprintf(stderr, "rtbush-drive: pthread_create failed\n");
         SDL_Quit();
         return 1;
     }
 
-    kb_state kb;
-    kb_init(&kb);
-    double tprev = now_s(), next_frame = 0, next_ffb = 0, tk0 = tprev;
+    double next_frame = 0, next_ffb = 0, tk0 = now_s();
     int rc = 0;
     while (!g_quit) {
         double t = now_s();
         if (duration >= 0 && t - t0 >= duration) break;
-        double dt = t - tprev;
-        tprev = t;
         push_scripted_keys(keys, nkeys, t - tk0);
         SDL_Event e;
         while (SDL_PollEvent(&e)) {
@@ -846,7 +855,11 @@ int main(int argc, char **argv)
             /* the arrows, from the key events (so that pushed events drive it too) */
             if (win && (e.type == SDL_KEYDOWN || e.type == SDL_KEYUP) && !e.key.repeat) {
                 int k = arrow_key(e.key.keysym.scancode);
-                if (k >= 0) kb_set(&kb, (kb_key)k, e.type == SDL_KEYDOWN);
+                if (k >= 0) {
+                    pthread_mutex_lock(&pub.mu);
+                    kb_set(&pub.kb, (kb_key)k, e.type == SDL_KEYDOWN);
+                    pthread_mutex_unlock(&pub.mu);
+                }
             }
             if (e.type == SDL_JOYDEVICEADDED && !joy) {
                 joy = open_joystick(&ctl);
@@ -857,9 +870,11 @@ int main(int argc, char **argv)
             }
         }
         SDL_JoystickUpdate();
-        kb_step(&kb, &ctl, dt); /* keyboard */
+        /* the keyboard is integrated by the publisher, message by message */
         double st = 0, th_ = 0, br = 0;
-        int use_kb = !joy || kb.used;
+        pthread_mutex_lock(&pub.mu);
+        int use_kb = !joy || pub.kb.used;
+        pthread_mutex_unlock(&pub.mu);
         if (joy && !use_kb) {
             int na = SDL_JoystickNumAxes(joy);
             if (ctl.steering.axis >= 0 && ctl.steering.axis < na)
@@ -868,15 +883,10 @@ int main(int argc, char **argv)
                 th_ = controls_pedal(&ctl.throttle, SDL_JoystickGetAxis(joy, ctl.throttle.axis));
             if (ctl.brake.axis >= 0 && ctl.brake.axis < na)
                 br = controls_pedal(&ctl.brake, SDL_JoystickGetAxis(joy, ctl.brake.axis));
-        } else {
-            st = kb.steer;
-            th_ = kb.throttle;
-            br = kb.brake;
         }
         pthread_mutex_lock(&pub.mu);
-        pub.steer = st;
-        pub.throttle = th_;
-        pub.brake = br;
+        pub.use_kb = use_kb;
+        if (!use_kb) pub.steer = st, pub.throttle = th_, pub.brake = br;
         pthread_mutex_unlock(&pub.mu);
         /* LCM: drain, at most ~2 ms */
         for (int k = 0; k < 200; k++)
@@ -895,7 +905,7 @@ int main(int argc, char **argv)
         lcm_handle_timeout(sub, 2);
     }
     if (shot && ren) {
-        draw(ren, &view, &pub, !joy || kb.used, now_s());
+        draw(ren, &view, &pub, !joy || pub.kb.used, now_s());
         if (save_bmp(ren, shot)) {
             fprintf(stderr, "rtbush-drive: screenshot %s: %s\n", shot, SDL_GetError());
             rc = 1;

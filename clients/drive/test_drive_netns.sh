@@ -123,7 +123,12 @@ wait "$SPID" || rc=$?
 SPID=
 [ "$rc" -eq 0 ] || { echo "server exit $rc"; cat "$TMP/server_keys.stderr"; exit 1; }
 "$LOG2CSV" "$TMP/keys.lcmlog" "$TMP/keys" >"$TMP/l2c.out" || { cat "$TMP/l2c.out"; exit 1; }
-# config/controls.yaml's keyboard: steer_rate 2 rad/s, return_time 0.25 s; held 0.5 s
+# config/controls.yaml's keyboard: steer_rate 2 rad/s, return_time 0.25 s; held 0.5 s as
+# scheduled, and as long as the drive really held it (it prints when it pushed each event: on a
+# loaded machine its loop may push them late, and the angle follows the real hold)
+held=$(awk '/key left down at/ {d = $(NF-1)} /key left up at/ {u = $(NF-1)} END {print u - d}' \
+    "$TMP/drive_keys.stderr")
+echo "left arrow held ${held} s (scheduled 0.5 s)"
 python3 "$HERE/check_keys.py" "$TMP/keys/DRV.DRIVER_INPUT.csv" "$TMP/keys/DRV.VEHICLE_STATE.csv" \
-    2.0 0.25 0.5 || exit 1
+    2.0 0.25 "$held" || exit 1
 echo "ok: the left arrow steers left at the keyboard rate and the wheel returns to centre smoothly"

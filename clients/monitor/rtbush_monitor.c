@@ -60,10 +60,11 @@ static void usage(FILE *f)
             "  --need WHAT        with --once: wait for status (SIM_STATUS only; a paused server\n"
             "                     publishes no TIMING), timing or both (default)\n"
             "  --send CMD         send one SIM_CONTROL and exit; CMD is start, pause, resume,\n"
-            "                     reset, stop or set_scenario (with --argument FILE); seq is\n"
+            "                     reset, stop, set_scenario (with --argument FILE) or\n"
+            "                     set_variant (with --argument NAME, e.g. ideal); seq is\n"
             "                     the sender's CLOCK_REALTIME in us, so it increases across runs\n"
-            "  --argument FILE    with --send set_scenario: the scenario file as the server\n"
-            "                     sees it\n"
+            "  --argument ARG     with --send set_scenario: the scenario file as the server\n"
+            "                     sees it; with --send set_variant: the variant's name\n"
             "  --key FILE         sign SIM_CONTROL (--send and the live keys) with this shared\n"
             "                     key (a server with auth.key_file; docs/security.md)\n"
             "  -h, --help         this help\n"
@@ -95,7 +96,8 @@ static int parse_double(const char *s, double lo, double *out)
     return 0;
 }
 
-static const char *const CMD_NAMES[] = {"start", "pause", "resume", "reset", "stop", "set_scenario"};
+static const char *const CMD_NAMES[] = {"start", "pause",        "resume",     "reset",
+                                        "stop",  "set_scenario", "set_variant"};
 
 static int parse_cmd(const char *s)
 {
@@ -161,7 +163,7 @@ static int parse_options(int argc, char **argv, options *o)
             o->send_cmd = parse_cmd(val);
             if (o->send_cmd < 0)
                 return bad("--send: unknown command '%s' (start, pause, resume, reset, stop, "
-                           "set_scenario)",
+                           "set_scenario, set_variant)",
                            val);
             break;
         case 6: o->argument = val; break;
@@ -176,10 +178,12 @@ static int parse_options(int argc, char **argv, options *o)
     }
     if (o->json && !o->once) return bad("--json needs --once%s", "");
     if (o->send_cmd >= 0 && o->once) return bad("--send and --once do not go together%s", "");
-    if (o->send_cmd == RTBUSH_SIM_CONTROL_T_SET_SCENARIO && (!o->argument || !*o->argument))
-        return bad("--send set_scenario needs --argument FILE%s", "");
-    if (o->argument && o->send_cmd != RTBUSH_SIM_CONTROL_T_SET_SCENARIO)
-        return bad("--argument goes only with --send set_scenario%s", "");
+    int with_arg = o->send_cmd == RTBUSH_SIM_CONTROL_T_SET_SCENARIO ||
+                   o->send_cmd == RTBUSH_SIM_CONTROL_T_SET_VARIANT;
+    if (with_arg && (!o->argument || !*o->argument))
+        return bad("--send %s needs --argument", CMD_NAMES[o->send_cmd]);
+    if (o->argument && !with_arg)
+        return bad("--argument goes only with --send set_scenario or set_variant%s", "");
     if (strlen(o->prefix) > 200) return bad("--prefix is too long%s", "");
     return 0;
 }

@@ -56,7 +56,13 @@ assert st["state"] == "running", st
 assert st["model"] and st["variant"], st
 assert t["rate_hz"] == 1000, t["rate_hz"]
 assert m["timing_samples"] >= 2 and m["span_s"] >= 0.5, m
-assert abs(m["tick_rate_hz"] - 1000) <= 50, "measured tick rate %r" % m["tick_rate_hz"]
+# The measured wall rate is what the server managed: 1 kHz times its real-time factor (on a
+# loaded 2-core machine the skip policy drops ticks, rtf < 1, and the monitor must show that,
+# not 1000). The window rtf and the monitor's 1 s span differ in extent: 10 % of 1000 Hz.
+assert abs(m["tick_rate_hz"] - 1000 * t["real_time_factor"]) <= 100, \
+    "measured tick rate %r, server rtf %r" % (m["tick_rate_hz"], t["real_time_factor"])
+assert m["tick_rate_hz"] > 500, "measured tick rate %r" % m["tick_rate_hz"]
+# simulated ticks per simulated second: exactly the rate, whatever the machine does
 assert abs(m["sim_tick_rate_hz"] - 1000) <= 50, "simulated tick rate %r" % m["sim_tick_rate_hz"]
 assert d["vehicle_state"] is not None and d["vehicle_state"]["speed"] > 10, d["vehicle_state"]
 assert d["bushing_loads"] is not None and d["bushing_loads"]["n"] > 0
@@ -98,8 +104,9 @@ SPID=
 tmux -L "$TMUX_SOCK" send-keys q
 sleep 0.3
 grep -q "SIM_STATUS  RUNNING" "$TMP/view.txt" || { echo "view: no RUNNING"; exit 1; }
-grep -Eq "rate 1000 Hz \(measured (9[5-9][0-9]|10[0-4][0-9])\.[0-9] Hz" "$TMP/view.txt" ||
-    { echo "view: no tick rate near 1000 Hz"; exit 1; }
+# the view shows the configured rate and a measured one (its value: checked above via --json)
+grep -Eq "rate 1000 Hz \(measured ([5-9][0-9][0-9]|10[0-4][0-9])\.[0-9] Hz" "$TMP/view.txt" ||
+    { echo "view: no measured tick rate next to 1000 Hz"; exit 1; }
 grep -q "rb1_l" "$TMP/view.txt" || { echo "view: no bushing bars"; exit 1; }
 [ "$rc" -eq 0 ] || { echo "server exit $rc after x (stop) in the view"; exit 1; }
 echo "ok: the ncurses view shows the server running at 1 kHz; x in the view stopped it"

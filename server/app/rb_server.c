@@ -1,5 +1,6 @@
 /* rb_server.c: the server's state machine, LCM receive and publish around server/rt's loop. */
 #include "rb_server.h"
+#include "rb_switch.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -31,6 +32,8 @@ struct rb_server {
     char ch[CH_COUNT][128];
     rb_run run;
     rb_run_opts opts; /* how the run was opened (set_scenario opens the same way) */
+    rb_variant_set vset; /* the variants SET_VARIANT switches between (server.switch_variants) */
+    int bl_max;          /* BUSHING_LOADS rows sized for the largest variant */
     double *y0;       /* the initial (settled) state, for reset (ny) */
     rb_clock clock;
     rb_tickloop loop;
@@ -330,9 +333,20 @@ static void on_input(const lcm_recv_buf_t *rb, const char *channel, void *user)
     }
 }
 
+static int choose_substeps(rb_server *s, rb_error *err);
+static void bind_bushing_rows(rb_server *s);
+static int open_variants(rb_server *s, rb_error *err);
+
 static void do_reset(rb_server *s)
 {
     acct_leave(s); /* reliability hook: before the schedule is re-anchored */
+    if (s->vset.n && s->vset.current != s->vset.initial) { /* back to the configured variant */
+        rb_run_restore_initial(&s->vset, &s->run);
+        rb_error ignore;
+        choose_substeps(s, &ignore);
+        bind_bushing_rows(s);
+        snprintf(s->variant_name, sizeof s->variant_name, "%s", s->run.m->variant);
+    }
     rb_data *d = s->run.d;
     memcpy(d->y, s->y0, sizeof(double) * (size_t)s->run.m->ny);
     d->t = 0.0;
@@ -355,7 +369,6 @@ static void do_reset(rb_server *s)
 /* SET_SCENARIO: open the new scenario the way the first was opened (settling included, so it
  * allocates and takes a moment: a command, not the tick path), keep the model's shape, reset
  * into READY. On any error the old scenario stays, with the cause in the message. */
-static int choose_substeps(rb_server *s, rb_error *err);
 
 static void switch_scenario(rb_server *s, const char *path)
 {
@@ -367,6 +380,7 @@ static void switch_scenario(rb_server *s, const char *path)
                  "set_scenario: expected a scenario path (got %zu characters)", strlen(path));
         return publish_status(s);
     }
+    rb_run_restore_initial(&s->vset, &s->run); /* the shape check below is the first variant's */
     if (rb_run_open(&nr, path, &s->opts, &e)) {
         snprintf(s->message, sizeof s->message, "set_scenario failed, scenario kept: %s",
                  rb_error_str(&e, b, sizeof b));
@@ -408,8 +422,18 @@ static void switch_scenario(rb_server *s, const char *path)
         rb_run_close(&nr);
         return publish_status(s);
     }
+    rb_variant_set_close(&s->vset, &old);
     rb_run_close(&old);
     memcpy(s->y0, s->run.d->y, sizeof(double) * (size_t)m->ny);
+    /* the new scenario's variants, if they fit the buffers sized at open */
+    int fits = open_variants(s, &e) == 0;
+    for (int k = 0; fits && k < s->vset.n; k++)
+        fits = s->vset.v[k].m->nbushing <= s->bl_max;
+    if (!fits) {
+        rb_variant_set_close(&s->vset, &s->run);
+        fprintf(stderr, "rtbush-server: set_scenario %s: no variant switch in this scenario\n",
+                path);
+    }
     snprintf(s->cfg.scenario, sizeof s->cfg.scenario, "%s", path);
     snprintf(s->model_name, sizeof s->model_name, "%s", m->name);
     snprintf(s->variant_name, sizeof s->variant_name, "%s", m->variant);
@@ -418,6 +442,34 @@ static void switch_scenario(rb_server *s, const char *path)
     s->state = -1; /* always announce */
     set_state(s, RTBUSH_SIM_STATUS_T_READY);
     publish_state(s);
+}
+
+/* SET_VARIANT: hand the running car to another joint model at this tick boundary (between two
+ * ticks: commands are handled before the step). Allocates nothing; the report (jumps, energy)
+ * goes into the message. */
+static void switch_variant(rb_server *s, const char *name)
+{
+    rb_switch_report rep;
+    rb_error e;
+    char b[700];
+    if (s->vset.n == 0) {
+        snprintf(s->message, sizeof s->message,
+                 "set_variant %.64s: no variants prepared (server.switch_variants is empty)", name);
+        return publish_status(s);
+    }
+    if (rb_run_switch(&s->vset, &s->run, name, &rep, &e)) {
+        snprintf(s->message, sizeof s->message, "set_variant failed, variant kept: %s",
+                 rb_error_str(&e, b, sizeof b));
+        return publish_status(s);
+    }
+    rb_error ignore;
+    choose_substeps(s, &ignore); /* the new model's own (checked when the set was made) */
+    bind_bushing_rows(s);
+    for (int k = 0; k < s->bl.n; k++)
+        s->bl.peak_force[k] = 0;
+    snprintf(s->variant_name, sizeof s->variant_name, "%s", s->run.m->variant);
+    rb_switch_report_str(&rep, s->message, sizeof s->message);
+    publish_status(s);
 }
 
 static void control(rb_server *s, int cmd, const char *arg)
@@ -461,9 +513,13 @@ static void control(rb_server *s, int cmd, const char *arg)
         if (st == RTBUSH_SIM_STATUS_T_STOPPED) break;
         switch_scenario(s, arg);
         return;
+    case RTBUSH_SIM_CONTROL_T_SET_VARIANT:
+        if (st == RTBUSH_SIM_STATUS_T_STOPPED || st == RTBUSH_SIM_STATUS_T_FAULT) break;
+        switch_variant(s, arg);
+        return;
     }
-    static const char *const names[RTBUSH_SIM_CONTROL_T_SET_SCENARIO + 1] = {
-        "start", "pause", "resume", "reset", "stop", "set_scenario"};
+    static const char *const names[RTBUSH_SIM_CONTROL_T_SET_VARIANT + 1] = {
+        "start", "pause", "resume", "reset", "stop", "set_scenario", "set_variant"};
     snprintf(msg, sizeof msg, "%s ignored in state %s", names[cmd], rb_server_state_name(st));
     set_message(s, msg);
     publish_status(s);
@@ -498,7 +554,7 @@ static void on_control(const lcm_recv_buf_t *rb, const char *channel, void *user
                             ((const uint8_t *)rb->data)[rb->data_size - 1] != 0)) {
         why = RB_INPUT_NREASON; /* an argument not NUL-terminated, or trailing bytes */
     } else if (m.command < RTBUSH_SIM_CONTROL_T_START ||
-               m.command > RTBUSH_SIM_CONTROL_T_SET_SCENARIO) {
+               m.command > RTBUSH_SIM_CONTROL_T_SET_VARIANT) {
         why = RB_INPUT_RANGE;
     } else {
         int64_t now = rb_monotonic_ns();
@@ -656,20 +712,48 @@ static void phase_wait_input(void *user, rb_policy *p, int64_t timeout_ns)
 
 /* ---- open, tick, close ---- */
 
+/* BUSHING_LOADS rows of the run's current model (names point into its joints). */
+static void bind_bushing_rows(rb_server *s)
+{
+    const rb_model *m = s->run.m;
+    s->bl.n = m->nbushing;
+    for (int b = 0; b < s->bl_max; b++)
+        s->bl_names[b] = (char *)"";
+    for (int j = 0; j < m->njoint; j++)
+        if (m->joint[j].bushing >= 0) s->bl_names[m->joint[j].bushing] = (char *)m->joint[j].name;
+}
+
+/* The variants of server.switch_variants (comma-separated; "" none) for s->run. */
+static int open_variants(rb_server *s, rb_error *err)
+{
+    char list[sizeof s->cfg.switch_variants], *save = NULL;
+    const char *names[RB_SWITCH_MAX];
+    int n = 0;
+    memset(&s->vset, 0, sizeof s->vset);
+    snprintf(list, sizeof list, "%s", s->cfg.switch_variants);
+    for (char *t = strtok_r(list, ", ", &save); t; t = strtok_r(NULL, ", ", &save)) {
+        if (n == RB_SWITCH_MAX)
+            return rb_error_set(err, "configuration", 0, 0,
+                                "server.switch_variants: more than %d names", RB_SWITCH_MAX);
+        names[n++] = t;
+    }
+    if (n == 0) return 0;
+    return rb_variant_set_open(&s->vset, &s->run, names, n, &s->opts, err);
+}
+
 static int size_buffers(rb_server *s, rb_error *err)
 {
     const rb_model *m = s->run.m;
     int nb = m->nbushing;
-    s->bl.n = nb;
+    for (int k = 0; k < s->vset.n; k++)
+        if (s->vset.v[k].m->nbushing > nb) nb = s->vset.v[k].m->nbushing;
+    s->bl_max = nb;
     s->bl_rows = calloc((size_t)(13 * nb + 1), sizeof(double));
     s->bl_ptr = calloc((size_t)(3 * nb + 1), sizeof(double *));
     s->bl_names = calloc((size_t)nb + 1, sizeof(char *));
     if (!s->bl_rows || !s->bl_ptr || !s->bl_names)
         return rb_error_set(err, "server", 0, 0, "out of memory");
-    for (int j = 0; j < m->njoint; j++)
-        if (m->joint[j].bushing >= 0) s->bl_names[m->joint[j].bushing] = (char *)m->joint[j].name;
     for (int b = 0; b < nb; b++) {
-        if (!s->bl_names[b]) s->bl_names[b] = (char *)"";
         s->bl_ptr[b] = s->bl_rows + 6 * b;
         s->bl_ptr[nb + b] = s->bl_rows + 6 * nb + 3 * b;
         s->bl_ptr[2 * nb + b] = s->bl_rows + 9 * nb + 3 * b;
@@ -679,6 +763,20 @@ static int size_buffers(rb_server *s, rb_error *err)
     s->bl.force = s->bl_ptr + nb;
     s->bl.moment = s->bl_ptr + 2 * nb;
     s->bl.peak_force = s->bl_rows + 12 * nb;
+    /* BUSHING_LOADS sized for the largest of the variants (names included) */
+    int loads_size = 0;
+    for (int k = 0; k <= s->vset.n; k++) {
+        const rb_model *mk = k < s->vset.n ? s->vset.v[k].m : m;
+        s->bl.n = mk->nbushing;
+        for (int b = 0; b < nb; b++)
+            s->bl_names[b] = (char *)"";
+        for (int j = 0; j < mk->njoint; j++)
+            if (mk->joint[j].bushing >= 0)
+                s->bl_names[mk->joint[j].bushing] = (char *)mk->joint[j].name;
+        int need = rtbush_bushing_loads_t_encoded_size(&s->bl);
+        if (need > loads_size) loads_size = need;
+    }
+    bind_bushing_rows(s);
 
     snprintf(s->model_name, sizeof s->model_name, "%s", m->name);
     snprintf(s->variant_name, sizeof s->variant_name, "%s", m->variant);
@@ -702,7 +800,7 @@ static int size_buffers(rb_server *s, rb_error *err)
     s->st.model = s->model_name;
     s->st.variant = s->variant_name;
     s->buf_size[CH_STATE] = rtbush_vehicle_state_t_encoded_size(&s->vs);
-    s->buf_size[CH_LOADS] = rtbush_bushing_loads_t_encoded_size(&s->bl);
+    s->buf_size[CH_LOADS] = loads_size;
     s->buf_size[CH_TIMING] = rtbush_timing_t_encoded_size(&s->tm);
     for (int c = CH_STATE; c < CH_COUNT; c++) {
         s->buf[c] = malloc((size_t)s->buf_size[c]);
@@ -779,7 +877,8 @@ rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err)
         return NULL;
     }
     s->y0 = malloc(sizeof(double) * (size_t)s->run.m->ny);
-    if (!s->y0 || choose_substeps(s, err) || size_buffers(s, err)) goto fail;
+    if (!s->y0 || open_variants(s, err) || choose_substeps(s, err) || size_buffers(s, err))
+        goto fail;
     memcpy(s->y0, s->run.d->y, sizeof(double) * (size_t)s->run.m->ny);
 
     rb_clock_monotonic(&s->clock);
@@ -932,6 +1031,7 @@ int rb_server_close(rb_server *s)
     for (int i = 0; i < 2; i++)
         if (s->sub[i]) lcm_unsubscribe(s->lcm, s->sub[i]);
     rb_tickloop_free(&s->loop);
+    rb_variant_set_close(&s->vset, &s->run);
     if (s->run.m) rb_run_close(&s->run);
     for (int c = 0; c < CH_COUNT; c++)
         free(s->buf[c]);

@@ -48,6 +48,7 @@ typedef struct rb_server_config {
     int mode;                          /* RB_MODE_* */
     char scenario[RB_SERVER_PATH_MAX]; /* scenario file (as the process sees it) */
     char variant[RB_NAME_MAX];         /* "" = the scenario's */
+    char switch_variants[256];         /* SET_VARIANT targets, comma-separated ("" none) */
     double initial_speed_kmh;          /* < 0: the scenario's own */
     double lockstep_wait_s;            /* lockstep: longest wait for an input per pass (s) */
     int autostart;     /* 1: READY -> RUNNING at once (default); 0: wait for START */

@@ -43,6 +43,8 @@ static const key_def keys[] = {
     {"server.mode", K_MODE, OFF(mode), 0, 0, 1, 0, "realtime, asfast or lockstep"},
     {"server.scenario", K_PATH, OFF(scenario), 0, 0, 1, 0, "scenario file"},
     {"server.variant", K_STR, OFF(variant), 0, 0, 1, 0, "ideal, bushing, compliant or \"\""},
+    {"server.switch_variants", K_STR, OFF(switch_variants), 0, 0, 1, 0,
+     "variants SET_VARIANT may switch to, comma-separated (\"\" none)"},
     {"server.initial_speed_kmh", K_SPEED, OFF(initial_speed_kmh), 0, 1000, 1, 0,
      "initial speed (km/h), null: the scenario's"},
     {"server.lockstep_wait_s", K_NUM, OFF(lockstep_wait_s), 1e-6, 3600, 1, 0,
@@ -118,6 +120,7 @@ void rb_server_config_default(rb_server_config *c)
     c->rate_hz = 1000;
     c->mode = RB_MODE_REALTIME;
     snprintf(c->variant, sizeof c->variant, "bushing");
+    snprintf(c->switch_variants, sizeof c->switch_variants, "ideal,bushing");
     c->initial_speed_kmh = -1;
     c->lockstep_wait_s = 0.1;
     c->autostart = 1;

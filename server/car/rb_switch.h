@@ -71,6 +71,10 @@ const char *rb_variant_set_names(const rb_variant_set *vs, char *buf, size_t n);
 int rb_run_switch(rb_variant_set *vs, rb_run *r, const char *name, rb_switch_report *rep,
                   rb_error *err);
 
+/* Put the variant the set was opened with back into the run, state untouched (the caller
+ * loads one: a reset, also out of a fault whose state cannot be projected). */
+void rb_run_restore_initial(rb_variant_set *vs, rb_run *r);
+
 /* One line: "bushing -> ideal at t = 2.000 s: chassis jump 0.012 mm, 0.10 mm/s; ..." */
 const char *rb_switch_report_str(const rb_switch_report *rep, char *buf, size_t n);
 

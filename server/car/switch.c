@@ -169,6 +169,15 @@ int rb_run_switch(rb_variant_set *vs, rb_run *r, const char *name, rb_switch_rep
     return 0;
 }
 
+void rb_run_restore_initial(rb_variant_set *vs, rb_run *r)
+{
+    if (vs->n == 0 || vs->current == vs->initial) return;
+    rb_variant_slot *to = &vs->v[vs->initial];
+    vs->v[vs->current].m = r->m, vs->v[vs->current].d = r->d, vs->v[vs->current].car = r->car;
+    r->m = to->m, r->d = to->d, r->car = to->car;
+    vs->current = vs->initial;
+}
+
 const char *rb_switch_report_str(const rb_switch_report *rep, char *buf, size_t n)
 {
     snprintf(buf, n,
