@@ -24,6 +24,18 @@ if(RB_SANITIZE)
   add_compile_options(${RB_SANITIZE_FLAGS})
   add_link_options(${RB_SANITIZE_FLAGS})
 endif()
+# ---- fuzzing (fuzz/, make fuzz): clang, libFuzzer; coverage for every target, ASan + UBSan ----
+option(RB_FUZZ "Build the libFuzzer targets of fuzz/ (CC=clang; make fuzz)" OFF)
+if(RB_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RB_FUZZ=ON needs clang (libFuzzer): CC=clang, got ${CMAKE_C_COMPILER_ID}")
+  endif()
+  set(RB_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                    -fno-omit-frame-pointer)
+  add_compile_options(${RB_FUZZ_FLAGS} -fsanitize=fuzzer-no-link
+                      -fsanitize-coverage-ignorelist=${CMAKE_SOURCE_DIR}/fuzz/coverage_ignore.txt)
+  add_link_options(${RB_FUZZ_FLAGS})
+endif()
 
 # ---- dependencies (Debian packages; see tools/deps.sh) ----------------------------------------
 find_package(PkgConfig REQUIRED)
@@ -137,3 +149,7 @@ add_test(NAME test_sweep COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_sweep.sh
 set_tests_properties(test_sweep PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      SKIP_RETURN_CODE 77 TIMEOUT 300)
 # ---- end rtbush-sweep --------------------------------------------------------------------------
+# libFuzzer targets (RB_FUZZ=ON) or their corpus replays as ctest tests (fuzz/CMakeLists.txt)
+if(EXISTS ${CMAKE_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()

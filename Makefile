@@ -52,6 +52,14 @@ SOAK_SECONDS ?= 600
 soak: build
 	RB_SOAK_SECONDS=$(SOAK_SECONDS) bash tests/reliability/test_soak_netns.sh $(BUILD)
 
+# libFuzzer (fuzz/README.md): every fuzz/ target built with clang in its own tree, each run for
+# FUZZ_SECONDS; exit 1 on any finding. Their corpora and crashers also run in make test.
+.PHONY: fuzz
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	FUZZ_SECONDS=$(FUZZ_SECONDS) tools/fuzz.sh $(FUZZ_BUILD) $(JOBS)
+
 format:
 	clang-format -i $$(git ls-files '*.c' '*.h')
 

@@ -136,9 +136,11 @@ int rb_replay_load_log(const char *path, const char *channel, rb_replay_source *
                     src->s = ns;
                 }
                 if (!src->n) t0 = ev->timestamp;
+                /* in double: a crafted log's int64 timestamps may differ by more than int64
+                 * (fuzz/regress/replay_log); exact for any real log (|us| < 2^53) */
                 src->s[src->n++] =
-                    (rb_replay_sample){(double)(ev->timestamp - t0) * 1e-6, m.steering_wheel_angle,
-                                       m.throttle, m.brake, m.gear};
+                    (rb_replay_sample){((double)ev->timestamp - (double)t0) * 1e-6,
+                                       m.steering_wheel_angle, m.throttle, m.brake, m.gear};
             }
         }
         lcm_eventlog_free_event(ev);

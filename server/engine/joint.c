@@ -118,6 +118,27 @@ static void row_point(const jgeo *g, const double *c, rb_row *r)
     v3_cross(r->J + 9, g->sj, c);
 }
 
+/* The three point rows of a spherical joint, c = e_x, e_y, e_z: row_point with the products
+ * by the unit directions written out (the same values, signs of zeros aside). */
+static void rows_spherical(const jgeo *g, rb_row *r)
+{
+    const double *si = g->si, *sj = g->sj;
+    for (int k = 0; k < 3; k++) {
+        rb_row *q = r + k;
+        q->phi = g->d[k];
+        q->phit = -g->wv[k];
+        q->gamma = -g->bd[k];
+        memset(q->J, 0, sizeof q->J);
+        q->J[k] = -1.0;
+        q->J[6 + k] = 1.0;
+    }
+    /* -(s_i x e_k) and s_j x e_k: (s x e_x) = (0, s_z, -s_y), (s x e_y) = (-s_z, 0, s_x),
+     * (s x e_z) = (s_y, -s_x, 0) */
+    r[0].J[4] = -si[2], r[0].J[5] = si[1], r[0].J[10] = sj[2], r[0].J[11] = -sj[1];
+    r[1].J[3] = si[2], r[1].J[5] = -si[0], r[1].J[9] = -sj[2], r[1].J[11] = sj[0];
+    r[2].J[3] = -si[1], r[2].J[4] = si[0], r[2].J[9] = sj[1], r[2].J[10] = -sj[0];
+}
+
 /* dot-1: a_i . a_j, with a_i's explicit rate ai_t and acceleration ai_tt (world; 0 if fixed). */
 static void row_dot1(const jgeo *g, const double *ai, const double *aj, const double *ai_t,
                      const double *ai_tt, rb_row *r)
@@ -164,20 +185,24 @@ int rb_joint_rows(const rb_model *m, const rb_data *d, const rb_joint *j, double
 {
     jgeo g;
     geo(m, d, j, t, &g);
-    double hi[3], ki[3], ai[3], aj[3], hj[3], kj[3], zero[3] = {0, 0, 0};
-    m3_mulv(hi, g.Ai, j->hi);
-    m3_mulv(ki, g.Ai, j->ki);
-    m3_mulv(ai, g.Ai, j->ai);
-    m3_mulv(aj, g.Aj, j->aj);
-    m3_mulv(hj, g.Aj, j->hj);
-    m3_mulv(kj, g.Aj, j->kj);
+    /* only the world axes the joint's rows use (a spherical joint uses none) */
+    const int drive_angle = j->drive.kind != RB_DRIVE_NONE && j->drive_target == RB_DRIVE_ANGLE &&
+                            j->type != RB_JOINT_DISTANCE;
+    const int axes = j->type != RB_JOINT_SPHERICAL && j->type != RB_JOINT_DISTANCE;
+    double hi[3], ki[3], aj[3], hj[3], kj[3], zero[3] = {0, 0, 0};
+    if (axes || drive_angle) {
+        m3_mulv(hi, g.Ai, j->hi);
+        m3_mulv(ki, g.Ai, j->ki);
+    }
+    if (axes) m3_mulv(aj, g.Aj, j->aj);
+    if (drive_angle) m3_mulv(hj, g.Aj, j->hj);
+    if (j->type == RB_JOINT_TRANSLATIONAL) m3_mulv(kj, g.Aj, j->kj);
     int n = 0;
     switch (j->type) {
     case RB_JOINT_SPHERICAL:
     case RB_JOINT_REVOLUTE: {
-        static const double e[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-        for (int k = 0; k < 3; k++)
-            row_point(&g, e[k], &rows[n++]);
+        rows_spherical(&g, rows);
+        n = 3;
         if (j->type == RB_JOINT_REVOLUTE) {
             row_dot1(&g, hi, aj, zero, zero, &rows[n++]);
             row_dot1(&g, ki, aj, zero, zero, &rows[n++]);
@@ -210,8 +235,7 @@ int rb_joint_rows(const rb_model *m, const rb_data *d, const rb_joint *j, double
         break;
     }
     }
-    if (j->drive.kind != RB_DRIVE_NONE && j->drive_target == RB_DRIVE_ANGLE &&
-        j->type != RB_JOINT_DISTANCE) {
+    if (drive_angle) {
         double u, ud, udd;
         rb_drive_eval(&j->drive, d, t, &u, &ud, &udd);
         double c = cos(u), s = sin(u), gb[3], gt[3], gtt[3], w[3];

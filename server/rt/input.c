@@ -101,6 +101,14 @@ static double clamp01(double v)
     return v < 0 ? 0 : (v > 1 ? 1 : v);
 }
 
+/* lost + (seq - last - 1), saturating: seq is the sender's, any int64, so the gap of one jump
+ * (-2^62 then 2^62) or the sum of a few overflowed int64 (fuzz/regress/server_msgs). */
+static int64_t add_lost(int64_t lost, int64_t seq, int64_t last)
+{
+    uint64_t gap = (uint64_t)seq - (uint64_t)last - 1; /* seq > last: exact in uint64 */
+    return gap > (uint64_t)(INT64_MAX - lost) ? INT64_MAX : lost + (int64_t)gap;
+}
+
 int rb_input_offer(rb_input_filter *f, const rb_input_raw *in, int64_t rx_ns)
 {
     const rb_input_config *c = &f->cfg;
@@ -139,7 +147,7 @@ int rb_input_offer(rb_input_filter *f, const rb_input_raw *in, int64_t rx_ns)
     if (restart)
         f->n.restarts++;
     else if (f->have_seq && in->seq > f->last_seq + 1)
-        f->n.lost += in->seq - f->last_seq - 1;
+        f->n.lost = add_lost(f->n.lost, in->seq, f->last_seq);
     if (clamped) f->n.clamped++;
     if (f->have_pending) f->n.superseded++;
     f->pending = v;
