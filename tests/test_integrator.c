@@ -659,6 +659,42 @@ static void test_engine_stable_step_estimate(void **state)
     }
 }
 
+/* A bushing with a clearance starts inside its gap, where it has no stiffness: the estimate
+ * must still see the contact stiffness (the laws are evaluated with the gaps closed), or the
+ * stages chosen there go unstable at the first contact (found by rtbush-sweep: any clearance made
+ * the car's settling fail with auto stages). The same spring with a 1 mm gap gets the gap-free
+ * spectral radius and stages, and a run through the gap into contact stays bounded. */
+static void test_engine_stable_step_with_clearance(void **state)
+{
+    (void)state;
+    const double mb = 2, k = 3.09e6, b = 0.01;
+    rb_model *m0 = spring_model(mb, k, b, "rkc2", 0, 1, 0.0);
+    rb_data *d0 = rb_data_make(m0);
+    rb_error err;
+    assert_int_equal(rb_integrator_init(m0, d0, &err), 0);
+    rb_stability s0, s1;
+    rb_integrator_chosen(d0, &s0);
+    rb_model *m1 = spring_model(mb, k, b, "rkc2", 0, 1, 0.0);
+    ((rb_law *)&m1->law[0])->gap = 1e-3; /* test only: the compiled law, before any data */
+    rb_data *d1 = rb_data_make(m1);
+    d1->y[m1->nq] = 2.0; /* 2 m/s into the gap: contact after 0.5 ms */
+    assert_int_equal(rb_integrator_init(m1, d1, &err), 0);
+    rb_integrator_chosen(d1, &s1);
+    print_message("  rho without gap %.5g, with a 1 mm gap (inside it) %.5g; stages %d, %d\n",
+                  s0.rho, s1.rho, s0.stages, s1.stages);
+    assert_near(s1.rho / s0.rho, 1.0, 0.02);
+    assert_int_equal(s1.stages, s0.stages);
+    double xmax = 0;
+    for (int i = 0; i < 200; i++) {
+        assert_int_equal(rb_step(m1, d1, 1e-3, 0), RB_STEP_OK);
+        xmax = fmax(xmax, fabs(d1->y[0]));
+    }
+    /* energy bound: 1/2 m v^2 = 4 J = 1/2 k (x - gap)^2 -> x - gap <= 1.6 mm */
+    print_message("  through the gap into contact: |x| <= %.3g mm\n", 1e3 * xmax);
+    assert_true(xmax < 1e-3 + 1.7e-3 && isfinite(d1->y[0]));
+    rb_data_free(d1), rb_model_free(m1), rb_data_free(d0), rb_model_free(m0);
+}
+
 static void test_engine_auto_substeps_and_stages(void **state)
 {
     (void)state;
@@ -919,6 +955,7 @@ int main(void)
         cmocka_unit_test(test_failure_leaves_state),
         cmocka_unit_test(test_no_allocation_after_first_step),
         cmocka_unit_test(test_engine_stable_step_estimate),
+        cmocka_unit_test(test_engine_stable_step_with_clearance),
         cmocka_unit_test(test_engine_auto_substeps_and_stages),
         cmocka_unit_test(test_engine_refuses_unstable_step),
         cmocka_unit_test(test_engine_order_and_reference),

@@ -2,6 +2,7 @@
  * tables, a fixed-step ERKStep wrapper, the engine integrator with its substeps, the stable-step
  * estimate, and the variable-step reference run (CVODE BDF or adaptive Dormand-Prince). */
 #include "rb_integrator.h"
+#include "rb_internal.h"
 
 #include <arkode/arkode_butcher_erk.h>
 #include <arkode/arkode_erkstep.h>
@@ -641,7 +642,11 @@ static int stable_step(const rb_model *m, rb_data *d, rb_stability *out, int *co
     double *work = in ? in->work : malloc(sizeof(double) * 3 * (size_t)m->ny);
     if (!work) return -1;
     double rho = 0;
+    /* with the clearances closed: inside a gap a bushing has no stiffness, and a step chosen
+     * there goes unstable at the first contact */
+    rb_law_engage_gaps(1);
     int r = spectral_radius(m, d, work, &rho, converged);
+    rb_law_engage_gaps(0);
     if (!in) free(work);
     if (r) return -1;
     return choose_steps(m, info, rho, out);

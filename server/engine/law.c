@@ -283,14 +283,25 @@ static double law_energy_raw(const rb_law *law, double x)
     }
 }
 
+/* Set by the stable-step estimate (rb_law_engage_gaps): every law evaluates as if its
+ * clearance were closed, so that the estimate sees the stiffness the bushing has once in
+ * contact, not the zero stiffness inside the gap where a run starts. Per thread: estimating one
+ * model does not change how another thread's models evaluate. */
+static _Thread_local int engaged;
+
+void rb_law_engage_gaps(int on)
+{
+    engaged = on;
+}
+
 static int in_gap(const rb_law *law, double x)
 {
-    return law->gap > 0.0 && fabs(x) <= law->gap;
+    return !engaged && law->gap > 0.0 && fabs(x) <= law->gap;
 }
 
 static double outside_gap(const rb_law *law, double x)
 {
-    return x - law->gap * sign_of(x);
+    return engaged ? x : x - law->gap * sign_of(x);
 }
 
 /* ---- public evaluation ------------------------------------------------------------------------
@@ -309,7 +320,7 @@ int rb_law_eval(const rb_law *law, double x, double *f, double *df)
 double rb_law_secant(const rb_law *law, double x)
 {
     if (in_gap(law, x)) return 0.0;
-    if (law->gap == 0.0) return law_secant_raw(law, x);
+    if (law->gap == 0.0 || engaged) return law_secant_raw(law, x);
     double xe = outside_gap(law, x);
     return law_secant_raw(law, xe) * (xe / x); /* |x| > gap > 0: no division by 0 */
 }

@@ -19,6 +19,10 @@ typedef struct rb_row {
 } rb_row;
 
 /* joint.c: rows of one ideal joint at the kinematics in d; returns the row count. */
+/* law.c: 1 = evaluate every law of this thread as if its clearance were closed (the stable-step
+ * estimate: a run that starts inside a gap must be stable once the bushing is in contact); 0 =
+ * as the laws say (the default). */
+void rb_law_engage_gaps(int on);
 int rb_joint_rows(const rb_model *m, const rb_data *d, const rb_joint *j, double t, rb_row *rows);
 /* Row count of an ideal joint of this spec. */
 int rb_joint_row_count(const rb_joint *j);
