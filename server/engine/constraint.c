@@ -53,6 +53,8 @@ typedef struct kkt_node {
     int row0;       /* a joint's first row (nc), -1 for a body */
     int blk0, nblk; /* its off-diagonal blocks, by increasing position of their targets */
     int pair0;      /* its pair table: nblk (nblk - 1) / 2 block indices */
+    int leaf;       /* a body whose pivot block no earlier elimination updates: it stays
+                       M_k = diag(m I, J_k), and is eliminated with its known inverse */
 } kkt_node;
 
 struct rb_kkt {
@@ -82,6 +84,7 @@ struct rb_kkt {
     double *tmp;   /* (36 max nblk): the Y blocks of the node being eliminated */
     double *blk;   /* (36 nblk): off-diagonal blocks of K, then of Lb */
     double *Jw;    /* (9 nbody): world inertia A J' A^T as factored */
+    double *Wi;    /* (9 nbody): its inverse A J'^-1 A^T, for the leaf bodies only */
     double *x, *b; /* (n): solution, right-hand side kept for refinement */
     double *res;   /* (n): residual */
     double *y;     /* (6 nnode): the solve's vector in node order, zero padded */
@@ -181,7 +184,8 @@ void rb_kkt_free(rb_kkt *k)
     if (!k) return;
     free(k->node), free(k->blk_tgt), free(k->pair_blk), free(k->fill), free(k->free_body);
     free(k->cpl), free(k->cpl_t), free(k->ideal), free(k->row_joint), free(k->eps), free(k->tiny);
-    free(k->diag), free(k->tmp), free(k->dinv), free(k->blk), free(k->Jw), free(k->x), free(k->b);
+    free(k->diag), free(k->tmp), free(k->dinv), free(k->blk), free(k->Jw), free(k->Wi), free(k->x),
+        free(k->b);
     free(k->res), free(k->y), free(k->rows);
     free(k);
 }
@@ -291,6 +295,10 @@ rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err)
             t[p] = x;
         }
     }
+    for (int q = 0; q < nn; q++) /* a body no earlier node couples to keeps its M_k */
+        k->node[q].leaf = k->node[q].kind == NODE_BODY;
+    for (int e = 0; e < nblk; e++)
+        k->node[k->blk_tgt[e]].leaf = 0;
     for (int q = 0; q < nn; q++) {
         const kkt_node *nd = &k->node[q];
         int *pr = k->pair_blk + nd->pair0;
@@ -346,12 +354,13 @@ rb_kkt *rb_kkt_work_make(const rb_model *m)
     w->dinv = calloc((size_t)BMAX * (size_t)s->nnode + 1, sizeof(double));
     w->blk = calloc((size_t)BSZ * (size_t)s->nblk + 1, sizeof(double));
     w->Jw = calloc(9 * (size_t)m->nbody + 1, sizeof(double));
+    w->Wi = calloc(9 * (size_t)m->nbody + 1, sizeof(double));
     w->x = calloc((size_t)n, sizeof(double));
     w->b = calloc((size_t)n, sizeof(double));
     w->res = calloc((size_t)n, sizeof(double));
     w->y = calloc((size_t)BMAX * (size_t)s->nnode + 1, sizeof(double));
     w->rows = calloc((size_t)s->nc + 1, sizeof(rb_row));
-    if (!w->y || !w->diag || !w->tmp || !w->dinv || !w->blk || !w->Jw || !w->x || !w->b ||
+    if (!w->y || !w->diag || !w->tmp || !w->dinv || !w->blk || !w->Jw || !w->Wi || !w->x || !w->b ||
         !w->res || !w->rows) {
         rb_kkt_free(w);
         return NULL;
@@ -400,6 +409,7 @@ static void kkt_assemble(const rb_model *m, const rb_kkt *s, rb_kkt *w)
     for (int k = 0; k < s->nnode; k++) {
         const kkt_node *nd = &s->node[k];
         double *P = w->diag + BSZ * k; /* the factor reads the lower triangle only */
+        if (nd->leaf) continue;        /* eliminate_leaf reads M_k^-1 instead */
         if (nd->kind == NODE_BODY) {
             const double *J = w->Jw + 9 * nd->id, mass = m->body[nd->id].mass;
             for (int c = 0; c < 3; c++) {
@@ -628,8 +638,8 @@ static inline __attribute__((always_inline)) void forward_n(const rb_kkt *s, con
 }
 
 /* Backward step: z = y_k - U_t^T x_t, x_k = L^-T z. */
-static inline __attribute__((always_inline)) void backward_n(const rb_kkt *s, const rb_kkt *w,
-                                                             int k, double *y, const int n)
+static inline __attribute__((always_inline)) void
+backward_n(const rb_kkt *s, const rb_kkt *w, int k, double *y, const int n, const int unit)
 {
     const kkt_node *nd = &s->node[k];
     const double *L = w->diag + BSZ * k;
@@ -650,7 +660,7 @@ static inline __attribute__((always_inline)) void backward_n(const rb_kkt *s, co
         }
     }
 #pragma GCC unroll 6
-    for (int c = n - 1; c >= 0; c--) {
+    for (int c = n - 1; c >= 0 && !unit; c--) { /* L^-T (none for a leaf body: L = I) */
         double v = z[c];
 #pragma GCC unroll 6
         for (int p = c + 1; p < n; p++)
@@ -662,10 +672,60 @@ static inline __attribute__((always_inline)) void backward_n(const rb_kkt *s, co
         yk[c] = z[c];
 }
 
+/* A leaf body k: its pivot block is M_k = diag(m I, J_k) as assembled, whose inverse
+ * diag(I / m, W_k), W_k = A J'^-1 A^T, is known (kkt_prepare): the factor is L_kk = I, D_k = M_k
+ * and U_t = K_tk M_k^-1, with no pivot to check (M_k is positive definite) and no chain of
+ * divisions. Y_t = K_tk L_kk^-T = K_tk for the Schur updates of elim_end. 1/m is in dinv[0]. */
+static void eliminate_leaf(const rb_kkt *s, rb_kkt *w, int k)
+{
+    elim e;
+    elim_begin(s, w, k, w->tmp, &e);
+    const double im = e.ri[0], *W = w->Wi + 9 * e.nd->id;
+    for (int a = 0; a < e.nd->nblk; a++) {
+        double *U = e.U0 + BSZ * a, *Y = e.Y0 + BSZ * a;
+        memcpy(Y, U, sizeof(double) * BSZ);
+#pragma GCC unroll 6
+        for (int i = 0; i < 3 * BMAX; i++)
+            U[i] = Y[i] * im;
+        for (int c = 0; c < 3; c++) /* column 3 + c: sum_d K_(3+d) W_dc */
+#pragma GCC unroll 6
+            for (int i = 0; i < BMAX; i++)
+                U[BMAX * (3 + c) + i] = Y[3 * BMAX + i] * W[c] + Y[4 * BMAX + i] * W[3 + c] +
+                                        Y[5 * BMAX + i] * W[6 + c];
+    }
+    elim_end(s, w, &e, BMAX);
+}
+
+/* Forward step of a leaf body: z = y_k, y_t -= U_t z, y_k = M_k^-1 z. */
+static void forward_leaf(const rb_kkt *s, const rb_kkt *w, int k, double *y)
+{
+    const kkt_node *nd = &s->node[k];
+    double *yk = y + BMAX * k;
+    const double im = w->dinv[BMAX * k], *W = w->Wi + 9 * nd->id;
+    const double *U = w->blk + BSZ * nd->blk0;
+    for (int a = 0; a < nd->nblk; a++, U += BSZ) {
+        double *yt = y + BMAX * s->blk_tgt[nd->blk0 + a], t[BMAX];
+        memcpy(t, yt, sizeof t);
+#pragma GCC unroll 6
+        for (int c = 0; c < BMAX; c++)
+            axpy6(t, yk[c], U + BMAX * c);
+        memcpy(yt, t, sizeof t);
+    }
+    double wz[3];
+    m3_mulv(wz, W, yk + 3);
+    yk[0] *= im, yk[1] *= im, yk[2] *= im;
+    v3_copy(yk + 3, wz);
+}
+
 /* Eliminate node k, and when y is given, take the forward step of the solve on it at once:
  * its short dependency chain hides behind the factorisation's. */
 static int eliminate(const rb_kkt *s, rb_kkt *w, int k, double *y)
 {
+    if (s->node[k].leaf) {
+        eliminate_leaf(s, w, k);
+        if (y) forward_leaf(s, w, k, y);
+        return 0;
+    }
     const int n = s->node[k].n < BMAX ? s->node[k].n : BMAX; /* (always): tells the compiler */
     if (eliminate_n(s, w, k, n)) return -1;
     if (y) forward_n(s, w, k, y, n);
@@ -695,6 +755,13 @@ static void kkt_prepare(const rb_model *m, rb_data *d, double t)
     eval_rows(m, d, t);
     for (int b = 0; b < m->nbody; b++)
         to_world(d, b, m->body[b].inertia, w->Jw + 9 * b);
+    const rb_kkt *s = m->kkt;
+    for (int k = 0; k < s->nnode; k++) /* the leaf bodies' M_k^-1 */
+        if (s->node[k].leaf) {
+            const rb_body *b = &m->body[s->node[k].id];
+            to_world(d, s->node[k].id, b->inv_inertia, w->Wi + 9 * s->node[k].id);
+            w->dinv[BMAX * k] = 1.0 / b->mass;
+        }
 }
 
 int rb_kkt_factor(const rb_model *m, rb_data *d, double t)
@@ -734,26 +801,29 @@ static void kkt_backward(const rb_model *m, const rb_data *d, double *y, double 
     const rb_kkt *s = m->kkt;
     const rb_kkt *w = d->kkt_work;
     for (int k = s->nnode - 1; k >= 0; k--)
-        switch (s->node[k].n) {
-        case 1:
-            backward_n(s, w, k, y, 1);
-            break;
-        case 2:
-            backward_n(s, w, k, y, 2);
-            break;
-        case 3:
-            backward_n(s, w, k, y, 3);
-            break;
-        case 4:
-            backward_n(s, w, k, y, 4);
-            break;
-        case 5:
-            backward_n(s, w, k, y, 5);
-            break;
-        default:
-            backward_n(s, w, k, y, 6);
-            break;
-        }
+        if (s->node[k].leaf)
+            backward_n(s, w, k, y, 6, 1);
+        else
+            switch (s->node[k].n) {
+            case 1:
+                backward_n(s, w, k, y, 1, 0);
+                break;
+            case 2:
+                backward_n(s, w, k, y, 2, 0);
+                break;
+            case 3:
+                backward_n(s, w, k, y, 3, 0);
+                break;
+            case 4:
+                backward_n(s, w, k, y, 4, 0);
+                break;
+            case 5:
+                backward_n(s, w, k, y, 5, 0);
+                break;
+            default:
+                backward_n(s, w, k, y, 6, 0);
+                break;
+            }
     for (int k = 0; k < s->nnode; k++) {
         const kkt_node *nd = &s->node[k];
         for (int i = 0; i < nd->n; i++)
@@ -768,26 +838,29 @@ void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
     double *y = d->kkt_work->y;
     kkt_gather(m, d, b, y);
     for (int k = 0; k < s->nnode; k++)
-        switch (s->node[k].n) {
-        case 1:
-            forward_n(s, w, k, y, 1);
-            break;
-        case 2:
-            forward_n(s, w, k, y, 2);
-            break;
-        case 3:
-            forward_n(s, w, k, y, 3);
-            break;
-        case 4:
-            forward_n(s, w, k, y, 4);
-            break;
-        case 5:
-            forward_n(s, w, k, y, 5);
-            break;
-        default:
-            forward_n(s, w, k, y, 6);
-            break;
-        }
+        if (s->node[k].leaf)
+            forward_leaf(s, w, k, y);
+        else
+            switch (s->node[k].n) {
+            case 1:
+                forward_n(s, w, k, y, 1);
+                break;
+            case 2:
+                forward_n(s, w, k, y, 2);
+                break;
+            case 3:
+                forward_n(s, w, k, y, 3);
+                break;
+            case 4:
+                forward_n(s, w, k, y, 4);
+                break;
+            case 5:
+                forward_n(s, w, k, y, 5);
+                break;
+            default:
+                forward_n(s, w, k, y, 6);
+                break;
+            }
     kkt_backward(m, d, y, b);
 }
 
