@@ -15,7 +15,8 @@
  * At most 16 records per input. SET_SCENARIO's argument is a path the server opens, so a
  * SIM_CONTROL that decodes as SET_SCENARIO is re-encoded with its argument replaced by one of
  * three fixed paths (the running scenario, one that fails to load, one that does not exist),
- * chosen by a hash of the fuzzed argument: no fuzzed path is ever opened.
+ * chosen by a hash of the fuzzed argument: no fuzzed path is ever opened. SET_VARIANT's
+ * argument (a name looked up among the variants prepared at open) goes through as fuzzed.
  *
  * Checked after every record: the state is one of the six; every DRIVER_INPUT handled is counted
  * exactly once (accepted or rejected by reason) and no count goes negative; every SIM_CONTROL

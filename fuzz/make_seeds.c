@@ -98,6 +98,15 @@ static void server_seeds(void)
     control(&s, 1, RTBUSH_SIM_CONTROL_T_SET_SCENARIO, "a"), ticks(&s, 1);
     control(&s, 2, RTBUSH_SIM_CONTROL_T_SET_SCENARIO, "b"), control(&s, 3, 7, "");
     save_seq("set_scenario", &s);
+    /* SET_VARIANT (server.switch_variants: ideal, bushing) while running, an unknown one */
+    s.n = 0;
+    control(&s, 1, RTBUSH_SIM_CONTROL_T_START, ""), ticks(&s, 2);
+    control(&s, 2, RTBUSH_SIM_CONTROL_T_SET_VARIANT, "ideal"), ticks(&s, 2);
+    control(&s, 3, RTBUSH_SIM_CONTROL_T_SET_VARIANT, "bushing");
+    control(&s, 4, RTBUSH_SIM_CONTROL_T_SET_VARIANT, "compliant");
+    control(&s, 5, RTBUSH_SIM_CONTROL_T_SET_VARIANT, "ideal");
+    control(&s, 6, RTBUSH_SIM_CONTROL_T_RESET, "");
+    save_seq("set_variant", &s);
     /* rejections: non-finite, range, steering lock, sequence going back, bad gear */
     s.n = 0;
     control(&s, 1, RTBUSH_SIM_CONTROL_T_START, "");

@@ -148,8 +148,10 @@ void drv_track_cones(drv_track *t)
     t->ncones = 0;
     for (int i = 0; i < t->n; i++) {
         const drv_section *s = &t->s[i];
-        int m = (int)ceil(s->length / t->cone_spacing - 1e-9);
-        if (m < 1) m = 1;
+        /* in double first: a long section over a fine spacing exceeds an int (UB in the
+         * conversion, fuzz/regress/track); past 1e9 the cones run out (DRV_MAX_CONES) anyway */
+        double q = ceil(s->length / t->cone_spacing - 1e-9);
+        int m = q >= 1e9 ? 1000000000 : (q >= 1 ? (int)q : 1);
         for (int side = -1; side <= 1; side += 2)
             for (int k = 0; k <= m && t->ncones < DRV_MAX_CONES; k++) {
                 t->cone_x[t->ncones] = s->x0 + s->length * k / m;

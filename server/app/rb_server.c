@@ -281,6 +281,22 @@ static int check_faults(rb_server *s)
 
 /* ---- receive ---- */
 
+/* SIM_CONTROL's decoder (lcm 1.3.1's generated code) mallocs the argument's length as read from
+ * the wire, any int32 (up to 2 GiB, or negative), before it checks that so many bytes follow:
+ * one datagram made the server allocate that much (fuzz/regress/server_msgs). Check the length
+ * first: the message is hash (8), utime (8), seq (8), command (1), the argument's length (4,
+ * big-endian, counting its NUL), its bytes. A length beyond the message fails as truncated. */
+static int decode_sim_control(const void *data, uint32_t size, rtbush_sim_control_t *m)
+{
+    const uint8_t *p = data;
+    if (size >= 29) {
+        int32_t len = (int32_t)((uint32_t)p[25] << 24 | (uint32_t)p[26] << 16 |
+                                (uint32_t)p[27] << 8 | (uint32_t)p[28]);
+        if (len <= 0 || (uint32_t)len > size - 29) return -1;
+    }
+    return rtbush_sim_control_t_decode(data, 0, (int)size, m);
+}
+
 static int fingerprint_differs(const uint8_t *p, uint32_t n, int64_t hash)
 {
     if (n < 8) return 0;
@@ -540,7 +556,7 @@ static void on_control(const lcm_recv_buf_t *rb, const char *channel, void *user
         }
         n = (int)rb->data_size;
     } else {
-        n = rtbush_sim_control_t_decode(rb->data, 0, (int)rb->data_size, &m);
+        n = decode_sim_control(rb->data, rb->data_size, &m);
     }
     int why = -1;
     if (n < 0) {
