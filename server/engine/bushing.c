@@ -77,10 +77,8 @@ static void bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double
     v3_cross(tmp, wj, dv);
     v3_sub(dr, dd, tmp);
 
-    double ai[3], hi[3], kiv[3], aj[3], hj[3], kj[3];
-    m3_mulv(ai, Ai, j->ai);
-    m3_mulv(hi, Ai, j->hi);
-    m3_mulv(kiv, Ai, j->ki);
+    /* body j's world axes (the outputs' frame); body i's where the law needs them */
+    double aj[3], hj[3], kj[3];
     m3_mulv(aj, Aj, j->aj);
     m3_mulv(hj, Aj, j->hj);
     m3_mulv(kj, Aj, j->kj);
@@ -107,7 +105,8 @@ static void bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double
         }
     } else {
         /* cylindrical, revolute, translational: radial in the plane normal to s_j */
-        double x = v3_dot(aj, dv), dn[3], drn[3];
+        double ai[3], x = v3_dot(aj, dv), dn[3], drn[3];
+        m3_mulv(ai, Ai, j->ai);
         v3_copy(dn, dv);
         v3_axpy(dn, -x, aj);
         v3_copy(drn, dr);
@@ -158,7 +157,9 @@ static void bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double
             power -= v3_dot(nd, wp);
         }
         if (j->type == RB_JOINT_TRANSLATIONAL) {
-            double w[3];
+            double w[3], hi[3], kiv[3];
+            m3_mulv(hi, Ai, j->hi);
+            m3_mulv(kiv, Ai, j->ki);
             double al = wrap_pi(twist(hi, kiv, hj, w) - j->alpha0);
             o->torsion = al;
             if (j->law[RB_DIR_TORSION] >= 0) {
