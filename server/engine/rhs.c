@@ -39,12 +39,12 @@ int rb_rhs(const rb_model *m, rb_data *d, double t, const double *y, double *ydo
     }
     memcpy(ydot + m->nq, d->acc, sizeof(double) * (size_t)m->nv);
     /* the state too: a non-finite coordinate that feeds no force (a free body's position)
-     * would otherwise ride along unnoticed */
+     * would otherwise ride along unnoticed. x - x is 0 for a finite x and NaN otherwise, so
+     * one sum without branches (it vectorises) tells whether any entry is not finite. */
+    double nf = 0.0;
     for (int k = 0; k < m->ny; k++)
-        if (!isfinite(ydot[k]) || !isfinite(y[k])) {
-            bad = 1;
-            break;
-        }
+        nf += (ydot[k] - ydot[k]) + (y[k] - y[k]);
+    if (nf != 0.0) bad = 1; /* NaN != 0 too */
     if (bad) d->warning[RB_WARN_NONFINITE]++;
     if (ydot != d->ydot) memcpy(d->ydot, ydot, sizeof(double) * (size_t)m->ny);
     return bad;
