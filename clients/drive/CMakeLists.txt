@@ -45,3 +45,5 @@ add_test(NAME test_drive_netns
                  $<TARGET_FILE:rtbush-log2csv>)
 set_tests_properties(test_drive_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      SKIP_RETURN_CODE 77 TIMEOUT 120)
+# Real-time server and 500 Hz input publication, timed: alone (see server/app/CMakeLists.txt).
+set_tests_properties(test_drive_netns PROPERTIES RUN_SERIAL ON)

@@ -22,3 +22,5 @@ add_test(NAME test_monitor_netns
                  $<TARGET_FILE:rtbush-monitor>)
 set_tests_properties(test_monitor_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      SKIP_RETURN_CODE 77 TIMEOUT 120)
+# It measures a real-time server's tick rate: alone, so that it measures the server.
+set_tests_properties(test_monitor_netns PROPERTIES RUN_SERIAL ON)

@@ -43,3 +43,10 @@ foreach(t logger_netns server_rt10)
                          SKIP_RETURN_CODE 77 TIMEOUT 120)
   endif()
 endforeach()
+# Tests that time the real-time loop (tick rates, real-time factor, 10 s percentiles) run alone:
+# a neighbouring test on the same 2 cores would make their figures measure the neighbour.
+foreach(t test_server_netns test_server_rt10)
+  if(TEST ${t})
+    set_tests_properties(${t} PROPERTIES RUN_SERIAL ON)
+  endif()
+endforeach()
