@@ -131,37 +131,6 @@ static int64_t status_count(const rtbush_sim_status_t *m, int r)
     }
 }
 
-/* Datagrams the kernel dropped at the UDP sockets of process pid (a full receive buffer): the
- * "drops" column of /proc/net/udp for the socket inodes among /proc/PID/fd. -1 if unreadable. */
-static long long socket_drops(long pid)
-{
-    char path[64], link[64], line[512];
-    unsigned long inodes[64];
-    int n = 0;
-    for (int fd = 0; fd < 256 && n < 64; fd++) {
-        snprintf(path, sizeof path, "/proc/%ld/fd/%d", pid, fd);
-        ssize_t k = readlink(path, link, sizeof link - 1);
-        if (k <= 0) continue;
-        link[k] = 0;
-        if (sscanf(link, "socket:[%lu]", &inodes[n]) == 1) n++;
-    }
-    snprintf(path, sizeof path, "/proc/%ld/net/udp", pid);
-    FILE *f = fopen(path, "r");
-    if (!f) return -1;
-    long long drops = 0;
-    while (fgets(line, sizeof line, f)) {
-        unsigned long inode;
-        long long d;
-        /* sl local rem st tx:rx tr:when retrnsmt uid timeout inode ref pointer drops */
-        if (sscanf(line, "%*s %*s %*s %*s %*s %*s %*s %*s %*s %lu %*s %*s %lld", &inode, &d) != 2)
-            continue;
-        for (int i = 0; i < n; i++)
-            if (inodes[i] == inode) drops += d;
-    }
-    fclose(f);
-    return drops;
-}
-
 /* CPU time and run-queue wait (ns) of the process's loop thread (TID = PID) and the CPU time
  * of its other threads, from /proc/PID/task/TID/schedstat. */
 static void sched_times(long pid, long long *main_cpu, long long *main_wait, long long *other)
@@ -586,7 +555,7 @@ int main(int argc, char **argv)
         if (f->udp >= 0) close(f->udp);
         return 0;
     }
-    long long drops0 = socket_drops(f->pid);
+    long long drops0 = rel_socket_drops(f->pid);
     double load0 = loadavg1();
     double t_input = 0;
     for (int k = 0; k < np; k++) {
@@ -603,7 +572,7 @@ int main(int argc, char **argv)
     while (rel_now_ns() < settle)
         lcm_handle_timeout(f->lcm, 20);
 
-    long long drops = socket_drops(f->pid);
+    long long drops = rel_socket_drops(f->pid);
     drops = drops0 >= 0 && drops >= 0 ? drops - drops0 : -1;
     double load1 = loadavg1(), load = load0 > load1 ? load0 : load1;
     long ncpu = sysconf(_SC_NPROCESSORS_ONLN);

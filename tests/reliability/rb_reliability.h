@@ -1,6 +1,7 @@
 /* rb_reliability.h: small helpers shared by the load tools of tests/reliability (rb_flood,
  * rb_soak): the monotonic clock, a paced sleep, the resident memory of a process, a seeded
- * random generator, and the last SIM_STATUS / TIMING seen on the bus. Header-only (static). */
+ * random generator, and the datagrams the kernel dropped at a process's UDP sockets.
+ * Header-only (static). */
 #ifndef RB_RELIABILITY_H
 #define RB_RELIABILITY_H
 
@@ -9,6 +10,7 @@
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 static inline int64_t rel_now_ns(void)
 {
@@ -39,6 +41,37 @@ static inline long rel_rss_kb(long pid)
         }
     fclose(f);
     return kb;
+}
+
+/* Datagrams the kernel dropped at the UDP sockets of process pid (a full receive buffer): the
+ * "drops" column of /proc/net/udp for the socket inodes among /proc/PID/fd. -1 if unreadable. */
+static inline long long rel_socket_drops(long pid)
+{
+    char path[64], link[64], line[512];
+    unsigned long inodes[64];
+    int n = 0;
+    for (int fd = 0; fd < 256 && n < 64; fd++) {
+        snprintf(path, sizeof path, "/proc/%ld/fd/%d", pid, fd);
+        ssize_t k = readlink(path, link, sizeof link - 1);
+        if (k <= 0) continue;
+        link[k] = 0;
+        if (sscanf(link, "socket:[%lu]", &inodes[n]) == 1) n++;
+    }
+    snprintf(path, sizeof path, "/proc/%ld/net/udp", pid);
+    FILE *f = fopen(path, "r");
+    if (!f) return -1;
+    long long drops = 0;
+    while (fgets(line, sizeof line, f)) {
+        unsigned long inode;
+        long long d;
+        /* sl local rem st tx:rx tr:when retrnsmt uid timeout inode ref pointer drops */
+        if (sscanf(line, "%*s %*s %*s %*s %*s %*s %*s %*s %*s %lu %*s %*s %lld", &inode, &d) != 2)
+            continue;
+        for (int i = 0; i < n; i++)
+            if (inodes[i] == inode) drops += d;
+    }
+    fclose(f);
+    return drops;
 }
 
 /* xorshift64*: reproducible from --seed */

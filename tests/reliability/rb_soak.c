@@ -13,7 +13,9 @@
  * Judged (exit 1 when one fails, 2 on bad usage or no server):
  *   - no FAULT (SIM_STATUS state, TIMING health 2); each is printed with the server's message;
  *   - the server follows the commands: every pause seen as PAUSED, every reset as READY, and
- *     VEHICLE_STATE ticks go up by one within a running stretch (a reset starts again at 1);
+ *     VEHICLE_STATE ticks never go back within a running stretch (a reset starts again at 0),
+ *     and ticks missing at this end are no more than the datagrams the kernel dropped at this
+ *     program's sockets (the server publishes every tick);
  *     a state that never answers a command within 2 s is a failure;
  *   - VmRSS, sampled every second, at the end at most K kB (default 512) above its value after
  *     the first 5 s: 60 s of 1 kHz ticks with a leak of 8 bytes per tick would pass 470 kB, a
@@ -40,9 +42,11 @@ typedef struct soak {
     char ch_input[96], ch_control[96];
     uint64_t rng;
     int64_t ctl_seq, in_seq;
-    int state;                 /* last SIM_STATUS state, -1 none */
-    int64_t last_tick;         /* last VEHICLE_STATE tick */
-    int64_t states, backwards; /* VEHICLE_STATE received; ticks not last + 1 (but a restart) */
+    int state;         /* last SIM_STATUS state, -1 none */
+    int64_t last_tick; /* last VEHICLE_STATE tick */
+    int64_t states;    /* VEHICLE_STATE received */
+    int64_t backwards; /* ticks below the last one but 0 (a reset): out of order */
+    int64_t gaps;      /* ticks missing between two received (datagrams lost on the way) */
     int64_t faults, degraded_timing, status_msgs, timing_msgs;
     int64_t nonfinite_states;
     char fault_msg[256], last_msg[256];
@@ -62,8 +66,8 @@ static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *u)
         s->nonfinite_states++;
     /* within a running stretch the tick goes up by one; a reset republishes tick 0, and a
      * pause/resume or start republishes the last state (the same tick) */
-    if (s->last_tick >= 0 && m.tick != s->last_tick + 1 && m.tick != s->last_tick && m.tick != 0)
-        s->backwards++;
+    if (s->last_tick >= 0 && m.tick < s->last_tick && m.tick != 0) s->backwards++;
+    if (s->last_tick >= 0 && m.tick > s->last_tick + 1) s->gaps += m.tick - s->last_tick - 1;
     s->last_tick = m.tick;
 }
 
@@ -140,7 +144,7 @@ static void pump_until(soak *s, int64_t t_ns)
     pump(s, t_ns, -1);
 }
 /* wait up to 2 s for the state; 0 when reached */
-static int await_state(soak *s, int state, int64_t *unused)
+static int await_state(soak *s, int state)
 {
     return pump(s, rel_now_ns() + 2000000000, state);
 }
@@ -199,6 +203,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "rb_soak: the server is not RUNNING after 5 s (state %d)\n", s->state);
         return 2;
     }
+    long long drops0 = rel_socket_drops((long)getpid());
     int64_t t0 = rel_now_ns(), end = t0 + (int64_t)(seconds * 1e9);
     int64_t next_input = t0, next_cmd = t0 + 1000000000, next_rss = t0;
     s->next_input = t0, s->gear = 1;
@@ -225,18 +230,18 @@ int main(int argc, char **argv)
             if (u < 0.35) { /* pause, then resume */
                 control(s, RTBUSH_SIM_CONTROL_T_PAUSE);
                 n_pause++;
-                if (await_state(s, RTBUSH_SIM_STATUS_T_PAUSED, &next_input)) unanswered++;
+                if (await_state(s, RTBUSH_SIM_STATUS_T_PAUSED)) unanswered++;
                 pump_until(s, rel_now_ns() + (int64_t)((0.1 + 1.4 * rel_uniform(&s->rng)) * 1e9));
                 control(s, RTBUSH_SIM_CONTROL_T_RESUME);
-                if (await_state(s, RTBUSH_SIM_STATUS_T_RUNNING, &next_input)) unanswered++;
+                if (await_state(s, RTBUSH_SIM_STATUS_T_RUNNING)) unanswered++;
             } else if (u < 0.65) { /* reset, then start */
                 control(s, RTBUSH_SIM_CONTROL_T_RESET);
                 n_reset++;
-                if (await_state(s, RTBUSH_SIM_STATUS_T_READY, &next_input)) unanswered++;
+                if (await_state(s, RTBUSH_SIM_STATUS_T_READY)) unanswered++;
                 pump_until(s, rel_now_ns() + (int64_t)((0.1 + 0.4 * rel_uniform(&s->rng)) * 1e9));
                 s->steer = 0;
                 control(s, RTBUSH_SIM_CONTROL_T_START);
-                if (await_state(s, RTBUSH_SIM_STATUS_T_RUNNING, &next_input)) unanswered++;
+                if (await_state(s, RTBUSH_SIM_STATUS_T_RUNNING)) unanswered++;
             } else if (u < 0.85) { /* a command the state ignores (the server says so) */
                 control(s, rel_uniform(&s->rng) < 0.5 ? RTBUSH_SIM_CONTROL_T_RESUME
                                                       : RTBUSH_SIM_CONTROL_T_START);
@@ -256,8 +261,9 @@ int main(int argc, char **argv)
             if (lcm_handle_timeout(s->lcm, 0) <= 0) break;
     }
     control(s, RTBUSH_SIM_CONTROL_T_STOP);
-    int stopped = await_state(s, RTBUSH_SIM_STATUS_T_STOPPED, &next_input) == 0;
+    int stopped = await_state(s, RTBUSH_SIM_STATUS_T_STOPPED) == 0;
     if (rss_warm < 0) rss_warm = rss_start;
+    long long drops = rel_socket_drops((long)getpid()) - drops0;
 
     int fails = 0;
     printf("soak: %.0f s, %lld inputs (%lld stalls of 0.3 s), commands: %lld pause/resume, %lld "
@@ -276,8 +282,17 @@ int main(int argc, char **argv)
         printf("  FAIL: %lld fault(s): %s\n", (long long)s->faults, s->fault_msg), fails++;
     if (s->nonfinite_states)
         printf("  FAIL: %lld non-finite VEHICLE_STATE\n", (long long)s->nonfinite_states), fails++;
+    /* the server publishes every tick: a gap is a datagram lost on the way to this program,
+     * so no more than the kernel dropped at its own sockets (its LCM queues hold 10000) */
+    printf("  VEHICLE_STATE ticks: %lld out of order, %lld missing; %lld datagrams dropped by the "
+           "kernel at this program's sockets\n",
+           (long long)s->backwards, (long long)s->gaps, drops);
     if (s->backwards)
         printf("  FAIL: %lld VEHICLE_STATE ticks out of order\n", (long long)s->backwards), fails++;
+    if (s->gaps > drops)
+        printf("  FAIL: %lld VEHICLE_STATE ticks missing, more than the %lld datagrams dropped\n",
+               (long long)s->gaps, drops),
+            fails++;
     if (unanswered)
         printf("  FAIL: %lld commands not answered in 2 s\n", (long long)unanswered), fails++;
     if (!stopped) printf("  FAIL: no STOPPED after STOP (state %d)\n", s->state), fails++;

@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # test_flood_netns.sh BUILD: the flood test of issue 7, inside a private network namespace
 # (tools/netns.sh; exit 77 = skipped when none can be made; the LCM URL carries ttl=0).
-# rtbush-server in realtime at 1 kHz (bushing variant, straight at 90 km/h), 500-tick TIMING
-# windows published at 2 Hz so that each TIMING carries a fresh window; rb_flood drives it
-# through quiet (DRIVER_INPUT at the normal 500 Hz), x10 and x100 (5 and 50 kHz) plus garbage
-# datagrams on all six channels, quiet phases in between, and judges: compute percentiles of
-# the flood phases within 20 % of the quiet ones (medians of windows), VmRSS flat, the rejected
-# counters equal to the garbage sent, no fault (rb_flood.c says why each bound holds).
+# rtbush-server in realtime at 1 kHz (bushing variant, straight at 90 km/h), 250-tick TIMING
+# windows published at 4 Hz so that each TIMING carries a fresh window; rb_flood drives it
+# through quiet (DRIVER_INPUT at the normal 500 Hz), x10 and x100 (5 and 50 kHz) phases, twice,
+# plus garbage datagrams on all six channels, quiet phases in between, and judges each flood
+# phase against the quiet phases around it: compute p50 / p99 and the loop thread's CPU per tick
+# within 20 % where the machine's quiet-to-quiet spread can resolve 20 % (else within 2 x only),
+# VmRSS flat, the rejected counters against the garbage sent, no fault (rb_flood.c says why each
+# bound holds). Exit 77 when the machine could not send any flood phase at 75 % of its rate.
 # RB_FLOOD_PHASES overrides the phases (name:seconds,...).
 set -euo pipefail
 DIR=$(cd "$(dirname "$0")/../.." && pwd)

@@ -45,8 +45,11 @@ kill -TERM "$S"
 rc=0; wait "$S" || rc=$?
 kill "$C" 2>/dev/null || true
 sleep 0.5
-for fd in /proc/$L/fd/*; do readlink "$fd"; done | sed -n "s/socket:\[\(.*\)\]/\1/p" >"$TMP/logger.inodes"
-awk "NR>1" /proc/net/udp | grep -wFf "$TMP/logger.inodes" | awk "{print \"  logger 1 socket drops (kernel): \" \$NF}" || true
+for l in "$L" "$L2"; do # datagrams the kernel dropped at each logger's sockets (/proc/net/udp)
+    ino=" $(for fd in "/proc/$l/fd/"*; do readlink "$fd"; done | sed -n 's/socket:\[\(.*\)\]/\1/p' | tr '\n' ' ')"
+    echo "  logger $l: $(awk -v i="$ino" 'NR > 1 && index(i, " " $10 " ") { d += $NF }
+        END { print d + 0 }' /proc/net/udp) datagrams dropped by the kernel at its sockets"
+done
 kill -INT "$L" "$L2"; wait "$L" || true; wait "$L2" || true
 [ "$rc" -eq 0 ] || fail "rtbush-server exit $rc"
 line=$(grep "stopped after" "$TMP/server.err") || fail "no exit line from the server"
