@@ -41,6 +41,12 @@ lcm:
   # Prefix of every channel (DRIVER_INPUT, VEHICLE_STATE, BUSHING_LOADS, TIMING, SIM_CONTROL,
   # SIM_STATUS), so several servers can share one bus: "CAR1." gives CAR1.VEHICLE_STATE.
   channel_prefix: "CAR1."
+  # Receive DRIVER_INPUT and SIM_CONTROL on a thread of their own, which only queues them; the
+  # tick then decodes and validates them without a system call (LCM's own dispatch costs three
+  # per message: at 100 times the input rate that was half the tick). auto: on in realtime mode
+  # unless the URL is memq://; off: received inside the tick (lockstep always is). A full queue
+  # (1024 messages) drops the newest and counts them in SIM_STATUS.rejected_other.
+  receive_thread: auto
 
 # Publication rate per channel (Hz). A channel publishes every k-th tick, k = round(rate_hz /
 # channel rate), at least 1 (at most the tick rate); 0 never publishes it. SIM_STATUS also goes

@@ -1,9 +1,10 @@
 # server/app: rtbush-server (LCM I/O and the state machine around server/rt).
 # Included from the top level after the tests block (it links test_server).
-add_library(rtbush_server_core STATIC rb_server.c server_config.c)
+add_library(rtbush_server_core STATIC rb_server.c server_config.c rx.c)
 target_include_directories(rtbush_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+find_package(Threads REQUIRED)
 target_link_libraries(rtbush_server_core PUBLIC rtbush_rt rtbush_engine rtbush_msgs rtbush_auth
-                      PkgConfig::YAML)
+                      PkgConfig::YAML Threads::Threads)
 
 add_executable(rtbush-server rtbush_server.c)
 target_link_libraries(rtbush-server PRIVATE rtbush_server_core)

@@ -1,10 +1,12 @@
 /* rb_server.c: the server's state machine, LCM receive and publish around server/rt's loop. */
 #include "rb_server.h"
 #include "rb_switch.h"
+#include "rb_rx.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "rb_auth.h"
 #include "rb_car.h"
@@ -24,11 +26,15 @@ static const char *const ch_names[CH_COUNT] = {"DRIVER_INPUT",  "SIM_CONTROL", "
 enum { STEP_LEFT_RUNNING = 1000, STEP_FAULT = 1001 };
 /* most messages handled per drain, so a flood cannot stall a tick forever */
 enum { DRAIN_MAX = 256 };
+/* the receiver thread's ring (lcm.receive_thread): 4 drains deep; a slot holds the longest
+ * message the server takes whole (a signed SIM_CONTROL with its longest argument) */
+enum { RX_SLOTS = 4 * DRAIN_MAX, RX_SLOT_BYTES = 2 * RB_SERVER_MSG_MAX + 256 };
 
 struct rb_server {
     rb_server_config cfg;
     lcm_t *lcm;
     lcm_subscription_t *sub[2];
+    rb_rx *rx; /* lcm.receive_thread: reception on a thread, NULL: in the tick (memq, lockstep) */
     char ch[CH_COUNT][128];
     rb_run run;
     rb_run_opts opts; /* how the run was opened (set_scenario opens the same way) */
@@ -125,7 +131,7 @@ static void publish_status(rb_server *s)
     m->rejected_fingerprint = c->rejected[RB_INPUT_FINGERPRINT] + s->ctl_rej[RB_INPUT_FINGERPRINT];
     m->rejected_truncated = c->rejected[RB_INPUT_TRUNCATED] + s->ctl_rej[RB_INPUT_TRUNCATED];
     m->rejected_sequence = c->rejected[RB_INPUT_SEQUENCE] + s->ctl_rej[RB_INPUT_SEQUENCE];
-    m->rejected_other = s->ctl_rej[RB_INPUT_NREASON];
+    m->rejected_other = s->ctl_rej[RB_INPUT_NREASON] + (s->rx ? rb_rx_dropped(s->rx) : 0);
     if (s->auth) { /* authenticated control: envelope rejections, both channels */
         const int64_t *a = s->auth->rejected;
         m->rejected_unauthenticated = a[RB_AUTH_UNSIGNED] + a[RB_AUTH_BAD_MAC];
@@ -595,6 +601,18 @@ static void on_control(const lcm_recv_buf_t *rb, const char *channel, void *user
 /* Handle what is queued without blocking (at most DRAIN_MAX messages). */
 static void drain(rb_server *s)
 {
+    if (s->rx) { /* the receiver thread queued them: no system call here */
+        const rb_rx_msg *m;
+        for (int i = 0; i < DRAIN_MAX && (m = rb_rx_peek(s->rx)); i++) {
+            lcm_recv_buf_t rb = {(void *)m->data, m->size, m->recv_utime, s->lcm};
+            if (m->chan == 0)
+                on_input(&rb, s->ch[CH_INPUT], s);
+            else
+                on_control(&rb, s->ch[CH_CONTROL], s);
+            rb_rx_next(s->rx);
+        }
+        return;
+    }
     for (int i = 0; i < DRAIN_MAX; i++)
         if (lcm_handle_timeout(s->lcm, 0) <= 0) break;
 }
@@ -929,9 +947,14 @@ rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err)
     s->phases.publish = phase_publish;
     s->phases.wait_input = phase_wait_input;
 
-    s->sub[0] = lcm_subscribe(lcm, s->ch[CH_INPUT], on_input, s);
-    s->sub[1] = lcm_subscribe(lcm, s->ch[CH_CONTROL], on_control, s);
-    if (!s->sub[0] || !s->sub[1]) {
+    if (rb_server_receive_thread(c)) {
+        const char *chans[2] = {s->ch[CH_INPUT], s->ch[CH_CONTROL]};
+        if (!(s->rx = rb_rx_open(lcm, chans, 2, RX_SLOTS, RX_SLOT_BYTES, err))) goto fail;
+    } else {
+        s->sub[0] = lcm_subscribe(lcm, s->ch[CH_INPUT], on_input, s);
+        s->sub[1] = lcm_subscribe(lcm, s->ch[CH_CONTROL], on_control, s);
+    }
+    if (!s->rx && (!s->sub[0] || !s->sub[1])) {
         rb_error_set(err, "server", 0, 0, "lcm_subscribe failed");
         goto fail;
     }
@@ -939,7 +962,7 @@ rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err)
      * beyond (silently); a flood of 50 inputs per tick then loses the newest inputs and any
      * garbage among them goes uncounted. Let each drain (DRAIN_MAX) see a whole tick's. */
     for (int i = 0; i < 2; i++)
-        lcm_subscription_set_queue_capacity(s->sub[i], DRAIN_MAX);
+        if (s->sub[i]) lcm_subscription_set_queue_capacity(s->sub[i], DRAIN_MAX);
     do_reset(s);       /* outputs, held input, input filter at the initial state */
     publish_status(s); /* INIT */
     set_state(s, RTBUSH_SIM_STATUS_T_READY);
@@ -976,6 +999,11 @@ static int idle_pass(rb_server *s)
         publish_status(s);
     }
     if (s->cfg.mode == RB_MODE_ASFAST) {
+        drain(s);
+    } else if (s->rx) { /* pace the idle pass, then take what the receiver queued */
+        int64_t ns = s->period_ns < 1000000 ? s->period_ns : 1000000;
+        struct timespec ts = {0, (long)ns};
+        nanosleep(&ts, NULL);
         drain(s);
     } else {
         int ms = (int)(s->period_ns / 1000000);
@@ -1044,6 +1072,7 @@ int rb_server_close(rb_server *s)
             rc = 1;
         }
     }
+    rb_rx_close(s->rx); /* the thread stops before the server goes */
     for (int i = 0; i < 2; i++)
         if (s->sub[i]) lcm_unsubscribe(s->lcm, s->sub[i]);
     rb_tickloop_free(&s->loop);

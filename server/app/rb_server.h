@@ -56,6 +56,7 @@ typedef struct rb_server_config {
     /* lcm: */
     char lcm_url[512];
     char prefix[64];
+    char receive_thread[8]; /* "auto" (on in realtime mode unless memq://), "on" or "off" */
     /* publish: (Hz; 0 never) */
     double pub_state_hz, pub_bushing_hz, pub_timing_hz, pub_status_hz;
     /* timing: (period_ns filled at open) */
@@ -82,6 +83,8 @@ typedef struct rb_server_config {
     char accounting_report[RB_SERVER_PATH_MAX]; /* "" none: tick accounting JSON at exit */
 } rb_server_config;
 
+/* Whether the server receives LCM on a thread of its own (lcm.receive_thread, rb_rx.h). */
+int rb_server_receive_thread(const rb_server_config *c);
 /* Every key at its config/server.yaml default; scenario "" (it must be set). */
 void rb_server_config_default(rb_server_config *c);
 /* Read a config file over c (keys absent from the file keep their value). Relative paths in the

@@ -54,6 +54,8 @@ static const key_def keys[] = {
      "stop after N s simulated, 0 never"},
     {"lcm.url", K_STR, OFF(lcm_url), 0, 0, 1, 0, "LCM provider URL"},
     {"lcm.channel_prefix", K_STR, OFF(prefix), 0, 0, 1, 0, "channel prefix"},
+    {"lcm.receive_thread", K_STR, OFF(receive_thread), 0, 0, 1, 0,
+     "auto (realtime, not memq://), on or off: receive on a thread"},
     {"publish.VEHICLE_STATE", K_NUM, OFF(pub_state_hz), 0, 1e6, 1, 0, "rate (Hz), 0 never"},
     {"publish.BUSHING_LOADS", K_NUM, OFF(pub_bushing_hz), 0, 1e6, 1, 0, "rate (Hz), 0 never"},
     {"publish.TIMING", K_NUM, OFF(pub_timing_hz), 0, 1e6, 1, 0, "rate (Hz), 0 never"},
@@ -121,6 +123,7 @@ void rb_server_config_default(rb_server_config *c)
     c->mode = RB_MODE_REALTIME;
     snprintf(c->variant, sizeof c->variant, "bushing");
     snprintf(c->switch_variants, sizeof c->switch_variants, "ideal,bushing");
+    snprintf(c->receive_thread, sizeof c->receive_thread, "auto");
     c->initial_speed_kmh = -1;
     c->lockstep_wait_s = 0.1;
     c->autostart = 1;
@@ -385,9 +388,22 @@ int rb_server_config_check(const rb_server_config *c, rb_error *err)
     if (c->inject_nonfinite[0] && rb_server_parse_inject(c->inject_nonfinite, &it, &ie))
         return BAD("test.inject_nonfinite: expected TICK[:ENTRY], both >= 0 (got \"%s\")",
                    c->inject_nonfinite);
+    const char *rt = c->receive_thread;
+    if (strcmp(rt, "auto") && strcmp(rt, "on") && strcmp(rt, "off"))
+        return BAD("lcm.receive_thread: expected auto, on or off (got \"%s\")", rt);
+    if (!strcmp(rt, "on") && c->mode == RB_MODE_LOCKSTEP)
+        return BAD("lcm.receive_thread: on does not go with lockstep (one tick per input is "
+                   "received in the tick); use auto or off");
     rb_input_config ic = c->input;
     if (rb_input_config_check(&ic, err)) return -1;
     return 0;
+}
+
+int rb_server_receive_thread(const rb_server_config *c)
+{
+    if (!strcmp(c->receive_thread, "on")) return 1;
+    if (!strcmp(c->receive_thread, "off")) return 0;
+    return c->mode == RB_MODE_REALTIME && strncmp(c->lcm_url, "memq://", 7) != 0;
 }
 
 int rb_server_parse_inject(const char *spec, int64_t *tick, int *entry)

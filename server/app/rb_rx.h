@@ -1,0 +1,61 @@
+/* rb_rx.h: LCM reception on a thread of its own, into a ring the tick drains.
+ *
+ * Why: LCM 1.3.1's udpm provider receives on an internal thread and hands each datagram to
+ * lcm_handle through a pipe, so that every message handled costs the handling thread a select,
+ * a read and the provider's write: three system calls. At 100 times the normal input rate
+ * (50 000 DRIVER_INPUT/s) that was half of the tick thread's time (perf, tests/reliability's
+ * flood). Here a receiver thread calls lcm_handle and only copies each datagram into a slot of a
+ * ring sized at open; the tick takes the messages out without a system call, decodes and
+ * validates them as before (same handlers, same counters, same order per channel).
+ *
+ * Single producer (the receiver thread), single consumer (the tick thread): the ring's two
+ * indices are C11 atomics (release on write, acquire on read), no lock. A full ring drops the
+ * new datagram and counts it; a datagram longer than a slot keeps its first slot_bytes (its
+ * decode then fails as truncated and is counted there). Nothing allocates after open.
+ *
+ * Not for memq:// or lockstep: there the server handles each message in its own tick
+ * (deterministic tests, one tick per input), and lcm_handle must stay on one thread.
+ */
+#ifndef RB_RX_H
+#define RB_RX_H
+
+#include <stdint.h>
+
+#include <lcm/lcm.h>
+
+#include "rb.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct rb_rx rb_rx;
+
+typedef struct rb_rx_msg {
+    int chan;            /* index into the channels given to rb_rx_open */
+    uint32_t size;       /* bytes in data (at most slot_bytes) */
+    uint32_t wire_size;  /* bytes received */
+    int64_t recv_utime;  /* LCM's receive time (us) */
+    const uint8_t *data; /* valid until rb_rx_next */
+} rb_rx_msg;
+
+/* Subscribe to nchan channels on lcm (not owned) and start the receiver thread (SCHED_OTHER,
+ * whatever the caller's policy: under a flood it must not starve a real-time tick thread).
+ * slots: ring capacity (messages), slot_bytes: longest message kept whole. NULL with err. */
+rb_rx *rb_rx_open(lcm_t *lcm, const char *const *channels, int nchan, int slots, int slot_bytes,
+                  rb_error *err);
+/* The oldest message not yet taken, or NULL when the ring is empty. No system call. */
+const rb_rx_msg *rb_rx_peek(rb_rx *rx);
+/* Done with the message rb_rx_peek returned: its slot goes back to the receiver. */
+void rb_rx_next(rb_rx *rx);
+/* Datagrams dropped because the ring was full, since open. */
+int64_t rb_rx_dropped(const rb_rx *rx);
+/* Datagrams received (kept or dropped), since open. */
+int64_t rb_rx_received(const rb_rx *rx);
+/* Stop and join the thread, unsubscribe, free. NULL is fine. */
+void rb_rx_close(rb_rx *rx);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
