@@ -43,6 +43,20 @@
 #include <string.h>
 
 enum { BMAX = 6, BSZ = BMAX * BMAX }; /* largest node (a body), stride of every block */
+
+/* The numeric kernels below run on 6-vectors. On x86-64 they are compiled twice, for the
+ * baseline (SSE2, 2 doubles a register) and for AVX2 (4), and the loader picks the one the
+ * processor runs (target_clones, an ifunc). No FMA in either: the same operations in the same
+ * order, hence the same bits; only the vector width differs. */
+#if defined(__x86_64__) && defined(__gnu_linux__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define RB_KERNEL __attribute__((target_clones("avx2", "default")))
+#endif
+#endif
+#ifndef RB_KERNEL
+#define RB_KERNEL
+#endif
+
 enum { NODE_BODY = 0, NODE_JOINT = 1 };
 
 typedef struct kkt_node {
@@ -455,6 +469,20 @@ static void kkt_assemble(const rb_model *m, const rb_kkt *s, rb_kkt *w)
     }
 }
 
+/* A 6-vector into registers and back, element by element: a memcpy is expanded into 16-byte
+ * moves through the stack, which the AVX2 kernels then read back as 32-byte vectors, and a
+ * load spanning two stores is not forwarded (a stall of the length of a cache access). */
+static inline __attribute__((always_inline)) void load6(double *restrict t,
+                                                        const double *restrict a)
+{
+    t[0] = a[0], t[1] = a[1], t[2] = a[2], t[3] = a[3], t[4] = a[4], t[5] = a[5];
+}
+static inline __attribute__((always_inline)) void store6(double *restrict a,
+                                                         const double *restrict t)
+{
+    a[0] = t[0], a[1] = t[1], a[2] = t[2], a[3] = t[3], a[4] = t[4], a[5] = t[5];
+}
+
 /* y -= a x on the 6-vectors of the blocks (columns, zero past the block's rows) */
 static inline __attribute__((always_inline)) void axpy6(double *restrict y, double a,
                                                         const double *restrict x)
@@ -585,11 +613,11 @@ static inline __attribute__((always_inline)) void elim_end(const rb_kkt *s, rb_k
             T = w->blk + BSZ * *pr++;
             for (int j = 0; j < nbb; j++) {
                 double t[BMAX];
-                memcpy(t, T + BMAX * j, sizeof t);
+                load6(t, T + BMAX * j);
 #pragma GCC unroll 6
                 for (int p = 0; p < n; p++)
                     axpy6(t, Yb[BMAX * p + j], Ua + BMAX * p);
-                memcpy(T + BMAX * j, t, sizeof t);
+                store6(T + BMAX * j, t);
             }
         }
     }
@@ -626,11 +654,11 @@ static inline __attribute__((always_inline)) void forward_n(const rb_kkt *s, con
     const double *U = w->blk + BSZ * nd->blk0;
     for (int a = 0; a < nd->nblk; a++, U += BSZ) {
         double *yt = y + BMAX * s->blk_tgt[nd->blk0 + a], t[BMAX];
-        memcpy(t, yt, sizeof t);
+        load6(t, yt);
 #pragma GCC unroll 6
         for (int c = 0; c < n; c++)
             axpy6(t, z[c], U + BMAX * c);
-        memcpy(yt, t, sizeof t);
+        store6(yt, t);
     }
 #pragma GCC unroll 6
     for (int c = 0; c < n; c++)
@@ -676,7 +704,7 @@ backward_n(const rb_kkt *s, const rb_kkt *w, int k, double *y, const int n, cons
  * diag(I / m, W_k), W_k = A J'^-1 A^T, is known (kkt_prepare): the factor is L_kk = I, D_k = M_k
  * and U_t = K_tk M_k^-1, with no pivot to check (M_k is positive definite) and no chain of
  * divisions. Y_t = K_tk L_kk^-T = K_tk for the Schur updates of elim_end. 1/m is in dinv[0]. */
-static void eliminate_leaf(const rb_kkt *s, rb_kkt *w, int k)
+static inline __attribute__((always_inline)) void eliminate_leaf(const rb_kkt *s, rb_kkt *w, int k)
 {
     elim e;
     elim_begin(s, w, k, w->tmp, &e);
@@ -697,7 +725,8 @@ static void eliminate_leaf(const rb_kkt *s, rb_kkt *w, int k)
 }
 
 /* Forward step of a leaf body: z = y_k, y_t -= U_t z, y_k = M_k^-1 z. */
-static void forward_leaf(const rb_kkt *s, const rb_kkt *w, int k, double *y)
+static inline __attribute__((always_inline)) void forward_leaf(const rb_kkt *s, const rb_kkt *w,
+                                                               int k, double *y)
 {
     const kkt_node *nd = &s->node[k];
     double *yk = y + BMAX * k;
@@ -705,11 +734,11 @@ static void forward_leaf(const rb_kkt *s, const rb_kkt *w, int k, double *y)
     const double *U = w->blk + BSZ * nd->blk0;
     for (int a = 0; a < nd->nblk; a++, U += BSZ) {
         double *yt = y + BMAX * s->blk_tgt[nd->blk0 + a], t[BMAX];
-        memcpy(t, yt, sizeof t);
+        load6(t, yt);
 #pragma GCC unroll 6
         for (int c = 0; c < BMAX; c++)
             axpy6(t, yk[c], U + BMAX * c);
-        memcpy(yt, t, sizeof t);
+        store6(yt, t);
     }
     double wz[3];
     m3_mulv(wz, W, yk + 3);
@@ -719,7 +748,7 @@ static void forward_leaf(const rb_kkt *s, const rb_kkt *w, int k, double *y)
 
 /* Eliminate node k, and when y is given, take the forward step of the solve on it at once:
  * its short dependency chain hides behind the factorisation's. */
-static int eliminate(const rb_kkt *s, rb_kkt *w, int k, double *y)
+RB_KERNEL static int eliminate(const rb_kkt *s, rb_kkt *w, int k, double *y)
 {
     if (s->node[k].leaf) {
         eliminate_leaf(s, w, k);
@@ -734,7 +763,7 @@ static int eliminate(const rb_kkt *s, rb_kkt *w, int k, double *y)
 
 /* K (rows and world inertias from kkt_prepare), then its factorisation, with the forward step
  * on y if given. */
-static int kkt_factor(const rb_model *m, rb_data *d, double *y)
+RB_KERNEL static int kkt_factor(const rb_model *m, rb_data *d, double *y)
 {
     const rb_kkt *s = m->kkt;
     rb_kkt *w = d->kkt_work;
@@ -796,7 +825,7 @@ static void kkt_gather(const rb_model *m, const rb_data *d, double *b, double *y
 }
 
 /* The backward substitution on y, then y back into b. */
-static void kkt_backward(const rb_model *m, const rb_data *d, double *y, double *b)
+RB_KERNEL static void kkt_backward(const rb_model *m, const rb_data *d, double *y, double *b)
 {
     const rb_kkt *s = m->kkt;
     const rb_kkt *w = d->kkt_work;
@@ -831,7 +860,7 @@ static void kkt_backward(const rb_model *m, const rb_data *d, double *y, double 
     }
 }
 
-void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
+RB_KERNEL void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
 {
     const rb_kkt *s = m->kkt;
     const rb_kkt *w = d->kkt_work;
@@ -871,7 +900,7 @@ void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
  * unit roundoff / regularization = 1e-6 relative); the step removes both to rounding. For
  * redundant rows with an inconsistent b (drift) it is a second weighted least-squares step.
  * With E = 0 (no dependent rows) x is the solution already. */
-static void kkt_refine(const rb_model *m, rb_data *d, const double *b, double *x)
+RB_KERNEL static void kkt_refine(const rb_model *m, rb_data *d, const double *b, double *x)
 {
     const rb_kkt *s = m->kkt;
     rb_kkt *w = d->kkt_work;
