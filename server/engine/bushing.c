@@ -57,8 +57,9 @@ static double wrap_pi(double a)
     return a;
 }
 
-static void bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double t,
-                        rb_bushing_out *o)
+/* (inlined into rb_bushings, whose AVX2 build then covers it) */
+static inline __attribute__((always_inline)) void
+bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double t, rb_bushing_out *o)
 {
     int ki_ = rb_kin(m, j->bi), kj_ = rb_kin(m, j->bj);
     const double *Ai = d->R + 9 * ki_, *Aj = d->R + 9 * kj_;
@@ -200,7 +201,7 @@ static void bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double
     o->power = power;
 }
 
-void rb_bushings(const rb_model *m, rb_data *d, double t)
+RB_KERNEL void rb_bushings(const rb_model *m, rb_data *d, double t)
 {
     for (int k = 0; k < m->njoint; k++) {
         const rb_joint *j = &m->joint[k];

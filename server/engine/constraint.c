@@ -44,18 +44,8 @@
 
 enum { BMAX = 6, BSZ = BMAX * BMAX }; /* largest node (a body), stride of every block */
 
-/* The numeric kernels below run on 6-vectors. On x86-64 they are compiled twice, for the
- * baseline (SSE2, 2 doubles a register) and for AVX2 (4), and the loader picks the one the
- * processor runs (target_clones, an ifunc). No FMA in either: the same operations in the same
- * order, hence the same bits; only the vector width differs. */
-#if defined(__x86_64__) && defined(__gnu_linux__) && defined(__has_attribute)
-#if __has_attribute(target_clones)
-#define RB_KERNEL __attribute__((target_clones("avx2", "default")))
-#endif
-#endif
-#ifndef RB_KERNEL
-#define RB_KERNEL
-#endif
+/* The numeric kernels below (RB_KERNEL, rb_internal.h) run on 6-vectors: their AVX2 build
+ * does two of the SSE2 build's operations in one. */
 
 enum { NODE_BODY = 0, NODE_JOINT = 1 };
 
@@ -951,7 +941,7 @@ static void kkt_solve_refined(const rb_model *m, rb_data *d, const double *b, do
     kkt_refine(m, d, b, x);
 }
 
-int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
+RB_KERNEL int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
 {
     const rb_kkt *s = m->kkt;
     rb_kkt *w = d->kkt_work;

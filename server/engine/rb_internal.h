@@ -4,6 +4,19 @@
 
 #include "rb.h"
 
+/* Hot functions compiled twice, for the baseline x86-64 (SSE2, 2 doubles a vector register) and
+ * for AVX2 (4), the loader picking the one the processor runs (target_clones: an ifunc, x86-64
+ * Linux, GCC and clang >= 14). No FMA in either build: the same operations in the same order
+ * give the same bits; only the vector width and the instruction encoding differ. */
+#if defined(__x86_64__) && defined(__gnu_linux__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define RB_KERNEL __attribute__((target_clones("avx2", "default")))
+#endif
+#endif
+#ifndef RB_KERNEL
+#define RB_KERNEL
+#endif
+
 /* Index of a body in the kinematic arrays: RB_GROUND maps to the extra last entry. */
 static inline int rb_kin(const rb_model *m, int b)
 {
