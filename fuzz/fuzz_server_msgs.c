@@ -107,6 +107,8 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     snprintf(g_cfg.lcm_url, sizeof g_cfg.lcm_url, "memq://");
     snprintf(g_cfg.prefix, sizeof g_cfg.prefix, "F.");
     g_cfg.mode = RB_MODE_ASFAST;
+    /* reception inside rb_server_tick (the invariants below count per tick) */
+    snprintf(g_cfg.receive_thread, sizeof g_cfg.receive_thread, "off");
     /* READY until a START: ticks (an integrator step each) only when the input asks for
      * them, so that most of the time goes to the handlers and the state machine; every
      * channel published at every tick */
