@@ -6,9 +6,11 @@
 
 /* Hot functions compiled twice, for the baseline x86-64 (SSE2, 2 doubles a vector register) and
  * for AVX2 (4), the loader picking the one the processor runs (target_clones: an ifunc, x86-64
- * Linux, GCC and clang >= 14). No FMA in either build: the same operations in the same order
- * give the same bits; only the vector width and the instruction encoding differ. */
-#if defined(__x86_64__) && defined(__gnu_linux__) && defined(__has_attribute)
+ * Linux, GCC). No FMA in either build: the same operations in the same order give the same
+ * bits; only the vector width and the instruction encoding differ. Not with clang: clang 14
+ * (Debian 12, make fuzz) names the ifunc f.ifunc and leaves f undefined for callers in other
+ * files, so the engine did not link. */
+#if defined(__x86_64__) && defined(__gnu_linux__) && defined(__has_attribute) && !defined(__clang__)
 #if __has_attribute(target_clones)
 #define RB_KERNEL __attribute__((target_clones("avx2", "default")))
 #endif
