@@ -45,7 +45,7 @@ lcm:
   # tick then decodes and validates them without a system call (LCM's own dispatch costs three
   # per message: at 100 times the input rate that was half the tick). auto: on in realtime mode
   # unless the URL is memq://; off: received inside the tick (lockstep always is). A full queue
-  # (1024 messages) drops the newest and counts them in SIM_STATUS.rejected_other.
+  # (1024 messages) drops the newest and counts them in SIM_STATUS.dropped_queue_full.
   receive_thread: auto
 
 # Publication rate per channel (Hz). A channel publishes every k-th tick, k = round(rate_hz /

@@ -322,7 +322,7 @@ static void sim_status_fill(msg_storage *s)
     m->rejected_fingerprint = any_int64(), m->rejected_truncated = any_int64();
     m->rejected_sequence = any_int64(), m->rejected_other = any_int64();
     m->rejected_unauthenticated = any_int64(), m->rejected_replay = any_int64();
-    m->rejected_stale = any_int64();
+    m->rejected_stale = any_int64(), m->dropped_queue_full = any_int64();
 }
 
 static void sim_status_check_same(const void *pa, const void *pb)
@@ -336,6 +336,7 @@ static void sim_status_check_same(const void *pa, const void *pb)
     SAME(a, b, rejected_nonfinite), SAME(a, b, rejected_range), SAME(a, b, rejected_fingerprint);
     SAME(a, b, rejected_truncated), SAME(a, b, rejected_sequence), SAME(a, b, rejected_other);
     SAME(a, b, rejected_unauthenticated), SAME(a, b, rejected_replay), SAME(a, b, rejected_stale);
+    SAME(a, b, dropped_queue_full);
 }
 
 ADAPTERS(driver_input)
@@ -355,7 +356,7 @@ static const msg_type TYPES[] = {
     TYPE(timing, HASH + 22 * I64 + 3 * I32 + F64 + I8),
     TYPE(sim_control, HASH + 2 * I64 + I8 + (4 + 36 + 1)),
     TYPE(sim_status,
-         HASH + I64 + I8 + (4 + 9 + 1) + (4 + 7 + 1) + (4 + 0 + 1) + (4 + 399 + 1) + 9 * I64),
+         HASH + I64 + I8 + (4 + 9 + 1) + (4 + 7 + 1) + (4 + 0 + 1) + (4 + 399 + 1) + 10 * I64),
 };
 #define NTYPES ((int)(sizeof TYPES / sizeof TYPES[0]))
 

@@ -396,10 +396,14 @@ static void print_json(FILE *f, const monitor *m, const options *o, double waite
         jstr(f, s->message);
         fprintf(f,
                 ",\n    \"rejected\": {\"nonfinite\": %lld, \"range\": %lld, \"fingerprint\": %lld, "
-                "\"truncated\": %lld, \"sequence\": %lld, \"other\": %lld}\n  }",
+                "\"truncated\": %lld, \"sequence\": %lld, \"other\": %lld, "
+                "\"unauthenticated\": %lld, \"replay\": %lld, \"stale\": %lld},\n"
+                "    \"dropped_queue_full\": %lld\n  }",
                 (long long)s->rejected_nonfinite, (long long)s->rejected_range,
                 (long long)s->rejected_fingerprint, (long long)s->rejected_truncated,
-                (long long)s->rejected_sequence, (long long)s->rejected_other);
+                (long long)s->rejected_sequence, (long long)s->rejected_other,
+                (long long)s->rejected_unauthenticated, (long long)s->rejected_replay,
+                (long long)s->rejected_stale, (long long)s->dropped_queue_full);
     } else {
         fputs("null", f);
     }
@@ -523,6 +527,11 @@ static void render(const monitor *m, const options *o, line_fn line, void *ctx, 
              (long long)s->rejected_nonfinite, (long long)s->rejected_range,
              (long long)s->rejected_fingerprint, (long long)s->rejected_truncated,
              (long long)s->rejected_sequence, (long long)s->rejected_other);
+        int64_t sec = s->rejected_unauthenticated + s->rejected_replay + s->rejected_stale;
+        line(ctx, sec || s->dropped_queue_full ? 2 : 0,
+             "            unauthenticated %lld  replay %lld  stale %lld  dropped (queue full) %lld",
+             (long long)s->rejected_unauthenticated, (long long)s->rejected_replay,
+             (long long)s->rejected_stale, (long long)s->dropped_queue_full);
     } else {
         line(ctx, 2, "SIM_STATUS  (none received)");
     }

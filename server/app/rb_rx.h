@@ -48,7 +48,7 @@ rb_rx *rb_rx_open(lcm_t *lcm, const char *const *channels, int nchan, int slots,
 const rb_rx_msg *rb_rx_peek(rb_rx *rx);
 /* Done with the message rb_rx_peek returned: its slot goes back to the receiver. */
 void rb_rx_next(rb_rx *rx);
-/* Datagrams dropped because the ring was full, since open. */
+/* Datagrams dropped because the ring was full, since open (SIM_STATUS.dropped_queue_full). */
 int64_t rb_rx_dropped(const rb_rx *rx);
 /* Datagrams received (kept or dropped), since open. */
 int64_t rb_rx_received(const rb_rx *rx);

@@ -131,7 +131,8 @@ static void publish_status(rb_server *s)
     m->rejected_fingerprint = c->rejected[RB_INPUT_FINGERPRINT] + s->ctl_rej[RB_INPUT_FINGERPRINT];
     m->rejected_truncated = c->rejected[RB_INPUT_TRUNCATED] + s->ctl_rej[RB_INPUT_TRUNCATED];
     m->rejected_sequence = c->rejected[RB_INPUT_SEQUENCE] + s->ctl_rej[RB_INPUT_SEQUENCE];
-    m->rejected_other = s->ctl_rej[RB_INPUT_NREASON] + (s->rx ? rb_rx_dropped(s->rx) : 0);
+    m->rejected_other = s->ctl_rej[RB_INPUT_NREASON];
+    m->dropped_queue_full = s->rx ? rb_rx_dropped(s->rx) : 0;
     if (s->auth) { /* authenticated control: envelope rejections, both channels */
         const int64_t *a = s->auth->rejected;
         m->rejected_unauthenticated = a[RB_AUTH_UNSIGNED] + a[RB_AUTH_BAD_MAC];

@@ -90,6 +90,7 @@ rb_rx *rb_rx_open(lcm_t *lcm, const char *const *channels, int nchan, int slots,
     rx->msg = calloc((size_t)slots, sizeof *rx->msg);
     rx->bytes = malloc((size_t)slots * (size_t)slot_bytes);
     if (!rx->msg || !rx->bytes) goto oom;
+    memset(rx->bytes, 0, (size_t)slots * (size_t)slot_bytes); /* resident now, not in the loop */
     for (int c = 0; c < nchan; c++) {
         rx_sub *u = sub_user(rx, c);
         u->rx = rx, u->chan = c;

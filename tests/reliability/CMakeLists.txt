@@ -18,6 +18,12 @@ foreach(t flood:test_flood_netns.sh:120 soak:test_soak_netns.sh:180 faults:test_
   list(GET parts 0 name)
   list(GET parts 1 script)
   list(GET parts 2 timeout)
+  # valgrind cannot run a program built with AddressSanitizer (make test-sanitize): there ASan
+  # itself checks every access and LeakSanitizer the leaks, so the memcheck run is the plain
+  # build's alone
+  if(RB_SANITIZE AND name STREQUAL "valgrind")
+    continue()
+  endif()
   if(EXISTS ${RB_REL}/${script})
     add_test(NAME test_reliability_${name} COMMAND bash ${RB_REL}/${script} ${CMAKE_BINARY_DIR})
     set_tests_properties(test_reliability_${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -35,4 +41,11 @@ endforeach()
 if(TEST test_reliability_soak)
   set_tests_properties(test_reliability_soak PROPERTIES LABELS "reliability;soak"
                        ENVIRONMENT "RB_SOAK_SECONDS=60")
+endif()
+# Under AddressSanitizer the allocator keeps freed blocks in a quarantine (up to 256 MB) to catch
+# uses after free, so the server's VmRSS follows the bytes the flood's rejected decodes free, not
+# a leak (LeakSanitizer checks leaks at exit there): the flood's resident-memory bound is the
+# plain build's 512 kB, 64 MB under ASan. Everything else it judges is the same.
+if(RB_SANITIZE AND TEST test_reliability_flood)
+  set_tests_properties(test_reliability_flood PROPERTIES ENVIRONMENT "RB_FLOOD_RSS_KB=65536")
 endif()

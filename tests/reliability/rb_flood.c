@@ -711,9 +711,13 @@ int main(int argc, char **argv)
     /* Exact when the kernel dropped nothing at the server's sockets (the server's LCM queues
      * hold a tick's worth: rb_server.c); otherwise each counter is at most what was sent and
      * the shortfall at most the datagrams dropped (inputs, garbage and outputs alike). */
+    /* the server's own receive queue (lcm.receive_thread) drops like the kernel: before checks */
+    int64_t qdrops = f->st.dropped_queue_full - f->st0.dropped_queue_full;
+    if (drops >= 0) drops += qdrops;
     printf("  rejected counters (SIM_STATUS, growth during the run vs datagrams sent); datagrams "
-           "dropped by the kernel at the server's sockets: %lld\n",
-           drops);
+           "dropped by the kernel at the server's sockets or by its full receive queue: %lld "
+           "(queue: %lld)\n",
+           drops, (long long)qdrops);
     int64_t shortfall = 0;
     for (int r = 0; r < R_COUNT; r++) {
         int64_t got = status_count(&f->st, r) - status_count(&f->st0, r);

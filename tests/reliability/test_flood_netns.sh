@@ -29,7 +29,8 @@ rb_scratch rtbush_flood
 S=$!; pids+=("$S")
 frc=0
 "$FLOOD" --lcm-url "$URL" --prefix "$P" --server-pid "$S" --json "$TMP/flood.json" \
-    ${RB_FLOOD_PHASES:+--phases "$RB_FLOOD_PHASES"} 2>"$TMP/flood.err" || frc=$?
+    ${RB_FLOOD_PHASES:+--phases "$RB_FLOOD_PHASES"} \
+    ${RB_FLOOD_RSS_KB:+--max-rss-growth-kb "$RB_FLOOD_RSS_KB"} 2>"$TMP/flood.err" || frc=$?
 cat "$TMP/flood.err" >&2
 kill -TERM "$S" 2>/dev/null || true
 rc=0; wait "$S" || rc=$?
