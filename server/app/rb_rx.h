@@ -39,10 +39,16 @@ typedef struct rb_rx_msg {
     const uint8_t *data; /* valid until rb_rx_next */
 } rb_rx_msg;
 
+/* A channel handled on the receiver thread itself instead of queued (the caller locks what it
+ * shares with the tick). */
+typedef void (*rb_rx_direct_fn)(const lcm_recv_buf_t *rb, const char *channel, void *user);
+
 /* Subscribe to nchan channels on lcm (not owned) and start the receiver thread (SCHED_OTHER,
  * whatever the caller's policy: under a flood it must not starve a real-time tick thread).
- * slots: ring capacity (messages), slot_bytes: longest message kept whole. NULL with err. */
-rb_rx *rb_rx_open(lcm_t *lcm, const char *const *channels, int nchan, int slots, int slot_bytes,
+ * direct: NULL, or nchan handlers (NULL entries: queued) called with direct_user. slots: ring
+ * capacity (messages), slot_bytes: longest message kept whole. NULL with err. */
+rb_rx *rb_rx_open(lcm_t *lcm, const char *const *channels, int nchan,
+                  const rb_rx_direct_fn *direct, void *direct_user, int slots, int slot_bytes,
                   rb_error *err);
 /* The oldest message not yet taken, or NULL when the ring is empty. No system call. */
 const rb_rx_msg *rb_rx_peek(rb_rx *rx);

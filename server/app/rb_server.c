@@ -3,7 +3,9 @@
 #include "rb_switch.h"
 #include "rb_rx.h"
 
+#define _GNU_SOURCE /* PTHREAD_PRIO_INHERIT */
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -35,6 +37,14 @@ struct rb_server {
     lcm_t *lcm;
     lcm_subscription_t *sub[2];
     rb_rx *rx; /* lcm.receive_thread: reception on a thread, NULL: in the tick (memq, lockstep) */
+    /* With rx: DRIVER_INPUT is decoded, verified and offered to the input filter on the
+     * receiver thread (so that a flood costs the tick nothing per message), under mu; the tick
+     * thread holds mu wherever it touches what on_input does (the filter, the verifier, the
+     * message, SIM_STATUS): drain and the input sample, the end of the step, publication, the
+     * idle pass. Recursive, priority-inheriting (a real-time tick never waits on a preempted
+     * receiver). Unused (never locked) without rx. */
+    pthread_mutex_t mu;
+    int mu_made;
     char ch[CH_COUNT][128];
     rb_run run;
     rb_run_opts opts; /* how the run was opened (set_scenario opens the same way) */
@@ -94,6 +104,16 @@ struct rb_server {
 };
 
 /* ---- helpers ---- */
+
+static void lock(rb_server *s)
+{
+    if (s->rx) pthread_mutex_lock(&s->mu);
+}
+
+static void unlock(rb_server *s)
+{
+    if (s->rx) pthread_mutex_unlock(&s->mu);
+}
 
 const char *rb_server_state_name(int state)
 {
@@ -599,6 +619,15 @@ static void on_control(const lcm_recv_buf_t *rb, const char *channel, void *user
     if (n >= 0) rtbush_sim_control_t_decode_cleanup(&m);
 }
 
+/* lcm.receive_thread: DRIVER_INPUT on the receiver thread, under the lock. */
+static void rx_on_input(const lcm_recv_buf_t *rb, const char *channel, void *user)
+{
+    rb_server *s = user;
+    pthread_mutex_lock(&s->mu);
+    on_input(rb, channel, s);
+    pthread_mutex_unlock(&s->mu);
+}
+
 /* Handle what is queued without blocking (at most DRAIN_MAX messages). */
 static void drain(rb_server *s)
 {
@@ -606,10 +635,7 @@ static void drain(rb_server *s)
         const rb_rx_msg *m;
         for (int i = 0; i < DRAIN_MAX && (m = rb_rx_peek(s->rx)); i++) {
             lcm_recv_buf_t rb = {(void *)m->data, m->size, m->recv_utime, s->lcm};
-            if (m->chan == 0)
-                on_input(&rb, s->ch[CH_INPUT], s);
-            else
-                on_control(&rb, s->ch[CH_CONTROL], s);
+            on_control(&rb, s->ch[CH_CONTROL], s); /* inputs are handled on the receiver */
             rb_rx_next(s->rx);
         }
         return;
@@ -623,12 +649,17 @@ static void drain(rb_server *s)
 static int phase_step(void *user, const rb_tick_decision *dec, int64_t looptick)
 {
     rb_server *s = user;
+    lock(s);
     if (s->cfg.mode != RB_MODE_LOCKSTEP) drain(s);
-    if (s->state != RTBUSH_SIM_STATUS_T_RUNNING) return STEP_LEFT_RUNNING;
+    if (s->state != RTBUSH_SIM_STATUS_T_RUNNING) {
+        unlock(s);
+        return STEP_LEFT_RUNNING;
+    }
     rb_run *r = &s->run;
     rb_data *d = r->d;
     double t0 = (double)s->tick * s->dt;
     rb_input_tick(&s->in, wd_now(s), t0, s->dt, &s->held);
+    unlock(s); /* the step itself runs without it: inputs go on arriving */
     const rb_input_held *h = &s->held;
     d->t = t0; /* the tick's time is exact: tick * dt */
     /* gear: 1 drive, 0 neutral (no drive torque), -1 reverse */
@@ -638,14 +669,19 @@ static int phase_step(void *user, const rb_tick_decision *dec, int64_t looptick)
     rb_run_set_inputs(r, v, rate);
     int rc = rb_step(r->m, d, s->dt, s->substeps);
     if (rc) {
+        lock(s);
         snprintf(s->message, sizeof s->message,
                  "fault: integrator step failed (code %d) at t = %.6f s", rc, d->t);
+        unlock(s);
         return STEP_FAULT;
     }
     /* reliability hook (test.inject_nonfinite): a NaN forced into the state, once */
     if (s->inject_tick >= 0 && !s->injected && looptick >= s->inject_tick)
         d->y[s->inject_entry] = NAN, s->injected = 1;
-    if (check_faults(s)) return STEP_FAULT;
+    lock(s);
+    int fault = check_faults(s); /* it writes the message */
+    unlock(s);
+    if (fault) return STEP_FAULT;
     s->tick++;
     fill_state(s, h->steer + h->steer_rate * s->dt);
     update_peaks(s);
@@ -702,9 +738,19 @@ static void publish_timing(rb_server *s)
     publish_buf(s, CH_TIMING, n);
 }
 
+static void phase_publish_locked(rb_server *s, const rb_tick_decision *dec);
+
 static void phase_publish(void *user, const rb_tick_decision *dec, int64_t looptick)
 {
     rb_server *s = user;
+    (void)looptick;
+    lock(s);
+    phase_publish_locked(s, dec);
+    unlock(s);
+}
+
+static void phase_publish_locked(rb_server *s, const rb_tick_decision *dec)
+{
     int lvl = dec->degrade_level, f = s->cfg.degrade_rate_divisor;
     int64_t k = s->tick - 1; /* the tick just run, from 0 */
     if (rb_publish_due(k, s->decim[CH_STATE], lvl, f, 0)) publish_state(s);
@@ -949,8 +995,21 @@ rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err)
     s->phases.wait_input = phase_wait_input;
 
     if (rb_server_receive_thread(c)) {
+        pthread_mutexattr_t ma;
+        pthread_mutexattr_init(&ma);
+        pthread_mutexattr_settype(&ma, PTHREAD_MUTEX_RECURSIVE);
+        pthread_mutexattr_setprotocol(&ma, PTHREAD_PRIO_INHERIT);
+        int bad = pthread_mutex_init(&s->mu, &ma);
+        pthread_mutexattr_destroy(&ma);
+        if (bad) {
+            rb_error_set(err, "server", 0, 0, "cannot make the receive lock");
+            goto fail;
+        }
+        s->mu_made = 1;
         const char *chans[2] = {s->ch[CH_INPUT], s->ch[CH_CONTROL]};
-        if (!(s->rx = rb_rx_open(lcm, chans, 2, RX_SLOTS, RX_SLOT_BYTES, err))) goto fail;
+        const rb_rx_direct_fn direct[2] = {rx_on_input, NULL}; /* inputs on the receiver */
+        if (!(s->rx = rb_rx_open(lcm, chans, 2, direct, s, RX_SLOTS, RX_SLOT_BYTES, err)))
+            goto fail;
     } else {
         s->sub[0] = lcm_subscribe(lcm, s->ch[CH_INPUT], on_input, s);
         s->sub[1] = lcm_subscribe(lcm, s->ch[CH_CONTROL], on_control, s);
@@ -978,16 +1037,20 @@ fail:
 void rb_server_stop(rb_server *s, const char *why)
 {
     if (s->state == RTBUSH_SIM_STATUS_T_STOPPED) return;
+    lock(s);
     if (why) set_message(s, why);
     set_state(s, RTBUSH_SIM_STATUS_T_STOPPED);
+    unlock(s);
 }
 
 static void enter_fault(rb_server *s)
 {
     s->faulted = 1;
+    lock(s);
     publish_state(s); /* the last good state stays published */
     set_state(s, RTBUSH_SIM_STATUS_T_FAULT);
     publish_timing(s);
+    unlock(s);
 }
 
 /* Not running: handle control, keep SIM_STATUS going at 1..10 Hz, pace the pass. */
@@ -997,15 +1060,21 @@ static int idle_pass(rb_server *s)
     int64_t now = rb_monotonic_ns();
     if (now - s->idle_status_ns >= (int64_t)(1e9 / hz)) {
         s->idle_status_ns = now;
+        lock(s);
         publish_status(s);
+        unlock(s);
     }
     if (s->cfg.mode == RB_MODE_ASFAST) {
+        lock(s);
         drain(s);
+        unlock(s);
     } else if (s->rx) { /* pace the idle pass, then take what the receiver queued */
         int64_t ns = s->period_ns < 1000000 ? s->period_ns : 1000000;
         struct timespec ts = {0, (long)ns};
         nanosleep(&ts, NULL);
+        lock(s);
         drain(s);
+        unlock(s);
     } else {
         int ms = (int)(s->period_ns / 1000000);
         lcm_handle_timeout(s->lcm, ms > 0 ? ms : 1);
@@ -1057,6 +1126,8 @@ int rb_server_tick(rb_server *s)
 int rb_server_close(rb_server *s)
 {
     if (!s) return 0;
+    rb_rx_close(s->rx); /* the receiver thread stops first: what follows is single-threaded */
+    s->rx = NULL;
     int rc = s->faulted;
     /* reliability hook: close the running segment, write the accounting report */
     acct_leave(s);
@@ -1073,7 +1144,6 @@ int rb_server_close(rb_server *s)
             rc = 1;
         }
     }
-    rb_rx_close(s->rx); /* the thread stops before the server goes */
     for (int i = 0; i < 2; i++)
         if (s->sub[i]) lcm_unsubscribe(s->lcm, s->sub[i]);
     rb_tickloop_free(&s->loop);
@@ -1082,6 +1152,7 @@ int rb_server_close(rb_server *s)
     for (int c = 0; c < CH_COUNT; c++)
         free(s->buf[c]);
     free(s->bl_rows), free(s->bl_ptr), free(s->bl_names), free(s->y0);
+    if (s->mu_made) pthread_mutex_destroy(&s->mu);
     rb_auth_verifier_close(&s->auth_v); /* wipes the key */
     free(s);
     return rc;

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 enum { RX_MAXCHAN = 8 };
 
@@ -15,6 +16,8 @@ struct rb_rx {
     lcm_t *lcm;
     int nchan;
     lcm_subscription_t *sub[RX_MAXCHAN];
+    rb_rx_direct_fn direct[RX_MAXCHAN];
+    void *direct_user;
     int slots, slot_bytes;
     rb_rx_msg *msg;          /* (slots) */
     uint8_t *bytes;          /* (slots * slot_bytes) */
@@ -35,10 +38,13 @@ typedef struct rx_sub {
 
 static void on_message(const lcm_recv_buf_t *rb, const char *channel, void *user)
 {
-    (void)channel;
     rx_sub *u = user;
     rb_rx *rx = u->rx;
     atomic_fetch_add_explicit(&rx->received, 1, memory_order_relaxed);
+    if (rx->direct[u->chan]) { /* handled here, on the receiver thread */
+        rx->direct[u->chan](rb, channel, rx->direct_user);
+        return;
+    }
     uint64_t head = atomic_load_explicit(&rx->head, memory_order_relaxed);
     uint64_t tail = atomic_load_explicit(&rx->tail, memory_order_acquire);
     if (head - tail >= (uint64_t)rx->slots) {
@@ -61,6 +67,14 @@ static void on_message(const lcm_recv_buf_t *rb, const char *channel, void *user
 static void *receiver(void *arg)
 {
     rb_rx *rx = arg;
+    /* every CPU: a server pinned to one core for its real-time tick (realtime.cpu) must not
+     * make its receiver wait behind it there */
+    cpu_set_t all;
+    CPU_ZERO(&all);
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    for (long c = 0; c < n && c < CPU_SETSIZE; c++)
+        CPU_SET((int)c, &all);
+    pthread_setaffinity_np(pthread_self(), sizeof all, &all);
     while (!atomic_load_explicit(&rx->stop, memory_order_relaxed)) {
         if (lcm_handle_timeout(rx->lcm, 20) < 0) { /* a provider error: do not spin on it */
             struct timespec ts = {0, 1000000};
@@ -76,7 +90,8 @@ static rx_sub *sub_user(rb_rx *rx, int c)
     return (rx_sub *)(rx + 1) + c;
 }
 
-rb_rx *rb_rx_open(lcm_t *lcm, const char *const *channels, int nchan, int slots, int slot_bytes,
+rb_rx *rb_rx_open(lcm_t *lcm, const char *const *channels, int nchan,
+                  const rb_rx_direct_fn *direct, void *direct_user, int slots, int slot_bytes,
                   rb_error *err)
 {
     if (!lcm || nchan < 1 || nchan > RX_MAXCHAN || slots < 2 || slot_bytes < 64) {
@@ -87,6 +102,9 @@ rb_rx *rb_rx_open(lcm_t *lcm, const char *const *channels, int nchan, int slots,
     rb_rx *rx = calloc(1, sizeof *rx + (size_t)nchan * sizeof(rx_sub));
     if (!rx) goto oom;
     rx->lcm = lcm, rx->nchan = nchan, rx->slots = slots, rx->slot_bytes = slot_bytes;
+    rx->direct_user = direct_user;
+    for (int c = 0; c < nchan; c++)
+        rx->direct[c] = direct ? direct[c] : NULL;
     rx->msg = calloc((size_t)slots, sizeof *rx->msg);
     rx->bytes = malloc((size_t)slots * (size_t)slot_bytes);
     if (!rx->msg || !rx->bytes) goto oom;

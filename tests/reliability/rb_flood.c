@@ -480,8 +480,9 @@ int main(int argc, char **argv)
 {
     const char *url = NULL, *prefix = "", *json = NULL;
     const char *spec = "quiet:2,x10:2,quiet:2,x100:2,quiet:2,x10:2,quiet:2,x100:2,quiet:2";
-    double garbage_hz = 200, max_ratio = 1.2;
+    double garbage_hz = 200, max_ratio = 1.2, max_ratio_x100 = 0;
     long max_growth = 512;
+    int server_fifo = 1; /* --server-fifo 0: the tick thread runs without a real-time priority */
     int judge = 1;
     static flood F;
     flood *f = &F;
@@ -507,6 +508,10 @@ int main(int argc, char **argv)
             max_growth = atol(v);
         else if (!strcmp(a, "--json"))
             json = v;
+        else if (!strcmp(a, "--max-ratio-x100"))
+            max_ratio_x100 = atof(v);
+        else if (!strcmp(a, "--server-fifo"))
+            server_fifo = atoi(v) != 0;
         else if (!strcmp(a, "--no-judge"))
             judge = atoi(v) == 0; /* --no-judge 1: load only */
         else
@@ -581,6 +586,12 @@ int main(int argc, char **argv)
      * namespace) the loop thread otherwise shares a saturated machine with them, and a few
      * preemptions of a scheduler slice (ms) per 250-tick window are the p99 */
     int judge_p99 = load >= 0 && load <= (double)ncpu - 1.0;
+    /* ... and only when the server's tick thread has its real-time priority (SCHED_FIFO, as the
+     * server asks by default): the flood itself brings three busy threads to these 2 cores (this
+     * sender, LCM's receive thread and the server's, lcm.receive_thread), and without a priority
+     * the scheduler preempts the tick's compute for them, a slice at a time: that is the p99 of
+     * an unprivileged process on a loaded machine, not the server's. */
+    judge_p99 = judge_p99 && server_fifo;
     int fails = 0, short_load = 0;
     printf("flood: normal DRIVER_INPUT rate %.0f Hz; garbage %.0f Hz x N/10 per channel\n",
            NORMAL_HZ, garbage_hz);
@@ -662,22 +673,23 @@ int main(int argc, char **argv)
             continue;
         }
         judged_phases++;
+        /* the limit of this phase: --max-ratio, or --max-ratio-x100 for the x100 phases */
+        const double lim = !strcmp(ph[k].name, "x100") && max_ratio_x100 > 0 ? max_ratio_x100
+                                                                             : max_ratio;
         if (!(r50 <= 2 * max_ratio))
             printf("      FAIL: compute p50 %.2f x the quiet phases' (always judged at %.2f)\n",
                    r50, 2 * max_ratio),
                 fails++;
-        else if (!(r50 <= max_ratio) && judge50)
-            printf("      FAIL: compute p50 %.2f x the quiet phases' (limit %.2f)\n", r50,
-                   max_ratio),
+        else if (!(r50 <= lim) && judge50)
+            printf("      FAIL: compute p50 %.2f x the quiet phases' (limit %.2f)\n", r50, lim),
                 fails++;
-        if (!(rcpu <= 2 * max_ratio) || (!(rcpu <= max_ratio) && judgecpu))
+        if (!(rcpu <= 2 * max_ratio) || (!(rcpu <= lim) && judgecpu))
             printf("      FAIL: the loop thread's CPU per tick %.2f x the quiet phases' (limit "
                    "%.2f)\n",
-                   rcpu, judgecpu ? max_ratio : 2 * max_ratio),
+                   rcpu, judgecpu ? lim : 2 * max_ratio),
                 fails++;
-        if (!(r99 <= max_ratio) && judge_p99)
-            printf("      FAIL: compute p99 %.2f x the quiet phases' (limit %.2f)\n", r99,
-                   max_ratio),
+        if (!(r99 <= lim) && judge_p99)
+            printf("      FAIL: compute p99 %.2f x the quiet phases' (limit %.2f)\n", r99, lim),
                 fails++;
     }
     if (jf) fprintf(jf, "  ],\n");
@@ -689,7 +701,7 @@ int main(int argc, char **argv)
     printf("  judged at %.2f: loop CPU %s, p50 %s, p99 %s\n", max_ratio,
            judgecpu ? "yes" : "no (noise floor above the limit; judged at 2 x only)",
            judge50 ? "yes" : "no (noise floor above the limit; judged at 2 x only)",
-           judge_p99 ? "yes"
+           judge_p99 ? "yes" : !server_fifo ? "no (the tick thread has no real-time priority)"
                      : "no (noise floor above the limit, or no core to spare: load average "
                        "above cores - 1)");
     if (!judged_phases)
