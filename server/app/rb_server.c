@@ -442,8 +442,7 @@ static void switch_scenario(rb_server *s, const char *path)
     int old_substeps = s->substeps;
     s->run = nr;
     const rb_model *m = s->run.m;
-    for (int j = 0; j < m->njoint; j++)
-        if (m->joint[j].bushing >= 0) s->bl_names[m->joint[j].bushing] = (char *)m->joint[j].name;
+    bind_bushing_rows(s);
     int need = rtbush_bushing_loads_t_encoded_size(&s->bl), fail = choose_substeps(s, &e);
     if (fail)
         snprintf(s->message, sizeof s->message, "set_scenario failed, scenario kept: %s",
@@ -459,9 +458,7 @@ static void switch_scenario(rb_server *s, const char *path)
     if (fail) {
         s->run = old;
         s->substeps = old_substeps;
-        for (int j = 0; j < old.m->njoint; j++)
-            if (old.m->joint[j].bushing >= 0)
-                s->bl_names[old.m->joint[j].bushing] = (char *)old.m->joint[j].name;
+        bind_bushing_rows(s);
         rb_run_close(&nr);
         return publish_status(s);
     }
@@ -793,15 +790,20 @@ static void phase_wait_input(void *user, rb_policy *p, int64_t timeout_ns)
 
 /* ---- open, tick, close ---- */
 
-/* BUSHING_LOADS rows of the run's current model (names point into its joints). */
-static void bind_bushing_rows(rb_server *s)
+/* BUSHING_LOADS rows of model m (names point into its joints). */
+static void bind_bushing_rows_of(rb_server *s, const rb_model *m)
 {
-    const rb_model *m = s->run.m;
     s->bl.n = m->nbushing;
     for (int b = 0; b < s->bl_max; b++)
         s->bl_names[b] = (char *)"";
     for (int j = 0; j < m->njoint; j++)
         if (m->joint[j].bushing >= 0) s->bl_names[m->joint[j].bushing] = (char *)m->joint[j].name;
+}
+
+/* ... of the run's current model. */
+static void bind_bushing_rows(rb_server *s)
+{
+    bind_bushing_rows_of(s, s->run.m);
 }
 
 /* The variants of server.switch_variants (comma-separated; "" none) for s->run. */
@@ -844,16 +846,11 @@ static int size_buffers(rb_server *s, rb_error *err)
     s->bl.force = s->bl_ptr + nb;
     s->bl.moment = s->bl_ptr + 2 * nb;
     s->bl.peak_force = s->bl_rows + 12 * nb;
-    /* BUSHING_LOADS sized for the largest of the variants (names included) */
+    /* BUSHING_LOADS sized for the largest of the variants (names included; the set's first
+     * slot is the run's own model, which stands alone without a set) */
     int loads_size = 0;
-    for (int k = 0; k <= s->vset.n; k++) {
-        const rb_model *mk = k < s->vset.n ? s->vset.v[k].m : m;
-        s->bl.n = mk->nbushing;
-        for (int b = 0; b < nb; b++)
-            s->bl_names[b] = (char *)"";
-        for (int j = 0; j < mk->njoint; j++)
-            if (mk->joint[j].bushing >= 0)
-                s->bl_names[mk->joint[j].bushing] = (char *)mk->joint[j].name;
+    for (int k = 0; k < (s->vset.n ? s->vset.n : 1); k++) {
+        bind_bushing_rows_of(s, s->vset.n ? s->vset.v[k].m : m);
         int need = rtbush_bushing_loads_t_encoded_size(&s->bl);
         if (need > loads_size) loads_size = need;
     }
