@@ -34,7 +34,6 @@ typedef struct rb_rx rb_rx;
 typedef struct rb_rx_msg {
     int chan;            /* index into the channels given to rb_rx_open */
     uint32_t size;       /* bytes in data (at most slot_bytes) */
-    uint32_t wire_size;  /* bytes received */
     int64_t recv_utime;  /* LCM's receive time (us) */
     const uint8_t *data; /* valid until rb_rx_next */
 } rb_rx_msg;
@@ -56,8 +55,6 @@ const rb_rx_msg *rb_rx_peek(rb_rx *rx);
 void rb_rx_next(rb_rx *rx);
 /* Datagrams dropped because the ring was full, since open (SIM_STATUS.dropped_queue_full). */
 int64_t rb_rx_dropped(const rb_rx *rx);
-/* Datagrams received (kept or dropped), since open. */
-int64_t rb_rx_received(const rb_rx *rx);
 /* Stop and join the thread, unsubscribe, free. NULL is fine. */
 void rb_rx_close(rb_rx *rx);
 

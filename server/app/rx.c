@@ -23,7 +23,7 @@ struct rb_rx {
     uint8_t *bytes;          /* (slots * slot_bytes) */
     _Atomic uint64_t head;   /* written by the receiver: messages put */
     _Atomic uint64_t tail;   /* written by the consumer: messages taken */
-    _Atomic int64_t dropped, received;
+    _Atomic int64_t dropped;
     _Atomic int stop;
     pthread_t thread;
     int started;
@@ -40,7 +40,6 @@ static void on_message(const lcm_recv_buf_t *rb, const char *channel, void *user
 {
     rx_sub *u = user;
     rb_rx *rx = u->rx;
-    atomic_fetch_add_explicit(&rx->received, 1, memory_order_relaxed);
     if (rx->direct[u->chan]) { /* handled here, on the receiver thread */
         rx->direct[u->chan](rb, channel, rx->direct_user);
         return;
@@ -58,7 +57,6 @@ static void on_message(const lcm_recv_buf_t *rb, const char *channel, void *user
     memcpy(dst, rb->data, n);
     m->chan = u->chan;
     m->size = n;
-    m->wire_size = rb->data_size;
     m->recv_utime = rb->recv_utime;
     m->data = dst;
     atomic_store_explicit(&rx->head, head + 1, memory_order_release);
@@ -158,11 +156,6 @@ void rb_rx_next(rb_rx *rx)
 int64_t rb_rx_dropped(const rb_rx *rx)
 {
     return atomic_load_explicit(&((rb_rx *)rx)->dropped, memory_order_relaxed);
-}
-
-int64_t rb_rx_received(const rb_rx *rx)
-{
-    return atomic_load_explicit(&((rb_rx *)rx)->received, memory_order_relaxed);
 }
 
 void rb_rx_close(rb_rx *rx)
