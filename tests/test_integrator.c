@@ -416,8 +416,9 @@ static int lin_rhs(double t, const double *y, double *yd, void *user)
 /* ERKStep forms its stages with the project's fused linear combination (integrator.c). The same
  * table stepped by a plain loop, summing in ARKODE's order (h a_ij F_j over j, then + y_n), must
  * give the same numbers to the last bit: 20 steps of rkc2 with 15 stages (O(s^2) sums of up to
- * 16 vectors) and of rk4. Any slip in the blocking, the remainder loop or the order of the sums
- * shows as a difference. */
+ * 16 vectors), of rk4, and of rkc2 with the most stages a table may have (sums of 201 vectors:
+ * the fused operation once refused more than 64, failing such steps). Any slip in the blocking,
+ * the remainder loop or the order of the sums shows as a difference. */
 static void test_fused_stage_sums_bitwise(void **state)
 {
     (void)state;
@@ -429,9 +430,10 @@ static void test_fused_stage_sums_bitwise(void **state)
     }
     for (int i = 0; i < LC_N; i++)
         A[LC_N * i + i] -= 400.0; /* decaying: rho ~ 500, h rho ~ 0.5 */
-    const char *tables[2] = {"rkc2", "rk4"};
-    const int stages[2] = {15, 0};
-    for (int tb = 0; tb < 2; tb++) {
+    /* and rkc2 at the largest stage count accepted: sums of up to 201 vectors */
+    const char *tables[3] = {"rkc2", "rk4", "rkc2"};
+    const int stages[3] = {15, 0, RB_RKC_MAX_STAGES};
+    for (int tb = 0; tb < 3; tb++) {
         const double h = 1e-3;
         double y[LC_N], yr[LC_N], t;
         for (int i = 0; i < LC_N; i++)

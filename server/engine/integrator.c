@@ -343,7 +343,7 @@ static int rb_nv_linear_combination(int nvec, realtype *c, N_Vector *X, N_Vector
 {
     const sunindextype n = NV_LENGTH_S(z);
     realtype *zd = NV_DATA_S(z);
-    enum { NMAX = 64 };
+    enum { NMAX = RB_RKC_MAX_STAGES + 2 }; /* the stages, y_n, and a repaired table's extra row */
     const realtype *xd[NMAX];
     if (nvec < 1 || nvec > NMAX) return -1;
     for (int j = 0; j < nvec; j++)
