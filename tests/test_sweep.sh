@@ -170,6 +170,9 @@ cat >"$TMP/bin/fakessh" <<'EOF'
 while [ $# -gt 0 ]; do case $1 in -*) shift ;; *) break ;; esac; done
 echo "$1" >>"${FAKESSH_LOG:?}"
 shift
+# sshd starts the remote command with SHELL set to the login shell; parallel's remote wrapper
+# runs the command with $SHELL, so a stand-in must set it too (CI runs without SHELL)
+export SHELL=/bin/sh
 [ "${1:-}" = -- ] && shift
 exec bash -c "$*"
 EOF
