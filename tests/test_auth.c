@@ -511,7 +511,11 @@ static void test_server_signed_control(void **st)
     assert_int_equal(v->rejected[RB_AUTH_BAD_MAC], 1);
     assert_int_equal(v->rejected[RB_AUTH_REPLAY], 1);
     assert_int_equal(rb_server_input(s)->seq, 8);
-    /* SIM_STATUS carries the counters (a rejection publishes one at the next tick) */
+    /* SIM_STATUS carries the counters (a rejection publishes one within 100 ms) */
+    struct timespec ts = {0, 110000000};
+    nanosleep(&ts, NULL);
+    tick(s, 1);
+    lcm_handle_timeout(lcm, 0);
     assert_true(b.n > 0);
     assert_int_equal(b.st.rejected_unauthenticated, 2);
     assert_int_equal(b.st.rejected_replay, 1);
@@ -520,7 +524,9 @@ static void test_server_signed_control(void **st)
     /* control: plain PAUSE is rejected, signed PAUSE pauses */
     rtbush_sim_control_t pause = {0, 1, RTBUSH_SIM_CONTROL_T_PAUSE, (char *)""};
     assert_int_equal(rb_auth_publish_sim_control(lcm, CH_CTL, &pause, NULL), 0);
-    tick(s, 2); /* rejected in the first, its SIM_STATUS delivered to us in the second */
+    tick(s, 1); /* rejected */
+    nanosleep(&ts, NULL);
+    tick(s, 2); /* its SIM_STATUS 100 ms after the last, delivered to us in the second */
     assert_int_equal(rb_server_state(s), RTBUSH_SIM_STATUS_T_RUNNING);
     assert_non_null(strstr(rb_server_message(s), "control rejected (unsigned)"));
     assert_int_equal(b.st.rejected_unauthenticated, 3);

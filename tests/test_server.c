@@ -7,6 +7,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include <cmocka.h>
 
@@ -218,11 +219,32 @@ static void test_lockstep_bitwise(void **st)
     free(a.states), free(b.states);
 }
 
-/* (3) Bad inputs are rejected, counted by reason (on SIM_STATUS too) and the server runs on. */
+static double wall_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* A SIM_STATUS owed to a rejection goes out at most 100 ms after the last one: wait that long
+ * and tick once, then take what was published. */
+static void settle_status(fixture *f)
+{
+    struct timespec ts = {0, 110000000};
+    nanosleep(&ts, NULL);
+    rb_server_tick(f->s);
+    flush(f);
+}
+
+/* (3) Bad inputs are rejected, counted by reason (on SIM_STATUS too) and the server runs on;
+ * the rejections are not answered by a SIM_STATUS each (no amplification of a flood). */
 static void test_bad_inputs(void **st)
 {
     fixture f;
     open_fixture(&f, RB_MODE_ASFAST);
+    flush(&f);
+    const int nstatus0 = f.b.nstatus;
+    const double w0 = wall_s();
     send_input_raw(&f, 10, 0.1, 0.2, 0);
     tick(&f);
     send_input_raw(&f, 11, NAN, 0.2, 0);
@@ -244,6 +266,11 @@ static void test_bad_inputs(void **st)
     tick(&f);
     tick(&f);
     flush(&f);
+    /* 5 rejections on 5 ticks (the old rule published 5 statuses): one status at once, then at
+     * most one per 100 ms of the burst's wall time (a few ms unless the machine stalls) */
+    const int burst = f.b.nstatus - nstatus0, allowed = 1 + (int)((wall_s() - w0) / 0.1);
+    if (burst > allowed) fail_msg("%d SIM_STATUS for 5 rejections, at most %d", burst, allowed);
+    settle_status(&f);
     const rb_input_filter *in = rb_server_filter(f.s);
     assert_int_equal(in->n.rejected[RB_INPUT_NONFINITE], 1);
     assert_int_equal(in->n.rejected[RB_INPUT_RANGE], 1);
@@ -258,7 +285,7 @@ static void test_bad_inputs(void **st)
     assert_int_equal(f.b.status.rejected_fingerprint, 1);
     assert_int_equal(f.b.status.rejected_other, 0);
     assert_int_equal(f.b.status.state, RTBUSH_SIM_STATUS_T_RUNNING);
-    assert_int_equal(rb_server_ticks(f.s), 8);
+    assert_int_equal(rb_server_ticks(f.s), 9);
     assert_int_equal(f.b.last.input_seq, 15);
     close_fixture(&f);
 }
@@ -376,7 +403,7 @@ static void test_set_scenario(void **st)
     buf[n - 1] = 'c';
     lcm_publish(f.lcm, "T.SIM_CONTROL", buf, (unsigned)n);
     rb_server_tick(f.s);
-    flush(&f);
+    settle_status(&f);
     assert_int_equal(rb_server_state(f.s), RTBUSH_SIM_STATUS_T_READY);
     assert_int_equal(f.b.status.rejected_other, 1);
     send_control(&f, RTBUSH_SIM_CONTROL_T_START);

@@ -73,6 +73,8 @@ struct rb_server {
     int input_accepted;                    /* lockstep: inputs accepted during this wait */
     int64_t last_reject_count;             /* to notice new input rejections */
     int64_t idle_status_ns;                /* wall time of the last SIM_STATUS while idle */
+    int64_t status_ns;                     /* wall time of the last SIM_STATUS */
+    int status_pending;                    /* an event SIM_STATUS is owed (status_event) */
     /* messages and their buffers (sized at open) */
     rtbush_vehicle_state_t vs; /* the last good state */
     rtbush_bushing_loads_t bl;
@@ -165,6 +167,25 @@ static void publish_status(rb_server *s)
     int n = rtbush_sim_status_t_encode(s->buf[CH_STATUS], 0, s->buf_size[CH_STATUS], m);
     publish_buf(s, CH_STATUS, n);
     if (s->state == RTBUSH_SIM_STATUS_T_STOPPED) s->stopped_published = 1;
+    s->status_ns = rb_monotonic_ns(), s->status_pending = 0;
+}
+
+/* A SIM_STATUS owed to an event that changes no state (a rejected message, an ignored command)
+ * goes out at once when none went out in the last STATUS_EVENT_NS, else at the first tick or
+ * idle pass after that (status_flush): a flood of rejected messages is answered by at most
+ * 1 / STATUS_EVENT_NS statuses a second, not by a status each. State changes publish at once. */
+#define STATUS_EVENT_NS 100000000LL
+
+static void status_flush(rb_server *s)
+{
+    if (s->status_pending && rb_monotonic_ns() - s->status_ns >= STATUS_EVENT_NS)
+        publish_status(s);
+}
+
+static void status_event(rb_server *s)
+{
+    s->status_pending = 1;
+    status_flush(s);
 }
 
 /* ---- reliability test hooks: tick accounting (see the acct struct) ---- */
@@ -562,7 +583,7 @@ static void control(rb_server *s, int cmd, const char *arg)
         "start", "pause", "resume", "reset", "stop", "set_scenario", "set_variant"};
     snprintf(msg, sizeof msg, "%s ignored in state %s", names[cmd], rb_server_state_name(st));
     set_message(s, msg);
-    publish_status(s);
+    status_event(s);
 }
 
 static void on_control(const lcm_recv_buf_t *rb, const char *channel, void *user)
@@ -609,7 +630,7 @@ static void on_control(const lcm_recv_buf_t *rb, const char *channel, void *user
         snprintf(s->message, sizeof s->message, "control rejected (%s): %u bytes on %s",
                  why == RB_INPUT_NREASON ? "malformed string" : rb_input_reason_name(why),
                  (unsigned)rb->data_size, channel);
-        publish_status(s);
+        status_event(s);
     } else {
         control(s, m.command, m.argument ? m.argument : "");
     }
@@ -768,10 +789,11 @@ static void phase_publish_locked(rb_server *s, const rb_tick_decision *dec)
         rej += s->in.n.rejected[i];
     for (int i = 1; s->auth && i < RB_AUTH_NREASON; i++) /* authenticated control */
         rej += s->auth->rejected[i];
-    if (rej != s->last_reject_count || rb_publish_due(k, s->decim[CH_STATUS], 0, 1, 0)) {
-        s->last_reject_count = rej;
+    if (rej != s->last_reject_count) s->last_reject_count = rej, s->status_pending = 1;
+    if (rb_publish_due(k, s->decim[CH_STATUS], 0, 1, 0))
         publish_status(s);
-    }
+    else
+        status_flush(s);
 }
 
 static void phase_wait_input(void *user, rb_policy *p, int64_t timeout_ns)
@@ -1077,6 +1099,9 @@ static int idle_pass(rb_server *s)
         lcm_handle_timeout(s->lcm, ms > 0 ? ms : 1);
         drain(s);
     }
+    lock(s);
+    status_flush(s);
+    unlock(s);
     return s->state == RTBUSH_SIM_STATUS_T_STOPPED ? RB_SERVER_STOPPED : RB_SERVER_IDLE;
 }
 
@@ -1113,6 +1138,7 @@ int rb_server_tick(rb_server *s)
             /* control only (no DRIVER_INPUT) may arrive while waiting: keep SIM_STATUS alive */
             int64_t now = rb_monotonic_ns();
             if (now - s->idle_status_ns >= 1000000000) s->idle_status_ns = now, publish_status(s);
+            status_flush(s);
         }
         return s->state == RTBUSH_SIM_STATUS_T_STOPPED ? RB_SERVER_STOPPED : RB_SERVER_IDLE;
     default:
