@@ -282,7 +282,9 @@ int main(int argc, char **argv)
         printf("  inputs back: health 0 after %.3f s\n", (double)(rel_now_ns() - t0) * 1e-9);
         CHECK(ok, "health %d 1 s after the inputs returned", o->health);
     } else if (!strcmp(which, "sigstop")) {
+        int64_t ov_pre = o->overruns;
         pump(o, 1.0, NULL);
+        ov_pre = o->overruns - ov_pre; /* overruns in the second before the stop */
         int64_t ooo0 = o->ticks_out_of_order, tick0 = o->tick;
         o->max_skip_jump = 0;
         int64_t t0 = rel_now_ns();
@@ -304,6 +306,16 @@ int main(int argc, char **argv)
         /* +-2: the schedule's phase against the signals (the last tick before the stop ran
          * up to a period before it, the first after it up to a period before its state) */
         int64_t expect = missed - cu, lo = missed - cu - 2, hi = missed_max - cu + 2;
+        /* A server that already overran before the stop (a sanitizer build runs slower than
+         * real time) is behind by the catch-up allowance cu when its policy trims the lag,
+         * plus the period its running tick lets pass: the skip is then missed + lag - cu with
+         * lag in 0..cu + 1 */
+        if (ov_pre > 0) {
+            hi += cu + 1;
+            printf("  %lld overruns in the second before the stop: the server may have been up to "
+                   "%d periods behind, skip bound raised by that\n",
+                   (long long)ov_pre, cu + 1);
+        }
         printf("  stopped %.4f s (%lld periods, running again within %lld): skipped at once %lld"
                " (policy %s: about %lld), "
                "overruns %lld in all, state %d, health %d, ticks %lld -> %lld\n",
