@@ -199,7 +199,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         int st = rb_server_state(g_s);
         FUZZ_CHECK(st >= RTBUSH_SIM_STATUS_T_INIT && st <= RTBUSH_SIM_STATUS_T_STOPPED);
         if (kind == 0) FUZZ_CHECK(inputs_counted() == counted + 1);
-        if (kind == 1) FUZZ_CHECK(g_nstatus > nstatus);
+        /* every command is answered: a SIM_STATUS at once, or one owed (a rejection or an
+         * ignored command within 100 ms of the last status) */
+        if (kind == 1) FUZZ_CHECK(g_nstatus > nstatus || rb_server_status_owed(g_s));
     }
     return 0;
 }

@@ -1189,6 +1189,10 @@ const char *rb_server_message(const rb_server *s)
 {
     return s->message;
 }
+int rb_server_status_owed(const rb_server *s)
+{
+    return s->status_pending;
+}
 int64_t rb_server_ticks(const rb_server *s)
 {
     return s->tick;
