@@ -5,7 +5,7 @@
 #   otherwise (gcc; make test, make test-sanitize): fuzz_<name>_replay, the same source with
 #     replay_main.c, and a ctest test fuzz_<name> that runs it over fuzz/corpus/<name>/ and
 #     fuzz/regress/<name>/ (the crashers found so far): a regression test of every input.
-set(RB_FUZZ_TARGETS model scenario server_config server_msgs inputs_csv replay_log controls track)
+set(RB_FUZZ_TARGETS model scenario server_config server_msgs inputs_csv replay_log controls track msgs)
 
 add_library(rtbush_fuzz_util STATIC fuzz_util.c)
 target_include_directories(rtbush_fuzz_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -40,12 +40,14 @@ foreach(name ${RB_FUZZ_TARGETS})
     target_link_libraries(${exe} PRIVATE PkgConfig::YAML m)
   elseif(name STREQUAL "track")
     target_link_libraries(${exe} PRIVATE rtbush_driver_core)
+  elseif(name STREQUAL "msgs") # the checked decoders (rtbush_msgs) and the verifiers
+    target_link_libraries(${exe} PRIVATE rtbush_auth)
   endif()
 endforeach()
 
-# The encoded-message seeds of fuzz/corpus (server_msgs, replay_log): run by hand,
-# fuzz_make_seeds fuzz/ (the output is committed).
+# The encoded-message seeds of fuzz/corpus (server_msgs, replay_log, msgs): run by hand,
+# fuzz_make_seeds fuzz/ (the output is committed). rtbush_auth: the signed msgs seeds.
 if(NOT RB_FUZZ)
   add_executable(fuzz_make_seeds make_seeds.c)
-  target_link_libraries(fuzz_make_seeds PRIVATE rtbush_msgs)
+  target_link_libraries(fuzz_make_seeds PRIVATE rtbush_msgs rtbush_auth)
 endif()

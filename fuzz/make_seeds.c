@@ -3,6 +3,9 @@
  *   corpus/server_msgs/seed_*  record sequences of fuzz_server_msgs (op, len, bytes): every
  *                              command, valid and invalid inputs, a STOP, wrong types
  *   corpus/replay_log/seed_*   LCM event logs with DRIVER_INPUT events on CAR1.DRIVER_INPUT
+ *   corpus/msgs/seed_*         single messages of fuzz_msgs: every type with strings, valid
+ *                              and with a bad string, and envelopes signed with fuzz_key.h's
+ *                              key at FUZZ_NOW_US (so that they pass the verifiers' MAC)
  *   regress/server_msgs/input_seq_gap_overflow  (see regress_seeds)
  *
  *   fuzz_make_seeds FUZZ_DIR
@@ -15,8 +18,12 @@
 
 #include <lcm/eventlog.h>
 
+#include "fuzz_key.h"
+#include "rb_auth.h"
+#include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
+#include "rtbush_sim_status_t.h"
 
 static const char *g_dir;
 
@@ -184,6 +191,61 @@ static void log_seeds(void)
     lcm_eventlog_destroy(L);
 }
 
+static void msgs_seeds(void)
+{
+    uint8_t b[1024];
+    int n;
+    rtbush_sim_status_t st = {0};
+    st.state = RTBUSH_SIM_STATUS_T_RUNNING;
+    st.model = (char *)"paper_car", st.variant = (char *)"bushing";
+    st.scenario = (char *)"config/scenarios/lane_change_90.yaml", st.message = (char *)"";
+    st.utime = 1500000, st.rejected_range = 3;
+    save("msgs", "status_running", b, rtbush_sim_status_t_encode(b, 0, sizeof b, &st));
+    st.state = RTBUSH_SIM_STATUS_T_FAULT, st.scenario = (char *)"";
+    st.message = (char *)"integrator: step failed at t = 1.25 s (bushing rb1_l deformation 0.2 m)";
+    save("msgs", "status_fault", b, rtbush_sim_status_t_encode(b, 0, sizeof b, &st));
+
+    char *names[2] = {"rb1_l", "rb1_r"};
+    double def[2][6] = {{1e-3, 0, 0, 0, 0, 0.01}, {-1e-3, 0, 0, 0, 0, -0.01}};
+    double force[2][3] = {{100, 0, -5}, {-100, 0, 5}}, moment[2][3] = {{0}};
+    double *def_rows[2] = {def[0], def[1]}, *force_rows[2] = {force[0], force[1]};
+    double *moment_rows[2] = {moment[0], moment[1]}, peak[2] = {150, 150};
+    rtbush_bushing_loads_t bl = {1000, 1, 2, names, def_rows, force_rows, moment_rows, peak};
+    save("msgs", "loads_two", b, rtbush_bushing_loads_t_encode(b, 0, sizeof b, &bl));
+    bl.n = 0;
+    save("msgs", "loads_none", b, rtbush_bushing_loads_t_encode(b, 0, sizeof b, &bl));
+
+    save("msgs", "control_start", b, enc_control(b, 1, RTBUSH_SIM_CONTROL_T_START, ""));
+    save("msgs", "control_set_variant", b,
+         enc_control(b, 2, RTBUSH_SIM_CONTROL_T_SET_VARIANT, "ideal"));
+    n = enc_control(b, 3, RTBUSH_SIM_CONTROL_T_SET_SCENARIO, "data/a.yaml");
+    b[n - 1] = 'x'; /* the argument without its NUL */
+    save("msgs", "control_unterminated", b, n);
+    save("msgs", "input_plain", b, enc_input(b, 1, 0.1, 0.2, 0.0, 1));
+
+    char key[512];
+    fuzz_key_file(key, sizeof key);
+    rb_auth_signer signer;
+    rb_error e;
+    int r = rb_auth_signer_open(&signer, key, &e);
+    unlink(key);
+    if (r) {
+        fprintf(stderr, "rb_auth_signer_open failed\n");
+        exit(1);
+    }
+    signer.sender = FUZZ_SENDER; /* the same seeds every run */
+    rtbush_driver_input_t in = {0, 7, -0.2, 0.3, 0.0, RTBUSH_DRIVER_INPUT_T_GEAR_DRIVE, 0};
+    save("msgs", "signed_input", b,
+         rb_auth_sign_driver_input(&signer, FUZZ_CH_INPUT, &in, FUZZ_NOW_US, b, sizeof b));
+    rtbush_sim_control_t c = {0, 8, RTBUSH_SIM_CONTROL_T_START, (char *)""};
+    save("msgs", "signed_control_start", b,
+         rb_auth_sign_sim_control(&signer, FUZZ_CH_CONTROL, &c, FUZZ_NOW_US, b, sizeof b));
+    c.command = RTBUSH_SIM_CONTROL_T_SET_VARIANT, c.argument = (char *)"bushing", c.seq = 9;
+    save("msgs", "signed_control_set_variant", b,
+         rb_auth_sign_sim_control(&signer, FUZZ_CH_CONTROL, &c, FUZZ_NOW_US + 500000, b, sizeof b));
+    rb_auth_signer_close(&signer);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 2) return fprintf(stderr, "usage: %s FUZZ_DIR\n", argv[0]), 1;
@@ -191,5 +253,6 @@ int main(int argc, char **argv)
     server_seeds();
     regress_seeds();
     log_seeds();
+    msgs_seeds();
     return 0;
 }

@@ -1,7 +1,8 @@
 # msgs/: the LCM types of package rtbush (msgs/rtbush/<type>.lcm, one type per file, the file
 # named after the type), generated at build time by lcm-gen into the build directory:
 #   rtbush_msgs      static C library; #include "rtbush_<type>.h" (the include directory is
-#                    exported), links lcm
+#                    exported), links lcm; with rb_msgcheck.c/.h, the checked decoders of the
+#                    types with strings (use them on any bytes from the bus or a log)
 #   rtbush_msgs.jar  the same types for Java, so that lcm-spy decodes the bus; built only when
 #                    javac, jar and lcm.jar (Debian: liblcm-java) are found
 # and test_msgs_udpm: tests/test_msgs.c's udpm round trip, inside tools/netns.sh.
@@ -39,8 +40,11 @@ foreach(def ${RB_MSG_DEFS})
   list(APPEND RB_MSG_JAVA_FILES ${java})
 endforeach()
 
-add_library(rtbush_msgs STATIC ${RB_MSG_C_FILES})
-target_include_directories(rtbush_msgs PUBLIC ${RB_MSG_C_DIR} ${LCM_INCLUDE_DIR})
+# rb_msgcheck.c: the checked decoders of the types with strings (rb_msgcheck.h), exported with
+# the generated headers
+add_library(rtbush_msgs STATIC ${RB_MSG_C_FILES} rb_msgcheck.c)
+target_include_directories(rtbush_msgs PUBLIC ${RB_MSG_C_DIR} ${CMAKE_CURRENT_SOURCE_DIR}
+                                              ${LCM_INCLUDE_DIR})
 target_link_libraries(rtbush_msgs PUBLIC ${LCM_LIBRARY})
 # Generated code: the fixed-size types' array helpers ignore some parameters. Local to it.
 target_compile_options(rtbush_msgs PRIVATE -Wno-unused-parameter)

@@ -12,6 +12,7 @@
 
 #include "rb_auth.h"
 #include "rb_car.h"
+#include "rb_msgcheck.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
 #include "rtbush_sim_status_t.h"
@@ -68,7 +69,7 @@ static void on_status(const lcm_recv_buf_t *rb, const char *ch, void *u)
     drv_lcm_ctx *c = u;
     rtbush_sim_status_t m;
     memset(&m, 0, sizeof m);
-    if (rtbush_sim_status_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) return;
+    if (rtbush_sim_status_t_decode_checked(rb->data, (int)rb->data_size, &m) < 0) return;
     c->have_st = c->seen_st = 1;
     c->st_state = m.state;
     snprintf(c->st_scenario, sizeof c->st_scenario, "%s", m.scenario ? m.scenario : "");

@@ -17,6 +17,7 @@
 
 #include "rtbush_bushing_loads_t.h"
 #include "rb_auth.h"
+#include "rb_msgcheck.h"
 #include "rtbush_sim_control_t.h"
 #include "rtbush_sim_status_t.h"
 #include "rtbush_timing_t.h"
@@ -232,7 +233,7 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *ch, void *u)
 {
     monitor *m = u;
     rtbush_sim_status_t s;
-    if (rtbush_sim_status_t_decode(rbuf->data, 0, (int)rbuf->data_size, &s) < 0) {
+    if (rtbush_sim_status_t_decode_checked(rbuf->data, (int)rbuf->data_size, &s) < 0) {
         m->n_bad++;
         return;
     }
@@ -282,7 +283,7 @@ static void on_loads(const lcm_recv_buf_t *rbuf, const char *ch, void *u)
 {
     monitor *m = u;
     rtbush_bushing_loads_t b;
-    if (rtbush_bushing_loads_t_decode(rbuf->data, 0, (int)rbuf->data_size, &b) < 0) {
+    if (rtbush_bushing_loads_t_decode_checked(rbuf->data, (int)rbuf->data_size, &b) < 0) {
         m->n_bad++;
         return;
     }

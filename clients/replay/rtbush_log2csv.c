@@ -14,6 +14,7 @@
 
 #include <lcm/eventlog.h>
 
+#include "rb_msgcheck.h"
 #include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
@@ -186,30 +187,35 @@ static int64_t hash_of(int t)
 static int emit(int t, const void *data, int len, col *c, int *n_out)
 {
     int r = -1;
-#define CASE(T, type, w)                                                                           \
+#define CASE_WITH(T, type, w, decode)                                                              \
     case T: {                                                                                      \
         type m;                                                                                    \
-        if ((r = type##_decode(data, 0, len, &m)) < 0) return -1;                                  \
+        if ((r = decode) < 0) return -1;                                                           \
         if (c) w(c, &m);                                                                           \
         type##_decode_cleanup(&m);                                                                 \
         break;                                                                                     \
     }
+/* fixed-size types: the generated decoder is bounded; types with strings: rb_msgcheck.h */
+#define CASE(T, type, w)         CASE_WITH(T, type, w, type##_decode(data, 0, len, &m))
+#define CASE_CHECKED(T, type, w) CASE_WITH(T, type, w, type##_decode_checked(data, len, &m))
     switch (t) {
         CASE(T_INPUT, rtbush_driver_input_t, w_driver_input)
         CASE(T_STATE, rtbush_vehicle_state_t, w_vehicle_state)
         CASE(T_TIMING, rtbush_timing_t, w_timing)
-        CASE(T_CONTROL, rtbush_sim_control_t, w_sim_control)
-        CASE(T_STATUS, rtbush_sim_status_t, w_sim_status)
+        CASE_CHECKED(T_CONTROL, rtbush_sim_control_t, w_sim_control)
+        CASE_CHECKED(T_STATUS, rtbush_sim_status_t, w_sim_status)
     case T_LOADS: {
         rtbush_bushing_loads_t m;
-        if ((r = rtbush_bushing_loads_t_decode(data, 0, len, &m)) < 0) return -1;
+        if ((r = rtbush_bushing_loads_t_decode_checked(data, len, &m)) < 0) return -1;
         if (n_out) *n_out = m.n;
         if (c) w_bushing_loads(c, &m);
         rtbush_bushing_loads_t_decode_cleanup(&m);
         break;
     }
     }
+#undef CASE_CHECKED
 #undef CASE
+#undef CASE_WITH
     return r < 0 ? -1 : 0;
 }
 

@@ -24,6 +24,7 @@
 
 #include "rb_auth.h"
 #include "rb_clock.h"
+#include "rb_msgcheck.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
 #include "rtbush_sim_status_t.h"
@@ -183,7 +184,7 @@ static void on_status(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
     (void)ch, (void)u;
     rtbush_sim_status_t m;
-    if (rtbush_sim_status_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) return;
+    if (rtbush_sim_status_t_decode_checked(rb->data, (int)rb->data_size, &m) < 0) return;
     g_state = m.state;
     rtbush_sim_status_t_decode_cleanup(&m);
 }

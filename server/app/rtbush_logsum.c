@@ -22,6 +22,7 @@
 
 #include <lcm/lcm.h>
 
+#include "rb_msgcheck.h"
 #include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_status_t.h"
@@ -192,7 +193,7 @@ int main(int argc, char **argv)
             }
         } else if (is_ch(ch, "BUSHING_LOADS")) {
             rtbush_bushing_loads_t m;
-            if (rtbush_bushing_loads_t_decode(ev->data, 0, ev->datalen, &m) > 0) {
+            if (rtbush_bushing_loads_t_decode_checked(ev->data, ev->datalen, &m) > 0) {
                 nloads++;
                 if (!have_rb_names) {
                     have_rb_names = 1;
@@ -221,7 +222,7 @@ int main(int argc, char **argv)
             ninput++;
         } else if (is_ch(ch, "SIM_STATUS")) {
             rtbush_sim_status_t m;
-            if (rtbush_sim_status_t_decode(ev->data, 0, ev->datalen, &m) > 0) {
+            if (rtbush_sim_status_t_decode_checked(ev->data, ev->datalen, &m) > 0) {
                 nstatus++;
                 if (m.state == RTBUSH_SIM_STATUS_T_FAULT) {
                     if (!faults) fprintf(stderr, "rtbush-logsum: FAULT: %s\n", m.message);

@@ -29,6 +29,7 @@
 #include <lcm/lcm.h>
 
 #include "rb_reliability.h"
+#include "rb_msgcheck.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
 #include "rtbush_sim_status_t.h"
@@ -84,7 +85,7 @@ static void on_status(const lcm_recv_buf_t *rb, const char *ch, void *u)
     obs *o = u;
     rtbush_sim_status_t m;
     memset(&m, 0, sizeof m);
-    if (rtbush_sim_status_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) return;
+    if (rtbush_sim_status_t_decode_checked(rb->data, (int)rb->data_size, &m) < 0) return;
     o->state = m.state;
     snprintf(o->message, sizeof o->message, "%s", m.message ? m.message : "");
     rtbush_sim_status_t_decode_cleanup(&m);

@@ -56,6 +56,7 @@
 #include <lcm/lcm.h>
 
 #include "rb_reliability.h"
+#include "rb_msgcheck.h"
 #include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
@@ -181,9 +182,8 @@ static void on_loads(const lcm_recv_buf_t *rb, const char *ch, void *u)
     flood *f = u;
     rtbush_bushing_loads_t m;
     memset(&m, 0, sizeof m);
-    if (rtbush_bushing_loads_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) {
-        /* lcm 1.3.1 leaves a failed decode's arrays allocated, with no safe cleanup (see
-         * tests/lsan.supp): this program only counts, and it is not under the leak checks */
+    if (rtbush_bushing_loads_t_decode_checked(rb->data, (int)rb->data_size, &m) < 0) {
+        /* the checked decoder allocates nothing on a rejection (rb_msgcheck.h) */
         f->seen_garbage[CH_LOADS]++;
         return;
     }
@@ -213,7 +213,7 @@ static void on_status(const lcm_recv_buf_t *rb, const char *ch, void *u)
     flood *f = u;
     rtbush_sim_status_t m;
     memset(&m, 0, sizeof m);
-    if (rtbush_sim_status_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) {
+    if (rtbush_sim_status_t_decode_checked(rb->data, (int)rb->data_size, &m) < 0) {
         f->seen_garbage[CH_STATUS]++;
         return;
     }

@@ -31,6 +31,7 @@
 #include <lcm/lcm.h>
 
 #include "rb_reliability.h"
+#include "rb_msgcheck.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
 #include "rtbush_sim_status_t.h"
@@ -76,7 +77,7 @@ static void on_status(const lcm_recv_buf_t *rb, const char *ch, void *u)
     soak *s = u;
     rtbush_sim_status_t m;
     memset(&m, 0, sizeof m);
-    if (rtbush_sim_status_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) return;
+    if (rtbush_sim_status_t_decode_checked(rb->data, (int)rb->data_size, &m) < 0) return;
     s->status_msgs++;
     if (m.state == RTBUSH_SIM_STATUS_T_FAULT && s->state != RTBUSH_SIM_STATUS_T_FAULT) {
         s->faults++;
