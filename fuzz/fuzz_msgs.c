@@ -17,11 +17,9 @@
  * re-signed copy never fails its MAC, and it is rejected as truncated exactly when the checked
  * walk does not end at its size.
  *
- * Known, not fixed here (server/auth/auth.c is being changed by another engineer): after a good
- * MAC, rb_auth_verify_sim_control decodes the envelope with lcm's generated decoder, which
- * mallocs the argument's length unchecked and crashes on a negative one. The re-signed copy of
- * a SIM_CONTROL envelope whose checked walk fails is therefore not verified (such an envelope
- * needs the key); remove that skip (AUTH_DECODE_UNCHECKED) once auth.c uses
+ * Found by this target (fixed): after a good MAC, rb_auth_verify_sim_control decoded the
+ * envelope with lcm's generated decoder, which mallocs the argument's length unchecked and
+ * crashed the server on a negative one (a key holder's datagram); auth.c now uses
  * rtbush_signed_sim_control_t_decode_checked.
  */
 #include <limits.h>
@@ -34,10 +32,6 @@
 #include "fuzz_util.h"
 #include "rb_auth.h"
 #include "rb_msgcheck.h"
-
-#ifndef AUTH_DECODE_UNCHECKED /* see the comment above; -DAUTH_DECODE_UNCHECKED=0 to see it */
-#define AUTH_DECODE_UNCHECKED 1
-#endif
 
 enum { MAX_SIZE = 1 << 16 };
 
@@ -180,7 +174,6 @@ static void verify_control(const uint8_t *data, int size, int resigned)
 {
     int signed_type = has_fingerprint(data, size, __rtbush_signed_sim_control_t_get_hash());
     int walk = rtbush_signed_sim_control_t_check(data, size);
-    if (AUTH_DECODE_UNCHECKED && resigned && signed_type && walk < 0) return;
     rb_auth_verifier v = g_fresh;
     rtbush_sim_control_t m;
     memset(&m, 0, sizeof m);

@@ -13,6 +13,7 @@
 #include "rb_auth.h"
 #include "rb_car.h"
 #include "rb_clock.h"
+#include "rb_msgcheck.h"
 #include "rb_tickloop.h"
 #include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
@@ -334,17 +335,6 @@ static int check_faults(rb_server *s)
  * one datagram made the server allocate that much (fuzz/regress/server_msgs). Check the length
  * first: the message is hash (8), utime (8), seq (8), command (1), the argument's length (4,
  * big-endian, counting its NUL), its bytes. A length beyond the message fails as truncated. */
-static int decode_sim_control(const void *data, uint32_t size, rtbush_sim_control_t *m)
-{
-    const uint8_t *p = data;
-    if (size >= 29) {
-        int32_t len = (int32_t)((uint32_t)p[25] << 24 | (uint32_t)p[26] << 16 |
-                                (uint32_t)p[27] << 8 | (uint32_t)p[28]);
-        if (len <= 0 || (uint32_t)len > size - 29) return -1;
-    }
-    return rtbush_sim_control_t_decode(data, 0, (int)size, m);
-}
-
 static int fingerprint_differs(const uint8_t *p, uint32_t n, int64_t hash)
 {
     if (n < 8) return 0;
@@ -601,19 +591,17 @@ static void on_control(const lcm_recv_buf_t *rb, const char *channel, void *user
         }
         n = (int)rb->data_size;
     } else {
-        n = decode_sim_control(rb->data, rb->data_size, &m);
+        /* checked (rb_msgcheck.h): the argument's length and NUL before any allocation; a
+         * rejection leaves m zeroed with nothing allocated */
+        n = rtbush_sim_control_t_decode_checked(rb->data, (int)rb->data_size, &m);
     }
     int why = -1;
     if (n < 0) {
-        why = fingerprint_differs(rb->data, rb->data_size, __rtbush_sim_control_t_get_hash())
-                  ? RB_INPUT_FINGERPRINT
-                  : RB_INPUT_TRUNCATED;
-        /* lcm 1.3.1: a failed decode may leave the string allocated */
-        if (m.argument) free(m.argument);
-        m.argument = NULL;
-    } else if (!s->auth && ((uint32_t)n != rb->data_size || rb->data_size <= 29 ||
-                            ((const uint8_t *)rb->data)[rb->data_size - 1] != 0)) {
-        why = RB_INPUT_NREASON; /* an argument not NUL-terminated, or trailing bytes */
+        why = n == RB_MSGCHECK_FINGERPRINT ? RB_INPUT_FINGERPRINT
+              : n == RB_MSGCHECK_BAD_STRING ? RB_INPUT_NREASON /* malformed string */
+                                            : RB_INPUT_TRUNCATED;
+    } else if (!s->auth && (uint32_t)n != rb->data_size) {
+        why = RB_INPUT_NREASON; /* trailing bytes */
     } else if (m.command < RTBUSH_SIM_CONTROL_T_START ||
                m.command > RTBUSH_SIM_CONTROL_T_SET_VARIANT) {
         why = RB_INPUT_RANGE;

@@ -11,6 +11,7 @@
 
 #include <sodium.h>
 
+#include "rb_msgcheck.h"
 #include "rtbush_signed_driver_input_t.h"
 #include "rtbush_signed_sim_control_t.h"
 
@@ -361,10 +362,11 @@ int rb_auth_verify_sim_control(rb_auth_verifier *v, const char *channel, const v
     int r = check_envelope(v, channel, p, n, __rtbush_sim_control_t_get_hash(),
                            __rtbush_signed_sim_control_t_get_hash(), min, 0);
     if (r) return count(v, r);
-    int used = rtbush_signed_sim_control_t_decode(p, 0, (int)n, &e);
-    /* the argument is the last field before the MAC: its NUL is the byte before the MAC */
-    if (used != (int)n || !e.control.argument || p[n - RB_AUTH_MAC_BYTES - 1] != 0) {
-        free(e.control.argument); /* lcm 1.3.1 may leave it allocated on a failed decode */
+    /* checked: lcm 1.3.1's own decoder mallocs the argument's length before checking it (a
+     * key holder's length of -1 crashed the server) and does not check its NUL */
+    int used = rtbush_signed_sim_control_t_decode_checked(p, (int)n, &e);
+    if (used != (int)n) {
+        if (used >= 0) free(e.control.argument); /* decoded, with bytes left over */
         return count(v, RB_AUTH_TRUNCATED);
     }
     r = check_fresh(v, e.sender, e.counter, e.utime, now_us);

@@ -45,7 +45,12 @@ endif()
 # Under AddressSanitizer the allocator keeps freed blocks in a quarantine (up to 256 MB) to catch
 # uses after free, so the server's VmRSS follows the bytes the flood's rejected decodes free, not
 # a leak (LeakSanitizer checks leaks at exit there): the flood's resident-memory bound is the
-# plain build's 512 kB, 64 MB under ASan. Everything else it judges is the same.
+# plain build's 512 kB, 64 MB under ASan. Its timing is judged at 2 x only there
+# (RB_FLOOD_TIMING_ADVISORY): the instrumented tick takes half the period (compute p50 ~500 us),
+# so the flood's threads and the tick saturate both cores and the ratios measure the scheduler
+# (CI, 2026-12-13: x10 compute p50 1.24 against a quiet-to-quiet spread of 1.16, load 2.3).
+# Everything else it judges is the same.
 if(RB_SANITIZE AND TEST test_reliability_flood)
-  set_tests_properties(test_reliability_flood PROPERTIES ENVIRONMENT "RB_FLOOD_RSS_KB=65536")
+  set_tests_properties(test_reliability_flood PROPERTIES
+                       ENVIRONMENT "RB_FLOOD_RSS_KB=65536;RB_FLOOD_TIMING_ADVISORY=1")
 endif()

@@ -481,6 +481,7 @@ int main(int argc, char **argv)
     const char *url = NULL, *prefix = "", *json = NULL;
     const char *spec = "quiet:2,x10:2,quiet:2,x100:2,quiet:2,x10:2,quiet:2,x100:2,quiet:2";
     double garbage_hz = 200, max_ratio = 1.2, max_ratio_x100 = 0;
+    int timing_advisory = 0; /* --timing-advisory 1: the ratios at 2 R only (sanitizer builds) */
     long max_growth = 512;
     int server_fifo = 1; /* --server-fifo 0: the tick thread runs without a real-time priority */
     int judge = 1;
@@ -512,6 +513,8 @@ int main(int argc, char **argv)
             max_ratio_x100 = atof(v);
         else if (!strcmp(a, "--server-fifo"))
             server_fifo = atoi(v) != 0;
+        else if (!strcmp(a, "--timing-advisory"))
+            timing_advisory = atoi(v) != 0;
         else if (!strcmp(a, "--no-judge"))
             judge = atoi(v) == 0; /* --no-judge 1: load only */
         else
@@ -627,6 +630,7 @@ int main(int argc, char **argv)
     }
     int judge50 = floor50 <= max_ratio, judgecpu = floorcpu <= max_ratio;
     judge_p99 = judge_p99 && floor99 <= max_ratio;
+    if (timing_advisory) judge50 = judgecpu = judge_p99 = 0;
     printf("  per phase (medians of 250-tick TIMING windows; ratios to the quiet phases around):\n"
            "    phase  windows  compute p50     p99   wake p50     p99   ratio p50   p99   flood "
            "rate   loop CPU (ratio)  run-queue wait  other threads CPU (per tick, schedstat)\n");
@@ -698,10 +702,13 @@ int main(int argc, char **argv)
            "average %.1f on %ld cores\n",
            q50 * 1e-3, q99 * 1e-3, qw50 * 1e-3, qw99 * 1e-3, floor50, floor99, floorcpu, load,
            ncpu);
-    printf("  judged at %.2f: loop CPU %s, p50 %s, p99 %s\n", max_ratio,
-           judgecpu ? "yes" : "no (noise floor above the limit; judged at 2 x only)",
-           judge50 ? "yes" : "no (noise floor above the limit; judged at 2 x only)",
-           judge_p99 ? "yes" : !server_fifo ? "no (the tick thread has no real-time priority)"
+    const char *no_at_r = timing_advisory
+                              ? "no (--timing-advisory: an instrumented build; judged at 2 x only)"
+                              : "no (noise floor above the limit; judged at 2 x only)";
+    printf("  judged at %.2f: loop CPU %s, p50 %s, p99 %s\n", max_ratio, judgecpu ? "yes" : no_at_r,
+           judge50 ? "yes" : no_at_r,
+           judge_p99 ? "yes" : timing_advisory ? no_at_r
+                     : !server_fifo ? "no (the tick thread has no real-time priority)"
                      : "no (noise floor above the limit, or no core to spare: load average "
                        "above cores - 1)");
     if (!judged_phases)

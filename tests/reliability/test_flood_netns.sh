@@ -5,8 +5,9 @@
 # windows published at 4 Hz so that each TIMING carries a fresh window; rb_flood drives it
 # through quiet (DRIVER_INPUT at the normal 500 Hz), x10 and x100 (5 and 50 kHz) phases, twice,
 # plus garbage datagrams on all six channels, quiet phases in between, and judges each flood
-# phase against the quiet phases around it: compute p50 / p99 and the loop thread's CPU per tick
-# within 20 % where the machine's quiet-to-quiet spread can resolve 20 % (else within 2 x only),
+# phase against the quiet phases around it: compute p50 / p99 (p99 with SCHED_FIFO only) and the
+# loop thread's CPU per tick within 20 % where the machine's quiet-to-quiet spread can resolve
+# 20 % (else within 2 x only),
 # VmRSS flat, the rejected counters against the garbage sent, no fault (rb_flood.c says why each
 # bound holds). Exit 77 when the machine could not send any flood phase at 75 % of its rate.
 # RB_FLOOD_PHASES overrides the phases (name:seconds,...).
@@ -22,25 +23,31 @@ SERVER=$(rb_bin "$BUILD" rtbush-server) FLOOD=$(rb_bin "$BUILD" rb_flood)
 URL='udpm://239.255.76.67:7667?ttl=0'
 P=FLOOD.
 rb_scratch rtbush_flood
+# The tick thread gets SCHED_FIFO 80 on CPU 1 (config/server.yaml's realtime:) when this
+# namespace permits it (as root: netns.sh uses unshare --net; CI runs so), and rb_flood then
+# judges the p99 too. A user namespace cannot have a real-time priority: the flood's own threads
+# then compete with the tick for the 2 cores, and rb_flood judges p50 and the loop's CPU per
+# tick, not the p99 (it says why). RB_FLOOD_FIFO=0 forces the unprivileged configuration.
+# Measured 2026-12-13 after SIM_STATUS stopped answering each rejection (one status a tick at
+# 100x before): SCHED_FIFO, x10 and x100 compute p50 0.99-1.00, p99 0.98-1.07, loop CPU
+# 0.95-0.96 of the quiet phases; SCHED_OTHER, x100 p50 1.01-1.03, loop CPU 1.01-1.03 (it was
+# 1.08-1.37), p99 1.4-2.3 (not judged).
+fifo=0 cpu=-1 prio=0
+if [ "${RB_FLOOD_FIFO:-80}" -gt 0 ] && [ "$(nproc)" -ge 2 ] &&
+    chrt -f "${RB_FLOOD_FIFO:-80}" true 2>/dev/null; then
+    fifo=1 cpu=${RB_FLOOD_CPU:-1} prio=${RB_FLOOD_FIFO:-80}
+fi
+echo "test_flood_netns.sh: tick thread $([ $fifo = 1 ] && echo "SCHED_FIFO $prio on CPU $cpu" ||
+    echo "SCHED_OTHER (no real-time priority here)")"
 "$SERVER" --config config/server.yaml --scenario tests/data/server/flat_90.yaml --variant bushing \
     --mode realtime --rate 1000 --lcm-url "$URL" --prefix "$P" \
     --timing-report "$TMP/timing.json" --set timing.window_ticks=250 --set publish.TIMING=4 \
-    --set realtime.cpu=${RB_FLOOD_CPU:--1} --set realtime.fifo_priority=${RB_FLOOD_FIFO:-0} 2>"$TMP/server.err" &
+    --set realtime.cpu=$cpu --set realtime.fifo_priority=$prio 2>"$TMP/server.err" &
 S=$!; pids+=("$S")
-# No real-time priority here (a user namespace cannot have one): the flood's own threads then
-# compete with the tick for the 2 cores and rb_flood does not judge the p99 (it says why). With
-# SCHED_FIFO 80 on CPU 1 (config/server.yaml's realtime:, as root) the run of 2026-12-13 gave
-# x10 and x100 compute p50 within 1.00-1.16 and p99 within 1.12-1.45 of the quiet phases; its
-# rejected counters then came out 4 % short on DRIVER_INPUT with no kernel drop (not explained
-# yet), so that configuration is not the test's default (RB_FLOOD_CPU=1 RB_FLOOD_FIFO=80 runs it).
-# The x100 phases are judged at 1.5, not the issue's 1.2: with reception on its own thread
-# (lcm.receive_thread) the tick's CPU per tick at 100x measured 1.08-1.37 x the quiet phases'
-# (the lock it shares with the receiver and the caches a flood of 62 000 datagrams a second
-# sweeps), against 2-3 x before; x10 stays within 1.2. Issue 7 keeps the 100x target open.
-fifo=0
 frc=0
 "$FLOOD" --lcm-url "$URL" --prefix "$P" --server-pid "$S" --json "$TMP/flood.json" \
-    --server-fifo "$fifo" --max-ratio-x100 "${RB_FLOOD_X100:-1.5}" \
+    --server-fifo "$fifo" --max-ratio-x100 "${RB_FLOOD_X100:-1.2}" \
+    --timing-advisory "${RB_FLOOD_TIMING_ADVISORY:-0}" \
     ${RB_FLOOD_PHASES:+--phases "$RB_FLOOD_PHASES"} \
     ${RB_FLOOD_RSS_KB:+--max-rss-growth-kb "$RB_FLOOD_RSS_KB"} 2>"$TMP/flood.err" || frc=$?
 cat "$TMP/flood.err" >&2
