@@ -49,7 +49,7 @@ static rb_server *g_s;
 static rb_server_config g_cfg;
 static char g_scen[3][RB_SERVER_PATH_MAX];
 static int g_fresh;
-static int64_t g_nstatus, g_nstate;
+static int64_t g_nstate;
 /* the harness's own op-3 message on F.VEHICLE_STATE, still queued: not the server's */
 static uint8_t g_own[256];
 static int g_own_len = -1;
@@ -64,7 +64,6 @@ static void on_status(const lcm_recv_buf_t *rb, const char *ch, void *u)
     FUZZ_CHECK(m.rejected_nonfinite >= 0 && m.rejected_range >= 0 && m.rejected_truncated >= 0 &&
                m.rejected_fingerprint >= 0 && m.rejected_sequence >= 0 && m.rejected_other >= 0);
     rtbush_sim_status_t_decode_cleanup(&m);
-    g_nstatus++;
 }
 
 static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *u)
@@ -192,16 +191,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
         int n = len;
         if (kind == 1) p = harmless_control(p, &n, buf, (int)sizeof buf);
-        int64_t counted = inputs_counted(), nstatus = g_nstatus;
+        int64_t counted = inputs_counted(), nstatus = rb_server_statuses(g_s);
         FUZZ_CHECK(lcm_publish(g_lcm, channel[kind], p, (unsigned)n) == 0);
         if (kind == 3) memcpy(g_own, p, (size_t)n), g_own_len = n;
         rb_server_tick(g_s);
         int st = rb_server_state(g_s);
         FUZZ_CHECK(st >= RTBUSH_SIM_STATUS_T_INIT && st <= RTBUSH_SIM_STATUS_T_STOPPED);
         if (kind == 0) FUZZ_CHECK(inputs_counted() == counted + 1);
-        /* every command is answered: a SIM_STATUS at once, or one owed (a rejection or an
-         * ignored command within 100 ms of the last status) */
-        if (kind == 1) FUZZ_CHECK(g_nstatus > nstatus || rb_server_status_owed(g_s));
+        /* every command is answered: a SIM_STATUS published (counted by the server: one
+         * published after the tick's drain reaches us only at the next), or one owed (a
+         * rejection or an ignored command within 100 ms of the last status) */
+        if (kind == 1)
+            FUZZ_CHECK(rb_server_statuses(g_s) > nstatus || rb_server_status_owed(g_s));
     }
     return 0;
 }

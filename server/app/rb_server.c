@@ -76,6 +76,7 @@ struct rb_server {
     int64_t idle_status_ns;                /* wall time of the last SIM_STATUS while idle */
     int64_t status_ns;                     /* wall time of the last SIM_STATUS */
     int status_pending;                    /* an event SIM_STATUS is owed (status_event) */
+    int64_t status_count;                  /* SIM_STATUS published since open */
     /* messages and their buffers (sized at open) */
     rtbush_vehicle_state_t vs; /* the last good state */
     rtbush_bushing_loads_t bl;
@@ -169,6 +170,7 @@ static void publish_status(rb_server *s)
     publish_buf(s, CH_STATUS, n);
     if (s->state == RTBUSH_SIM_STATUS_T_STOPPED) s->stopped_published = 1;
     s->status_ns = rb_monotonic_ns(), s->status_pending = 0;
+    s->status_count++;
 }
 
 /* A SIM_STATUS owed to an event that changes no state (a rejected message, an ignored command)
@@ -1180,6 +1182,10 @@ const char *rb_server_message(const rb_server *s)
 int rb_server_status_owed(const rb_server *s)
 {
     return s->status_pending;
+}
+int64_t rb_server_statuses(const rb_server *s)
+{
+    return s->status_count;
 }
 int64_t rb_server_ticks(const rb_server *s)
 {

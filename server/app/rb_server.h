@@ -131,6 +131,7 @@ const char *rb_server_message(const rb_server *s);        /* last warning or fau
 /* 1 while a SIM_STATUS is owed to a rejection or an ignored command (it goes out at most
  * 100 ms after the last one), else 0 */
 int rb_server_status_owed(const rb_server *s);
+int64_t rb_server_statuses(const rb_server *s); /* SIM_STATUS published since open */
 int64_t rb_server_ticks(const rb_server *s);              /* ticks since start or reset */
 const rb_input_held *rb_server_input(const rb_server *s); /* the last tick's input */
 const rb_input_filter *rb_server_filter(const rb_server *s);
