@@ -332,11 +332,7 @@ static int check_faults(rb_server *s)
 
 /* ---- receive ---- */
 
-/* SIM_CONTROL's decoder (lcm 1.3.1's generated code) mallocs the argument's length as read from
- * the wire, any int32 (up to 2 GiB, or negative), before it checks that so many bytes follow:
- * one datagram made the server allocate that much (fuzz/regress/server_msgs). Check the length
- * first: the message is hash (8), utime (8), seq (8), command (1), the argument's length (4,
- * big-endian, counting its NUL), its bytes. A length beyond the message fails as truncated. */
+/* 1 when the first 8 bytes are a fingerprint other than hash (DRIVER_INPUT's reject reason) */
 static int fingerprint_differs(const uint8_t *p, uint32_t n, int64_t hash)
 {
     if (n < 8) return 0;
