@@ -21,6 +21,7 @@
 #include "haptic.h"
 #include "keyboard.h"
 #include "rb_auth.h"
+#include "rb_msgcheck.h"
 #include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_status_t.h"
@@ -195,9 +196,14 @@ static void on_vs(const lcm_recv_buf_t *rb, const char *ch, const rtbush_vehicle
     if (v->trail_n < TRAIL) v->trail_n++;
 }
 
-static void on_bl(const lcm_recv_buf_t *rb, const char *ch, const rtbush_bushing_loads_t *msg,
-                  void *u)
+/* BUSHING_LOADS and SIM_STATUS carry strings: raw subscriptions and the checked decoders
+ * (rb_msgcheck.h), not lcm-gen's typed ones, whose decoder mallocs a string's length unchecked (a
+ * length of -1 from any sender on the bus crashed this program) */
+static void on_bl(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
+    rtbush_bushing_loads_t m;
+    if (rtbush_bushing_loads_t_decode_checked(rb->data, (int)rb->data_size, &m) < 0) return;
+    const rtbush_bushing_loads_t *msg = &m;
     view_t *v = u;
     int n = msg->n < MAXB ? msg->n : MAXB;
     for (int i = 0; i < n; i++) {
@@ -209,6 +215,7 @@ static void on_bl(const lcm_recv_buf_t *rb, const char *ch, const rtbush_bushing
     }
     v->nb = n;
     v->have_bl = 1;
+    rtbush_bushing_loads_t_decode_cleanup(&m);
 }
 
 static void on_tm(const lcm_recv_buf_t *rb, const char *ch, const rtbush_timing_t *msg, void *u)
@@ -223,11 +230,14 @@ static void on_tm(const lcm_recv_buf_t *rb, const char *ch, const rtbush_timing_
     v->have_tm = 1;
 }
 
-static void on_st(const lcm_recv_buf_t *rb, const char *ch, const rtbush_sim_status_t *msg, void *u)
+static void on_st(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
+    rtbush_sim_status_t m;
+    if (rtbush_sim_status_t_decode_checked(rb->data, (int)rb->data_size, &m) < 0) return;
     view_t *v = u;
-    v->state = msg->state;
+    v->state = m.state;
     v->have_st = 1;
+    rtbush_sim_status_t_decode_cleanup(&m);
 }
 
 /* ---- drawing ----------------------------------------------------------------------------- */
@@ -821,12 +831,11 @@ int main(int argc, char **argv)
     rtbush_vehicle_state_t_subscription_t *s_vs =
         rtbush_vehicle_state_t_subscribe(sub, ch, on_vs, &view);
     snprintf(ch, sizeof ch, "%sBUSHING_LOADS", prefix);
-    rtbush_bushing_loads_t_subscription_t *s_bl =
-        rtbush_bushing_loads_t_subscribe(sub, ch, on_bl, &view);
+    lcm_subscription_t *s_bl = lcm_subscribe(sub, ch, on_bl, &view);
     snprintf(ch, sizeof ch, "%sTIMING", prefix);
     rtbush_timing_t_subscription_t *s_tm = rtbush_timing_t_subscribe(sub, ch, on_tm, &view);
     snprintf(ch, sizeof ch, "%sSIM_STATUS", prefix);
-    rtbush_sim_status_t_subscription_t *s_st = rtbush_sim_status_t_subscribe(sub, ch, on_st, &view);
+    lcm_subscription_t *s_st = lcm_subscribe(sub, ch, on_st, &view);
     snprintf(pub.channel, sizeof pub.channel, "%sDRIVER_INPUT", prefix);
     pub.rate = rate;
     pub.signer = key ? &signer : NULL;
@@ -918,9 +927,9 @@ int main(int argc, char **argv)
     pthread_join(th, NULL);
     fprintf(stderr, "rtbush-drive: %lld DRIVER_INPUT sent\n", pub.sent);
     if (s_vs) rtbush_vehicle_state_t_unsubscribe(sub, s_vs);
-    if (s_bl) rtbush_bushing_loads_t_unsubscribe(sub, s_bl);
+    if (s_bl) lcm_unsubscribe(sub, s_bl);
     if (s_tm) rtbush_timing_t_unsubscribe(sub, s_tm);
-    if (s_st) rtbush_sim_status_t_unsubscribe(sub, s_st);
+    if (s_st) lcm_unsubscribe(sub, s_st);
     lcm_destroy(sub);
     lcm_destroy(pub.lcm);
     if (ren) SDL_DestroyRenderer(ren);
