@@ -9,6 +9,8 @@
 #     curve and scale give), yaw rate > 0, yaw > 0 and y > 0;
 #     rtbush-drive's screenshot at the end is not blank and shows the car (check_bmp.py);
 #  2. the same with a right steer (+0.4) on a fresh server: yaw rate < 0, y < 0;
+#     during each, tests/lcm_poison.py sends malformed SIM_STATUS and BUSHING_LOADS (a string
+#     length of -1): rtbush-drive must ignore them and exit 0;
 #  3. with LOG2CSV (rtbush-log2csv) and lcm-logger: the keyboard, no joystick: --keys
 #     left@0.6-1.1 pushes the left arrow's key events into SDL's queue; the logged DRIVER_INPUT
 #     rises at controls.yaml's steer_rate, returns to centre with its return_time, smoothly,
@@ -50,8 +52,16 @@ run() { # run NAME STEER: one server run driven by the virtual joystick
     "$DRIVE" --lcm-url "$URL" --prefix DRV. --virtual-steer "$steer" --duration 2.6 \
         --controls "$HERE/../../config/controls.yaml" --screenshot "$TMP/$name.bmp" 2>"$TMP/drive_$name.stderr" &
     DPID=$!
+    # meanwhile, malformed copies of a SIM_STATUS and a BUSHING_LOADS (a string length of -1,
+    # which lcm 1.3.1's own decoder turns into a crash): rtbush-drive must ignore them
+    (sleep 0.5 && python3 "$DIR/tests/lcm_poison.py" 239.255.76.67 7667 DRV.SIM_STATUS 17 &&
+        python3 "$DIR/tests/lcm_poison.py" 239.255.76.67 7667 DRV.BUSHING_LOADS 28) \
+        >"$TMP/poison_$name.log" 2>&1 &
+    PPID_POISON=$!
     sleep 2.0
     "$MONITOR" --lcm-url "$URL" --prefix DRV. --once --json --timeout 3 --span 0.3 >"$TMP/$name.json"
+    wait "$PPID_POISON" || { cat "$TMP/poison_$name.log"; echo "lcm_poison.py failed"; exit 1; }
+    cat "$TMP/poison_$name.log"
     rc=0
     wait "$DPID" || rc=$?
     DPID=
