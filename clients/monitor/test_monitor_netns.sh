@@ -5,6 +5,8 @@
 #  1. rtbush-monitor --once --json shows state running, rate_hz 1000 and a measured tick rate
 #     (ticks per wall second between TIMING messages, and ticks per simulated second) within 5 %
 #     of 1000 Hz;
+#     meanwhile tests/lcm_poison.py sends 3 + 3 malformed SIM_STATUS and BUSHING_LOADS (a string
+#     length of -1): the monitor counts them as undecodable and goes on;
 #  2. --send pause makes SIM_STATUS paused (another --once), --send resume lets the run finish
 #     and the server exits 0;
 #  3. when tmux is installed, the ncurses view in a detached tmux pane shows the server RUNNING
@@ -42,10 +44,18 @@ mon() { "$MONITOR" --lcm-url "$URL" --prefix MON. "$@"; }
 # 1. running at 1 kHz
 start_server
 sleep 0.3
-mon --once --json --timeout 3 --span 1 >"$TMP/running.json"
+mon --once --json --timeout 3 --span 2 >"$TMP/running.json" &
+MPID=$!
+# meanwhile, malformed copies of a SIM_STATUS and a BUSHING_LOADS (a string length of -1, which
+# lcm 1.3.1's own decoder turns into a crash): counted as undecodable, nothing else
+sleep 0.2
+python3 "$DIR/tests/lcm_poison.py" 239.255.76.67 7667 MON.SIM_STATUS 17
+python3 "$DIR/tests/lcm_poison.py" 239.255.76.67 7667 MON.BUSHING_LOADS 28
+wait "$MPID" || { echo "rtbush-monitor --once failed"; exit 1; }
 python3 - "$TMP/running.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
+assert d["received"]["undecodable"] >= 6, d["received"]  # the 3 + 3 malformed copies
 st, t, m = d["sim_status"], d["timing"], d["measured"]
 print("state %s, rate_hz %d, measured %.2f Hz (wall) %.2f Hz (sim) over %.2f s, %d TIMING, "
       "rtf %.4f, health %s, compute p99 %.1f us" % (st["state"], t["rate_hz"], m["tick_rate_hz"],
