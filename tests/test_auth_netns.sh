@@ -13,12 +13,9 @@
 #      60 km/h on a keyed server, every message accepted.
 set -euo pipefail
 DIR=$(cd "$(dirname "$0")/.." && pwd)
-abs() { case $1 in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac; }
-BUILD=$(abs "${1:?usage: test_auth_netns.sh BUILD}")
 RB_DIR=$DIR
 . "$DIR/tools/rb_netns_lib.sh"
-rb_in_netns "$0" "$BUILD"
-cd "$DIR"
+rb_netns_enter "$0" "${1:?usage: test_auth_netns.sh BUILD}"
 bin() {
     local p
     p=$(find "$BUILD" -maxdepth 3 -type f -name "$1" -perm -u+x | head -1)

@@ -12,12 +12,9 @@
 #      VEHICLE_STATE with its seq as input_seq and its steering-wheel angle) and no other.
 set -euo pipefail
 DIR=$(cd "$(dirname "$0")/.." && pwd)
-BUILD=${1:-$DIR/build}
-case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
 RB_DIR=$DIR
 . "$DIR/tools/rb_netns_lib.sh"
-rb_in_netns "$0" "$BUILD"
-cd "$DIR"
+rb_netns_enter "$0" "${1:-$DIR/build}"
 bin() { rb_bin "$BUILD" "$1"; }
 SERVER=$(bin rtbush-server) CSVPUB=$(bin rtbush-csvpub) LOGSUM=$(bin rtbush-logsum)
 for t in lcm-logger lcm-logplayer; do

@@ -9,12 +9,9 @@
 # this machine is shared and noisy.
 set -euo pipefail
 DIR=$(cd "$(dirname "$0")/.." && pwd)
-BUILD=${1:-$DIR/build}
-case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
 RB_DIR=$DIR
 . "$DIR/tools/rb_netns_lib.sh"
-rb_in_netns "$0" "$BUILD"
-cd "$DIR"
+rb_netns_enter "$0" "${1:-$DIR/build}"
 bin() { rb_bin "$BUILD" "$1"; }
 SERVER=$(bin rtbush-server) CSVPUB=$(bin rtbush-csvpub) LOGSUM=$(bin rtbush-logsum)
 command -v lcm-logger >/dev/null || { echo "test_server_rt10.sh: lcm-logger not found (Debian: liblcm-bin)" >&2; exit 77; }

@@ -13,12 +13,9 @@
 # Exit 0 on success, non-zero on any failure (77: no namespace could be made).
 set -euo pipefail
 DIR=$(cd "$(dirname "$0")/.." && pwd)
-BUILD=${1:-build}
-case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
 RB_DIR=$DIR
 . "$DIR/tools/rb_netns_lib.sh"
-rb_in_netns "$0" "$BUILD"
-cd "$DIR"
+rb_netns_enter "$0" "${1:-build}"
 bin() { rb_bin "$BUILD" "$1"; }
 SERVER=$(bin rtbush-server) CSVPUB=$(bin rtbush-csvpub) LOGSUM=$(bin rtbush-logsum)
 for t in lcm-logger gnuplot; do

@@ -1,6 +1,8 @@
 # rb_netns_lib.sh: sourced by the scripts that run LCM over UDP (demo, namespace tests).
 #   rb_in_netns SCRIPT ARGS...  re-runs SCRIPT inside a private network namespace (tools/netns.sh:
 #                               loopback only, multicast on; LCM URLs must carry ttl=0), once
+#   rb_netns_enter SCRIPT BUILD sets BUILD (made absolute), re-runs SCRIPT BUILD inside the
+#                               namespace (rb_in_netns), then goes to RB_DIR: a script's start-up
 #   rb_bin BUILD NAME           the path of a built program (BUILD/ or BUILD/server/app/)
 # RB_DIR must be the project root.
 rb_in_netns() {
@@ -9,6 +11,13 @@ rb_in_netns() {
     if [ "${RB_NETNS_INSIDE:-}" != 1 ]; then
         RB_NETNS_INSIDE=1 exec "$RB_DIR/tools/netns.sh" bash "$script" "$@"
     fi
+}
+
+rb_netns_enter() {
+    BUILD=$2
+    case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
+    rb_in_netns "$1" "$BUILD"
+    cd "$RB_DIR"
 }
 
 rb_bin() {

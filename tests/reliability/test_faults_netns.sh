@@ -11,12 +11,9 @@
 # The cases run one after the other, each on its own port, so they never see each other.
 set -euo pipefail
 DIR=$(cd "$(dirname "$0")/../.." && pwd)
-BUILD=${1:-$DIR/build}
-case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
 RB_DIR=$DIR
 . "$DIR/tools/rb_netns_lib.sh"
-rb_in_netns "$0" "$BUILD"
-cd "$DIR"
+rb_netns_enter "$0" "${1:-$DIR/build}"
 SERVER=$(rb_bin "$BUILD" rtbush-server) FAULTS=$(rb_bin "$BUILD" rb_faults)
 MONITOR=$(rb_bin "$BUILD/clients/monitor" rtbush-monitor)
 rb_scratch rtbush_faults

@@ -13,12 +13,9 @@
 # RB_FLOOD_PHASES overrides the phases (name:seconds,...).
 set -euo pipefail
 DIR=$(cd "$(dirname "$0")/../.." && pwd)
-BUILD=${1:-$DIR/build}
-case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
 RB_DIR=$DIR
 . "$DIR/tools/rb_netns_lib.sh"
-rb_in_netns "$0" "$BUILD"
-cd "$DIR"
+rb_netns_enter "$0" "${1:-$DIR/build}"
 SERVER=$(rb_bin "$BUILD" rtbush-server) FLOOD=$(rb_bin "$BUILD" rb_flood)
 URL='udpm://239.255.76.67:7667?ttl=0'
 P=FLOOD.

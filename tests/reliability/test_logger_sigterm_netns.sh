@@ -13,12 +13,9 @@
 # drop datagrams before it reads them.
 set -euo pipefail
 DIR=$(cd "$(dirname "$0")/../.." && pwd)
-BUILD=${1:-$DIR/build}
-case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
 RB_DIR=$DIR
 . "$DIR/tools/rb_netns_lib.sh"
-rb_in_netns "$0" "$BUILD"
-cd "$DIR"
+rb_netns_enter "$0" "${1:-$DIR/build}"
 command -v lcm-logger >/dev/null || { echo "lcm-logger not found (Debian: liblcm-bin)" >&2; exit 77; }
 SERVER=$(rb_bin "$BUILD" rtbush-server) CSVPUB=$(rb_bin "$BUILD" rtbush-csvpub)
 URL='udpm://239.255.76.67:7667?ttl=0'

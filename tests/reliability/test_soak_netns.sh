@@ -10,12 +10,9 @@
 # most the catch-up backlog of a late tick, so |pending| <= 1 + catchup_max per running stretch.
 set -euo pipefail
 DIR=$(cd "$(dirname "$0")/../.." && pwd)
-BUILD=${1:-$DIR/build}
-case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
 RB_DIR=$DIR
 . "$DIR/tools/rb_netns_lib.sh"
-rb_in_netns "$0" "$BUILD"
-cd "$DIR"
+rb_netns_enter "$0" "${1:-$DIR/build}"
 SERVER=$(rb_bin "$BUILD" rtbush-server) SOAK=$(rb_bin "$BUILD" rb_soak)
 SECONDS_SOAK=${RB_SOAK_SECONDS:-60}
 URL='udpm://239.255.76.67:7667?ttl=0'

@@ -11,13 +11,10 @@
 # tests/reliability/valgrind.supp holds the suppressions, each with why.
 set -euo pipefail
 DIR=$(cd "$(dirname "$0")/../.." && pwd)
-BUILD=${1:-$DIR/build}
-case $BUILD in /*) ;; *) BUILD=$PWD/$BUILD ;; esac
 command -v valgrind >/dev/null || { echo "test_valgrind_server.sh: valgrind not found (tools/deps.sh)" >&2; exit 77; }
 RB_DIR=$DIR
 . "$DIR/tools/rb_netns_lib.sh"
-rb_in_netns "$0" "$BUILD"
-cd "$DIR"
+rb_netns_enter "$0" "${1:-$DIR/build}"
 SERVER=$(rb_bin "$BUILD" rtbush-server) FLOOD=$(rb_bin "$BUILD" rb_flood)
 MONITOR=$(rb_bin "$BUILD/clients/monitor" rtbush-monitor)
 URL='udpm://239.255.76.67:7667?ttl=0'
