@@ -29,7 +29,8 @@ rb_scratch rtbush_flood
 # capacity 1024, drops silently when the receiver thread is descheduled; with no limit the
 # server's memory grows instead), which no counter sees. Measured 2026-12-13 after SIM_STATUS
 # stopped answering each rejection (one status a tick at 100x before): SCHED_FIFO, x10 and x100
-# compute p50 0.99-1.02, p99 0.98-1.09, loop CPU 0.93-0.97 of the quiet phases; SCHED_OTHER,
+# compute p50 0.97-1.02, loop CPU 0.89-0.97, p99 0.98-1.09 (1.30-1.35 in a CI run that left no
+# core to spare, not judged there) of the quiet phases; SCHED_OTHER,
 # x100 p50 and loop CPU 1.01-1.03 on a calm machine (1.08-1.37 before), 1.21-1.22 in a run with
 # 38,000 kernel drops, so x100 stays judged at 1.5 here (x10 at 1.2).
 fifo=0 cpu=-1 prio=0
