@@ -47,27 +47,26 @@ laws:
   - {name: stiff_radial, type: linear, k: 2.0e7, damping: {b: 0.0005}}
   - {name: stiff_axial, type: linear, k: 2.0e7, damping: {b: 0.0005}}
   - {name: stiff_tilt, type: linear, k: 2.0e5, damping: {b: 0.0005}}
-  # The rear damper eyes' tilt (joints 9 and 11): the same k, b = 0.00015 s, plus the dampers
-  # eye_spin_* below. They set the variant's fastest mode: each damper body (11, 12) spinning
-  # about its own axis (I = 0.001 kg m^2) on its eye's tilt (k 2e5 plus ~1.8e4 N m/rad from the
-  # eye's radial law 0.03 m off the axis), an overdamped pair whose fast root is ~ -c/I:
-  # -1.08e5 1/s with stiff_tilt (c = 100 N m s/rad: 15 rkc2 stages at 1 ms). With c ~ 50 about
-  # the axis it is -5.8e4 1/s (11 stages). The tilt law is isotropic and scales with
-  # --stiff-scale, so the damping about the axis is split: b = 0.00015 s here (30 N m s/rad at
-  # x1, scaled with k; the eyes' other tilt direction keeps its fast modes real), and a constant
-  # 20 N m s/rad about the damper axis (eye_spin_*, not scaled), which keeps the spin
-  # overdamped at --stiff-scale 0.1 too (test_compliant_converges; there proportional damping
-  # alone, b = 0.00025 s, gives -3.0e3 +- 3.5e3i, outside rkc2's strip: settling fails; it
-  # takes b >= 0.0004 s, 13 stages at x1).
-  # Eigenvalues of the full Jacobian at the settled lane_change_90 state, 2026-12-13. Less
-  # damping does not reach 10 stages: below c ~ 50 a coupled pair (the spin with the rear
-  # suspension's rotation about the eye axes, -4.2e3 +- 1.6e3i at c = 50) moves out of rkc2's
-  # strip (-5.0e3 +- 2.1e3i at c = 40: unstable with the 10 stages the smaller radius picks).
-  # A lower k is not a stand-in: the eyes' tilt holds the trailing arm's toe (RB3 has
-  # 210 N m/rad), and k = 1e5 / 2e4 moves the lateral peak from 5.61 m to 12.4 / 21.6 m (at
-  # 2e4 the reference integrator gives the same 21.6 m). The lateral peak at x1 moves by
-  # +9.3 mm (5.6095 -> 5.6188 m).
-  - {name: stiff_tilt_eye, type: linear, k: 2.0e5, damping: {b: 0.00015}}
+  # The rear damper eyes' tilt (joints 9 and 11) in two parts. The bushing's tilt law is
+  # isotropic, and its two directions do different things. About the damper body's own axis
+  # (body x, I = 0.001 kg m^2) nothing else holds the damper bodies (11, 12): with stiff_tilt
+  # their spin was the variant's fastest mode, an overdamped pair at ~ -c/I = -1.08e5 1/s
+  # (15 rkc2 stages at 1 ms). About the body's z axis (normal to the damper axis and to the eye
+  # axis) the tilt holds the trailing arm's toe (RB3's tilt is 210 N m/rad): a lower isotropic
+  # k is no stand-in (1e5 / 2e4 move the lateral peak from 5.61 m to 12.4 / 21.6 m; at 2e4 the
+  # reference integrator gives the same 21.6 m). Lower damping alone does not work either: the
+  # spin's slow root turns complex and leaves rkc2's thin stability strip (b = 0.00022 s at
+  # x1: -4.6e3 +- 1.8e3i; b = 0.00025 s at --stiff-scale 0.1: -3.0e3 +- 3.5e3i, settling
+  # fails). So the eyes' tilt law is soft (stiff_tilt_eye: the stiff_tilt law at x0.1; the
+  # spin's modes are then real, -3.5e4 1/s and slower), and the rsda forces eye_tilt_z_* give
+  # back the rest of stiff_tilt about body z (1.8e5 N m/rad and its b = 0.0005 s damping, also
+  # stiff_* laws: --stiff-scale scales them). Spectral radius -1.08e5 -> -4.65e4 1/s (the
+  # front arm on RB1/RB2 and the ball joint is then the fastest mode), 15 -> 10 stages; every
+  # eigenvalue of the full Jacobian at the settled lane_change_90 state inside the stability
+  # region at x0.1, x1 and x10 (2026-12-13); lateral peak at x1 5.6095 -> 5.6102 m.
+  - {name: stiff_tilt_eye, type: linear, k: 2.0e4, damping: {b: 0.0005}}
+  - {name: stiff_tilt_eye_z, type: linear, k: 1.8e5}
+  - {name: stiff_tilt_eye_z_damping, type: linear, k: 90}  # N m s/rad: b = 0.0005 s of 1.8e5
 
 bodies:
   - {name: chassis, mass: 1090, inertia: [1000, 2130, 2200], position: [0, 0, 0]}
@@ -312,27 +311,28 @@ forces:
     k: 1.0e7
     c: 1.0e4
     point_drive: {target: point, direction: [0, 1, 0], type: input, input: steer, gain: -0.0081875}
-  # Damping of the rear damper bodies' spin about their own axis at the eyes (the compliant
-  # variant's stand-in for the eyes' ideal tilt about that axis; see stiff_tilt_eye): 20 N m s/rad
-  # between the damper body and the body its eye is on, about the damper axis. A constant c,
-  # not scaled by --stiff-scale (an rsda, not a stiff_* law).
-  - name: eye_spin_bottom_l
+  # The compliant variant's rear damper eyes about the damper body's z axis (see
+  # stiff_tilt_eye): the rotation of the eye's other body (the trailing arm at the bottom, the
+  # chassis at the top) about that axis, with the eye axis (body y) as reference.
+  - name: eye_tilt_z_bottom_l
     variants: [compliant]
     type: rsda
     bodies: [damper_bottom_l, rear_arm_l]
-    axis_i: [1, 0, 0]
-    axis_j: [1, 0, 0]
+    axis_i: [0, 0, 1]
+    axis_j: [0, 0, 1]
     ref_i: [0, 1, 0]
-    c: 20
+    spring_law: stiff_tilt_eye_z
+    damper_law: stiff_tilt_eye_z_damping
     mirror: true
-  - name: eye_spin_top_l
+  - name: eye_tilt_z_top_l
     variants: [compliant]
     type: rsda
     bodies: [damper_top_l, chassis]
-    axis_i: [1, 0, 0]
-    axis_j: [1, 0, 0]
+    axis_i: [0, 0, 1]
+    axis_j: [0, 0, 1]
     ref_i: [0, 1, 0]
-    c: 20
+    spring_law: stiff_tilt_eye_z
+    damper_law: stiff_tilt_eye_z_damping
     mirror: true
   # Front-wheel drive through an open differential: each front wheel gets half the torque about
   # its spin axis, the reaction goes to the chassis (M15). Body i is the wheel: a negative
