@@ -154,6 +154,13 @@ realtime:
   fifo_priority: 80
   # Pin the loop thread to this CPU; -1 = no affinity.
   cpu: 1
+  # SCHED_FIFO priority of the receive thread (lcm.receive_thread) and of LCM's own read thread,
+  # below fifo_priority, when the loop thread got SCHED_FIFO (else both run normally); 0 =
+  # normal scheduling. They run on every CPU: the tick preempts them, everything else waits for
+  # them, so that a flood of datagrams is read as fast as it comes or dropped by the kernel
+  # (counted), never lost unseen inside LCM. A sender beyond what they can read keeps one CPU
+  # busy (at most the kernel's real-time share, 95 % by default).
+  receive_priority: 70
 
 test:
   # Slow-tick hook for tests of the overrun policies: "FIRST:EXTRA_US[:EVERY[:COUNT]]" adds

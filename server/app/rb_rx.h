@@ -1,12 +1,21 @@
 /* rb_rx.h: LCM reception on a thread of its own, into a ring the tick drains.
  *
- * Why: LCM 1.3.1's udpm provider receives on an internal thread and hands each datagram to
+ * Why: LCM 1.3.1's udpm provider receives on an internal read thread and hands each datagram to
  * lcm_handle through a pipe, so that every message handled costs the handling thread a select,
  * a read and the provider's write: three system calls. At 100 times the normal input rate
  * (50 000 DRIVER_INPUT/s) that was half of the tick thread's time (perf, tests/reliability's
- * flood). Here a receiver thread calls lcm_handle and only copies each datagram into a slot of a
- * ring sized at open; the tick takes the messages out without a system call, decodes and
- * validates them as before (same handlers, same counters, same order per channel).
+ * flood). Moved to a receiver thread calling lcm_handle, the hand-over between LCM's read
+ * thread and it still cost two thread wake-ups per message (~45 us of CPU per datagram on this
+ * project's virtual machines: over a whole CPU at x100), and LCM's read thread, which inherits
+ * the scheduling of the thread that first subscribes, dropped messages in its queue that no
+ * counter saw. So for udpm:// URLs the receiver reads the multicast group on a socket of its own
+ * (recvmmsg, 32 datagrams per call), parses LCM's one-datagram header (magic "LC02", sequence
+ * number, channel, payload) and calls the handlers itself: ~10 us per datagram, every loss a
+ * kernel drop (counted in /proc/net/udp). Publishing stays LCM's. Other providers go through
+ * lcm_subscribe and lcm_handle on the receiver thread. Either way the receiver copies each
+ * message into a slot of a ring sized at open (or hands it to a direct handler); the tick takes
+ * the messages out without a system call, decodes and validates them as before (same handlers,
+ * same counters, same order per channel).
  *
  * Single producer (the receiver thread), single consumer (the tick thread): the ring's two
  * indices are C11 atomics (release on write, acquire on read), no lock. A full ring drops the
@@ -42,13 +51,20 @@ typedef struct rb_rx_msg {
  * shares with the tick). */
 typedef void (*rb_rx_direct_fn)(const lcm_recv_buf_t *rb, const char *channel, void *user);
 
-/* Subscribe to nchan channels on lcm (not owned) and start the receiver thread (SCHED_OTHER,
- * whatever the caller's policy: under a flood it must not starve a real-time tick thread).
- * direct: NULL, or nchan handlers (NULL entries: queued) called with direct_user. slots: ring
- * capacity (messages), slot_bytes: longest message kept whole. NULL with err. */
-rb_rx *rb_rx_open(lcm_t *lcm, const char *const *channels, int nchan,
+/* Start the receiver thread, which subscribes to nchan channels on lcm (not owned), and wait
+ * until it has. fifo_priority 1..99: the receiver runs SCHED_FIFO at that priority (below the
+ * tick's, so that it preempts everything but the tick; if not permitted, SCHED_OTHER); 0:
+ * SCHED_OTHER, whatever the caller's policy. Either way on every CPU but avoid_cpu (the tick's
+ * own CPU, -1 none; ignored on a single CPU). LCM's own read thread (other providers than udpm),
+ * started by the first subscription on lcm, gets the same (rx.c says why); so no other thread
+ * may have subscribed on lcm before. direct: NULL, or nchan handlers (NULL entries: queued)
+ * called with direct_user. slots: ring capacity (messages), slot_bytes: longest message kept
+ * whole. NULL with err. */
+rb_rx *rb_rx_open(lcm_t *lcm, const char *url, const char *const *channels, int nchan,
                   const rb_rx_direct_fn *direct, void *direct_user, int slots, int slot_bytes,
-                  rb_error *err);
+                  int fifo_priority, int avoid_cpu, rb_error *err);
+/* The receiver's scheduling policy: SCHED_FIFO or SCHED_OTHER. */
+int rb_rx_policy(const rb_rx *rx);
 /* The oldest message not yet taken, or NULL when the ring is empty. No system call. */
 const rb_rx_msg *rb_rx_peek(rb_rx *rx);
 /* Done with the message rb_rx_peek returned: its slot goes back to the receiver. */

@@ -1,4 +1,6 @@
 /* rb_server.c: the server's state machine, LCM receive and publish around server/rt's loop. */
+/* pthread_getaffinity_np and the CPU_* macros (the loop thread's CPU, kept free of the receiver) */
+#define _GNU_SOURCE
 #include "rb_server.h"
 #include "rb_switch.h"
 #include "rb_rx.h"
@@ -6,6 +8,7 @@
 #define _GNU_SOURCE /* PTHREAD_PRIO_INHERIT */
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -386,6 +389,17 @@ static void on_input(const lcm_recv_buf_t *rb, const char *channel, void *user)
 }
 
 static int choose_substeps(rb_server *s, rb_error *err);
+
+/* The CPU the calling (loop) thread is pinned to, or -1 when it may run on several. */
+static int loop_cpu(void)
+{
+    cpu_set_t set;
+    if (pthread_getaffinity_np(pthread_self(), sizeof set, &set) || CPU_COUNT(&set) != 1)
+        return -1;
+    for (int c = 0; c < CPU_SETSIZE; c++)
+        if (CPU_ISSET(c, &set)) return c;
+    return -1;
+}
 static void bind_bushing_rows(rb_server *s);
 static int open_variants(rb_server *s, rb_error *err);
 
@@ -1013,7 +1027,17 @@ rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err)
         s->mu_made = 1;
         const char *chans[2] = {s->ch[CH_INPUT], s->ch[CH_CONTROL]};
         const rb_rx_direct_fn direct[2] = {rx_on_input, NULL}; /* inputs on the receiver */
-        if (!(s->rx = rb_rx_open(lcm, chans, 2, direct, s, RX_SLOTS, RX_SLOT_BYTES, err)))
+        /* the receiver preempts everything but the tick when the tick has SCHED_FIFO: under a
+         * flood it must keep up with the bus, or what it misses is lost uncounted (rx.c) */
+        int pol;
+        struct sched_param sp;
+        int rxprio = 0;
+        if (pthread_getschedparam(pthread_self(), &pol, &sp) == 0 && pol == SCHED_FIFO &&
+            c->rx_fifo_priority > 0)
+            rxprio = c->rx_fifo_priority < sp.sched_priority ? c->rx_fifo_priority
+                                                             : sp.sched_priority - 1;
+        if (!(s->rx = rb_rx_open(lcm, c->lcm_url, chans, 2, direct, s, RX_SLOTS, RX_SLOT_BYTES, rxprio,
+                                 loop_cpu(), err)))
             goto fail;
     } else {
         s->sub[0] = lcm_subscribe(lcm, s->ch[CH_INPUT], on_input, s);

@@ -76,6 +76,7 @@ typedef struct rb_server_config {
     double auth_max_age_s;                  /* signed utime within this of the clock (s) */
     /* realtime: */
     rb_rt_request rt;
+    int rx_fifo_priority; /* receive thread's SCHED_FIFO priority when the loop has SCHED_FIFO */
     /* test: */
     char slow_tick[64];
     /* reliability hooks (tests/reliability): */

@@ -108,6 +108,8 @@ static const key_def keys[] = {
     {"realtime.fifo_priority", K_INT, OFF(rt.fifo_priority), 0, 99, 1, 0,
      "SCHED_FIFO priority, 0 none"},
     {"realtime.cpu", K_INT, OFF(rt.cpu), -1, 4096, 1, 0, "CPU to pin to, -1 none"},
+    {"realtime.receive_priority", K_INT, OFF(rx_fifo_priority), 0, 98, 1, 0,
+     "receive thread's SCHED_FIFO priority (with a SCHED_FIFO loop), 0 none"},
     {"test.slow_tick", K_STR, OFF(slow_tick), 0, 0, 1, 0, "FIRST:EXTRA_US[:EVERY[:COUNT]]"},
     {"test.inject_nonfinite", K_STR, OFF(inject_nonfinite), 0, 0, 1, 0,
      "TICK[:ENTRY]: NaN into the state once, \"\" off"},
@@ -139,6 +141,7 @@ void rb_server_config_default(rb_server_config *c)
     c->max_bushing_translation = 0.05;
     c->max_bushing_rotation = 0.5;
     c->rt.lock_memory = 1, c->rt.fifo_priority = 80, c->rt.cpu = 1;
+    c->rx_fifo_priority = 70;
     c->auth_max_age_s = 1.0; /* auth: RB_AUTH_MAX_AGE_S */
 }
 
@@ -394,6 +397,11 @@ int rb_server_config_check(const rb_server_config *c, rb_error *err)
     if (!strcmp(rt, "on") && c->mode == RB_MODE_LOCKSTEP)
         return BAD("lcm.receive_thread: on does not go with lockstep (one tick per input is "
                    "received in the tick); use auto or off");
+    if (c->rx_fifo_priority > 0 && c->rt.fifo_priority > 0 &&
+        c->rx_fifo_priority >= c->rt.fifo_priority)
+        return BAD("realtime.receive_priority %d: must be below realtime.fifo_priority %d (the "
+                   "tick must preempt its receiver)",
+                   c->rx_fifo_priority, c->rt.fifo_priority);
     rb_input_config ic = c->input;
     if (rb_input_config_check(&ic, err)) return -1;
     return 0;

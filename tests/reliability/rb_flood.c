@@ -6,8 +6,8 @@
  * Drives a running rtbush-server through phases, SPEC, default "quiet:2,x10:2,quiet:2,x100:2" then
  * the same again and "quiet:2" (name:seconds; "quiet" is the normal 500 Hz DRIVER_INPUT stream,
  * "xN" the same stream at N times the rate plus garbage). Garbage, H x N / 10 datagrams per second
- * on each of the six channels of the prefix (and as many raw non-LCM UDP datagrams to the group's
- * port): random bytes, truncated encodings, messages of another type (a wrong fingerprint), short
+ * on each of the six channels of the prefix (and as many raw UDP datagrams to the group's port,
+ * send_raw: not LCM, or LCM framing the server must reject or ignore): random bytes, truncated encodings, messages of another type (a wrong fingerprint), short
  * junk, and on the two input channels messages that decode but must be refused (a NaN pedal, an
  * unknown command, a command with trailing bytes). Each one sent on DRIVER_INPUT or SIM_CONTROL has
  * an expected rejection reason; the sums are compared with the server's SIM_STATUS rejected_*
@@ -42,7 +42,7 @@
  *     sent and the shortfall at most the datagrams dropped; rejected_sequence unchanged;
  *   - no fault (SIM_STATUS state, TIMING health).
  * Also printed per phase: the loop thread's CPU time and run-queue wait per tick and the other
- * threads' CPU (LCM's receive thread), from /proc/PID/task/TID/schedstat.
+ * threads' CPU (the server's receive thread), from /proc/PID/task/TID/schedstat.
  */
 #include <arpa/inet.h>
 #include <math.h>
@@ -85,7 +85,7 @@ typedef struct phase {
     int64_t inputs, garbage;
     double wall_s;
     /* /proc/PID/task/TID/schedstat over the phase: the loop thread (TID = PID) on CPU and
-     * waiting on a run queue, the other threads (LCM's receive thread) on CPU (ns) */
+     * waiting on a run queue, the other threads (the server's receive thread) on CPU (ns) */
     long long main_cpu, main_wait, other_cpu;
 } phase;
 
@@ -322,16 +322,65 @@ static void send_garbage(flood *f, int c)
     if (c == CH_INPUT || c == CH_CONTROL) f->expect[reason]++;
 }
 
-/* A datagram that is not an LCM packet at all (no LCM magic) to the group's port. */
+static size_t put_be32(uint8_t *b, uint32_t v)
+{
+    b[0] = (uint8_t)(v >> 24), b[1] = (uint8_t)(v >> 16), b[2] = (uint8_t)(v >> 8), b[3] = (uint8_t)v;
+    return 4;
+}
+
+/* A raw datagram to the group's port, framed by hand (the server reads the group itself,
+ * server/app/rx.c): one of
+ *   0: not an LCM packet at all (no LCM magic): ignored;
+ *   1, 2: the first fragment ("LC03", fragment 0 of 2) of a 3000-byte message on DRIVER_INPUT
+ *      or SIM_CONTROL: longer than anything the server takes, rejected as truncated;
+ *   3: a DRIVER_INPUT with a NaN throttle on a channel that differs from the server's in one
+ *      character ('.' of the prefix -> 'X'; LCM's subscriptions are regular expressions, in
+ *      which '.' matches it): ignored, so rejected_nonfinite must not count it;
+ *   4: a later fragment (fragment 1, no channel) on the group: ignored;
+ *   5: "LC02" whose channel has no terminating NUL: ignored. */
 static void send_raw(flood *f)
 {
     if (f->udp < 0) return;
-    uint8_t b[256];
-    int n = 1 + (int)(rel_rand(&f->rng) % sizeof b);
-    random_bytes(f, b, n, 0);
-    b[0] = 0; /* the magic words start 0x4c ('L'): never one */
-    if (sendto(f->udp, b, (size_t)n, 0, (struct sockaddr *)&f->group, sizeof f->group) == n)
+    uint8_t b[512];
+    size_t n = 0;
+    int kind = (int)(rel_rand(&f->rng) % 6);
+    if (kind == 0) {
+        n = 1 + rel_rand(&f->rng) % 256;
+        random_bytes(f, b, (int)n, 0);
+        b[0] = 0; /* the magic words start 0x4c ('L'): never one */
+    } else if (kind == 1 || kind == 2 || kind == 4) {
+        n += put_be32(b + n, 0x4c433033u); /* "LC03" */
+        n += put_be32(b + n, 0x7fff0000u + (uint32_t)f->raw_sent);
+        n += put_be32(b + n, 3000);                     /* message size */
+        n += put_be32(b + n, kind == 4 ? 1400u : 0u);  /* fragment offset */
+        b[n++] = 0, b[n++] = kind == 4 ? 1 : 0;       /* fragment number */
+        b[n++] = 0, b[n++] = 2;                       /* fragments in the message */
+        if (kind != 4) {
+            const char *ch = f->ch[kind == 1 ? CH_INPUT : CH_CONTROL];
+            memcpy(b + n, ch, strlen(ch) + 1), n += strlen(ch) + 1;
+        }
+        size_t pay = 100 + rel_rand(&f->rng) % 200;
+        random_bytes(f, b + n, (int)pay, 0), n += pay;
+        if (kind != 4) f->expect[R_TRUNCATED]++;
+    } else if (kind == 3) {
+        n += put_be32(b + n, 0x4c433032u); /* "LC02" */
+        n += put_be32(b + n, 0x7fff0000u + (uint32_t)f->raw_sent);
+        char ch[sizeof f->ch[0]];
+        memcpy(ch, f->ch[CH_INPUT], sizeof ch);
+        char *dot = strchr(ch, '.');
+        if (dot) *dot = 'X';
+        else ch[0] ^= 1;
+        memcpy(b + n, ch, strlen(ch) + 1), n += strlen(ch) + 1;
+        n += (size_t)encode_input(b + n, (int)(sizeof b - n), NAN);
+    } else {
+        n += put_be32(b + n, 0x4c433032u);
+        n += put_be32(b + n, 0x7fff0000u + (uint32_t)f->raw_sent);
+        memset(b + n, 'A', 40), n += 40; /* a channel name with no end */
+    }
+    if (sendto(f->udp, b, n, 0, (struct sockaddr *)&f->group, sizeof f->group) == (ssize_t)n)
         f->raw_sent++;
+    else if (kind == 1 || kind == 2)
+        f->expect[R_TRUNCATED]--;
 }
 
 /* udpm://ADDR:PORT?... -> a plain UDP socket to the same group, TTL 0. */
@@ -584,17 +633,15 @@ int main(int argc, char **argv)
     drops = drops0 >= 0 && drops >= 0 ? drops - drops0 : -1;
     double load1 = loadavg1(), load = load0 > load1 ? load0 : load1;
     long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-    /* p99 is judged only when the machine has a core to spare for the flood's own threads (the
-     * server's LCM receive thread, this program): without SCHED_FIFO (not granted in the private
-     * namespace) the loop thread otherwise shares a saturated machine with them, and a few
-     * preemptions of a scheduler slice (ms) per 250-tick window are the p99 */
-    int judge_p99 = load >= 0 && load <= (double)ncpu - 1.0;
-    /* ... and only when the server's tick thread has its real-time priority (SCHED_FIFO, as the
-     * server asks by default): the flood itself brings three busy threads to these 2 cores (this
-     * sender, LCM's receive thread and the server's, lcm.receive_thread), and without a priority
-     * the scheduler preempts the tick's compute for them, a slice at a time: that is the p99 of
-     * an unprivileged process on a loaded machine, not the server's. */
-    judge_p99 = judge_p99 && server_fifo;
+    /* p99 is judged only when the server's tick thread has its real-time priority (SCHED_FIFO
+     * on its own CPU, as the server asks by default; its receive thread then runs SCHED_FIFO
+     * below it): the flood brings two busy threads to these 2 cores (this sender and the
+     * server's receive thread), and without a priority the scheduler preempts the tick's
+     * compute for them, a slice (ms) at a time: that is the p99 of an unprivileged process on a
+     * loaded machine, not the server's. With it, the tick preempts both, and the p99 measures
+     * what the flood costs the tick (caches, memory, the hypervisor), judged like the p50
+     * wherever the quiet-to-quiet spread can resolve R. */
+    int judge_p99 = server_fifo;
     int fails = 0, short_load = 0;
     printf("flood: normal DRIVER_INPUT rate %.0f Hz; garbage %.0f Hz x N/10 per channel\n",
            NORMAL_HZ, garbage_hz);
@@ -709,8 +756,7 @@ int main(int argc, char **argv)
            judge50 ? "yes" : no_at_r,
            judge_p99 ? "yes" : timing_advisory ? no_at_r
                      : !server_fifo ? "no (the tick thread has no real-time priority)"
-                     : "no (noise floor above the limit, or no core to spare: load average "
-                       "above cores - 1)");
+                     : "no (noise floor above the limit)");
     if (!judged_phases)
         short_load = short_load ? short_load : 1;
     else
@@ -753,7 +799,9 @@ int main(int argc, char **argv)
     for (int c = CH_STATE; c < CH_COUNT; c++)
         printf(" %s %lld/%lld", ch_names[c], (long long)f->seen_garbage[c],
                (long long)f->sent_garbage[c]);
-    printf("; raw non-LCM datagrams %lld\n", (long long)f->raw_sent);
+    printf("; raw datagrams (not LCM, or framed by hand: fragments, a near-miss channel, an "
+           "unterminated channel) %lld\n",
+           (long long)f->raw_sent);
     printf("  last SIM_STATUS: state %d, message \"%s\"\n", f->st.state, f->last_message);
     if (f->saw_fault) printf("  FAIL: the server reported a fault\n"), fails++;
     if (jf) {
