@@ -5,7 +5,7 @@
 #   otherwise (gcc; make test, make test-sanitize): fuzz_<name>_replay, the same source with
 #     replay_main.c, and a ctest test fuzz_<name> that runs it over fuzz/corpus/<name>/ and
 #     fuzz/regress/<name>/ (the crashers found so far): a regression test of every input.
-set(RB_FUZZ_TARGETS model scenario server_config server_msgs inputs_csv replay_log controls track msgs)
+set(RB_FUZZ_TARGETS model scenario server_config server_msgs inputs_csv replay_log controls track msgs rx_datagram)
 
 add_library(rtbush_fuzz_util STATIC fuzz_util.c)
 target_include_directories(rtbush_fuzz_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -30,7 +30,9 @@ foreach(name ${RB_FUZZ_TARGETS})
     set_tests_properties(fuzz_${name} PROPERTIES TIMEOUT 120 LABELS fuzz ENVIRONMENT "RB_FUZZ_FRESH=1")
   endif()
   target_link_libraries(${exe} PRIVATE rtbush_fuzz_util)
-  if(name STREQUAL "server_config" OR name STREQUAL "server_msgs")
+  if(name STREQUAL "rx_datagram") # the server's udpm framing (server/app/rx.c)
+    target_link_libraries(${exe} PRIVATE rtbush_server_core)
+  elseif(name STREQUAL "server_config" OR name STREQUAL "server_msgs")
     target_link_libraries(${exe} PRIVATE rtbush_server_core)
     target_compile_definitions(${exe} PRIVATE RB_FUZZ_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   elseif(name STREQUAL "inputs_csv" OR name STREQUAL "replay_log")

@@ -71,6 +71,19 @@ const rb_rx_msg *rb_rx_peek(rb_rx *rx);
 void rb_rx_next(rb_rx *rx);
 /* Datagrams dropped because the ring was full, since open (SIM_STATUS.dropped_queue_full). */
 int64_t rb_rx_dropped(const rb_rx *rx);
+/* LCM's framing of a udpm datagram, as the receiver reads it (udpm:// URLs). */
+enum { RB_RX_CHANNEL_MAX = 63 }; /* LCM_MAX_CHANNEL_NAME_LENGTH */
+typedef struct rb_rx_datagram {
+    const char *channel;  /* NUL-terminated inside the datagram */
+    int whole;            /* 1: a whole message ("LC02", not truncated by the read) */
+    const uint8_t *data;  /* the payload after the channel (whole messages) */
+    uint32_t size;        /* its bytes; 0 when not whole */
+} rb_rx_datagram;
+/* p[n] (truncated: the read cut it): 1 when it starts an LCM message, a whole one ("LC02":
+ * magic, sequence number, channel, payload) or the first fragment of a longer one ("LC03",
+ * fragment 0: its channel, whole = 0), with a channel of at most RB_RX_CHANNEL_MAX characters
+ * ended inside p; else 0 (not LCM, a later fragment, no channel end), out untouched. */
+int rb_rx_parse_datagram(const uint8_t *p, size_t n, int truncated, rb_rx_datagram *out);
 /* Stop and join the thread, unsubscribe, free. NULL is fine. */
 void rb_rx_close(rb_rx *rx);
 

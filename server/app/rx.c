@@ -95,6 +95,29 @@ static uint32_t be32(const uint8_t *p)
     return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
 }
 
+int rb_rx_parse_datagram(const uint8_t *p, size_t n, int truncated, rb_rx_datagram *out)
+{
+    if (n < 8) return 0;
+    uint32_t magic = be32(p);
+    size_t off;
+    int whole;
+    if (magic == LCM_MAGIC_SHORT) {
+        off = 8, whole = !truncated;
+    } else if (magic == LCM_MAGIC_LONG) {
+        if (n < 20 || p[16] != 0 || p[17] != 0) return 0; /* only fragment 0 names its channel */
+        off = 20, whole = 0;
+    } else {
+        return 0;
+    }
+    const uint8_t *nul = memchr(p + off, 0, n - off);
+    if (!nul || nul - (p + off) > RB_RX_CHANNEL_MAX) return 0;
+    out->channel = (const char *)(p + off);
+    out->whole = whole;
+    out->data = nul + 1;
+    out->size = whole ? (uint32_t)(n - (size_t)(nul + 1 - p)) : 0;
+    return 1;
+}
+
 /* One datagram of the group: hand it to on_message when it is an LCM message on one of the
  * channels, as LCM's udpm provider would, else ignore it (LCM drops it too). A message of
  * more than one datagram (LC03 fragments, over 1400 bytes: longer than anything the server
@@ -102,30 +125,17 @@ static uint32_t be32(const uint8_t *p)
  * so that the channel's handler rejects it as truncated and counts it. */
 static void udpm_datagram(rb_rx *rx, const uint8_t *p, size_t n, int truncated, int64_t utime)
 {
-    if (n < 8) return;
-    uint32_t magic = be32(p);
-    size_t off;
-    int whole;
-    if (magic == LCM_MAGIC_SHORT) {
-        off = 8, whole = !truncated;
-    } else if (magic == LCM_MAGIC_LONG) {
-        if (n < 20 || p[16] != 0 || p[17] != 0) return; /* only fragment 0 names its channel */
-        off = 20, whole = 0;
-    } else {
-        return;
-    }
-    const uint8_t *nul = memchr(p + off, 0, n - off);
-    if (!nul || nul - (p + off) > 63) return; /* LCM_MAX_CHANNEL_NAME_LENGTH */
-    const char *channel = (const char *)(p + off);
+    rb_rx_datagram d;
+    if (!rb_rx_parse_datagram(p, n, truncated, &d)) return;
     int c = 0;
-    while (c < rx->nchan && strcmp(rx->chname[c], channel)) c++;
+    while (c < rx->nchan && strcmp(rx->chname[c], d.channel)) c++;
     if (c == rx->nchan) return;
     lcm_recv_buf_t rb;
-    rb.data = (void *)(nul + 1);
-    rb.data_size = whole ? (uint32_t)(n - (size_t)(nul + 1 - p)) : 0;
+    rb.data = (void *)d.data;
+    rb.data_size = d.size;
     rb.recv_utime = utime;
     rb.lcm = rx->lcm;
-    on_message(&rb, channel, sub_user(rx, c));
+    on_message(&rb, d.channel, sub_user(rx, c));
 }
 
 static int64_t dgram_utime(struct msghdr *h)
