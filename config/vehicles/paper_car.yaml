@@ -25,6 +25,11 @@ variants:
 integrator:
   table: rkc2
   stages: auto
+  # At least 3 stages (only the ideal variant is below: its spectral radius at the start, 1556
+  # 1/s, gives 2). With 2 (real stability interval 2.0 at 1 ms) the ideal car drifted 95 mm
+  # laterally in 10 s of the 90 km/h lane change from the reference integrator; with 3 (interval
+  # 5.2) 2.5 mm, at one right-hand side more per tick (2026-12-13).
+  min_stages: 3
   dt: 0.001
   substeps: 1
 

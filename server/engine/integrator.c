@@ -612,6 +612,7 @@ static int choose_steps(const rb_model *m, const rb_table_info *info, double rho
                 n = n2 > n ? n2 : n + 1;
                 if (m->integ.substeps > 0) return -1;
             }
+            if (s < m->integ.min_stages) s = m->integ.min_stages; /* a margin asked for */
         }
         out->stages = s;
         out->interval = rkc_interval(info, s);
@@ -682,6 +683,9 @@ int rb_integrator_init(const rb_model *m, rb_data *d, rb_error *err)
                             o->table, table_names());
     if (!(o->dt > 0))
         return rb_error_set(err, m->source, 0, 0, "integrator dt must be > 0 (got %g)", o->dt);
+    if (info->stabilized && o->min_stages > RB_RKC_MAX_STAGES)
+        return rb_error_set(err, m->source, 0, 0, "table '%s': min_stages %d above %d",
+                            o->table, o->min_stages, RB_RKC_MAX_STAGES);
     if (info->stabilized && o->stages != 0 &&
         (o->stages < info->min_stages || o->stages > RB_RKC_MAX_STAGES))
         return rb_error_set(err, m->source, 0, 0, "table '%s' needs %d <= stages <= %d (got %d)",

@@ -225,6 +225,7 @@ typedef struct rb_force {
 typedef struct rb_integrator_opts {
     char table[RB_NAME_MAX]; /* "zonneveld_5_3_4", "rk4", "rkc2", ... (integrator.c) */
     int stages;              /* RKC stages s; 0: auto from the stable-step estimate */
+    int min_stages;          /* auto: at least this many (0: the table's least) */
     double dt;               /* tick length (s) */
     int substeps;            /* substeps per tick; 0: auto from the stable-step estimate */
     double safety;           /* auto: fraction of the stable step used (default 0.8) */

@@ -1523,8 +1523,8 @@ static const char *const top_keys[] = {"model",    "integrator", "inputs", "mirr
 static const char *const model_keys[] = {"name",           "gravity",    "baumgarte",
                                          "regularization", "drift_warn", NULL};
 static const char *const baumgarte_keys[] = {"alpha", "beta", NULL};
-static const char *const integ_keys[] = {"table",  "stages", "dt",   "substeps",
-                                         "safety", "rtol",   "atol", NULL};
+static const char *const integ_keys[] = {"table",  "stages", "min_stages", "dt",  "substeps",
+                                         "safety", "rtol",   "atol",       NULL};
 static const char *const mirror_keys[] = {"from", "to", NULL};
 
 /* A mapping section (NULL when absent or empty). */
@@ -1574,7 +1574,9 @@ static int load_integrator(loader *L, const yaml_node_t *root)
     int r = get_name(L, m, "table", 0, &table);
     if (r < 0) return -1;
     if (r) snprintf(o->table, sizeof o->table, "%s", table);
-    if (get_count(L, m, "stages", &o->stages) < 0 || get_num(L, m, "dt", 0, POSITIVE, &o->dt) < 0 ||
+    if (get_count(L, m, "stages", &o->stages) < 0 ||
+        get_count(L, m, "min_stages", &o->min_stages) < 0 ||
+        get_num(L, m, "dt", 0, POSITIVE, &o->dt) < 0 ||
         get_count(L, m, "substeps", &o->substeps) < 0 ||
         get_num(L, m, "safety", 0, POSITIVE, &o->safety) < 0 ||
         get_num(L, m, "rtol", 0, POSITIVE, &o->rtol) < 0 ||
