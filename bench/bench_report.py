@@ -273,6 +273,20 @@ def table(res):
                      f"{1e3 * s['fit_slope_s_per_body']:.3f} | {s['fit_r2']:.4f} | "
                      f"{s['cost_per_body_ratio_last_first']:.2f} |")
         L.append("")
+    acc = res.get("accuracy") or {}
+    if acc.get("variants"):
+        L.append(f"Accuracy at 1 ms against the reference integrator (adaptive Dormand-Prince, same "
+                 f"right-hand side), {acc['scenario']}, {acc['duration_s']:.0f} s:")
+        L.append("")
+        L.append("| variant | table, stages x substeps | rhs/tick | lateral deviation max (mm) | "
+                 "planar max (mm) | at the end (mm) | lateral peak (m), fixed / reference |")
+        L.append("|---|---|---|---|---|---|---|")
+        for v, x in acc["variants"].items():
+            L.append(f"| {v} | {x['table']} {x['stages']} x {x['substeps']} | "
+                     f"{fmt(x['rhs_per_tick'])} | {1e3 * x['max_lateral_deviation_m']:.2f} | "
+                     f"{1e3 * x['max_planar_deviation_m']:.2f} | {1e3 * x['end_deviation_m']:.2f} | "
+                     f"{x['lateral_peak_m']:.4f} / {x['lateral_peak_reference_m']:.4f} |")
+        L.append("")
     L.append("| issue 6 target | target | measured | met |")
     L.append("|---|---|---|---|")
     for k, t in res["targets"].items():
@@ -477,6 +491,9 @@ def main():
     if server:
         res["server"] = {k: server[k] for k in ("machine", "tick_cost_1khz", "input_to_state")
                          if k in server}
+    accuracy = load(os.path.join(a.out, "accuracy.json"))
+    if accuracy:
+        res["accuracy"] = accuracy
     res["targets"] = targets(res)
     res["quoted_in_issue_6"] = QUOTED
     with open(a.results, "w") as f:
