@@ -26,9 +26,9 @@ rb_scratch rtbush_flood
 # x100 are then judged at 1.2 (the 20 %), the p99 too where a core is to spare. Without
 # (RB_FLOOD_FIFO=0, or not permitted) the flood's own threads compete with the tick for the two
 # cores: p50 and the loop's CPU are judged, x100 at 1.5 (RB_FLOOD_X100).
-# Measured 2026-12-13 with SCHED_FIFO, after the receive thread got its own socket (rx.c), 9 runs:
-# where the quiet-to-quiet spread resolved 20 %, x10 and x100 compute p50 0.99-1.05, loop CPU
-# 0.95-1.07, p99 0.85-1.12 of the quiet phases; the rejected counters exact, 0 kernel drops, the
+# Measured 2026-12-13 with SCHED_FIFO, after the receive thread got its own socket (rx.c), 6 runs:
+# where the quiet-to-quiet spread resolved 20 %, x10 and x100 compute p50 0.99-1.02, loop CPU
+# 0.89-1.05, p99 1.03-1.12 of the quiet phases (0.74-1.39 where spreads of 1.24-1.82 did not); the rejected counters exact, 0 kernel drops, the
 # receive thread ~2.6 us of CPU per datagram at x100. Before it, LCM's read thread
 # inherited the tick's FIFO priority and CPU, read ahead of the receiver and dropped ~1100 of
 # 16,000 inputs in its queue, counted nowhere. Without priority, x100 p50 1.29 in a run with a
