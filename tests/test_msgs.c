@@ -364,6 +364,15 @@ static const msg_type TYPES[] = {
 };
 #define NTYPES ((int)(sizeof TYPES / sizeof TYPES[0]))
 
+/* The first cut bytes of buf in a buffer of their own (ASan sees a read past them). */
+static uint8_t *prefix_copy(const uint8_t *buf, int cut)
+{
+    uint8_t *part = malloc(cut > 0 ? (size_t)cut : 1);
+    assert_non_null(part);
+    memcpy(part, buf, (size_t)cut);
+    return part;
+}
+
 /* Encode a filled message of TYPES[k] into a buffer of exactly its size (so that a read past
  * the end is an out-of-bounds read for valgrind or ASan); returns the buffer, size in *len. */
 static uint8_t *encode_filled(int k, msg_storage *s, int *len)
@@ -461,9 +470,7 @@ static void truncated_buffers_fail(void **state)
         int len;
         uint8_t *buf = encode_filled(k, &s, &len);
         for (int cut = 0; cut < len; cut++) {
-            uint8_t *part = malloc(cut > 0 ? (size_t)cut : 1);
-            assert_non_null(part);
-            memcpy(part, buf, (size_t)cut);
+            uint8_t *part = prefix_copy(buf, cut);
             memset(&out, 0, sizeof out);
             if (TYPES[k].decode(part, cut, &out.m) >= 0)
                 fail_msg("%s: %d of %d bytes decoded", TYPES[k].name, cut, len);
@@ -655,9 +662,7 @@ static void checked_prefixes_rejected(void **state)
         int len;
         uint8_t *buf = encode_filled(k, &s, &len);
         for (int cut = 0; cut < len; cut++) {
-            uint8_t *part = malloc(cut > 0 ? (size_t)cut : 1);
-            assert_non_null(part);
-            memcpy(part, buf, (size_t)cut);
+            uint8_t *part = prefix_copy(buf, cut);
             char what[32];
             snprintf(what, sizeof what, "%d of %d bytes", cut, len);
             expect_rejected(c, part, cut, RB_MSGCHECK_TRUNCATED, what);

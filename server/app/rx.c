@@ -1,6 +1,7 @@
 /* rx.c: LCM reception on its own thread into a single-producer single-consumer ring (rb_rx.h). */
 #define _GNU_SOURCE
 #include "rb_rx.h"
+#include "rb_clock.h"
 
 #include <arpa/inet.h>
 #include <errno.h>
@@ -156,13 +157,6 @@ static int64_t dgram_utime(struct msghdr *h)
  * between two threads (its read thread writes a pipe, lcm_handle reads it): on this project's
  * virtual machines two wake-ups of ~20 us each, which at 100 times the input rate were more
  * than a whole CPU (perf: pvm_irq_enable in pipe_write and the context switch). */
-static int64_t mono_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
-
 static void udpm_loop(rb_rx *rx)
 {
     int64_t last_wake = 0;
@@ -203,7 +197,7 @@ static void udpm_loop(rb_rx *rx)
          * from poll, with no pause after. The interval is a tenth of the 1 kHz tick: a
          * datagram of a burst waits at most that long, and the kernel buffer holds far more
          * than one interval of a 100 x flood (~6 datagrams). */
-        int64_t now = mono_ns();
+        int64_t now = rb_monotonic_ns();
         int busy = got >= 2 || now - last_wake < 2 * RX_COALESCE_NS;
         last_wake = now;
         if (busy) {
