@@ -57,17 +57,26 @@ endif()
 
 find_library(M_LIBRARY m REQUIRED)
 
+# ---- rtbush_base (server/base): rb_error, RB_ASSERT, the option parser, the version; under all
+add_subdirectory(server/base)
+
 # ---- rtbush_io (server/io): regular-file input, checked output, the checked LCM log reader;
 # no dependency, under everything else
 add_library(rtbush_io STATIC server/io/file.c server/io/lcmlog.c)
 target_include_directories(rtbush_io PUBLIC server/io)
+
+# ---- rtbush_yaml (server/yaml): the one way YAML files are read (file:line:col errors, size and
+# nesting limits), for the loader, the server's configuration, the tools and the clients
+add_library(rtbush_yaml STATIC server/yaml/yaml_file.c)
+target_include_directories(rtbush_yaml PUBLIC server/yaml)
+target_link_libraries(rtbush_yaml PUBLIC rtbush_base rtbush_io PkgConfig::YAML)
 
 # ---- the engine: server/engine (no LCM, no clock) + server/load (YAML) ----------------------
 file(GLOB RB_ENGINE_SOURCES CONFIGURE_DEPENDS server/engine/*.c server/load/*.c server/car/*.c)
 add_library(rtbush_engine STATIC ${RB_ENGINE_SOURCES})
 target_include_directories(rtbush_engine PUBLIC server/engine server/load server/car
                            ${SUNDIALS_INCLUDE_DIR})
-target_link_libraries(rtbush_engine PUBLIC rtbush_io PkgConfig::YAML ${SUNDIALS_ARKODE} ${SUNDIALS_CVODE}
+target_link_libraries(rtbush_engine PUBLIC rtbush_base rtbush_io rtbush_yaml ${SUNDIALS_ARKODE} ${SUNDIALS_CVODE}
                       ${SUNDIALS_NVECSERIAL} ${SUNDIALS_DENSE} ${SUNDIALS_SUNMATDENSE}
                       ${M_LIBRARY})
 
@@ -78,7 +87,7 @@ add_subdirectory(msgs)
 file(GLOB RB_RT_SOURCES CONFIGURE_DEPENDS server/rt/*.c)
 add_library(rtbush_rt STATIC ${RB_RT_SOURCES})
 target_include_directories(rtbush_rt PUBLIC server/rt)
-target_link_libraries(rtbush_rt PUBLIC rtbush_engine)
+target_link_libraries(rtbush_rt PUBLIC rtbush_base)
 
 # ---- programs ---------------------------------------------------------------------------------
 file(GLOB RB_TOOL_SOURCES CONFIGURE_DEPENDS server/tools/*.c)
@@ -95,8 +104,7 @@ foreach(src ${RB_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE server/tools)
-  # rtbush_rt (the tick loop, for bench_wake) brings rtbush_engine with it
-  target_link_libraries(${name} PRIVATE rtbush_rt)
+  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_engine)
 endforeach()
 
 # ---- tests: one cmocka program per module, tests/test_<module>.c -------------------------------
@@ -119,7 +127,7 @@ target_link_libraries(test_msgs PRIVATE rtbush_msgs)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 add_library(rtbush_auth STATIC server/auth/auth.c)
 target_include_directories(rtbush_auth PUBLIC server/auth)
-target_link_libraries(rtbush_auth PUBLIC rtbush_msgs rtbush_engine PkgConfig::SODIUM)
+target_link_libraries(rtbush_auth PUBLIC rtbush_msgs rtbush_base PkgConfig::SODIUM)
 add_executable(rtbush-keygen server/auth/rtbush_keygen.c)
 target_link_libraries(rtbush-keygen PRIVATE rtbush_auth)
 # test_auth (tests/test_*.c) links rtbush_server_core in server/app; the namespace test: a signed

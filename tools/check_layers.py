@@ -18,6 +18,7 @@ import sys
 LAYERS = [
     ("server/base/", "base"),
     ("server/engine/", "engine"),
+    ("server/yaml/", "yaml"),
     ("server/load/", "load"),
     ("server/car/", "car"),
     ("server/rubber/", "rubber"),
@@ -38,16 +39,17 @@ LAYERS = [
 ALLOWED = {
     "base": set(),
     "engine": {"base"},
-    "load": {"base", "engine", "io"},
-    "car": {"base", "engine", "load", "io"},
+    "yaml": {"base", "io"},
+    "load": {"base", "engine", "io", "yaml"},
+    "car": {"base", "engine", "load", "io", "yaml"},
     "rubber": {"base"},
     "rt": {"base"},
     "io": {"base"},
     "msgs": {"base"},
     "auth": {"base", "msgs"},
-    "app": {"base", "engine", "load", "car", "rt", "io", "msgs", "auth"},
-    "tools": {"base", "engine", "load", "car", "rubber", "io", "msgs"},
-    "clients": {"base", "msgs", "auth", "io", "clients"},
+    "app": {"base", "engine", "load", "car", "rt", "io", "msgs", "auth", "yaml"},
+    "tools": {"base", "engine", "load", "car", "rubber", "io", "msgs", "yaml"},
+    "clients": {"base", "msgs", "auth", "io", "yaml", "clients"},
     "bench": {"*"},
     "fuzz": {"*"},
     "tests": {"*"},
@@ -62,7 +64,7 @@ PRIVATE_OK = {"tests", "bench", "fuzz"}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 SYSTEM = re.compile(r'^\s*#\s*include\s+<([^>]+)>', re.M)
 # the engine knows no bus; nor do the loader, the car and the real-time kernel (rt knows no LCM)
-NO_BUS = {"engine", "load", "car", "rt", "rubber", "base"}
+NO_BUS = {"engine", "load", "car", "rt", "rubber", "base", "yaml"}
 
 
 def layer_of(rel):

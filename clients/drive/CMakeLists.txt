@@ -6,7 +6,7 @@ pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2>=2.0.18)
 find_package(Threads REQUIRED)
 
 add_executable(rtbush-drive rtbush_drive.c controls.c ffb.c keyboard.c haptic.c)
-target_link_libraries(rtbush-drive PRIVATE rtbush_msgs PkgConfig::SDL2 PkgConfig::YAML
+target_link_libraries(rtbush-drive PRIVATE rtbush_msgs rtbush_yaml PkgConfig::SDL2
                       Threads::Threads m)
 target_link_libraries(rtbush-drive PRIVATE rtbush_auth) # --key: signed DRIVER_INPUT
 
@@ -25,7 +25,7 @@ add_test(NAME test_haptic COMMAND test_haptic)
 # the keyboard driver (keyboard.h): left steers left at the rate, the limit, the exponential
 # return to centre (1/e after one time constant, monotone, small steps), the pedals.
 add_executable(test_keyboard test_keyboard.c keyboard.c controls.c)
-target_link_libraries(test_keyboard PRIVATE rtbush_engine m)
+target_link_libraries(test_keyboard PRIVATE rtbush_yaml m)
 add_test(NAME test_keyboard COMMAND test_keyboard)
 
 # Options, --help, controls.yaml errors with file:line:col, --calibrate on the virtual joystick

@@ -2,17 +2,6 @@
 # Included from the top level after the tests block (it links test_server).
 add_library(rtbush_server_core STATIC rb_server.c server_config.c rx.c)
 target_include_directories(rtbush_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# rb_version.h (RB_VERSION from project(), RB_GIT_COMMIT from git at build time): --version and
-# SIM_STATUS.server_version
-set(RB_VERSION_DIR ${CMAKE_CURRENT_BINARY_DIR}/version)
-add_custom_target(rb_version
-                  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}
-                          -DOUT=${RB_VERSION_DIR}/rb_version.h -DVERSION=${PROJECT_VERSION}
-                          -P ${CMAKE_SOURCE_DIR}/cmake/rb_version.cmake
-                  BYPRODUCTS ${RB_VERSION_DIR}/rb_version.h
-                  COMMENT "rb_version.h" VERBATIM)
-add_dependencies(rtbush_server_core rb_version)
-target_include_directories(rtbush_server_core PUBLIC ${RB_VERSION_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(rtbush_server_core PUBLIC rtbush_rt rtbush_engine rtbush_msgs rtbush_auth
                       PkgConfig::YAML Threads::Threads)

@@ -43,7 +43,7 @@
 #include <lcm/lcm.h>
 #include <sodium/crypto_auth_hmacsha256.h>
 
-#include "rb.h"
+#include "rb_base.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
 

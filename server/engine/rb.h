@@ -22,6 +22,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "rb_base.h"
 #include "rb_tire.h"
 
 #ifdef __cplusplus
@@ -31,28 +32,7 @@ extern "C" {
 #define RB_NAME_MAX 64
 #define RB_GROUND   (-1)
 
-/* ---- errors -------------------------------------------------------------------------------- */
-
-/* Loading and compiling errors: file:line:col: message. line/col are 0 when unknown. */
-typedef struct rb_error {
-    char file[256];
-    int line, col;
-    char msg[512];
-} rb_error;
-
-/* Fill err (may be NULL) and return -1. printf-style. */
-int rb_error_set(rb_error *err, const char *file, int line, int col, const char *fmt, ...)
-    __attribute__((format(printf, 5, 6)));
-/* "file:line:col: msg" into buf. */
-const char *rb_error_str(const rb_error *err, char *buf, size_t n);
-
-/* Programming errors (violated preconditions): names function, file and line, then aborts. */
-#define RB_ASSERT(cond)                                                                            \
-    do {                                                                                           \
-        if (!(cond)) rb_assert_fail(#cond, __func__, __FILE__, __LINE__);                          \
-    } while (0)
-void rb_assert_fail(const char *expr, const char *func, const char *file, int line)
-    __attribute__((noreturn));
+/* ---- errors: rb_error, rb_error_set, rb_error_str, RB_ASSERT (server/base/rb_base.h) ------ */
 
 /* Run-time warnings: counted in rb_data, never thrown. */
 enum rb_warning {

@@ -39,7 +39,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "rb.h"
+#include "rb_base.h"
 
 #ifdef __cplusplus
 extern "C" {

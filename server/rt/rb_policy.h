@@ -37,7 +37,7 @@
 
 #include <stdint.h>
 
-#include "rb.h"
+#include "rb_base.h"
 
 #ifdef __cplusplus
 extern "C" {

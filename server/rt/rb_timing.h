@@ -22,7 +22,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
-#include "rb.h"
+#include "rb_base.h"
 
 #ifdef __cplusplus
 extern "C" {

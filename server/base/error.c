@@ -1,5 +1,5 @@
 /* error.c: load-time error messages and the programming-error assert. */
-#include "rb.h"
+#include "rb_base.h"
 
 #include <stdarg.h>
 #include <stdio.h>

@@ -13,7 +13,7 @@
 
 #include <yaml.h>
 
-#include "rb.h"
+#include "rb_base.h"
 
 #ifdef __cplusplus
 extern "C" {
