@@ -209,3 +209,7 @@ set_tests_properties(test_full_disk PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_
 add_test(NAME test_cli_files
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/io/test_cli_files.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(test_cli_files PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} TIMEOUT 300)
+# ---- the one command-line vocabulary (docs/cli.md, server/base/rb_opt.h): every program --------
+add_test(NAME test_cli_vocabulary
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_cli_vocabulary.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(test_cli_vocabulary PROPERTIES TIMEOUT 120)
