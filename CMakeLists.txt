@@ -67,7 +67,7 @@ target_include_directories(rtbush_io PUBLIC server/io)
 
 # ---- rtbush_yaml (server/yaml): the one way YAML files are read (file:line:col errors, size and
 # nesting limits), for the loader, the server's configuration, the tools and the clients
-add_library(rtbush_yaml STATIC server/yaml/yaml_file.c)
+add_library(rtbush_yaml STATIC server/yaml/yaml_file.c server/yaml/node.c)
 target_include_directories(rtbush_yaml PUBLIC server/yaml)
 target_link_libraries(rtbush_yaml PUBLIC rtbush_base rtbush_io PkgConfig::YAML)
 

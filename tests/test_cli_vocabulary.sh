@@ -16,23 +16,23 @@ while IFS='|' read -r prog opt good badv; do
   [ -z "$prog" ] && continue
   exe=$(find "$B" -maxdepth 3 -type f -executable -name "$prog" | head -1)
   [ -n "$exe" ] || { bad "$prog" "not built"; continue; }
-  out=$("$exe" --version 2>&1); rc=$?
+  out=$(timeout 20 "$exe" --version 2>&1); rc=$?
   [ $rc -eq 0 ] || bad "$prog" "--version exit $rc"
   echo "$out" | grep -q "^$prog $ver (git [0-9a-f]\{7,\}\(-dirty\)\?\|^$prog $ver (git unknown)" ||
     bad "$prog" "--version printed '$out'"
-  out=$("$exe" --help 2>&1); rc=$?
+  out=$(timeout 20 "$exe" --help 2>&1); rc=$?
   [ $rc -eq 0 ] || bad "$prog" "--help exit $rc"
   echo "$out" | grep -qi "usage" || bad "$prog" "--help has no usage line"
-  out=$("$exe" --no-such-option 2>&1); rc=$?
+  out=$(timeout 20 "$exe" --no-such-option 2>&1); rc=$?
   [ $rc -eq 2 ] || bad "$prog" "--no-such-option exit $rc (want 2)"
   echo "$out" | grep -q -- "--no-such-option" || bad "$prog" "unknown option not named: '$out'"
   if [ "$opt" != "-" ]; then
-    out=$("$exe" "$opt=$good" --help 2>&1); rc=$?
+    out=$(timeout 20 "$exe" "$opt=$good" --help 2>&1); rc=$?
     [ $rc -eq 0 ] || bad "$prog" "$opt=$good --help exit $rc: $out"
-    out=$("$exe" "$opt" "$good" --help 2>&1); rc=$?
+    out=$(timeout 20 "$exe" "$opt" "$good" --help 2>&1); rc=$?
     [ $rc -eq 0 ] || bad "$prog" "$opt $good --help exit $rc: $out"
     if [ "$badv" != "-" ]; then
-      out=$("$exe" "$opt=$badv" --help 2>&1); rc=$?
+      out=$(timeout 20 "$exe" "$opt=$badv" --help 2>&1); rc=$?
       [ $rc -eq 2 ] || bad "$prog" "$opt=$badv exit $rc (want 2)"
       echo "$out" | grep -q -- "$opt" || bad "$prog" "bad value: option not named: '$out'"
     fi

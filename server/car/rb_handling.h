@@ -269,7 +269,7 @@ typedef struct rb_hdl_settle_result {
 int rb_hdl_scenario_steer(const rb_hdl_car *car, const char *scenario, double after,
                           rb_hdl_trace *tr, rb_hdl_settle_result *res, rb_error *err);
 
-/* ---- test files (config/handling/, read by rb_handling_load in server/load) ------------ */
+/* ---- test files (config/handling/, read by rb_handling_load, server/car/scenario_load.c) */
 enum rb_hdl_kind {
     RB_HDL_STRAIGHT_STABILITY = 0,
     RB_HDL_CONSTANT_RADIUS,

@@ -35,12 +35,8 @@ static const double pi = 3.14159265358979323846;
 #define RB_MAX_INERTIA 1e15
 
 typedef struct loader {
-    const char *path;
-    rb_error *err;
-    yaml_document_t *doc;
+    rb_yreader y; /* the document, its path, the error and its prefix (rb_yaml.h) */
     rb_spec *s;
-    char where[160]; /* message prefix naming the element, e.g. "body 'arm_l': " */
-    char gotbuf[80]; /* the "(got ...)" text of the current message */
     char from[RB_NAME_MAX], to[RB_NAME_MAX]; /* mirror suffixes */
     const char *variant;                     /* requested variant, NULL: the file's default */
     int nvariant;                            /* variants the file declares */
@@ -56,327 +52,19 @@ typedef struct loader {
     } names[4];
 } loader;
 
-enum sign { ANY = 0, POSITIVE, NONNEG };
+_Static_assert(RB_YAML_NAME_MAX == RB_NAME_MAX, "names: the YAML reader and the engine agree");
 
-/* ---- nodes and messages ---------------------------------------------------------------------- */
-
-static int line_of(const yaml_node_t *n)
-{
-    return n ? (int)n->start_mark.line + 1 : 0;
-}
-static int col_of(const yaml_node_t *n)
-{
-    return n ? (int)n->start_mark.column + 1 : 0;
-}
-static const char *text(const yaml_node_t *n)
-{
-    return (const char *)n->data.scalar.value;
-}
-static int is_scalar(const yaml_node_t *n)
-{
-    return n && n->type == YAML_SCALAR_NODE;
-}
-static int seq_len(const yaml_node_t *n)
-{
-    return (int)(n->data.sequence.items.top - n->data.sequence.items.start);
-}
-static yaml_node_t *seq_item(loader *L, const yaml_node_t *seq, int k)
-{
-    return yaml_document_get_node(L->doc, seq->data.sequence.items.start[k]);
-}
-
-/* What a node holds, for "(got ...)": the scalar quoted (cut at 40 characters) or its kind. */
-static const char *got(loader *L, const yaml_node_t *n)
-{
-    if (!n) return "nothing";
-    if (n->type == YAML_SEQUENCE_NODE) return "a list";
-    if (n->type == YAML_MAPPING_NODE) return "a mapping";
-    if (n->type != YAML_SCALAR_NODE) return "nothing";
-    size_t len = n->data.scalar.length;
-    if (len == 0) return "an empty value";
-    snprintf(L->gotbuf, sizeof L->gotbuf, "'%.*s%s'", (int)(len > 40 ? 40 : len), text(n),
-             len > 40 ? "..." : "");
-    return L->gotbuf;
-}
-
-static int failv(loader *L, const yaml_node_t *n, int prefix, const char *fmt, va_list ap)
-{
-    char msg[448];
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    return rb_error_set(L->err, L->path, line_of(n), col_of(n), "%s%s", prefix ? L->where : "",
-                        msg);
-}
-
-/* Error at node n, prefixed by the element being read. Returns -1. */
-__attribute__((format(printf, 3, 4))) static int fail(loader *L, const yaml_node_t *n,
-                                                      const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    failv(L, n, 1, fmt, ap);
-    va_end(ap);
-    return -1;
-}
-
-/* Same, without the element prefix (messages that name their context themselves). */
-__attribute__((format(printf, 3, 4))) static int fail_raw(loader *L, const yaml_node_t *n,
-                                                          const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    failv(L, n, 0, fmt, ap);
-    va_end(ap);
-    return -1;
-}
-
-static int oom(loader *L, const yaml_node_t *n)
-{
-    return fail(L, n, "out of memory");
-}
-
-static int in_list(const char *key, const char *const *list)
-{
-    for (; *list; list++)
-        if (!strcmp(key, *list)) return 1;
-    return 0;
-}
-
-static void join(char *buf, size_t n, const char *const *list)
-{
-    buf[0] = 0;
-    size_t used = 0;
-    for (int k = 0; list[k] && used < n; k++)
-        used += (size_t)snprintf(buf + used, n - used, "%s%s", k ? ", " : "", list[k]);
-}
-
-/* Every key a known scalar, none twice (libyaml does not reject duplicate keys). `in` names the
- * mapping for the message: "in body", "at the top level". */
-static int check_keys(loader *L, const yaml_node_t *map, const char *in, const char *const *allowed)
-{
-    const yaml_node_pair_t *start = map->data.mapping.pairs.start;
-    for (const yaml_node_pair_t *p = start; p < map->data.mapping.pairs.top; p++) {
-        yaml_node_t *k = yaml_document_get_node(L->doc, p->key);
-        if (!is_scalar(k)) return fail_raw(L, k, "expected a key name %s (got %s)", in, got(L, k));
-        if (!in_list(text(k), allowed)) {
-            char list[320];
-            join(list, sizeof list, allowed);
-            return fail_raw(L, k, "unknown key '%s' %s (expected one of: %s)", text(k), in, list);
-        }
-        for (const yaml_node_pair_t *q = start; q < p; q++) {
-            yaml_node_t *k0 = yaml_document_get_node(L->doc, q->key);
-            if (!strcmp(text(k0), text(k)))
-                return fail(L, k, "duplicate key '%s' (first at line %d, col %d)", text(k),
-                            line_of(k0), col_of(k0));
-        }
-    }
-    return 0;
-}
-
-/* Keys the section knows but this type does not use: "key 'coef' is not used by a linear law". */
-static int check_type_keys(loader *L, const yaml_node_t *map, const char *const *allowed,
-                           const char *what)
-{
-    for (const yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top;
-         p++) {
-        yaml_node_t *k = yaml_document_get_node(L->doc, p->key);
-        if (!in_list(text(k), allowed))
-            return fail(L, k, "key '%s' is not used by %s", text(k), what);
-    }
-    return 0;
-}
-
-/* The pair whose key is `key` (keys already checked to be scalars), or NULL. */
-static const yaml_node_pair_t *find_pair(loader *L, const yaml_node_t *map, const char *key)
-{
-    for (const yaml_node_pair_t *p = map->data.mapping.pairs.start; p < map->data.mapping.pairs.top;
-         p++) {
-        yaml_node_t *k = yaml_document_get_node(L->doc, p->key);
-        if (is_scalar(k) && !strcmp(text(k), key)) return p;
-    }
-    return NULL;
-}
-static yaml_node_t *find(loader *L, const yaml_node_t *map, const char *key)
-{
-    const yaml_node_pair_t *p = find_pair(L, map, key);
-    return p ? yaml_document_get_node(L->doc, p->value) : NULL;
-}
-static yaml_node_t *find_key(loader *L, const yaml_node_t *map, const char *key)
-{
-    const yaml_node_pair_t *p = find_pair(L, map, key);
-    return p ? yaml_document_get_node(L->doc, p->key) : NULL;
-}
-
-/* ~, null or nothing: an empty section. */
-static int is_null(const yaml_node_t *n)
-{
-    if (!is_scalar(n) || n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE) return 0;
-    const char *t = text(n);
-    return !*t || !strcmp(t, "~") || !strcmp(t, "null") || !strcmp(t, "Null") || !strcmp(t, "NULL");
-}
-
-/* ---- scalars --------------------------------------------------------------------------------- */
-
-static int eq_nocase(const char *a, const char *b)
-{
-    for (; *a && *b; a++, b++)
-        if (tolower((unsigned char)*a) != tolower((unsigned char)*b)) return 0;
-    return *a == *b;
-}
-
-static int is_nonfinite_word(const char *t)
-{
-    if (*t == '+' || *t == '-') t++;
-    if (*t == '.') t++;
-    return eq_nocase(t, "inf") || eq_nocase(t, "infinity") || eq_nocase(t, "nan");
-}
-
-/* A plain decimal scalar (ints, floats, 1e-3 forms), finite, with the sign asked for. `label`
- * names it in messages: "key 'mass'" or "key 'position', item 2". */
-static int num_node(loader *L, const yaml_node_t *n, const char *label, int sign, double *out)
-{
-    if (!is_scalar(n) || n->data.scalar.length == 0)
-        return fail(L, n, "%s: expected a number (got %s)", label, got(L, n));
-    const char *t = text(n);
-    if (n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE)
-        return fail(L, n, "%s: expected a number (got the quoted string %s)", label, got(L, n));
-    if (is_nonfinite_word(t))
-        return fail(L, n, "%s: expected a finite number (got %s)", label, got(L, n));
-    for (const char *c = t; *c; c++)
-        if (!strchr("0123456789+-.eE", *c))
-            return fail(L, n, "%s: expected a number (got %s)", label, got(L, n));
-    char *end;
-    double v = strtod(t, &end);
-    if (end == t || (size_t)(end - t) != n->data.scalar.length)
-        return fail(L, n, "%s: expected a number (got %s)", label, got(L, n));
-    if (!isfinite(v)) return fail(L, n, "%s: expected a finite number (got %s)", label, got(L, n));
-    if (sign == POSITIVE && !(v > 0))
-        return fail(L, n, "%s: expected a positive number (got %s)", label, got(L, n));
-    if (sign == NONNEG && !(v >= 0))
-        return fail(L, n, "%s: expected a non-negative number (got %s)", label, got(L, n));
-    *out = v;
-    return 0;
-}
-
-/* Typed getters: 1 when present and valid, 0 when absent and not required, -1 on error. */
-static int get_num(loader *L, const yaml_node_t *map, const char *key, int req, int sign,
-                   double *out)
-{
-    yaml_node_t *v = find(L, map, key);
-    if (!v) return req ? fail(L, map, "missing required key '%s'", key) : 0;
-    char label[80];
-    snprintf(label, sizeof label, "key '%s'", key);
-    return num_node(L, v, label, sign, out) < 0 ? -1 : 1;
-}
-
-static int vec_node(loader *L, const yaml_node_t *v, const char *key, int n, double *out)
-{
-    if (v->type != YAML_SEQUENCE_NODE)
-        return fail(L, v, "key '%s': expected a list of %d numbers (got %s)", key, n, got(L, v));
-    if (seq_len(v) != n)
-        return fail(L, v, "key '%s': expected %d numbers (got %d)", key, n, seq_len(v));
-    for (int k = 0; k < n; k++) {
-        char label[96];
-        snprintf(label, sizeof label, "key '%s', item %d", key, k + 1);
-        if (num_node(L, seq_item(L, v, k), label, ANY, &out[k]) < 0) return -1;
-    }
-    return 0;
-}
-
-static int get_vec(loader *L, const yaml_node_t *map, const char *key, int n, int req, double *out)
-{
-    yaml_node_t *v = find(L, map, key);
-    if (!v) return req ? fail(L, map, "missing required key '%s'", key) : 0;
-    return vec_node(L, v, key, n, out) < 0 ? -1 : 1;
-}
+/* ---- nodes, messages, scalars: rb_yaml.h (server/yaml/node.c) ---------------------------- */
 
 /* A 3-vector normalised to a unit direction; the zero vector is an error. */
 static int get_dir(loader *L, const yaml_node_t *map, const char *key, int req, double *out)
 {
-    int r = get_vec(L, map, key, 3, req, out);
+    int r = rb_yaml_get_vec(&L->y, map, key, 3, req, out);
     if (r <= 0) return r;
     if (v3_normalize(out) < 1e-12)
-        return fail(L, find(L, map, key), "key '%s': expected a direction (got the zero vector)",
-                    key);
+        return rb_yaml_fail(&L->y, rb_yaml_find(&L->y, map, key),
+                            "key '%s': expected a direction (got the zero vector)", key);
     return 1;
-}
-
-static int str_node(loader *L, const yaml_node_t *v, const char *label, const char **out)
-{
-    if (!is_scalar(v) || v->data.scalar.length == 0)
-        return fail(L, v, "%s: expected a name (got %s)", label, got(L, v));
-    *out = text(v);
-    return 0;
-}
-
-/* A name: 1..RB_NAME_MAX-1 bytes, no blanks or control characters. */
-static int name_node(loader *L, const yaml_node_t *v, const char *label, const char **out)
-{
-    if (str_node(L, v, label, out) < 0) return -1;
-    size_t len = v->data.scalar.length;
-    if (len >= RB_NAME_MAX || strlen(*out) != len)
-        return fail(L, v, "%s: name %s is longer than %d characters", label, got(L, v),
-                    RB_NAME_MAX - 1);
-    for (const unsigned char *c = (const unsigned char *)*out; *c; c++)
-        if (*c <= ' ' || *c == 0x7f)
-            return fail(L, v, "%s: name %s contains a blank or a control character", label,
-                        got(L, v));
-    return 0;
-}
-
-static int get_name(loader *L, const yaml_node_t *map, const char *key, int req, const char **out)
-{
-    yaml_node_t *v = find(L, map, key);
-    if (!v) return req ? fail(L, map, "missing required key '%s'", key) : 0;
-    char label[80];
-    snprintf(label, sizeof label, "key '%s'", key);
-    return name_node(L, v, label, out) < 0 ? -1 : 1;
-}
-
-/* One of names[]; *out = its index. */
-static int get_enum(loader *L, const yaml_node_t *map, const char *key, int req,
-                    const char *const *names, int *out)
-{
-    yaml_node_t *v = find(L, map, key);
-    if (!v) return req ? fail(L, map, "missing required key '%s'", key) : 0;
-    if (is_scalar(v))
-        for (int k = 0; names[k]; k++)
-            if (!strcmp(text(v), names[k])) {
-                *out = k;
-                return 1;
-            }
-    char list[200];
-    join(list, sizeof list, names);
-    return fail(L, v, "key '%s': expected one of %s (got %s)", key, list, got(L, v));
-}
-
-static int get_bool(loader *L, const yaml_node_t *map, const char *key, int *out)
-{
-    static const char *const yes[] = {"true", "True", "TRUE", NULL};
-    static const char *const no[] = {"false", "False", "FALSE", NULL};
-    yaml_node_t *v = find(L, map, key);
-    if (!v) return 0;
-    if (is_scalar(v) && v->data.scalar.style == YAML_PLAIN_SCALAR_STYLE) {
-        if (in_list(text(v), yes)) return *out = 1, 1;
-        if (in_list(text(v), no)) return *out = 0, 1;
-    }
-    return fail(L, v, "key '%s': expected true or false (got %s)", key, got(L, v));
-}
-
-/* 'auto' (0) or a positive integer. */
-static int get_count(loader *L, const yaml_node_t *map, const char *key, int *out)
-{
-    yaml_node_t *v = find(L, map, key);
-    if (!v) return 0;
-    if (is_scalar(v) && v->data.scalar.style == YAML_PLAIN_SCALAR_STYLE) {
-        const char *t = text(v);
-        if (!strcmp(t, "auto")) return *out = 0, 1;
-        size_t len = strspn(t, "0123456789");
-        if (len > 0 && len < 8 && !t[len]) {
-            long n = strtol(t, NULL, 10);
-            if (n >= 1) return *out = (int)n, 1;
-        }
-    }
-    return fail(L, v, "key '%s': expected 'auto' or a positive integer (got %s)", key, got(L, v));
 }
 
 /* ---- names ----------------------------------------------------------------------------------- */
@@ -478,14 +166,15 @@ static int check_free_name(loader *L, int kind, const char *name, const yaml_nod
 {
     int line = 0, col = 0;
     if (kind == K_BODY && (!strcmp(name, "ground") || !strcmp(name, "world")))
-        return fail_raw(L, at, "body name '%s' is reserved for the fixed frame", name);
-    if (name_lookup(L, kind, name) == -2) return oom(L, at);
+        return rb_yaml_fail_raw(&L->y, at, "body name '%s' is reserved for the fixed frame", name);
+    if (name_lookup(L, kind, name) == -2) return rb_yaml_oom(&L->y, at);
     if (!defined_at(L, kind, name, &line, &col)) return 0;
     if (mirror_of)
-        return fail(L, at, "mirrored name '%s' is already taken (first defined at line %d, col %d)",
-                    name, line, col);
-    return fail_raw(L, at, "duplicate %s name '%s' (first defined at line %d, col %d)",
-                    kind_name[kind], name, line, col);
+        return rb_yaml_fail(
+            &L->y, at, "mirrored name '%s' is already taken (first defined at line %d, col %d)",
+            name, line, col);
+    return rb_yaml_fail_raw(&L->y, at, "duplicate %s name '%s' (first defined at line %d, col %d)",
+                            kind_name[kind], name, line, col);
 }
 
 /* Trailing `from` replaced by `to`, else `to` appended. -1 when the result is too long. */
@@ -513,8 +202,9 @@ static int check_mirror_ends(loader *L, const yaml_node_t *map, int bi, int bj)
 {
     int mi = mirror_body(L, bi), mj = mirror_body(L, bj);
     if (mi != mj) return 0;
-    return fail(L, find(L, map, "mirror"), "the mirrored copy would join '%s' to itself",
-                mi == RB_GROUND ? "ground" : L->s->body[mi].name);
+    return rb_yaml_fail(&L->y, rb_yaml_find(&L->y, map, "mirror"),
+                        "the mirrored copy would join '%s' to itself",
+                        mi == RB_GROUND ? "ground" : L->s->body[mi].name);
 }
 
 /* Read `mirror: true` and check the copy's name. mname is filled when the flag is set. */
@@ -522,12 +212,12 @@ static int get_mirror(loader *L, const yaml_node_t *map, int kind, const char *n
                       char mname[RB_NAME_MAX], int *mirror)
 {
     *mirror = 0;
-    if (get_bool(L, map, "mirror", mirror) < 0) return -1;
+    if (rb_yaml_get_bool(&L->y, map, "mirror", mirror) < 0) return -1;
     if (!*mirror) return 0;
-    yaml_node_t *v = find(L, map, "mirror");
+    yaml_node_t *v = rb_yaml_find(&L->y, map, "mirror");
     if (mirror_name(L, name, mname) < 0)
-        return fail(L, v, "the mirrored name of '%s' is longer than %d characters", name,
-                    RB_NAME_MAX - 1);
+        return rb_yaml_fail(&L->y, v, "the mirrored name of '%s' is longer than %d characters",
+                            name, RB_NAME_MAX - 1);
     return check_free_name(L, kind, mname, v, name);
 }
 
@@ -546,20 +236,20 @@ static void mirror_pseudo(double *v)
 static int elem_begin(loader *L, const yaml_node_t *map, const char *section, int item, int kind,
                       const char *const *keys, const char **name)
 {
-    L->where[0] = 0;
+    L->y.where[0] = 0;
     if (map->type != YAML_MAPPING_NODE)
-        return fail(L, map, "%s, item %d: expected a mapping (got %s)", section, item + 1,
-                    got(L, map));
+        return rb_yaml_fail(&L->y, map, "%s, item %d: expected a mapping (got %s)", section,
+                            item + 1, rb_yaml_got(&L->y, map));
     char in[32];
     snprintf(in, sizeof in, "in %s", kind_name[kind]);
-    if (check_keys(L, map, in, keys) < 0) return -1;
-    yaml_node_t *nv = find(L, map, "name");
+    if (rb_yaml_check_keys(&L->y, map, in, keys) < 0) return -1;
+    yaml_node_t *nv = rb_yaml_find(&L->y, map, "name");
     if (!nv) {
-        snprintf(L->where, sizeof L->where, "%s, item %d: ", section, item + 1);
-        return fail(L, map, "missing required key 'name'");
+        snprintf(L->y.where, sizeof L->y.where, "%s, item %d: ", section, item + 1);
+        return rb_yaml_fail(&L->y, map, "missing required key 'name'");
     }
-    if (name_node(L, nv, "key 'name'", name) < 0) return -1;
-    snprintf(L->where, sizeof L->where, "%s '%s': ", kind_name[kind], *name);
+    if (rb_yaml_name(&L->y, nv, "key 'name'", name) < 0) return -1;
+    snprintf(L->y.where, sizeof L->y.where, "%s '%s': ", kind_name[kind], *name);
     return check_free_name(L, kind, *name, nv, NULL);
 }
 
@@ -576,7 +266,7 @@ static int variant_index(const loader *L, const char *name)
 static int variant_node(loader *L, const yaml_node_t *n, const char *label)
 {
     const char *name = NULL;
-    if (name_node(L, n, label, &name) < 0) return -1;
+    if (rb_yaml_name(&L->y, n, label, &name) < 0) return -1;
     int k = variant_index(L, name);
     if (k < 0) {
         char list[256];
@@ -584,8 +274,8 @@ static int variant_node(loader *L, const yaml_node_t *n, const char *label)
         for (int q = 0, used = 0; q < L->nvariant && used < (int)sizeof list; q++)
             used += snprintf(list + used, sizeof list - (size_t)used, "%s%s", q ? ", " : "",
                              L->variants[q]);
-        return fail(L, n, "unknown variant '%s' (declared variants: %s)", name,
-                    L->nvariant ? list : "none");
+        return rb_yaml_fail(&L->y, n, "unknown variant '%s' (declared variants: %s)", name,
+                            L->nvariant ? list : "none");
     }
     return k;
 }
@@ -595,18 +285,19 @@ static int variant_node(loader *L, const yaml_node_t *n, const char *label)
 static int in_variant(loader *L, const yaml_node_t *item, const char *section, int k)
 {
     if (!item || item->type != YAML_MAPPING_NODE) return 1; /* the element loader reports it */
-    yaml_node_t *v = find(L, item, "variants");
+    yaml_node_t *v = rb_yaml_find(&L->y, item, "variants");
     if (!v) return 1;
-    snprintf(L->where, sizeof L->where, "%s, item %d: ", section, k + 1);
-    if (v->type != YAML_SEQUENCE_NODE || seq_len(v) == 0)
-        return fail(L, v, "key 'variants': expected a list of variant names (got %s)", got(L, v));
+    snprintf(L->y.where, sizeof L->y.where, "%s, item %d: ", section, k + 1);
+    if (v->type != YAML_SEQUENCE_NODE || rb_yaml_seq_len(v) == 0)
+        return rb_yaml_fail(&L->y, v, "key 'variants': expected a list of variant names (got %s)",
+                            rb_yaml_got(&L->y, v));
     int use = 0;
-    for (int q = 0; q < seq_len(v); q++) {
-        int idx = variant_node(L, seq_item(L, v, q), "key 'variants'");
+    for (int q = 0; q < rb_yaml_seq_len(v); q++) {
+        int idx = variant_node(L, rb_yaml_seq_item(&L->y, v, q), "key 'variants'");
         if (idx < 0) return -1;
         if (idx == L->selected) use = 1;
     }
-    L->where[0] = 0;
+    L->y.where[0] = 0;
     return use;
 }
 
@@ -614,36 +305,38 @@ static int in_variant(loader *L, const yaml_node_t *item, const char *section, i
 static int load_variants(loader *L, const yaml_node_t *root)
 {
     static const char *const keys[] = {"names", "default", NULL};
-    yaml_node_t *v = find(L, root, "variants");
+    yaml_node_t *v = rb_yaml_find(&L->y, root, "variants");
     L->selected = -1;
-    snprintf(L->where, sizeof L->where, "variants: ");
-    if (!v || is_null(v)) {
-        L->where[0] = 0;
+    snprintf(L->y.where, sizeof L->y.where, "variants: ");
+    if (!v || rb_yaml_is_null(v)) {
+        L->y.where[0] = 0;
         if (L->variant && L->variant[0])
-            return rb_error_set(L->err, L->path, 0, 0,
+            return rb_error_set(L->y.err, L->y.path, 0, 0,
                                 "variant '%s' asked for, but the model declares no variants",
                                 L->variant);
         return 0;
     }
     if (v->type != YAML_MAPPING_NODE)
-        return fail_raw(L, v,
-                        "key 'variants': expected a mapping {names: [...], default: ...} "
-                        "(got %s)",
-                        got(L, v));
-    if (check_keys(L, v, "in variants", keys) < 0) return -1;
-    yaml_node_t *names = find(L, v, "names");
-    if (!names) return fail(L, v, "missing required key 'names'");
-    if (names->type != YAML_SEQUENCE_NODE || seq_len(names) == 0 || seq_len(names) > 16)
-        return fail(L, names, "key 'names': expected a list of 1 to 16 names (got %s)",
-                    got(L, names));
-    for (int k = 0; k < seq_len(names); k++) {
+        return rb_yaml_fail_raw(&L->y, v,
+                                "key 'variants': expected a mapping {names: [...], default: ...} "
+                                "(got %s)",
+                                rb_yaml_got(&L->y, v));
+    if (rb_yaml_check_keys(&L->y, v, "in variants", keys) < 0) return -1;
+    yaml_node_t *names = rb_yaml_find(&L->y, v, "names");
+    if (!names) return rb_yaml_fail(&L->y, v, "missing required key 'names'");
+    if (names->type != YAML_SEQUENCE_NODE || rb_yaml_seq_len(names) == 0 ||
+        rb_yaml_seq_len(names) > 16)
+        return rb_yaml_fail(&L->y, names, "key 'names': expected a list of 1 to 16 names (got %s)",
+                            rb_yaml_got(&L->y, names));
+    for (int k = 0; k < rb_yaml_seq_len(names); k++) {
         const char *name = NULL;
-        yaml_node_t *n = seq_item(L, names, k);
-        if (name_node(L, n, "key 'names'", &name) < 0) return -1;
-        if (variant_index(L, name) >= 0) return fail(L, n, "duplicate variant '%s'", name);
+        yaml_node_t *n = rb_yaml_seq_item(&L->y, names, k);
+        if (rb_yaml_name(&L->y, n, "key 'names'", &name) < 0) return -1;
+        if (variant_index(L, name) >= 0)
+            return rb_yaml_fail(&L->y, n, "duplicate variant '%s'", name);
         snprintf(L->variants[L->nvariant++], RB_NAME_MAX, "%s", name);
     }
-    yaml_node_t *dv = find(L, v, "default");
+    yaml_node_t *dv = rb_yaml_find(&L->y, v, "default");
     int def = 0;
     if (dv && (def = variant_node(L, dv, "key 'default'")) < 0) return -1;
     if (L->variant && L->variant[0]) {
@@ -654,35 +347,37 @@ static int load_variants(loader *L, const yaml_node_t *root)
             for (int q = 0, used = 0; q < L->nvariant && used < (int)sizeof list; q++)
                 used += snprintf(list + used, sizeof list - (size_t)used, "%s%s", q ? ", " : "",
                                  L->variants[q]);
-            return rb_error_set(L->err, L->path, line_of(names), col_of(names),
+            return rb_error_set(L->y.err, L->y.path, rb_yaml_line(names), rb_yaml_col(names),
                                 "unknown variant '%s' (this model has: %s)", L->variant, list);
         }
     } else {
         L->selected = def;
     }
     snprintf(L->s->variant, sizeof L->s->variant, "%s", L->variants[L->selected]);
-    L->where[0] = 0;
+    L->y.where[0] = 0;
     return 0;
 }
 
 /* Per-variant model of a joint: `models: {variant: ideal|bushing, ...}`. */
 static int load_joint_models(loader *L, const yaml_node_t *map, int *model)
 {
-    yaml_node_t *v = find(L, map, "models");
+    yaml_node_t *v = rb_yaml_find(&L->y, map, "models");
     if (!v) return 0;
     if (v->type != YAML_MAPPING_NODE)
-        return fail(L, v, "key 'models': expected a mapping {variant: ideal|bushing} (got %s)",
-                    got(L, v));
+        return rb_yaml_fail(&L->y, v,
+                            "key 'models': expected a mapping {variant: ideal|bushing} (got %s)",
+                            rb_yaml_got(&L->y, v));
     for (yaml_node_pair_t *p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
-        yaml_node_t *kn = yaml_document_get_node(L->doc, p->key);
-        yaml_node_t *vn = yaml_document_get_node(L->doc, p->value);
+        yaml_node_t *kn = yaml_document_get_node(L->y.doc, p->key);
+        yaml_node_t *vn = yaml_document_get_node(L->y.doc, p->value);
         int idx = variant_node(L, kn, "key 'models'");
         if (idx < 0) return -1;
         const char *t = NULL;
-        if (str_node(L, vn, "key 'models'", &t) < 0) return -1;
+        if (rb_yaml_str(&L->y, vn, "key 'models'", &t) < 0) return -1;
         int mk = !strcmp(t, "ideal") ? RB_IDEAL : !strcmp(t, "bushing") ? RB_BUSHING : -1;
         if (mk < 0)
-            return fail(L, vn, "key 'models': expected ideal or bushing (got %s)", got(L, vn));
+            return rb_yaml_fail(&L->y, vn, "key 'models': expected ideal or bushing (got %s)",
+                                rb_yaml_got(&L->y, vn));
         if (idx == L->selected) *model = mk;
     }
     return 0;
@@ -705,33 +400,39 @@ static const char *const damping_keys[] = {"b", "c", NULL};
 static int load_table(loader *L, const yaml_node_t *v, int *npts, double **xs, double **fs)
 {
     if (v->type != YAML_SEQUENCE_NODE)
-        return fail(L, v, "key 'table': expected a list of points [x, f] (got %s)", got(L, v));
-    int n = seq_len(v);
-    if (n < 2) return fail(L, v, "key 'table': expected at least 2 points [x, f] (got %d)", n);
+        return rb_yaml_fail(&L->y, v, "key 'table': expected a list of points [x, f] (got %s)",
+                            rb_yaml_got(&L->y, v));
+    int n = rb_yaml_seq_len(v);
+    if (n < 2)
+        return rb_yaml_fail(&L->y, v, "key 'table': expected at least 2 points [x, f] (got %d)", n);
     double *x = malloc((size_t)n * sizeof *x), *f = malloc((size_t)n * sizeof *f);
     if (!x || !f) {
         free(x);
         free(f);
-        return oom(L, v);
+        return rb_yaml_oom(&L->y, v);
     }
     for (int k = 0; k < n; k++) {
-        yaml_node_t *pt = seq_item(L, v, k);
+        yaml_node_t *pt = rb_yaml_seq_item(&L->y, v, k);
         char label[64];
         snprintf(label, sizeof label, "key 'table', item %d", k + 1);
         int bad = 0;
         if (pt->type != YAML_SEQUENCE_NODE)
-            bad = fail(L, pt, "%s: expected a point [x, f] (got %s)", label, got(L, pt));
-        else if (seq_len(pt) != 2)
-            bad = fail(L, pt, "%s: expected 2 numbers [x, f] (got %d)", label, seq_len(pt));
-        else if (num_node(L, seq_item(L, pt, 0), label, ANY, &x[k]) < 0 ||
-                 num_node(L, seq_item(L, pt, 1), label, ANY, &f[k]) < 0)
+            bad = rb_yaml_fail(&L->y, pt, "%s: expected a point [x, f] (got %s)", label,
+                               rb_yaml_got(&L->y, pt));
+        else if (rb_yaml_seq_len(pt) != 2)
+            bad = rb_yaml_fail(&L->y, pt, "%s: expected 2 numbers [x, f] (got %d)", label,
+                               rb_yaml_seq_len(pt));
+        else if (rb_yaml_num(&L->y, rb_yaml_seq_item(&L->y, pt, 0), label, RB_YAML_ANY, &x[k]) <
+                     0 ||
+                 rb_yaml_num(&L->y, rb_yaml_seq_item(&L->y, pt, 1), label, RB_YAML_ANY, &f[k]) < 0)
             bad = -1;
         else if (k > 0 && !(x[k] > x[k - 1]))
-            bad = fail(L, pt, "%s: x = %g is not greater than the previous x = %g", label, x[k],
-                       x[k - 1]);
+            bad = rb_yaml_fail(&L->y, pt, "%s: x = %g is not greater than the previous x = %g",
+                               label, x[k], x[k - 1]);
         else if (k == 0 && x[0] == 0.0 && f[0] != 0.0) /* odd extension: f(0) must be 0 */
-            bad = fail(L, pt, "%s: a table starting at x = 0 must have f = 0 there (got %g)", label,
-                       f[0]);
+            bad = rb_yaml_fail(&L->y, pt,
+                               "%s: a table starting at x = 0 must have f = 0 there (got %g)",
+                               label, f[0]);
         if (bad) {
             free(x);
             free(f);
@@ -750,62 +451,66 @@ static int load_law_fields(loader *L, const yaml_node_t *map, const char *name, 
 {
     int type = 0;
     if (is_inline) {
-        if (check_keys(L, map, "in law", law_keys) < 0) return -1;
-        yaml_node_t *k = find_key(L, map, "name");
+        if (rb_yaml_check_keys(&L->y, map, "in law", law_keys) < 0) return -1;
+        yaml_node_t *k = rb_yaml_find_key(&L->y, map, "name");
         if (k)
-            return fail(L, k, "key 'name' is not allowed in an inline law (it is named '%s')",
-                        name);
+            return rb_yaml_fail(
+                &L->y, k, "key 'name' is not allowed in an inline law (it is named '%s')", name);
         if (check_free_name(L, K_LAW, name, map, NULL) < 0) return -1;
     }
-    if (get_enum(L, map, "type", 1, law_types, &type) < 0) return -1;
+    if (rb_yaml_get_enum(&L->y, map, "type", 1, law_types, &type) < 0) return -1;
     const char *const *keys = type == 0   ? law_keys_linear
                               : type == 1 ? law_keys_poly
                                           : law_keys_table;
     char what[32];
     snprintf(what, sizeof what, "a %s law", law_types[type]);
-    if (check_type_keys(L, map, keys, what) < 0) return -1;
+    if (rb_yaml_check_type_keys(&L->y, map, keys, what) < 0) return -1;
 
     double k = 0, coef[RB_LAW_POLY_MAX] = {0}, damp = 0, gap = 0;
     int ncoef = 0, damping = RB_DAMP_PROPORTIONAL, npts = 0;
     double *x = NULL, *f = NULL;
-    if (type == 0 && get_num(L, map, "k", 1, NONNEG, &k) < 0) return -1;
+    if (type == 0 && rb_yaml_get_num(&L->y, map, "k", 1, RB_YAML_NONNEG, &k) < 0) return -1;
     if (type == 1) {
-        yaml_node_t *v = find(L, map, "coef");
-        if (!v) return fail(L, map, "missing required key 'coef'");
+        yaml_node_t *v = rb_yaml_find(&L->y, map, "coef");
+        if (!v) return rb_yaml_fail(&L->y, map, "missing required key 'coef'");
         if (v->type != YAML_SEQUENCE_NODE)
-            return fail(L, v, "key 'coef': expected a list of numbers (got %s)", got(L, v));
-        ncoef = seq_len(v);
+            return rb_yaml_fail(&L->y, v, "key 'coef': expected a list of numbers (got %s)",
+                                rb_yaml_got(&L->y, v));
+        ncoef = rb_yaml_seq_len(v);
         if (ncoef < 1 || ncoef > RB_LAW_POLY_MAX)
-            return fail(L, v, "key 'coef': expected 1 to %d numbers (got %d)", RB_LAW_POLY_MAX,
-                        ncoef);
+            return rb_yaml_fail(&L->y, v, "key 'coef': expected 1 to %d numbers (got %d)",
+                                RB_LAW_POLY_MAX, ncoef);
         for (int i = 0; i < ncoef; i++) {
             char label[64];
             snprintf(label, sizeof label, "key 'coef', item %d", i + 1);
-            if (num_node(L, seq_item(L, v, i), label, ANY, &coef[i]) < 0) return -1;
+            if (rb_yaml_num(&L->y, rb_yaml_seq_item(&L->y, v, i), label, RB_YAML_ANY, &coef[i]) < 0)
+                return -1;
         }
     }
-    yaml_node_t *dv = find(L, map, "damping");
+    yaml_node_t *dv = rb_yaml_find(&L->y, map, "damping");
     if (dv) {
         if (dv->type != YAML_MAPPING_NODE)
-            return fail(L, dv, "key 'damping': expected a mapping {b: ...} or {c: ...} (got %s)",
-                        got(L, dv));
-        if (check_keys(L, dv, "in damping", damping_keys) < 0) return -1;
-        int hb = find(L, dv, "b") != NULL, hc = find(L, dv, "c") != NULL;
+            return rb_yaml_fail(&L->y, dv,
+                                "key 'damping': expected a mapping {b: ...} or {c: ...} (got %s)",
+                                rb_yaml_got(&L->y, dv));
+        if (rb_yaml_check_keys(&L->y, dv, "in damping", damping_keys) < 0) return -1;
+        int hb = rb_yaml_find(&L->y, dv, "b") != NULL, hc = rb_yaml_find(&L->y, dv, "c") != NULL;
         if (hb && hc)
-            return fail(L, find_key(L, dv, "c"),
-                        "key 'damping': give 'b' (stiffness-proportional) or 'c' (constant), not "
-                        "both");
+            return rb_yaml_fail(
+                &L->y, rb_yaml_find_key(&L->y, dv, "c"),
+                "key 'damping': give 'b' (stiffness-proportional) or 'c' (constant), not "
+                "both");
         if (!hb && !hc)
-            return fail(L, dv,
-                        "key 'damping': give 'b' (stiffness-proportional) or 'c' "
-                        "(constant)");
-        if (get_num(L, dv, hb ? "b" : "c", 1, NONNEG, &damp) < 0) return -1;
+            return rb_yaml_fail(&L->y, dv,
+                                "key 'damping': give 'b' (stiffness-proportional) or 'c' "
+                                "(constant)");
+        if (rb_yaml_get_num(&L->y, dv, hb ? "b" : "c", 1, RB_YAML_NONNEG, &damp) < 0) return -1;
         damping = hb ? RB_DAMP_PROPORTIONAL : RB_DAMP_CONSTANT;
     }
-    if (get_num(L, map, "clearance", 0, NONNEG, &gap) < 0) return -1;
+    if (rb_yaml_get_num(&L->y, map, "clearance", 0, RB_YAML_NONNEG, &gap) < 0) return -1;
     if (type >= 2) {
-        yaml_node_t *v = find(L, map, "table");
-        if (!v) return fail(L, map, "missing required key 'table'");
+        yaml_node_t *v = rb_yaml_find(&L->y, map, "table");
+        if (!v) return rb_yaml_fail(&L->y, map, "missing required key 'table'");
         if (load_table(L, v, &npts, &x, &f) < 0) return -1;
     }
 
@@ -813,7 +518,7 @@ static int load_law_fields(loader *L, const yaml_node_t *map, const char *name, 
     if (!law || (npts && rb_law_set_table(law, npts, x, f) != 0)) {
         free(x);
         free(f);
-        return oom(L, map);
+        return rb_yaml_oom(&L->y, map);
     }
     free(x);
     free(f);
@@ -823,8 +528,8 @@ static int load_law_fields(loader *L, const yaml_node_t *map, const char *name, 
     law->damping = damping;
     law->damp = damp;
     law->gap = gap;
-    law->src_line = line_of(map);
-    law->src_col = col_of(map);
+    law->src_line = rb_yaml_line(map);
+    law->src_col = rb_yaml_col(map);
     *out = L->s->nlaw - 1;
     return 0;
 }
@@ -845,20 +550,22 @@ static int law_ref(loader *L, const yaml_node_t *v, const char *key, const char 
         char name[2 * RB_NAME_MAX];
         snprintf(name, sizeof name, "%s.%s", owner, suffix);
         if (strlen(name) >= RB_NAME_MAX)
-            return fail(L, v, "key '%s': the inline law name '%s' is longer than %d characters",
-                        key, name, RB_NAME_MAX - 1);
-        char where[sizeof L->where];
-        memcpy(where, L->where, sizeof where);
-        snprintf(L->where, sizeof L->where, "law '%s': ", name);
+            return rb_yaml_fail(&L->y, v,
+                                "key '%s': the inline law name '%s' is longer than %d characters",
+                                key, name, RB_NAME_MAX - 1);
+        char where[sizeof L->y.where];
+        memcpy(where, L->y.where, sizeof where);
+        snprintf(L->y.where, sizeof L->y.where, "law '%s': ", name);
         int r = load_law_fields(L, v, name, 1, out);
-        memcpy(L->where, where, sizeof where);
+        memcpy(L->y.where, where, sizeof where);
         return r;
     }
-    if (!is_scalar(v) || v->data.scalar.length == 0)
-        return fail(L, v, "key '%s': expected a law name or an inline law mapping (got %s)", key,
-                    got(L, v));
-    *out = rb_spec_find_law(L->s, text(v));
-    if (*out < 0) return fail(L, v, "unknown law %s", got(L, v));
+    if (!rb_yaml_is_scalar(v) || v->data.scalar.length == 0)
+        return rb_yaml_fail(&L->y, v,
+                            "key '%s': expected a law name or an inline law mapping (got %s)", key,
+                            rb_yaml_got(&L->y, v));
+    *out = rb_spec_find_law(L->s, rb_yaml_text(v));
+    if (*out < 0) return rb_yaml_fail(&L->y, v, "unknown law %s", rb_yaml_got(&L->y, v));
     return 0;
 }
 
@@ -873,17 +580,22 @@ static const char *const orient_keys[] = {"e", "euler", "axis", "angle", "angle_
 static int load_inertia(loader *L, const yaml_node_t *v, double J[9])
 {
     if (v->type != YAML_SEQUENCE_NODE)
-        return fail(L, v, "key 'inertia': expected a list of 3 or 6 numbers (got %s)", got(L, v));
-    int n = seq_len(v);
-    if (n != 3 && n != 6) return fail(L, v, "key 'inertia': expected 3 or 6 numbers (got %d)", n);
+        return rb_yaml_fail(&L->y, v, "key 'inertia': expected a list of 3 or 6 numbers (got %s)",
+                            rb_yaml_got(&L->y, v));
+    int n = rb_yaml_seq_len(v);
+    if (n != 3 && n != 6)
+        return rb_yaml_fail(&L->y, v, "key 'inertia': expected 3 or 6 numbers (got %d)", n);
     double I[6] = {0};
     for (int k = 0; k < n; k++) {
         char label[64];
         snprintf(label, sizeof label, "key 'inertia', item %d", k + 1);
-        if (num_node(L, seq_item(L, v, k), label, k < 3 ? POSITIVE : ANY, &I[k]) < 0) return -1;
+        if (rb_yaml_num(&L->y, rb_yaml_seq_item(&L->y, v, k), label,
+                        k < 3 ? RB_YAML_POSITIVE : RB_YAML_ANY, &I[k]) < 0)
+            return -1;
         if (fabs(I[k]) > RB_MAX_INERTIA)
-            return fail(L, seq_item(L, v, k), "%s: at most %g kg m^2 in magnitude (got %s)", label,
-                        RB_MAX_INERTIA, got(L, seq_item(L, v, k)));
+            return rb_yaml_fail(&L->y, rb_yaml_seq_item(&L->y, v, k),
+                                "%s: at most %g kg m^2 in magnitude (got %s)", label,
+                                RB_MAX_INERTIA, rb_yaml_got(&L->y, rb_yaml_seq_item(&L->y, v, k)));
     }
     double M[9] = {I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2]};
     memcpy(J, M, sizeof M);
@@ -893,50 +605,56 @@ static int load_inertia(loader *L, const yaml_node_t *v, double J[9])
 static int load_orientation(loader *L, const yaml_node_t *v, double p[4])
 {
     if (v->type != YAML_MAPPING_NODE)
-        return fail(L, v,
-                    "key 'orientation': expected a mapping {e: ...}, {euler: ...} or "
-                    "{axis: ..., angle: ...} (got %s)",
-                    got(L, v));
-    if (check_keys(L, v, "in orientation", orient_keys) < 0) return -1;
+        return rb_yaml_fail(&L->y, v,
+                            "key 'orientation': expected a mapping {e: ...}, {euler: ...} or "
+                            "{axis: ..., angle: ...} (got %s)",
+                            rb_yaml_got(&L->y, v));
+    if (rb_yaml_check_keys(&L->y, v, "in orientation", orient_keys) < 0) return -1;
     static const char *const forms[] = {"e", "euler", "axis"};
     int form = -1;
     for (int k = 0; k < 3; k++) {
-        if (!find(L, v, forms[k])) continue;
+        if (!rb_yaml_find(&L->y, v, forms[k])) continue;
         if (form >= 0)
-            return fail(L, find_key(L, v, forms[k]),
-                        "key 'orientation': give one of e, euler or axis (found '%s' and '%s')",
-                        forms[form], forms[k]);
+            return rb_yaml_fail(
+                &L->y, rb_yaml_find_key(&L->y, v, forms[k]),
+                "key 'orientation': give one of e, euler or axis (found '%s' and '%s')",
+                forms[form], forms[k]);
         form = k;
     }
-    if (form < 0) return fail(L, v, "key 'orientation': give one of e, euler or axis and angle");
-    yaml_node_t *ka = find_key(L, v, "angle"), *kd = find_key(L, v, "angle_deg");
+    if (form < 0)
+        return rb_yaml_fail(&L->y, v, "key 'orientation': give one of e, euler or axis and angle");
+    yaml_node_t *ka = rb_yaml_find_key(&L->y, v, "angle"),
+                *kd = rb_yaml_find_key(&L->y, v, "angle_deg");
     if (form != 2 && (ka || kd))
-        return fail(L, ka ? ka : kd, "key '%s' is only used with 'axis'",
-                    ka ? "angle" : "angle_deg");
+        return rb_yaml_fail(&L->y, ka ? ka : kd, "key '%s' is only used with 'axis'",
+                            ka ? "angle" : "angle_deg");
     if (form == 0) {
         double e[3];
-        if (get_vec(L, v, "e", 3, 1, e) < 0) return -1;
+        if (rb_yaml_get_vec(&L->y, v, "e", 3, 1, e) < 0) return -1;
         double n2 = v3_dot(e, e);
         if (n2 > 1.0 + 1e-9)
-            return fail(L, find(L, v, "e"),
-                        "key 'e': |e|^2 = %.6g exceeds 1, so e0 = sqrt(1 - |e|^2) is undefined",
-                        n2);
+            return rb_yaml_fail(
+                &L->y, rb_yaml_find(&L->y, v, "e"),
+                "key 'e': |e|^2 = %.6g exceeds 1, so e0 = sqrt(1 - |e|^2) is undefined", n2);
         p[0] = sqrt(n2 < 1.0 ? 1.0 - n2 : 0.0);
         v3_copy(p + 1, e);
     } else if (form == 1) {
-        if (get_vec(L, v, "euler", 4, 1, p) < 0) return -1;
+        if (rb_yaml_get_vec(&L->y, v, "euler", 4, 1, p) < 0) return -1;
         double n = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
         /* 1e-3 admits 4-decimal tables (paper Table 4), not a typo. */
         if (fabs(n - 1.0) > 1e-3)
-            return fail(L, find(L, v, "euler"),
-                        "key 'euler': expected unit Euler parameters (got |p| = %.6g)", n);
+            return rb_yaml_fail(&L->y, rb_yaml_find(&L->y, v, "euler"),
+                                "key 'euler': expected unit Euler parameters (got |p| = %.6g)", n);
     } else {
         double u[3], a;
         if (get_dir(L, v, "axis", 1, u) < 0) return -1;
         if (ka && kd)
-            return fail(L, kd, "key 'orientation': give 'angle' (rad) or 'angle_deg', not both");
-        if (!ka && !kd) return fail(L, v, "key 'orientation': 'axis' needs 'angle' or 'angle_deg'");
-        if (get_num(L, v, ka ? "angle" : "angle_deg", 1, ANY, &a) < 0) return -1;
+            return rb_yaml_fail(&L->y, kd,
+                                "key 'orientation': give 'angle' (rad) or 'angle_deg', not both");
+        if (!ka && !kd)
+            return rb_yaml_fail(&L->y, v, "key 'orientation': 'axis' needs 'angle' or 'angle_deg'");
+        if (rb_yaml_get_num(&L->y, v, ka ? "angle" : "angle_deg", 1, RB_YAML_ANY, &a) < 0)
+            return -1;
         if (kd) a *= pi / 180.0;
         p[0] = cos(0.5 * a);
         v3_scale(p + 1, u, sin(0.5 * a));
@@ -949,39 +667,40 @@ static int load_body(loader *L, const yaml_node_t *map, int item)
     const char *name = NULL;
     if (elem_begin(L, map, "bodies", item, K_BODY, body_keys, &name) < 0) return -1;
     double mass = 1, J[9], r[3] = {0}, p[4] = {1, 0, 0, 0}, v[3] = {0}, w[3] = {0};
-    if (get_num(L, map, "mass", 1, POSITIVE, &mass) < 0) return -1;
+    if (rb_yaml_get_num(&L->y, map, "mass", 1, RB_YAML_POSITIVE, &mass) < 0) return -1;
     /* mass: 1e308 overflowed the weight m g to inf and surfaced as "assembly failed" */
     if (mass > RB_MAX_MASS)
-        return fail(L, find(L, map, "mass"),
-                    "key 'mass': at most %g kg (got %s; the forces of a heavier body overflow)",
-                    RB_MAX_MASS, got(L, find(L, map, "mass")));
-    yaml_node_t *iv = find(L, map, "inertia");
-    if (!iv) return fail(L, map, "missing required key 'inertia'");
+        return rb_yaml_fail(
+            &L->y, rb_yaml_find(&L->y, map, "mass"),
+            "key 'mass': at most %g kg (got %s; the forces of a heavier body overflow)",
+            RB_MAX_MASS, rb_yaml_got(&L->y, rb_yaml_find(&L->y, map, "mass")));
+    yaml_node_t *iv = rb_yaml_find(&L->y, map, "inertia");
+    if (!iv) return rb_yaml_fail(&L->y, map, "missing required key 'inertia'");
     if (load_inertia(L, iv, J) < 0) return -1;
-    if (get_vec(L, map, "position", 3, 0, r) < 0) return -1;
-    yaml_node_t *ov = find(L, map, "orientation");
+    if (rb_yaml_get_vec(&L->y, map, "position", 3, 0, r) < 0) return -1;
+    yaml_node_t *ov = rb_yaml_find(&L->y, map, "orientation");
     if (ov && load_orientation(L, ov, p) < 0) return -1;
-    if (get_vec(L, map, "velocity", 3, 0, v) < 0) return -1;
-    if (get_vec(L, map, "angular_velocity", 3, 0, w) < 0) return -1;
+    if (rb_yaml_get_vec(&L->y, map, "velocity", 3, 0, v) < 0) return -1;
+    if (rb_yaml_get_vec(&L->y, map, "angular_velocity", 3, 0, w) < 0) return -1;
     char mname[RB_NAME_MAX];
     int mirror;
     if (get_mirror(L, map, K_BODY, name, mname, &mirror) < 0) return -1;
 
     rb_body *b = rb_spec_add_body(L->s, name);
-    if (!b) return oom(L, map);
+    if (!b) return rb_yaml_oom(&L->y, map);
     b->mass = mass;
     memcpy(b->inertia, J, sizeof J);
     v3_copy(b->r0, r);
     memcpy(b->p0, p, sizeof p);
     v3_copy(b->v0, v);
     v3_copy(b->w0, w);
-    b->src_line = line_of(map);
-    b->src_col = col_of(map);
+    b->src_line = rb_yaml_line(map);
+    b->src_col = rb_yaml_col(map);
     if (!mirror) return 0;
 
     int k = L->s->nbody - 1;
     rb_body *m = rb_spec_add_body(L->s, mname);
-    if (!m) return oom(L, map);
+    if (!m) return rb_yaml_oom(&L->y, map);
     rb_body orig = L->s->body[k];
     *m = orig;
     memcpy(m->name, mname, sizeof mname);
@@ -1002,25 +721,27 @@ static int load_body(loader *L, const yaml_node_t *map, int item)
 /* `bodies: [i, j]` (n = 2) or `bodies: [i]` (n = 1, a moving body). */
 static int load_body_refs(loader *L, const yaml_node_t *map, int n, int *b)
 {
-    yaml_node_t *v = find(L, map, "bodies");
-    if (!v) return fail(L, map, "missing required key 'bodies'");
+    yaml_node_t *v = rb_yaml_find(&L->y, map, "bodies");
+    if (!v) return rb_yaml_fail(&L->y, map, "missing required key 'bodies'");
     if (v->type != YAML_SEQUENCE_NODE)
-        return fail(L, v, "key 'bodies': expected a list of %d body name%s (got %s)", n,
-                    n > 1 ? "s" : "", got(L, v));
-    if (seq_len(v) != n)
-        return fail(L, v, "key 'bodies': expected %d body name%s (got %d)", n, n > 1 ? "s" : "",
-                    seq_len(v));
+        return rb_yaml_fail(&L->y, v, "key 'bodies': expected a list of %d body name%s (got %s)", n,
+                            n > 1 ? "s" : "", rb_yaml_got(&L->y, v));
+    if (rb_yaml_seq_len(v) != n)
+        return rb_yaml_fail(&L->y, v, "key 'bodies': expected %d body name%s (got %d)", n,
+                            n > 1 ? "s" : "", rb_yaml_seq_len(v));
     for (int k = 0; k < n; k++) {
-        yaml_node_t *it = seq_item(L, v, k);
+        yaml_node_t *it = rb_yaml_seq_item(&L->y, v, k);
         char label[48];
         const char *nm = NULL;
         snprintf(label, sizeof label, "key 'bodies', item %d", k + 1);
-        if (str_node(L, it, label, &nm) < 0) return -1;
+        if (rb_yaml_str(&L->y, it, label, &nm) < 0) return -1;
         b[k] = rb_spec_find_body(L->s, nm);
-        if (b[k] == -2) return fail(L, it, "unknown body '%s'", nm);
+        if (b[k] == -2) return rb_yaml_fail(&L->y, it, "unknown body '%s'", nm);
         if (n == 1 && b[k] == RB_GROUND)
-            return fail(L, it, "key 'bodies': a point load needs a moving body (got '%s')", nm);
-        if (k == 1 && b[1] == b[0]) return fail(L, it, "key 'bodies': both ends are '%s'", nm);
+            return rb_yaml_fail(&L->y, it,
+                                "key 'bodies': a point load needs a moving body (got '%s')", nm);
+        if (k == 1 && b[1] == b[0])
+            return rb_yaml_fail(&L->y, it, "key 'bodies': both ends are '%s'", nm);
     }
     return 0;
 }
@@ -1033,17 +754,20 @@ static int load_axis(loader *L, const yaml_node_t *map, char c, const double *P,
     snprintf(ka, sizeof ka, "axis_%c", c);
     snprintf(kq, sizeof kq, "q_%c", c);
     snprintf(kp, sizeof kp, "point_%c", c);
-    yaml_node_t *av = find(L, map, ka), *qv = find(L, map, kq);
+    yaml_node_t *av = rb_yaml_find(&L->y, map, ka), *qv = rb_yaml_find(&L->y, map, kq);
     if (av && qv)
-        return fail(L, find_key(L, map, kq), "give either '%s' or '%s', not both", ka, kq);
-    if (!av && !qv) return fail(L, map, "missing required key '%s' (or '%s')", ka, kq);
+        return rb_yaml_fail(&L->y, rb_yaml_find_key(&L->y, map, kq),
+                            "give either '%s' or '%s', not both", ka, kq);
+    if (!av && !qv) return rb_yaml_fail(&L->y, map, "missing required key '%s' (or '%s')", ka, kq);
     if (av) return get_dir(L, map, ka, 1, a) < 0 ? -1 : 0;
     double Q[3];
-    if (get_vec(L, map, kq, 3, 1, Q) < 0) return -1;
-    if (!hasP) return fail(L, find_key(L, map, kq), "key '%s' needs '%s'", kq, kp);
+    if (rb_yaml_get_vec(&L->y, map, kq, 3, 1, Q) < 0) return -1;
+    if (!hasP)
+        return rb_yaml_fail(&L->y, rb_yaml_find_key(&L->y, map, kq), "key '%s' needs '%s'", kq, kp);
     v3_sub(a, Q, P);
     if (v3_normalize(a) < 1e-12)
-        return fail(L, qv, "key '%s': coincides with '%s', so the axis is undefined", kq, kp);
+        return rb_yaml_fail(&L->y, qv, "key '%s': coincides with '%s', so the axis is undefined",
+                            kq, kp);
     return 0;
 }
 
@@ -1095,9 +819,9 @@ static int load_refs(loader *L, const yaml_node_t *map, int bi, int bj, const do
         if (!has[s]) continue;
         v3_axpy(h[s], -v3_dot(h[s], ax[s]), ax[s]);
         if (v3_normalize(h[s]) < 1e-6)
-            return fail(L, find(L, map, keys[s]),
-                        "key '%s': parallel to the axis (a reference must be perpendicular)",
-                        keys[s]);
+            return rb_yaml_fail(
+                &L->y, rb_yaml_find(&L->y, map, keys[s]),
+                "key '%s': parallel to the axis (a reference must be perpendicular)", keys[s]);
     }
     if (!has[0] && !has[1]) any_perp(ai, hi);
     if (!has[0] && has[1])
@@ -1127,67 +851,69 @@ static int load_drive(loader *L, const yaml_node_t *v, int jtype, int jmodel, rb
                       int *target, double dir[3])
 {
     if (v->type != YAML_MAPPING_NODE)
-        return fail(L, v, "key 'drive': expected a mapping (got %s)", got(L, v));
-    if (check_keys(L, v, "in drive", drive_keys) < 0) return -1;
+        return rb_yaml_fail(&L->y, v, "key 'drive': expected a mapping (got %s)",
+                            rb_yaml_got(&L->y, v));
+    if (rb_yaml_check_keys(&L->y, v, "in drive", drive_keys) < 0) return -1;
     if (jtype < 0) {
-        yaml_node_t *k = find_key(L, v, "target");
-        if (!k) k = find_key(L, v, "direction");
+        yaml_node_t *k = rb_yaml_find_key(&L->y, v, "target");
+        if (!k) k = rb_yaml_find_key(&L->y, v, "direction");
         if (k)
-            return fail(L, k,
-                        "key '%s' is not used by a force drive (it scales the actuator or "
-                        "the load)",
-                        text(k));
+            return rb_yaml_fail(&L->y, k,
+                                "key '%s' is not used by a force drive (it scales the actuator or "
+                                "the load)",
+                                rb_yaml_text(k));
     }
     int type;
-    if (get_enum(L, v, "type", 1, drive_types, &type) < 0) return -1;
+    if (rb_yaml_get_enum(&L->y, v, "type", 1, drive_types, &type) < 0) return -1;
     const char *allowed[9] = {0};
     for (int k = 0; k < 8 && drive_keys_type[type][k]; k++)
         allowed[k] = drive_keys_type[type][k];
     char what[32];
     snprintf(what, sizeof what, "a%s %s drive", type == 3 ? "n" : "", drive_types[type]);
-    if (check_type_keys(L, v, allowed, what) < 0) return -1;
+    if (rb_yaml_check_type_keys(&L->y, v, allowed, what) < 0) return -1;
 
     memset(dr, 0, sizeof *dr);
     dr->kind = RB_DRIVE_CONST + type;
-    if (type == 0 && get_num(L, v, "value", 1, ANY, &dr->a[0]) < 0) return -1;
-    if (type == 1 && (get_num(L, v, "value", 0, ANY, &dr->a[0]) < 0 ||
-                      get_num(L, v, "rate", 1, ANY, &dr->a[1]) < 0))
+    if (type == 0 && rb_yaml_get_num(&L->y, v, "value", 1, RB_YAML_ANY, &dr->a[0]) < 0) return -1;
+    if (type == 1 && (rb_yaml_get_num(&L->y, v, "value", 0, RB_YAML_ANY, &dr->a[0]) < 0 ||
+                      rb_yaml_get_num(&L->y, v, "rate", 1, RB_YAML_ANY, &dr->a[1]) < 0))
         return -1;
-    if (type == 2 && (get_num(L, v, "value", 0, ANY, &dr->a[0]) < 0 ||
-                      get_num(L, v, "amplitude", 1, ANY, &dr->a[1]) < 0 ||
-                      get_num(L, v, "omega", 1, ANY, &dr->a[2]) < 0 ||
-                      get_num(L, v, "phase", 0, ANY, &dr->a[3]) < 0))
+    if (type == 2 && (rb_yaml_get_num(&L->y, v, "value", 0, RB_YAML_ANY, &dr->a[0]) < 0 ||
+                      rb_yaml_get_num(&L->y, v, "amplitude", 1, RB_YAML_ANY, &dr->a[1]) < 0 ||
+                      rb_yaml_get_num(&L->y, v, "omega", 1, RB_YAML_ANY, &dr->a[2]) < 0 ||
+                      rb_yaml_get_num(&L->y, v, "phase", 0, RB_YAML_ANY, &dr->a[3]) < 0))
         return -1;
     if (type == 3) {
         /* u = value + gain * input(t) */
         dr->a[1] = 1.0;
-        if (get_num(L, v, "value", 0, ANY, &dr->a[0]) < 0 ||
-            get_num(L, v, "gain", 0, ANY, &dr->a[1]) < 0)
+        if (rb_yaml_get_num(&L->y, v, "value", 0, RB_YAML_ANY, &dr->a[0]) < 0 ||
+            rb_yaml_get_num(&L->y, v, "gain", 0, RB_YAML_ANY, &dr->a[1]) < 0)
             return -1;
         const char *in = NULL;
-        if (get_name(L, v, "input", 1, &in) < 0) return -1;
+        if (rb_yaml_get_name(&L->y, v, "input", 1, &in) < 0) return -1;
         dr->channel = rb_spec_find_input(L->s, in);
         if (dr->channel < 0) {
             char list[256] = "none";
             for (int k = 0, used = 0; k < L->s->ninput && used < (int)sizeof list; k++)
                 used += snprintf(list + used, sizeof list - (size_t)used, "%s%s", k ? ", " : "",
                                  L->s->input_name[k]);
-            return fail(L, find(L, v, "input"), "unknown input '%s' (declared inputs: %s)", in,
-                        list);
+            return rb_yaml_fail(&L->y, rb_yaml_find(&L->y, v, "input"),
+                                "unknown input '%s' (declared inputs: %s)", in, list);
         }
     }
     if (jtype < 0) return 0;
 
-    if (get_enum(L, v, "target", 1, drive_targets, target) < 0) return -1;
-    yaml_node_t *tv = find(L, v, "target");
+    if (rb_yaml_get_enum(&L->y, v, "target", 1, drive_targets, target) < 0) return -1;
+    yaml_node_t *tv = rb_yaml_find(&L->y, v, "target");
     if (*target == RB_DRIVE_LENGTH && jtype != RB_JOINT_DISTANCE)
-        return fail(L, tv, "drive target 'length' needs a distance joint");
+        return rb_yaml_fail(&L->y, tv, "drive target 'length' needs a distance joint");
     if (*target == RB_DRIVE_ANGLE &&
         ((jtype != RB_JOINT_REVOLUTE && jtype != RB_JOINT_CYLINDRICAL) || jmodel != RB_IDEAL))
-        return fail(L, tv, "drive target 'angle' needs an ideal revolute or cylindrical joint");
+        return rb_yaml_fail(&L->y, tv,
+                            "drive target 'angle' needs an ideal revolute or cylindrical joint");
     if (*target == RB_DRIVE_POINT) return get_dir(L, v, "direction", 1, dir) < 0 ? -1 : 0;
-    yaml_node_t *dk = find_key(L, v, "direction");
-    if (dk) return fail(L, dk, "key 'direction' is only used with target: point");
+    yaml_node_t *dk = rb_yaml_find_key(&L->y, v, "direction");
+    if (dk) return rb_yaml_fail(&L->y, dk, "key 'direction' is only used with target: point");
     return 0;
 }
 
@@ -1233,22 +959,23 @@ static int load_joint_laws(loader *L, const yaml_node_t *v, int type, const char
                            int law[RB_DIR_COUNT])
 {
     if (v->type != YAML_MAPPING_NODE)
-        return fail(L, v, "key 'laws': expected a mapping {radial: ..., ...} (got %s)", got(L, v));
-    if (check_keys(L, v, "in laws", dir_names) < 0) return -1;
+        return rb_yaml_fail(&L->y, v, "key 'laws': expected a mapping {radial: ..., ...} (got %s)",
+                            rb_yaml_got(&L->y, v));
+    if (rb_yaml_check_keys(&L->y, v, "in laws", dir_names) < 0) return -1;
     if (v->data.mapping.pairs.top == v->data.mapping.pairs.start)
-        return fail(L, v, "key 'laws': a bushing needs at least one law");
+        return rb_yaml_fail(&L->y, v, "key 'laws': a bushing needs at least one law");
     const char *used[RB_DIR_COUNT + 1] = {0};
     for (int d = 0, n = 0; d < RB_DIR_COUNT; d++)
         if (dir_used[type] >> d & 1u) used[n++] = dir_names[d];
     for (int d = 0; d < RB_DIR_COUNT; d++) {
-        yaml_node_t *lv = find(L, v, dir_names[d]);
+        yaml_node_t *lv = rb_yaml_find(&L->y, v, dir_names[d]);
         if (!lv) continue;
         if (!(dir_used[type] >> d & 1u)) {
             char list[64];
-            join(list, sizeof list, used);
-            return fail(L, find_key(L, v, dir_names[d]),
-                        "bushing direction '%s' is not used by a %s joint (it uses: %s)",
-                        dir_names[d], joint_types[type], list);
+            rb_yaml_join(list, sizeof list, used);
+            return rb_yaml_fail(&L->y, rb_yaml_find_key(&L->y, v, dir_names[d]),
+                                "bushing direction '%s' is not used by a %s joint (it uses: %s)",
+                                dir_names[d], joint_types[type], list);
         }
         if (law_ref(L, lv, dir_names[d], jname, dir_names[d], &law[d]) < 0) return -1;
     }
@@ -1260,43 +987,47 @@ static int load_joint(loader *L, const yaml_node_t *map, int item)
     const char *name = NULL;
     if (elem_begin(L, map, "joints", item, K_JOINT, joint_keys, &name) < 0) return -1;
     int type = 0, model = RB_IDEAL, b[2];
-    if (get_enum(L, map, "type", 1, joint_types, &type) < 0) return -1;
-    if (get_enum(L, map, "model", 0, joint_models, &model) < 0) return -1;
+    if (rb_yaml_get_enum(&L->y, map, "type", 1, joint_types, &type) < 0) return -1;
+    if (rb_yaml_get_enum(&L->y, map, "model", 0, joint_models, &model) < 0) return -1;
     if (load_joint_models(L, map, &model) < 0) return -1;
     const char *const *keys = type == RB_JOINT_SPHERICAL  ? joint_keys_spherical
                               : type == RB_JOINT_DISTANCE ? joint_keys_distance
                                                           : joint_keys_axis;
     char what[48];
     snprintf(what, sizeof what, "a %s joint", joint_types[type]);
-    if (check_type_keys(L, map, keys, what) < 0) return -1;
+    if (rb_yaml_check_type_keys(&L->y, map, keys, what) < 0) return -1;
     if (model == RB_BUSHING && type == RB_JOINT_DISTANCE)
-        return fail(L, find(L, map, "model"), "a distance joint is ideal only (got model %s)",
-                    got(L, find(L, map, "model")));
-    yaml_node_t *lk = find_key(L, map, "laws");
-    if (model == RB_IDEAL && lk && !find_key(L, map, "models"))
-        return fail(L, lk, "key 'laws' needs model: bushing (or a bushing in `models`)");
+        return rb_yaml_fail(&L->y, rb_yaml_find(&L->y, map, "model"),
+                            "a distance joint is ideal only (got model %s)",
+                            rb_yaml_got(&L->y, rb_yaml_find(&L->y, map, "model")));
+    yaml_node_t *lk = rb_yaml_find_key(&L->y, map, "laws");
+    if (model == RB_IDEAL && lk && !rb_yaml_find_key(&L->y, map, "models"))
+        return rb_yaml_fail(&L->y, lk,
+                            "key 'laws' needs model: bushing (or a bushing in `models`)");
     if (model == RB_BUSHING && !lk)
-        return fail(L, map, "missing required key 'laws' (a bushing needs at least one law)");
+        return rb_yaml_fail(&L->y, map,
+                            "missing required key 'laws' (a bushing needs at least one law)");
     if (load_body_refs(L, map, 2, b) < 0) return -1;
 
     double si[3], sj[3], ai[3] = {0, 0, 1}, aj[3] = {0, 0, 1}, hi[3] = {1, 0, 0}, hj[3] = {1, 0, 0},
                          length = -1.0, ddir[3] = {1, 0, 0};
-    if (get_vec(L, map, "point_i", 3, 1, si) < 0 || get_vec(L, map, "point_j", 3, 1, sj) < 0)
+    if (rb_yaml_get_vec(&L->y, map, "point_i", 3, 1, si) < 0 ||
+        rb_yaml_get_vec(&L->y, map, "point_j", 3, 1, sj) < 0)
         return -1;
     if (type != RB_JOINT_SPHERICAL && type != RB_JOINT_DISTANCE) {
         if (load_axis(L, map, 'i', si, 1, ai) < 0 || load_axis(L, map, 'j', sj, 1, aj) < 0)
             return -1;
         if (load_refs(L, map, b[0], b[1], ai, aj, hi, hj) < 0) return -1;
     }
-    if (get_num(L, map, "length", 0, POSITIVE, &length) < 0) return -1;
+    if (rb_yaml_get_num(&L->y, map, "length", 0, RB_YAML_POSITIVE, &length) < 0) return -1;
     int law[RB_DIR_COUNT] = {-1, -1, -1, -1};
-    if (lk && load_joint_laws(L, find(L, map, "laws"), type, name, law) < 0) return -1;
+    if (lk && load_joint_laws(L, rb_yaml_find(&L->y, map, "laws"), type, name, law) < 0) return -1;
     if (model == RB_IDEAL) /* laws kept for the variants that make it a bushing */
         for (int q = 0; q < RB_DIR_COUNT; q++)
             law[q] = -1;
     rb_drive drive = {0};
     int target = RB_DRIVE_POINT;
-    yaml_node_t *dv = find(L, map, "drive");
+    yaml_node_t *dv = rb_yaml_find(&L->y, map, "drive");
     if (dv && load_drive(L, dv, type, model, &drive, &target, ddir) < 0) return -1;
     char mname[RB_NAME_MAX];
     int mirror;
@@ -1304,7 +1035,7 @@ static int load_joint(loader *L, const yaml_node_t *map, int item)
     if (mirror && check_mirror_ends(L, map, b[0], b[1]) < 0) return -1;
 
     rb_joint *j = rb_spec_add_joint(L->s, name, type, model, b[0], b[1]);
-    if (!j) return oom(L, map);
+    if (!j) return rb_yaml_oom(&L->y, map);
     v3_copy(j->si, si);
     v3_copy(j->sj, sj);
     v3_copy(j->ai, ai);
@@ -1316,13 +1047,13 @@ static int load_joint(loader *L, const yaml_node_t *map, int item)
     j->drive_target = target;
     v3_copy(j->drive_dir, ddir);
     memcpy(j->law, law, sizeof law);
-    j->src_line = line_of(map);
-    j->src_col = col_of(map);
+    j->src_line = rb_yaml_line(map);
+    j->src_col = rb_yaml_col(map);
     if (!mirror) return 0;
 
     int k = L->s->njoint - 1;
     rb_joint *m = rb_spec_add_joint(L->s, mname, type, model, b[0], b[1]);
-    if (!m) return oom(L, map);
+    if (!m) return rb_yaml_oom(&L->y, map);
     rb_joint orig = L->s->joint[k];
     *m = orig;
     memcpy(m->name, mname, sizeof mname);
@@ -1366,32 +1097,35 @@ static int load_tire_params(loader *L, const yaml_node_t *v, rb_tire_params *p)
     rb_tire_params_paper(p, 0.0);
     if (!v) return 0;
     if (v->type != YAML_MAPPING_NODE)
-        return fail(L, v, "key 'tire': expected a mapping of tire parameters (got %s)", got(L, v));
-    if (check_keys(L, v, "in tire", tire_keys) < 0) return -1;
+        return rb_yaml_fail(&L->y, v, "key 'tire': expected a mapping of tire parameters (got %s)",
+                            rb_yaml_got(&L->y, v));
+    if (rb_yaml_check_keys(&L->y, v, "in tire", tire_keys) < 0) return -1;
     int model = p->model == RB_TIRE_FIALA;
-    if (get_enum(L, v, "model", 0, tire_models, &model) < 0) return -1;
+    if (rb_yaml_get_enum(&L->y, v, "model", 0, tire_models, &model) < 0) return -1;
     p->model = model ? RB_TIRE_FIALA : RB_TIRE_UA;
-    if (get_num(L, v, "R1", 0, POSITIVE, &p->R1) < 0 ||
-        get_num(L, v, "R2", 0, POSITIVE, &p->R2) < 0 ||
-        get_num(L, v, "Kz", 0, POSITIVE, &p->Kz) < 0 ||
-        get_num(L, v, "zeta_z", 0, NONNEG, &p->zeta_z) < 0 ||
-        get_num(L, v, "Cs", 0, POSITIVE, &p->Cs) < 0 ||
-        get_num(L, v, "Calpha", 0, POSITIVE, &p->Calpha) < 0 ||
-        get_num(L, v, "Cgamma", 0, NONNEG, &p->Cgamma) < 0 ||
-        get_num(L, v, "fr", 0, NONNEG, &p->fr) < 0 ||
-        get_num(L, v, "U0", 0, POSITIVE, &p->U0) < 0 ||
-        get_num(L, v, "U1", 0, POSITIVE, &p->U1) < 0 ||
-        get_num(L, v, "width", 0, POSITIVE, &p->width) < 0 ||
-        get_num(L, v, "mass", 0, POSITIVE, &p->mass) < 0 ||
-        get_num(L, v, "v_eps", 0, POSITIVE, &p->v_eps) < 0 ||
-        get_num(L, v, "relaxation_length", 0, NONNEG, &p->relax) < 0 ||
-        get_num(L, v, "relaxation_damping", 0, POSITIVE, &p->relax_damping) < 0 ||
-        get_num(L, v, "rolling_resistance_length", 0, POSITIVE, &p->rr_length) < 0)
+    if (rb_yaml_get_num(&L->y, v, "R1", 0, RB_YAML_POSITIVE, &p->R1) < 0 ||
+        rb_yaml_get_num(&L->y, v, "R2", 0, RB_YAML_POSITIVE, &p->R2) < 0 ||
+        rb_yaml_get_num(&L->y, v, "Kz", 0, RB_YAML_POSITIVE, &p->Kz) < 0 ||
+        rb_yaml_get_num(&L->y, v, "zeta_z", 0, RB_YAML_NONNEG, &p->zeta_z) < 0 ||
+        rb_yaml_get_num(&L->y, v, "Cs", 0, RB_YAML_POSITIVE, &p->Cs) < 0 ||
+        rb_yaml_get_num(&L->y, v, "Calpha", 0, RB_YAML_POSITIVE, &p->Calpha) < 0 ||
+        rb_yaml_get_num(&L->y, v, "Cgamma", 0, RB_YAML_NONNEG, &p->Cgamma) < 0 ||
+        rb_yaml_get_num(&L->y, v, "fr", 0, RB_YAML_NONNEG, &p->fr) < 0 ||
+        rb_yaml_get_num(&L->y, v, "U0", 0, RB_YAML_POSITIVE, &p->U0) < 0 ||
+        rb_yaml_get_num(&L->y, v, "U1", 0, RB_YAML_POSITIVE, &p->U1) < 0 ||
+        rb_yaml_get_num(&L->y, v, "width", 0, RB_YAML_POSITIVE, &p->width) < 0 ||
+        rb_yaml_get_num(&L->y, v, "mass", 0, RB_YAML_POSITIVE, &p->mass) < 0 ||
+        rb_yaml_get_num(&L->y, v, "v_eps", 0, RB_YAML_POSITIVE, &p->v_eps) < 0 ||
+        rb_yaml_get_num(&L->y, v, "relaxation_length", 0, RB_YAML_NONNEG, &p->relax) < 0 ||
+        rb_yaml_get_num(&L->y, v, "relaxation_damping", 0, RB_YAML_POSITIVE, &p->relax_damping) <
+            0 ||
+        rb_yaml_get_num(&L->y, v, "rolling_resistance_length", 0, RB_YAML_POSITIVE, &p->rr_length) <
+            0)
         return -1;
     char msg[256];
     rb_tire_params chk = *p;
     if (chk.mass <= 0) chk.mass = 1.0; /* the compiler takes the wheel body's mass */
-    if (rb_tire_check(&chk, msg, sizeof msg)) return fail(L, v, "%s", msg);
+    if (rb_tire_check(&chk, msg, sizeof msg)) return rb_yaml_fail(&L->y, v, "%s", msg);
     return 0;
 }
 
@@ -1406,65 +1140,73 @@ static const char *const bump_shapes[] = {"one_minus_cos", "half_sine", NULL};
 /* A `road:` mapping: base height, friction scale, bumps, the paper's ten bumps, a profile. */
 static int load_road(loader *L, const yaml_node_t *v, rb_road *r)
 {
-    snprintf(L->where, sizeof L->where, "road: ");
+    snprintf(L->y.where, sizeof L->y.where, "road: ");
     if (v->type != YAML_MAPPING_NODE)
-        return fail(L, v, "key 'road': expected a mapping (got %s)", got(L, v));
-    if (check_keys(L, v, "in road", road_keys) < 0) return -1;
+        return rb_yaml_fail(&L->y, v, "key 'road': expected a mapping (got %s)",
+                            rb_yaml_got(&L->y, v));
+    if (rb_yaml_check_keys(&L->y, v, "in road", road_keys) < 0) return -1;
     double z0 = 0.0, mu = 1.0;
-    if (get_num(L, v, "z0", 0, ANY, &z0) < 0 || get_num(L, v, "mu_scale", 0, POSITIVE, &mu) < 0)
+    if (rb_yaml_get_num(&L->y, v, "z0", 0, RB_YAML_ANY, &z0) < 0 ||
+        rb_yaml_get_num(&L->y, v, "mu_scale", 0, RB_YAML_POSITIVE, &mu) < 0)
         return -1;
     rb_road_free(r);
     rb_road_init(r, z0);
     r->mu_scale = mu;
     int paper = 0;
-    if (get_bool(L, v, "paper_bumps", &paper) < 0) return -1;
-    if (paper && rb_road_paper_bumps(r)) return oom(L, v);
-    yaml_node_t *bv = find(L, v, "bumps");
+    if (rb_yaml_get_bool(&L->y, v, "paper_bumps", &paper) < 0) return -1;
+    if (paper && rb_road_paper_bumps(r)) return rb_yaml_oom(&L->y, v);
+    yaml_node_t *bv = rb_yaml_find(&L->y, v, "bumps");
     if (bv) {
         if (bv->type != YAML_SEQUENCE_NODE)
-            return fail(L, bv, "key 'bumps': expected a list of bumps (got %s)", got(L, bv));
-        for (int k = 0; k < seq_len(bv); k++) {
-            yaml_node_t *b = seq_item(L, bv, k);
+            return rb_yaml_fail(&L->y, bv, "key 'bumps': expected a list of bumps (got %s)",
+                                rb_yaml_got(&L->y, bv));
+        for (int k = 0; k < rb_yaml_seq_len(bv); k++) {
+            yaml_node_t *b = rb_yaml_seq_item(&L->y, bv, k);
             if (b->type != YAML_MAPPING_NODE)
-                return fail(L, b, "bumps, item %d: expected a mapping (got %s)", k + 1, got(L, b));
-            if (check_keys(L, b, "in bump", bump_keys) < 0) return -1;
+                return rb_yaml_fail(&L->y, b, "bumps, item %d: expected a mapping (got %s)", k + 1,
+                                    rb_yaml_got(&L->y, b));
+            if (rb_yaml_check_keys(&L->y, b, "in bump", bump_keys) < 0) return -1;
             rb_bump bump = {RB_BUMP_ONE_MINUS_COS, 0, 1, 0.1, 0, 0};
             int shape = 0;
-            if (get_enum(L, b, "shape", 0, bump_shapes, &shape) < 0 ||
-                get_num(L, b, "x0", 1, ANY, &bump.x0) < 0 ||
-                get_num(L, b, "length", 1, POSITIVE, &bump.length) < 0 ||
-                get_num(L, b, "height", 1, ANY, &bump.height) < 0 ||
-                get_num(L, b, "y_center", 0, ANY, &bump.y_center) < 0 ||
-                get_num(L, b, "width", 0, ANY, &bump.width) < 0)
+            if (rb_yaml_get_enum(&L->y, b, "shape", 0, bump_shapes, &shape) < 0 ||
+                rb_yaml_get_num(&L->y, b, "x0", 1, RB_YAML_ANY, &bump.x0) < 0 ||
+                rb_yaml_get_num(&L->y, b, "length", 1, RB_YAML_POSITIVE, &bump.length) < 0 ||
+                rb_yaml_get_num(&L->y, b, "height", 1, RB_YAML_ANY, &bump.height) < 0 ||
+                rb_yaml_get_num(&L->y, b, "y_center", 0, RB_YAML_ANY, &bump.y_center) < 0 ||
+                rb_yaml_get_num(&L->y, b, "width", 0, RB_YAML_ANY, &bump.width) < 0)
                 return -1;
             bump.shape = shape ? RB_BUMP_HALF_SINE : RB_BUMP_ONE_MINUS_COS;
-            if (rb_road_add_bump(r, &bump)) return oom(L, b);
+            if (rb_road_add_bump(r, &bump)) return rb_yaml_oom(&L->y, b);
         }
     }
-    yaml_node_t *pv = find(L, v, "profile");
+    yaml_node_t *pv = rb_yaml_find(&L->y, v, "profile");
     if (pv) {
-        if (pv->type != YAML_SEQUENCE_NODE || seq_len(pv) < 2)
-            return fail(L, pv,
-                        "key 'profile': expected a list of at least 2 points [x, z] (got %s)",
-                        got(L, pv));
-        int n = seq_len(pv);
+        if (pv->type != YAML_SEQUENCE_NODE || rb_yaml_seq_len(pv) < 2)
+            return rb_yaml_fail(
+                &L->y, pv, "key 'profile': expected a list of at least 2 points [x, z] (got %s)",
+                rb_yaml_got(&L->y, pv));
+        int n = rb_yaml_seq_len(pv);
         double *x = malloc(sizeof(double) * (size_t)n), *z = malloc(sizeof(double) * (size_t)n);
         if (!x || !z) {
             free(x), free(z);
-            return oom(L, pv);
+            return rb_yaml_oom(&L->y, pv);
         }
         for (int k = 0; k < n; k++) {
-            yaml_node_t *pt = seq_item(L, pv, k);
+            yaml_node_t *pt = rb_yaml_seq_item(&L->y, pv, k);
             int bad = 0;
-            if (pt->type != YAML_SEQUENCE_NODE || seq_len(pt) != 2)
-                bad = fail(L, pt, "key 'profile', item %d: expected a point [x, z] (got %s)", k + 1,
-                           got(L, pt));
-            else if (num_node(L, seq_item(L, pt, 0), "key 'profile'", ANY, &x[k]) < 0 ||
-                     num_node(L, seq_item(L, pt, 1), "key 'profile'", ANY, &z[k]) < 0)
+            if (pt->type != YAML_SEQUENCE_NODE || rb_yaml_seq_len(pt) != 2)
+                bad = rb_yaml_fail(&L->y, pt,
+                                   "key 'profile', item %d: expected a point [x, z] (got %s)",
+                                   k + 1, rb_yaml_got(&L->y, pt));
+            else if (rb_yaml_num(&L->y, rb_yaml_seq_item(&L->y, pt, 0), "key 'profile'",
+                                 RB_YAML_ANY, &x[k]) < 0 ||
+                     rb_yaml_num(&L->y, rb_yaml_seq_item(&L->y, pt, 1), "key 'profile'",
+                                 RB_YAML_ANY, &z[k]) < 0)
                 bad = -1;
             else if (k > 0 && !(x[k] > x[k - 1]))
-                bad = fail(L, pt, "key 'profile', item %d: x = %g is not greater than %g", k + 1,
-                           x[k], x[k - 1]);
+                bad =
+                    rb_yaml_fail(&L->y, pt, "key 'profile', item %d: x = %g is not greater than %g",
+                                 k + 1, x[k], x[k - 1]);
             if (bad) {
                 free(x), free(z);
                 return -1;
@@ -1472,11 +1214,11 @@ static int load_road(loader *L, const yaml_node_t *v, rb_road *r)
         }
         int rc = rb_road_set_profile(r, n, x, z);
         free(x), free(z);
-        if (rc) return oom(L, pv);
+        if (rc) return rb_yaml_oom(&L->y, pv);
     }
     char msg[256];
-    if (rb_road_check(r, msg, sizeof msg)) return fail(L, v, "%s", msg);
-    L->where[0] = 0;
+    if (rb_road_check(r, msg, sizeof msg)) return rb_yaml_fail(&L->y, v, "%s", msg);
+    L->y.where[0] = 0;
     return 0;
 }
 static const char *const force_keys[] = {"name",        "type",     "bodies",         "point_i",
@@ -1506,14 +1248,14 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
     const char *name = NULL;
     if (elem_begin(L, map, "forces", item, K_FORCE, force_keys, &name) < 0) return -1;
     int type = 0;
-    if (get_enum(L, map, "type", 1, force_types, &type) < 0) return -1;
+    if (rb_yaml_get_enum(&L->y, map, "type", 1, force_types, &type) < 0) return -1;
     const char *const *keys = type == RB_FORCE_TSDA   ? force_keys_tsda
                               : type == RB_FORCE_RSDA ? force_keys_rsda
                               : type == RB_FORCE_TIRE ? force_keys_tire
                                                       : force_keys_point;
     char what[32];
     snprintf(what, sizeof what, "a %s force", force_types[type]);
-    if (check_type_keys(L, map, keys, what) < 0) return -1;
+    if (rb_yaml_check_type_keys(&L->y, map, keys, what) < 0) return -1;
 
     rb_force f = {0};
     f.friction_speed = 1.0;
@@ -1527,8 +1269,9 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
     f.spring_law = f.damper_law = -1;
     int one_body = type == RB_FORCE_POINT || type == RB_FORCE_TIRE;
     if (load_body_refs(L, map, one_body ? 1 : 2, b) < 0) return -1;
-    int has_pi = get_vec(L, map, "point_i", 3, type == RB_FORCE_TSDA, f.si);
-    int has_pj = one_body ? 0 : get_vec(L, map, "point_j", 3, type == RB_FORCE_TSDA, f.sj);
+    int has_pi = rb_yaml_get_vec(&L->y, map, "point_i", 3, type == RB_FORCE_TSDA, f.si);
+    int has_pj =
+        one_body ? 0 : rb_yaml_get_vec(&L->y, map, "point_j", 3, type == RB_FORCE_TSDA, f.sj);
     if (has_pi < 0 || has_pj < 0) return -1;
     if (type == RB_FORCE_RSDA) {
         if (load_axis(L, map, 'i', f.si, has_pi, f.ai) < 0 ||
@@ -1539,51 +1282,55 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
     if (type == RB_FORCE_TIRE) {
         v3_set(f.ai, 0, 1, 0); /* the wheel's left (ISO wheel y axis), see rb_tire.h */
         if (get_dir(L, map, "axis_i", 0, f.ai) < 0 ||
-            load_tire_params(L, find(L, map, "tire"), &f.tire) < 0)
+            load_tire_params(L, rb_yaml_find(&L->y, map, "tire"), &f.tire) < 0)
             return -1;
     } else if (type != RB_FORCE_POINT) {
-        if (get_num(L, map, "k", 0, NONNEG, &f.k) < 0 ||
-            get_num(L, map, "c", 0, NONNEG, &f.c) < 0 ||
-            get_num(L, map, "length0", 0, NONNEG, &f.length0) < 0 ||
-            get_num(L, map, "angle0", 0, ANY, &f.angle0) < 0 ||
-            get_num(L, map, "actuator", 0, ANY, &f.actuator) < 0 ||
-            get_num(L, map, "friction", 0, NONNEG, &f.friction) < 0 ||
-            get_num(L, map, "friction_speed", 0, POSITIVE, &f.friction_speed) < 0)
+        if (rb_yaml_get_num(&L->y, map, "k", 0, RB_YAML_NONNEG, &f.k) < 0 ||
+            rb_yaml_get_num(&L->y, map, "c", 0, RB_YAML_NONNEG, &f.c) < 0 ||
+            rb_yaml_get_num(&L->y, map, "length0", 0, RB_YAML_NONNEG, &f.length0) < 0 ||
+            rb_yaml_get_num(&L->y, map, "angle0", 0, RB_YAML_ANY, &f.angle0) < 0 ||
+            rb_yaml_get_num(&L->y, map, "actuator", 0, RB_YAML_ANY, &f.actuator) < 0 ||
+            rb_yaml_get_num(&L->y, map, "friction", 0, RB_YAML_NONNEG, &f.friction) < 0 ||
+            rb_yaml_get_num(&L->y, map, "friction_speed", 0, RB_YAML_POSITIVE, &f.friction_speed) <
+                0)
             return -1;
-        yaml_node_t *sv = find(L, map, "spring_law"), *dv = find(L, map, "damper_law");
+        yaml_node_t *sv = rb_yaml_find(&L->y, map, "spring_law"),
+                    *dv = rb_yaml_find(&L->y, map, "damper_law");
         if (sv && law_ref(L, sv, "spring_law", name, "spring", &f.spring_law) < 0) return -1;
         if (dv && law_ref(L, dv, "damper_law", name, "damper", &f.damper_law) < 0) return -1;
         static const char *const acting[] = {"k",        "c",        "spring_law", "damper_law",
                                              "actuator", "friction", NULL};
         int any = 0;
         for (int k = 0; acting[k]; k++)
-            any |= find(L, map, acting[k]) != NULL;
+            any |= rb_yaml_find(&L->y, map, acting[k]) != NULL;
         if (!any)
-            return fail(L, map,
-                        "a %s force needs at least one of k, c, spring_law, damper_law, "
-                        "actuator, friction",
-                        force_types[type]);
-        yaml_node_t *dk = find_key(L, map, "drive");
-        if (dk && !find(L, map, "actuator") && !find(L, map, "friction"))
-            return fail(L, dk, "key 'drive' scales 'actuator' or 'friction', both missing");
+            return rb_yaml_fail(&L->y, map,
+                                "a %s force needs at least one of k, c, spring_law, damper_law, "
+                                "actuator, friction",
+                                force_types[type]);
+        yaml_node_t *dk = rb_yaml_find_key(&L->y, map, "drive");
+        if (dk && !rb_yaml_find(&L->y, map, "actuator") && !rb_yaml_find(&L->y, map, "friction"))
+            return rb_yaml_fail(&L->y, dk,
+                                "key 'drive' scales 'actuator' or 'friction', both missing");
     } else {
-        if (get_vec(L, map, "force", 3, 0, f.force) < 0 ||
-            get_vec(L, map, "torque", 3, 0, f.torque) < 0 ||
-            get_enum(L, map, "frame", 0, frames, &f.body_frame) < 0)
+        if (rb_yaml_get_vec(&L->y, map, "force", 3, 0, f.force) < 0 ||
+            rb_yaml_get_vec(&L->y, map, "torque", 3, 0, f.torque) < 0 ||
+            rb_yaml_get_enum(&L->y, map, "frame", 0, frames, &f.body_frame) < 0)
             return -1;
-        if (!find(L, map, "force") && !find(L, map, "torque"))
-            return fail(L, map, "missing required key 'force' (or 'torque')");
+        if (!rb_yaml_find(&L->y, map, "force") && !rb_yaml_find(&L->y, map, "torque"))
+            return rb_yaml_fail(&L->y, map, "missing required key 'force' (or 'torque')");
     }
-    yaml_node_t *drv = find(L, map, "drive");
+    yaml_node_t *drv = rb_yaml_find(&L->y, map, "drive");
     if (drv && load_drive(L, drv, -1, 0, &f.drive, NULL, NULL) < 0) return -1;
-    yaml_node_t *pdv = find(L, map, "point_drive");
+    yaml_node_t *pdv = rb_yaml_find(&L->y, map, "point_drive");
     if (pdv) { /* a driven attachment point on body i, as a joint's point drive */
         int target = RB_DRIVE_POINT;
         if (load_drive(L, pdv, RB_JOINT_DISTANCE, RB_IDEAL, &f.point_drive, &target, f.point_dir) <
             0)
             return -1;
         if (target != RB_DRIVE_POINT)
-            return fail(L, find(L, pdv, "target"), "a tsda point_drive needs target: point");
+            return rb_yaml_fail(&L->y, rb_yaml_find(&L->y, pdv, "target"),
+                                "a tsda point_drive needs target: point");
     }
     char mname[RB_NAME_MAX];
     int mirror;
@@ -1592,7 +1339,7 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
 
     for (int copy = 0; copy <= mirror; copy++) {
         rb_force *e = rb_spec_add_force(L->s, copy ? mname : name, type, b[0], b[1]);
-        if (!e) return oom(L, map);
+        if (!e) return rb_yaml_oom(&L->y, map);
         char ename[RB_NAME_MAX];
         memcpy(ename, e->name, sizeof ename);
         *e = f; /* every parameter as loaded; then the identity of this element */
@@ -1601,8 +1348,8 @@ static int load_force(loader *L, const yaml_node_t *map, int item)
         e->bi = b[0];
         e->bj = one_body ? RB_GROUND : b[1];
         e->tire_index = -1;
-        e->src_line = line_of(map);
-        e->src_col = col_of(map);
+        e->src_line = rb_yaml_line(map);
+        e->src_col = rb_yaml_col(map);
         if (!copy) continue;
         e->bi = mirror_body(L, b[0]);
         if (!one_body) e->bj = mirror_body(L, b[1]);
@@ -1639,14 +1386,15 @@ static const char *const mirror_keys[] = {"from", "to", NULL};
 static int section_map(loader *L, const yaml_node_t *root, const char *key, const char *in,
                        const char *const *keys, yaml_node_t **out)
 {
-    yaml_node_t *v = find(L, root, key);
+    yaml_node_t *v = rb_yaml_find(&L->y, root, key);
     *out = NULL;
-    snprintf(L->where, sizeof L->where, "%s: ", key);
-    if (!v || is_null(v)) return 0;
+    snprintf(L->y.where, sizeof L->y.where, "%s: ", key);
+    if (!v || rb_yaml_is_null(v)) return 0;
     if (v->type != YAML_MAPPING_NODE)
-        return fail_raw(L, v, "key '%s': expected a mapping (got %s)", key, got(L, v));
+        return rb_yaml_fail_raw(&L->y, v, "key '%s': expected a mapping (got %s)", key,
+                                rb_yaml_got(&L->y, v));
     *out = v;
-    return check_keys(L, v, in, keys);
+    return rb_yaml_check_keys(&L->y, v, in, keys);
 }
 
 static int load_model(loader *L, const yaml_node_t *root)
@@ -1656,18 +1404,20 @@ static int load_model(loader *L, const yaml_node_t *root)
     const char *name = NULL;
     if (section_map(L, root, "model", "in model", model_keys, &m) < 0) return -1;
     if (!m) return 0;
-    if (get_name(L, m, "name", 0, &name) < 0 || get_vec(L, m, "gravity", 3, 0, s->gravity) < 0 ||
-        get_num(L, m, "regularization", 0, POSITIVE, &s->regularization) < 0 ||
-        get_num(L, m, "drift_warn", 0, POSITIVE, &s->drift_warn) < 0)
+    if (rb_yaml_get_name(&L->y, m, "name", 0, &name) < 0 ||
+        rb_yaml_get_vec(&L->y, m, "gravity", 3, 0, s->gravity) < 0 ||
+        rb_yaml_get_num(&L->y, m, "regularization", 0, RB_YAML_POSITIVE, &s->regularization) < 0 ||
+        rb_yaml_get_num(&L->y, m, "drift_warn", 0, RB_YAML_POSITIVE, &s->drift_warn) < 0)
         return -1;
     if (name) snprintf(s->name, sizeof s->name, "%s", name);
-    if (!(bv = find(L, m, "baumgarte"))) return 0;
+    if (!(bv = rb_yaml_find(&L->y, m, "baumgarte"))) return 0;
     if (bv->type != YAML_MAPPING_NODE)
-        return fail(L, bv, "key 'baumgarte': expected a mapping {alpha: ..., beta: ...} (got %s)",
-                    got(L, bv));
-    if (check_keys(L, bv, "in baumgarte", baumgarte_keys) < 0 ||
-        get_num(L, bv, "alpha", 0, NONNEG, &s->baumgarte_alpha) < 0 ||
-        get_num(L, bv, "beta", 0, NONNEG, &s->baumgarte_beta) < 0)
+        return rb_yaml_fail(&L->y, bv,
+                            "key 'baumgarte': expected a mapping {alpha: ..., beta: ...} (got %s)",
+                            rb_yaml_got(&L->y, bv));
+    if (rb_yaml_check_keys(&L->y, bv, "in baumgarte", baumgarte_keys) < 0 ||
+        rb_yaml_get_num(&L->y, bv, "alpha", 0, RB_YAML_NONNEG, &s->baumgarte_alpha) < 0 ||
+        rb_yaml_get_num(&L->y, bv, "beta", 0, RB_YAML_NONNEG, &s->baumgarte_beta) < 0)
         return -1;
     return 0;
 }
@@ -1679,26 +1429,27 @@ static int load_integrator(loader *L, const yaml_node_t *root)
     const char *table = NULL;
     if (section_map(L, root, "integrator", "in integrator", integ_keys, &m) < 0) return -1;
     if (!m) return 0;
-    int r = get_name(L, m, "table", 0, &table);
+    int r = rb_yaml_get_name(&L->y, m, "table", 0, &table);
     if (r < 0) return -1;
     if (r) snprintf(o->table, sizeof o->table, "%s", table);
-    if (get_count(L, m, "stages", &o->stages) < 0 ||
-        get_count(L, m, "min_stages", &o->min_stages) < 0 ||
-        get_count(L, m, "max_stages", &o->max_stages) < 0 ||
-        get_num(L, m, "dt", 0, POSITIVE, &o->dt) < 0 ||
-        get_count(L, m, "substeps", &o->substeps) < 0 ||
-        get_num(L, m, "safety", 0, POSITIVE, &o->safety) < 0 ||
-        get_num(L, m, "rtol", 0, POSITIVE, &o->rtol) < 0 ||
-        get_num(L, m, "atol", 0, POSITIVE, &o->atol) < 0)
+    if (rb_yaml_get_count(&L->y, m, "stages", &o->stages) < 0 ||
+        rb_yaml_get_count(&L->y, m, "min_stages", &o->min_stages) < 0 ||
+        rb_yaml_get_count(&L->y, m, "max_stages", &o->max_stages) < 0 ||
+        rb_yaml_get_num(&L->y, m, "dt", 0, RB_YAML_POSITIVE, &o->dt) < 0 ||
+        rb_yaml_get_count(&L->y, m, "substeps", &o->substeps) < 0 ||
+        rb_yaml_get_num(&L->y, m, "safety", 0, RB_YAML_POSITIVE, &o->safety) < 0 ||
+        rb_yaml_get_num(&L->y, m, "rtol", 0, RB_YAML_POSITIVE, &o->rtol) < 0 ||
+        rb_yaml_get_num(&L->y, m, "atol", 0, RB_YAML_POSITIVE, &o->atol) < 0)
         return -1;
-    yaml_node_t *rv = find(L, m, "recheck_every");
-    if (rv && is_scalar(rv) && !strcmp(text(rv), "off"))
+    yaml_node_t *rv = rb_yaml_find(&L->y, m, "recheck_every");
+    if (rv && rb_yaml_is_scalar(rv) && !strcmp(rb_yaml_text(rv), "off"))
         o->recheck_every = -1;
-    else if (get_count(L, m, "recheck_every", &o->recheck_every) < 0)
+    else if (rb_yaml_get_count(&L->y, m, "recheck_every", &o->recheck_every) < 0)
         return -1;
     if (o->safety > 1.0)
-        return fail(L, find(L, m, "safety"), "key 'safety': expected a number in (0, 1] (got %s)",
-                    got(L, find(L, m, "safety")));
+        return rb_yaml_fail(&L->y, rb_yaml_find(&L->y, m, "safety"),
+                            "key 'safety': expected a number in (0, 1] (got %s)",
+                            rb_yaml_got(&L->y, rb_yaml_find(&L->y, m, "safety")));
     return 0;
 }
 
@@ -1708,8 +1459,11 @@ static int load_mirror(loader *L, const yaml_node_t *root)
     const char *from = L->from, *to = L->to;
     if (section_map(L, root, "mirror", "in mirror", mirror_keys, &m) < 0) return -1;
     if (!m) return 0;
-    if (get_name(L, m, "from", 0, &from) < 0 || get_name(L, m, "to", 0, &to) < 0) return -1;
-    if (!strcmp(from, to)) return fail(L, m, "'from' and 'to' must differ (both '%s')", from);
+    if (rb_yaml_get_name(&L->y, m, "from", 0, &from) < 0 ||
+        rb_yaml_get_name(&L->y, m, "to", 0, &to) < 0)
+        return -1;
+    if (!strcmp(from, to))
+        return rb_yaml_fail(&L->y, m, "'from' and 'to' must differ (both '%s')", from);
     snprintf(L->from, sizeof L->from, "%s", from);
     snprintf(L->to, sizeof L->to, "%s", to);
     return 0;
@@ -1719,18 +1473,19 @@ static int load_mirror(loader *L, const yaml_node_t *root)
 static int section_list(loader *L, const yaml_node_t *root, const char *key,
                         int (*fn)(loader *, const yaml_node_t *, int))
 {
-    yaml_node_t *v = find(L, root, key);
-    L->where[0] = 0;
-    if (!v || is_null(v)) return 0;
+    yaml_node_t *v = rb_yaml_find(&L->y, root, key);
+    L->y.where[0] = 0;
+    if (!v || rb_yaml_is_null(v)) return 0;
     if (v->type != YAML_SEQUENCE_NODE)
-        return fail(L, v, "key '%s': expected a list (got %s)", key, got(L, v));
-    for (int k = 0; k < seq_len(v); k++) {
-        yaml_node_t *item = seq_item(L, v, k);
+        return rb_yaml_fail(&L->y, v, "key '%s': expected a list (got %s)", key,
+                            rb_yaml_got(&L->y, v));
+    for (int k = 0; k < rb_yaml_seq_len(v); k++) {
+        yaml_node_t *item = rb_yaml_seq_item(&L->y, v, k);
         int use = in_variant(L, item, key, k);
         if (use < 0) return -1;
         if (use && fn(L, item, k) < 0) return -1;
     }
-    L->where[0] = 0;
+    L->y.where[0] = 0;
     return 0;
 }
 
@@ -1739,16 +1494,18 @@ static int load_input(loader *L, const yaml_node_t *n, int item)
     const char *name = NULL;
     char label[48];
     snprintf(label, sizeof label, "inputs, item %d", item + 1);
-    if (name_node(L, n, label, &name) < 0) return -1;
-    if (rb_spec_find_input(L->s, name) >= 0) return fail(L, n, "duplicate input name '%s'", name);
-    return rb_spec_add_input(L->s, name) < 0 ? oom(L, n) : 0;
+    if (rb_yaml_name(&L->y, n, label, &name) < 0) return -1;
+    if (rb_spec_find_input(L->s, name) >= 0)
+        return rb_yaml_fail(&L->y, n, "duplicate input name '%s'", name);
+    return rb_spec_add_input(L->s, name) < 0 ? rb_yaml_oom(&L->y, n) : 0;
 }
 
 static int load_all(loader *L, const yaml_node_t *root)
 {
     if (root->type != YAML_MAPPING_NODE)
-        return fail_raw(L, root, "expected a mapping at the top level (got %s)", got(L, root));
-    if (check_keys(L, root, "at the top level", top_keys) < 0) return -1;
+        return rb_yaml_fail_raw(&L->y, root, "expected a mapping at the top level (got %s)",
+                                rb_yaml_got(&L->y, root));
+    if (rb_yaml_check_keys(&L->y, root, "at the top level", top_keys) < 0) return -1;
     if (load_variants(L, root) < 0) return -1;
     if (load_model(L, root) < 0 || load_integrator(L, root) < 0) return -1;
     if (section_list(L, root, "inputs", load_input) < 0) return -1;
@@ -1758,7 +1515,7 @@ static int load_all(loader *L, const yaml_node_t *root)
         section_list(L, root, "joints", load_joint) < 0 ||
         section_list(L, root, "forces", load_force) < 0)
         return -1;
-    yaml_node_t *rv = find(L, root, "road");
+    yaml_node_t *rv = rb_yaml_find(&L->y, root, "road");
     if (rv && load_road(L, rv, &L->s->road) < 0) return -1;
     return 0;
 }
@@ -1767,7 +1524,8 @@ static int load_all(loader *L, const yaml_node_t *root)
 
 static rb_spec *build(const char *path, const char *variant, yaml_document_t *doc, rb_error *err)
 {
-    loader L = {.path = path, .err = err, .doc = doc, .from = "_l", .to = "_r", .variant = variant};
+    loader L = {
+        .y = {.path = path, .err = err, .doc = doc}, .from = "_l", .to = "_r", .variant = variant};
     yaml_node_t *root = yaml_document_get_root_node(doc);
     if (!root) {
         rb_error_set(err, path, 1, 1,
@@ -1834,297 +1592,4 @@ rb_model *rb_model_load_variant(const char *path, const char *variant, rb_error 
     rb_model *m = rb_model_compile(s, err);
     rb_spec_free(s);
     return m;
-}
-
-/* ---- scenarios ---------------------------------------------------------------------------- */
-
-#include "rb_car.h"
-
-/* path relative to the directory of `base` (absolute paths as they are). -1 when it does not
- * fit out[n]: cut, it could name another file that exists. */
-static int resolve(char *out, size_t n, const char *base, const char *rel)
-{
-    const char *slash = strrchr(base, '/');
-    int len = rel[0] == '/' || !slash ? snprintf(out, n, "%s", rel)
-                                      : snprintf(out, n, "%.*s/%s", (int)(slash - base), base, rel);
-    return len < 0 || (size_t)len >= n ? -1 : 0;
-}
-
-static int load_scenario_doc(loader *L, const yaml_node_t *root, rb_scenario *sc)
-{
-    static const char *const top[] = {"scenario", NULL};
-    static const char *const keys[] = {"name",    "vehicle",          "road",  "inputs",
-                                       "variant", "speed_kmh",        "speed", "duration",
-                                       "settle",  "max_drive_torque", NULL};
-    if (root->type != YAML_MAPPING_NODE)
-        return fail_raw(L, root, "expected a mapping at the top level (got %s)", got(L, root));
-    if (check_keys(L, root, "at the top level", top) < 0) return -1;
-    yaml_node_t *v = find(L, root, "scenario");
-    if (!v || v->type != YAML_MAPPING_NODE)
-        return fail_raw(L, v ? v : root, "expected a 'scenario' mapping");
-    snprintf(L->where, sizeof L->where, "scenario: ");
-    if (check_keys(L, v, "in scenario", keys) < 0) return -1;
-    const char *name = NULL, *veh = NULL, *road = NULL, *in = NULL, *var = NULL;
-    if (get_name(L, v, "name", 1, &name) < 0) return -1;
-    yaml_node_t *n;
-    if (!(n = find(L, v, "vehicle")) || str_node(L, n, "key 'vehicle'", &veh) < 0)
-        return n ? -1 : fail(L, v, "missing required key 'vehicle'");
-    if (!(n = find(L, v, "road")) || str_node(L, n, "key 'road'", &road) < 0)
-        return n ? -1 : fail(L, v, "missing required key 'road'");
-    if (!(n = find(L, v, "inputs")) || str_node(L, n, "key 'inputs'", &in) < 0)
-        return n ? -1 : fail(L, v, "missing required key 'inputs'");
-    if (get_name(L, v, "variant", 0, &var) < 0) return -1;
-    double kmh = -1, ms = -1;
-    sc->duration = 0, sc->settle = 1.0, sc->max_drive_torque = 200.0;
-    if (get_num(L, v, "speed_kmh", 0, NONNEG, &kmh) < 0 ||
-        get_num(L, v, "speed", 0, NONNEG, &ms) < 0 ||
-        get_num(L, v, "duration", 1, POSITIVE, &sc->duration) < 0 ||
-        get_num(L, v, "settle", 0, NONNEG, &sc->settle) < 0 ||
-        get_num(L, v, "max_drive_torque", 0, NONNEG, &sc->max_drive_torque) < 0)
-        return -1;
-    if (sc->duration > RB_MAX_DURATION_S)
-        return fail(L, find(L, v, "duration"), "key 'duration': at most %g s (got %s)",
-                    RB_MAX_DURATION_S, text(find(L, v, "duration")));
-    if (sc->settle > RB_MAX_SETTLE_S)
-        return fail(L, find(L, v, "settle"), "key 'settle': at most %g s (got %s)", RB_MAX_SETTLE_S,
-                    text(find(L, v, "settle")));
-    if ((kmh < 0) == (ms < 0)) return fail(L, v, "give exactly one of speed_kmh, speed");
-    sc->speed = kmh >= 0 ? kmh / 3.6 : ms;
-    snprintf(sc->name, sizeof sc->name, "%s", name);
-    snprintf(sc->variant, sizeof sc->variant, "%s", var ? var : "");
-    static const char *const pkeys[3] = {"vehicle", "road", "inputs"};
-    char *dst[3] = {sc->vehicle, sc->road, sc->inputs};
-    const char *rel[3] = {veh, road, in};
-    for (int k = 0; k < 3; k++)
-        if (resolve(dst[k], sizeof sc->vehicle, L->path, rel[k]))
-            return fail(L, find(L, v, pkeys[k]),
-                        "key '%s': the path is longer than %d characters (resolved against the "
-                        "scenario's directory)",
-                        pkeys[k], (int)sizeof sc->vehicle - 1);
-    snprintf(sc->source, sizeof sc->source, "%s", L->path);
-    return 0;
-}
-
-/* A small YAML file (a scenario, a handling test) read with the model loader's helpers: parse,
- * then read(L, root, out); `what` names the file in messages ("scenario", "handling test"). */
-typedef int (*doc_reader)(loader *L, const yaml_node_t *root, void *out);
-static int load_small_doc(const char *path, const char *what, doc_reader read, void *out,
-                          rb_error *err)
-{
-    if (err) memset(err, 0, sizeof *err);
-    yaml_document_t doc;
-    char label[64];
-    snprintf(label, sizeof label, "the %s", what);
-    if (rb_yaml_load(path, label, &doc, err)) return -1;
-    int rc = -1;
-    yaml_node_t *root = yaml_document_get_root_node(&doc);
-    rb_spec *tmp = rb_spec_new();
-    loader L = {.path = path, .err = err, .doc = &doc, .s = tmp};
-    if (!root)
-        rb_error_set(err, path, 1, 1, "empty %s file", what);
-    else if (tmp)
-        rc = read(&L, root, out);
-    else
-        rb_error_set(err, path, 0, 0, "out of memory");
-    rb_spec_free(tmp);
-    yaml_document_delete(&doc);
-    return rc;
-}
-
-static int read_scenario(loader *L, const yaml_node_t *root, void *out)
-{
-    return load_scenario_doc(L, root, out);
-}
-
-int rb_scenario_load(const char *path, rb_scenario *sc, rb_error *err)
-{
-    memset(sc, 0, sizeof *sc);
-    return load_small_doc(path, "scenario", read_scenario, sc, err);
-}
-
-/* ---- handling test files (config/handling/, rb_handling.h) ----------------------------------- */
-
-#include "rb_handling.h"
-
-/* A list of numbers (1..RB_HDL_MAX_LIST), each with the sign asked for, times scale. */
-static int get_num_list(loader *L, const yaml_node_t *map, const char *key, int sign, double scale,
-                        double *out, int *n)
-{
-    yaml_node_t *v = find(L, map, key);
-    if (!v) return 0;
-    if (v->type != YAML_SEQUENCE_NODE || seq_len(v) < 1 || seq_len(v) > RB_HDL_MAX_LIST)
-        return fail(L, v, "key '%s': expected a list of 1 to %d numbers (got %s)", key,
-                    RB_HDL_MAX_LIST, got(L, v));
-    for (int k = 0; k < seq_len(v); k++) {
-        char label[80];
-        snprintf(label, sizeof label, "key '%s', item %d", key, k + 1);
-        if (num_node(L, seq_item(L, v, k), label, sign, &out[k]) < 0) return -1;
-        out[k] *= scale;
-    }
-    *n = seq_len(v);
-    return 1;
-}
-
-/* Keys every test takes, then those of each kind (rb_hdl_kind order). */
-static const char *const hdl_common[] = {
-    "name", "test", "vehicle", "variant", "stages", "steering_ratio", "settle", "criteria", NULL};
-static const char *const *hdl_kind_keys(int kind)
-{
-    static const char *const stab[] = {
-        "speeds_kmh",     "steer_amplitude_deg",    "pulse_width", "duration",
-        "critical_speed", "critical_tolerance_kmh", NULL};
-    static const char *const radius[] = {"radius",
-                                         "speed_kmh",
-                                         "speed_to_kmh",
-                                         "acceleration",
-                                         "max_lateral_acceleration",
-                                         "fit_lateral_acceleration",
-                                         NULL};
-    static const char *const speed[] = {"speed_kmh",
-                                        "steer_rate_deg_s",
-                                        "steer_max_deg",
-                                        "max_lateral_acceleration",
-                                        "fit_lateral_acceleration",
-                                        NULL};
-    static const char *const step[] = {
-        "speed_kmh", "steer_amplitude_deg", "lateral_acceleration", "rise_time", "duration", NULL};
-    static const char *const freq[] = {"speed_kmh",     "steer_amplitude_deg", "frequencies_hz",
-                                       "settle_cycles", "measure_cycles",      NULL};
-    static const char *const brake[] = {"speed_kmh", "brake",       "rise_time", "stop_speed",
-                                        "duration",  "brake_limit", NULL};
-    static const char *const bit[] = {
-        "radius", "lateral_acceleration", "brake", "rise_time", "duration", NULL};
-    static const char *const ride[] = {"speed_kmh", "velocity_impulse", "window", NULL};
-    static const char *const *const all[RB_HDL_KIND_COUNT] = {stab, radius, speed, step,
-                                                              freq, brake,  bit,   ride};
-    return all[kind];
-}
-
-static int load_handling_doc(loader *L, const yaml_node_t *root, rb_hdl_test *t)
-{
-    static const char *const top[] = {"handling", NULL};
-    if (root->type != YAML_MAPPING_NODE)
-        return fail_raw(L, root, "expected a mapping at the top level (got %s)", got(L, root));
-    if (check_keys(L, root, "at the top level", top) < 0) return -1;
-    yaml_node_t *v = find(L, root, "handling");
-    if (!v || v->type != YAML_MAPPING_NODE)
-        return fail_raw(L, v ? v : root, "expected a 'handling' mapping");
-    snprintf(L->where, sizeof L->where, "handling: ");
-    int kind = 0;
-    if (get_enum(L, v, "test", 1, rb_hdl_kind_names, &kind) < 0) return -1;
-    rb_hdl_test_defaults(t, kind);
-    const char *const *kk = hdl_kind_keys(kind);
-    const char *allowed[48];
-    int na = 0;
-    for (int k = 0; hdl_common[k]; k++)
-        allowed[na++] = hdl_common[k];
-    for (int k = 0; kk[k]; k++)
-        allowed[na++] = kk[k];
-    allowed[na] = NULL;
-    char in[96];
-    snprintf(in, sizeof in, "in a %s test", rb_hdl_kind_names[kind]);
-    if (check_keys(L, v, in, allowed) < 0) return -1;
-    const char *name = NULL, *veh = NULL, *var = NULL;
-    yaml_node_t *n;
-    if (get_name(L, v, "name", 1, &name) < 0) return -1;
-    if (!(n = find(L, v, "vehicle")) || str_node(L, n, "key 'vehicle'", &veh) < 0)
-        return n ? -1 : fail(L, v, "missing required key 'vehicle'");
-    if (get_name(L, v, "variant", 0, &var) < 0 || get_count(L, v, "stages", &t->car.stages) < 0)
-        return -1;
-    const double d2r = pi / 180.0, kmh = 1.0 / 3.6;
-    double x;
-    int rc = 0, b;
-#define NUM(key, sign, scale, dst)                                                                 \
-    if ((rc = get_num(L, v, key, 0, sign, &x)) < 0) return -1;                                     \
-    if (rc) dst = x * (scale);
-    NUM("steering_ratio", POSITIVE, 1.0, t->car.ratio);
-    NUM("settle", POSITIVE, 1.0, t->car.settle);
-    NUM("speed_kmh", POSITIVE, kmh, t->speed);
-    NUM("speed_to_kmh", POSITIVE, kmh, t->speed_to);
-    NUM("radius", POSITIVE, 1.0, t->radius);
-    NUM("acceleration", POSITIVE, 1.0, t->accel);
-    NUM("max_lateral_acceleration", POSITIVE, 1.0, t->ay_max);
-    NUM("steer_rate_deg_s", POSITIVE, d2r, t->steer_rate);
-    NUM("steer_max_deg", POSITIVE, d2r, t->steer_max);
-    NUM("steer_amplitude_deg", POSITIVE, d2r, t->amplitude);
-    NUM("pulse_width", POSITIVE, 1.0, t->pulse_width);
-    NUM("duration", POSITIVE, 1.0, t->duration);
-    NUM("rise_time", POSITIVE, 1.0, t->rise);
-    NUM("lateral_acceleration", NONNEG, 1.0, t->lateral_acceleration);
-    NUM("brake", POSITIVE, 1.0, t->brake);
-    NUM("stop_speed", POSITIVE, 1.0, t->stop_speed);
-    NUM("velocity_impulse", POSITIVE, 1.0, t->velocity_impulse);
-    NUM("window", POSITIVE, 1.0, t->window);
-    NUM("critical_tolerance_kmh", POSITIVE, kmh, t->critical_tol);
-#undef NUM
-    if (t->brake > 1)
-        return fail(L, find(L, v, "brake"), "key 'brake': the pedal is 0..1 (got %g)", t->brake);
-    if (get_bool(L, v, "critical_speed", &t->critical) < 0 ||
-        get_bool(L, v, "brake_limit", &t->brake_limit) < 0)
-        return -1;
-    if (get_count(L, v, "settle_cycles", &t->settle_cycles) < 0 ||
-        get_count(L, v, "measure_cycles", &t->measure_cycles) < 0)
-        return -1;
-    if (t->measure_cycles < 1) t->measure_cycles = 1;
-    if (get_num_list(L, v, "speeds_kmh", POSITIVE, kmh, t->speeds, &t->nspeeds) < 0 ||
-        get_num_list(L, v, "frequencies_hz", POSITIVE, 1.0, t->freq, &t->nfreq) < 0)
-        return -1;
-    int nfit = 0;
-    if ((b = get_num_list(L, v, "fit_lateral_acceleration", NONNEG, 1.0, t->ay_fit, &nfit)) < 0)
-        return -1;
-    if (b && (nfit != 2 || !(t->ay_fit[1] > t->ay_fit[0])))
-        return fail(L, find(L, v, "fit_lateral_acceleration"),
-                    "key 'fit_lateral_acceleration': expected [low, high] with low < high");
-    if (kind == RB_HDL_STRAIGHT_STABILITY && !t->nspeeds)
-        return fail(L, v, "missing required key 'speeds_kmh'");
-    if (kind == RB_HDL_FREQUENCY_RESPONSE && !t->nfreq)
-        return fail(L, v, "missing required key 'frequencies_hz'");
-    if (kind == RB_HDL_CONSTANT_RADIUS && !(t->speed_to > t->speed))
-        return fail(L, v, "speed_to_kmh (%g) must be above speed_kmh (%g)", t->speed_to * 3.6,
-                    t->speed * 3.6);
-    /* criteria: {result_key: [low, high]} */
-    yaml_node_t *c = find(L, v, "criteria");
-    if (c && !is_null(c)) {
-        if (c->type != YAML_MAPPING_NODE)
-            return fail(L, c, "key 'criteria': expected a mapping of result: [low, high] (got %s)",
-                        got(L, c));
-        for (yaml_node_pair_t *p = c->data.mapping.pairs.start; p < c->data.mapping.pairs.top;
-             p++) {
-            yaml_node_t *k = yaml_document_get_node(L->doc, p->key);
-            yaml_node_t *r = yaml_document_get_node(L->doc, p->value);
-            const char *key = NULL;
-            if (name_node(L, k, "criteria", &key) < 0) return -1;
-            if (t->ncrit == RB_HDL_MAX_CRITERIA)
-                return fail(L, k, "criteria: more than %d", RB_HDL_MAX_CRITERIA);
-            rb_hdl_criterion *cr = &t->crit[t->ncrit];
-            if (r->type != YAML_SEQUENCE_NODE || seq_len(r) != 2)
-                return fail(L, r, "criterion '%s': expected [low, high] (got %s)", key, got(L, r));
-            char label[120];
-            snprintf(label, sizeof label, "criterion '%s'", key);
-            if (num_node(L, seq_item(L, r, 0), label, ANY, &cr->lo) < 0 ||
-                num_node(L, seq_item(L, r, 1), label, ANY, &cr->hi) < 0)
-                return -1;
-            if (!(cr->hi >= cr->lo))
-                return fail(L, r, "criterion '%s': high %g below low %g", key, cr->hi, cr->lo);
-            snprintf(cr->key, sizeof cr->key, "%s", key);
-            cr->line = line_of(k), cr->col = col_of(k);
-            t->ncrit++;
-        }
-    }
-    snprintf(t->name, sizeof t->name, "%s", name);
-    snprintf(t->source, sizeof t->source, "%s", L->path);
-    resolve(t->car.vehicle, sizeof t->car.vehicle, L->path, veh);
-    snprintf(t->car.variant, sizeof t->car.variant, "%s", var ? var : "");
-    return 0;
-}
-
-static int read_handling(loader *L, const yaml_node_t *root, void *out)
-{
-    return load_handling_doc(L, root, out);
-}
-
-int rb_handling_load(const char *path, rb_hdl_test *t, rb_error *err)
-{
-    memset(t, 0, sizeof *t);
-    return load_small_doc(path, "handling test", read_handling, t, err);
 }
