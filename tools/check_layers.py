@@ -56,8 +56,7 @@ ALLOWED = {
 }
 
 # headers that only their own layer may include
-PRIVATE = {"server/engine/rb_internal.h", "server/engine/rb_math.h",
-           "server/engine/rb_integrator.h"}
+PRIVATE = {"server/engine/rb_internal.h", "server/engine/rb_integrator.h"}
 # the layers allowed to use private headers of others (white-box tests)
 PRIVATE_OK = {"tests", "bench", "fuzz"}
 

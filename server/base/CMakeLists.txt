@@ -11,7 +11,7 @@ add_custom_target(rb_version
                           -P ${CMAKE_SOURCE_DIR}/cmake/rb_version.cmake
                   BYPRODUCTS ${RB_VERSION_DIR}/rb_version.h
                   COMMENT "rb_version.h" VERBATIM)
-add_library(rtbush_base STATIC error.c opt.c)
+add_library(rtbush_base STATIC error.c opt.c clock.c)
 add_dependencies(rtbush_base rb_version)
 target_include_directories(rtbush_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${RB_VERSION_DIR})
 target_link_libraries(rtbush_base PUBLIC ${M_LIBRARY})

@@ -2,7 +2,7 @@
  * input histories, and the outputs of the paper's figures. */
 #include "rb_car.h"
 #include "rb_load.h"
-#include "../engine/rb_math.h"
+#include "rb_math.h"
 #include "rb_file.h"
 
 #include <errno.h>

@@ -3,7 +3,7 @@
  * braking and ride. */
 #include "rb_handling.h"
 #include "rb_integrator.h"
-#include "../engine/rb_math.h"
+#include "rb_math.h"
 
 #include <errno.h>
 #include <math.h>

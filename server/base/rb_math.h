@@ -1,4 +1,5 @@
-/* rb_math.h: small dense vector, matrix and Euler-parameter helpers (inline, no allocation).
+/* rb_math.h (server/base): small dense vector, matrix and Euler-parameter helpers (inline, no
+ * allocation), for the engine, the loader, the car and the tools.
  * Matrices are 3x3 row-major double[9]. Euler parameters p = (e0, e1, e2, e3). */
 #ifndef RB_MATH_H
 #define RB_MATH_H
