@@ -71,14 +71,24 @@ add_library(rtbush_yaml STATIC server/yaml/yaml_file.c server/yaml/node.c)
 target_include_directories(rtbush_yaml PUBLIC server/yaml)
 target_link_libraries(rtbush_yaml PUBLIC rtbush_base rtbush_io PkgConfig::YAML)
 
-# ---- the engine: server/engine (no LCM, no clock) + server/load (YAML) ----------------------
-file(GLOB RB_ENGINE_SOURCES CONFIGURE_DEPENDS server/engine/*.c server/load/*.c server/car/*.c)
+# ---- the engine (server/engine: no loader, no car, no LCM, no clock), the model loader
+# (server/load: YAML -> rb_spec) and the car (server/car: the paper's car, scenarios, runs, the
+# live switch, handling primitives): three libraries, each linking only the layers below it, so
+# that an include or a call upwards (the engine using the car) fails to build.
+file(GLOB RB_ENGINE_SOURCES CONFIGURE_DEPENDS server/engine/*.c)
 add_library(rtbush_engine STATIC ${RB_ENGINE_SOURCES})
-target_include_directories(rtbush_engine PUBLIC server/engine server/load server/car
-                           ${SUNDIALS_INCLUDE_DIR})
-target_link_libraries(rtbush_engine PUBLIC rtbush_base rtbush_io rtbush_yaml ${SUNDIALS_ARKODE} ${SUNDIALS_CVODE}
+target_include_directories(rtbush_engine PUBLIC server/engine ${SUNDIALS_INCLUDE_DIR})
+target_link_libraries(rtbush_engine PUBLIC rtbush_base ${SUNDIALS_ARKODE} ${SUNDIALS_CVODE}
                       ${SUNDIALS_NVECSERIAL} ${SUNDIALS_DENSE} ${SUNDIALS_SUNMATDENSE}
                       ${M_LIBRARY})
+file(GLOB RB_LOAD_SOURCES CONFIGURE_DEPENDS server/load/*.c)
+add_library(rtbush_load STATIC ${RB_LOAD_SOURCES})
+target_include_directories(rtbush_load PUBLIC server/load)
+target_link_libraries(rtbush_load PUBLIC rtbush_engine rtbush_yaml rtbush_io)
+file(GLOB RB_CAR_SOURCES CONFIGURE_DEPENDS server/car/*.c)
+add_library(rtbush_car STATIC ${RB_CAR_SOURCES})
+target_include_directories(rtbush_car PUBLIC server/car)
+target_link_libraries(rtbush_car PUBLIC rtbush_load rtbush_engine rtbush_yaml rtbush_io)
 
 # ---- LCM messages (msgs/rtbush/*.lcm -> generated C library rtbush_msgs, optional Java jar) ----
 add_subdirectory(msgs)
@@ -95,7 +105,7 @@ foreach(src ${RB_TOOL_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   string(REPLACE "_" "-" exe ${name})
   add_executable(${exe} ${src})
-  target_link_libraries(${exe} PRIVATE rtbush_engine)
+  target_link_libraries(${exe} PRIVATE rtbush_car)
 endforeach()
 
 # ---- benchmarks -------------------------------------------------------------------------------
@@ -104,7 +114,7 @@ foreach(src ${RB_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE server/tools)
-  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_engine)
+  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_car)
 endforeach()
 
 # ---- tests: one cmocka program per module, tests/test_<module>.c -------------------------------
@@ -114,7 +124,7 @@ foreach(src ${RB_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} tests/rb_test_util.c)
   target_include_directories(${name} PRIVATE tests)
-  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_engine PkgConfig::CMOCKA)
+  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_car PkgConfig::CMOCKA)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                        ENVIRONMENT "RB_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600)
@@ -176,7 +186,7 @@ set_tests_properties(test_sweep_slurm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURC
                      SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "sweep;slurm")
 # ---- end rtbush-sweep --------------------------------------------------------------------------
 # ---- rtbush-handling (issue 13): the handling test suite, config/handling/, docs/handling.md ----
-# The primitives are server/car/handling.c (in rtbush_engine); the tool writes its results as JSON
+# The primitives are server/car/handling.c (in rtbush_car); the tool writes its results as JSON
 # through jansson (Debian libjansson-dev, tools/deps.sh). test_handling (tests/test_*.c) is the
 # quick subset on the ideal car; handling_quick_bushing runs the same assertions on the bushing
 # and compliant variants (stable since RB3 was sized for the trailing arm, issue 13 item 1).

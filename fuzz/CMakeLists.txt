@@ -9,7 +9,7 @@ set(RB_FUZZ_TARGETS model scenario server_config server_msgs inputs_csv replay_l
 
 add_library(rtbush_fuzz_util STATIC fuzz_util.c)
 target_include_directories(rtbush_fuzz_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rtbush_fuzz_util PUBLIC rtbush_engine)
+target_link_libraries(rtbush_fuzz_util PUBLIC rtbush_car)
 
 foreach(name ${RB_FUZZ_TARGETS})
   set(srcs fuzz_${name}.c)
@@ -39,7 +39,7 @@ foreach(name ${RB_FUZZ_TARGETS})
     target_link_libraries(${exe} PRIVATE rtbush_replay)
   elseif(name STREQUAL "controls")
     target_include_directories(${exe} PRIVATE ${CMAKE_SOURCE_DIR}/clients/drive)
-    target_link_libraries(${exe} PRIVATE rtbush_engine m) # rb_yaml.h, libyaml
+    target_link_libraries(${exe} PRIVATE rtbush_car m)
   elseif(name STREQUAL "track")
     target_link_libraries(${exe} PRIVATE rtbush_driver_core)
   elseif(name STREQUAL "msgs") # the checked decoders (rtbush_msgs) and the verifiers

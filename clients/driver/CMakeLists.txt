@@ -1,7 +1,7 @@
 # clients/driver: rtbush-driver, the closed-loop path-following test driver (ISO 3888 tracks).
 add_library(rtbush_driver_core STATIC driver.c sim.c lcm_run.c)
 target_include_directories(rtbush_driver_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rtbush_driver_core PUBLIC rtbush_server_core rtbush_msgs rtbush_engine
+target_link_libraries(rtbush_driver_core PUBLIC rtbush_server_core rtbush_msgs rtbush_car
                       PkgConfig::YAML m)
 
 add_executable(rtbush-driver rtbush_driver.c)

@@ -50,8 +50,14 @@ MPID=$!
 # meanwhile, malformed copies of a SIM_STATUS and a BUSHING_LOADS (a string length of -1, which
 # lcm 1.3.1's own decoder turns into a crash): counted as undecodable, nothing else
 sleep 0.2
-python3 "$DIR/tests/lcm_poison.py" 239.255.76.67 7667 MON.SIM_STATUS 17
-python3 "$DIR/tests/lcm_poison.py" 239.255.76.67 7667 MON.BUSHING_LOADS 28
+# (both at once: one after the other, two Python start-ups on a loaded machine could outlast the
+# monitor's window and only the first 3 copies were counted)
+python3 "$DIR/tests/lcm_poison.py" 239.255.76.67 7667 MON.SIM_STATUS 17 &
+P1=$!
+python3 "$DIR/tests/lcm_poison.py" 239.255.76.67 7667 MON.BUSHING_LOADS 28 &
+P2=$!
+wait "$P1" || { echo "lcm_poison.py: no SIM_STATUS to copy"; exit 1; }
+wait "$P2" || { echo "lcm_poison.py: no BUSHING_LOADS to copy"; exit 1; }
 wait "$MPID" || { echo "rtbush-monitor --once failed"; exit 1; }
 python3 - "$TMP/running.json" <<'PY'
 import json, sys

@@ -4,9 +4,9 @@
 # rb_server over memq:// with it.
 add_library(rtbush_replay STATIC rb_replay.c)
 target_include_directories(rtbush_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# rtbush_server_core brings rtbush_engine (rb_car: rb_inputs_load_csv), rtbush_rt (rb_clock)
+# rtbush_car: rb_inputs_load_csv (layer debt: a small inputs/CSV library instead); rb_clock from base
 # and rtbush_msgs (the types, lcm)
-target_link_libraries(rtbush_replay PUBLIC rtbush_server_core rtbush_engine rtbush_msgs m)
+target_link_libraries(rtbush_replay PUBLIC rtbush_server_core rtbush_car rtbush_msgs m)
 
 add_executable(rtbush-replay rtbush_replay.c)
 target_link_libraries(rtbush-replay PRIVATE rtbush_replay)
