@@ -14,6 +14,7 @@
 #include <cmocka.h>
 
 #include "rb_server.h"
+#include "rb_server_test.h" /* fault limits, the slow-tick hook */
 #include "rb_test_util.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
@@ -826,9 +827,12 @@ static void test_set_variant(void **st)
 /* The overrun fault policy through the slow-tick hook: from tick 10 every tick carries 2 ms of
  * busy work (2.5 budgets of 0.8 ms), the bucket holds 3 and leaks one per 100 ms, so the 4th
  * overrun (a few ms later) faults the server; RESET brings it back to READY. */
+static rb_server_hooks g_hooks; /* the test hooks of the next open (rb_server_test.h) */
 static void tweak_overrun_fault(rb_server_config *c)
 {
-    snprintf(c->slow_tick, sizeof c->slow_tick, "10:2000:1:0");
+    rb_server_hooks_default(&g_hooks);
+    snprintf(g_hooks.slow_tick, sizeof g_hooks.slow_tick, "10:2000:1:0");
+    c->hooks = &g_hooks;
     c->policy.fault = 1;
     c->policy.fault_capacity = 3;
 }

@@ -11,6 +11,7 @@
 
 #include "rb_alloc_count.h"
 #include "rb_server.h"
+#include "rb_server_test.h" /* rb_server_prepared */
 #include "rtbush_sim_control_t.h"
 #include "rtbush_sim_status_t.h"
 

@@ -1,6 +1,7 @@
 # server/app: rtbush-server (LCM I/O and the state machine around server/rt).
 # Included from the top level after the tests block (it links test_server).
-add_library(rtbush_server_core STATIC rb_server.c server_config.c rx.c)
+add_library(rtbush_server_core STATIC rb_server.c server_control.c server_publish.c server_receive.c
+            server_prepare.c server_hooks.c server_config.c rx.c)
 target_include_directories(rtbush_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # rb_version.h (RB_VERSION from project(), RB_GIT_COMMIT from git at build time): --version and
 # SIM_STATUS.server_version

@@ -19,6 +19,14 @@
  * cause (a loader's error as FILE:LINE:COL only: no file content on the bus); one past
  * control.prepare_timeout_s is abandoned;
  * STOP (or the configured duration, or rb_server_stop) -> STOPPED after a final SIM_STATUS.
+ * The state machine has its own states and commands (server_int.h); the SIM_STATUS and
+ * SIM_CONTROL constants appear only where messages are read and written, and here:
+ * rb_server_state returns the SIM_STATUS constant.
+ *
+ * Made of one file per concern (docs/architecture.md, "server/app by concern"): rb_server.c
+ * (open, tick, close), server_control.c (the state machine), server_publish.c,
+ * server_receive.c, server_prepare.c (SET_SCENARIO's worker), server_hooks.c (the test hooks,
+ * rb_server_test.h), server_config.c, rx.c (the receive thread).
  */
 #ifndef RB_SERVER_H
 #define RB_SERVER_H
@@ -92,11 +100,10 @@ typedef struct rb_server_config {
     int64_t max_yaml_bytes;         /* largest scenario, vehicle, road file SET_SCENARIO opens */
     int64_t max_csv_bytes;          /* largest input CSV SET_SCENARIO opens */
     double max_failed_verify_per_s; /* with a key: SIM_CONTROL MAC failures checked per s */
-    /* test: */
-    char slow_tick[64];
-    /* reliability hooks (tests/reliability): */
-    char inject_nonfinite[64];                  /* "TICK[:ENTRY]": NaN into y[ENTRY] once */
-    char accounting_report[RB_SERVER_PATH_MAX]; /* "" none: tick accounting JSON at exit */
+    /* test: the hooks (slow tick, NaN injection, accounting) are not part of this interface:
+     * NULL (the default) none; rb_server_test.h for tests and rtbush-server's test.* keys. Read
+     * by rb_server_config_load/set (test.* keys) and copied by rb_server_open. */
+    struct rb_server_hooks *hooks;
 } rb_server_config;
 
 /* Whether the server receives LCM on a thread of its own (lcm.receive_thread, rb_rx.h). */
@@ -124,8 +131,6 @@ rb_server *rb_server_open(const rb_server_config *c, lcm_t *lcm, rb_error *err);
 /* The state-derived fields of a VEHICLE_STATE from a run (all but utime, tick, input_seq), as
  * the server publishes them; tests compare runs through it. */
 void rb_server_fill_vehicle_state(const rb_run *r, double steer_applied, rtbush_vehicle_state_t *v);
-/* Publish the final SIM_STATUS (state STOPPED) if not done, write the timing report if one is
- * configured, free everything. */
 /* Final SIM_STATUS, timing report, release. Returns 1 when the run entered FAULT or the
  * timing report could not be written, else 0. */
 int rb_server_close(rb_server *s);
@@ -152,9 +157,6 @@ const char *rb_server_message(const rb_server *s); /* last warning or fault */
  * 100 ms after the last one), else 0 */
 int rb_server_status_owed(const rb_server *s);
 int64_t rb_server_statuses(const rb_server *s); /* SIM_STATUS published since open */
-/* 1 when a SET_SCENARIO preparation has ended (loaded or failed) and waits for the next
- * rb_server_tick to take it, else 0 (tests: the switch itself, apart from the preparation). */
-int rb_server_prepared(rb_server *s);
 int64_t rb_server_ticks(const rb_server *s);              /* ticks since start or reset */
 const rb_input_held *rb_server_input(const rb_server *s); /* the last tick's input */
 const rb_input_filter *rb_server_filter(const rb_server *s);
@@ -166,10 +168,6 @@ int rb_server_substeps(const rb_server *s);
 int64_t rb_server_control_rate_limited(const rb_server *s);
 /* Authenticated control: the verifier (its counters by rb_auth_reason), NULL when off. */
 const struct rb_auth_verifier *rb_server_auth(const rb_server *s);
-/* test.inject_nonfinite "TICK[:ENTRY]" (ENTRY default 0): 0 with *tick, *entry, -1 if bad. */
-int rb_server_parse_inject(const char *spec, int64_t *tick, int *entry);
-/* Tests: change the fault limits of a running server (the config struct's faults: keys). */
-void rb_server_set_fault_limits(rb_server *s, double drift, double translation, double rotation);
 
 #ifdef __cplusplus
 }

@@ -8,6 +8,7 @@
 
 #include "rb_auth.h"
 #include "rb_server.h"
+#include "rb_server_test.h" /* the test.* keys (tests/reliability) */
 #include "rb_version.h"
 
 static volatile sig_atomic_t g_stop;
@@ -76,6 +77,9 @@ int main(int argc, char **argv)
     }
     rb_server_config c;
     rb_server_config_default(&c);
+    rb_server_hooks hooks; /* test.* keys and --slow-tick land here */
+    rb_server_hooks_default(&hooks);
+    c.hooks = &hooks;
     rb_error e;
     memset(&e, 0, sizeof e);
     /* the default file when it exists (not opened here: a FIFO would block; the load refuses

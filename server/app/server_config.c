@@ -1,6 +1,7 @@
 /* server_config.c: config/server.yaml (libyaml document API) and command-line overrides into
  * rb_server_config. One table of keys serves the file, --set and --help. */
 #include "rb_server.h"
+#include "rb_server_test.h"
 
 #include <errno.h>
 #include <math.h>
@@ -23,13 +24,15 @@ enum key_kind {
     K_LOCKMODE,
     K_POLICIES,
     K_SPEED,
-    K_PATHLIST /* a list (or comma-separated) of paths, into rb_server_config.scenario_dirs */
+    K_PATHLIST, /* a list (or comma-separated) of paths, into rb_server_config.scenario_dirs */
+    K_HOOK_STR, /* test.*: a string of rb_server_hooks (rb_server_test.h), through c->hooks */
+    K_HOOK_PATH
 };
 
 typedef struct key_def {
     const char *name; /* "section.key" */
     int kind;
-    size_t off;    /* into rb_server_config */
+    size_t off;    /* into rb_server_config (K_HOOK_*: into rb_server_hooks) */
     size_t size;   /* strings: capacity */
     double lo, hi; /* numbers: accepted range */
     double scale;  /* numbers: stored value = value * scale (s -> ns) */
@@ -38,6 +41,7 @@ typedef struct key_def {
 } key_def;
 
 #define OFF(f) offsetof(rb_server_config, f), sizeof(((rb_server_config *)0)->f)
+#define HOOK(f) offsetof(rb_server_hooks, f), sizeof(((rb_server_hooks *)0)->f)
 static const key_def keys[] = {
     {"server.rate_hz", K_INT, OFF(rate_hz), 1, 100000, 1, 0, "tick rate (Hz)"},
     {"server.substeps", K_SUBSTEPS, OFF(substeps), 1, 1000, 1, 0, "substeps per tick: auto or N"},
@@ -128,10 +132,11 @@ static const key_def keys[] = {
      "largest input CSV SET_SCENARIO opens (bytes)"},
     {"control.max_failed_verify_per_s", K_NUM, OFF(max_failed_verify_per_s), 1, 1e9, 1, 0,
      "with a key: SIM_CONTROL MAC failures checked per second, beyond: dropped"},
-    {"test.slow_tick", K_STR, OFF(slow_tick), 0, 0, 1, 0, "FIRST:EXTRA_US[:EVERY[:COUNT]]"},
-    {"test.inject_nonfinite", K_STR, OFF(inject_nonfinite), 0, 0, 1, 0,
+    /* test hooks (rb_server_test.h): only with c->hooks set, as rtbush-server sets it */
+    {"test.slow_tick", K_HOOK_STR, HOOK(slow_tick), 0, 0, 1, 0, "FIRST:EXTRA_US[:EVERY[:COUNT]]"},
+    {"test.inject_nonfinite", K_HOOK_STR, HOOK(inject_nonfinite), 0, 0, 1, 0,
      "TICK[:ENTRY]: NaN into the state once, \"\" off"},
-    {"test.accounting_report", K_PATH, OFF(accounting_report), 0, 0, 1, 0,
+    {"test.accounting_report", K_HOOK_PATH, HOOK(accounting_report), 0, 0, 1, 0,
      "tick accounting JSON at exit, \"\" none"},
 };
 #define NKEYS ((int)(sizeof keys / sizeof keys[0]))
@@ -214,9 +219,20 @@ static int set_key(rb_server_config *c, const key_def *k, const char *const *val
 {
     char *dst = (char *)c + k->off;
     const char *v = nval > 0 ? values[0] : "";
-    if (k->kind != K_POLICIES && k->kind != K_PATHLIST && is_list)
+    int kind = k->kind;
+    if (kind == K_HOOK_STR || kind == K_HOOK_PATH) { /* test hooks: apart from the config */
+        if (!c->hooks) {
+            if (is_list || v[0])
+                return BAD("%s: a test hook, which this program does not take (rb_server_test.h)",
+                           k->name);
+            return 0; /* "" is off: nothing to keep */
+        }
+        dst = (char *)c->hooks + k->off;
+        kind = kind == K_HOOK_STR ? K_STR : K_PATH;
+    }
+    if (kind != K_POLICIES && kind != K_PATHLIST && is_list)
         return BAD("%s: expected a single value (got a list)", k->name);
-    switch (k->kind) {
+    switch (kind) {
     case K_INT:
     case K_NUM:
     case K_SUBSTEPS:
@@ -246,7 +262,7 @@ static int set_key(rb_server_config *c, const key_def *k, const char *const *val
     case K_STR:
     case K_PATH: {
         char tmp[RB_SERVER_PATH_MAX];
-        size_t len = k->kind == K_PATH ? resolve(tmp, sizeof tmp, base, v)
+        size_t len = kind == K_PATH ? resolve(tmp, sizeof tmp, base, v)
                                        : (size_t)snprintf(tmp, sizeof tmp, "%s", v);
         if (len >= k->size || len >= sizeof tmp)
             return BAD("%s: longer than %zu characters (got \"%s\")", k->name, k->size - 1, v);
@@ -447,15 +463,7 @@ int rb_server_config_check(const rb_server_config *c, rb_error *err)
     if (c->max_constraint_drift <= 0 || c->max_bushing_translation <= 0 ||
         c->max_bushing_rotation <= 0)
         return BAD("faults: every limit must be > 0");
-    rb_slow_tick h;
-    if (c->slow_tick[0] && rb_slow_tick_parse(c->slow_tick, &h))
-        return BAD("test.slow_tick: expected FIRST:EXTRA_US[:EVERY[:COUNT]] (got \"%s\")",
-                   c->slow_tick);
-    int64_t it;
-    int ie;
-    if (c->inject_nonfinite[0] && rb_server_parse_inject(c->inject_nonfinite, &it, &ie))
-        return BAD("test.inject_nonfinite: expected TICK[:ENTRY], both >= 0 (got \"%s\")",
-                   c->inject_nonfinite);
+    if (c->hooks && rb_server_hooks_check(c->hooks, err)) return -1;
     const char *rt = c->receive_thread;
     if (strcmp(rt, "auto") && strcmp(rt, "on") && strcmp(rt, "off"))
         return BAD("lcm.receive_thread: expected auto, on or off (got \"%s\")", rt);
@@ -477,21 +485,4 @@ int rb_server_receive_thread(const rb_server_config *c)
     if (!strcmp(c->receive_thread, "on")) return 1;
     if (!strcmp(c->receive_thread, "off")) return 0;
     return c->mode == RB_MODE_REALTIME && strncmp(c->lcm_url, "memq://", 7) != 0;
-}
-
-int rb_server_parse_inject(const char *spec, int64_t *tick, int *entry)
-{
-    char *end;
-    errno = 0;
-    long long t = strtoll(spec, &end, 10);
-    long e = 0;
-    if (errno || end == spec || t < 0) return -1;
-    if (*end == ':') {
-        const char *p = end + 1;
-        e = strtol(p, &end, 10);
-        if (errno || end == p || e < 0 || e > 1000000000) return -1;
-    }
-    if (*end) return -1;
-    *tick = t, *entry = (int)e;
-    return 0;
 }
