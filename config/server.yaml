@@ -186,8 +186,10 @@ control:
   # With a key (auth.key_file): SIM_CONTROL envelopes whose MAC fails are checked at most this
   # many per second; beyond, envelopes are dropped unchecked until the second is over (a forged
   # flood costs the receive thread a bounded share of a core), counted in
-  # SIM_STATUS.rejected_other. The check runs on the receive thread (lcm.receive_thread), never
-  # on the tick.
+  # SIM_STATUS.rejected_other. The check runs on the receive thread (lcm.receive_thread); in
+  # lockstep on the loop thread while it waits for an input (never in the timed step), and on
+  # memq:// without a receive thread in the tick (in-process senders only): the same limit and
+  # counters in every mode (docs/architecture.md, server/app by concern).
   max_failed_verify_per_s: 2000
 
 realtime:
@@ -208,6 +210,8 @@ realtime:
   receive_priority: 70
 
 test:
+  # Test hooks: only rtbush-server and the tests take them (server/app/rb_server_test.h); a
+  # program without them refuses a non-empty value here.
   # Slow-tick hook for tests of the overrun policies: "FIRST:EXTRA_US[:EVERY[:COUNT]]" adds
   # EXTRA_US of busy work to tick FIRST (then every EVERY ticks, COUNT of them in all; 0 = no
   # limit). "" = off. Never set in production (--slow-tick).

@@ -10,7 +10,10 @@
  *                   the eviction of a stale sender; SIM_CONTROL with its argument string
  *   server          rb_server with auth.key_file over memq://: a signed input drives it, plain,
  *                   wrong-key and replayed ones are rejected and counted on SIM_STATUS; signed
- *                   control pauses it, plain control does not
+ *                   control pauses it, plain control does not; a forged-control flood is
+ *                   rate-limited and counted alike in asfast, lockstep and with the receive
+ *                   thread, and where its MACs are checked (in the tick's step phase, in the
+ *                   lockstep wait, on the receiver) is counted
  *   allocation      verifying an input allocates nothing; a tick that receives signed inputs
  *                   makes exactly the heap calls of one receiving plain inputs (memq's own)
  *   cost            microseconds per signature and per verification (printed)
@@ -33,6 +36,7 @@
 #include "rb_alloc_count.h"
 #include "rb_auth.h"
 #include "rb_server.h"
+#include "rb_server_test.h" /* rb_server_verified_in_tick */
 #include "rb_test_util.h"
 #include "rtbush_signed_driver_input_t.h"
 #include "rtbush_signed_sim_control_t.h"
@@ -452,13 +456,24 @@ static void on_status(const lcm_recv_buf_t *rb, const char *ch, void *u)
     b->n++;
 }
 
-static rb_server *open_server(lcm_t *lcm, const char *key, int publish)
+/* How open_server_in opens (asfast, in the tick, by default). */
+typedef struct server_opts {
+    int mode;                   /* RB_MODE_* */
+    const char *receive_thread; /* NULL: the default (auto) */
+} server_opts;
+
+static rb_server *open_server_in(lcm_t *lcm, const char *key, int publish, server_opts so)
 {
     rb_server_config c;
     rb_server_config_default(&c);
     snprintf(c.scenario, sizeof c.scenario, "%s", rbt_path("tests/data/server/flat_90.yaml"));
     snprintf(c.prefix, sizeof c.prefix, "T.");
-    c.mode = RB_MODE_ASFAST;
+    c.mode = so.mode;
+    c.lockstep_wait_s = 0.005; /* lockstep: each pass waits at most 5 ms for an input */
+    if (so.receive_thread) {   /* on memq://: the receiver handles this lcm_t */
+        snprintf(c.lcm_url, sizeof c.lcm_url, "memq://");
+        snprintf(c.receive_thread, sizeof c.receive_thread, "%s", so.receive_thread);
+    }
     if (key) snprintf(c.auth_key_file, sizeof c.auth_key_file, "%s", tmp_path(key));
     if (!publish) c.pub_state_hz = c.pub_bushing_hz = c.pub_timing_hz = c.pub_status_hz = 0;
     rb_error e;
@@ -466,6 +481,11 @@ static rb_server *open_server(lcm_t *lcm, const char *key, int publish)
     rb_server *s = rb_server_open(&c, lcm, &e);
     if (!s) fail_msg("rb_server_open: %s", rb_error_str(&e, b, sizeof b));
     return s;
+}
+
+static rb_server *open_server(lcm_t *lcm, const char *key, int publish)
+{
+    return open_server_in(lcm, key, publish, (server_opts){RB_MODE_ASFAST, NULL});
 }
 
 static void tick(rb_server *s, int n)
@@ -604,6 +624,101 @@ static void test_server_control_rate_limit(void **st)
     rb_server_tick(s);
     lcm_handle_timeout(lcm, 0);
     assert_true(b.st.rejected_other >= 1001);
+    /* memq:// in asfast without a receive thread checks MACs in the tick's drain
+     * (server_receive.c says why): the 2000 failures and the good PAUSE after the second, not
+     * the 1001 dropped unchecked */
+    assert_int_equal(rb_server_verified_in_tick(s), 2001);
+    rb_server_close(s);
+    lcm_destroy(lcm);
+}
+
+/* Issue 14 in lockstep: the loop has no other thread by design, so SIM_CONTROL's MAC is checked
+ * on it, but only while it waits for the next input, never in the timed step or publish phases
+ * (rb_server_verified_in_tick 0), and under the same control.max_failed_verify_per_s with the
+ * same counters as asfast above: the same 3000 forged envelopes in well under a second give the
+ * same 2000 MAC failures and 1001 dropped unchecked; the good PAUSE after the second is obeyed.
+ * Signed inputs in between still drive the lockstep ticks (each verified in the wait). */
+/* Lockstep: a pass takes the input in its wait, the next ticks it. */
+static void lockstep_tick(rb_server *s)
+{
+    for (int k = 0; k < 4; k++)
+        if (rb_server_tick(s) == RB_SERVER_TICKED) return;
+    fail_msg("lockstep: no tick in 4 passes (%s)", rb_server_message(s));
+}
+
+static void test_server_control_rate_limit_lockstep(void **st)
+{
+    lcm_t *lcm = lcm_create("memq://");
+    assert_non_null(lcm);
+    bus b = {0};
+    lcm_subscribe(lcm, "T.SIM_STATUS", on_status, &b);
+    rb_server *s = open_server_in(lcm, "a.key", 1, (server_opts){RB_MODE_LOCKSTEP, NULL});
+    rb_auth_signer good = signer_with("a.key"), other = signer_with("b.key");
+    rtbush_driver_input_t in = input_n(1);
+    assert_int_equal(rb_auth_publish_driver_input(lcm, CH_IN, &in, &good), 0);
+    lockstep_tick(s);
+    const double t0 = now_s();
+    for (int k = 0; k < 3000; k++) {
+        rtbush_sim_control_t pause = {0, k + 1, RTBUSH_SIM_CONTROL_T_PAUSE, (char *)""};
+        assert_int_equal(rb_auth_publish_sim_control(lcm, CH_CTL, &pause, &other), 0);
+        if (k % 200 == 199) rb_server_tick(s); /* handles the 200 in its wait, then waits 5 ms */
+    }
+    rtbush_sim_control_t pause = {0, 5000, RTBUSH_SIM_CONTROL_T_PAUSE, (char *)""};
+    assert_int_equal(rb_auth_publish_sim_control(lcm, CH_CTL, &pause, &good), 0);
+    in = input_n(2);
+    assert_int_equal(rb_auth_publish_driver_input(lcm, CH_IN, &in, &good), 0);
+    lockstep_tick(s); /* the PAUSE dropped unchecked, the input taken and ticked */
+    const double took = now_s() - t0;
+    const rb_auth_verifier *v = rb_server_auth(s);
+    print_message("  lockstep: 3001 envelopes in %.3f s: %lld failed the MAC, %lld dropped "
+                  "unchecked, %lld MACs checked in the tick's step phase\n",
+                  took, (long long)v->rejected[RB_AUTH_BAD_MAC],
+                  (long long)rb_server_control_rate_limited(s),
+                  (long long)rb_server_verified_in_tick(s));
+    assert_true(took < 0.9); /* all inside one second of the limit */
+    assert_int_equal(v->rejected[RB_AUTH_BAD_MAC], 2000);
+    assert_int_equal(rb_server_control_rate_limited(s), 1001);
+    assert_int_equal(rb_server_ticks(s), 2);
+    assert_int_equal(rb_server_state(s), RTBUSH_SIM_STATUS_T_RUNNING);
+    struct timespec ts = {1, 50000000}; /* the next second */
+    nanosleep(&ts, NULL);
+    pause.seq = 5001;
+    assert_int_equal(rb_auth_publish_sim_control(lcm, CH_CTL, &pause, &good), 0);
+    rb_server_tick(s);
+    assert_int_equal(rb_server_state(s), RTBUSH_SIM_STATUS_T_PAUSED);
+    assert_int_equal(v->accepted, 3); /* two inputs and the PAUSE */
+    assert_int_equal(rb_server_verified_in_tick(s), 0);
+    rb_server_tick(s);
+    lcm_handle_timeout(lcm, 0);
+    assert_true(b.st.rejected_other >= 1001);
+    rb_server_close(s);
+    lcm_destroy(lcm);
+}
+
+/* The receive thread on memq:// (lcm.receive_thread: on): an in-process server can take the
+ * checks off the tick too. 200 forged envelopes fail their MAC on the receiver (the tick checks
+ * none), a good PAUSE is queued by it and run by the tick. */
+static void test_server_verify_on_receiver(void **st)
+{
+    lcm_t *lcm = lcm_create("memq://");
+    assert_non_null(lcm);
+    rb_server *s = open_server_in(lcm, "a.key", 0, (server_opts){RB_MODE_ASFAST, "on"});
+    rb_auth_signer good = signer_with("a.key"), other = signer_with("b.key");
+    tick(s, 2);
+    for (int k = 0; k < 200; k++) {
+        rtbush_sim_control_t pause = {0, k + 1, RTBUSH_SIM_CONTROL_T_PAUSE, (char *)""};
+        assert_int_equal(rb_auth_publish_sim_control(lcm, CH_CTL, &pause, &other), 0);
+    }
+    rtbush_sim_control_t pause = {0, 300, RTBUSH_SIM_CONTROL_T_PAUSE, (char *)""};
+    assert_int_equal(rb_auth_publish_sim_control(lcm, CH_CTL, &pause, &good), 0);
+    const rb_auth_verifier *v = rb_server_auth(s);
+    const double t0 = now_s();
+    while (rb_server_state(s) == RTBUSH_SIM_STATUS_T_RUNNING && now_s() - t0 < 5.0)
+        rb_server_tick(s);
+    assert_int_equal(rb_server_state(s), RTBUSH_SIM_STATUS_T_PAUSED);
+    assert_int_equal(v->rejected[RB_AUTH_BAD_MAC], 200);
+    assert_int_equal(v->accepted, 1);
+    assert_int_equal(rb_server_verified_in_tick(s), 0);
     rb_server_close(s);
     lcm_destroy(lcm);
 }
@@ -746,6 +861,8 @@ int main(void)
         cmocka_unit_test(test_sim_control),
         cmocka_unit_test(test_server_signed_control),
         cmocka_unit_test(test_server_control_rate_limit),
+        cmocka_unit_test(test_server_control_rate_limit_lockstep),
+        cmocka_unit_test(test_server_verify_on_receiver),
         cmocka_unit_test(test_verify_allocates_nothing),
         cmocka_unit_test(test_server_tick_allocates_no_more),
         cmocka_unit_test(test_cost),

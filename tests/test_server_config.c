@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "rb_server.h"
+#include "rb_server_test.h"
 
 static char g_path[64];
 
@@ -57,6 +58,49 @@ static void test_duplicate_keys(void **st)
     assert_int_equal(load_text("server:\n  rate_hz: 50\n  mode: asfast\n", &c, &e), 0);
     assert_int_equal(c.rate_hz, 50);
     assert_int_equal(c.mode, RB_MODE_ASFAST);
+}
+
+/* The test hooks (issue 19): not in rb_server_config but in the caller's rb_server_hooks, which
+ * rb_server_config.hooks points at (rtbush-server's test.* keys). Without one, "" (the shipped
+ * config/server.yaml) still loads and a value is refused, naming the key; with one, the file and
+ * --set fill it, relative paths resolved against the file's folder, and the syntax is checked. */
+static void test_hooks(void **st)
+{
+    (void)st;
+    rb_server_config c;
+    rb_error e;
+    assert_int_equal(load_text("test:\n  slow_tick: \"\"\n  accounting_report: \"\"\n", &c, &e), 0);
+    EXPECT_ERROR("test:\n  slow_tick: \"10:2000\"\n", 2, 14,
+                 "test.slow_tick: a test hook, which this program does not take");
+    rb_server_config_default(&c);
+    assert_int_equal(rb_server_config_set(&c, "test.inject_nonfinite", "5", &e), -1);
+    assert_non_null(strstr(e.msg, "test.inject_nonfinite: a test hook"));
+
+    rb_server_hooks h;
+    rb_server_hooks_default(&h);
+    FILE *f = fopen(g_path, "w");
+    assert_non_null(f);
+    fputs("test:\n  slow_tick: \"10:2000:1:0\"\n  accounting_report: acct.json\n", f);
+    assert_int_equal(fclose(f), 0);
+    rb_server_config_default(&c);
+    c.hooks = &h;
+    assert_int_equal(rb_server_config_load(g_path, &c, &e), 0);
+    assert_string_equal(h.slow_tick, "10:2000:1:0");
+    char want[128];
+    snprintf(want, sizeof want, "%.*s/acct.json", (int)(strrchr(g_path, '/') - g_path), g_path);
+    assert_string_equal(h.accounting_report, want);
+    assert_int_equal(rb_server_config_set(&c, "test.inject_nonfinite", "1500:3", &e), 0);
+    assert_string_equal(h.inject_nonfinite, "1500:3");
+    int64_t tick;
+    int entry;
+    assert_int_equal(rb_server_parse_inject(h.inject_nonfinite, &tick, &entry), 0);
+    assert_int_equal(tick, 1500);
+    assert_int_equal(entry, 3);
+    snprintf(c.scenario, sizeof c.scenario, "x.yaml");
+    assert_int_equal(rb_server_config_check(&c, &e), 0);
+    assert_int_equal(rb_server_config_set(&c, "test.inject_nonfinite", "1500:x", &e), 0);
+    assert_int_equal(rb_server_config_check(&c, &e), -1);
+    assert_non_null(strstr(e.msg, "test.inject_nonfinite: expected TICK[:ENTRY]"));
 }
 
 /* A path longer than the field was cut (possibly naming another file); now it is refused. */
@@ -107,6 +151,7 @@ int main(void)
     snprintf(g_path, sizeof g_path, "/tmp/rb_test_server_config.%d.yaml", (int)getpid());
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_duplicate_keys),
+        cmocka_unit_test(test_hooks),
         cmocka_unit_test(test_nesting_and_fifo),
         cmocka_unit_test(test_long_path),
     };

@@ -55,7 +55,9 @@ ALLOWED = {
 
 # headers that only their own layer may include
 PRIVATE = {"server/engine/rb_internal.h", "server/engine/rb_math.h",
-           "server/engine/rb_integrator.h"}
+           "server/engine/rb_integrator.h",
+           # rb_server's inside and its test hooks (docs/architecture.md, server/app by concern)
+           "server/app/server_int.h", "server/app/rb_server_test.h"}
 # the layers allowed to use private headers of others (white-box tests)
 PRIVATE_OK = {"tests", "bench", "fuzz"}
 
