@@ -12,11 +12,16 @@
  *   - lockstep: on the loop thread, by design: the loop has nothing to do but wait for the next
  *     input (one tick per input, in order; lcm_handle stays on one thread), and messages are
  *     handled only in that wait (srv_phase_wait_input) and in idle passes, never in the tick's
- *     timed step or publish phases (rb_server_verified_in_tick stays 0).
- *   - memq:// (in-process) without a receive thread: in the tick's drain, so that a command
- *     published before a tick takes effect in that tick (deterministic tests and the driver's
- *     in-process search). Every sender there is code of the same process: no forged flood can
- *     come from outside it. lcm.receive_thread: on moves the checks off the tick here too.
+ *     timed step or publish phases (rb_server_verified_in_tick stays 0). SIM_CONTROL alone on a
+ *     receiver would lose the order between the channels that lockstep clients rely on (a START
+ *     or RESET, then the first input of the run: read on two threads, the input could be taken
+ *     while still READY and its tick lost).
+ *   - without a receive thread (memq:// in-process and asfast by default, or
+ *     lcm.receive_thread: off): in the tick's drain, so that a command published before a tick
+ *     takes effect in that tick (deterministic tests and the driver's in-process search). Every
+ *     sender on memq:// is code of the same process: no forged flood can come from outside it;
+ *     asfast has no deadline to miss. lcm.receive_thread: on moves the checks off the tick in
+ *     both (test_auth runs it on memq://).
  * In every mode the same ctl_accept applies control.max_failed_verify_per_s and the same counters
  * (the verifier's by reason, rate_limited, ctl_rej), so a flood is counted identically.
  */
