@@ -56,7 +56,10 @@ ALLOWED = {
 }
 
 # headers that only their own layer may include
-PRIVATE = {"server/engine/rb_internal.h", "server/engine/rb_integrator.h"}
+PRIVATE = {"server/engine/rb_internal.h", "server/engine/rb_integrator.h",
+           "server/load/load_internal.h",
+           # rb_server's inside and its test hooks (docs/architecture.md, server/app by concern)
+           "server/app/server_int.h", "server/app/rb_server_test.h"}
 # the layers allowed to use private headers of others (white-box tests)
 PRIVATE_OK = {"tests", "bench", "fuzz"}
 
