@@ -49,6 +49,37 @@ target_link_libraries(rtbush_msgs PUBLIC ${LCM_LIBRARY})
 # Generated code: the fixed-size types' array helpers ignore some parameters. Local to it.
 target_compile_options(rtbush_msgs PRIVATE -Wno-unused-parameter)
 
+# ---- rtbush_msgfields: every field of every type, as a table (rb_msgfields.h) -----------------
+# gen_fields.py reads the .lcm files through lcm-gen's own parser (lcm-gen -d) and writes the
+# table of fields (offsetof in the lcm-gen structs, kinds, dimensions, length fields) with a
+# _Static_assert per field against lcm-gen's struct; rb_msgfields.c walks a decoded message by
+# it. rtbush-log2csv's columns and rtbush-monitor's field dumps come from it (msgs/README.md).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(RB_MSGFIELDS_GEN ${CMAKE_CURRENT_SOURCE_DIR}/gen_fields.py)
+# rb_msgfields_gen(NAME [OMIT TYPE.FIELD]): the table as ${NAME}.c and rb_msgfields_types.h in
+# ${CMAKE_CURRENT_BINARY_DIR}/${NAME}/ (OMIT: test_msgfields' negative control only)
+function(rb_msgfields_gen name)
+  cmake_parse_arguments(G "" "OMIT" "" ${ARGN})
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  file(MAKE_DIRECTORY ${dir})
+  set(omit "")
+  if(G_OMIT)
+    set(omit --omit ${G_OMIT} --no-layout-check)
+  endif()
+  add_custom_command(OUTPUT ${dir}/${name}.c ${dir}/rb_msgfields_types.h
+                     COMMAND Python3::Interpreter ${RB_MSGFIELDS_GEN} --lcm-gen ${LCM_GEN}
+                             --msgcheck ${CMAKE_CURRENT_SOURCE_DIR}/rb_msgcheck.h
+                             --out-c ${dir}/${name}.c --out-h ${dir}/rb_msgfields_types.h
+                             ${omit} ${RB_MSG_DEFS}
+                     DEPENDS ${RB_MSGFIELDS_GEN} ${RB_MSG_DEFS}
+                             ${CMAKE_CURRENT_SOURCE_DIR}/rb_msgcheck.h
+                     COMMENT "gen_fields.py: ${name}.c from rtbush/*.lcm ${omit}" VERBATIM)
+  add_library(${name} STATIC ${dir}/${name}.c rb_msgfields.c)
+  target_include_directories(${name} PUBLIC ${dir} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC rtbush_msgs)
+endfunction()
+rb_msgfields_gen(rtbush_msgfields)
+
 # ---- rtbush_msgs.jar, for lcm-spy -------------------------------------------------------------
 option(RB_MSGS_JAR "Build build/msgs/rtbush_msgs.jar (the types for lcm-spy) when Java is found" ON)
 if(RB_MSGS_JAR)

@@ -11,7 +11,7 @@ target_link_libraries(rtbush_replay PUBLIC rtbush_server_core rtbush_engine rtbu
 add_executable(rtbush-replay rtbush_replay.c)
 target_link_libraries(rtbush-replay PRIVATE rtbush_replay)
 add_executable(rtbush-log2csv rtbush_log2csv.c)
-target_link_libraries(rtbush-log2csv PRIVATE rtbush_msgs rtbush_io)
+target_link_libraries(rtbush-log2csv PRIVATE rtbush_msgfields rtbush_io)
 
 # (1) the issue's test: lockstep replay of the 90 km/h lane change against an in-process
 # lockstep server (memq://), recorded trajectory vs the same integrator, bitwise

@@ -1,14 +1,17 @@
 /* rtbush-log2csv LOG.lcmlog OUTDIR: one CSV per channel of an rtbush LCM log, OUTDIR/<channel>.csv,
- * the columns named after the message fields (arrays flattened as name_0, name_1, ...; a 2-D
- * array as name_i_j), strings quoted (" doubled), doubles with 17 significant digits (exact
- * round trip). The first column, log_utime, is the event's log timestamp (us). A channel's type
- * is found from each event's fingerprint; an event that does not decode, of an unknown type, of
- * another type than the channel's first one, or (bushing_loads_t) with another n than the
- * channel's first one is skipped and counted. The log is read with rb_lcmlog (server/io): a
- * corrupted event is reported with its offset and counted, and the events after it are read.
+ * a column per field of the message (from the field table, rb_msgfields.h, generated from
+ * msgs/rtbush/<type>.lcm: every field of every type), named after it (arrays flattened as
+ * name_0, name_1, ...; a 2-D array as name_i_j; a nested struct's fields as outer.inner),
+ * strings quoted (" doubled), doubles with 17 significant digits (exact round trip). The first
+ * column, log_utime, is the event's log timestamp (us). A channel's type is found from each
+ * event's fingerprint; an event that does not decode, of an unknown type, of another type than
+ * the channel's first one, or with other columns than the channel's first one (bushing_loads_t:
+ * another n) is skipped and counted. The log is read with rb_lcmlog (server/io): a corrupted
+ * event is reported with its offset and counted, and the events after it are read.
  * Exit 0; 1 when the log cannot be read or a file cannot be written (every write is checked);
  * 2 on bad arguments; 3 when the log is damaged (the readable events were converted). */
 #include <errno.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,219 +20,71 @@
 #include "rb_file.h"
 #include "rb_lcmlog.h"
 
-#include "rb_msgcheck.h"
-#include "rtbush_bushing_loads_t.h"
-#include "rtbush_driver_input_t.h"
-#include "rtbush_sim_control_t.h"
-#include "rtbush_sim_status_t.h"
-#include "rtbush_timing_t.h"
-#include "rtbush_vehicle_state_t.h"
+#include "rb_msgfields.h"
 
-/* A column writer: in header mode it writes names, else values. */
+/* One row, or the header (header = 1), of a decoded message: its columns from the field table
+ * (rb_msgfields.h, generated from msgs/rtbush/<type>.lcm), so every field of every type is
+ * written. Integers as %lld, doubles with 17 significant digits, floats with 9 (both exact
+ * round trips), strings quoted with " doubled. */
 typedef struct col {
     FILE *f;
     int header, first;
 } col;
 
-static void sep(col *c)
+static int put_column(void *ctx, const char *column, rb_mf_kind kind, const void *p)
 {
+    col *c = ctx;
     if (!c->first) fputc(',', c->f);
     c->first = 0;
-}
-static void name(col *c, const char *n, int i, int j)
-{
-    sep(c);
-    if (i < 0)
-        fprintf(c->f, "%s", n);
-    else if (j < 0)
-        fprintf(c->f, "%s_%d", n, i);
-    else
-        fprintf(c->f, "%s_%d_%d", n, i, j);
-}
-static void I(col *c, const char *n, long long v)
-{
-    if (c->header)
-        name(c, n, -1, -1);
-    else
-        sep(c), fprintf(c->f, "%lld", v);
-}
-static void D(col *c, const char *n, int i, int j, double v)
-{
-    if (c->header)
-        name(c, n, i, j);
-    else
-        sep(c), fprintf(c->f, "%.17g", v);
-}
-static void S(col *c, const char *n, int i, const char *s)
-{
     if (c->header) {
-        name(c, n, i, -1);
-        return;
+        fputs(column, c->f);
+    } else if (kind == RB_MF_STRING) {
+        fputc('"', c->f);
+        for (const char *s = rb_mf_str(p); *s; s++) {
+            if (*s == '"') fputc('"', c->f);
+            fputc(*s, c->f);
+        }
+        fputc('"', c->f);
+    } else if (rb_mf_is_int(kind)) {
+        fprintf(c->f, "%lld", (long long)rb_mf_int(kind, p));
+    } else {
+        fprintf(c->f, kind == RB_MF_FLOAT ? "%.9g" : "%.17g", rb_mf_real(kind, p));
     }
-    sep(c);
-    fputc('"', c->f);
-    for (const char *p = s ? s : ""; *p; p++) {
-        if (*p == '"') fputc('"', c->f);
-        fputc(*p, c->f);
-    }
-    fputc('"', c->f);
-}
-static void DA(col *c, const char *n, const double *v, int len)
-{
-    for (int i = 0; i < len; i++)
-        D(c, n, i, -1, v[i]);
+    return 0;
 }
 
-static void w_driver_input(col *c, const rtbush_driver_input_t *m)
-{
-    I(c, "utime", m->utime), I(c, "seq", m->seq);
-    D(c, "steering_wheel_angle", -1, -1, m->steering_wheel_angle);
-    D(c, "throttle", -1, -1, m->throttle), D(c, "brake", -1, -1, m->brake);
-    I(c, "gear", m->gear), I(c, "flags", m->flags);
-}
-static void w_vehicle_state(col *c, const rtbush_vehicle_state_t *m)
-{
-    I(c, "utime", m->utime), I(c, "tick", m->tick);
-    DA(c, "position", m->position, 3), DA(c, "orientation", m->orientation, 4);
-    DA(c, "rpy", m->rpy, 3), DA(c, "velocity", m->velocity, 3);
-    DA(c, "acceleration", m->acceleration, 3), DA(c, "angular_velocity", m->angular_velocity, 3);
-    D(c, "speed", -1, -1, m->speed);
-    D(c, "steering_wheel_angle", -1, -1, m->steering_wheel_angle);
-    DA(c, "road_wheel_angle", m->road_wheel_angle, 2), DA(c, "wheel_spin", m->wheel_spin, 4);
-    DA(c, "wheel_load", m->wheel_load, 4);
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 3; j++)
-            D(c, "tire_force", i, j, m->tire_force[i][j]);
-    DA(c, "aligning_moment", m->aligning_moment, 4);
-    I(c, "input_seq", m->input_seq);
-}
-static void w_bushing_loads(col *c, const rtbush_bushing_loads_t *m)
-{
-    I(c, "utime", m->utime), I(c, "tick", m->tick), I(c, "n", m->n);
-    for (int i = 0; i < m->n; i++)
-        S(c, "name", i, m->name[i]);
-    for (int i = 0; i < m->n; i++)
-        for (int j = 0; j < 6; j++)
-            D(c, "deformation", i, j, m->deformation[i][j]);
-    for (int i = 0; i < m->n; i++)
-        for (int j = 0; j < 3; j++)
-            D(c, "force", i, j, m->force[i][j]);
-    for (int i = 0; i < m->n; i++)
-        for (int j = 0; j < 3; j++)
-            D(c, "moment", i, j, m->moment[i][j]);
-    DA(c, "peak_force", m->peak_force, m->n);
-}
-static void w_timing(col *c, const rtbush_timing_t *m)
-{
-    I(c, "utime", m->utime), I(c, "tick", m->tick), I(c, "rate_hz", m->rate_hz);
-    I(c, "substeps", m->substeps), I(c, "budget_ns", m->budget_ns);
-    I(c, "window_ticks", m->window_ticks);
-    I(c, "window_compute_p50_ns", m->window_compute_p50_ns);
-    I(c, "window_compute_p99_ns", m->window_compute_p99_ns);
-    I(c, "window_compute_max_ns", m->window_compute_max_ns);
-    I(c, "window_wake_latency_p50_ns", m->window_wake_latency_p50_ns);
-    I(c, "window_wake_latency_p99_ns", m->window_wake_latency_p99_ns);
-    I(c, "window_wake_latency_max_ns", m->window_wake_latency_max_ns);
-    I(c, "window_tick_overruns", m->window_tick_overruns);
-    I(c, "window_skipped_ticks", m->window_skipped_ticks);
-    I(c, "window_late_publishes", m->window_late_publishes);
-    I(c, "total_compute_p50_ns", m->total_compute_p50_ns);
-    I(c, "total_compute_p99_ns", m->total_compute_p99_ns);
-    I(c, "total_compute_max_ns", m->total_compute_max_ns);
-    I(c, "total_wake_latency_p50_ns", m->total_wake_latency_p50_ns);
-    I(c, "total_wake_latency_p99_ns", m->total_wake_latency_p99_ns);
-    I(c, "total_wake_latency_max_ns", m->total_wake_latency_max_ns);
-    I(c, "total_tick_overruns", m->total_tick_overruns);
-    I(c, "total_skipped_ticks", m->total_skipped_ticks);
-    I(c, "total_late_publishes", m->total_late_publishes);
-    D(c, "real_time_factor", -1, -1, m->real_time_factor);
-    I(c, "input_age_us", m->input_age_us), I(c, "health", m->health);
-    I(c, "stages", m->stages), I(c, "start_stages", m->start_stages);
-    I(c, "peak_stages", m->peak_stages), I(c, "stage_raises", m->stage_raises);
-    I(c, "stage_lowers", m->stage_lowers), I(c, "stage_saturated", m->stage_saturated);
-    D(c, "spectral_radius", -1, -1, m->spectral_radius);
-    D(c, "latent_root", -1, -1, m->latent_root);
-}
-static void w_sim_control(col *c, const rtbush_sim_control_t *m)
-{
-    I(c, "utime", m->utime), I(c, "seq", m->seq), I(c, "command", m->command);
-    S(c, "argument", -1, m->argument);
-}
-static void w_sim_status(col *c, const rtbush_sim_status_t *m)
-{
-    I(c, "utime", m->utime), I(c, "state", m->state);
-    S(c, "model", -1, m->model), S(c, "variant", -1, m->variant);
-    S(c, "scenario", -1, m->scenario), S(c, "message", -1, m->message);
-    I(c, "rejected_nonfinite", m->rejected_nonfinite);
-    I(c, "rejected_range", m->rejected_range);
-    I(c, "rejected_fingerprint", m->rejected_fingerprint);
-    I(c, "rejected_truncated", m->rejected_truncated);
-    I(c, "rejected_sequence", m->rejected_sequence);
-    I(c, "rejected_other", m->rejected_other);
-}
+/* The event being converted, decoded: rb_mf_type.size bytes, aligned for any type. */
+static union {
+    max_align_t align;
+    unsigned char bytes[4096];
+} g_msg;
 
-enum { T_INPUT, T_STATE, T_LOADS, T_TIMING, T_CONTROL, T_STATUS, T_N };
-static const char *type_name[T_N] = {"driver_input_t", "vehicle_state_t", "bushing_loads_t",
-                                     "timing_t",       "sim_control_t",   "sim_status_t"};
-
-static int64_t hash_of(int t)
+/* Decode data as type t (checked where rb_msgcheck.h has one) into g_msg, with its columns
+ * (rb_mf_columns). 0, or -1 when it does not decode (nothing to release then). */
+static int decode_event(const rb_mf_type *t, const void *data, int len, long *ncol,
+                        uint64_t *layout)
 {
-    switch (t) {
-    case T_INPUT:
-        return __rtbush_driver_input_t_get_hash();
-    case T_STATE:
-        return __rtbush_vehicle_state_t_get_hash();
-    case T_LOADS:
-        return __rtbush_bushing_loads_t_get_hash();
-    case T_TIMING:
-        return __rtbush_timing_t_get_hash();
-    case T_CONTROL:
-        return __rtbush_sim_control_t_get_hash();
-    default:
-        return __rtbush_sim_status_t_get_hash();
+    if (t->size > sizeof g_msg.bytes) return -1; /* a type this big needs a bigger g_msg */
+    memset(&g_msg, 0, t->size);
+    if (t->decode(data, len, &g_msg) < 0) return -1;
+    if (rb_mf_columns(t, &g_msg, ncol, layout)) {
+        t->cleanup(&g_msg);
+        return -1;
     }
+    return 0;
 }
-
-/* Decode data as type t and write a header (header = 1) or a row. *n_out: bushing count.
- * 0, or -1 when it does not decode. */
-static int emit(int t, const void *data, int len, col *c, int *n_out)
+/* The header (header = 1) or a row of g_msg, after the first column. */
+static void write_event(const rb_mf_type *t, FILE *f, int header)
 {
-    int r = -1;
-#define CASE_WITH(T, type, w, decode)                                                              \
-    case T: {                                                                                      \
-        type m;                                                                                    \
-        if ((r = decode) < 0) return -1;                                                           \
-        if (c) w(c, &m);                                                                           \
-        type##_decode_cleanup(&m);                                                                 \
-        break;                                                                                     \
-    }
-/* fixed-size types: the generated decoder is bounded; types with strings: rb_msgcheck.h */
-#define CASE(T, type, w)         CASE_WITH(T, type, w, type##_decode(data, 0, len, &m))
-#define CASE_CHECKED(T, type, w) CASE_WITH(T, type, w, type##_decode_checked(data, len, &m))
-    switch (t) {
-        CASE(T_INPUT, rtbush_driver_input_t, w_driver_input)
-        CASE(T_STATE, rtbush_vehicle_state_t, w_vehicle_state)
-        CASE(T_TIMING, rtbush_timing_t, w_timing)
-        CASE_CHECKED(T_CONTROL, rtbush_sim_control_t, w_sim_control)
-        CASE_CHECKED(T_STATUS, rtbush_sim_status_t, w_sim_status)
-    case T_LOADS: {
-        rtbush_bushing_loads_t m;
-        if ((r = rtbush_bushing_loads_t_decode_checked(data, len, &m)) < 0) return -1;
-        if (n_out) *n_out = m.n;
-        if (c) w_bushing_loads(c, &m);
-        rtbush_bushing_loads_t_decode_cleanup(&m);
-        break;
-    }
-    }
-#undef CASE_CHECKED
-#undef CASE
-#undef CASE_WITH
-    return r < 0 ? -1 : 0;
+    col c = {f, header, 0};
+    rb_mf_walk(t, &g_msg, put_column, &c);
 }
 
 typedef struct chan {
     char *name;
-    int type, nb;
+    const rb_mf_type *type;
+    long ncol;       /* its first event's columns: a row of the same type with other */
+    uint64_t layout; /* columns (bushing_loads_t: another n) is skipped as mismatched */
     FILE *f;
     long rows;
     char *path;
@@ -289,19 +144,12 @@ int main(int argc, char **argv)
     int r = 0;
     while (!rc && (r = rb_lcmlog_next(&log, ev)) > 0) {
         events++;
-        int type = -1;
-        if (ev->datalen >= 8) {
-            const uint8_t *b = ev->data;
-            uint64_t h = 0;
-            for (int i = 0; i < 8; i++)
-                h = h << 8 | b[i];
-            for (int t = 0; t < T_N; t++)
-                if ((int64_t)h == hash_of(t)) type = t;
-        }
-        int nb = 0;
-        if (type < 0) {
+        const rb_mf_type *type = rb_mf_of_bytes(ev->data, ev->datalen);
+        long ncol = 0;
+        uint64_t layout = 0;
+        if (!type) {
             unknown++;
-        } else if (emit(type, ev->data, ev->datalen, NULL, &nb)) {
+        } else if (decode_event(type, ev->data, ev->datalen, &ncol, &layout)) {
             undecodable++;
         } else {
             int k;
@@ -311,36 +159,38 @@ int main(int argc, char **argv)
                 chan *nc = realloc(ch, (size_t)(nch + 1) * sizeof *ch);
                 if (!nc) {
                     fprintf(stderr, "rtbush-log2csv: out of memory\n");
+                    type->cleanup(&g_msg);
                     rc = 1;
                     break;
                 }
                 ch = nc;
                 char path[4096];
                 csv_path(path, sizeof path, dir, ev->channel);
-                chan cn = {strdup(ev->channel), type, nb, fopen(path, "w"), 0, strdup(path)};
+                chan cn = {strdup(ev->channel), type, ncol, layout, fopen(path, "w"), 0,
+                           strdup(path)};
                 if (!cn.f || !cn.name || !cn.path) {
                     fprintf(stderr, "rtbush-log2csv: cannot write %s: %s\n", path, strerror(errno));
                     if (cn.f) fclose(cn.f);
                     free(cn.name);
                     free(cn.path);
+                    type->cleanup(&g_msg);
                     rc = 1;
                     break;
                 }
                 ch[nch++] = cn;
-                col c = {cn.f, 1, 0};
                 fprintf(cn.f, "log_utime");
-                emit(type, ev->data, ev->datalen, &c, NULL);
+                write_event(type, cn.f, 1);
                 fputc('\n', cn.f);
             }
-            if (ch[k].type != type || (type == T_LOADS && nb != ch[k].nb)) {
+            if (ch[k].type != type || ch[k].ncol != ncol || ch[k].layout != layout) {
                 mismatched++;
             } else {
-                col c = {ch[k].f, 0, 0};
                 fprintf(ch[k].f, "%lld", (long long)ev->timestamp);
-                emit(type, ev->data, ev->datalen, &c, NULL);
+                write_event(type, ch[k].f, 0);
                 fputc('\n', ch[k].f);
                 ch[k].rows++;
             }
+            type->cleanup(&g_msg);
         }
     }
     if (r < 0) rc = 1;
@@ -348,7 +198,7 @@ int main(int argc, char **argv)
     rb_lcmlog_close(&log);
     for (int k = 0; k < nch; k++) {
         if (rb_file_close_write(ch[k].f, "rtbush-log2csv", ch[k].path)) rc = 1;
-        printf("%s: %s, %ld rows\n", ch[k].name, type_name[ch[k].type], ch[k].rows);
+        printf("%s: %s, %ld rows\n", ch[k].name, ch[k].type->name, ch[k].rows);
         free(ch[k].name);
         free(ch[k].path);
     }
