@@ -55,30 +55,42 @@ target_compile_options(rtbush_msgs PRIVATE -Wno-unused-parameter)
 # _Static_assert per field against lcm-gen's struct; rb_msgfields.c walks a decoded message by
 # it. rtbush-log2csv's columns and rtbush-monitor's field dumps come from it (msgs/README.md).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-set(RB_MSGFIELDS_GEN ${CMAKE_CURRENT_SOURCE_DIR}/gen_fields.py)
-# rb_msgfields_gen(NAME [OMIT TYPE.FIELD]): the table as ${NAME}.c and rb_msgfields_types.h in
-# ${CMAKE_CURRENT_BINARY_DIR}/${NAME}/ (OMIT: test_msgfields' negative control only)
+set(RB_MSGS_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "msgs/")
+set(RB_PYTHON3 ${Python3_EXECUTABLE} CACHE INTERNAL "python3, for gen_fields.py")
+# rb_msgfields_gen(NAME DEFS FILE.lcm... MSGS LIB MSGCHECK HEADER [OMIT TYPE.FIELD]): the library
+# NAME, the table of the types in DEFS (their lcm-gen C in the library LIB, their checked
+# decoders declared in HEADER) and rb_msgfields.c, the table generated as ${NAME}.c and
+# rb_msgfields_types.h in the caller's build folder ${NAME}/. OMIT: leaves a field out and the
+# layout checks off, for test_msgfields_log2csv's negative control only.
 function(rb_msgfields_gen name)
-  cmake_parse_arguments(G "" "OMIT" "" ${ARGN})
+  cmake_parse_arguments(G "" "OMIT;MSGS;MSGCHECK" "DEFS" ${ARGN})
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/${name})
   file(MAKE_DIRECTORY ${dir})
   set(omit "")
   if(G_OMIT)
     set(omit --omit ${G_OMIT} --no-layout-check)
   endif()
+  set(gen ${RB_MSGS_SOURCE_DIR}/gen_fields.py)
   add_custom_command(OUTPUT ${dir}/${name}.c ${dir}/rb_msgfields_types.h
-                     COMMAND Python3::Interpreter ${RB_MSGFIELDS_GEN} --lcm-gen ${LCM_GEN}
-                             --msgcheck ${CMAKE_CURRENT_SOURCE_DIR}/rb_msgcheck.h
-                             --out-c ${dir}/${name}.c --out-h ${dir}/rb_msgfields_types.h
-                             ${omit} ${RB_MSG_DEFS}
-                     DEPENDS ${RB_MSGFIELDS_GEN} ${RB_MSG_DEFS}
-                             ${CMAKE_CURRENT_SOURCE_DIR}/rb_msgcheck.h
-                     COMMENT "gen_fields.py: ${name}.c from rtbush/*.lcm ${omit}" VERBATIM)
-  add_library(${name} STATIC ${dir}/${name}.c rb_msgfields.c)
-  target_include_directories(${name} PUBLIC ${dir} ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PUBLIC rtbush_msgs)
+                     COMMAND ${RB_PYTHON3} ${gen} --lcm-gen ${LCM_GEN}
+                             --msgcheck ${G_MSGCHECK} --out-c ${dir}/${name}.c
+                             --out-h ${dir}/rb_msgfields_types.h ${omit} ${G_DEFS}
+                     DEPENDS ${gen} ${G_DEFS} ${G_MSGCHECK}
+                     COMMENT "gen_fields.py: ${name}.c ${omit}" VERBATIM)
+  add_library(${name} STATIC ${dir}/${name}.c ${RB_MSGS_SOURCE_DIR}/rb_msgfields.c)
+  target_include_directories(${name} PUBLIC ${dir} ${RB_MSGS_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${G_MSGS})
 endfunction()
-rb_msgfields_gen(rtbush_msgfields)
+rb_msgfields_gen(rtbush_msgfields DEFS ${RB_MSG_DEFS} MSGS rtbush_msgs
+                 MSGCHECK ${CMAKE_CURRENT_SOURCE_DIR}/rb_msgcheck.h)
+
+# gen_fields.py refuses what it does not know, loudly, and a table with a field left out does not
+# compile (tests/test_msgfields.py gen; test_msgfields_log2csv is in clients/replay)
+add_test(NAME test_msgfields_gen
+         COMMAND ${RB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/test_msgfields.py gen --lcm-gen ${LCM_GEN}
+                 --cc ${CMAKE_C_COMPILER} --include ${RB_MSG_C_DIR}
+                 --include ${CMAKE_CURRENT_SOURCE_DIR} --include ${LCM_INCLUDE_DIR})
+set_tests_properties(test_msgfields_gen PROPERTIES TIMEOUT 60)
 
 # ---- rtbush_msgs.jar, for lcm-spy -------------------------------------------------------------
 option(RB_MSGS_JAR "Build build/msgs/rtbush_msgs.jar (the types for lcm-spy) when Java is found" ON)

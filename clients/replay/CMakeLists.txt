@@ -46,3 +46,43 @@ add_test(NAME test_replay_netns
                  $<TARGET_FILE:test_replay_lockstep> $<TARGET_FILE:rtbush-batch>)
 set_tests_properties(test_replay_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      SKIP_RETURN_CODE 77 TIMEOUT 180)
+
+# (4) every field of every type reaches rtbush-log2csv's CSV, with its value (tests/
+# test_msgfields.py, messages made by lcm-gen's Python from the .lcm files): rtbush-log2csv on
+# msgs/rtbush; test_mf_log2csv, the same program on the scratch types of tests/data/msgfields
+# (every LCM construct the table knows); and the negative control rtbush-log2csv-omit, the same
+# program on a table without sim_status_t.server_version, which the test must find missing.
+file(GLOB _rb_defs CONFIGURE_DEPENDS ${RB_MSGS_SOURCE_DIR}/rtbush/*.lcm)
+rb_msgfields_gen(rtbush_msgfields_omit DEFS ${_rb_defs} MSGS rtbush_msgs
+                 MSGCHECK ${RB_MSGS_SOURCE_DIR}/rb_msgcheck.h OMIT sim_status_t.server_version)
+add_executable(rtbush-log2csv-omit rtbush_log2csv.c)
+target_link_libraries(rtbush-log2csv-omit PRIVATE rtbush_msgfields_omit rtbush_io)
+
+set(_mf_data ${PROJECT_SOURCE_DIR}/tests/data/msgfields)
+set(_mf_c ${CMAKE_CURRENT_BINARY_DIR}/mf_c)
+file(MAKE_DIRECTORY ${_mf_c})
+set(_mf_defs ${_mf_data}/mf_all_t.lcm ${_mf_data}/mf_inner_t.lcm)
+set(_mf_files "")
+foreach(def ${_mf_defs})
+  get_filename_component(type ${def} NAME_WE)
+  add_custom_command(OUTPUT ${_mf_c}/mf_${type}.c ${_mf_c}/mf_${type}.h
+                     COMMAND ${LCM_GEN} -c --c-cpath ${_mf_c} --c-hpath ${_mf_c} ${def}
+                     DEPENDS ${def} COMMENT "lcm-gen -c tests/data/msgfields/${type}.lcm" VERBATIM)
+  list(APPEND _mf_files ${_mf_c}/mf_${type}.c ${_mf_c}/mf_${type}.h)
+endforeach()
+add_library(test_mf_msgs STATIC ${_mf_files} ${_mf_data}/mf_check.c)
+target_include_directories(test_mf_msgs PUBLIC ${_mf_c} ${_mf_data} ${LCM_INCLUDE_DIR})
+target_link_libraries(test_mf_msgs PUBLIC ${LCM_LIBRARY})
+target_compile_options(test_mf_msgs PRIVATE -Wno-unused-parameter)
+rb_msgfields_gen(test_mf_fields DEFS ${_mf_defs} MSGS test_mf_msgs
+                 MSGCHECK ${_mf_data}/mf_check.h)
+add_executable(test_mf_log2csv rtbush_log2csv.c)
+target_link_libraries(test_mf_log2csv PRIVATE test_mf_fields rtbush_io)
+
+add_test(NAME test_msgfields_log2csv
+         COMMAND ${RB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/test_msgfields.py log2csv
+                 --lcm-gen ${LCM_GEN} --log2csv $<TARGET_FILE:rtbush-log2csv>
+                 --log2csv-mf $<TARGET_FILE:test_mf_log2csv>
+                 --log2csv-omit $<TARGET_FILE:rtbush-log2csv-omit>)
+set_tests_properties(test_msgfields_log2csv PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     TIMEOUT 60)
