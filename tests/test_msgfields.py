@@ -3,6 +3,7 @@
 
   test_msgfields.py log2csv --lcm-gen LCM_GEN --log2csv EXE --log2csv-mf EXE --log2csv-omit EXE
   test_msgfields.py gen --lcm-gen LCM_GEN --cc CC --include DIR...
+  test_msgfields.py monitor --lcm-gen LCM_GEN --monitor EXE --monitor-omit EXE
 
 log2csv (ctest test_msgfields_log2csv): for each type of msgs/rtbush/<type>.lcm, and of the
 scratch types of tests/data/msgfields (every construct the table knows: each primitive, fixed,
@@ -15,6 +16,13 @@ every value: integers exactly, doubles and floats bitwise (%.17g, %.9g), strings
 quotes and commas. bushing_loads_t with another n on the same channel is skipped as
 mismatched. Negative control: rtbush-log2csv-omit (the same program on a table made without
 sim_status_t.server_version) must fail this check, naming that column.
+
+monitor (ctest test_msgfields_monitor): the same messages of the four types rtbush-monitor
+reads, in an LCM log it reads through LCM's file:// provider (no network): --once --json has
+under each message's "fields" every field of the .lcm with its value (arrays as nested lists);
+"rejected", "window" and "total" hold every rejected_*, window_* and total_* field; the text
+snapshot lists every rejected_* counter. Negative control: rtbush-monitor-omit (the table
+without sim_status_t.server_version) must fail it.
 
 gen (ctest test_msgfields_gen): msgs/gen_fields.py fails, exit 1 with a message naming the
 file and what is wrong, on each construct it does not take (an unknown member type, an enum,
@@ -291,6 +299,100 @@ def test_log2csv(a):
         shutil.rmtree(tmp)
 
 
+# ---- monitor ---------------------------------------------------------------------------------
+
+def json_of(types, tname, msg):
+    """What rtbush-monitor's "fields" should be for msg: every field, arrays as lists."""
+    out = {}
+    for t, name, dims in types[tname]["fields"]:
+        def conv(v, rest):
+            if rest:
+                return [conv(e, rest[1:]) for e in v]
+            if t == "boolean":
+                return int(v)
+            if t in PRIMS:
+                return v
+            return json_of(types, t, v)
+        out[name] = conv(getattr(msg, name), dims)
+    return out
+
+
+def monitor_check(types, exe, tmp, label):
+    import json
+    f = Filler(types, 7000)
+    sections = [("VEHICLE_STATE", "vehicle_state_t", "vehicle_state"),
+                ("BUSHING_LOADS", "bushing_loads_t", "bushing_loads"),
+                ("TIMING", "timing_t", "timing"), ("SIM_STATUS", "sim_status_t", "sim_status")]
+    msgs = {tname: f.message(tname) for _, tname, _ in sections}
+    log = os.path.join(tmp, label + ".lcmlog")
+    write_log(log, [("MF." + ch, msgs[tname].encode()) for ch, tname, _ in sections])
+    url = "file://%s?speed=0" % log
+    errs = []
+    p = subprocess.run([exe, "--lcm-url", url, "--prefix", "MF.", "--once", "--json", "--span", "0",
+                        "--timeout", "5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                       universal_newlines=True, timeout=30)
+    try:
+        d = json.loads(p.stdout)
+    except ValueError as e:
+        return ["%s: rtbush-monitor --json exit %d, not JSON (%s): %s %s" %
+                (label, p.returncode, e, p.stdout[-500:], p.stderr)]
+    for _, tname, key in sections:
+        want = json_of(types, tname, msgs[tname])
+        got = (d.get(key) or {}).get("fields")
+        if not isinstance(got, dict):
+            errs.append("%s: %s: no \"fields\" (%r)" % (label, key, d.get(key)))
+            continue
+        missing = [k for k in want if k not in got]
+        if missing:
+            errs.append("%s: %s: fields missing: %s" % (label, tname, ", ".join(missing)))
+        if list(got) != [k for k in want if k in got]:
+            errs.append("%s: %s: fields not those of the .lcm, in order: %s" %
+                        (label, tname, list(got)))
+        for k in want:
+            if k in got and got[k] != want[k]:
+                errs.append("%s: %s.%s = %r, want %r" % (label, tname, k, got[k], want[k]))
+    # the groups of fields by prefix: every one of them, with its value
+    for key, tname, prefix, group in (("sim_status", "sim_status_t", "rejected_", "rejected"),
+                                      ("timing", "timing_t", "window_", "window"),
+                                      ("timing", "timing_t", "total_", "total")):
+        want = {n[len(prefix):]: getattr(msgs[tname], n)
+                for _, n, _ in types[tname]["fields"] if n.startswith(prefix)}
+        got = (d.get(key) or {}).get(group)
+        if got != want:
+            errs.append("%s: %s.%s = %r, want %r" % (label, key, group, got, want))
+    p = subprocess.run([exe, "--lcm-url", url, "--prefix", "MF.", "--once", "--span", "0",
+                        "--timeout", "5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                       universal_newlines=True, timeout=30)
+    for _, n, _ in types["sim_status_t"]["fields"]:
+        if n.startswith("rejected_"):
+            item = "%s %d" % (n[len("rejected_"):], getattr(msgs["sim_status_t"], n))
+            if not re.search(r"(^|  )%s(  |$)" % re.escape(item), p.stdout, re.M):
+                errs.append("%s: the text snapshot has no %r: %s" % (label, item, p.stdout))
+    return errs
+
+
+def test_monitor(a):
+    tmp = tempfile.mkdtemp(prefix="rtbush_test_msgfields_monitor.")
+    try:
+        rt_files = sorted(glob.glob(os.path.join(SRC, "msgs", "rtbush", "*.lcm")))
+        lcm_python(a.lcm_gen, rt_files, os.path.join(tmp, "py"))
+        rt = load_types(rt_files)
+        errs = monitor_check(rt, a.monitor, tmp, "monitor")
+        for e in errs:
+            fail(e)
+        if not errs:
+            print("ok: rtbush-monitor --json has every field of sim_status_t, timing_t, "
+                  "vehicle_state_t and bushing_loads_t with its value, and every rejected_*, "
+                  "window_* and total_* in its groups")
+        errs = monitor_check(rt, a.monitor_omit, tmp, "omit")
+        if errs != ["omit: sim_status_t: fields missing: server_version"]:
+            fail("negative control: a table without sim_status_t.server_version gave %r" % errs)
+        else:
+            print("ok: negative control: without sim_status_t.server_version -> %s" % errs[0])
+    finally:
+        shutil.rmtree(tmp)
+
+
 # ---- gen -------------------------------------------------------------------------------------
 
 def gen(a, tmp, files, msgcheck=None, extra=()):
@@ -394,16 +496,20 @@ def test_gen(a):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("mode", choices=["log2csv", "gen"])
+    ap.add_argument("mode", choices=["log2csv", "gen", "monitor"])
     ap.add_argument("--lcm-gen", default="lcm-gen")
     ap.add_argument("--log2csv")
     ap.add_argument("--log2csv-mf")
     ap.add_argument("--log2csv-omit")
+    ap.add_argument("--monitor")
+    ap.add_argument("--monitor-omit")
     ap.add_argument("--cc", default="cc")
     ap.add_argument("--include", action="append", default=[])
     a = ap.parse_args()
     if a.mode == "log2csv":
         test_log2csv(a)
+    elif a.mode == "monitor":
+        test_monitor(a)
     else:
         test_gen(a)
     if FAILS:

@@ -6,7 +6,7 @@ find_package(Curses REQUIRED)
 
 add_executable(rtbush-monitor rtbush_monitor.c)
 target_include_directories(rtbush-monitor PRIVATE ${CURSES_INCLUDE_DIRS})
-target_link_libraries(rtbush-monitor PRIVATE rtbush_msgs ${CURSES_LIBRARIES} m)
+target_link_libraries(rtbush-monitor PRIVATE rtbush_msgfields ${CURSES_LIBRARIES} m)
 target_link_libraries(rtbush-monitor PRIVATE rtbush_auth) # --key: signed SIM_CONTROL
 
 # Options, --help, exit statuses and the --once / --send paths over memq:// (no network).
@@ -24,3 +24,18 @@ set_tests_properties(test_monitor_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOU
                      SKIP_RETURN_CODE 77 TIMEOUT 120)
 # It measures a real-time server's tick rate: alone, so that it measures the server.
 set_tests_properties(test_monitor_netns PROPERTIES RUN_SERIAL ON)
+
+# Every field of the four types it reads, from a log through LCM's file:// provider (no network):
+# --once --json has each under "fields", the rejected_*/window_*/total_* groups have every one,
+# the text lists every rejected_* (tests/test_msgfields.py monitor). Negative control:
+# rtbush-monitor-omit, the same program on the table without sim_status_t.server_version
+# (rtbush_msgfields_omit, clients/replay), must fail it.
+add_executable(rtbush-monitor-omit rtbush_monitor.c)
+target_include_directories(rtbush-monitor-omit PRIVATE ${CURSES_INCLUDE_DIRS})
+target_link_libraries(rtbush-monitor-omit PRIVATE rtbush_msgfields_omit rtbush_auth
+                                                  ${CURSES_LIBRARIES} m)
+add_test(NAME test_msgfields_monitor
+         COMMAND ${RB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/test_msgfields.py monitor
+                 --lcm-gen ${LCM_GEN} --monitor $<TARGET_FILE:rtbush-monitor>
+                 --monitor-omit $<TARGET_FILE:rtbush-monitor-omit>)
+set_tests_properties(test_msgfields_monitor PROPERTIES TIMEOUT 60)

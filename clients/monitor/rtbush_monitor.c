@@ -2,6 +2,12 @@
  *
  * Live terminal view (ncurses) of SIM_STATUS, TIMING, VEHICLE_STATE and the BUSHING_LOADS peaks;
  * --once prints one snapshot (text or --json) for scripts; --send CMD sends one SIM_CONTROL.
+ *
+ * The dashboard (the text lines, and the JSON keys that summarise: state names, rates, stages,
+ * |force| against its peak) is a layout written here. What lists fields comes from the field
+ * table (rb_msgfields.h, generated from msgs/rtbush/<type>.lcm): the rejected_* counters (text
+ * and JSON "rejected"), the window_* and total_* timing figures (JSON "window", "total"), and in
+ * the JSON each message's "fields", every field of the last one received.
  */
 #include <curses.h>
 #include <errno.h>
@@ -18,6 +24,8 @@
 #include "rtbush_bushing_loads_t.h"
 #include "rb_auth.h"
 #include "rb_msgcheck.h"
+#include "rb_msgfields.h"
+#include "rb_msgfields_types.h"
 #include "rtbush_sim_control_t.h"
 #include "rtbush_sim_status_t.h"
 #include "rtbush_timing_t.h"
@@ -207,6 +215,12 @@ typedef struct {
     int64_t tick, utime;
 } rate_sample;
 
+/* the last message of a channel as received, for the JSON "fields" (decoded when printed) */
+typedef struct {
+    unsigned char *data;
+    int len, cap;
+} raw_msg;
+
 typedef struct {
     int have_status, have_timing, have_vehicle, have_loads;
     double status_t, timing_t, vehicle_t, loads_t; /* receipt times */
@@ -214,6 +228,7 @@ typedef struct {
 
     rtbush_sim_status_t status; /* strings point into the buffers below */
     char model[STR_MAX], variant[STR_MAX], scenario[STR_MAX], message[STR_MAX];
+    char server_version[STR_MAX];
 
     rtbush_timing_t timing;
     rate_sample first, ring[RATE_RING];
@@ -226,6 +241,8 @@ typedef struct {
     char bname[MAX_BUSHINGS][64];
     double bforce[MAX_BUSHINGS], bpeak[MAX_BUSHINGS];
     int nb_total; /* n as sent (may exceed MAX_BUSHINGS) */
+
+    raw_msg raw_status, raw_timing, raw_vehicle, raw_loads;
 } monitor;
 
 static double now_s(void)
@@ -238,6 +255,23 @@ static double now_s(void)
 static void copy_str(char *dst, size_t cap, const char *src)
 {
     snprintf(dst, cap, "%s", src ? src : "");
+}
+
+/* Keep a decoded message's bytes (the monitor is no real-time loop: it may allocate). On no
+ * memory the previous message is dropped, and its "fields" print null. */
+static void keep_raw(raw_msg *r, const lcm_recv_buf_t *rbuf)
+{
+    int n = (int)rbuf->data_size;
+    if (n > r->cap) {
+        unsigned char *p = realloc(r->data, (size_t)n);
+        if (!p) {
+            r->len = 0;
+            return;
+        }
+        r->data = p, r->cap = n;
+    }
+    memcpy(r->data, rbuf->data, (size_t)n);
+    r->len = n;
 }
 
 static void on_status(const lcm_recv_buf_t *rbuf, const char *ch, void *u)
@@ -253,9 +287,12 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *ch, void *u)
     copy_str(m->variant, sizeof m->variant, s.variant);
     copy_str(m->scenario, sizeof m->scenario, s.scenario);
     copy_str(m->message, sizeof m->message, s.message);
+    copy_str(m->server_version, sizeof m->server_version, s.server_version);
     m->status.model = m->model, m->status.variant = m->variant;
     m->status.scenario = m->scenario, m->status.message = m->message;
+    m->status.server_version = m->server_version;
     rtbush_sim_status_t_decode_cleanup(&s);
+    keep_raw(&m->raw_status, rbuf);
     m->have_status = 1, m->n_status++, m->status_t = now_s();
 }
 
@@ -275,6 +312,7 @@ static void on_timing(const lcm_recv_buf_t *rbuf, const char *ch, void *u)
     m->ring_head = (m->ring_head + 1) % RATE_RING;
     if (m->ring_n < RATE_RING) m->ring_n++;
     m->timing = t;
+    keep_raw(&m->raw_timing, rbuf);
     m->have_timing = 1, m->n_timing++, m->timing_t = now;
 }
 
@@ -287,6 +325,7 @@ static void on_vehicle(const lcm_recv_buf_t *rbuf, const char *ch, void *u)
         return;
     }
     m->vehicle = v;
+    keep_raw(&m->raw_vehicle, rbuf);
     m->have_vehicle = 1, m->n_vehicle++, m->vehicle_t = now_s();
 }
 
@@ -308,6 +347,7 @@ static void on_loads(const lcm_recv_buf_t *rbuf, const char *ch, void *u)
         m->bpeak[i] = b.peak_force[i];
     }
     rtbush_bushing_loads_t_decode_cleanup(&b);
+    keep_raw(&m->raw_loads, rbuf);
     m->have_loads = 1, m->n_loads++, m->loads_t = now_s();
 }
 
@@ -387,6 +427,96 @@ static void jvec(FILE *f, const double *v, int n)
     fputc(']', f);
 }
 
+/* ---- fields from the table (rb_msgfields.h) ---------------------------------------------- */
+
+static void jfields(FILE *f, const rb_mf_type *t, const void *msg);
+
+/* A scalar of any kind: integers exact, doubles with 17 digits and floats with 9 (exact), null
+ * for a non-finite one (JSON has none), strings escaped, a nested struct as an object. */
+static void jscalar(FILE *f, const rb_mf_field *fd, const void *p)
+{
+    if (fd->kind == RB_MF_STRING) {
+        jstr(f, rb_mf_str(p));
+    } else if (fd->kind == RB_MF_STRUCT) {
+        jfields(f, fd->type, p);
+    } else if (rb_mf_is_int(fd->kind)) {
+        fprintf(f, "%lld", (long long)rb_mf_int(fd->kind, p));
+    } else {
+        double v = rb_mf_real(fd->kind, p);
+        if (isfinite(v))
+            fprintf(f, fd->kind == RB_MF_FLOAT ? "%.9g" : "%.17g", v);
+        else
+            fputs("null", f);
+    }
+}
+
+/* Field fd of msg: a scalar, or nested JSON arrays for its dimensions. */
+static void jfield(FILE *f, const rb_mf_field *fd, const void *msg, int d, long *idx)
+{
+    if (d == fd->ndim) {
+        const void *p = rb_mf_elem(fd, msg, idx);
+        if (p)
+            jscalar(f, fd, p);
+        else
+            fputs("null", f);
+        return;
+    }
+    long n = rb_mf_dim_len(fd, d, msg);
+    fputc('[', f);
+    for (long i = 0; i < n; i++) {
+        if (i) fputs(", ", f);
+        idx[d] = i;
+        jfield(f, fd, msg, d + 1, idx);
+    }
+    fputc(']', f);
+}
+
+/* Every field of msg (of type t) as a JSON object, named as in the .lcm file. */
+static void jfields(FILE *f, const rb_mf_type *t, const void *msg)
+{
+    fputc('{', f);
+    for (int i = 0; i < t->nfields; i++) {
+        long idx[RB_MF_MAX_DIM];
+        fprintf(f, "%s\"%s\": ", i ? ", " : "", t->fields[i].name);
+        jfield(f, &t->fields[i], msg, 0, idx);
+    }
+    fputc('}', f);
+}
+
+/* The fields of msg whose names start with prefix, as {"rest of the name": value, ...}. */
+static void jprefixed(FILE *f, const rb_mf_type *t, const void *msg, const char *prefix)
+{
+    size_t n = strlen(prefix);
+    int k = 0;
+    fputc('{', f);
+    for (int i = 0; i < t->nfields; i++) {
+        const rb_mf_field *fd = &t->fields[i];
+        if (strncmp(fd->name, prefix, n)) continue;
+        long idx[RB_MF_MAX_DIM];
+        fprintf(f, "%s\"%s\": ", k++ ? ", " : "", fd->name + n);
+        jfield(f, fd, msg, 0, idx);
+    }
+    fputc('}', f);
+}
+
+/* ,\n    "fields": every field of the last message received (r), decoded again; null when it
+ * no longer decodes (cannot happen: it decoded when received) or was not kept. */
+static void jraw(FILE *f, const rb_mf_type *t, const raw_msg *r)
+{
+    static union {
+        max_align_t align;
+        unsigned char bytes[4096];
+    } msg;
+    fputs(",\n    \"fields\": ", f);
+    memset(&msg, 0, sizeof msg);
+    if (!r->len || t->size > sizeof msg.bytes || t->decode(r->data, r->len, &msg) < 0) {
+        fputs("null", f);
+        return;
+    }
+    jfields(f, t, &msg);
+    t->cleanup(&msg);
+}
+
 static void print_json(FILE *f, const monitor *m, const options *o, double waited)
 {
     double now = now_s();
@@ -416,17 +546,11 @@ static void print_json(FILE *f, const monitor *m, const options *o, double waite
         jstr(f, s->scenario);
         fputs(",\n    \"message\": ", f);
         jstr(f, s->message);
-        fprintf(
-            f,
-            ",\n    \"rejected\": {\"nonfinite\": %lld, \"range\": %lld, \"fingerprint\": %lld, "
-            "\"truncated\": %lld, \"sequence\": %lld, \"other\": %lld, "
-            "\"unauthenticated\": %lld, \"replay\": %lld, \"stale\": %lld},\n"
-            "    \"dropped_queue_full\": %lld\n  }",
-            (long long)s->rejected_nonfinite, (long long)s->rejected_range,
-            (long long)s->rejected_fingerprint, (long long)s->rejected_truncated,
-            (long long)s->rejected_sequence, (long long)s->rejected_other,
-            (long long)s->rejected_unauthenticated, (long long)s->rejected_replay,
-            (long long)s->rejected_stale, (long long)s->dropped_queue_full);
+        fputs(",\n    \"rejected\": ", f);
+        jprefixed(f, &rb_mf_rtbush_sim_status_t, s, "rejected_");
+        fprintf(f, ",\n    \"dropped_queue_full\": %lld", (long long)s->dropped_queue_full);
+        jraw(f, &rb_mf_rtbush_sim_status_t, &m->raw_status);
+        fputs("\n  }", f);
     } else {
         fputs("null", f);
     }
@@ -446,32 +570,18 @@ static void print_json(FILE *f, const monitor *m, const options *o, double waite
                 t->stages, t->start_stages, t->peak_stages, (long long)t->stage_raises,
                 (long long)t->stage_lowers, (long long)t->stage_saturated, t->spectral_radius,
                 t->latent_root);
-        fprintf(
-            f,
-            "    \"window\": {\"ticks\": %d, \"compute_p50_ns\": %lld, \"compute_p99_ns\": %lld, "
-            "\"compute_max_ns\": %lld, \"wake_latency_p50_ns\": %lld, "
-            "\"wake_latency_p99_ns\": %lld, \"wake_latency_max_ns\": %lld, "
-            "\"tick_overruns\": %lld, \"skipped_ticks\": %lld, \"late_publishes\": %lld},\n",
-            t->window_ticks, (long long)t->window_compute_p50_ns,
-            (long long)t->window_compute_p99_ns, (long long)t->window_compute_max_ns,
-            (long long)t->window_wake_latency_p50_ns, (long long)t->window_wake_latency_p99_ns,
-            (long long)t->window_wake_latency_max_ns, (long long)t->window_tick_overruns,
-            (long long)t->window_skipped_ticks, (long long)t->window_late_publishes);
-        fprintf(f,
-                "    \"total\": {\"compute_p50_ns\": %lld, \"compute_p99_ns\": %lld, "
-                "\"compute_max_ns\": %lld, \"wake_latency_p50_ns\": %lld, "
-                "\"wake_latency_p99_ns\": %lld, \"wake_latency_max_ns\": %lld, "
-                "\"tick_overruns\": %lld, \"skipped_ticks\": %lld, \"late_publishes\": %lld},\n",
-                (long long)t->total_compute_p50_ns, (long long)t->total_compute_p99_ns,
-                (long long)t->total_compute_max_ns, (long long)t->total_wake_latency_p50_ns,
-                (long long)t->total_wake_latency_p99_ns, (long long)t->total_wake_latency_max_ns,
-                (long long)t->total_tick_overruns, (long long)t->total_skipped_ticks,
-                (long long)t->total_late_publishes);
+        fputs("    \"window\": ", f);
+        jprefixed(f, &rb_mf_rtbush_timing_t, t, "window_");
+        fputs(",\n    \"total\": ", f);
+        jprefixed(f, &rb_mf_rtbush_timing_t, t, "total_");
+        fputs(",\n", f);
         fputs("    \"real_time_factor\": ", f);
         jnum(f, t->real_time_factor);
         fprintf(f, ",\n    \"input_age_us\": %lld,\n    \"health\": ", (long long)t->input_age_us);
         jstr(f, health_name(t->health));
-        fprintf(f, ",\n    \"health_code\": %d\n  }", t->health);
+        fprintf(f, ",\n    \"health_code\": %d", t->health);
+        jraw(f, &rb_mf_rtbush_timing_t, &m->raw_timing);
+        fputs("\n  }", f);
     } else {
         fputs("null", f);
     }
@@ -502,7 +612,9 @@ static void print_json(FILE *f, const monitor *m, const options *o, double waite
         jnum(f, v->angular_velocity[2]);
         fputs(",\n    \"steering_wheel_angle\": ", f);
         jnum(f, v->steering_wheel_angle);
-        fprintf(f, ",\n    \"input_seq\": %lld\n  }", (long long)v->input_seq);
+        fprintf(f, ",\n    \"input_seq\": %lld", (long long)v->input_seq);
+        jraw(f, &rb_mf_rtbush_vehicle_state_t, &m->raw_vehicle);
+        fputs("\n  }", f);
     } else {
         fputs("null", f);
     }
@@ -521,7 +633,9 @@ static void print_json(FILE *f, const monitor *m, const options *o, double waite
             jnum(f, m->bpeak[i]);
             fputc('}', f);
         }
-        fputs(m->nb ? "\n    ]\n  }" : "]\n  }", f);
+        fputs(m->nb ? "\n    ]" : "]", f);
+        jraw(f, &rb_mf_rtbush_bushing_loads_t, &m->raw_loads);
+        fputs("\n  }", f);
     } else {
         fputs("null", f);
     }
@@ -535,6 +649,30 @@ typedef void (*line_fn)(void *ctx, int attr, const char *fmt, ...);
 static void us(char *b, size_t cap, int64_t ns)
 {
     snprintf(b, cap, "%9.1f", 1e-3 * (double)ns);
+}
+
+/* The rejected_* counters of s (every one the table has) and the dropped-queue count, six to a
+ * line, "name N" each; a line warns when one of its counts is not 0. */
+static void rejected_lines(const rtbush_sim_status_t *s, line_fn line, void *ctx)
+{
+    const rb_mf_type *t = &rb_mf_rtbush_sim_status_t;
+    char buf[512];
+    size_t len = 0;
+    int k = 0, warn = 0, lines = 0;
+    for (int i = 0; i <= t->nfields; i++) {
+        const rb_mf_field *fd = i < t->nfields ? &t->fields[i] : NULL;
+        if (fd && (strncmp(fd->name, "rejected_", 9) || fd->ndim || !rb_mf_is_int(fd->kind)))
+            continue;
+        int64_t v = fd ? rb_mf_int(fd->kind, (const char *)s + fd->offset) : s->dropped_queue_full;
+        int w = snprintf(buf + len, sizeof buf - len, "%s%s %lld", k ? "  " : "",
+                         fd ? fd->name + 9 : "dropped (queue full)", (long long)v);
+        if (w > 0) len += (size_t)w < sizeof buf - len ? (size_t)w : sizeof buf - len - 1;
+        warn |= v != 0;
+        if (++k == 6 || !fd) {
+            line(ctx, warn ? 2 : 0, "%s%s", lines++ ? "            " : "  rejected  ", buf);
+            len = 0, k = 0, warn = 0, buf[0] = 0;
+        }
+    }
 }
 
 /* The snapshot as lines; attr: 0 plain, 1 title, 2 warning, 3 bad, 4 good. */
@@ -553,19 +691,7 @@ static void render(const monitor *m, const options *o, line_fn line, void *ctx, 
              s->variant, now - m->status_t);
         line(ctx, 0, "  scenario  %s", *s->scenario ? s->scenario : "(none)");
         line(ctx, *s->message ? 2 : 0, "  message   %s", *s->message ? s->message : "(none)");
-        int64_t rej = s->rejected_nonfinite + s->rejected_range + s->rejected_fingerprint +
-                      s->rejected_truncated + s->rejected_sequence + s->rejected_other;
-        line(ctx, rej ? 2 : 0,
-             "  rejected  nonfinite %lld  range %lld  fingerprint %lld  truncated %lld  "
-             "sequence %lld  other %lld",
-             (long long)s->rejected_nonfinite, (long long)s->rejected_range,
-             (long long)s->rejected_fingerprint, (long long)s->rejected_truncated,
-             (long long)s->rejected_sequence, (long long)s->rejected_other);
-        int64_t sec = s->rejected_unauthenticated + s->rejected_replay + s->rejected_stale;
-        line(ctx, sec || s->dropped_queue_full ? 2 : 0,
-             "            unauthenticated %lld  replay %lld  stale %lld  dropped (queue full) %lld",
-             (long long)s->rejected_unauthenticated, (long long)s->rejected_replay,
-             (long long)s->rejected_stale, (long long)s->dropped_queue_full);
+        rejected_lines(s, line, ctx);
     } else {
         line(ctx, 2, "SIM_STATUS  (none received)");
     }
