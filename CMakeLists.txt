@@ -112,6 +112,7 @@ foreach(src ${RB_TEST_SOURCES})
                        ENVIRONMENT "RB_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600)
 endforeach()
 target_link_libraries(test_msgs PRIVATE rtbush_msgs)
+target_link_libraries(test_msgfields PRIVATE rtbush_msgfields)
 
 # ---- authenticated control (server/auth, docs/security.md): key files, HMAC-SHA-256 envelopes
 # and the replay window, one library for the server and every client that sends DRIVER_INPUT or

@@ -48,25 +48,37 @@ int64_t rb_mf_int(rb_mf_kind k, const void *p)
 {
     switch (k) {
     case RB_MF_INT8:
-    case RB_MF_BOOLEAN: return *(const int8_t *)p;
-    case RB_MF_BYTE: return *(const uint8_t *)p;
-    case RB_MF_INT16: return *(const int16_t *)p;
-    case RB_MF_INT32: return *(const int32_t *)p;
-    case RB_MF_INT64: return *(const int64_t *)p;
-    case RB_MF_FLOAT: return (int64_t)*(const float *)p;
-    case RB_MF_DOUBLE: return (int64_t)*(const double *)p;
-    default: return 0;
+    case RB_MF_BOOLEAN:
+        return *(const int8_t *)p;
+    case RB_MF_BYTE:
+        return *(const uint8_t *)p;
+    case RB_MF_INT16:
+        return *(const int16_t *)p;
+    case RB_MF_INT32:
+        return *(const int32_t *)p;
+    case RB_MF_INT64:
+        return *(const int64_t *)p;
+    case RB_MF_FLOAT:
+        return (int64_t) * (const float *)p;
+    case RB_MF_DOUBLE:
+        return (int64_t) * (const double *)p;
+    default:
+        return 0;
     }
 }
 
 double rb_mf_real(rb_mf_kind k, const void *p)
 {
     switch (k) {
-    case RB_MF_FLOAT: return *(const float *)p;
-    case RB_MF_DOUBLE: return *(const double *)p;
+    case RB_MF_FLOAT:
+        return *(const float *)p;
+    case RB_MF_DOUBLE:
+        return *(const double *)p;
     case RB_MF_STRING:
-    case RB_MF_STRUCT: return 0;
-    default: return (double)rb_mf_int(k, p);
+    case RB_MF_STRUCT:
+        return 0;
+    default:
+        return (double)rb_mf_int(k, p);
     }
 }
 
@@ -128,8 +140,7 @@ static int append_index(walker *w, size_t *len, long i)
     return append_str(w, len, b);
 }
 
-static int walk_elem(walker *w, const rb_mf_field *f, const void *msg, int d, long *idx,
-                     size_t len)
+static int walk_elem(walker *w, const rb_mf_field *f, const void *msg, int d, long *idx, size_t len)
 {
     if (d == f->ndim) {
         const void *p = rb_mf_elem(f, msg, idx);

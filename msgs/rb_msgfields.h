@@ -44,9 +44,9 @@ typedef enum rb_mf_kind {
 } rb_mf_kind;
 
 typedef struct rb_mf_dim {
-    int size;          /* > 0: constant; 0: variable, its length in field len_field */
-    int len_field;     /* variable: index in the type's fields of the integer length; else -1 */
-    size_t len_offset; /* variable: offsetof that length field */
+    int size;            /* > 0: constant; 0: variable, its length in field len_field */
+    int len_field;       /* variable: index in the type's fields of the integer length; else -1 */
+    size_t len_offset;   /* variable: offsetof that length field */
     rb_mf_kind len_kind; /* variable: its kind (RB_MF_INT8 .. RB_MF_INT64) */
 } rb_mf_dim;
 
@@ -55,11 +55,11 @@ struct rb_mf_type;
 typedef struct rb_mf_field {
     const char *name;
     rb_mf_kind kind;
-    size_t offset;    /* offsetof in the lcm-gen struct */
-    size_t elem_size; /* sizeof one element (a nested struct: its sizeof) */
-    int ndim;         /* 0: a scalar */
-    int variable;     /* 1: some dimension is variable, so every dimension is a pointer level */
-    const rb_mf_dim *dim;          /* ndim of them; NULL for a scalar */
+    size_t offset;        /* offsetof in the lcm-gen struct */
+    size_t elem_size;     /* sizeof one element (a nested struct: its sizeof) */
+    int ndim;             /* 0: a scalar */
+    int variable;         /* 1: some dimension is variable, so every dimension is a pointer level */
+    const rb_mf_dim *dim; /* ndim of them; NULL for a scalar */
     const struct rb_mf_type *type; /* RB_MF_STRUCT: the nested type; else NULL */
 } rb_mf_field;
 
@@ -74,7 +74,7 @@ typedef struct rb_mf_type {
     int checked; /* 1: decode is rb_msgcheck.h's _decode_checked (strings, variable arrays) */
     /* the bytes used, or < 0 (RB_MSGCHECK_* for a checked type); free with cleanup on success */
     int (*decode)(const void *buf, int size, void *msg);
-    void (*cleanup)(void *msg); /* after a successful decode */
+    void (*cleanup)(void *msg);                          /* after a successful decode */
     int (*encode)(void *buf, int size, const void *msg); /* bytes written, < 0 if short */
     int (*encoded_size)(const void *msg);
 } rb_mf_type;

@@ -166,8 +166,12 @@ int main(int argc, char **argv)
                 ch = nc;
                 char path[4096];
                 csv_path(path, sizeof path, dir, ev->channel);
-                chan cn = {strdup(ev->channel), type, ncol, layout, fopen(path, "w"), 0,
-                           strdup(path)};
+                chan cn = {.name = strdup(ev->channel),
+                           .type = type,
+                           .ncol = ncol,
+                           .layout = layout,
+                           .f = fopen(path, "w"),
+                           .path = strdup(path)};
                 if (!cn.f || !cn.name || !cn.path) {
                     fprintf(stderr, "rtbush-log2csv: cannot write %s: %s\n", path, strerror(errno));
                     if (cn.f) fclose(cn.f);
