@@ -3,9 +3,12 @@
 #   rtbush_msgs      static C library; #include "rtbush_<type>.h" (the include directory is
 #                    exported), links lcm; with rb_msgcheck.c/.h, the checked decoders of the
 #                    types with strings (use them on any bytes from the bus or a log)
+#   rtbush_msgfields static C library; rb_msgfields.h: every field of every type as a table
+#                    that gen_fields.py (python3) writes at build time, and a walker over it
 #   rtbush_msgs.jar  the same types for Java, so that lcm-spy decodes the bus; built only when
 #                    javac, jar and lcm.jar (Debian: liblcm-java) are found
-# and test_msgs_udpm: tests/test_msgs.c's udpm round trip, inside tools/netns.sh.
+# and test_msgs_udpm: tests/test_msgs.c's udpm round trip, inside tools/netns.sh;
+# test_msgfields_gen: gen_fields.py's refusals.
 # Included by the top-level CMakeLists.txt with add_subdirectory(msgs).
 
 find_program(LCM_GEN lcm-gen REQUIRED)
