@@ -367,7 +367,8 @@ def monitor_check(types, exe, tmp, label):
         if n.startswith("rejected_"):
             item = "%s %d" % (n[len("rejected_"):], getattr(msgs["sim_status_t"], n))
             if not re.search(r"(^|  )%s(  |$)" % re.escape(item), p.stdout, re.M):
-                errs.append("%s: the text snapshot has no %r: %s" % (label, item, p.stdout))
+                errs.append("%s: the text snapshot (exit %d) has no %r: %s%s" %
+                            (label, p.returncode, item, p.stdout, p.stderr))
     return errs
 
 

@@ -736,8 +736,9 @@ static void render(const monitor *m, const options *o, line_fn line, void *ctx, 
             us(b, sizeof b, t->total_wake_latency_p99_ns);
         us(c, sizeof c, t->total_wake_latency_max_ns);
         line(ctx, 0, "           total          %s %s %s", a, b, c);
-        int64_t wbad = t->window_tick_overruns + t->window_skipped_ticks + t->window_late_publishes;
-        int64_t tbad = t->total_tick_overruns + t->total_skipped_ticks + t->total_late_publishes;
+        /* any of them, not their sum: counts from the bus may be anything (no overflow) */
+        int wbad = t->window_tick_overruns || t->window_skipped_ticks || t->window_late_publishes;
+        int tbad = t->total_tick_overruns || t->total_skipped_ticks || t->total_late_publishes;
         line(ctx,
              wbad   ? 3
              : tbad ? 2
