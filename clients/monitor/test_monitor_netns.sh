@@ -77,6 +77,10 @@ assert m["tick_rate_hz"] > 500, "measured tick rate %r" % m["tick_rate_hz"]
 assert abs(m["sim_tick_rate_hz"] - 1000) <= 50, "simulated tick rate %r" % m["sim_tick_rate_hz"]
 assert d["vehicle_state"] is not None and d["vehicle_state"]["speed"] > 10, d["vehicle_state"]
 assert d["bushing_loads"] is not None and d["bushing_loads"]["n"] > 0
+# every field of the last message, from the field table (msgs/rb_msgfields.h)
+assert st["fields"]["server_version"].startswith("rtbush "), st["fields"]
+assert d["bushing_loads"]["fields"]["n"] == d["bushing_loads"]["n"], d["bushing_loads"]["fields"]
+assert len(d["bushing_loads"]["fields"]["deformation"][0]) == 6, d["bushing_loads"]["fields"]
 PY
 echo "ok: --once --json shows the server running at 1 kHz"
 
