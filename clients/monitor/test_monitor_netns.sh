@@ -43,9 +43,9 @@ start_server() {
 mon() { "$MONITOR" --lcm-url "$URL" --prefix MON. "$@"; }
 
 # 1. running at 1 kHz
-start_server
+start_server 7
 sleep 0.3
-mon --once --json --timeout 4 --span 3 >"$TMP/running.json" &
+mon --once --json --timeout 6 --span 5 >"$TMP/running.json" &
 MPID=$!
 # meanwhile, malformed copies of a SIM_STATUS and a BUSHING_LOADS (a string length of -1, which
 # lcm 1.3.1's own decoder turns into a crash): counted as undecodable, nothing else
@@ -81,7 +81,8 @@ assert abs(m["tick_rate_hz"] - 1000 * t["real_time_factor"]) <= 100, \
 assert m["tick_rate_hz"] > 500, "measured tick rate %r" % m["tick_rate_hz"]
 # simulated ticks per simulated second: exactly the rate, whatever the machine does
 assert abs(m["sim_tick_rate_hz"] - 1000) <= 50, "simulated tick rate %r" % m["sim_tick_rate_hz"]
-assert d["vehicle_state"] is not None and d["vehicle_state"]["speed"] > 10, d["vehicle_state"]
+# the car moves (the 5 s window ends in the scenario's braking: about 7 m/s at 4.7 s)
+assert d["vehicle_state"] is not None and d["vehicle_state"]["speed"] > 3, d["vehicle_state"]
 assert d["bushing_loads"] is not None and d["bushing_loads"]["n"] > 0
 # every field of the last message, from the field table (msgs/rb_msgfields.h)
 assert st["fields"]["server_version"].startswith("rtbush "), st["fields"]
