@@ -39,7 +39,8 @@ static int run(vals *x, ...)
     argv[argc++] = "prog";
     va_list ap;
     va_start(ap, x);
-    for (char *a; (a = va_arg(ap, char *));) argv[argc++] = a;
+    for (char *a; (a = va_arg(ap, char *));)
+        argv[argc++] = a;
     va_end(ap);
     argv[argc] = NULL;
     rb_opt opts[] = {RB_FLAG("flag", 'f', &x->flag, "a flag"),
@@ -50,7 +51,8 @@ static int run(vals *x, ...)
                      RB_CHOICE("variant", 'v', &x->choice, "V", "the car", kinds),
                      RB_CALL("set", 0, x, "K=V", "repeatable", fn_pair),
                      RB_OPT_END};
-    FILE *o = fmemopen(x->out, sizeof x->out - 1, "w"), *e = fmemopen(x->err, sizeof x->err - 1, "w");
+    FILE *o = fmemopen(x->out, sizeof x->out - 1, "w"),
+         *e = fmemopen(x->err, sizeof x->err - 1, "w");
     rb_opt_prog p = {"prog", "[options] FILE [FILE]", "About the program.", "Footer.", 1, 2, o, e};
     int k = rb_opt_parse(&p, opts, argc, argv);
     fclose(o), fclose(e);
@@ -71,11 +73,23 @@ static void test_values_both_spellings(void **st)
     assert_string_equal(x.name, "car");
     assert_int_equal(x.extra_calls, 2);
     assert_string_equal(x.err, "");
-    /* unambiguous prefix, "auto" */
+    /* "auto" */
     vals y = {0};
-    assert_int_equal(run(&y, "--cou=auto", "--rat", "1e3", "f", NULL), 4);
+    assert_int_equal(run(&y, "--count=auto", "--rate", "1e3", "f", NULL), 4);
     assert_int_equal(y.count, 0);
     assert_true(y.rate == 1000);
+    /* a prefix of a long name is refused, with the name it would have meant (getopt_long alone
+     * takes it: --speed silently became --speed-kmh) */
+    vals z = {0};
+    assert_int_equal(run(&z, "--cou=5", "f", NULL), RB_OPT_USAGE);
+    assert_non_null(strstr(z.err, "unknown option '--cou' (did you mean --count?)"));
+    vals w = {0};
+    assert_int_equal(run(&w, "f", "--rat", "2", NULL), RB_OPT_USAGE);
+    assert_non_null(strstr(w.err, "unknown option '--rat' (did you mean --rate?)"));
+    assert_int_equal(w.rate == 0, 1);
+    vals u = {0}; /* a value that looks like an option is still the value */
+    assert_int_equal(run(&u, "f", "--name", "--rat", NULL), 3);
+    assert_string_equal(u.name, "--rat");
 }
 
 static void test_usage_errors_named(void **st)

@@ -10,16 +10,29 @@
 
 #include "rb_version.h"
 
-#define MAX_OPTS 96 /* a table longer than this is a programming error (checked) */
-#define KEY_BASE 256 /* getopt_long's val for an option without a short letter: KEY_BASE + index */
-#define KEY_HELP (KEY_BASE + MAX_OPTS)
+#define MAX_OPTS 96  /* a table longer than this is a programming error (checked) */
+#define KEY_BASE 256 /* getopt_long's val for an option without a short letter: KEY_BASE + index   \
+                      */
+#define KEY_HELP    (KEY_BASE + MAX_OPTS)
 #define KEY_VERSION (KEY_BASE + MAX_OPTS + 1)
 
-const char *rb_version(void) { return RB_VERSION; }
-const char *rb_git_commit(void) { return RB_GIT_COMMIT; }
+const char *rb_version(void)
+{
+    return RB_VERSION;
+}
+const char *rb_git_commit(void)
+{
+    return RB_GIT_COMMIT;
+}
 
-static FILE *err_of(const rb_opt_prog *p) { return p->err ? p->err : stderr; }
-static FILE *out_of(const rb_opt_prog *p) { return p->out ? p->out : stdout; }
+static FILE *err_of(const rb_opt_prog *p)
+{
+    return p->err ? p->err : stderr;
+}
+static FILE *out_of(const rb_opt_prog *p)
+{
+    return p->out ? p->out : stdout;
+}
 
 int rb_opt_usage_error(const rb_opt_prog *p, const char *fmt, ...)
 {
@@ -42,8 +55,8 @@ static void print_help(const rb_opt_prog *p, const rb_opt *opts)
     for (const rb_opt *q = opts; q->name; q++) {
         char left[96];
         int n = snprintf(left, sizeof left, "  %s%c%s--%s%s%s", q->key ? "-" : "",
-                         q->key ? q->key : ' ', q->key ? ", " : "  ", q->name,
-                         q->arg ? " " : "", q->arg ? q->arg : "");
+                         q->key ? q->key : ' ', q->key ? ", " : "  ", q->name, q->arg ? " " : "",
+                         q->arg ? q->arg : "");
         if (q->key == 0) /* no stray blank where the letter would be */
             n = snprintf(left, sizeof left, "      --%s%s%s", q->name, q->arg ? " " : "",
                          q->arg ? q->arg : "");
@@ -147,8 +160,7 @@ static int store(const rb_opt_prog *p, const rb_opt *q, const char *v)
     case RB_OPT_FN: {
         char e[256] = "";
         if (q->fn(v, q->dest, e, sizeof e) == 0) return 0;
-        if (v)
-            return rb_opt_usage_error(p, "--%s '%s': %s", q->name, v, e[0] ? e : "bad value");
+        if (v) return rb_opt_usage_error(p, "--%s '%s': %s", q->name, v, e[0] ? e : "bad value");
         return rb_opt_usage_error(p, "--%s: %s", q->name, e[0] ? e : "bad use");
     }
     }
@@ -168,7 +180,7 @@ int rb_opt_parse(const rb_opt_prog *p, const rb_opt *opts, int argc, char **argv
             return RB_OPT_USAGE;
         }
         const rb_opt *q = &opts[n];
-        int has = q->kind == RB_OPT_FLAG                                  ? no_argument
+        int has = q->kind == RB_OPT_FLAG                                   ? no_argument
                   : (q->kind == RB_OPT_FN && (q->flags & RB_OPT_OPTIONAL)) ? optional_argument
                                                                            : required_argument;
         lo[n] = (struct option){q->name, has, NULL, q->key ? q->key : KEY_BASE + n};
@@ -187,8 +199,22 @@ int rb_opt_parse(const rb_opt_prog *p, const rb_opt *opts, int argc, char **argv
     opterr = 0;
     optind = 0; /* full re-initialisation (glibc): rb_opt_parse may be called again */
     for (;;) {
-        int c = getopt_long(argc, argv, shorts, lo, NULL);
+        int li = -1;
+        int c = getopt_long(argc, argv, shorts, lo, &li);
         if (c == -1) break;
+        /* getopt_long takes any unambiguous prefix of a long name: refused, so that a prefix
+         * never silently means another option (--speed taken as --speed-kmh) */
+        if (li >= 0 && c != '?' && c != ':') {
+            /* the option's word: the one before its value when the value was a word of its own */
+            const char *w = optarg && optind >= 2 && optarg == argv[optind - 1] ? argv[optind - 2]
+                                                                                : argv[optind - 1];
+            if (!strncmp(w, "--", 2)) {
+                size_t len = strcspn(w + 2, "=");
+                if (len != strlen(lo[li].name))
+                    return rb_opt_usage_error(p, "unknown option '%.*s' (did you mean --%s?)",
+                                              (int)len + 2, w, lo[li].name);
+            }
+        }
         if (c == 'h' || c == KEY_HELP) {
             print_help(p, opts);
             return RB_OPT_DONE;

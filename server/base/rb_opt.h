@@ -3,8 +3,9 @@
  * A program describes its options in a table and calls rb_opt_parse once. The conventions it
  * gives every tool (docs/cli.md):
  *   - GNU long options through getopt_long: `--opt value` and `--opt=value`, short letters where
- *     the table gives one, unambiguous prefixes of long names, options and positional arguments
- *     in any order, `--` ends the options.
+ *     the table gives one, options and positional arguments in any order, `--` ends the options.
+ *     Long names are taken whole: a prefix is refused with the name it would have meant (so
+ *     `--speed` never silently means `--speed-kmh`).
  *   - `-h`/`--help` (usage, options, text; exit 0) and `--version` (program, version, git
  *     commit; exit 0) in every program, added by the parser.
  *   - Every value checked where it is parsed: numbers finite and within the table's bounds,
