@@ -41,6 +41,7 @@ endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 
 # SUNDIALS 6.4.1 (Debian ships no pkg-config file): ARKODE, CVODE, serial N_Vector.
 find_path(SUNDIALS_INCLUDE_DIR arkode/arkode_erkstep.h REQUIRED)
@@ -104,7 +105,7 @@ foreach(src ${RB_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE server/tools)
-  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_engine)
+  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_engine PkgConfig::JANSSON)
 endforeach()
 
 # ---- tests: one cmocka program per module, tests/test_<module>.c -------------------------------

@@ -27,7 +27,7 @@ target_link_libraries(server_netns_client PRIVATE rtbush_server_core)
 # The server's benchmark (make bench: tools/bench.sh runs every $BUILD/bench_*, so it lands in
 # the top of the build tree like bench/*.c).
 add_executable(bench_server bench_server.c)
-target_link_libraries(bench_server PRIVATE rtbush_server_core)
+target_link_libraries(bench_server PRIVATE rtbush_server_core PkgConfig::JANSSON)
 set_target_properties(bench_server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # rtbush-csvpub (CSV input history onto DRIVER_INPUT) and rtbush-logsum (summary of an LCM log):
@@ -35,7 +35,7 @@ set_target_properties(bench_server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_B
 add_executable(rtbush-csvpub rtbush_csvpub.c)
 target_link_libraries(rtbush-csvpub PRIVATE rtbush_server_core m)
 add_executable(rtbush-logsum rtbush_logsum.c)
-target_link_libraries(rtbush-logsum PRIVATE rtbush_msgs rtbush_io m)
+target_link_libraries(rtbush-logsum PRIVATE rtbush_msgs rtbush_io rtbush_base PkgConfig::JANSSON m)
 foreach(t logger_netns server_rt10)
   if(EXISTS ${CMAKE_SOURCE_DIR}/tests/test_${t}.sh)
     add_test(NAME test_${t}

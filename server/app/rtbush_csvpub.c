@@ -13,7 +13,6 @@
  * options or a bad file. */
 #include <ctype.h>
 #include <errno.h>
-#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,6 +25,7 @@
 #include "rb_clock.h"
 #include "rb_file.h"
 #include "rb_msgcheck.h"
+#include "rb_opt.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
 #include "rtbush_sim_status_t.h"
@@ -211,109 +211,48 @@ static void sleep_until(int64_t t_ns)
     }
 }
 
-static void usage(FILE *f)
-{
-    fprintf(f, "usage: rtbush-csvpub [OPTIONS] FILE.csv\n"
-               "Plays a CSV input history onto <prefix>DRIVER_INPUT (rtbush.driver_input_t).\n\n"
-               "  --lcm-url URL            LCM provider (default udpm://239.255.76.67:7667?ttl=0)\n"
-               "  --prefix P               channel prefix (default CAR1.)\n"
-               "  --speed F                play F times faster than real time (default 1)\n"
-               "  --max-drive-torque T     drive torque at full throttle, N m (default 200)\n"
-               "  --until S                play the rows up to time S only\n"
-               "  --seq0 N                 seq of the first row (default 1)\n"
-               "  --start                  wait for the server's SIM_STATUS (up to --wait S) and\n"
-               "                           send SIM_CONTROL START when it is READY\n"
-               "  --wait S                 longest wait for the server with --start (default 20)\n"
-               "  --stop                   send SIM_CONTROL STOP after the last row (and --hold)\n"
-               "  --hold S                 keep sending the last row for S s before stopping\n"
-               "  --check                  check the file only, send nothing\n"
-               "  --key FILE               sign every message with this shared key (a server\n"
-               "                           with auth.key_file; docs/security.md)\n"
-               "  -q, --quiet              no progress lines\n"
-               "  -h, --help               this help\n"
-               "Exit status: 0 when every row was sent, 1 on a run-time failure, 2 on bad options "
-               "or a bad file.\n");
-}
-
 int main(int argc, char **argv)
 {
-    static const struct option opts[] = {{"lcm-url", required_argument, 0, 'u'},
-                                         {"prefix", required_argument, 0, 'p'},
-                                         {"speed", required_argument, 0, 'x'},
-                                         {"max-drive-torque", required_argument, 0, 'T'},
-                                         {"until", required_argument, 0, 'U'},
-                                         {"seq0", required_argument, 0, 'Q'},
-                                         {"start", no_argument, 0, 's'},
-                                         {"wait", required_argument, 0, 'w'},
-                                         {"stop", no_argument, 0, 'S'},
-                                         {"hold", required_argument, 0, 'H'},
-                                         {"check", no_argument, 0, 'c'},
-                                         {"quiet", no_argument, 0, 'q'},
-                                         {"help", no_argument, 0, 'h'},
-                                         {"key", required_argument, 0, 'K'},
-                                         {0, 0, 0, 0}};
     const char *url = "udpm://239.255.76.67:7667?ttl=0", *prefix = "CAR1.";
     double speed = 1, tmax = 200, until = -1, wait_s = 20, hold = 0;
     long long seq0 = 1;
-    int start = 0, stop = 0, check = 0, quiet = 0, o;
+    int start = 0, stop = 0, check = 0, quiet = 0;
     const char *key = NULL; /* --key: authenticated control */
-    while ((o = getopt_long(argc, argv, "qh", opts, NULL)) != -1) {
-        char *end = NULL;
-        double *num = o == 'x'   ? &speed
-                      : o == 'T' ? &tmax
-                      : o == 'U' ? &until
-                      : o == 'w' ? &wait_s
-                      : o == 'H' ? &hold
-                                 : NULL;
-        if (num) {
-            *num = strtod(optarg, &end);
-            if (end == optarg || *end || !isfinite(*num) || *num < 0 || (o == 'x' && *num <= 0))
-                return fprintf(stderr, "rtbush-csvpub: --%s %s: expected a %s number\n",
-                               o == 'x'   ? "speed"
-                               : o == 'T' ? "max-drive-torque"
-                               : o == 'U' ? "until"
-                               : o == 'w' ? "wait"
-                                          : "hold",
-                               optarg, o == 'x' ? "positive" : "non-negative"),
-                       2;
-            continue;
-        }
-        switch (o) {
-        case 'u':
-            url = optarg;
-            break;
-        case 'p':
-            prefix = optarg;
-            break;
-        case 'Q':
-            seq0 = strtoll(optarg, &end, 10);
-            if (end == optarg || *end)
-                return fprintf(stderr, "rtbush-csvpub: --seq0 %s: expected an integer\n", optarg),
-                       2;
-            break;
-        case 's':
-            start = 1;
-            break;
-        case 'S':
-            stop = 1;
-            break;
-        case 'c':
-            check = 1;
-            break;
-        case 'q':
-            quiet = 1;
-            break;
-        case 'K':
-            key = optarg;
-            break;
-        case 'h':
-            return usage(stdout), 0;
-        default:
-            return fprintf(stderr, "rtbush-csvpub: see --help\n"), 2;
-        }
-    }
-    if (optind != argc - 1) return usage(stderr), 2;
-    const char *path = argv[optind];
+    const rb_opt opts[] = {
+        RB_STR("lcm-url", 0, &url, "URL", "LCM provider (default udpm://239.255.76.67:7667?ttl=0)"),
+        RB_STR("prefix", 0, &prefix, "P", "channel prefix (default CAR1.)"),
+        RB_POSNUM("speed", 0, &speed, "X", "playback factor: X times faster than real time "
+                                           "(default 1)", 1e6),
+        RB_NUM("max-drive-torque", 0, &tmax, "T", "drive torque at full throttle, N m (default 200)",
+               0, 1e9),
+        RB_NUM("until", 0, &until, "S", "play the rows up to time S (s) only (default all)", 0,
+               1e9),
+        RB_INT64("seq0", 0, &seq0, "N", "seq of the first row (default 1)", 0, 0),
+        RB_FLAG("start", 0, &start,
+                "wait for the server's SIM_STATUS (up to --wait S) and send SIM_CONTROL START "
+                "when it is READY"),
+        RB_NUM("wait", 0, &wait_s, "S", "longest wait for the server with --start, s (default 20)",
+               0, 1e6),
+        RB_FLAG("stop", 0, &stop, "send SIM_CONTROL STOP after the last row (and --hold)"),
+        RB_NUM("hold", 0, &hold, "S", "keep sending the last row for S s before stopping "
+                                      "(default 0)", 0, 1e6),
+        RB_FLAG("check", 0, &check, "check the file only, send nothing"),
+        RB_STR("key", 0, &key, "FILE",
+               "sign every message with this shared key (a server with auth.key_file; "
+               "docs/security.md)"),
+        RB_FLAG("quiet", 'q', &quiet, "no progress lines"),
+        RB_OPT_END};
+    const rb_opt_prog prog = {
+        .name = "rtbush-csvpub",
+        .usage = "[options] FILE.csv",
+        .about = "Plays a CSV input history onto <prefix>DRIVER_INPUT (rtbush.driver_input_t).",
+        .footer = "Exit status: 0 when every row was sent, 1 on a run-time failure, 2 on bad "
+                  "options or a bad file.",
+        .min_pos = 1,
+        .max_pos = 1};
+    int k = rb_opt_parse(&prog, opts, argc, argv);
+    if (k < 0) return RB_OPT_EXIT(k);
+    const char *path = argv[k];
     row *rows;
     int n;
     if (load_csv(path, tmax, until, &rows, &n)) return 2;

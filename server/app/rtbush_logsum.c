@@ -1,7 +1,7 @@
 /* rtbush_logsum.c: the rtbush-logsum program: summary of an LCM event log of one server run
  * (lcm-logger), read with rb_lcmlog and the generated decoders.
  *
- *   rtbush-logsum [--prefix P] [--csv FILE] [--min-states N] LOG
+ *   rtbush-logsum [--prefix P] [--csv FILE] [--json FILE] [--min-states N] LOG
  *     timing percentiles (compute, wake latency) and overruns from the last TIMING, the
  *     real-time factor (simulated time of VEHICLE_STATE over the log's wall time), peak lateral
  *     acceleration and displacement, the rb1 bushings' peak deformations (radial, axial, tilt,
@@ -26,10 +26,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <jansson.h>
+
 #include "rb_file.h"
 #include "rb_lcmlog.h"
 
 #include "rb_msgcheck.h"
+#include "rb_opt.h"
 #include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_status_t.h"
@@ -150,45 +153,67 @@ static double us(int64_t ns)
     return ns * 1e-3;
 }
 
+/* a number for the JSON summary: null when not finite (jansson refuses NaN and infinities) */
+static json_t *num(double x)
+{
+    return isfinite(x) ? json_real(x) : json_null();
+}
+
+/* root as JSON to path, every write checked; 0 or -1 after a message naming the file */
+static int write_json(json_t *root, const char *path)
+{
+    FILE *f = rb_file_open_write("rtbush-logsum", path);
+    if (!f) return -1;
+    int rc = json_dumpf(root, f, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10));
+    if (!rc && fputc('\n', f) == EOF) rc = -1;
+    if (rb_file_close_write(f, "rtbush-logsum", path)) return -1;
+    if (rc) fprintf(stderr, "rtbush-logsum: writing %s failed\n", path);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
-    const char *csv = NULL;
-    long min_states = 1;
-    int check = 0, i = 1;
-    for (; i < argc && argv[i][0] == '-' && argv[i][1] == '-'; i++) {
-        if (!strcmp(argv[i], "--prefix") && i + 1 < argc)
-            g_prefix = argv[++i];
-        else if (!strcmp(argv[i], "--csv") && i + 1 < argc)
-            csv = argv[++i];
-        else if (!strcmp(argv[i], "--min-states") && i + 1 < argc) {
-            char *end;
-            min_states = strtol(argv[++i], &end, 10);
-            if (end == argv[i] || *end || min_states < 0)
-                return fprintf(stderr, "rtbush-logsum: --min-states expects a count (got '%s')\n",
-                               argv[i]),
-                       2;
-        } else if (!strcmp(argv[i], "--check-inputs"))
-            check = 1;
-        else if (!strcmp(argv[i], "--help")) {
-            printf("usage: rtbush-logsum [--prefix P] [--csv FILE] [--min-states N] LOG\n"
-                   "       rtbush-logsum --check-inputs [--prefix P] INPUT_LOG STATE_LOG\n"
-                   "Exit status: 0 ok; 1 a FAULT, HEALTH_FAULT, too few VEHICLE_STATE, no\n"
-                   "TIMING, a mismatch (--check-inputs) or an output that could not be written;\n"
-                   "2 bad options; 3 the log is damaged (each corrupted event reported with its\n"
-                   "file offset; the events after it are read and summarised).\n");
-            return 0;
-        } else if (!strcmp(argv[i], "--prefix") || !strcmp(argv[i], "--csv") ||
-                   !strcmp(argv[i], "--min-states"))
-            return fprintf(stderr, "rtbush-logsum: %s needs a value (see --help)\n", argv[i]), 2;
-        else
-            return fprintf(stderr, "rtbush-logsum: unknown option %s (see --help)\n", argv[i]), 2;
-    }
+    const char *csv = NULL, *json = NULL;
+    long long min_states = 1;
+    int check = 0;
+    const rb_opt opts[] = {
+        RB_STR("prefix", 0, &g_prefix, "P", "channel prefix (default CAR1.)"),
+        RB_STR("csv", 0, &csv, "FILE",
+               "write t, y, ay, steer, rb1_l and rb1_r radial deformation per VEHICLE_STATE"),
+        RB_STR("json", 0, &json, "FILE", "write the summary as JSON"),
+        RB_INT64("min-states", 0, &min_states, "N",
+                 "fewer VEHICLE_STATE than N is a failure (default 1)", 0, 9e18),
+        RB_FLAG("check-inputs", 0, &check,
+                "INPUT_LOG STATE_LOG: every logged DRIVER_INPUT applied, every state's input "
+                "logged"),
+        RB_OPT_END};
+    const rb_opt_prog prog = {
+        .name = "rtbush-logsum",
+        .usage = "[--prefix P] [--csv FILE] [--json FILE] [--min-states N] LOG\n"
+                 "       rtbush-logsum --check-inputs [--prefix P] INPUT_LOG STATE_LOG",
+        .about = "Summary of an LCM event log of one server run: timing, real-time factor, peak "
+                 "lateral acceleration\nand displacement, the rb1 bushings' peak deformations, "
+                 "the last SIM_STATUS.",
+        .footer = "Exit status: 0 ok; 1 a FAULT, HEALTH_FAULT, too few VEHICLE_STATE, no\n"
+                  "TIMING, a mismatch (--check-inputs) or an output that could not be written;\n"
+                  "2 bad options; 3 the log is damaged (each corrupted event reported with its\n"
+                  "file offset; the events after it are read and summarised).",
+        .min_pos = 1,
+        .max_pos = 2};
+    int i = rb_opt_parse(&prog, opts, argc, argv);
+    if (i < 0) return RB_OPT_EXIT(i);
     if (check) {
         if (argc - i != 2)
-            return fprintf(stderr, "rtbush-logsum: --check-inputs needs 2 logs\n"), 2;
+            return rb_opt_usage_error(&prog, "--check-inputs needs 2 logs (got %d)", argc - i),
+                   RB_EXIT_USAGE;
+        if (csv || json)
+            return rb_opt_usage_error(&prog, "--csv and --json summarise one log: not with "
+                                             "--check-inputs"),
+                   RB_EXIT_USAGE;
         return check_inputs(argv[i], argv[i + 1]);
     }
-    if (argc - i != 1) return fprintf(stderr, "rtbush-logsum: one log expected (see --help)\n"), 2;
+    if (argc - i != 1)
+        return rb_opt_usage_error(&prog, "one log expected (got %d)", argc - i), RB_EXIT_USAGE;
     const char *path = argv[i];
     rb_lcmlog L;
     const char *why;
@@ -327,9 +352,66 @@ int main(int argc, char **argv)
     if (ntiming && tm.health == RTBUSH_TIMING_T_HEALTH_FAULT)
         ok = 0, fprintf(stderr, "rtbush-logsum: last TIMING reports HEALTH_FAULT\n");
     if (nstate < min_states)
-        ok = 0, fprintf(stderr, "rtbush-logsum: %ld VEHICLE_STATE, at least %ld expected\n", nstate,
-                        min_states);
+        ok = 0, fprintf(stderr, "rtbush-logsum: %ld VEHICLE_STATE, at least %lld expected\n",
+                        nstate, min_states);
     if (!ntiming) ok = 0, fprintf(stderr, "rtbush-logsum: no TIMING in the log\n");
+    if (json) {
+        json_t *root = json_object();
+        json_object_set_new(root, "log", json_string(path));
+        json_object_set_new(root, "prefix", json_string(g_prefix));
+        json_object_set_new(root, "counts",
+                            json_pack("{sI sI sI sI sI}", "vehicle_state", (json_int_t)nstate,
+                                      "bushing_loads", (json_int_t)nloads, "timing",
+                                      (json_int_t)ntiming, "driver_input", (json_int_t)ninput,
+                                      "sim_status", (json_int_t)nstatus));
+        if (ntiming) {
+            json_t *t = json_object();
+            json_object_set_new(t, "tick", json_integer(tm.tick));
+            json_object_set_new(t, "rate_hz", json_integer(tm.rate_hz));
+            json_object_set_new(t, "substeps", json_integer(tm.substeps));
+            json_object_set_new(t, "budget_us", num(us(tm.budget_ns)));
+            json_object_set_new(t, "compute_p50_us", num(us(tm.total_compute_p50_ns)));
+            json_object_set_new(t, "compute_p99_us", num(us(tm.total_compute_p99_ns)));
+            json_object_set_new(t, "compute_max_us", num(us(tm.total_compute_max_ns)));
+            json_object_set_new(t, "wake_latency_p50_us", num(us(tm.total_wake_latency_p50_ns)));
+            json_object_set_new(t, "wake_latency_p99_us", num(us(tm.total_wake_latency_p99_ns)));
+            json_object_set_new(t, "wake_latency_max_us", num(us(tm.total_wake_latency_max_ns)));
+            json_object_set_new(t, "overruns", json_integer(tm.total_tick_overruns));
+            json_object_set_new(t, "skipped_ticks", json_integer(tm.total_skipped_ticks));
+            json_object_set_new(t, "late_publishes", json_integer(tm.total_late_publishes));
+            json_object_set_new(t, "health", json_string(tm.health == 0   ? "ok"
+                                                         : tm.health == 1 ? "degraded"
+                                                                          : "fault"));
+            json_object_set_new(root, "timing", t);
+        }
+        if (nstate > 1) {
+            double sim = (t_last - t_first) * 1e-6, wall = (ev_last - ev_first) * 1e-6;
+            json_object_set_new(root, "real_time_factor", num(wall > 0 ? sim / wall : 0.0));
+            json_object_set_new(root, "simulated_s", num(sim));
+            json_object_set_new(root, "log_s", num(wall));
+            json_object_set_new(root, "peak_lateral_acceleration",
+                                json_pack("{so so}", "value_m_s2", num(ay_peak), "t_s", num(ay_t)));
+            json_object_set_new(root, "peak_lateral_displacement",
+                                json_pack("{so so}", "value_m", num(y_peak), "t_s", num(y_t)));
+            json_object_set_new(root, "peak_steering_wheel_angle_rad", num(steer_peak));
+        }
+        json_t *bush = json_array();
+        for (int j = 0; j < 2; j++)
+            if (rbi[j] >= 0)
+                json_array_append_new(
+                    bush, json_pack("{ss so so so so so}", "name", rbname[j], "radial_mm",
+                                    num(pk[j][0] * 1e3), "axial_mm", num(pk[j][1] * 1e3),
+                                    "tilt_mrad", num(pk[j][2] * 1e3), "torsion_mrad",
+                                    num(pk[j][3] * 1e3), "peak_force_n", num(pkf[j])));
+        json_object_set_new(root, "bushings", bush);
+        json_object_set_new(root, "last_status", json_pack("{ss ss}", "state", last_state,
+                                                           "message", last_msg));
+        json_object_set_new(root, "faults", json_integer(faults));
+        json_object_set_new(root, "damaged_events", json_integer(damaged));
+        json_object_set_new(root, "ok", json_boolean(ok && !damaged));
+        if (write_json(root, json)) ok = 0;
+        json_decref(root);
+    }
     if (rb_file_check_stdout("rtbush-logsum") || write_failed) ok = 0;
     if (damaged) return 3;
     return ok ? 0 : 1;

@@ -1,5 +1,4 @@
 /* rtbush_server.c: the rtbush-server program: options, privileges, signals, the loop. */
-#include <getopt.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -7,8 +6,8 @@
 #include <unistd.h>
 
 #include "rb_auth.h"
+#include "rb_opt.h"
 #include "rb_server.h"
-#include "rb_version.h"
 
 static volatile sig_atomic_t g_stop;
 static void on_signal(int sig)
@@ -16,64 +15,117 @@ static void on_signal(int sig)
     g_stop = sig;
 }
 
-static void usage(FILE *f)
-{
-    fprintf(
-        f, "usage: rtbush-server [OPTIONS]\n"
-           "Runs the paper's car in a (soft) real-time loop over LCM (msgs/README.md).\n\n"
-           "  --config FILE          server configuration (default config/server.yaml if it\n"
-           "                         exists); the options below override it\n"
-           "  --scenario FILE        scenario file (server.scenario)\n"
-           "  --variant NAME         ideal, bushing or compliant (server.variant)\n"
-           "  --mode MODE            realtime, asfast or lockstep (server.mode)\n"
-           "  --rate HZ              tick rate (server.rate_hz)\n"
-           "  --substeps N|auto      integrator substeps per tick (server.substeps)\n"
-           "  --lcm-url URL          LCM provider, e.g. udpm://239.255.76.67:7667?ttl=0 (lcm.url)\n"
-           "  --prefix P             channel prefix, e.g. CAR1. (lcm.channel_prefix)\n"
-           "  --duration S           stop after S s of simulated time (0: never)\n"
-           "  --timing-report FILE   JSON timing report at exit (timing.report)\n"
-           "  --slow-tick SPEC       test hook FIRST:EXTRA_US[:EVERY[:COUNT]] (test.slow_tick)\n"
-           "  --wait-start           stay READY until a START on SIM_CONTROL\n"
-           "  --no-rt                do not ask for real-time privileges\n"
-           "  --key FILE             shared key: accept only signed DRIVER_INPUT and\n"
-           "                         SIM_CONTROL (auth.key_file; docs/security.md)\n"
-           "  --set KEY=VALUE        set any configuration key (list below)\n"
-           "  --version              print the version and the git commit it was built from\n"
-           "  -h, --help             this help\n\n"
-           "Configuration keys (config/server.yaml documents each one):\n");
-    rb_server_config_print_keys(f);
-    fprintf(f, "\nExit status: 0 after a clean stop, 1 when the run entered FAULT or the timing "
-               "report could not be written, 2 on bad options or configuration.\n");
-}
-
 static int bad(const rb_error *e)
 {
     char b[900];
     fprintf(stderr, "rtbush-server: %s\n", rb_error_str(e, b, sizeof b));
-    return 2;
+    return RB_EXIT_USAGE;
+}
+
+/* The options that set a configuration key are applied after the configuration file (so they
+ * override it whatever their order on the line), in the order given; each value is checked where
+ * it is parsed, against a scratch configuration, so a bad one is a usage error naming it. */
+enum { MAX_SETS = 256 };
+typedef struct pending_set {
+    const char *key, *value; /* key NULL: value is KEY=VALUE (--set) */
+} pending_set;
+static pending_set g_sets[MAX_SETS];
+static int g_nsets;
+static rb_server_config g_scratch;
+
+static int split_kv(const char *kv, char *key, size_t n, const char **value)
+{
+    const char *eq = strchr(kv, '=');
+    if (!eq || eq == kv || (size_t)(eq - kv) >= n) return -1;
+    memcpy(key, kv, (size_t)(eq - kv));
+    key[eq - kv] = 0;
+    *value = eq + 1;
+    return 0;
+}
+
+/* dest: the address of the configuration key's name, or of NULL for --set KEY=VALUE */
+static int opt_key(const char *v, void *dest, char *err, size_t n)
+{
+    const char *key = *(const char **)dest, *value = v;
+    char kbuf[128];
+    if (!key) {
+        if (split_kv(v, kbuf, sizeof kbuf, &value))
+            return snprintf(err, n, "expected KEY=VALUE (rtbush-server --help lists the keys)"),
+                   -1;
+        key = kbuf;
+    }
+    rb_error e;
+    memset(&e, 0, sizeof e);
+    if (rb_server_config_set(&g_scratch, key, value, &e))
+        return snprintf(err, n, "%s", e.msg), -1;
+    if (g_nsets == MAX_SETS) return snprintf(err, n, "more than %d settings", MAX_SETS), -1;
+    g_sets[g_nsets++] = (pending_set){*(const char **)dest, v};
+    return 0;
 }
 
 int main(int argc, char **argv)
 {
-    static const struct option opts[] = {
-        {"config", required_argument, 0, 'c'},    {"scenario", required_argument, 0, 's'},
-        {"variant", required_argument, 0, 'v'},   {"mode", required_argument, 0, 'm'},
-        {"rate", required_argument, 0, 'r'},      {"substeps", required_argument, 0, 'n'},
-        {"lcm-url", required_argument, 0, 'u'},   {"prefix", required_argument, 0, 'p'},
-        {"duration", required_argument, 0, 'd'},  {"timing-report", required_argument, 0, 't'},
-        {"slow-tick", required_argument, 0, 'k'}, {"wait-start", no_argument, 0, 'w'},
-        {"no-rt", no_argument, 0, 'R'},           {"set", required_argument, 0, 'S'},
-        {"key", required_argument, 0, 'K'},       {"help", no_argument, 0, 'h'},
-        {"version", no_argument, 0, 'V'},         {0, 0, 0, 0}};
+    static const char *k_scenario = "server.scenario", *k_variant = "server.variant",
+                      *k_mode = "server.mode", *k_rate = "server.rate_hz",
+                      *k_substeps = "server.substeps", *k_url = "lcm.url",
+                      *k_prefix = "lcm.channel_prefix", *k_duration = "server.duration_s",
+                      *k_report = "timing.report", *k_slow = "test.slow_tick",
+                      *k_key = "auth.key_file", *k_speed = "server.initial_speed_kmh", *k_set;
     const char *config = NULL;
-    int o, no_rt = 0;
-    /* first pass: --config and --help, so the other options override the file */
-    opterr = 0;
-    while ((o = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
-        if (o == 'c') config = optarg;
-        if (o == 'h') return usage(stdout), 0;
-        if (o == 'V') return printf("rtbush-server " RB_VERSION " (git " RB_GIT_COMMIT ")\n"), 0;
+    int no_rt = 0, wait_start = 0;
+    rb_server_config_default(&g_scratch);
+    const rb_opt opts[] = {
+        RB_STR("config", 0, &config, "FILE",
+               "configuration (default config/server.yaml if it exists; overridden by "
+               "the options below, which show the built-in defaults)"),
+        RB_CALL("scenario", 0, &k_scenario, "FILE", "scenario file (server.scenario)", opt_key),
+        RB_CALL("variant", 0, &k_variant, "NAME",
+                "ideal, bushing or compliant (server.variant; default bushing)", opt_key),
+        RB_CALL("mode", 0, &k_mode, "MODE",
+                "realtime, asfast or lockstep (server.mode; default realtime)", opt_key),
+        RB_CALL("rate", 0, &k_rate, "HZ", "tick rate, Hz (server.rate_hz; default 1000)",
+                opt_key),
+        RB_CALL("substeps", 0, &k_substeps, "N|auto",
+                "integrator substeps per tick (server.substeps; default auto)", opt_key),
+        RB_CALL("lcm-url", 0, &k_url, "URL",
+                "LCM provider, e.g. udpm://239.255.76.67:7667?ttl=0 (lcm.url)", opt_key),
+        RB_CALL("prefix", 0, &k_prefix, "P",
+                "channel prefix (lcm.channel_prefix; default CAR1.)", opt_key),
+        RB_CALL("duration", 0, &k_duration, "S",
+                "stop after S s of simulated time (server.duration_s; 0: never)", opt_key),
+        RB_CALL("speed-kmh", 0, &k_speed, "KMH",
+                "initial speed, km/h (server.initial_speed_kmh; default: scenario's)", opt_key),
+        RB_CALL("timing-report", 0, &k_report, "FILE", "JSON timing report at exit (timing.report)",
+                opt_key),
+        RB_CALL("slow-tick", 0, &k_slow, "SPEC",
+                "test hook FIRST:EXTRA_US[:EVERY[:COUNT]] (test.slow_tick)", opt_key),
+        RB_FLAG("wait-start", 0, &wait_start, "stay READY until a START on SIM_CONTROL"),
+        RB_FLAG("no-rt", 0, &no_rt, "do not ask for real-time privileges"),
+        RB_CALL("key", 0, &k_key, "FILE",
+                "accept only DRIVER_INPUT, SIM_CONTROL signed with this key (auth.key_file)",
+                opt_key),
+        RB_CALL("set", 0, &k_set, "KEY=VALUE", "set any configuration key (list below)",
+                opt_key),
+        RB_OPT_END};
+    k_set = NULL;
+    static char footer[16384];
+    FILE *fm = fmemopen(footer, sizeof footer - 1, "w");
+    if (fm) {
+        fprintf(fm, "Configuration keys (config/server.yaml documents each one):\n");
+        rb_server_config_print_keys(fm);
+        fprintf(fm, "\nExit status: 0 after a clean stop, 1 when the run entered FAULT or the "
+                    "timing report could not be written, 2 on bad options or configuration.\n");
+        fclose(fm);
     }
+    const rb_opt_prog prog = {
+        .name = "rtbush-server",
+        .usage = "[options]",
+        .about = "Runs the paper's car in a (soft) real-time loop over LCM (msgs/README.md).",
+        .footer = footer,
+        .min_pos = 0,
+        .max_pos = 0};
+    int k = rb_opt_parse(&prog, opts, argc, argv);
+    if (k < 0) return RB_OPT_EXIT(k);
     rb_server_config c;
     rb_server_config_default(&c);
     rb_error e;
@@ -82,34 +134,13 @@ int main(int argc, char **argv)
      * anything but a regular file) */
     if (!config && access("config/server.yaml", F_OK) == 0) config = "config/server.yaml";
     if (config && rb_server_config_load(config, &c, &e)) return bad(&e);
-    optind = 1;
-    opterr = 1;
-    while ((o = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
-        static const char *const key_of[128] = {
-            ['s'] = "server.scenario",    ['v'] = "server.variant",    ['m'] = "server.mode",
-            ['r'] = "server.rate_hz",     ['n'] = "server.substeps",   ['u'] = "lcm.url",
-            ['p'] = "lcm.channel_prefix", ['d'] = "server.duration_s", ['t'] = "timing.report",
-            ['k'] = "test.slow_tick",     ['K'] = "auth.key_file"};
-        if (o == '?') return fprintf(stderr, "rtbush-server: see --help\n"), 2;
-        if (o == 'c' || o == 'V') continue;
-        if (o == 'w')
-            c.autostart = 0;
-        else if (o == 'R')
-            no_rt = 1;
-        else if (o == 'S') {
-            char kv[1200];
-            snprintf(kv, sizeof kv, "%s", optarg);
-            char *eq = strchr(kv, '=');
-            if (!eq)
-                return fprintf(stderr, "rtbush-server: --set %s: expected KEY=VALUE\n", optarg), 2;
-            *eq = 0;
-            if (rb_server_config_set(&c, kv, eq + 1, &e)) return bad(&e);
-        } else if (o > 0 && o < 128 && key_of[o]) {
-            if (rb_server_config_set(&c, key_of[o], optarg, &e)) return bad(&e);
-        }
+    for (int i = 0; i < g_nsets; i++) {
+        const char *key = g_sets[i].key, *value = g_sets[i].value;
+        char kbuf[128];
+        if (!key && !split_kv(g_sets[i].value, kbuf, sizeof kbuf, &value)) key = kbuf;
+        if (key && rb_server_config_set(&c, key, value, &e)) return bad(&e);
     }
-    if (optind < argc)
-        return fprintf(stderr, "rtbush-server: unexpected argument \"%s\"\n", argv[optind]), 2;
+    if (wait_start) c.autostart = 0;
     if (rb_server_config_check(&c, &e)) return bad(&e);
 
     lcm_t *lcm = lcm_create(c.lcm_url);

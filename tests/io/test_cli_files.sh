@@ -77,7 +77,7 @@ expect 2 "unknown option '--bogus'" "$B/rtbush-run" config/models/arm_bushing.ya
 expect 1 "unknown option '--bogus'" "$B/rtbush-batch" config/scenarios/lane_change_90.yaml --bogus
 expect 1 "unknown option" "$B/rtbush-sweep" config/sweeps/lhs_bumps.yaml --bogus
 expect 2 "unknown option --bogus" "$B/rtbush-bushing" --bogus
-expect 2 "unknown option --bogus" "$B/server/app/rtbush-logsum" --bogus
+expect 2 "unknown or ambiguous option '--bogus'" "$B/server/app/rtbush-logsum" --bogus
 expect 2 "option --time needs a value" "$B/rtbush-run" config/models/arm_bushing.yaml --time
 expect 2 "--csv needs a value" "$B/server/app/rtbush-logsum" --csv
 echo "test_cli_files.sh: ok"
