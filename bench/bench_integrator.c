@@ -2,9 +2,10 @@
  * tech-reference (f): a 2 kg arm on a spherical bushing (K = 3.09e6 N/m, b = 0.01 s, fast
  * eigenvalue -1.5e4 1/s) under gravity, substeps or stages chosen by the stable-step estimate.
  * Prints the chosen substeps/stages, right-hand sides per tick and wall time per tick.
- * Usage: bench_integrator [ticks] (default 20000). */
+ * Usage: bench_integrator [--ticks N | TICKS] (default 20000). */
 #include "rb.h"
 #include "rb_integrator.h"
+#include "rb_opt.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -43,7 +44,29 @@ static rb_model *arm_model(const char *table, double b)
 
 int main(int argc, char **argv)
 {
-    int ticks = argc > 1 ? atoi(argv[1]) : 20000;
+    int ticks = 20000;
+    const rb_opt opts[] = {
+        RB_INT("ticks", 0, &ticks, "N", "1 ms ticks timed per table (default 20000)", 1, 100000000),
+        RB_OPT_END};
+    const rb_opt_prog prog = {
+        .name = "bench_integrator",
+        .usage = "[options] [TICKS]",
+        .about = "Cost of a 1 ms tick with each integrator table on the stiff arm bushing of "
+                 "tech-reference (f).\nTICKS: the same as --ticks.",
+        .footer = "Exit status: 0 done, 1 a table failed, 2 bad options.",
+        .min_pos = 0,
+        .max_pos = 1};
+    int pos = rb_opt_parse(&prog, opts, argc, argv);
+    if (pos < 0) return RB_OPT_EXIT(pos);
+    if (pos < argc) {
+        char *end;
+        long t = strtol(argv[pos], &end, 10);
+        if (end == argv[pos] || *end || t < 1 || t > 100000000)
+            return rb_opt_usage_error(&prog, "TICKS expects an integer from 1 to 1e+08 (got '%s')",
+                                      argv[pos]),
+                   RB_EXIT_USAGE;
+        ticks = (int)t;
+    }
     const char *tables[] = {"zonneveld_5_3_4", "rk4", "dormand_prince", "rkc1", "rkc2"};
     double damping[] = {0.01, 0.05};
     printf("%-16s %6s %9s %7s %7s %10s %10s\n", "table", "b (s)", "substeps", "stages", "rhs/tk",

@@ -20,6 +20,7 @@
 #include "rb.h"
 #include "rb_car.h"
 #include "rb_cli.h"
+#include "rb_opt.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -51,33 +52,36 @@ static double pct(double *v, int n, double q)
 
 int main(int argc, char **argv)
 {
-    const char *root = ".", *only = NULL;
-    int reps = 200, block = 100, count = 0, dump = 0;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--variant") && i + 1 < argc)
-            only = argv[++i];
-        else if (!strcmp(argv[i], "--reps") && i + 1 < argc)
-            reps = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--block") && i + 1 < argc)
-            block = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--count") && i + 1 < argc)
-            count = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--dump"))
-            dump = 1;
-        else if (argv[i][0] != '-')
-            root = argv[i];
-        else {
-            fprintf(stderr, "usage: bench_rhs [ROOT] [--variant V] [--reps R] [--block B] "
-                            "[--count N] [--dump]\n");
-            return 1;
-        }
-    }
-    if (reps < 1 || block < 1) return 1;
+    const char *root = ".";
+    int reps = 200, block = 100, count = 0, dump = 0, only = -1;
+    static const char *const variant_names[] = {"ideal", "bushing", "compliant", NULL};
+    const rb_opt opts[] = {
+        RB_CHOICE("variant", 0, &only, "NAME", "ideal, bushing or compliant (default all three)",
+                  variant_names),
+        RB_INT("reps", 0, &reps, "R", "blocks timed, the median taken (default 200)", 1, 100000000),
+        RB_INT("block", 0, &block, "B", "right-hand sides per clock read (default 100)", 1,
+               100000000),
+        RB_INT("count", 0, &count, "N",
+               "exactly N right-hand sides per variant, no clock (for callgrind)", 1, 2000000000),
+        RB_FLAG("dump", 0, &dump, "print ydot of the first evaluation (%.17g)"),
+        RB_OPT_END};
+    const rb_opt_prog prog = {
+        .name = "bench_rhs",
+        .usage = "[options] [ROOT]",
+        .about = "The right-hand side alone, per variant, at the settled 90 km/h state of "
+                 "lane_change_90\n(thread CPU and wall time per block). ROOT: the source tree "
+                 "(default .).",
+        .footer = "Exit status: 0 done, 1 the car could not be opened, 2 bad options.",
+        .min_pos = 0,
+        .max_pos = 1};
+    int pos = rb_opt_parse(&prog, opts, argc, argv);
+    if (pos < 0) return RB_OPT_EXIT(pos);
+    if (pos < argc) root = argv[pos];
     static const char *variants[3] = {"ideal", "bushing", "compliant"};
     char path[1200];
     snprintf(path, sizeof path, "%s/config/scenarios/lane_change_90.yaml", root);
     for (int v = 0; v < 3; v++) {
-        if (only && strcmp(only, variants[v])) continue;
+        if (only >= 0 && only != v) continue;
         rb_run r;
         rb_run_opts o = rb_run_opts_default();
         o.variant = variants[v];

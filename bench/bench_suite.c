@@ -19,7 +19,8 @@
  *             substeps/stages) and 1, 2, 4, 8 paper cars in one model (specs merged with name
  *             prefixes, 4 m apart on the scenario's road, each started from the settled state)
  *
- * Usage: bench_suite [ROOT] [--quick] [--json FILE] [--only rhs,tick,rate,scaling] */
+ * Usage: bench_suite [ROOT] [--quick] [--json FILE] [--only rhs,tick,rate,scaling]. The JSON is
+ * written through jansson. */
 #define _GNU_SOURCE /* RUSAGE_THREAD */
 #include "rb.h"
 #include "rb_car.h"
@@ -37,8 +38,12 @@
 #include <sys/resource.h>
 #include <time.h>
 
+#include <jansson.h>
+
+#include "rb_opt.h"
+
 static int g_quick;
-static FILE *g_json;
+static json_t *g_json; /* the figures (--json FILE), written at the end */
 static const char *g_root = ".";
 
 /* ---- samples and statistics ------------------------------------------------------------------ */
@@ -64,12 +69,27 @@ static stats stats_of(double *v, int n)
     return s;
 }
 
-static void json_stats(const char *key, stats s)
+/* x as a JSON number with the precision fmt prints ("%.4f", "%.3e"): the figures keep the
+ * digits they had; null when not finite (jansson refuses NaN and infinities) */
+static json_t *num(double x, const char *fmt)
 {
-    fprintf(g_json,
-            "\"%s\": {\"n\": %d, \"p50_us\": %.4f, \"p99_us\": %.4f, \"p999_us\": %.4f, "
-            "\"max_us\": %.4f, \"mean_us\": %.4f}",
-            key, s.n, 1e6 * s.p50, 1e6 * s.p99, 1e6 * s.p999, 1e6 * s.max, 1e6 * s.mean);
+    if (!isfinite(x)) return json_null();
+    char b[64];
+    snprintf(b, sizeof b, fmt, x);
+    return json_real(strtod(b, NULL));
+}
+
+static void set(json_t *o, const char *key, json_t *v)
+{
+    json_object_set_new(o, key, v);
+}
+
+static void set_stats(json_t *o, const char *key, stats s)
+{
+    set(o, key,
+        json_pack("{si so so so so so}", "n", s.n, "p50_us", num(1e6 * s.p50, "%.4f"), "p99_us",
+                  num(1e6 * s.p99, "%.4f"), "p999_us", num(1e6 * s.p999, "%.4f"), "max_us",
+                  num(1e6 * s.max, "%.4f"), "mean_us", num(1e6 * s.mean, "%.4f")));
 }
 
 static double *alloc_d(size_t n)
@@ -228,10 +248,8 @@ static void bench_rhs(double tclock)
            "clock read %.3f us)\n",
            n, 1e6 * tclock);
     printf("%-10s %-17s %9s %9s %9s\n", "variant", "stage", "p50", "p99", "max");
-    fprintf(g_json,
-            "  \"rhs\": {\"samples\": %d, \"state\": \"lane_change_90 settled, t = 0\", "
-            "\"clock_read_us\": %.4f,\n",
-            n, 1e6 * tclock);
+    json_t *J = json_pack("{si ss so}", "samples", n, "state", "lane_change_90 settled, t = 0",
+                          "clock_read_us", num(1e6 * tclock, "%.4f"));
     for (int v = 0; v < 3; v++) {
         rb_run r;
         open_car(&r, g_variants[v], -1);
@@ -264,27 +282,26 @@ static void bench_rhs(double tclock)
         stats st[ST_COUNT];
         for (int k = 0; k < ST_COUNT; k++)
             st[k] = stats_of(smp[k], n);
-        fprintf(g_json,
-                "    \"%s\": {\"bodies\": %d, \"ny\": %d, \"constraint_rows\": %d, "
-                "\"bushings\": %d, \"tires\": %d, ",
-                g_variants[v], m->nbody, m->ny, m->nconstr, m->nbushing, m->ntire);
+        json_t *V = json_pack("{si si si si si}", "bodies", m->nbody, "ny", m->ny,
+                              "constraint_rows", m->nconstr, "bushings", m->nbushing, "tires",
+                              m->ntire);
         for (int k = 0; k < ST_COUNT; k++) {
             printf("%-10s %-17s %9.3f %9.3f %9.3f\n", k ? "" : g_variants[v], g_stage_names[k],
                    1e6 * st[k].p50, 1e6 * st[k].p99, 1e6 * st[k].max);
-            json_stats(g_stage_names[k], st[k]);
-            fprintf(g_json, ", ");
+            set_stats(V, g_stage_names[k], st[k]);
         }
         double rest = st[ST_WHOLE].p50 - st[ST_SUM].p50;
         printf("%-10s %-17s %9.3f   (whole p50 - stages p50: free-body Newton-Euler, ydot, "
                "checks)\n",
                "", "rest", 1e6 * rest);
-        fprintf(g_json, "\"rest_p50_us\": %.4f}%s\n", 1e6 * rest, v < 2 ? "," : "");
+        set(V, "rest_p50_us", num(1e6 * rest, "%.4f"));
+        set(J, g_variants[v], V);
         for (int k = 0; k < ST_COUNT; k++)
             free(smp[k]);
         free(ydot), free(y);
         rb_run_close(&r);
     }
-    fprintf(g_json, "  },\n");
+    set(g_json, "rhs", J);
 }
 
 /* ---- 2. tick at 1 kHz: rb_step (SUNDIALS) against the plain loop ----------------------------- */
@@ -297,13 +314,11 @@ static void bench_tick(void)
            n);
     printf("%-10s %-6s %6s %5s %8s %8s %8s %8s %8s %8s %8s %8s\n", "variant", "table", "stages",
            "subst", "rhs/tick", "p50", "p99", "max", "cpu p99", "plainp50", "plainp99", "plainrhs");
-    fprintf(g_json,
-            "  \"tick_1khz\": {\"ticks\": %d, \"method\": \"rb_run_set_inputs + rb_step "
-            "at 1 ms, auto substeps, asfast; plain = hand-written loop of the same "
-            "Butcher table on a second rb_data, interleaved tick by tick; rhs_p50 = one "
-            "rb_rhs per tick at the tick's state, interleaved too; cpu = "
-            "CLOCK_THREAD_CPUTIME_ID over the tick\",\n",
-            n);
+    json_t *J = json_pack("{si ss}", "ticks", n, "method",
+                          "rb_run_set_inputs + rb_step at 1 ms, auto substeps, asfast; plain = "
+                          "hand-written loop of the same Butcher table on a second rb_data, "
+                          "interleaved tick by tick; rhs_p50 = one rb_rhs per tick at the tick's "
+                          "state, interleaved too; cpu = CLOCK_THREAD_CPUTIME_ID over the tick");
     for (int v = 0; v < 3; v++) {
         rb_run r;
         open_car(&r, g_variants[v], -1);
@@ -367,34 +382,33 @@ static void bench_tick(void)
                "%.2f s; %ld preemptions\n",
                "", S.p50 / P.p50, 1e6 * rhs_p50, 1e6 * over_s, 1e6 * over_p, dt / S.p50, dev,
                n * dt + 50 * dt, npre);
-        fprintf(g_json,
-                "    \"%s\": {\"table\": \"%s\", \"stages\": %d, \"table_stages\": %d, "
-                "\"plain_stages_used\": %d, \"substeps\": %d, \"h_stable_s\": %.4e, "
-                "\"spectral_radius\": %.4e, \"rhs_per_tick\": %.3f, \"plain_rhs_per_tick\": %.3f, ",
-                g_variants[v], m->integ.table, chosen.stages, p.s, p.nused, chosen.substeps,
-                chosen.h_stable, chosen.rho, rpt, ppt);
-        json_stats("tick", S);
-        fprintf(g_json, ", ");
-        json_stats("tick_cpu", C);
-        fprintf(g_json, ", ");
-        json_stats("plain_tick", P);
-        fprintf(g_json, ", ");
-        json_stats("plain_tick_cpu", PC);
-        fprintf(g_json,
-                ", \"preemptions\": %ld, \"tick_over_plain_p50\": %.4f, \"rhs_p50_us\": %.4f, "
-                "\"sundials_overhead_p50_us\": %.3f, \"plain_overhead_p50_us\": %.3f, "
-                "\"real_time_factor_p50\": %.3f, \"real_time_factor_mean\": %.3f, "
-                "\"plain_real_time_factor_p50\": %.3f, \"max_position_deviation_m\": %.3e, "
-                "\"position_scale_m\": %.3e}%s\n",
-                npre, S.p50 / P.p50, 1e6 * rhs_p50, 1e6 * over_s, 1e6 * over_p, dt / S.p50,
-                dt / S.mean, dt / P.p50, dev, scale, v < 2 ? "," : "");
+        json_t *V = json_pack(
+            "{ss si si si si so so so so}", "table", m->integ.table, "stages", chosen.stages,
+            "table_stages", p.s, "plain_stages_used", p.nused, "substeps", chosen.substeps,
+            "h_stable_s", num(chosen.h_stable, "%.4e"), "spectral_radius", num(chosen.rho, "%.4e"),
+            "rhs_per_tick", num(rpt, "%.3f"), "plain_rhs_per_tick", num(ppt, "%.3f"));
+        set_stats(V, "tick", S);
+        set_stats(V, "tick_cpu", C);
+        set_stats(V, "plain_tick", P);
+        set_stats(V, "plain_tick_cpu", PC);
+        set(V, "preemptions", json_integer(npre));
+        set(V, "tick_over_plain_p50", num(S.p50 / P.p50, "%.4f"));
+        set(V, "rhs_p50_us", num(1e6 * rhs_p50, "%.4f"));
+        set(V, "sundials_overhead_p50_us", num(1e6 * over_s, "%.3f"));
+        set(V, "plain_overhead_p50_us", num(1e6 * over_p, "%.3f"));
+        set(V, "real_time_factor_p50", num(dt / S.p50, "%.3f"));
+        set(V, "real_time_factor_mean", num(dt / S.mean, "%.3f"));
+        set(V, "plain_real_time_factor_p50", num(dt / P.p50, "%.3f"));
+        set(V, "max_position_deviation_m", num(dev, "%.3e"));
+        set(V, "position_scale_m", num(scale, "%.3e"));
+        set(J, g_variants[v], V);
         free(ts), free(tp), free(tc), free(tpc), free(tr), free(ydot3);
         rb_data_free(d3);
         plain_free(&p);
         rb_data_free(d2);
         rb_run_close(&r);
     }
-    fprintf(g_json, "  },\n");
+    set(g_json, "tick_1khz", J);
 }
 
 /* ---- 3. highest sustainable rate ---------------------------------------------------------------
@@ -459,13 +473,13 @@ static int server_substeps(const rb_run *r, double dt)
     return sub < 1 ? 1 : sub;
 }
 
-static void crossing_json(const char *key, const crossing *c)
+static void crossing_json(json_t *o, const char *key, const crossing *c)
 {
-    fprintf(g_json, "\"%s_hz\": %.0f, \"%s_bound\": \"%s\"", key,
-            c->rate != 0 ? fabs(c->rate) : g_rates[0], key,
-            c->rate > 0   ? "crossing"
-            : c->rate < 0 ? "at_least"
-                          : "below");
+    char k[64];
+    snprintf(k, sizeof k, "%s_hz", key);
+    set(o, k, json_integer(llround(c->rate != 0 ? fabs(c->rate) : g_rates[0])));
+    snprintf(k, sizeof k, "%s_bound", key);
+    set(o, k, json_string(c->rate > 0 ? "crossing" : c->rate < 0 ? "at_least" : "below"));
 }
 
 static void bench_rate(void)
@@ -474,15 +488,13 @@ static void bench_rate(void)
     printf("\n== highest sustainable tick rate: p99 of the tick (server substeps at each rate, "
            "asfast, %d ticks per rate) against 80 %% of the period; rate:p99/budget (wall, cpu)\n",
            n);
-    fprintf(g_json,
-            "  \"sustainable_rate\": {\"ticks_per_rate\": %d, \"budget_fraction\": 0.8, "
-            "\"method\": \"asfast; substeps = ceil(period / chosen substep) as "
-            "rb_server; stages as chosen at 1 kHz; criterion p99(tick) <= 0.8 period, "
-            "crossing log-interpolated; cpu: the same with the thread's CPU time (what "
-            "a quiet machine would give); tuned: RKC stages re-chosen for each rate's step "
-            "(rb_table_min_stages at h = period, safety as the model, one substep, run "
-            "reopened), which the server does not do today\",\n",
-            n);
+    json_t *J = json_pack(
+        "{si sf ss}", "ticks_per_rate", n, "budget_fraction", 0.8, "method",
+        "asfast; substeps = ceil(period / chosen substep) as rb_server; stages as chosen at 1 "
+        "kHz; criterion p99(tick) <= 0.8 period, crossing log-interpolated; cpu: the same with "
+        "the thread's CPU time (what a quiet machine would give); tuned: RKC stages re-chosen "
+        "for each rate's step (rb_table_min_stages at h = period, safety as the model, one "
+        "substep, run reopened), which the server does not do today");
     for (int v = 0; v < 3; v++) {
         rb_run r;
         open_car(&r, g_variants[v], -1);
@@ -493,12 +505,12 @@ static void bench_rate(void)
         double safety = r.m->integ.safety > 0 ? r.m->integ.safety : 0.8;
         double *ts = alloc_d((size_t)n), *tc = alloc_d((size_t)n);
         crossing cw = {0, 0, 0, 0}, cc = {0, 0, 0, 0}, tw = {0, 0, 0, 0}, tcpu = {0, 0, 0, 0};
-        int nr = 0, tuned_stages = -1;
+        int tuned_stages = -1;
         double t = 0, tt = 0;
         rb_run rt; /* the run with stages tuned for the current rate */
         memset(&rt, 0, sizeof rt);
         printf("%-10s", g_variants[v]);
-        fprintf(g_json, "    \"%s\": {\"points\": [", g_variants[v]);
+        json_t *pts = json_array();
         for (int i = 0; i < NRATES && !(cw.done && cc.done && (!tune || (tw.done && tcpu.done)));
              i++) {
             int R = g_rates[i];
@@ -510,12 +522,11 @@ static void bench_rate(void)
             crossing_add(&cw, R, fw);
             crossing_add(&cc, R, fc);
             printf(" %d:%.2f,%.2f", R, fw, fc);
-            fprintf(g_json,
-                    "%s{\"rate_hz\": %d, \"substeps\": %d, \"p50_us\": %.3f, \"p99_us\": %.3f, "
-                    "\"cpu_p50_us\": %.3f, \"cpu_p99_us\": %.3f, \"p99_over_budget\": %.4f, "
-                    "\"cpu_p99_over_budget\": %.4f",
-                    nr++ ? ", " : "", R, sub, 1e6 * S.p50, 1e6 * S.p99, 1e6 * C.p50, 1e6 * C.p99,
-                    fw, fc);
+            json_t *pt = json_pack(
+                "{si si so so so so so so}", "rate_hz", R, "substeps", sub, "p50_us",
+                num(1e6 * S.p50, "%.3f"), "p99_us", num(1e6 * S.p99, "%.3f"), "cpu_p50_us",
+                num(1e6 * C.p50, "%.3f"), "cpu_p99_us", num(1e6 * C.p99, "%.3f"),
+                "p99_over_budget", num(fw, "%.4f"), "cpu_p99_over_budget", num(fc, "%.4f"));
             if (tune && !(tw.done && tcpu.done)) {
                 int sR = rb_table_min_stages(r.m->integ.table, dt * chosen.rho, safety);
                 if (sR > 0 && sR != tuned_stages) {
@@ -531,14 +542,16 @@ static void bench_rate(void)
                     double gw = TS.p99 / (0.8 * dt), gc = TC.p99 / (0.8 * dt);
                     crossing_add(&tw, R, gw);
                     crossing_add(&tcpu, R, gc);
-                    fprintf(g_json,
-                            ", \"tuned_stages\": %d, \"tuned_substeps\": %d, \"tuned_p50_us\": "
-                            "%.3f, \"tuned_p99_us\": %.3f, \"tuned_cpu_p99_us\": %.3f, "
-                            "\"tuned_p99_over_budget\": %.4f, \"tuned_cpu_p99_over_budget\": %.4f",
-                            sR, tsub, 1e6 * TS.p50, 1e6 * TS.p99, 1e6 * TC.p99, gw, gc);
+                    set(pt, "tuned_stages", json_integer(sR));
+                    set(pt, "tuned_substeps", json_integer(tsub));
+                    set(pt, "tuned_p50_us", num(1e6 * TS.p50, "%.3f"));
+                    set(pt, "tuned_p99_us", num(1e6 * TS.p99, "%.3f"));
+                    set(pt, "tuned_cpu_p99_us", num(1e6 * TC.p99, "%.3f"));
+                    set(pt, "tuned_p99_over_budget", num(gw, "%.4f"));
+                    set(pt, "tuned_cpu_p99_over_budget", num(gc, "%.4f"));
                 }
             }
-            fprintf(g_json, "}");
+            json_array_append_new(pts, pt);
         }
         if (rt.m) rb_run_close(&rt);
         printf("\n%-10s ", "");
@@ -549,21 +562,19 @@ static void bench_rate(void)
             crossing_print(", CPU time p99", &tcpu);
         }
         printf("\n");
-        fprintf(g_json, "], ");
-        crossing_json("max_rate", &cw);
-        fprintf(g_json, ", ");
-        crossing_json("max_rate_cpu", &cc);
+        json_t *V = json_object();
+        set(V, "points", pts);
+        crossing_json(V, "max_rate", &cw);
+        crossing_json(V, "max_rate_cpu", &cc);
         if (tune) {
-            fprintf(g_json, ", ");
-            crossing_json("tuned_max_rate", &tw);
-            fprintf(g_json, ", ");
-            crossing_json("tuned_max_rate_cpu", &tcpu);
+            crossing_json(V, "tuned_max_rate", &tw);
+            crossing_json(V, "tuned_max_rate_cpu", &tcpu);
         }
-        fprintf(g_json, "}%s\n", v < 2 ? "," : "");
+        set(J, g_variants[v], V);
         free(ts), free(tc);
         rb_run_close(&r);
     }
-    fprintf(g_json, "  },\n");
+    set(g_json, "sustainable_rate", J);
 }
 
 /* ---- 4. scaling -------------------------------------------------------------------------------
@@ -747,7 +758,7 @@ static void fit(const scale_pt *p, int n, double *a, double *b, double *r2)
     *r2 = ss_tot > 0 ? 1 - ss_res / ss_tot : 1;
 }
 
-static void report_series(const char *key, const char *label, scale_pt *p, int n, int last)
+static void report_series(json_t *J, const char *key, const char *label, scale_pt *p, int n)
 {
     double a, b, r2;
     fit(p, n, &a, &b, &r2);
@@ -756,22 +767,26 @@ static void report_series(const char *key, const char *label, scale_pt *p, int n
     printf("%-28s fit: cost/sim s = %.4g + %.4g x bodies (s), R^2 %.4f; per body: %.3g s "
            "(%d bodies) .. %.3g s (%d bodies), ratio %.2f\n",
            label, a, b, r2, first, p[0].nbody, lastpb, p[n - 1].nbody, lastpb / first);
-    fprintf(g_json, "    \"%s\": {\"points\": [", key);
+    json_t *pts = json_array();
     for (int k = 0; k < n; k++)
-        fprintf(g_json,
-                "%s{\"size\": %d, \"bodies\": %d, \"stages\": %d, \"substeps\": %d, "
-                "\"rhs_p50_us\": %.3f, \"rhs_per_tick\": %.2f, \"tick_p50_us\": %.3f, "
-                "\"tick_p99_us\": %.3f, \"cost_per_sim_s\": %.5f, \"wall_per_sim_s\": %.5f, "
-                "\"real_time_factor\": %.3f, \"rhs_p50_per_body_us\": %.4f}",
-                k ? ", " : "", p[k].size, p[k].nbody, p[k].stages, p[k].substeps,
-                1e6 * p[k].rhs_p50, p[k].rhs_per_tick, 1e6 * p[k].tick_p50, 1e6 * p[k].tick_p99,
-                p[k].cost_per_sim_s, p[k].wall_per_sim_s, 1.0 / p[k].cost_per_sim_s,
-                1e6 * p[k].rhs_p50 / p[k].nbody);
-    fprintf(g_json,
-            "], \"fit_intercept_s\": %.6g, \"fit_slope_s_per_body\": %.6g, \"fit_r2\": %.5f, "
-            "\"cost_per_body_first_s\": %.6g, \"cost_per_body_last_s\": %.6g, "
-            "\"cost_per_body_ratio_last_first\": %.4f}%s\n",
-            a, b, r2, first, lastpb, lastpb / first, last ? "" : ",");
+        json_array_append_new(
+            pts,
+            json_pack("{si si si si so so so so so so so so}", "size", p[k].size, "bodies",
+                      p[k].nbody, "stages", p[k].stages, "substeps", p[k].substeps, "rhs_p50_us",
+                      num(1e6 * p[k].rhs_p50, "%.3f"), "rhs_per_tick",
+                      num(p[k].rhs_per_tick, "%.2f"), "tick_p50_us",
+                      num(1e6 * p[k].tick_p50, "%.3f"), "tick_p99_us",
+                      num(1e6 * p[k].tick_p99, "%.3f"), "cost_per_sim_s",
+                      num(p[k].cost_per_sim_s, "%.5f"), "wall_per_sim_s",
+                      num(p[k].wall_per_sim_s, "%.5f"), "real_time_factor",
+                      num(1.0 / p[k].cost_per_sim_s, "%.3f"), "rhs_p50_per_body_us",
+                      num(1e6 * p[k].rhs_p50 / p[k].nbody, "%.4f")));
+    set(J, key,
+        json_pack("{so so so so so so so}", "points", pts, "fit_intercept_s", num(a, "%.6g"),
+                  "fit_slope_s_per_body", num(b, "%.6g"), "fit_r2", num(r2, "%.5f"),
+                  "cost_per_body_first_s", num(first, "%.6g"), "cost_per_body_last_s",
+                  num(lastpb, "%.6g"), "cost_per_body_ratio_last_first",
+                  num(lastpb / first, "%.4f")));
 }
 
 typedef struct cars_in {
@@ -813,8 +828,8 @@ static void bench_scaling(void)
            sim);
     printf("%-28s %6s %6s %5s %9s %8s %10s %10s %11s %8s\n", "model", "bodies", "stages", "subst",
            "rhs p50", "rhs/tick", "tick p50", "tick p99", "s / sim s", "x real");
-    fprintf(g_json, "  \"scaling\": {\"simulated_s_per_point\": %.3f, \"rhs_samples\": %d,\n", sim,
-            nrhs);
+    json_t *J = json_pack("{so si}", "simulated_s_per_point", num(sim, "%.3f"), "rhs_samples",
+                          nrhs);
     scale_pt pts[5];
     const char *labels[2] = {"chain, ideal revolute", "chain, revolute bushings"};
     const char *keys[2] = {"chain_ideal", "chain_bushing"};
@@ -835,7 +850,7 @@ static void bench_scaling(void)
             rb_data_free(d);
             rb_model_free(m);
         }
-        report_series(keys[c], labels[c], pts, 5, 0);
+        report_series(J, keys[c], labels[c], pts, 5);
     }
     int nv = g_quick ? 1 : 3;
     for (int v = 0; v < nv; v++) {
@@ -877,10 +892,28 @@ static void bench_scaling(void)
         char key[64], label[64];
         snprintf(key, sizeof key, "cars_%s", var);
         snprintf(label, sizeof label, "cars, %s", var);
-        report_series(key, label, pts, 4, v == nv - 1);
+        report_series(J, key, label, pts, 4);
         rb_run_close(&r);
     }
-    fprintf(g_json, "  },\n");
+    set(g_json, "scaling", J);
+}
+
+/* --only: every listed part must be one of rhs, tick, rate, scaling */
+static int opt_only(const char *v, void *dest, char *err, size_t n)
+{
+    static const char *const parts[] = {"rhs", "tick", "rate", "scaling"};
+    for (const char *p = v; *p;) {
+        size_t l = strcspn(p, ",");
+        int ok = 0;
+        for (int i = 0; i < 4; i++)
+            ok |= l == strlen(parts[i]) && !strncmp(p, parts[i], l);
+        if (!ok)
+            return snprintf(err, n, "'%.*s' is not one of rhs, tick, rate, scaling", (int)l, p), -1;
+        p += l;
+        if (*p) p++;
+    }
+    *(const char **)dest = v;
+    return 0;
 }
 
 static void loadavg(double la[3])
@@ -896,45 +929,58 @@ static void loadavg(double la[3])
 int main(int argc, char **argv)
 {
     const char *json = NULL, *only = "rhs,tick,rate,scaling";
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--quick"))
-            g_quick = 1;
-        else if (!strcmp(argv[i], "--json") && i + 1 < argc)
-            json = argv[++i];
-        else if (!strcmp(argv[i], "--only") && i + 1 < argc)
-            only = argv[++i];
-        else if (argv[i][0] != '-')
-            g_root = argv[i];
-        else {
-            fprintf(stderr, "usage: bench_suite [ROOT] [--quick] [--json FILE] [--only "
-                            "rhs,tick,rate,scaling]\n");
-            return 2;
-        }
-    }
+    const rb_opt opts[] = {
+        RB_FLAG("quick", 0, &g_quick, "fewer samples: the suite in about a minute (also "
+                                      "BENCH_QUICK=1)"),
+        RB_STR("json", 0, &json, "FILE", "write the figures as one JSON object"),
+        RB_CALL("only", 0, &only, "LIST",
+                "comma-separated parts: rhs, tick, rate, scaling (default all)", opt_only),
+        RB_OPT_END};
+    const rb_opt_prog prog = {
+        .name = "bench_suite",
+        .usage = "[options] [ROOT]",
+        .about = "The engine's and the car's figures of make bench: right-hand side by stage, 1 "
+                 "kHz tick,\nhighest sustainable rate, scaling. ROOT: the source tree (default .).",
+        .footer = "Exit status: 0 done, 1 a run or the JSON failed, 2 bad options.",
+        .min_pos = 0,
+        .max_pos = 1};
+    int k = rb_opt_parse(&prog, opts, argc, argv);
+    if (k < 0) return RB_OPT_EXIT(k);
+    if (k < argc) g_root = argv[k];
     const char *q = getenv("BENCH_QUICK");
     if (q && *q && strcmp(q, "0")) g_quick = 1;
-    g_json = json ? fopen(json, "w") : fopen("/dev/null", "w");
-    if (!g_json) {
-        fprintf(stderr, "bench_suite: cannot write %s\n", json);
-        return 1;
-    }
+    FILE *out = NULL;
+    if (json && !(out = rb_file_open_write("bench_suite", json))) return 1;
+    g_json = json_object();
     double la0[3], la1[3];
     loadavg(la0);
     double w0 = rb_cli_now();
     double tclock = clock_cost();
     printf("bench_suite (%s mode); load average %.2f %.2f %.2f\n", g_quick ? "quick" : "full",
            la0[0], la0[1], la0[2]);
-    fprintf(g_json, "{\n  \"mode\": \"%s\",\n", g_quick ? "quick" : "full");
+    set(g_json, "mode", json_string(g_quick ? "quick" : "full"));
     if (strstr(only, "rhs")) bench_rhs(tclock);
     if (strstr(only, "tick")) bench_tick();
     if (strstr(only, "rate")) bench_rate();
     if (strstr(only, "scaling")) bench_scaling();
     loadavg(la1);
-    fprintf(g_json,
-            "  \"loadavg_start\": [%.2f, %.2f, %.2f], \"loadavg_end\": [%.2f, %.2f, %.2f], "
-            "\"wall_s\": %.1f\n}\n",
-            la0[0], la0[1], la0[2], la1[0], la1[1], la1[2], rb_cli_now() - w0);
-    if (rb_file_close_write(g_json, "bench_suite", json ? json : "/dev/null")) return 1;
+    set(g_json, "loadavg_start",
+        json_pack("[ooo]", num(la0[0], "%.2f"), num(la0[1], "%.2f"), num(la0[2], "%.2f")));
+    set(g_json, "loadavg_end",
+        json_pack("[ooo]", num(la1[0], "%.2f"), num(la1[1], "%.2f"), num(la1[2], "%.2f")));
+    set(g_json, "wall_s", num(rb_cli_now() - w0, "%.1f"));
+    if (out) {
+        int jrc = json_dumpf(g_json, out,
+                             JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(12));
+        if (!jrc && fputc('\n', out) == EOF) jrc = -1;
+        if (rb_file_close_write(out, "bench_suite", json)) jrc = -1, out = NULL;
+        if (jrc) {
+            if (out) fprintf(stderr, "bench_suite: writing %s failed\n", json);
+            json_decref(g_json);
+            return 1;
+        }
+    }
+    json_decref(g_json);
     printf("\nbench_suite: %.1f s wall; load average %.2f %.2f %.2f at end\n", rb_cli_now() - w0,
            la1[0], la1[1], la1[2]);
     return 0;

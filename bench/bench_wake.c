@@ -10,7 +10,8 @@
  * Scheduling: SCHED_OTHER (the default; its sleeps carry the thread's timer slack) and
  * SCHED_FIFO 80 (skipped, and said, when not permitted).
  *
- * Usage: bench_wake [--quick] [--json FILE] [--seconds S]. Prints figures; not a test. */
+ * Usage: bench_wake [--quick] [--json FILE] [--seconds S]. Prints figures; not a test. The JSON is
+ * written through jansson. */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <math.h>
@@ -23,8 +24,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <jansson.h>
+
 #include "rb_clock.h"
 #include "rb_file.h"
+#include "rb_opt.h"
 #include "rb_rtpriv.h"
 #include "rb_tickloop.h"
 
@@ -33,6 +37,14 @@ static int cmp_i64(const void *a, const void *b)
     int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
     return (x > y) - (x < y);
 }
+/* x rounded to d decimals as a JSON number; null when not finite (jansson refuses NaN) */
+static json_t *rnd(double x, int d)
+{
+    if (!isfinite(x)) return json_null();
+    double p = pow(10, d);
+    return json_real(round(x * p) / p);
+}
+
 static int64_t pct(const int64_t *v, int n, double q) /* nearest rank, v sorted */
 {
     if (n <= 0) return 0;
@@ -152,18 +164,21 @@ int main(int argc, char **argv)
     int quick = 0;
     const char *json = NULL;
     double secs = -1;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--quick"))
-            quick = 1;
-        else if (!strcmp(argv[i], "--json") && i + 1 < argc)
-            json = argv[++i];
-        else if (!strcmp(argv[i], "--seconds") && i + 1 < argc)
-            secs = atof(argv[++i]);
-        else if (argv[i][0] == '-') {
-            fprintf(stderr, "usage: bench_wake [--quick] [--json FILE] [--seconds S]\n");
-            return 2;
-        }
-    }
+    const rb_opt opts[] = {
+        RB_FLAG("quick", 0, &quick, "1 s per case (also BENCH_QUICK=1)"),
+        RB_STR("json", 0, &json, "FILE", "write the figures as JSON"),
+        RB_POSNUM("seconds", 0, &secs, "S", "seconds per case (default 10, quick 1)", 3600),
+        RB_OPT_END};
+    const rb_opt_prog prog = {
+        .name = "bench_wake",
+        .usage = "[options]",
+        .about = "Wake latency of the server/rt tick loop at 1, 2 and 4 kHz, with and without "
+                 "neighbours (make bench).",
+        .footer = "Exit status: 0 done, 1 the JSON could not be written, 2 bad options.",
+        .min_pos = 0,
+        .max_pos = 0};
+    int k = rb_opt_parse(&prog, opts, argc, argv);
+    if (k < 0) return RB_OPT_EXIT(k);
     const char *q = getenv("BENCH_QUICK");
     if (q && *q && strcmp(q, "0")) quick = 1;
     if (!(secs > 0)) secs = quick ? 1.0 : 10.0; /* full: 10^4 samples at 1 kHz for p99.9 */
@@ -194,8 +209,6 @@ int main(int argc, char **argv)
             unsigned g = rb_rt_privileges(&rf, m2, sizeof m2);
             snprintf(fifo_msg, sizeof fifo_msg, "%s", m2);
             fifo_msg[strcspn(fifo_msg, "\n")] = 0;
-            for (char *c = fifo_msg; *c; c++)
-                if (*c == '"' || *c == '\\') *c = '\''; /* JSON-safe */
             if (!(g & RB_RT_FIFO)) {
                 printf("%s: the SCHED_FIFO cases are skipped\n", fifo_msg);
                 fifo_ok = 0;
@@ -221,29 +234,36 @@ int main(int argc, char **argv)
            "late ones included)\n",
            slack);
     if (json) {
-        FILE *f = fopen(json, "w");
-        if (!f) return fprintf(stderr, "bench_wake: cannot write %s\n", json), 1;
-        fprintf(f,
-                "{\"method\": \"rb_tickloop_once, realtime, empty step; wake = step start - "
-                "release for ticks that slept; first 100 ms dropped; loop pinned to CPU 0\", "
-                "\"seconds_per_case\": %.2f, \"timer_slack_ns\": %ld, \"mlockall\": %s, "
-                "\"pinned\": %s, \"sched_fifo_permitted\": %s, \"sched_fifo_message\": \"%s\", "
-                "\"cases\": [\n",
-                secs, slack, got & RB_RT_MLOCK ? "true" : "false",
-                got & RB_RT_AFFINITY ? "true" : "false", fifo_ok ? "true" : "false", fifo_msg);
+        json_t *J = json_pack(
+            "{ss so sI sb sb sb ss}", "method",
+            "rb_tickloop_once, realtime, empty step; wake = step start - release for ticks that "
+            "slept; first 100 ms dropped; loop pinned to CPU 0",
+            "seconds_per_case", rnd(secs, 2), "timer_slack_ns", (json_int_t)slack, "mlockall",
+            (got & RB_RT_MLOCK) != 0, "pinned", (got & RB_RT_AFFINITY) != 0,
+            "sched_fifo_permitted", fifo_ok, "sched_fifo_message", fifo_msg);
+        json_t *cases = json_array();
         for (int i = 0; i < nwf; i++)
-            fprintf(f,
-                    "  {\"rate_hz\": %d, \"scheduling\": \"%s\", \"neighbour\": \"%s\", "
-                    "\"n\": %d, \"p50_us\": %.2f, \"p99_us\": %.2f, \"p999_us\": %.2f, "
-                    "\"max_us\": %.2f, \"monitor_p99_us\": %.2f, \"unslept_ticks\": %d, "
-                    "\"skipped\": %lld, \"all_ticks_start_p99_us\": %.2f, "
-                    "\"all_ticks_start_p999_us\": %.2f}%s\n",
-                    wf[i].hz, wf[i].fifo ? "SCHED_FIFO 80" : "SCHED_OTHER",
-                    g_nb_names[wf[i].neighbour], wf[i].n, wf[i].p50 / 1e3, wf[i].p99 / 1e3,
-                    wf[i].p999 / 1e3, wf[i].max / 1e3, wf[i].mon_p99 / 1e3, wf[i].unslept,
-                    (long long)wf[i].skipped, wf[i].start_p99 / 1e3, wf[i].start_p999 / 1e3,
-                    i < nwf - 1 ? "," : "");
-        fprintf(f, "]}\n");
+            json_array_append_new(
+                cases,
+                json_pack("{si ss ss si so so so so so si sI so so}", "rate_hz", wf[i].hz,
+                          "scheduling", wf[i].fifo ? "SCHED_FIFO 80" : "SCHED_OTHER", "neighbour",
+                          g_nb_names[wf[i].neighbour], "n", wf[i].n, "p50_us",
+                          rnd(wf[i].p50 / 1e3, 2), "p99_us", rnd(wf[i].p99 / 1e3, 2), "p999_us",
+                          rnd(wf[i].p999 / 1e3, 2), "max_us", rnd(wf[i].max / 1e3, 2),
+                          "monitor_p99_us", rnd(wf[i].mon_p99 / 1e3, 2), "unslept_ticks",
+                          wf[i].unslept, "skipped", (json_int_t)wf[i].skipped,
+                          "all_ticks_start_p99_us", rnd(wf[i].start_p99 / 1e3, 2),
+                          "all_ticks_start_p999_us", rnd(wf[i].start_p999 / 1e3, 2)));
+        json_object_set_new(J, "cases", cases);
+        FILE *f = rb_file_open_write("bench_wake", json);
+        if (!f) return json_decref(J), 1;
+        int jrc = json_dumpf(J, f, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(12));
+        json_decref(J);
+        if (!jrc && fputc('\n', f) == EOF) jrc = -1;
+        if (jrc) {
+            rb_file_close_write(f, "bench_wake", json);
+            return fprintf(stderr, "bench_wake: writing %s failed\n", json), 1;
+        }
         if (rb_file_close_write(f, "bench_wake", json)) return 1;
     }
     return 0;

@@ -1,7 +1,7 @@
 /* bench_server: the real-time server's benchmark (issue 4, "Benchmark"). Prints figures (no
  * pass/fail beyond saying whether the issue's tick target is met) and writes them as JSON to
- * <root>/bench/results_server.json. Usage: bench_server [ROOT] (make bench passes the source
- * directory). Every figure is a percentile or a ratio from this one run.
+ * <root>/bench/results_server.json (through jansson). Usage: bench_server [options] [ROOT]
+ * (make bench passes the source directory; --help lists the options). Every figure is a percentile or a ratio from this one run.
  *
  * Options of the make bench suite (issue 6; tools/bench.sh): --quick (2 s simulated per variant,
  * 500 latency samples, 1 s per wake case), --skip-wake (bench_wake measures the wake latency
@@ -33,10 +33,12 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <jansson.h>
 #include <lcm/lcm.h>
 
 #include "rb_clock.h"
 #include "rb_file.h"
+#include "rb_opt.h"
 #include "rb_server.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
@@ -452,39 +454,43 @@ static void bench_latency(const char *root, lat_fig *f)
                  WIFEXITED(st) ? WEXITSTATUS(st) : -1);
 }
 
-static void json_str(FILE *f, const char *s)
+/* x rounded to d decimals as a JSON number (the figures' printed precision); null when not
+ * finite (jansson refuses NaN and infinities) */
+static json_t *rnd(double x, int d)
 {
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\')
-            fprintf(f, "\\%c", *s);
-        else if ((unsigned char)*s < 0x20)
-            fprintf(f, "\\u%04x", *s);
-        else
-            fputc(*s, f);
-    }
-    fputc('"', f);
+    if (!isfinite(x)) return json_null();
+    double p = pow(10, d);
+    return json_real(round(x * p) / p);
 }
 
 int main(int argc, char **argv)
 {
     /* ---- make bench suite options (issue 6) ---- */
-    const char *root = ".";
-    int latency = 0;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--quick"))
-            g_quick = 1;
-        else if (!strcmp(argv[i], "--skip-wake"))
-            g_skip_wake = 1;
-        else if (!strcmp(argv[i], "--json") && i + 1 < argc)
-            g_json = argv[++i];
-        else if (!strcmp(argv[i], "--latency") && i + 1 < argc)
-            root = argv[++i], latency = 1;
-        else
-            root = argv[i];
-    }
+    const char *root = ".", *latency_root = NULL;
+    const rb_opt opts[] = {
+        RB_FLAG("quick", 0, &g_quick,
+                "2 s simulated per variant, 500 latency samples, 1 s per wake case"),
+        RB_FLAG("skip-wake", 0, &g_skip_wake,
+                "skip part 2 (bench_wake measures the wake latency through the tick loop)"),
+        RB_STR("json", 0, &g_json, "FILE", "write the figures here (default "
+                                           "ROOT/bench/results_server.json)"),
+        RB_STR("latency", 0, &latency_root, "ROOT",
+               "internal: the latency client and server, inside tools/netns.sh"),
+        RB_OPT_END};
+    const rb_opt_prog prog = {
+        .name = "bench_server",
+        .usage = "[options] [ROOT]",
+        .about = "The real-time server's benchmark (make bench): tick cost per variant, loop wake "
+                 "latency,\ninput-to-state latency over LCM in a private network namespace. ROOT: "
+                 "the source tree (default .).",
+        .footer = "Exit status: 0 the figures were written, 1 they could not be, 2 bad options.",
+        .min_pos = 0,
+        .max_pos = 1};
+    int k = rb_opt_parse(&prog, opts, argc, argv);
+    if (k < 0) return RB_OPT_EXIT(k);
+    if (k < argc) root = argv[k];
     if (g_quick) g_lat_samples = 500;
-    if (latency) return latency_main(root);
+    if (latency_root) return latency_main(latency_root);
     /* ---- end make bench suite options ---- */
     int ncpu = (int)sysconf(_SC_NPROCESSORS_ONLN);
     double la0[3], la1[3];
@@ -602,71 +608,75 @@ int main(int argc, char **argv)
     char path[1200];
     snprintf(path, sizeof path, "%s/bench/results_server.json", root);
     if (g_json) snprintf(path, sizeof path, "%s", g_json);
-    FILE *f = fopen(path, "w");
-    if (!f) {
-        fprintf(stderr, "bench_server: cannot write %s\n", path);
-        return 1;
-    }
-    fprintf(
-        f,
-        "{\n  \"machine\": {\"cpus\": %d, \"loadavg_start\": [%.2f, %.2f, %.2f], "
-        "\"loadavg_end\": [%.2f, %.2f, %.2f], \"cpu_busy_fraction_before\": %.3f, "
-        "\"cpu_busy_fraction_run\": %.3f, \"cpu_steal_fraction_run\": %.4f, \"wall_s\": %.1f},\n",
-        ncpu, la0[0], la0[1], la0[2], la1[0], la1[1], la1[2], idle_busy, busy, steal, wall);
-    fprintf(f,
-            "  \"tick_cost_1khz\": {\n    \"method\": \"server asfast over memq://, %d s "
-            "simulated, rb_timing histograms (1.6 %% bins, upper bound)\",\n",
-            g_quick ? 2 : 5);
+    json_t *J = json_object();
+    json_object_set_new(
+        J, "machine",
+        json_pack("{si s[ooo] s[ooo] so so so so}", "cpus", ncpu, "loadavg_start", rnd(la0[0], 2),
+                  rnd(la0[1], 2), rnd(la0[2], 2), "loadavg_end", rnd(la1[0], 2), rnd(la1[1], 2),
+                  rnd(la1[2], 2), "cpu_busy_fraction_before", rnd(idle_busy, 3),
+                  "cpu_busy_fraction_run", rnd(busy, 3), "cpu_steal_fraction_run", rnd(steal, 4),
+                  "wall_s", rnd(wall, 1)));
+    json_t *tc = json_object();
+    char method[160];
+    snprintf(method, sizeof method,
+             "server asfast over memq://, %d s simulated, rb_timing histograms (1.6 %% bins, "
+             "upper bound)",
+             g_quick ? 2 : 5);
+    json_object_set_new(tc, "method", json_string(method));
     for (int v = 0; v < 3; v++) {
         tick_fig *t = &tf[v];
-        fprintf(f,
-                "    \"%s\": {\"ok\": %s, \"ticks\": %lld, \"stages\": %d, \"substeps\": %d, "
-                "\"rhs_per_tick\": %.3f, \"compute_p50_ns\": %lld, \"compute_p99_ns\": %lld, "
-                "\"compute_p999_ns\": %lld, \"compute_max_ns\": %lld, \"tick_p50_ns\": %lld, "
-                "\"tick_p99_ns\": %lld, \"tick_max_ns\": %lld, \"budget_ns\": %lld, "
-                "\"real_time_factor\": %.2f},\n",
-                t->variant, t->ok ? "true" : "false", (long long)t->ticks, t->stages, t->substeps,
-                t->rhs_per_tick, (long long)t->c50, (long long)t->c99, (long long)t->c999,
-                (long long)t->cmax, (long long)t->t50, (long long)t->t99, (long long)t->tmax,
-                (long long)t->budget, t->rtf);
+        json_object_set_new(
+            tc, t->variant,
+            json_pack("{sb sI si si so sI sI sI sI sI sI sI sI so}", "ok", t->ok, "ticks",
+                      (json_int_t)t->ticks, "stages", t->stages, "substeps", t->substeps,
+                      "rhs_per_tick", rnd(t->rhs_per_tick, 3), "compute_p50_ns", (json_int_t)t->c50,
+                      "compute_p99_ns", (json_int_t)t->c99, "compute_p999_ns", (json_int_t)t->c999,
+                      "compute_max_ns", (json_int_t)t->cmax, "tick_p50_ns", (json_int_t)t->t50,
+                      "tick_p99_ns", (json_int_t)t->t99, "tick_max_ns", (json_int_t)t->tmax,
+                      "budget_ns", (json_int_t)t->budget, "real_time_factor", rnd(t->rtf, 2)));
     }
-    fprintf(f,
-            "    \"target\": {\"bushing_median_le_100us\": %s, \"bushing_median_le_50us\": %s, "
-            "\"bushing_p99_below_budget\": %s}\n  },\n",
-            met_med ? "true" : "false", met_aim ? "true" : "false", met_p99 ? "true" : "false");
-    fprintf(f, "  \"wake_latency\": [\n");
+    json_object_set_new(tc, "target",
+                        json_pack("{sb sb sb}", "bushing_median_le_100us", met_med,
+                                  "bushing_median_le_50us", met_aim, "bushing_p99_below_budget",
+                                  met_p99));
+    json_object_set_new(J, "tick_cost_1khz", tc);
+    json_t *wl = json_array();
     for (int i = 0; i < nwf; i++)
-        fprintf(f,
-                "    {\"rate_hz\": %d, \"scheduling\": \"%s\", \"busy_neighbour\": %s, "
-                "\"n\": %d, \"p50_ns\": %lld, \"p99_ns\": %lld, \"p999_ns\": %lld, "
-                "\"max_ns\": %lld}%s\n",
-                wf[i].hz, wf[i].fifo ? "SCHED_FIFO 80" : "SCHED_OTHER",
-                wf[i].busy ? "true" : "false", wf[i].n, (long long)wf[i].p50, (long long)wf[i].p99,
-                (long long)wf[i].p999, (long long)wf[i].max, i < nwf - 1 ? "," : "");
-    fprintf(f,
-            "  ],\n  \"wake_latency_notes\": {\"pinned_cpu\": 0, \"timer_slack_ns\": %ld, "
-            "\"sched_fifo_permitted\": %s},\n  \"input_to_state\": ",
-            slack, fifo_ok ? "true" : "false");
-    if (lf.ran) {
-        fprintf(f,
-                "{\"ran\": true, \"url\": \"%s\", \"samples\": %d, \"lost\": %d, \"p50_ns\": %lld, "
-                "\"p99_ns\": %lld, \"p999_ns\": %lld, \"min_ns\": %lld, \"max_ns\": %lld, "
-                "\"server\": {\"ticks\": %lld, \"compute_p50_ns\": %lld, \"compute_p99_ns\": %lld, "
-                "\"wake_p50_ns\": %lld, \"wake_p99_ns\": %lld, \"wake_max_ns\": %lld, "
-                "\"overruns\": %lld, \"skipped\": %lld, \"real_time_factor\": %.5f, "
-                "\"privileges\": ",
-                LAT_URL, lf.n, lf.lost, (long long)lf.p50, (long long)lf.p99, (long long)lf.p999,
-                (long long)lf.min, (long long)lf.max, (long long)lf.s_ticks, (long long)lf.s_c50,
-                (long long)lf.s_c99, (long long)lf.s_w50, (long long)lf.s_w99, (long long)lf.s_wmax,
-                (long long)lf.s_over, (long long)lf.s_skip, lf.s_rtf);
-        json_str(f, lf.rtpriv);
-        fprintf(f, "}}\n");
-    } else {
-        fprintf(f, "{\"ran\": false, \"why\": ");
-        json_str(f, lf.why);
-        fprintf(f, "}\n");
+        json_array_append_new(
+            wl, json_pack("{si ss sb si sI sI sI sI}", "rate_hz", wf[i].hz, "scheduling",
+                          wf[i].fifo ? "SCHED_FIFO 80" : "SCHED_OTHER", "busy_neighbour",
+                          wf[i].busy, "n", wf[i].n, "p50_ns", (json_int_t)wf[i].p50, "p99_ns",
+                          (json_int_t)wf[i].p99, "p999_ns", (json_int_t)wf[i].p999, "max_ns",
+                          (json_int_t)wf[i].max));
+    json_object_set_new(J, "wake_latency", wl);
+    json_object_set_new(J, "wake_latency_notes",
+                        json_pack("{si sI sb}", "pinned_cpu", 0, "timer_slack_ns",
+                                  (json_int_t)slack, "sched_fifo_permitted", fifo_ok));
+    if (lf.ran)
+        json_object_set_new(
+            J, "input_to_state",
+            json_pack("{sb ss si si sI sI sI sI sI s{sI sI sI sI sI sI sI sI so ss}}", "ran", 1,
+                      "url", LAT_URL, "samples", lf.n, "lost", lf.lost, "p50_ns",
+                      (json_int_t)lf.p50, "p99_ns", (json_int_t)lf.p99, "p999_ns",
+                      (json_int_t)lf.p999, "min_ns", (json_int_t)lf.min, "max_ns",
+                      (json_int_t)lf.max, "server", "ticks", (json_int_t)lf.s_ticks,
+                      "compute_p50_ns", (json_int_t)lf.s_c50, "compute_p99_ns",
+                      (json_int_t)lf.s_c99, "wake_p50_ns", (json_int_t)lf.s_w50, "wake_p99_ns",
+                      (json_int_t)lf.s_w99, "wake_max_ns", (json_int_t)lf.s_wmax, "overruns",
+                      (json_int_t)lf.s_over, "skipped", (json_int_t)lf.s_skip, "real_time_factor",
+                      rnd(lf.s_rtf, 5), "privileges", lf.rtpriv));
+    else
+        json_object_set_new(J, "input_to_state", json_pack("{sb ss}", "ran", 0, "why", lf.why));
+    FILE *f = rb_file_open_write("bench_server", path);
+    if (!f) return json_decref(J), 1;
+    int jrc = json_dumpf(J, f, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(12));
+    json_decref(J);
+    if (!jrc && fputc('\n', f) == EOF) jrc = -1;
+    if (jrc) {
+        rb_file_close_write(f, "bench_server", path);
+        fprintf(stderr, "bench_server: writing %s failed\n", path);
+        return 1;
     }
-    fprintf(f, "}\n");
     if (rb_file_close_write(f, "bench_server", path)) return 1;
     printf("wrote %s\n", path);
     return 0;
