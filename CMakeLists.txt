@@ -210,3 +210,7 @@ set_tests_properties(test_full_disk PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_
 add_test(NAME test_cli_files
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/io/test_cli_files.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(test_cli_files PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} TIMEOUT 300)
+# ---- issue 14/19: the one command-line vocabulary in the server, csvpub, logsum, keygen and the
+# benchmarks (rb_opt), their JSON through jansson (tests/test_cli_app.sh) --------------------------
+add_test(NAME test_cli_app COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_cli_app.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(test_cli_app PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} TIMEOUT 300)

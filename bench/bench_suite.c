@@ -26,6 +26,7 @@
 #include "rb_car.h"
 #include "rb_cli.h"
 #include "rb_file.h"
+#include "rb_json_file.h"
 #include "rb_integrator.h"
 #include "rb_internal.h"
 #include "rb_load.h"
@@ -37,8 +38,6 @@
 #include <string.h>
 #include <sys/resource.h>
 #include <time.h>
-
-#include <jansson.h>
 
 #include "rb_opt.h"
 
@@ -969,16 +968,9 @@ int main(int argc, char **argv)
     set(g_json, "loadavg_end",
         json_pack("[ooo]", num(la1[0], "%.2f"), num(la1[1], "%.2f"), num(la1[2], "%.2f")));
     set(g_json, "wall_s", num(rb_cli_now() - w0, "%.1f"));
-    if (out) {
-        int jrc = json_dumpf(g_json, out,
-                             JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(12));
-        if (!jrc && fputc('\n', out) == EOF) jrc = -1;
-        if (rb_file_close_write(out, "bench_suite", json)) jrc = -1, out = NULL;
-        if (jrc) {
-            if (out) fprintf(stderr, "bench_suite: writing %s failed\n", json);
-            json_decref(g_json);
-            return 1;
-        }
+    if (out && rb_json_write_file(out, g_json, "bench_suite", json)) {
+        json_decref(g_json);
+        return 1;
     }
     json_decref(g_json);
     printf("\nbench_suite: %.1f s wall; load average %.2f %.2f %.2f at end\n", rb_cli_now() - w0,

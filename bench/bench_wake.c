@@ -24,10 +24,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <jansson.h>
-
 #include "rb_clock.h"
 #include "rb_file.h"
+#include "rb_json_file.h"
 #include "rb_opt.h"
 #include "rb_rtpriv.h"
 #include "rb_tickloop.h"
@@ -255,16 +254,9 @@ int main(int argc, char **argv)
                           "all_ticks_start_p99_us", rnd(wf[i].start_p99 / 1e3, 2),
                           "all_ticks_start_p999_us", rnd(wf[i].start_p999 / 1e3, 2)));
         json_object_set_new(J, "cases", cases);
-        FILE *f = rb_file_open_write("bench_wake", json);
-        if (!f) return json_decref(J), 1;
-        int jrc = json_dumpf(J, f, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(12));
+        int jrc = rb_json_write_path(J, "bench_wake", json);
         json_decref(J);
-        if (!jrc && fputc('\n', f) == EOF) jrc = -1;
-        if (jrc) {
-            rb_file_close_write(f, "bench_wake", json);
-            return fprintf(stderr, "bench_wake: writing %s failed\n", json), 1;
-        }
-        if (rb_file_close_write(f, "bench_wake", json)) return 1;
+        if (jrc) return 1;
     }
     return 0;
 }

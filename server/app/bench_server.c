@@ -33,11 +33,11 @@
 #include <time.h>
 #include <unistd.h>
 
-#include <jansson.h>
 #include <lcm/lcm.h>
 
 #include "rb_clock.h"
 #include "rb_file.h"
+#include "rb_json_file.h"
 #include "rb_opt.h"
 #include "rb_server.h"
 #include "rtbush_driver_input_t.h"
@@ -667,17 +667,9 @@ int main(int argc, char **argv)
                       rnd(lf.s_rtf, 5), "privileges", lf.rtpriv));
     else
         json_object_set_new(J, "input_to_state", json_pack("{sb ss}", "ran", 0, "why", lf.why));
-    FILE *f = rb_file_open_write("bench_server", path);
-    if (!f) return json_decref(J), 1;
-    int jrc = json_dumpf(J, f, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(12));
+    int jrc = rb_json_write_path(J, "bench_server", path);
     json_decref(J);
-    if (!jrc && fputc('\n', f) == EOF) jrc = -1;
-    if (jrc) {
-        rb_file_close_write(f, "bench_server", path);
-        fprintf(stderr, "bench_server: writing %s failed\n", path);
-        return 1;
-    }
-    if (rb_file_close_write(f, "bench_server", path)) return 1;
+    if (jrc) return 1;
     printf("wrote %s\n", path);
     return 0;
 }

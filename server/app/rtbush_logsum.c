@@ -26,9 +26,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <jansson.h>
 
 #include "rb_file.h"
+#include "rb_json_file.h"
 #include "rb_lcmlog.h"
 
 #include "rb_msgcheck.h"
@@ -157,18 +157,6 @@ static double us(int64_t ns)
 static json_t *num(double x)
 {
     return isfinite(x) ? json_real(x) : json_null();
-}
-
-/* root as JSON to path, every write checked; 0 or -1 after a message naming the file */
-static int write_json(json_t *root, const char *path)
-{
-    FILE *f = rb_file_open_write("rtbush-logsum", path);
-    if (!f) return -1;
-    int rc = json_dumpf(root, f, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10));
-    if (!rc && fputc('\n', f) == EOF) rc = -1;
-    if (rb_file_close_write(f, "rtbush-logsum", path)) return -1;
-    if (rc) fprintf(stderr, "rtbush-logsum: writing %s failed\n", path);
-    return rc;
 }
 
 int main(int argc, char **argv)
@@ -409,7 +397,7 @@ int main(int argc, char **argv)
         json_object_set_new(root, "faults", json_integer(faults));
         json_object_set_new(root, "damaged_events", json_integer(damaged));
         json_object_set_new(root, "ok", json_boolean(ok && !damaged));
-        if (write_json(root, json)) ok = 0;
+        if (rb_json_write_path(root, "rtbush-logsum", json)) ok = 0;
         json_decref(root);
     }
     if (rb_file_check_stdout("rtbush-logsum") || write_failed) ok = 0;

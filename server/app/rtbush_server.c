@@ -63,6 +63,15 @@ static int opt_key(const char *v, void *dest, char *err, size_t n)
     return 0;
 }
 
+/* --speed is a playback factor in every tool (issue 14: one meaning per flag name); without this
+ * entry getopt_long would take it for an abbreviation of --speed-kmh */
+static int opt_speed(const char *v, void *dest, char *err, size_t n)
+{
+    return snprintf(err, n, "the server has no playback factor; an initial speed is --speed-kmh "
+                            "KMH"),
+           -1;
+}
+
 int main(int argc, char **argv)
 {
     static const char *k_scenario = "server.scenario", *k_variant = "server.variant",
@@ -95,6 +104,8 @@ int main(int argc, char **argv)
                 "stop after S s of simulated time (server.duration_s; 0: never)", opt_key),
         RB_CALL("speed-kmh", 0, &k_speed, "KMH",
                 "initial speed, km/h (server.initial_speed_kmh; default: scenario's)", opt_key),
+        RB_CALL("speed", 0, NULL, "X", "refused: --speed is a playback factor (see --speed-kmh)",
+                opt_speed),
         RB_CALL("timing-report", 0, &k_report, "FILE", "JSON timing report at exit (timing.report)",
                 opt_key),
         RB_CALL("slow-tick", 0, &k_slow, "SPEC",

@@ -4,7 +4,9 @@
 # host, it vanishes with the namespace; -n too: no network, for the memq:// replay). Each tool
 # must exit non-zero with "writing PATH failed: No space left on device", naming its file.
 # Before issue 14 rtbush-batch --csv/--summary-json, rtbush-run --csv, rtbush-logsum --csv,
-# rtbush-sweep --plan and rtbush-driver --json exited 0 with truncated or empty files.
+# rtbush-sweep --plan and rtbush-driver --json exited 0 with truncated or empty files. The JSON
+# of rtbush-logsum --json, bench_suite and bench_wake (jansson, server/io/rb_json_file.h) too:
+# bench_wake's 5 kB failed midway and said only "an earlier write to it failed".
 # Needs root (mount); exit 77 (skipped) without it.
 set -euo pipefail
 B=$(cd "$1" && pwd)
@@ -51,6 +53,9 @@ unfill
 fill
 check 1 "$M/b.json" "$B/rtbush-batch" "$SC" --variant ideal --duration 0.01 --summary-json "$M/b.json"
 check 1 "$M/s.csv" "$B/server/app/rtbush-logsum" --prefix RP. --csv "$M/s.csv" "$TMP/run.lcmlog"
+check 1 "$M/s.json" "$B/server/app/rtbush-logsum" --prefix RP. --json "$M/s.json" "$TMP/run.lcmlog"
+check 1 "$M/suite.json" "$B/bench_suite" --quick --only rhs --json "$M/suite.json"
+check 1 "$M/wake.json" "$B/bench_wake" --seconds 0.02 --json "$M/wake.json"
 check 2 "$M/sw/plan.txt" "$B/rtbush-sweep" config/sweeps/lhs_bumps.yaml --plan --out "$M/sw"
 check 2 "$M/d.json" "$B/clients/driver/rtbush-driver" --scenario clients/driver/flat_driver.yaml \
     --track clients/driver/iso3888_2.yaml --speed-kmh 60 --json "$M/d.json"
