@@ -85,6 +85,54 @@ expect 2 "--seq0 expects an integer (got '1.5')" "$CSVPUB" --seq0 1.5 "$CSV"
 expect 2 "missing argument" "$CSVPUB" --check
 expect 2 "unexpected argument" "$CSVPUB" --check "$CSV" "$CSV"
 
+# csvpub reads its CSV with rb_inputs_load_csv, the reader of rtbush-replay and rtbush-batch:
+# each file is accepted by all three or refused by all three (issue 14 Low: "csvpub, replay and
+# batch accept different CSVs"; before, csvpub accepted an unknown column and lines of up to 4095
+# characters, and refused a file without steering_wheel_angle, which the others accept)
+mk() { printf "$2" >"$TMP/c_$1.csv"; }
+mk good 'time,steering_wheel_angle,throttle,brake\n0,0,0.1,0\n0.5,0.01,0.2,0\n1,0.02,0.3,0\n'
+mk comments '# a comment\n\ntime,steering_wheel_angle\n# another\n0,0\n1,0.1\n'
+mk crlf 'time,steering_wheel_angle\r\n0,0\r\n1,0.1\r\n'
+mk no_steer 'time,throttle\n0,0\n1,0.5\n'
+mk extra_col 'time,steering_wheel_angle,extra\n0,0,1\n1,0.1,2\n'
+mk no_time 'steering_wheel_angle\n0\n0.1\n'
+mk twice 'time,time\n0,0\n1,1\n'
+mk nan 'time,steering_wheel_angle\n0,0\n1,nan\n'
+mk text 'time,steering_wheel_angle\n0,0\n1,abc\n'
+mk back 'time,steering_wheel_angle\n0,0\n1,0.1\n1,0.2\n'
+mk throttle 'time,steering_wheel_angle,throttle\n0,0,0\n1,0,1.5\n'
+mk fields 'time,steering_wheel_angle\n0,0\n1\n'
+mk empty 'time,steering_wheel_angle\n'
+mk nul 'time,steering_wheel_angle\n0,0\n1,0\0\n'
+python3 -c "print('time,steering_wheel_angle'); print('0,' + '0' * 2000); print('1,0')" >"$TMP/c_long.csv"
+printf '\xff\xfet\x00i\x00' >"$TMP/c_utf16.csv"
+sed "s#\.\./#$PWD/config/#g" "$SC" >"$TMP/scen_base.yaml"
+for c in good comments crlf no_steer extra_col no_time twice nan text back throttle fields empty \
+         nul long utf16; do
+    f=$TMP/c_$c.csv
+    rp=0; "$B/clients/replay/rtbush-replay" --check "$f" >/dev/null 2>"$TMP/rp.err" || rp=$?
+    cp=0; "$CSVPUB" --check "$f" >/dev/null 2>"$TMP/cp.err" || cp=$?
+    sed "s#inputs: .*#inputs: $f#" "$TMP/scen_base.yaml" >"$TMP/scen_$c.yaml"
+    bt=0; "$B/rtbush-batch" "$TMP/scen_$c.yaml" --variant ideal --duration 0.01 >/dev/null \
+        2>"$TMP/bt.err" || bt=$?
+    echo "  $c: replay $rp, csvpub $cp, batch $bt"
+    [ "$rp" = "$cp" ] || fail "$c.csv: rtbush-replay --check exit $rp, rtbush-csvpub --check exit $cp ($(cat "$TMP/cp.err"))"
+    [ $((rp == 0)) = $((bt == 0)) ] || fail "$c.csv: rtbush-replay exit $rp, rtbush-batch exit $bt"
+    case $c in good | comments | crlf | no_steer) [ "$cp" = 0 ] || fail "$c.csv refused" ;;
+    *) [ "$cp" = 2 ] || fail "$c.csv: csvpub exit $cp, expected 2"
+       [ "$(head -1 "$TMP/cp.err")" = "$(head -1 "$TMP/rp.err")" ] \
+           || fail "$c.csv: csvpub says '$(head -1 "$TMP/cp.err")', replay '$(head -1 "$TMP/rp.err")'" ;;
+    esac
+    n=$((n + 1))
+done
+expect 2 "c_extra_col.csv:1:1: unknown column 'extra'" "$CSVPUB" --check "$TMP/c_extra_col.csv"
+expect 0 "3 rows, 0.000 .. 1.000 s, checked" "$CSVPUB" --check "$TMP/c_good.csv"
+# drive_torque folded into throttle as rtbush-replay does, the row's line named
+printf 'time,steering_wheel_angle,throttle,drive_torque\n0,0,0.5,0\n# c\n1,0,0.5,150\n' >"$TMP/c_tq.csv"
+expect 2 "c_tq.csv:4: field drive_torque: throttle + drive_torque / 200 = 1.25 outside 0..1" \
+    "$CSVPUB" --check "$TMP/c_tq.csv"
+expect 0 "2 rows" "$CSVPUB" --check --max-drive-torque=400 "$TMP/c_tq.csv"
+
 echo "-- rtbush-keygen"
 expect 0 "wrote $TMP/k.key (mode 0600)" "$KEYGEN" "$TMP/k.key"
 [ "$(stat -c %a "$TMP/k.key")" = 600 ] && [ "$(tr -d '\n' <"$TMP/k.key" | wc -c)" = 64 ] \

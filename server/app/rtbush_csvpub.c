@@ -2,7 +2,9 @@
  * time, steering_wheel_angle, throttle, brake, drive_torque; '#' lines are comments) onto
  * <prefix>DRIVER_INPUT as rtbush_driver_input_t, each row at its time (divided by --speed) from
  * the start of play, with increasing seq. The whole file is read and checked before anything is
- * sent; a malformed row is reported as file:line: field: what (got X) and nothing is published.
+ * sent, by the CSV reader of rtbush-batch and rtbush-replay (rb_inputs_load_csv: the same files
+ * are accepted); a malformed row is reported as file:line:col: what (got X) and nothing is
+ * published.
  *
  * drive_torque (N m at the differential) is sent as throttle: throttle + drive_torque / T with
  * T = --max-drive-torque (the scenario's max_drive_torque, default 200), which must stay in 0..1.
@@ -11,7 +13,6 @@
  * server with --wait-start so that simulated time 0 is the CSV's time 0); --stop sends STOP after
  * the last row (and --hold S). Exit 0 when every row was sent, 1 on a run-time failure, 2 on bad
  * options or a bad file. */
-#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -22,6 +23,7 @@
 #include <lcm/lcm.h>
 
 #include "rb_auth.h"
+#include "rb_car.h"
 #include "rb_clock.h"
 #include "rb_file.h"
 #include "rb_msgcheck.h"
@@ -34,152 +36,69 @@ typedef struct row {
     double t, steer, throttle, brake, torque;
 } row;
 
-enum { C_TIME, C_STEER, C_THROTTLE, C_BRAKE, C_TORQUE, C_N };
-static const char *const col_name[C_N] = {"time", "steering_wheel_angle", "throttle", "brake",
-                                          "drive_torque"};
-
-static char *trim(char *s)
+/* The line number of data row idx (0-based) of a CSV that rb_inputs_load_csv accepted (blank and
+ * '#' lines skipped, the first other line is the header), for messages; 0 when not found. */
+static int data_row_line(const char *path, int idx)
 {
-    while (isspace((unsigned char)*s))
-        s++;
-    char *e = s + strlen(s);
-    while (e > s && isspace((unsigned char)e[-1]))
-        *--e = 0;
-    return s;
-}
-
-/* Read and check the whole file. 0 with *rows, *n; or -1 after printing file:line: ... */
-static int load_csv(const char *path, double tmax, double until, row **rows, int *n)
-{
-    const char *why;
-    FILE *f = rb_file_open_read(path, "r", &why); /* a regular file only: not a FIFO */
-    if (!f) return fprintf(stderr, "%s: cannot open: %s\n", path, why), -1;
+    FILE *f = rb_file_open_read(path, "r", NULL);
+    if (!f) return 0;
     char line[4096];
-    int lineno = 0, have_header = 0, idx[C_N], ncol = 0, cap = 0, cnt = 0, bad = 0;
-    row *r = NULL;
-    for (int c = 0; c < C_N; c++)
-        idx[c] = -1;
+    int lineno = 0, nrow = -2, found = 0; /* -2: header not yet seen */
     while (fgets(line, sizeof line, f)) {
-        lineno++;
         size_t len = strlen(line);
-        if (len == sizeof line - 1 && line[len - 1] != '\n') {
-            fprintf(stderr, "%s:%d: line longer than %zu characters\n", path, lineno,
-                    sizeof line - 2);
-            bad = 1;
+        if (len == 0 || line[len - 1] == '\n' || feof(f)) lineno++;
+        const char *p = line;
+        if (lineno == 1 && !strncmp(p, "\xEF\xBB\xBF", 3)) p += 3;
+        while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')
+            p++;
+        if (!*p || *p == '#') continue;
+        if (++nrow == idx) {
+            found = lineno;
             break;
         }
-        char *s = line;
-        /* a UTF-8 byte-order mark (spreadsheets write one) is not part of the first column */
-        if (lineno == 1 && !strncmp(s, "\xEF\xBB\xBF", 3)) s += 3;
-        s = trim(s);
-        if (!*s || *s == '#') continue;
-        char *fields[64];
-        int nf = 0, toomany = 0;
-        for (char *p = s;;) {
-            char *comma = strchr(p, ',');
-            if (nf == 64) {
-                fprintf(stderr, "%s:%d: more than 64 fields\n", path, lineno);
-                bad = toomany = 1;
-                break;
-            }
-            if (comma) *comma = 0;
-            fields[nf++] = trim(p);
-            if (!comma) break;
-            p = comma + 1;
-        }
-        if (toomany) continue;
-        if (!have_header) {
-            have_header = 1, ncol = nf;
-            for (int i = 0; i < nf; i++)
-                for (int c = 0; c < C_N; c++)
-                    if (!strcmp(fields[i], col_name[c])) {
-                        if (idx[c] >= 0) {
-                            fprintf(stderr, "%s:%d: column \"%s\" given twice\n", path, lineno,
-                                    col_name[c]);
-                            bad = 1;
-                        }
-                        idx[c] = i;
-                    }
-            if (idx[C_TIME] < 0 || idx[C_STEER] < 0) {
-                fprintf(stderr,
-                        "%s:%d: header needs the columns time and steering_wheel_angle (got "
-                        "\"%s\"...)\n",
-                        path, lineno, fields[0]);
-                bad = 1;
-            }
-            if (bad) break;
+    }
+    fclose(f);
+    return found;
+}
+
+/* Read and check the whole file with rb_inputs_load_csv (server/car), the reader of rtbush-batch,
+ * rtbush-run and rtbush-replay, so that csvpub accepts exactly their files; then, as
+ * rtbush-replay, throttle + drive_torque / tmax must stay within 0..1. The rows up to `until`
+ * (< 0: all) are kept. 0 with *rows, *n; or -1 after printing file:line: ... */
+static int load_csv(const char *path, double tmax, double until, row **rows, int *n)
+{
+    rb_input_series s;
+    rb_error e;
+    char b[1200];
+    if (rb_inputs_load_csv(path, &s, &e))
+        return fprintf(stderr, "%s\n", rb_error_str(&e, b, sizeof b)), -1;
+    row *r = malloc((size_t)s.n * sizeof *r);
+    if (!r) return fprintf(stderr, "%s: out of memory\n", path), rb_inputs_free(&s), -1;
+    int cnt = 0, bad = 0;
+    for (int i = 0; i < s.n; i++) {
+        double tq = s.drive_torque[i], thr = s.throttle[i] + (tmax > 0 ? tq / tmax : 0);
+        if (tq != 0 && tmax <= 0) {
+            if (++bad <= 10)
+                fprintf(stderr, "%s:%d: field drive_torque: nonzero with --max-drive-torque 0 "
+                                "(got %g at time %g)\n",
+                        path, data_row_line(path, i), tq, s.t[i]);
             continue;
         }
-        if (nf != ncol) {
-            fprintf(stderr, "%s:%d: %d fields, the header has %d\n", path, lineno, nf, ncol);
-            bad = 1;
-            continue;
-        }
-        double v[C_N] = {0, 0, 0, 0, 0};
-        int rowbad = 0;
-        for (int c = 0; c < C_N; c++) {
-            if (idx[c] < 0) continue;
-            const char *txt = fields[idx[c]];
-            char *end;
-            errno = 0;
-            v[c] = strtod(txt, &end);
-            if (!*txt || *end || errno == ERANGE || !isfinite(v[c])) {
-                fprintf(stderr, "%s:%d: field %s: not a finite number (got \"%s\")\n", path, lineno,
-                        col_name[c], txt);
-                rowbad = 1;
-            }
-        }
-        if (!rowbad) {
-            if (v[C_TIME] < 0)
-                fprintf(stderr, "%s:%d: field time: negative (got %g)\n", path, lineno, v[C_TIME]),
-                    rowbad = 1;
-            else if (cnt && v[C_TIME] <= r[cnt - 1].t)
-                fprintf(stderr, "%s:%d: field time: not after the previous row's %g (got %g)\n",
-                        path, lineno, r[cnt - 1].t, v[C_TIME]),
-                    rowbad = 1;
-            for (int c = C_THROTTLE; c <= C_BRAKE; c++)
-                if (v[c] < 0 || v[c] > 1)
-                    fprintf(stderr, "%s:%d: field %s: outside 0..1 (got %g)\n", path, lineno,
-                            col_name[c], v[c]),
-                        rowbad = 1;
-            double thr = v[C_THROTTLE] + (tmax > 0 ? v[C_TORQUE] / tmax : 0);
-            if (rowbad) {
-            } else if (v[C_TORQUE] != 0 && tmax <= 0)
-                fprintf(stderr, "%s:%d: field drive_torque: nonzero with --max-drive-torque 0\n",
-                        path, lineno),
-                    rowbad = 1;
-            else if (thr < 0 || thr > 1)
+        if (!(thr >= 0 && thr <= 1)) {
+            if (++bad <= 10)
                 fprintf(stderr,
                         "%s:%d: field drive_torque: throttle + drive_torque / %g = %g outside "
-                        "0..1 (got %g)\n",
-                        path, lineno, tmax, thr, v[C_TORQUE]),
-                    rowbad = 1;
-        }
-        if (rowbad) {
-            bad = 1;
+                        "0..1 (got %g at time %g)\n",
+                        path, data_row_line(path, i), tmax, thr, tq, s.t[i]);
             continue;
         }
-        if (until >= 0 && v[C_TIME] > until) continue;
-        if (cnt == cap) {
-            cap = cap ? 2 * cap : 512;
-            row *nr = realloc(r, (size_t)cap * sizeof *r);
-            if (!nr) {
-                fprintf(stderr, "%s: out of memory\n", path);
-                bad = 1;
-                break;
-            }
-            r = nr;
-        }
-        r[cnt++] = (row){v[C_TIME], v[C_STEER], v[C_THROTTLE], v[C_BRAKE], v[C_TORQUE]};
+        if (until >= 0 && s.t[i] > until) continue;
+        r[cnt++] = (row){s.t[i], s.steer[i], s.throttle[i], s.brake[i], tq};
     }
-    if (!bad && ferror(f)) fprintf(stderr, "%s: read error\n", path), bad = 1;
-    fclose(f);
-    if (!bad && !have_header) fprintf(stderr, "%s:%d: no header line\n", path, lineno), bad = 1;
-    if (!bad && !cnt) fprintf(stderr, "%s:%d: no data rows\n", path, lineno), bad = 1;
-    if (bad) {
-        free(r);
-        return -1;
-    }
+    rb_inputs_free(&s);
+    if (bad > 10) fprintf(stderr, "%s: ... %d bad rows in all\n", path, bad);
+    if (!bad && !cnt) fprintf(stderr, "%s: no rows up to --until %g s\n", path, until), bad = 1;
+    if (bad) return free(r), -1;
     *rows = r, *n = cnt;
     return 0;
 }
