@@ -281,9 +281,9 @@ static void bench_rhs(double tclock)
         stats st[ST_COUNT];
         for (int k = 0; k < ST_COUNT; k++)
             st[k] = stats_of(smp[k], n);
-        json_t *V = json_pack("{si si si si si}", "bodies", m->nbody, "ny", m->ny,
-                              "constraint_rows", m->nconstr, "bushings", m->nbushing, "tires",
-                              m->ntire);
+        json_t *V =
+            json_pack("{si si si si si}", "bodies", m->nbody, "ny", m->ny, "constraint_rows",
+                      m->nconstr, "bushings", m->nbushing, "tires", m->ntire);
         for (int k = 0; k < ST_COUNT; k++) {
             printf("%-10s %-17s %9.3f %9.3f %9.3f\n", k ? "" : g_variants[v], g_stage_names[k],
                    1e6 * st[k].p50, 1e6 * st[k].p99, 1e6 * st[k].max);
@@ -521,11 +521,11 @@ static void bench_rate(void)
             crossing_add(&cw, R, fw);
             crossing_add(&cc, R, fc);
             printf(" %d:%.2f,%.2f", R, fw, fc);
-            json_t *pt = json_pack(
-                "{si si so so so so so so}", "rate_hz", R, "substeps", sub, "p50_us",
-                num(1e6 * S.p50, "%.3f"), "p99_us", num(1e6 * S.p99, "%.3f"), "cpu_p50_us",
-                num(1e6 * C.p50, "%.3f"), "cpu_p99_us", num(1e6 * C.p99, "%.3f"),
-                "p99_over_budget", num(fw, "%.4f"), "cpu_p99_over_budget", num(fc, "%.4f"));
+            json_t *pt = json_pack("{si si so so so so so so}", "rate_hz", R, "substeps", sub,
+                                   "p50_us", num(1e6 * S.p50, "%.3f"), "p99_us",
+                                   num(1e6 * S.p99, "%.3f"), "cpu_p50_us", num(1e6 * C.p50, "%.3f"),
+                                   "cpu_p99_us", num(1e6 * C.p99, "%.3f"), "p99_over_budget",
+                                   num(fw, "%.4f"), "cpu_p99_over_budget", num(fc, "%.4f"));
             if (tune && !(tw.done && tcpu.done)) {
                 int sR = rb_table_min_stages(r.m->integ.table, dt * chosen.rho, safety);
                 if (sR > 0 && sR != tuned_stages) {
@@ -769,17 +769,16 @@ static void report_series(json_t *J, const char *key, const char *label, scale_p
     json_t *pts = json_array();
     for (int k = 0; k < n; k++)
         json_array_append_new(
-            pts,
-            json_pack("{si si si si so so so so so so so so}", "size", p[k].size, "bodies",
-                      p[k].nbody, "stages", p[k].stages, "substeps", p[k].substeps, "rhs_p50_us",
-                      num(1e6 * p[k].rhs_p50, "%.3f"), "rhs_per_tick",
-                      num(p[k].rhs_per_tick, "%.2f"), "tick_p50_us",
-                      num(1e6 * p[k].tick_p50, "%.3f"), "tick_p99_us",
-                      num(1e6 * p[k].tick_p99, "%.3f"), "cost_per_sim_s",
-                      num(p[k].cost_per_sim_s, "%.5f"), "wall_per_sim_s",
-                      num(p[k].wall_per_sim_s, "%.5f"), "real_time_factor",
-                      num(1.0 / p[k].cost_per_sim_s, "%.3f"), "rhs_p50_per_body_us",
-                      num(1e6 * p[k].rhs_p50 / p[k].nbody, "%.4f")));
+            pts, json_pack("{si si si si so so so so so so so so}", "size", p[k].size, "bodies",
+                           p[k].nbody, "stages", p[k].stages, "substeps", p[k].substeps,
+                           "rhs_p50_us", num(1e6 * p[k].rhs_p50, "%.3f"), "rhs_per_tick",
+                           num(p[k].rhs_per_tick, "%.2f"), "tick_p50_us",
+                           num(1e6 * p[k].tick_p50, "%.3f"), "tick_p99_us",
+                           num(1e6 * p[k].tick_p99, "%.3f"), "cost_per_sim_s",
+                           num(p[k].cost_per_sim_s, "%.5f"), "wall_per_sim_s",
+                           num(p[k].wall_per_sim_s, "%.5f"), "real_time_factor",
+                           num(1.0 / p[k].cost_per_sim_s, "%.3f"), "rhs_p50_per_body_us",
+                           num(1e6 * p[k].rhs_p50 / p[k].nbody, "%.4f")));
     set(J, key,
         json_pack("{so so so so so so so}", "points", pts, "fit_intercept_s", num(a, "%.6g"),
                   "fit_slope_s_per_body", num(b, "%.6g"), "fit_r2", num(r2, "%.5f"),
@@ -827,8 +826,8 @@ static void bench_scaling(void)
            sim);
     printf("%-28s %6s %6s %5s %9s %8s %10s %10s %11s %8s\n", "model", "bodies", "stages", "subst",
            "rhs p50", "rhs/tick", "tick p50", "tick p99", "s / sim s", "x real");
-    json_t *J = json_pack("{so si}", "simulated_s_per_point", num(sim, "%.3f"), "rhs_samples",
-                          nrhs);
+    json_t *J =
+        json_pack("{so si}", "simulated_s_per_point", num(sim, "%.3f"), "rhs_samples", nrhs);
     scale_pt pts[5];
     const char *labels[2] = {"chain, ideal revolute", "chain, revolute bushings"};
     const char *keys[2] = {"chain_ideal", "chain_bushing"};
@@ -928,13 +927,14 @@ static void loadavg(double la[3])
 int main(int argc, char **argv)
 {
     const char *json = NULL, *only = "rhs,tick,rate,scaling";
-    const rb_opt opts[] = {
-        RB_FLAG("quick", 0, &g_quick, "fewer samples: the suite in about a minute (also "
-                                      "BENCH_QUICK=1)"),
-        RB_STR("json", 0, &json, "FILE", "write the figures as one JSON object"),
-        RB_CALL("only", 0, &only, "LIST",
-                "comma-separated parts: rhs, tick, rate, scaling (default all)", opt_only),
-        RB_OPT_END};
+    const rb_opt opts[] = {RB_FLAG("quick", 0, &g_quick,
+                                   "fewer samples: the suite in about a minute (also "
+                                   "BENCH_QUICK=1)"),
+                           RB_STR("json", 0, &json, "FILE", "write the figures as one JSON object"),
+                           RB_CALL("only", 0, &only, "LIST",
+                                   "comma-separated parts: rhs, tick, rate, scaling (default all)",
+                                   opt_only),
+                           RB_OPT_END};
     const rb_opt_prog prog = {
         .name = "bench_suite",
         .usage = "[options] [ROOT]",

@@ -238,8 +238,8 @@ int main(int argc, char **argv)
             "rb_tickloop_once, realtime, empty step; wake = step start - release for ticks that "
             "slept; first 100 ms dropped; loop pinned to CPU 0",
             "seconds_per_case", rnd(secs, 2), "timer_slack_ns", (json_int_t)slack, "mlockall",
-            (got & RB_RT_MLOCK) != 0, "pinned", (got & RB_RT_AFFINITY) != 0,
-            "sched_fifo_permitted", fifo_ok, "sched_fifo_message", fifo_msg);
+            (got & RB_RT_MLOCK) != 0, "pinned", (got & RB_RT_AFFINITY) != 0, "sched_fifo_permitted",
+            fifo_ok, "sched_fifo_message", fifo_msg);
         json_t *cases = json_array();
         for (int i = 0; i < nwf; i++)
             json_array_append_new(

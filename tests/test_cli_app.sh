@@ -200,7 +200,9 @@ assert s["rhs"]["bushing"]["bushings"]["p50_us"] > 0 and s["rhs"]["ideal"]["bodi
 w = json.load(open(sys.argv[2]))
 assert w["seconds_per_case"] == 0.05 and len(w["cases"]) in (9, 18), (w["seconds_per_case"], len(w["cases"]))
 c = w["cases"][0]
-assert c["rate_hz"] == 1000 and c["scheduling"] == "SCHED_OTHER" and c["n"] > 0, c
+assert c["rate_hz"] == 1000 and c["scheduling"] == "SCHED_OTHER", c
+# n counts the ticks that slept (a loaded machine may leave none): at most 0.05 s x the rate
+assert all(0 <= c["n"] <= 0.05 * c["rate_hz"] for c in w["cases"]), [c["n"] for c in w["cases"]]
 assert isinstance(w["sched_fifo_message"], str)
 print("bench JSON: rhs bushing whole p50 %.3f us; %d wake cases" % (s["rhs"]["bushing"]["whole"]["p50_us"], len(w["cases"])))
 EOF

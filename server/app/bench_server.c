@@ -1,7 +1,8 @@
 /* bench_server: the real-time server's benchmark (issue 4, "Benchmark"). Prints figures (no
  * pass/fail beyond saying whether the issue's tick target is met) and writes them as JSON to
  * <root>/bench/results_server.json (through jansson). Usage: bench_server [options] [ROOT]
- * (make bench passes the source directory; --help lists the options). Every figure is a percentile or a ratio from this one run.
+ * (make bench passes the source directory; --help lists the options). Every figure is a percentile
+ * or a ratio from this one run.
  *
  * Options of the make bench suite (issue 6; tools/bench.sh): --quick (2 s simulated per variant,
  * 500 latency samples, 1 s per wake case), --skip-wake (bench_wake measures the wake latency
@@ -472,8 +473,9 @@ int main(int argc, char **argv)
                 "2 s simulated per variant, 500 latency samples, 1 s per wake case"),
         RB_FLAG("skip-wake", 0, &g_skip_wake,
                 "skip part 2 (bench_wake measures the wake latency through the tick loop)"),
-        RB_STR("json", 0, &g_json, "FILE", "write the figures here (default "
-                                           "ROOT/bench/results_server.json)"),
+        RB_STR("json", 0, &g_json, "FILE",
+               "write the figures here (default "
+               "ROOT/bench/results_server.json)"),
         RB_STR("latency", 0, &latency_root, "ROOT",
                "internal: the latency client and server, inside tools/netns.sh"),
         RB_OPT_END};
@@ -609,13 +611,13 @@ int main(int argc, char **argv)
     snprintf(path, sizeof path, "%s/bench/results_server.json", root);
     if (g_json) snprintf(path, sizeof path, "%s", g_json);
     json_t *J = json_object();
-    json_object_set_new(
-        J, "machine",
-        json_pack("{si s[ooo] s[ooo] so so so so}", "cpus", ncpu, "loadavg_start", rnd(la0[0], 2),
-                  rnd(la0[1], 2), rnd(la0[2], 2), "loadavg_end", rnd(la1[0], 2), rnd(la1[1], 2),
-                  rnd(la1[2], 2), "cpu_busy_fraction_before", rnd(idle_busy, 3),
-                  "cpu_busy_fraction_run", rnd(busy, 3), "cpu_steal_fraction_run", rnd(steal, 4),
-                  "wall_s", rnd(wall, 1)));
+    json_object_set_new(J, "machine",
+                        json_pack("{si s[ooo] s[ooo] so so so so}", "cpus", ncpu, "loadavg_start",
+                                  rnd(la0[0], 2), rnd(la0[1], 2), rnd(la0[2], 2), "loadavg_end",
+                                  rnd(la1[0], 2), rnd(la1[1], 2), rnd(la1[2], 2),
+                                  "cpu_busy_fraction_before", rnd(idle_busy, 3),
+                                  "cpu_busy_fraction_run", rnd(busy, 3), "cpu_steal_fraction_run",
+                                  rnd(steal, 4), "wall_s", rnd(wall, 1)));
     json_t *tc = json_object();
     char method[160];
     snprintf(method, sizeof method,

@@ -79,8 +79,9 @@ static int load_csv(const char *path, double tmax, double until, row **rows, int
         double tq = s.drive_torque[i], thr = s.throttle[i] + (tmax > 0 ? tq / tmax : 0);
         if (tq != 0 && tmax <= 0) {
             if (++bad <= 10)
-                fprintf(stderr, "%s:%d: field drive_torque: nonzero with --max-drive-torque 0 "
-                                "(got %g at time %g)\n",
+                fprintf(stderr,
+                        "%s:%d: field drive_torque: nonzero with --max-drive-torque 0 "
+                        "(got %g at time %g)\n",
                         path, data_row_line(path, i), tq, s.t[i]);
             continue;
         }
@@ -140,10 +141,12 @@ int main(int argc, char **argv)
     const rb_opt opts[] = {
         RB_STR("lcm-url", 0, &url, "URL", "LCM provider (default udpm://239.255.76.67:7667?ttl=0)"),
         RB_STR("prefix", 0, &prefix, "P", "channel prefix (default CAR1.)"),
-        RB_POSNUM("speed", 0, &speed, "X", "playback factor: X times faster than real time "
-                                           "(default 1)", 1e6),
-        RB_NUM("max-drive-torque", 0, &tmax, "T", "drive torque at full throttle, N m (default 200)",
-               0, 1e9),
+        RB_POSNUM("speed", 0, &speed, "X",
+                  "playback factor: X times faster than real time "
+                  "(default 1)",
+                  1e6),
+        RB_NUM("max-drive-torque", 0, &tmax, "T",
+               "drive torque at full throttle, N m (default 200)", 0, 1e9),
         RB_NUM("until", 0, &until, "S", "play the rows up to time S (s) only (default all)", 0,
                1e9),
         RB_INT64("seq0", 0, &seq0, "N", "seq of the first row (default 1)", 0, 0),
@@ -153,8 +156,10 @@ int main(int argc, char **argv)
         RB_NUM("wait", 0, &wait_s, "S", "longest wait for the server with --start, s (default 20)",
                0, 1e6),
         RB_FLAG("stop", 0, &stop, "send SIM_CONTROL STOP after the last row (and --hold)"),
-        RB_NUM("hold", 0, &hold, "S", "keep sending the last row for S s before stopping "
-                                      "(default 0)", 0, 1e6),
+        RB_NUM("hold", 0, &hold, "S",
+               "keep sending the last row for S s before stopping "
+               "(default 0)",
+               0, 1e6),
         RB_FLAG("check", 0, &check, "check the file only, send nothing"),
         RB_STR("key", 0, &key, "FILE",
                "sign every message with this shared key (a server with auth.key_file; "

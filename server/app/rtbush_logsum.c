@@ -26,7 +26,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 #include "rb_file.h"
 #include "rb_json_file.h"
 #include "rb_lcmlog.h"
@@ -367,9 +366,10 @@ int main(int argc, char **argv)
             json_object_set_new(t, "overruns", json_integer(tm.total_tick_overruns));
             json_object_set_new(t, "skipped_ticks", json_integer(tm.total_skipped_ticks));
             json_object_set_new(t, "late_publishes", json_integer(tm.total_late_publishes));
-            json_object_set_new(t, "health", json_string(tm.health == 0   ? "ok"
-                                                         : tm.health == 1 ? "degraded"
-                                                                          : "fault"));
+            json_object_set_new(t, "health",
+                                json_string(tm.health == 0   ? "ok"
+                                            : tm.health == 1 ? "degraded"
+                                                             : "fault"));
             json_object_set_new(root, "timing", t);
         }
         if (nstate > 1) {
@@ -392,8 +392,8 @@ int main(int argc, char **argv)
                                     "tilt_mrad", num(pk[j][2] * 1e3), "torsion_mrad",
                                     num(pk[j][3] * 1e3), "peak_force_n", num(pkf[j])));
         json_object_set_new(root, "bushings", bush);
-        json_object_set_new(root, "last_status", json_pack("{ss ss}", "state", last_state,
-                                                           "message", last_msg));
+        json_object_set_new(root, "last_status",
+                            json_pack("{ss ss}", "state", last_state, "message", last_msg));
         json_object_set_new(root, "faults", json_integer(faults));
         json_object_set_new(root, "damaged_events", json_integer(damaged));
         json_object_set_new(root, "ok", json_boolean(ok && !damaged));

@@ -50,14 +50,12 @@ static int opt_key(const char *v, void *dest, char *err, size_t n)
     char kbuf[128];
     if (!key) {
         if (split_kv(v, kbuf, sizeof kbuf, &value))
-            return snprintf(err, n, "expected KEY=VALUE (rtbush-server --help lists the keys)"),
-                   -1;
+            return snprintf(err, n, "expected KEY=VALUE (rtbush-server --help lists the keys)"), -1;
         key = kbuf;
     }
     rb_error e;
     memset(&e, 0, sizeof e);
-    if (rb_server_config_set(&g_scratch, key, value, &e))
-        return snprintf(err, n, "%s", e.msg), -1;
+    if (rb_server_config_set(&g_scratch, key, value, &e)) return snprintf(err, n, "%s", e.msg), -1;
     if (g_nsets == MAX_SETS) return snprintf(err, n, "more than %d settings", MAX_SETS), -1;
     g_sets[g_nsets++] = (pending_set){*(const char **)dest, v};
     return 0;
@@ -67,8 +65,9 @@ static int opt_key(const char *v, void *dest, char *err, size_t n)
  * entry getopt_long would take it for an abbreviation of --speed-kmh */
 static int opt_speed(const char *v, void *dest, char *err, size_t n)
 {
-    return snprintf(err, n, "the server has no playback factor; an initial speed is --speed-kmh "
-                            "KMH"),
+    return snprintf(err, n,
+                    "the server has no playback factor; an initial speed is --speed-kmh "
+                    "KMH"),
            -1;
 }
 
@@ -79,7 +78,8 @@ int main(int argc, char **argv)
                       *k_substeps = "server.substeps", *k_url = "lcm.url",
                       *k_prefix = "lcm.channel_prefix", *k_duration = "server.duration_s",
                       *k_report = "timing.report", *k_slow = "test.slow_tick",
-                      *k_key = "auth.key_file", *k_speed = "server.initial_speed_kmh", *k_set;
+                      *k_key = "auth.key_file", *k_speed = "server.initial_speed_kmh",
+                      *k_set = NULL; /* --set: the key is in the value */
     const char *config = NULL;
     int no_rt = 0, wait_start = 0;
     rb_server_config_default(&g_scratch);
@@ -92,14 +92,13 @@ int main(int argc, char **argv)
                 "ideal, bushing or compliant (server.variant; default bushing)", opt_key),
         RB_CALL("mode", 0, &k_mode, "MODE",
                 "realtime, asfast or lockstep (server.mode; default realtime)", opt_key),
-        RB_CALL("rate", 0, &k_rate, "HZ", "tick rate, Hz (server.rate_hz; default 1000)",
-                opt_key),
+        RB_CALL("rate", 0, &k_rate, "HZ", "tick rate, Hz (server.rate_hz; default 1000)", opt_key),
         RB_CALL("substeps", 0, &k_substeps, "N|auto",
                 "integrator substeps per tick (server.substeps; default auto)", opt_key),
         RB_CALL("lcm-url", 0, &k_url, "URL",
                 "LCM provider, e.g. udpm://239.255.76.67:7667?ttl=0 (lcm.url)", opt_key),
-        RB_CALL("prefix", 0, &k_prefix, "P",
-                "channel prefix (lcm.channel_prefix; default CAR1.)", opt_key),
+        RB_CALL("prefix", 0, &k_prefix, "P", "channel prefix (lcm.channel_prefix; default CAR1.)",
+                opt_key),
         RB_CALL("duration", 0, &k_duration, "S",
                 "stop after S s of simulated time (server.duration_s; 0: never)", opt_key),
         RB_CALL("speed-kmh", 0, &k_speed, "KMH",
@@ -115,10 +114,8 @@ int main(int argc, char **argv)
         RB_CALL("key", 0, &k_key, "FILE",
                 "accept only DRIVER_INPUT, SIM_CONTROL signed with this key (auth.key_file)",
                 opt_key),
-        RB_CALL("set", 0, &k_set, "KEY=VALUE", "set any configuration key (list below)",
-                opt_key),
+        RB_CALL("set", 0, &k_set, "KEY=VALUE", "set any configuration key (list below)", opt_key),
         RB_OPT_END};
-    k_set = NULL;
     static char footer[16384];
     FILE *fm = fmemopen(footer, sizeof footer - 1, "w");
     if (fm) {
