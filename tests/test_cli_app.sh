@@ -170,6 +170,11 @@ assert abs(j["peak_lateral_acceleration"]["value_m_s2"] - ay) < 1e-3, (j, ay)
 assert j["ok"] is True and j["damaged_events"] == 0 and j["prefix"] == "RP."
 print("logsum --json: %d states, ay %.3f, message %r" % (c["vehicle_state"], ay, j["last_status"]["message"]))
 EOF
+# a message that is not UTF-8 (jansson refuses it): the byte written as '?', the key kept
+python3 tests/io/status_message_log.py "$TMP/run.lcmlog" "$TMP/latin1.lcmlog" RP. "$(printf 'caf\351')"
+expect 0 "last SIM_STATUS" "$LOGSUM" --prefix RP. --json "$TMP/l.json" "$TMP/latin1.lcmlog"
+python3 -c "import json,sys; m=json.load(open(sys.argv[1]))['last_status']['message']; assert m == 'caf?', m" \
+    "$TMP/l.json" || fail "logsum --json: a Latin-1 message"
 expect 2 "--csv and --json summarise one log" "$LOGSUM" --check-inputs --json x a b
 
 echo "-- benchmarks"

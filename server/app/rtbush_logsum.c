@@ -152,6 +152,20 @@ static double us(int64_t ns)
     return ns * 1e-3;
 }
 
+/* a string for the JSON summary: jansson refuses invalid UTF-8 (json_string gives NULL and the
+ * key would silently go missing), so such bytes are written as '?' (a message from the log, a
+ * path in another encoding) */
+static json_t *str(const char *v)
+{
+    json_t *j = json_string(v);
+    if (j) return j;
+    char b[1024];
+    snprintf(b, sizeof b, "%s", v);
+    for (char *c = b; *c; c++)
+        if ((unsigned char)*c >= 0x80) *c = '?';
+    return json_string(b);
+}
+
 /* a number for the JSON summary: null when not finite (jansson refuses NaN and infinities) */
 static json_t *num(double x)
 {
@@ -344,8 +358,8 @@ int main(int argc, char **argv)
     if (!ntiming) ok = 0, fprintf(stderr, "rtbush-logsum: no TIMING in the log\n");
     if (json) {
         json_t *root = json_object();
-        json_object_set_new(root, "log", json_string(path));
-        json_object_set_new(root, "prefix", json_string(g_prefix));
+        json_object_set_new(root, "log", str(path));
+        json_object_set_new(root, "prefix", str(g_prefix));
         json_object_set_new(root, "counts",
                             json_pack("{sI sI sI sI sI}", "vehicle_state", (json_int_t)nstate,
                                       "bushing_loads", (json_int_t)nloads, "timing",
@@ -387,13 +401,13 @@ int main(int argc, char **argv)
         for (int j = 0; j < 2; j++)
             if (rbi[j] >= 0)
                 json_array_append_new(
-                    bush, json_pack("{ss so so so so so}", "name", rbname[j], "radial_mm",
+                    bush, json_pack("{so so so so so so}", "name", str(rbname[j]), "radial_mm",
                                     num(pk[j][0] * 1e3), "axial_mm", num(pk[j][1] * 1e3),
                                     "tilt_mrad", num(pk[j][2] * 1e3), "torsion_mrad",
                                     num(pk[j][3] * 1e3), "peak_force_n", num(pkf[j])));
         json_object_set_new(root, "bushings", bush);
         json_object_set_new(root, "last_status",
-                            json_pack("{ss ss}", "state", last_state, "message", last_msg));
+                            json_pack("{ss so}", "state", last_state, "message", str(last_msg)));
         json_object_set_new(root, "faults", json_integer(faults));
         json_object_set_new(root, "damaged_events", json_integer(damaged));
         json_object_set_new(root, "ok", json_boolean(ok && !damaged));

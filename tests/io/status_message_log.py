@@ -3,6 +3,7 @@
 last <PREFIX>SIM_STATUS carries MESSAGE (e.g. with quotes and backslashes, for the JSON tests of
 tests/test_cli_app.sh). rtbush.sim_status_t: fingerprint (8), utime (int64), state (int8), then
 the strings model, variant, scenario, message (each int32 length with its NUL, bytes, NUL)."""
+import os
 import struct
 import sys
 
@@ -24,7 +25,7 @@ def main():
     for _ in range(3):  # model, variant, scenario
         o += 4 + struct.unpack('>i', data[o:o + 4])[0]
     old = 4 + struct.unpack('>i', data[o:o + 4])[0]
-    m = msg.encode() + b'\0'
+    m = os.fsencode(msg) + b'\0'  # the bytes of argv, UTF-8 or not
     ev[last] = (num, ts, ch, data[:o] + struct.pack('>i', len(m)) + m + data[o + old:])
     with open(dst, 'wb') as f:
         for num, ts, ch, data in ev:
