@@ -464,6 +464,19 @@ static json_t *rnd(double x, int d)
     return json_real(round(x * p) / p);
 }
 
+/* jansson refuses a string that is not UTF-8 (json_pack then gives NULL and the key would go
+ * missing): such bytes become '?' */
+static void ascii_if_not_utf8(char *v)
+{
+    json_t *j = json_string(v);
+    if (j) {
+        json_decref(j);
+        return;
+    }
+    for (; *v; v++)
+        if ((unsigned char)*v >= 0x80) *v = '?';
+}
+
 int main(int argc, char **argv)
 {
     /* ---- make bench suite options (issue 6) ---- */
@@ -610,6 +623,8 @@ int main(int argc, char **argv)
     char path[1200];
     snprintf(path, sizeof path, "%s/bench/results_server.json", root);
     if (g_json) snprintf(path, sizeof path, "%s", g_json);
+    ascii_if_not_utf8(lf.why); /* lines of the namespace's output */
+    ascii_if_not_utf8(lf.rtpriv);
     json_t *J = json_object();
     json_object_set_new(J, "machine",
                         json_pack("{si s[ooo] s[ooo] so so so so}", "cpus", ncpu, "loadavg_start",
