@@ -41,6 +41,7 @@ endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 
 # SUNDIALS 6.4.1 (Debian ships no pkg-config file): ARKODE, CVODE, serial N_Vector.
 find_path(SUNDIALS_INCLUDE_DIR arkode/arkode_erkstep.h REQUIRED)
@@ -114,7 +115,7 @@ foreach(src ${RB_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE server/tools)
-  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_car)
+  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_car PkgConfig::JANSSON)
 endforeach()
 
 # ---- tests: one cmocka program per module, tests/test_<module>.c -------------------------------
@@ -191,7 +192,6 @@ set_tests_properties(test_sweep_slurm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURC
 # through jansson (Debian libjansson-dev, tools/deps.sh). test_handling (tests/test_*.c) is the
 # quick subset on the ideal car; handling_quick_bushing runs the same assertions on the bushing
 # and compliant variants (stable since RB3 was sized for the trailing arm, issue 13 item 1).
-pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 target_link_libraries(rtbush-handling PRIVATE PkgConfig::JANSSON)
 add_test(NAME handling_quick_bushing COMMAND test_handling bushing compliant)
 set_tests_properties(handling_quick_bushing PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -224,3 +224,7 @@ set_tests_properties(test_cli_files PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_
 add_test(NAME test_cli_vocabulary
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_cli_vocabulary.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(test_cli_vocabulary PROPERTIES TIMEOUT 120)
+# ---- issue 14/19: the one command-line vocabulary in the server, csvpub, logsum, keygen and the
+# benchmarks (rb_opt), their JSON through jansson (tests/test_cli_app.sh) --------------------------
+add_test(NAME test_cli_app COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_cli_app.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(test_cli_app PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} TIMEOUT 300)

@@ -2,7 +2,9 @@
  * time, steering_wheel_angle, throttle, brake, drive_torque; '#' lines are comments) onto
  * <prefix>DRIVER_INPUT as rtbush_driver_input_t, each row at its time (divided by --speed) from
  * the start of play, with increasing seq. The whole file is read and checked before anything is
- * sent; a malformed row is reported as file:line: field: what (got X) and nothing is published.
+ * sent, by the CSV reader of rtbush-batch and rtbush-replay (rb_inputs_load_csv: the same files
+ * are accepted); a malformed row is reported as file:line:col: what (got X) and nothing is
+ * published.
  *
  * drive_torque (N m at the differential) is sent as throttle: throttle + drive_torque / T with
  * T = --max-drive-torque (the scenario's max_drive_torque, default 200), which must stay in 0..1.
@@ -11,9 +13,7 @@
  * server with --wait-start so that simulated time 0 is the CSV's time 0); --stop sends STOP after
  * the last row (and --hold S). Exit 0 when every row was sent, 1 on a run-time failure, 2 on bad
  * options or a bad file. */
-#include <ctype.h>
 #include <errno.h>
-#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,9 +23,11 @@
 #include <lcm/lcm.h>
 
 #include "rb_auth.h"
+#include "rb_car.h"
 #include "rb_clock.h"
 #include "rb_file.h"
 #include "rb_msgcheck.h"
+#include "rb_opt.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
 #include "rtbush_sim_status_t.h"
@@ -34,152 +36,70 @@ typedef struct row {
     double t, steer, throttle, brake, torque;
 } row;
 
-enum { C_TIME, C_STEER, C_THROTTLE, C_BRAKE, C_TORQUE, C_N };
-static const char *const col_name[C_N] = {"time", "steering_wheel_angle", "throttle", "brake",
-                                          "drive_torque"};
-
-static char *trim(char *s)
+/* The line number of data row idx (0-based) of a CSV that rb_inputs_load_csv accepted (blank and
+ * '#' lines skipped, the first other line is the header), for messages; 0 when not found. */
+static int data_row_line(const char *path, int idx)
 {
-    while (isspace((unsigned char)*s))
-        s++;
-    char *e = s + strlen(s);
-    while (e > s && isspace((unsigned char)e[-1]))
-        *--e = 0;
-    return s;
-}
-
-/* Read and check the whole file. 0 with *rows, *n; or -1 after printing file:line: ... */
-static int load_csv(const char *path, double tmax, double until, row **rows, int *n)
-{
-    const char *why;
-    FILE *f = rb_file_open_read(path, "r", &why); /* a regular file only: not a FIFO */
-    if (!f) return fprintf(stderr, "%s: cannot open: %s\n", path, why), -1;
+    FILE *f = rb_file_open_read(path, "r", NULL);
+    if (!f) return 0;
     char line[4096];
-    int lineno = 0, have_header = 0, idx[C_N], ncol = 0, cap = 0, cnt = 0, bad = 0;
-    row *r = NULL;
-    for (int c = 0; c < C_N; c++)
-        idx[c] = -1;
+    int lineno = 0, nrow = -2, found = 0; /* -2: header not yet seen */
     while (fgets(line, sizeof line, f)) {
-        lineno++;
         size_t len = strlen(line);
-        if (len == sizeof line - 1 && line[len - 1] != '\n') {
-            fprintf(stderr, "%s:%d: line longer than %zu characters\n", path, lineno,
-                    sizeof line - 2);
-            bad = 1;
+        if (len == 0 || line[len - 1] == '\n' || feof(f)) lineno++;
+        const char *p = line;
+        if (lineno == 1 && !strncmp(p, "\xEF\xBB\xBF", 3)) p += 3;
+        while (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')
+            p++;
+        if (!*p || *p == '#') continue;
+        if (++nrow == idx) {
+            found = lineno;
             break;
         }
-        char *s = line;
-        /* a UTF-8 byte-order mark (spreadsheets write one) is not part of the first column */
-        if (lineno == 1 && !strncmp(s, "\xEF\xBB\xBF", 3)) s += 3;
-        s = trim(s);
-        if (!*s || *s == '#') continue;
-        char *fields[64];
-        int nf = 0, toomany = 0;
-        for (char *p = s;;) {
-            char *comma = strchr(p, ',');
-            if (nf == 64) {
-                fprintf(stderr, "%s:%d: more than 64 fields\n", path, lineno);
-                bad = toomany = 1;
-                break;
-            }
-            if (comma) *comma = 0;
-            fields[nf++] = trim(p);
-            if (!comma) break;
-            p = comma + 1;
-        }
-        if (toomany) continue;
-        if (!have_header) {
-            have_header = 1, ncol = nf;
-            for (int i = 0; i < nf; i++)
-                for (int c = 0; c < C_N; c++)
-                    if (!strcmp(fields[i], col_name[c])) {
-                        if (idx[c] >= 0) {
-                            fprintf(stderr, "%s:%d: column \"%s\" given twice\n", path, lineno,
-                                    col_name[c]);
-                            bad = 1;
-                        }
-                        idx[c] = i;
-                    }
-            if (idx[C_TIME] < 0 || idx[C_STEER] < 0) {
+    }
+    fclose(f);
+    return found;
+}
+
+/* Read and check the whole file with rb_inputs_load_csv (server/car), the reader of rtbush-batch,
+ * rtbush-run and rtbush-replay, so that csvpub accepts exactly their files; then, as
+ * rtbush-replay, throttle + drive_torque / tmax must stay within 0..1. The rows up to `until`
+ * (< 0: all) are kept. 0 with *rows, *n; or -1 after printing file:line: ... */
+static int load_csv(const char *path, double tmax, double until, row **rows, int *n)
+{
+    rb_input_series s;
+    rb_error e;
+    char b[1200];
+    if (rb_inputs_load_csv(path, &s, &e))
+        return fprintf(stderr, "%s\n", rb_error_str(&e, b, sizeof b)), -1;
+    row *r = malloc((size_t)s.n * sizeof *r);
+    if (!r) return fprintf(stderr, "%s: out of memory\n", path), rb_inputs_free(&s), -1;
+    int cnt = 0, bad = 0;
+    for (int i = 0; i < s.n; i++) {
+        double tq = s.drive_torque[i], thr = s.throttle[i] + (tmax > 0 ? tq / tmax : 0);
+        if (tq != 0 && tmax <= 0) {
+            if (++bad <= 10)
                 fprintf(stderr,
-                        "%s:%d: header needs the columns time and steering_wheel_angle (got "
-                        "\"%s\"...)\n",
-                        path, lineno, fields[0]);
-                bad = 1;
-            }
-            if (bad) break;
+                        "%s:%d: field drive_torque: nonzero with --max-drive-torque 0 "
+                        "(got %g at time %g)\n",
+                        path, data_row_line(path, i), tq, s.t[i]);
             continue;
         }
-        if (nf != ncol) {
-            fprintf(stderr, "%s:%d: %d fields, the header has %d\n", path, lineno, nf, ncol);
-            bad = 1;
-            continue;
-        }
-        double v[C_N] = {0, 0, 0, 0, 0};
-        int rowbad = 0;
-        for (int c = 0; c < C_N; c++) {
-            if (idx[c] < 0) continue;
-            const char *txt = fields[idx[c]];
-            char *end;
-            errno = 0;
-            v[c] = strtod(txt, &end);
-            if (!*txt || *end || errno == ERANGE || !isfinite(v[c])) {
-                fprintf(stderr, "%s:%d: field %s: not a finite number (got \"%s\")\n", path, lineno,
-                        col_name[c], txt);
-                rowbad = 1;
-            }
-        }
-        if (!rowbad) {
-            if (v[C_TIME] < 0)
-                fprintf(stderr, "%s:%d: field time: negative (got %g)\n", path, lineno, v[C_TIME]),
-                    rowbad = 1;
-            else if (cnt && v[C_TIME] <= r[cnt - 1].t)
-                fprintf(stderr, "%s:%d: field time: not after the previous row's %g (got %g)\n",
-                        path, lineno, r[cnt - 1].t, v[C_TIME]),
-                    rowbad = 1;
-            for (int c = C_THROTTLE; c <= C_BRAKE; c++)
-                if (v[c] < 0 || v[c] > 1)
-                    fprintf(stderr, "%s:%d: field %s: outside 0..1 (got %g)\n", path, lineno,
-                            col_name[c], v[c]),
-                        rowbad = 1;
-            double thr = v[C_THROTTLE] + (tmax > 0 ? v[C_TORQUE] / tmax : 0);
-            if (rowbad) {
-            } else if (v[C_TORQUE] != 0 && tmax <= 0)
-                fprintf(stderr, "%s:%d: field drive_torque: nonzero with --max-drive-torque 0\n",
-                        path, lineno),
-                    rowbad = 1;
-            else if (thr < 0 || thr > 1)
+        if (!(thr >= 0 && thr <= 1)) {
+            if (++bad <= 10)
                 fprintf(stderr,
                         "%s:%d: field drive_torque: throttle + drive_torque / %g = %g outside "
-                        "0..1 (got %g)\n",
-                        path, lineno, tmax, thr, v[C_TORQUE]),
-                    rowbad = 1;
-        }
-        if (rowbad) {
-            bad = 1;
+                        "0..1 (got %g at time %g)\n",
+                        path, data_row_line(path, i), tmax, thr, tq, s.t[i]);
             continue;
         }
-        if (until >= 0 && v[C_TIME] > until) continue;
-        if (cnt == cap) {
-            cap = cap ? 2 * cap : 512;
-            row *nr = realloc(r, (size_t)cap * sizeof *r);
-            if (!nr) {
-                fprintf(stderr, "%s: out of memory\n", path);
-                bad = 1;
-                break;
-            }
-            r = nr;
-        }
-        r[cnt++] = (row){v[C_TIME], v[C_STEER], v[C_THROTTLE], v[C_BRAKE], v[C_TORQUE]};
+        if (until >= 0 && s.t[i] > until) continue;
+        r[cnt++] = (row){s.t[i], s.steer[i], s.throttle[i], s.brake[i], tq};
     }
-    if (!bad && ferror(f)) fprintf(stderr, "%s: read error\n", path), bad = 1;
-    fclose(f);
-    if (!bad && !have_header) fprintf(stderr, "%s:%d: no header line\n", path, lineno), bad = 1;
-    if (!bad && !cnt) fprintf(stderr, "%s:%d: no data rows\n", path, lineno), bad = 1;
-    if (bad) {
-        free(r);
-        return -1;
-    }
+    rb_inputs_free(&s);
+    if (bad > 10) fprintf(stderr, "%s: ... %d bad rows in all\n", path, bad);
+    if (!bad && !cnt) fprintf(stderr, "%s: no rows up to --until %g s\n", path, until), bad = 1;
+    if (bad) return free(r), -1;
     *rows = r, *n = cnt;
     return 0;
 }
@@ -211,109 +131,52 @@ static void sleep_until(int64_t t_ns)
     }
 }
 
-static void usage(FILE *f)
-{
-    fprintf(f, "usage: rtbush-csvpub [OPTIONS] FILE.csv\n"
-               "Plays a CSV input history onto <prefix>DRIVER_INPUT (rtbush.driver_input_t).\n\n"
-               "  --lcm-url URL            LCM provider (default udpm://239.255.76.67:7667?ttl=0)\n"
-               "  --prefix P               channel prefix (default CAR1.)\n"
-               "  --speed F                play F times faster than real time (default 1)\n"
-               "  --max-drive-torque T     drive torque at full throttle, N m (default 200)\n"
-               "  --until S                play the rows up to time S only\n"
-               "  --seq0 N                 seq of the first row (default 1)\n"
-               "  --start                  wait for the server's SIM_STATUS (up to --wait S) and\n"
-               "                           send SIM_CONTROL START when it is READY\n"
-               "  --wait S                 longest wait for the server with --start (default 20)\n"
-               "  --stop                   send SIM_CONTROL STOP after the last row (and --hold)\n"
-               "  --hold S                 keep sending the last row for S s before stopping\n"
-               "  --check                  check the file only, send nothing\n"
-               "  --key FILE               sign every message with this shared key (a server\n"
-               "                           with auth.key_file; docs/security.md)\n"
-               "  -q, --quiet              no progress lines\n"
-               "  -h, --help               this help\n"
-               "Exit status: 0 when every row was sent, 1 on a run-time failure, 2 on bad options "
-               "or a bad file.\n");
-}
-
 int main(int argc, char **argv)
 {
-    static const struct option opts[] = {{"lcm-url", required_argument, 0, 'u'},
-                                         {"prefix", required_argument, 0, 'p'},
-                                         {"speed", required_argument, 0, 'x'},
-                                         {"max-drive-torque", required_argument, 0, 'T'},
-                                         {"until", required_argument, 0, 'U'},
-                                         {"seq0", required_argument, 0, 'Q'},
-                                         {"start", no_argument, 0, 's'},
-                                         {"wait", required_argument, 0, 'w'},
-                                         {"stop", no_argument, 0, 'S'},
-                                         {"hold", required_argument, 0, 'H'},
-                                         {"check", no_argument, 0, 'c'},
-                                         {"quiet", no_argument, 0, 'q'},
-                                         {"help", no_argument, 0, 'h'},
-                                         {"key", required_argument, 0, 'K'},
-                                         {0, 0, 0, 0}};
     const char *url = "udpm://239.255.76.67:7667?ttl=0", *prefix = "CAR1.";
     double speed = 1, tmax = 200, until = -1, wait_s = 20, hold = 0;
     long long seq0 = 1;
-    int start = 0, stop = 0, check = 0, quiet = 0, o;
+    int start = 0, stop = 0, check = 0, quiet = 0;
     const char *key = NULL; /* --key: authenticated control */
-    while ((o = getopt_long(argc, argv, "qh", opts, NULL)) != -1) {
-        char *end = NULL;
-        double *num = o == 'x'   ? &speed
-                      : o == 'T' ? &tmax
-                      : o == 'U' ? &until
-                      : o == 'w' ? &wait_s
-                      : o == 'H' ? &hold
-                                 : NULL;
-        if (num) {
-            *num = strtod(optarg, &end);
-            if (end == optarg || *end || !isfinite(*num) || *num < 0 || (o == 'x' && *num <= 0))
-                return fprintf(stderr, "rtbush-csvpub: --%s %s: expected a %s number\n",
-                               o == 'x'   ? "speed"
-                               : o == 'T' ? "max-drive-torque"
-                               : o == 'U' ? "until"
-                               : o == 'w' ? "wait"
-                                          : "hold",
-                               optarg, o == 'x' ? "positive" : "non-negative"),
-                       2;
-            continue;
-        }
-        switch (o) {
-        case 'u':
-            url = optarg;
-            break;
-        case 'p':
-            prefix = optarg;
-            break;
-        case 'Q':
-            seq0 = strtoll(optarg, &end, 10);
-            if (end == optarg || *end)
-                return fprintf(stderr, "rtbush-csvpub: --seq0 %s: expected an integer\n", optarg),
-                       2;
-            break;
-        case 's':
-            start = 1;
-            break;
-        case 'S':
-            stop = 1;
-            break;
-        case 'c':
-            check = 1;
-            break;
-        case 'q':
-            quiet = 1;
-            break;
-        case 'K':
-            key = optarg;
-            break;
-        case 'h':
-            return usage(stdout), 0;
-        default:
-            return fprintf(stderr, "rtbush-csvpub: see --help\n"), 2;
-        }
-    }
-    if (optind != argc - 1) return usage(stderr), 2;
-    const char *path = argv[optind];
+    const rb_opt opts[] = {
+        RB_STR("lcm-url", 0, &url, "URL", "LCM provider (default udpm://239.255.76.67:7667?ttl=0)"),
+        RB_STR("prefix", 0, &prefix, "P", "channel prefix (default CAR1.)"),
+        RB_POSNUM("speed", 0, &speed, "X",
+                  "playback factor: X times faster than real time "
+                  "(default 1)",
+                  1e6),
+        RB_NUM("max-drive-torque", 0, &tmax, "T",
+               "drive torque at full throttle, N m (default 200)", 0, 1e9),
+        RB_NUM("until", 0, &until, "S", "play the rows up to time S (s) only (default all)", 0,
+               1e9),
+        RB_INT64("seq0", 0, &seq0, "N", "seq of the first row (default 1)", 0, 0),
+        RB_FLAG("start", 0, &start,
+                "wait for the server's SIM_STATUS (up to --wait S) and send SIM_CONTROL START "
+                "when it is READY"),
+        RB_NUM("wait", 0, &wait_s, "S", "longest wait for the server with --start, s (default 20)",
+               0, 1e6),
+        RB_FLAG("stop", 0, &stop, "send SIM_CONTROL STOP after the last row (and --hold)"),
+        RB_NUM("hold", 0, &hold, "S",
+               "keep sending the last row for S s before stopping "
+               "(default 0)",
+               0, 1e6),
+        RB_FLAG("check", 0, &check, "check the file only, send nothing"),
+        RB_STR("key", 0, &key, "FILE",
+               "sign every message with this shared key (a server with auth.key_file; "
+               "docs/security.md)"),
+        RB_FLAG("quiet", 'q', &quiet, "no progress lines"),
+        RB_OPT_END};
+    const rb_opt_prog prog = {
+        .name = "rtbush-csvpub",
+        .usage = "[options] FILE.csv",
+        .about = "Plays a CSV input history onto <prefix>DRIVER_INPUT (rtbush.driver_input_t).",
+        .footer = "Exit status: 0 when every row was sent, 1 on a run-time failure, 2 on bad "
+                  "options or a bad file.",
+        .min_pos = 1,
+        .max_pos = 1};
+    int k = rb_opt_parse(&prog, opts, argc, argv);
+    if (k < 0) return RB_OPT_EXIT(k);
+    const char *path = argv[k];
     row *rows;
     int n;
     if (load_csv(path, tmax, until, &rows, &n)) return 2;
