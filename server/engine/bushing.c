@@ -25,11 +25,11 @@
 
 /* Damping force of an isotropic law along `rate`, with radial unit n (NULL when delta == 0). */
 static void damp_tangent(const rb_law *L, double delta, double sec, double df, const double *n,
-                         const double *rate, double *out)
+                         const double *rate, int gaps_closed, double *out)
 {
     if (L->damping == RB_DAMP_CONSTANT) {
         /* the law's own rule: 0 only inside a clearance band (gap > 0), so c at delta = 0 */
-        v3_scale(out, rate, rb_law_damping(L, delta));
+        v3_scale(out, rate, rb_law_damping_gaps(L, delta, gaps_closed));
         return;
     }
     double b = L->damp;
@@ -65,6 +65,7 @@ bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double t, rb_bushi
     const double *Ai = d->R + 9 * ki_, *Aj = d->R + 9 * kj_;
     const double *wi = d->omega + 3 * ki_, *wj = d->omega + 3 * kj_;
     double Pi[3], Pj[3], si[3], sj[3], wv[3], wa[3];
+    const int gc = d->gaps_closed; /* the laws with their clearances closed (rb_internal.h) */
     rb_joint_points(m, d, j, t, Pi, Pj, si, sj, wv, wa);
 
     double dv[3], vi[3], vj[3], dd[3], dr[3], tmp[3];
@@ -95,12 +96,12 @@ bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double t, rb_bushi
         o->radial = delta;
         if (j->law[RB_DIR_RADIAL] >= 0) {
             L = &m->law[j->law[RB_DIR_RADIAL]];
-            double df, sec = rb_law_secant(L, delta), nrm[3];
-            if (rb_law_eval(L, delta, NULL, &df)) d->warning[RB_WARN_LAW_RANGE]++;
+            double df, sec = rb_law_secant_gaps(L, delta, gc), nrm[3];
+            if (rb_law_eval_gaps(L, delta, gc, NULL, &df)) d->warning[RB_WARN_LAW_RANGE]++;
             v3_axpy(f, sec, dv);
             int has_n = delta > 1e-12;
             if (has_n) v3_scale(nrm, dv, 1.0 / delta);
-            damp_tangent(L, delta, sec, df, has_n ? nrm : NULL, dr, fd);
+            damp_tangent(L, delta, sec, df, has_n ? nrm : NULL, dr, gc, fd);
             v3_add(f, f, fd);
             power -= v3_dot(fd, dr);
         }
@@ -117,20 +118,20 @@ bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double t, rb_bushi
         o->axial = x;
         if (j->law[RB_DIR_RADIAL] >= 0) {
             L = &m->law[j->law[RB_DIR_RADIAL]];
-            double df, sec = rb_law_secant(L, dlt), nrm[3];
-            if (rb_law_eval(L, dlt, NULL, &df)) d->warning[RB_WARN_LAW_RANGE]++;
+            double df, sec = rb_law_secant_gaps(L, dlt, gc), nrm[3];
+            if (rb_law_eval_gaps(L, dlt, gc, NULL, &df)) d->warning[RB_WARN_LAW_RANGE]++;
             v3_axpy(f, sec, dn);
             int has_n = dlt > 1e-12;
             if (has_n) v3_scale(nrm, dn, 1.0 / dlt);
-            damp_tangent(L, dlt, sec, df, has_n ? nrm : NULL, drn, fd);
+            damp_tangent(L, dlt, sec, df, has_n ? nrm : NULL, drn, gc, fd);
             v3_add(f, f, fd);
             power -= v3_dot(fd, drn);
         }
         if (j->law[RB_DIR_AXIAL] >= 0) {
             L = &m->law[j->law[RB_DIR_AXIAL]];
             double F, xd = v3_dot(aj, dr); /* = s_j.d_dot + s_j_dot.d (exact rate) */
-            if (rb_law_eval(L, x, &F, NULL)) d->warning[RB_WARN_LAW_RANGE]++;
-            double c = rb_law_damping(L, x);
+            if (rb_law_eval_gaps(L, x, gc, &F, NULL)) d->warning[RB_WARN_LAW_RANGE]++;
+            double c = rb_law_damping_gaps(L, x, gc);
             v3_axpy(f, F + c * xd, aj);
             power -= c * xd * xd;
         }
@@ -143,8 +144,8 @@ bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double t, rb_bushi
         if (su > 0) v3_scale(tilt_vec, u, th / su);
         if (j->law[RB_DIR_TILT] >= 0) {
             L = &m->law[j->law[RB_DIR_TILT]];
-            double df, sec = rb_law_secant(L, th);
-            if (rb_law_eval(L, th, NULL, &df)) d->warning[RB_WARN_LAW_RANGE]++;
+            double df, sec = rb_law_secant_gaps(L, th, gc);
+            if (rb_law_eval_gaps(L, th, gc, NULL, &df)) d->warning[RB_WARN_LAW_RANGE]++;
             /* f(theta) u/|u| = sec * theta/sin(theta) * u, smooth at theta = 0 */
             double ratio = su > 1e-12 ? sec * th / su : sec;
             v3_axpy(n, ratio, u);
@@ -153,7 +154,7 @@ bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double t, rb_bushi
             v3_axpy(wp, -v3_dot(ai, wrel), ai);
             int has_u = su > 1e-12;
             if (has_u) v3_scale(um, u, 1.0 / su);
-            damp_tangent(L, th, sec, df, has_u ? um : NULL, wp, nd);
+            damp_tangent(L, th, sec, df, has_u ? um : NULL, wp, gc, nd);
             v3_add(n, n, nd);
             power -= v3_dot(nd, wp);
         }
@@ -166,8 +167,8 @@ bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double t, rb_bushi
             if (j->law[RB_DIR_TORSION] >= 0) {
                 L = &m->law[j->law[RB_DIR_TORSION]];
                 double F, ad = v3_dot(w, wrel);
-                if (rb_law_eval(L, al, &F, NULL)) d->warning[RB_WARN_LAW_RANGE]++;
-                double c = rb_law_damping(L, al);
+                if (rb_law_eval_gaps(L, al, gc, &F, NULL)) d->warning[RB_WARN_LAW_RANGE]++;
+                double c = rb_law_damping_gaps(L, al, gc);
                 v3_axpy(n, F + c * ad, w);
                 power -= c * ad * ad;
             }

@@ -61,9 +61,14 @@ typedef struct kkt_node {
                        M_k = diag(m I, J_k), and is eliminated with its known inverse */
 } kkt_node;
 
-struct rb_kkt {
-    int n, nv, nc;
-    int nnode, nblk, nfill, nfree, maxblk;
+/* The plan: the structure of K and of its factor, fixed at compile time (rb_model.kkt). */
+struct rb_kkt_plan {
+    int n, nv, nc;  /* unknowns: nv + nc; velocities 6 nbody; constraint rows */
+    int nnode;      /* nodes: bodies with ideal joints, and the ideal joints */
+    int nblk;       /* off-diagonal blocks of the factor (of K and fill) */
+    int nfill;      /* of them, blocks that are zero in K */
+    int nfree;      /* bodies without ideal joints (no node) */
+    int maxblk;     /* most off-diagonal blocks of one node */
     kkt_node *node; /* (nnode) in elimination order */
     int *blk_tgt;   /* (nblk): the later node a block couples to; block e of node k is
                        (n of blk_tgt[e]) x (n of k), column-major with stride BMAX */
@@ -77,22 +82,26 @@ struct rb_kkt {
     int nideal;
     int *ideal;     /* (nideal): the joints with rows (ideal joints), in joint order */
     int *row_joint; /* (nc): joint of each row */
-    double *eps;    /* (nc): regularisation of each row */
+    double *eps;    /* (nc): regularisation eps_r of each row (units of (D M^-1 D^T)_rr) */
     double *tiny;   /* (nc): a pivot of a row below this (in magnitude) is a dependent row */
     int regularize; /* 1: E on every row (models with redundant rows); 0: E = 0, and only a
                        row found dependent during the factorisation gets its eps_r */
-    int perturbed;  /* (workspace) the last factorisation regularised some row */
-    /* numeric workspace (only in the copy owned by rb_data) */
+};
+
+/* The workspace: the numbers of one factorisation and solve (rb_data.kkt_work), in the
+ * rb_data's arena. */
+struct rb_kkt_work {
+    int perturbed; /* the last factorisation regularised some row (a dependent row met) */
     double *diag;  /* (36 nnode): pivot blocks P (lower triangle), then L of P = L D L^T */
     double *dinv;  /* (6 nnode): 1 / D of each pivot block */
     double *tmp;   /* (36 max nblk): the Y blocks of the node being eliminated */
     double *blk;   /* (36 nblk): off-diagonal blocks of K, then of Lb */
-    double *Jw;    /* (9 nbody): world inertia A J' A^T as factored */
+    double *Jw;    /* (9 nbody): world inertia A J' A^T as factored (kg m^2) */
     double *Wi;    /* (9 nbody): its inverse A J'^-1 A^T, for the leaf bodies only */
     double *x, *b; /* (n): solution, right-hand side kept for refinement */
     double *res;   /* (n): residual */
     double *y;     /* (6 nnode): the solve's vector in node order, zero padded */
-    rb_row *rows;  /* (nc) */
+    rb_row *rows;  /* (nc): the rows of the ideal joints at the last evaluation */
 };
 
 /* ---- pattern and ordering (compile time) ------------------------------------------------- */
@@ -183,19 +192,16 @@ static void level_schedule(int N, int *order, const int *nbr, const int *nnbr, i
     free(h), free(tmp);
 }
 
-void rb_kkt_free(rb_kkt *k)
+void rb_kkt_plan_free(rb_kkt_plan *k)
 {
     if (!k) return;
     free(k->node), free(k->blk_tgt), free(k->pair_blk), free(k->fill), free(k->free_body);
     free(k->cpl), free(k->cpl_t), free(k->ideal), free(k->row_joint), free(k->eps), free(k->tiny);
-    free(k->diag), free(k->tmp), free(k->dinv), free(k->blk), free(k->Jw), free(k->Wi), free(k->x),
-        free(k->b);
-    free(k->res), free(k->y), free(k->rows);
     free(k);
 }
 
 /* Block of node k that couples to node t, or -1. */
-static int find_block(const rb_kkt *k, int node, int t)
+static int find_block(const rb_kkt_plan *k, int node, int t)
 {
     const kkt_node *nd = &k->node[node];
     for (int e = nd->blk0; e < nd->blk0 + nd->nblk; e++)
@@ -203,10 +209,10 @@ static int find_block(const rb_kkt *k, int node, int t)
     return -1;
 }
 
-rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err)
+rb_kkt_plan *rb_kkt_plan_make(const rb_model *m, rb_error *err)
 {
     int nb = m->nbody, nv = m->nv, nc = m->nconstr;
-    rb_kkt *k = calloc(1, sizeof *k);
+    rb_kkt_plan *k = calloc(1, sizeof *k);
     if (!k) return NULL;
     k->n = nv + nc, k->nv = nv, k->nc = nc;
 
@@ -340,36 +346,33 @@ rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err)
     return k;
 oom:
     free(jb), free(wgt), free(order), free(nbr), free(nnbr), free(npos), free(used);
-    rb_kkt_free(k);
+    rb_kkt_plan_free(k);
     rb_error_set(err, m->source, 0, 0, "out of memory building the constraint solver");
     return NULL;
 }
 
-/* Numeric workspace: the numeric arrays only; the structure stays in m->kkt. */
-rb_kkt *rb_kkt_work_make(const rb_model *m)
+rb_kkt_work *rb_kkt_work_take(const rb_model *m, rb_arena *a)
 {
-    const rb_kkt *s = m->kkt;
-    rb_kkt *w = calloc(1, sizeof *w);
-    if (!w) return NULL;
-    int n = s->n;
-    w->n = n, w->nv = s->nv, w->nc = s->nc;
-    w->diag = calloc((size_t)BSZ * (size_t)s->nnode + 1, sizeof(double));
-    w->tmp = calloc((size_t)BSZ * (size_t)s->maxblk + 1, sizeof(double));
-    w->dinv = calloc((size_t)BMAX * (size_t)s->nnode + 1, sizeof(double));
-    w->blk = calloc((size_t)BSZ * (size_t)s->nblk + 1, sizeof(double));
-    w->Jw = calloc(9 * (size_t)m->nbody + 1, sizeof(double));
-    w->Wi = calloc(9 * (size_t)m->nbody + 1, sizeof(double));
-    w->x = calloc((size_t)n, sizeof(double));
-    w->b = calloc((size_t)n, sizeof(double));
-    w->res = calloc((size_t)n, sizeof(double));
-    w->y = calloc((size_t)BMAX * (size_t)s->nnode + 1, sizeof(double));
-    w->rows = calloc((size_t)s->nc + 1, sizeof(rb_row));
-    if (!w->y || !w->diag || !w->tmp || !w->dinv || !w->blk || !w->Jw || !w->Wi || !w->x || !w->b ||
-        !w->res || !w->rows) {
-        rb_kkt_free(w);
-        return NULL;
-    }
+    const rb_kkt_plan *s = m->kkt;
+    const size_t nn = (size_t)s->nnode, n = (size_t)s->n, d = sizeof(double);
+    rb_kkt_work *w = rb_arena_take(a, sizeof *w);
+    double *diag = rb_arena_take(a, d * BSZ * nn), *tmp = rb_arena_take(a, d * BSZ * s->maxblk);
+    double *dinv = rb_arena_take(a, d * BMAX * nn), *blk = rb_arena_take(a, d * BSZ * s->nblk);
+    double *Jw = rb_arena_take(a, d * 9 * m->nbody), *Wi = rb_arena_take(a, d * 9 * m->nbody);
+    double *x = rb_arena_take(a, d * n), *b = rb_arena_take(a, d * n);
+    double *res = rb_arena_take(a, d * n), *y = rb_arena_take(a, d * BMAX * nn);
+    rb_row *rows = rb_arena_take(a, sizeof(rb_row) * (size_t)s->nc);
+    if (!w) return NULL; /* sizing */
+    w->diag = diag, w->tmp = tmp, w->dinv = dinv, w->blk = blk, w->Jw = Jw, w->Wi = Wi;
+    w->x = x, w->b = b, w->res = res, w->y = y, w->rows = rows;
     return w;
+}
+
+double rb_kkt_row_eps(const rb_model *m, int r, int *regularize)
+{
+    RB_ASSERT(m->kkt && r >= 0 && r < m->kkt->nc);
+    if (regularize) *regularize = m->kkt->regularize;
+    return m->kkt->eps[r];
 }
 
 rb_row *rb_kkt_rows(rb_data *d)
@@ -403,7 +406,7 @@ static void to_world(const rb_data *d, int b, const double *J, double *Jw)
 /* K into the blocks: M and -E on the diagonal, D in the coupling blocks, zero fill. Blocks
  * are column-major, element (i, c) at BMAX c + i; rows past the target's size stay zero, so
  * every column is a 6-vector and the kernels below run on fixed lengths. */
-static void kkt_assemble(const rb_model *m, const rb_kkt *s, rb_kkt *w)
+static void kkt_assemble(const rb_model *m, const rb_kkt_plan *s, rb_kkt_work *w)
 {
     for (int e = 0; e < s->nfill; e++) { /* plain stores (a memset compiles to rep stos) */
         double *B = w->blk + BSZ * s->fill[e];
@@ -525,8 +528,8 @@ typedef struct elim {
     double C[BSZ], r[BMAX]; /* C = L D by columns (rows below the diagonal), 1/D */
 } elim;
 
-static inline __attribute__((always_inline)) void elim_begin(const rb_kkt *s, rb_kkt *w, int k,
-                                                             double *Y0, elim *e)
+static inline __attribute__((always_inline)) void elim_begin(const rb_kkt_plan *s, rb_kkt_work *w,
+                                                             int k, double *Y0, elim *e)
 {
     e->nd = &s->node[k];
     e->sg = e->nd->kind == NODE_BODY ? 1.0 : -1.0;
@@ -538,8 +541,8 @@ static inline __attribute__((always_inline)) void elim_begin(const rb_kkt *s, rb
  * U = Y D^-1 (in place of K): the substitution trails the factorisation instead of waiting
  * for it. The pivot is summed apart, in the order that puts a single multiply between one
  * reciprocal and the next pivot: the chain of divisions is the critical path. */
-static inline __attribute__((always_inline)) int elim_col(const rb_kkt *s, rb_kkt *w, elim *e,
-                                                          const int j)
+static inline __attribute__((always_inline)) int elim_col(const rb_kkt_plan *s, rb_kkt_work *w,
+                                                          elim *e, const int j)
 {
     const kkt_node *nd = e->nd;
     double *C = e->C, *r = e->r, *L = e->L;
@@ -585,8 +588,8 @@ static inline __attribute__((always_inline)) int elim_col(const rb_kkt *s, rb_kk
 }
 
 /* The Schur updates of the later blocks. */
-static inline __attribute__((always_inline)) void elim_end(const rb_kkt *s, rb_kkt *w, elim *e,
-                                                           const int n)
+static inline __attribute__((always_inline)) void elim_end(const rb_kkt_plan *s, rb_kkt_work *w,
+                                                           elim *e, const int n)
 {
     const kkt_node *nd = e->nd;
     const int *pr = s->pair_blk + nd->pair0;
@@ -613,8 +616,8 @@ static inline __attribute__((always_inline)) void elim_end(const rb_kkt *s, rb_k
     }
 }
 
-static inline __attribute__((always_inline)) int eliminate_n(const rb_kkt *s, rb_kkt *w, int k,
-                                                             const int n)
+static inline __attribute__((always_inline)) int eliminate_n(const rb_kkt_plan *s, rb_kkt_work *w,
+                                                             int k, const int n)
 {
     elim e;
     elim_begin(s, w, k, w->tmp, &e);
@@ -627,8 +630,8 @@ static inline __attribute__((always_inline)) int eliminate_n(const rb_kkt *s, rb
 
 /* Forward step of node k (size n) on the padded vector y: z = L^-1 y_k, y_t -= U_t z,
  * y_k = D^-1 z. */
-static inline __attribute__((always_inline)) void forward_n(const rb_kkt *s, const rb_kkt *w, int k,
-                                                            double *y, const int n)
+static inline __attribute__((always_inline)) void
+forward_n(const rb_kkt_plan *s, const rb_kkt_work *w, int k, double *y, const int n)
 {
     const kkt_node *nd = &s->node[k];
     const double *L = w->diag + BSZ * k, *r = w->dinv + BMAX * k;
@@ -656,8 +659,9 @@ static inline __attribute__((always_inline)) void forward_n(const rb_kkt *s, con
 }
 
 /* Backward step: z = y_k - U_t^T x_t, x_k = L^-T z. */
-static inline __attribute__((always_inline)) void
-backward_n(const rb_kkt *s, const rb_kkt *w, int k, double *y, const int n, const int unit)
+static inline __attribute__((always_inline)) void backward_n(const rb_kkt_plan *s,
+                                                             const rb_kkt_work *w, int k, double *y,
+                                                             const int n, const int unit)
 {
     const kkt_node *nd = &s->node[k];
     const double *L = w->diag + BSZ * k;
@@ -694,7 +698,8 @@ backward_n(const rb_kkt *s, const rb_kkt *w, int k, double *y, const int n, cons
  * diag(I / m, W_k), W_k = A J'^-1 A^T, is known (kkt_prepare): the factor is L_kk = I, D_k = M_k
  * and U_t = K_tk M_k^-1, with no pivot to check (M_k is positive definite) and no chain of
  * divisions. Y_t = K_tk L_kk^-T = K_tk for the Schur updates of elim_end. 1/m is in dinv[0]. */
-static inline __attribute__((always_inline)) void eliminate_leaf(const rb_kkt *s, rb_kkt *w, int k)
+static inline __attribute__((always_inline)) void eliminate_leaf(const rb_kkt_plan *s,
+                                                                 rb_kkt_work *w, int k)
 {
     elim e;
     elim_begin(s, w, k, w->tmp, &e);
@@ -715,8 +720,8 @@ static inline __attribute__((always_inline)) void eliminate_leaf(const rb_kkt *s
 }
 
 /* Forward step of a leaf body: z = y_k, y_t -= U_t z, y_k = M_k^-1 z. */
-static inline __attribute__((always_inline)) void forward_leaf(const rb_kkt *s, const rb_kkt *w,
-                                                               int k, double *y)
+static inline __attribute__((always_inline)) void
+forward_leaf(const rb_kkt_plan *s, const rb_kkt_work *w, int k, double *y)
 {
     const kkt_node *nd = &s->node[k];
     double *yk = y + BMAX * k;
@@ -738,7 +743,7 @@ static inline __attribute__((always_inline)) void forward_leaf(const rb_kkt *s, 
 
 /* Eliminate node k, and when y is given, take the forward step of the solve on it at once:
  * its short dependency chain hides behind the factorisation's. */
-RB_KERNEL static int eliminate(const rb_kkt *s, rb_kkt *w, int k, double *y)
+RB_KERNEL static int eliminate(const rb_kkt_plan *s, rb_kkt_work *w, int k, double *y)
 {
     if (s->node[k].leaf) {
         eliminate_leaf(s, w, k);
@@ -755,8 +760,8 @@ RB_KERNEL static int eliminate(const rb_kkt *s, rb_kkt *w, int k, double *y)
  * on y if given. */
 RB_KERNEL static int kkt_factor(const rb_model *m, rb_data *d, double *y)
 {
-    const rb_kkt *s = m->kkt;
-    rb_kkt *w = d->kkt_work;
+    const rb_kkt_plan *s = m->kkt;
+    rb_kkt_work *w = d->kkt_work;
     kkt_assemble(m, s, w);
     w->perturbed = 0;
     for (int k = 0; k < s->nnode; k++)
@@ -770,11 +775,11 @@ RB_KERNEL static int kkt_factor(const rb_model *m, rb_data *d, double *y)
 /* The rows of every ideal joint and the world inertias at the kinematics in d. */
 static void kkt_prepare(const rb_model *m, rb_data *d, double t)
 {
-    rb_kkt *w = d->kkt_work;
+    rb_kkt_work *w = d->kkt_work;
     eval_rows(m, d, t);
     for (int b = 0; b < m->nbody; b++)
         to_world(d, b, m->body[b].inertia, w->Jw + 9 * b);
-    const rb_kkt *s = m->kkt;
+    const rb_kkt_plan *s = m->kkt;
     for (int k = 0; k < s->nnode; k++) /* the leaf bodies' M_k^-1 */
         if (s->node[k].leaf) {
             const rb_body *b = &m->body[s->node[k].id];
@@ -793,7 +798,7 @@ int rb_kkt_factor(const rb_model *m, rb_data *d, double t)
  * place in b, with the inverse inertia in the body frame. */
 static void kkt_gather(const rb_model *m, const rb_data *d, double *b, double *y)
 {
-    const rb_kkt *s = m->kkt;
+    const rb_kkt_plan *s = m->kkt;
     for (int q = 0; q < s->nfree; q++) {
         int k = s->free_body[q];
         const rb_body *bd = &m->body[k];
@@ -817,8 +822,8 @@ static void kkt_gather(const rb_model *m, const rb_data *d, double *b, double *y
 /* The backward substitution on y, then y back into b. */
 RB_KERNEL static void kkt_backward(const rb_model *m, const rb_data *d, double *y, double *b)
 {
-    const rb_kkt *s = m->kkt;
-    const rb_kkt *w = d->kkt_work;
+    const rb_kkt_plan *s = m->kkt;
+    const rb_kkt_work *w = d->kkt_work;
     for (int k = s->nnode - 1; k >= 0; k--)
         if (s->node[k].leaf)
             backward_n(s, w, k, y, 6, 1);
@@ -852,8 +857,8 @@ RB_KERNEL static void kkt_backward(const rb_model *m, const rb_data *d, double *
 
 RB_KERNEL void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
 {
-    const rb_kkt *s = m->kkt;
-    const rb_kkt *w = d->kkt_work;
+    const rb_kkt_plan *s = m->kkt;
+    const rb_kkt_work *w = d->kkt_work;
     double *y = d->kkt_work->y;
     kkt_gather(m, d, b, y);
     for (int k = 0; k < s->nnode; k++)
@@ -892,8 +897,8 @@ RB_KERNEL void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
  * With E = 0 (no dependent rows) x is the solution already. */
 RB_KERNEL static void kkt_refine(const rb_model *m, rb_data *d, const double *b, double *x)
 {
-    const rb_kkt *s = m->kkt;
-    rb_kkt *w = d->kkt_work;
+    const rb_kkt_plan *s = m->kkt;
+    rb_kkt_work *w = d->kkt_work;
     const int nv = s->nv, n = s->n;
     double *res = w->res;
     if (!s->regularize && !w->perturbed) return; /* K0 itself was factored */
@@ -943,8 +948,8 @@ static void kkt_solve_refined(const rb_model *m, rb_data *d, const double *b, do
 
 RB_KERNEL int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
 {
-    const rb_kkt *s = m->kkt;
-    rb_kkt *w = d->kkt_work;
+    const rb_kkt_plan *s = m->kkt;
+    rb_kkt_work *w = d->kkt_work;
     const int nv = s->nv;
     kkt_prepare(m, d, t);
     double *x = w->x, *rhs = w->b;
@@ -1003,9 +1008,9 @@ RB_KERNEL int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
 
 /* Mass-weighted eps: regularization times the row's own scale (D M^-1 D^T)_rr; then whether
  * the model needs E at all (compile time, at the initial pose). */
-int rb_kkt_set_regularization(const rb_model *m, rb_data *d)
+int rb_kkt_plan_regularize(rb_model *m, rb_data *d)
 {
-    rb_kkt *s = m->kkt;
+    rb_kkt_plan *s = m->kkt;
     eval_rows(m, d, d->t);
     for (int r = 0; r < s->nc; r++) {
         const rb_joint *j = &m->joint[s->row_joint[r]];
@@ -1036,7 +1041,7 @@ int rb_kkt_set_regularization(const rb_model *m, rb_data *d)
 void rb_constraint_eval(const rb_model *m, rb_data *d, double t, double *phi, double *D,
                         double *gamma, double *phit)
 {
-    const rb_kkt *s = m->kkt;
+    const rb_kkt_plan *s = m->kkt;
     if (!s) return;
     eval_rows(m, d, t);
     if (D) memset(D, 0, sizeof(double) * (size_t)s->nc * (size_t)m->nv);
@@ -1065,8 +1070,8 @@ void rb_constraint_eval(const rb_model *m, rb_data *d, double t, double *phi, do
 int rb_assemble(const rb_model *m, rb_data *d, double tol, int maxit)
 {
     if (!m->kkt) return 0;
-    const rb_kkt *s = m->kkt;
-    rb_kkt *w = d->kkt_work;
+    const rb_kkt_plan *s = m->kkt;
+    rb_kkt_work *w = d->kkt_work;
     int nv = s->nv, it;
     double *x = w->x, *b = w->b;
     for (it = 0; it <= maxit; it++) {

@@ -83,8 +83,10 @@ void rb_forces_applied(const rb_model *m, rb_data *d, double t)
             double Pi[3], Pj[3], n[3], rate;
             double l = tsda_geo(m, d, f, t, Pi, Pj, n, &rate);
             double x = l - f->length0, F = f->k * x + f->c * rate, g;
-            if (f->spring_law >= 0) rb_law_eval(&m->law[f->spring_law], x, &g, NULL), F += g;
-            if (f->damper_law >= 0) rb_law_eval(&m->law[f->damper_law], rate, &g, NULL), F += g;
+            if (f->spring_law >= 0)
+                rb_law_eval_gaps(&m->law[f->spring_law], x, d->gaps_closed, &g, NULL), F += g;
+            if (f->damper_law >= 0)
+                rb_law_eval_gaps(&m->law[f->damper_law], rate, d->gaps_closed, &g, NULL), F += g;
             F -= f->actuator * drive_scale(f, d, t);
             /* tension F pulls i towards j */
             double fi[3], fj[3];
@@ -98,8 +100,10 @@ void rb_forces_applied(const rb_model *m, rb_data *d, double t)
             double w[3], rate;
             double th = rsda_geo(m, d, f, w, &rate);
             double x = th - f->angle0, T = f->k * x + f->c * rate, g;
-            if (f->spring_law >= 0) rb_law_eval(&m->law[f->spring_law], x, &g, NULL), T += g;
-            if (f->damper_law >= 0) rb_law_eval(&m->law[f->damper_law], rate, &g, NULL), T += g;
+            if (f->spring_law >= 0)
+                rb_law_eval_gaps(&m->law[f->spring_law], x, d->gaps_closed, &g, NULL), T += g;
+            if (f->damper_law >= 0)
+                rb_law_eval_gaps(&m->law[f->damper_law], rate, d->gaps_closed, &g, NULL), T += g;
             double us = drive_scale(f, d, t);
             T -= f->actuator * us;
             if (f->friction != 0.0) T += f->friction * us * tanh(rate / f->friction_speed);

@@ -689,9 +689,9 @@ static int stable_step(const rb_model *m, rb_data *d, rb_stability *out, int *co
     double rho = 0;
     /* with the clearances closed: inside a gap a bushing has no stiffness, and a step chosen
      * there goes unstable at the first contact */
-    rb_law_engage_gaps(1);
+    d->gaps_closed = 1;
     int r = spectral_radius(m, d, work, &rho, converged, thorough);
-    rb_law_engage_gaps(0);
+    d->gaps_closed = 0;
     if (!in) free(work);
     if (r) return -1;
     return choose_steps(m, info, rho, out);

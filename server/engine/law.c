@@ -283,61 +283,70 @@ static double law_energy_raw(const rb_law *law, double x)
     }
 }
 
-/* Set by the stable-step estimate (rb_law_engage_gaps): every law evaluates as if its
- * clearance were closed, so that the estimate sees the stiffness the bushing has once in
- * contact, not the zero stiffness inside the gap where a run starts. Per thread: estimating one
- * model does not change how another thread's models evaluate. */
-static _Thread_local int engaged;
-
-void rb_law_engage_gaps(int on)
+/* gaps_closed (rb_data.gaps_closed, set by the stable-step estimate): every law evaluates as
+ * if its clearance were closed, so that the estimate sees the stiffness the bushing has once
+ * in contact, not the zero stiffness inside the gap where a run starts. A parameter, not a
+ * global: estimating one model's data does not change how any other data evaluates. */
+static inline int in_gap(const rb_law *law, double x, int gaps_closed)
 {
-    engaged = on;
+    return !gaps_closed && law->gap > 0.0 && fabs(x) <= law->gap;
 }
 
-static int in_gap(const rb_law *law, double x)
+static inline double outside_gap(const rb_law *law, double x, int gaps_closed)
 {
-    return !engaged && law->gap > 0.0 && fabs(x) <= law->gap;
+    return gaps_closed ? x : x - law->gap * sign_of(x);
 }
 
-static double outside_gap(const rb_law *law, double x)
-{
-    return engaged ? x : x - law->gap * sign_of(x);
-}
-
-/* ---- public evaluation ------------------------------------------------------------------------
+/* ---- evaluation -------------------------------------------------------------------------------
  */
 
-int rb_law_eval(const rb_law *law, double x, double *f, double *df)
+int rb_law_eval_gaps(const rb_law *law, double x, int gaps_closed, double *f, double *df)
 {
     double value = 0.0, slope = 0.0;
     int outside = 0;
-    if (!in_gap(law, x)) outside = law_eval_raw(law, outside_gap(law, x), &value, &slope);
+    if (!in_gap(law, x, gaps_closed))
+        outside = law_eval_raw(law, outside_gap(law, x, gaps_closed), &value, &slope);
     if (f) *f = value;
     if (df) *df = slope;
     return outside;
 }
 
+double rb_law_secant_gaps(const rb_law *law, double x, int gaps_closed)
+{
+    if (in_gap(law, x, gaps_closed)) return 0.0;
+    if (law->gap == 0.0 || gaps_closed) return law_secant_raw(law, x);
+    double xe = outside_gap(law, x, 0);
+    return law_secant_raw(law, xe) * (xe / x); /* |x| > gap > 0: no division by 0 */
+}
+
+double rb_law_damping_gaps(const rb_law *law, double x, int gaps_closed)
+{
+    if (in_gap(law, x, gaps_closed)) return 0.0;
+    if (law->damping == RB_DAMP_CONSTANT) return law->damp;
+    double f, df;
+    law_eval_raw(law, outside_gap(law, x, gaps_closed), &f, &df);
+    return law->damp * df;
+}
+
+int rb_law_eval(const rb_law *law, double x, double *f, double *df)
+{
+    return rb_law_eval_gaps(law, x, 0, f, df);
+}
+
 double rb_law_secant(const rb_law *law, double x)
 {
-    if (in_gap(law, x)) return 0.0;
-    if (law->gap == 0.0 || engaged) return law_secant_raw(law, x);
-    double xe = outside_gap(law, x);
-    return law_secant_raw(law, xe) * (xe / x); /* |x| > gap > 0: no division by 0 */
+    return rb_law_secant_gaps(law, x, 0);
 }
 
 double rb_law_damping(const rb_law *law, double x)
 {
-    if (in_gap(law, x)) return 0.0;
-    if (law->damping == RB_DAMP_CONSTANT) return law->damp;
-    double f, df;
-    law_eval_raw(law, outside_gap(law, x), &f, &df);
-    return law->damp * df;
+    return rb_law_damping_gaps(law, x, 0);
 }
 
 double rb_law_energy(const rb_law *law, double x)
 {
-    if (in_gap(law, x)) return 0.0;
-    return law_energy_raw(law, outside_gap(law, x));
+    if (in_gap(law, x, 0)) return 0.0;
+    return law_energy_raw(law, outside_gap(law, x, 0));
 }
 
 /* ---- tables: ownership ------------------------------------------------------------------------

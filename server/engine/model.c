@@ -340,15 +340,16 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
     }
 
     if (m->nconstr > 0) {
-        m->kkt = rb_kkt_create(m, err);
+        m->kkt = rb_kkt_plan_make(m, err);
         if (!m->kkt) goto fail;
+        /* the regularisation from the initial pose, through a scratch data of the model */
         rb_data *d = rb_data_make(m);
         if (!d) {
             rb_error_set(err, s->source, 0, 0, "out of memory");
             goto fail;
         }
         rb_kinematics(m, d, d->y);
-        rb_kkt_set_regularization(m, d);
+        rb_kkt_plan_regularize(m, d);
         rb_data_free(d);
     }
     return m;
@@ -363,7 +364,7 @@ void rb_model_free(rb_model *m)
     if (m->law)
         for (int k = 0; k < m->nlaw; k++)
             rb_law_free_table(&m->law[k]);
-    rb_kkt_free(m->kkt);
+    rb_kkt_plan_free(m->kkt);
     rb_road_free(&m->road);
     free(m->body), free(m->joint), free(m->force), free(m->law), free(m->input_name);
     free(m);
@@ -386,44 +387,33 @@ int rb_model_find_joint(const rb_model *m, const char *name)
 
 /* ---- data ------------------------------------------------------------------------------ */
 
+/* The rb_data and its buffers cut from the arena (NULL while it only sizes, base NULL). */
+static rb_data *data_take(const rb_model *m, rb_arena *a)
+{
+    rb_data *d = rb_arena_take(a, sizeof *d);
+#define TAKE(type, name, count, reset)                                                             \
+    {                                                                                              \
+        type *p = rb_arena_take(a, sizeof(type) * (size_t)(count));                                \
+        if (d) d->name = p;                                                                        \
+    }
+    RB_DATA_BUFFERS(TAKE)
+#undef TAKE
+    rb_kkt_work *w = m->kkt ? rb_kkt_work_take(m, a) : NULL;
+    if (d) d->kkt_work = w;
+    return d;
+}
+
 rb_data *rb_data_make(const rb_model *m)
 {
-    rb_data *d = calloc(1, sizeof *d);
-    if (!d) return NULL;
-    size_t nb1 = (size_t)m->nbody + 1, nc = (size_t)m->nconstr + 1;
-    d->y = calloc((size_t)m->ny, sizeof(double));
-    d->ydot = calloc((size_t)m->ny, sizeof(double));
-    d->input = calloc((size_t)m->ninput + 1, sizeof(double));
-    d->input_rate = calloc((size_t)m->ninput + 1, sizeof(double));
-    d->R = calloc(9 * nb1, sizeof(double));
-    d->pos = calloc(3 * nb1, sizeof(double));
-    d->vel = calloc(3 * nb1, sizeof(double));
-    d->omega = calloc(3 * nb1, sizeof(double));
-    d->omega_b = calloc(3 * nb1, sizeof(double));
-    d->frc = calloc(3 * nb1, sizeof(double));
-    d->trq = calloc(3 * nb1, sizeof(double));
-    d->acc = calloc(6 * nb1, sizeof(double));
-    d->phi = calloc(nc, sizeof(double));
-    d->phidot = calloc(nc, sizeof(double));
-    d->lambda = calloc(nc, sizeof(double));
-    d->reaction = calloc(6 * ((size_t)m->njoint + 1), sizeof(double));
-    d->bushing = calloc((size_t)m->nbushing + 1, sizeof(rb_bushing_out));
-    d->tire = calloc((size_t)m->ntire + 1, sizeof(rb_tire_out));
-    d->xs = calloc(2 * ((size_t)m->nx + 1), sizeof(double));
-    if (d->xs) d->xs_dot = d->xs + m->nx + 1;
-    if (!d->y || !d->ydot || !d->input || !d->input_rate || !d->R || !d->pos || !d->vel ||
-        !d->omega || !d->omega_b || !d->frc || !d->trq || !d->acc || !d->phi || !d->phidot ||
-        !d->lambda || !d->reaction || !d->bushing || !d->tire || !d->xs) {
-        rb_data_free(d);
-        return NULL;
-    }
-    if (m->kkt) {
-        d->kkt_work = rb_kkt_work_make(m);
-        if (!d->kkt_work) {
-            rb_data_free(d);
-            return NULL;
-        }
-    }
+    rb_arena a = {NULL, 0};
+    data_take(m, &a);
+    const size_t bytes = a.used;
+    a.base = aligned_alloc(RB_ARENA_ALIGN, bytes); /* bytes: a multiple of the alignment */
+    if (!a.base) return NULL;
+    memset(a.base, 0, bytes);
+    a.used = 0;
+    rb_data *d = data_take(m, &a);
+    RB_ASSERT(d == (void *)a.base && a.used == bytes);
     rb_data_reset(m, d);
     return d;
 }
@@ -432,21 +422,27 @@ void rb_data_free(rb_data *d)
 {
     if (!d) return;
     rb_integrator_free(d);
-    free(d->y), free(d->ydot), free(d->input), free(d->input_rate), free(d->R), free(d->pos);
-    free(d->vel), free(d->omega), free(d->omega_b), free(d->frc), free(d->trq), free(d->acc);
-    free(d->phi), free(d->phidot), free(d->lambda), free(d->reaction), free(d->bushing);
-    free(d->tire);
-    free(d->xs);
-    free(d->scratch);
-    rb_kkt_free(d->kkt_work);
-    free(d);
+    free(d); /* the arena: d is its first part */
 }
 
 void rb_data_reset(const rb_model *m, rb_data *d)
 {
     d->t = 0.0;
     d->input_t0 = 0.0;
-    for (int k = 0; k < m->nbody; k++) {
+    memset(d->warning, 0, sizeof d->warning);
+    d->nrhs = d->nstep = 0;
+    d->max_drift = 0.0;
+    d->gaps_closed = 0;
+    /* the outputs of the last rhs belong to the old state: clear them, so that a reset run
+     * starts from exactly what rb_data_make gave */
+#define ZERO(type, name, count)         memset(d->name, 0, sizeof(type) * (size_t)(count))
+#define KEEP(type, name, count)         ((void)0)
+#define RESET(type, name, count, reset) reset(type, name, count);
+    RB_DATA_BUFFERS(RESET)
+#undef RESET
+#undef KEEP
+#undef ZERO
+    for (int k = 0; k < m->nbody; k++) { /* the initial pose; extra states 0: undeflected tires */
         const rb_body *b = &m->body[k];
         double *q = d->y + 7 * k, *v = d->y + m->nq + 6 * k;
         v3_copy(q, b->r0);
@@ -454,26 +450,6 @@ void rb_data_reset(const rb_model *m, rb_data *d)
         v3_copy(v, b->v0);
         v3_copy(v + 3, b->w0);
     }
-    memset(d->y + 13 * m->nbody, 0, sizeof(double) * (size_t)m->nx); /* undeflected tires */
-    memset(d->xs, 0, 2 * sizeof(double) * ((size_t)m->nx + 1));
-    memset(d->ydot, 0, sizeof(double) * (size_t)m->ny);
-    memset(d->input, 0, sizeof(double) * (size_t)m->ninput);
-    memset(d->input_rate, 0, sizeof(double) * (size_t)m->ninput);
-    memset(d->warning, 0, sizeof d->warning);
-    d->nrhs = d->nstep = 0;
-    d->max_drift = 0.0;
-    /* outputs of the last rhs belong to the old state: clear them, so that a reset run
-     * starts from exactly what rb_data_make gave */
-    size_t nb1 = (size_t)m->nbody + 1, nc = (size_t)m->nconstr + 1;
-    memset(d->frc, 0, 3 * nb1 * sizeof(double));
-    memset(d->trq, 0, 3 * nb1 * sizeof(double));
-    memset(d->acc, 0, 6 * nb1 * sizeof(double));
-    memset(d->phi, 0, nc * sizeof(double));
-    memset(d->phidot, 0, nc * sizeof(double));
-    memset(d->lambda, 0, nc * sizeof(double));
-    memset(d->reaction, 0, 6 * ((size_t)m->njoint + 1) * sizeof(double));
-    memset(d->bushing, 0, ((size_t)m->nbushing + 1) * sizeof(rb_bushing_out));
-    memset(d->tire, 0, ((size_t)m->ntire + 1) * sizeof(rb_tire_out));
     /* the ground: identity at rest, forever */
     m3_identity(d->R + 9 * m->nbody);
     rb_kinematics(m, d, d->y);

@@ -13,7 +13,7 @@
  *   - Body index -1 (RB_GROUND) is the fixed world frame.
  *
  * Data flow: rb_spec (built by hand or by the YAML loader) --rb_model_compile--> rb_model
- * (read-only) --rb_data_make--> rb_data (state, inputs, scratch, outputs, warnings; the only
+ * (read-only) --rb_data_make--> rb_data (state, inputs, workspace, outputs, warnings; the only
  * allocation). Every engine call reads like f(const rb_model *, rb_data *).
  */
 #ifndef RB_H
@@ -280,7 +280,11 @@ int rb_spec_find_input(const rb_spec *s, const char *name); /* index or -1 */
 
 /* ---- the model (read-only after compile) ------------------------------------------------------
  */
-typedef struct rb_kkt rb_kkt; /* sparse constraint-solve structure (constraint.c) */
+/* The sparse constraint solve (constraint.c, rb_internal.h) in two parts: the plan (the
+ * elimination order, the block pattern and the per-row regularisation, decided at compile
+ * time) belongs to the model; the workspace (the numbers of one factorisation) to the data. */
+typedef struct rb_kkt_plan rb_kkt_plan;
+typedef struct rb_kkt_work rb_kkt_work;
 
 typedef struct rb_model {
     int nbody, njoint, nforce, nlaw, ninput;
@@ -294,13 +298,13 @@ typedef struct rb_model {
     char (*input_name)[RB_NAME_MAX]; /* (ninput) */
     double gravity[3];
     double baumgarte_alpha, baumgarte_beta;
-    double regularization;
-    double drift_warn;
-    rb_road road; /* the road under the tires (owned, deep copy of the spec's) */
-    int ntire;    /* tire force elements */
-    int nx;       /* extra states after the bodies' (3 per relaxed tire): ny = 13 nbody + nx */
+    double regularization; /* relative regularisation of the KKT rows (eps_r) */
+    double drift_warn;     /* |Phi| above which RB_WARN_CONSTRAINT_DRIFT counts (m) */
+    rb_road road;          /* the road under the tires (owned, deep copy of the spec's) */
+    int ntire;             /* tire force elements */
+    int nx; /* extra states after the bodies' (3 per relaxed tire): ny = 13 nbody + nx */
     rb_integrator_opts integ;
-    rb_kkt *kkt; /* NULL when nconstr == 0 */
+    rb_kkt_plan *kkt; /* the constraint solve's plan (rb_model_compile); NULL when nconstr == 0 */
     char name[RB_NAME_MAX];
     char variant[RB_NAME_MAX];
     char source[256];
@@ -329,42 +333,59 @@ typedef struct rb_bushing_out {
     double power;           /* power of the damping part (W, <= 0) */
 } rb_bushing_out;
 
+/* The buffers of rb_data, listed once: X(element type, name, element count, reset), m the
+ * model. The last of the (nbody + 1) entries of the kinematic and force arrays is the ground.
+ * rb_data_make cuts them all (and the constraint workspace) from one zeroed allocation, each
+ * 64-byte aligned, and rb_data_free releases it; rb_data_reset clears the ZERO ones and leaves
+ * the KEEP ones to rb_kinematics, which recomputes them from the state. */
+#define RB_DATA_BUFFERS(X)                                                                         \
+    X(double, y, m->ny, ZERO)    /* state (ny), layout in the conventions above */                 \
+    X(double, ydot, m->ny, ZERO) /* last right-hand side (ny) */                                   \
+    /* inputs: held over a tick, value(t) = input[k] + input_rate[k] (t - input_t0) */             \
+    X(double, input, m->ninput + 1, ZERO)      /* (ninput), one spare */                           \
+    X(double, input_rate, m->ninput + 1, ZERO) /* (ninput) 1/s, one spare */                       \
+    /* kinematics of the last rhs */                                                               \
+    X(double, R, 9 * (m->nbody + 1), KEEP)       /* rotation matrices, row-major (9 each) */       \
+    X(double, pos, 3 * (m->nbody + 1), KEEP)     /* CoM positions, world (m, 3 each) */            \
+    X(double, vel, 3 * (m->nbody + 1), KEEP)     /* CoM velocities, world (m/s, 3 each) */         \
+    X(double, omega, 3 * (m->nbody + 1), KEEP)   /* angular velocities, world (rad/s, 3 each) */   \
+    X(double, omega_b, 3 * (m->nbody + 1), KEEP) /* the same, body frame (rad/s, 3 each) */        \
+    /* forces of the last rhs */                                                                   \
+    X(double, frc, 3 * (m->nbody + 1), ZERO) /* applied force, world (N, 3 each) */                \
+    X(double, trq, 3 * (m->nbody + 1), ZERO) /* applied torque about the CoM, world (N m) */       \
+    X(double, acc, 6 * (m->nbody + 1), ZERO) /* accelerations [rddot, w'dot] (6 each) */           \
+    /* ideal constraints: (nconstr), one spare */                                                  \
+    X(double, phi, m->nconstr + 1, ZERO)    /* Phi (m or rad) */                                   \
+    X(double, phidot, m->nconstr + 1, ZERO) /* Phi_dot */                                          \
+    X(double, lambda, m->nconstr + 1, ZERO) /* multipliers */                                      \
+    /* constraint reaction on body j of each joint, world [f (N), n (N m)] (6 njoint) */           \
+    X(double, reaction, 6 * (m->njoint + 1), ZERO)                                                 \
+    X(rb_bushing_out, bushing, m->nbushing + 1, ZERO) /* (nbushing) outputs of the last rhs */     \
+    X(rb_tire_out, tire, m->ntire + 1, ZERO)          /* (ntire) outputs of the last rhs */        \
+    /* extra states of the last rhs (nx, rb_kinematics copies them), and their rates (the force    \
+     * stage writes them) */                                                                       \
+    X(double, xs, m->nx + 1, ZERO)                                                                 \
+    X(double, xs_dot, m->nx + 1, ZERO)
+
 typedef struct rb_data {
-    double t;     /* simulation time (s) */
-    double *y;    /* state (ny) */
-    double *ydot; /* last right-hand side (ny) */
-    /* inputs: held over a tick, value(t) = input[k] + input_rate[k] (t - input_t0) */
-    double *input;      /* (ninput) */
-    double *input_rate; /* (ninput) */
-    double input_t0;
-    /* kinematics of the last rhs, (nbody + 1) entries: the last is the ground */
-    double *R;       /* rotation matrices, row-major (9 each) */
-    double *pos;     /* CoM positions, world (3 each) */
-    double *vel;     /* CoM velocities, world (3 each) */
-    double *omega;   /* angular velocities, world (3 each) */
-    double *omega_b; /* angular velocities, body frame (3 each) */
-    /* forces of the last rhs, (nbody + 1) entries */
-    double *frc; /* applied force, world (3 each) */
-    double *trq; /* applied torque about the CoM, world (3 each) */
-    double *acc; /* accelerations [rddot, w'dot] (6 each) */
-    /* ideal constraints, (nconstr) */
-    double *phi, *phidot, *lambda;
-    double *reaction; /* constraint reaction on body j of each joint, world [f, n] (6 njoint) */
-    rb_bushing_out *bushing; /* (nbushing) */
-    rb_tire_out *tire;       /* (ntire) tire outputs of the last rhs */
-    double *xs;              /* (nx + 1) extra states of the last rhs (rb_kinematics copies them) */
-    double *xs_dot;          /* (nx + 1) their rates (the force stage writes them) */
-    double *scratch;         /* rhs scratch (owned) */
+    double t;        /* simulation time (s) */
+    double input_t0; /* time the inputs were sampled (s) */
+#define RB_DATA_FIELD(type, name, count, reset) type *name;
+    RB_DATA_BUFFERS(RB_DATA_FIELD) /* the buffers above, one pointer each */
+#undef RB_DATA_FIELD
     /* counters */
     long nrhs;  /* right-hand side evaluations */
     long nstep; /* integrator steps */
     long warning[RB_WARN_COUNT];
-    double max_drift; /* max |Phi| seen */
-    void *integ;      /* integrator state (integrator.c), or NULL */
-    rb_kkt *kkt_work; /* numeric factor workspace (constraint.c) */
+    double max_drift;      /* max |Phi| seen (m or rad) */
+    int gaps_closed;       /* 1 while the stable-step estimate evaluates every law as if its
+                              clearance were closed (integrator.c), else 0 */
+    void *integ;           /* integrator state (integrator.c, its own allocations), or NULL */
+    rb_kkt_work *kkt_work; /* the constraint solve's workspace (in the arena); NULL when
+                              nconstr == 0 */
 } rb_data;
 
-/* The only allocation: everything the model needs, state set to the initial pose. */
+/* The only allocation (one block): everything the model needs, state set to the initial pose. */
 rb_data *rb_data_make(const rb_model *m);
 void rb_data_free(rb_data *d);
 /* Back to the model's initial state (no allocation). */

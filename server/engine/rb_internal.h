@@ -34,10 +34,6 @@ typedef struct rb_row {
 } rb_row;
 
 /* joint.c: rows of one ideal joint at the kinematics in d; returns the row count. */
-/* law.c: 1 = evaluate every law of this thread as if its clearance were closed (the stable-step
- * estimate: a run that starts inside a gap must be stable once the bushing is in contact); 0 =
- * as the laws say (the default). */
-void rb_law_engage_gaps(int on);
 int rb_joint_rows(const rb_model *m, const rb_data *d, const rb_joint *j, double t, rb_row *rows);
 /* Row count of an ideal joint of this spec. */
 int rb_joint_row_count(const rb_joint *j);
@@ -46,17 +42,49 @@ int rb_joint_row_count(const rb_joint *j);
 void rb_joint_points(const rb_model *m, const rb_data *d, const rb_joint *j, double t, double *Pi,
                      double *Pj, double *si, double *sj, double *wv, double *wa);
 
-/* constraint.c: the sparse KKT structure. */
-rb_kkt *rb_kkt_create(const rb_model *m, rb_error *err);
-void rb_kkt_free(rb_kkt *k);
-rb_kkt *rb_kkt_work_make(const rb_model *m);
+/* law.c: the laws as a step evaluates them. gaps_closed (rb_data.gaps_closed): 1 = as if every
+ * clearance were closed (the stable-step estimate: a run that starts inside a gap must be
+ * stable once the bushing is in contact), 0 = as the laws say; the public rb_law_eval,
+ * rb_law_secant and rb_law_damping are these with 0. */
+int rb_law_eval_gaps(const rb_law *law, double x, int gaps_closed, double *f, double *df);
+double rb_law_secant_gaps(const rb_law *law, double x, int gaps_closed);
+double rb_law_damping_gaps(const rb_law *law, double x, int gaps_closed);
+
+/* One allocation cut into aligned parts (rb_data_make). Every part is taken twice by the same
+ * code: first with base NULL, which only adds up the size (and returns NULL), then from the
+ * zeroed block of that size, so that the sizing and the cutting cannot disagree. */
+#define RB_ARENA_ALIGN 64 /* bytes: a cache line, and an AVX-512 vector */
+typedef struct rb_arena {
+    char *base;  /* NULL while sizing */
+    size_t used; /* bytes taken so far (a multiple of RB_ARENA_ALIGN) */
+} rb_arena;
+static inline void *rb_arena_take(rb_arena *a, size_t bytes)
+{
+    void *p = a->base ? a->base + a->used : NULL;
+    a->used += (bytes + RB_ARENA_ALIGN - 1) / RB_ARENA_ALIGN * RB_ARENA_ALIGN;
+    return p;
+}
+
+/* constraint.c: the sparse KKT solve, in two parts. The plan (rb_model.kkt) is the structure:
+ * the elimination order, the block pattern and the per-row regularisation, made and decided at
+ * compile time, read-only afterwards. The workspace (rb_data.kkt_work) is the numbers of one
+ * factorisation and solve, one per rb_data. */
+rb_kkt_plan *rb_kkt_plan_make(const rb_model *m, rb_error *err);
+void rb_kkt_plan_free(rb_kkt_plan *p);
+/* Per-row regularisation from the row scales at the state in d, and whether the model needs it
+ * at all (its rows dependent at that pose): compile time, into m->kkt (m is being compiled, d a
+ * scratch data of it; d's solve counters are left as they were). */
+int rb_kkt_plan_regularize(rb_model *m, rb_data *d);
+/* The workspace for m->kkt, taken from the arena (NULL while sizing). */
+rb_kkt_work *rb_kkt_work_take(const rb_model *m, rb_arena *a);
 /* Evaluate all rows, assemble and factor K = [M D^T; D -E] (E = 0 unless rows are redundant). */
 int rb_kkt_factor(const rb_model *m, rb_data *d, double t);
 /* Solve K x = b in place (b: nv entries then nconstr), world angular form. */
 void rb_kkt_solve(const rb_model *m, rb_data *d, double *b);
 rb_row *rb_kkt_rows(rb_data *d);
-/* Per-row regularisation from the row scales at the state in d (compile time). */
-int rb_kkt_set_regularization(const rb_model *m, rb_data *d);
+/* The regularisation of row r (eps_r of constraint.c; 0 when the model solves with E = 0 and
+ * only a row found dependent gets it): for tests. */
+double rb_kkt_row_eps(const rb_model *m, int r, int *regularize);
 
 /* bushing.c / force.c helpers: apply a world force f at world point X on body b. */
 static inline void rb_apply_force(const rb_model *m, rb_data *d, int b, const double *X,
