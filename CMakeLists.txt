@@ -150,6 +150,10 @@ set_tests_properties(test_rubber PROPERTIES ENVIRONMENT
 # ---- the include walls between the layers (docs/architecture.md, tools/check_layers.py) -------
 add_test(NAME test_layers COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_layers.sh)
 set_tests_properties(test_layers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+# the engine keeps no state of its own: no thread-local, no mutable file-scope variable, no cast
+# to a non-const model pointer (issue 19 item 5, docs/architecture.md "Ownership inside the engine")
+add_test(NAME test_engine_state COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_engine_state.sh)
+set_tests_properties(test_engine_state PROPERTIES TIMEOUT 60)
 # ---- rtbush-sweep (issue 8): parameter sweeps on GNU parallel / Slurm, docs/sweeps.md ----------
 # (rtbush-sweep itself is built by the server/tools glob above)
 add_test(NAME test_sweep COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_sweep.sh

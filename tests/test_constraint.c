@@ -19,6 +19,7 @@
 #include <string.h>
 
 #include "rb.h"
+#include "rb_internal.h" /* rb_kkt_row_eps, rb_kkt_plan_regularize: the plan, white-box */
 #include "rb_math.h"
 #include "rb_test_util.h"
 
@@ -724,6 +725,66 @@ static void test_assemble(void **state)
 
 /* ---- the 17-body chain against a dense solve ----------------------------------------------- */
 
+/* ---- ownership: the plan is the model's, the workspace each data's ------------------------- */
+
+/* Two data of one model: a busy one runs 1 s from a perturbed, reassembled pose (other rows,
+ * other pivots), an idle one stays at the initial state. The model's plan (each row's eps_r and
+ * whether E is used, decided at compile) is bitwise what it was, and the idle data's right-hand
+ * side and multipliers are bitwise those it gave before and those of a data made afterwards.
+ * Fails if a solve wrote into the model (as rb_kkt_set_regularization did through a const
+ * rb_model * before issue 19's item 5) or two data shared a workspace. Positive control at the
+ * end: deciding the regularisation again at the busy data's pose, the write the old signature
+ * allowed any holder of a const model to make, does change the plan, so the check can see it. */
+static void check_plan_read_only(rb_model *m, int want_regularize, const char *label)
+{
+    const int nc = m->nconstr, ny = m->ny;
+    int reg0, reg;
+    double *eps0 = malloc(sizeof(double) * (size_t)nc), *eps = malloc(sizeof(double) * (size_t)nc);
+    double *yd0 = malloc(sizeof(double) * (size_t)ny), *yd1 = malloc(sizeof(double) * (size_t)ny);
+    double *yd2 = malloc(sizeof(double) * (size_t)ny), *lam0 = malloc(sizeof(double) * (size_t)nc);
+    for (int r = 0; r < nc; r++)
+        eps0[r] = rb_kkt_row_eps(m, r, &reg0);
+    assert_int_equal(reg0, want_regularize);
+    rb_data *busy = rb_data_make(m), *idle = rb_data_make(m);
+    assert_int_equal(rb_rhs(m, idle, 0.0, idle->y, yd0), 0);
+    memcpy(lam0, idle->lambda, sizeof(double) * (size_t)nc);
+    perturb(m, busy);
+    assert_true(rb_assemble(m, busy, 1e-12, 20) >= 0);
+    rbt_rk4(m, busy, 1e-3, 1000);
+    for (int r = 0; r < nc; r++) {
+        eps[r] = rb_kkt_row_eps(m, r, &reg);
+        assert_int_equal(reg, reg0);
+    }
+    assert_memory_equal(eps, eps0, sizeof(double) * (size_t)nc);
+    assert_int_equal(rb_rhs(m, idle, 0.0, idle->y, yd1), 0);
+    assert_memory_equal(yd1, yd0, sizeof(double) * (size_t)ny);
+    assert_memory_equal(idle->lambda, lam0, sizeof(double) * (size_t)nc);
+    rb_data *fresh = rb_data_make(m);
+    assert_int_equal(rb_rhs(m, fresh, 0.0, fresh->y, yd2), 0);
+    assert_memory_equal(yd2, yd0, sizeof(double) * (size_t)ny);
+    assert_memory_equal(fresh->lambda, lam0, sizeof(double) * (size_t)nc);
+    /* the positive control: the plan decided again at the busy pose differs */
+    rb_kinematics(m, busy, busy->y);
+    rb_kkt_plan_regularize(m, busy);
+    int changed = 0;
+    for (int r = 0; r < nc; r++)
+        changed += rb_kkt_row_eps(m, r, NULL) != eps0[r];
+    INFO("%s: %d rows, E %s; plan unchanged after the busy data's run; re-deciding it at that "
+         "pose changes %d rows' eps\n",
+         label, nc, reg0 ? "on every row" : "= 0", changed);
+    assert_true(changed > 0);
+    rb_data_free(busy), rb_data_free(idle), rb_data_free(fresh);
+    free(eps0), free(eps), free(yd0), free(yd1), free(yd2), free(lam0);
+    rb_model_free(m);
+}
+
+static void test_plan_read_only_across_data(void **state)
+{
+    (void)state;
+    check_plan_read_only(chain(6, 0), 0, "chain of 6 revolutes");     /* no dependent rows */
+    check_plan_read_only(four_bar(0, 0), 1, "all-revolute four-bar"); /* 3 redundant rows */
+}
+
 /* Accelerations of rb_rhs (sparse, regularised, world form) equal to those of the dense,
  * unregularised w'-form KKT to 1e-8 of the largest: at the assembled pose with random
  * velocities, and off it (perturbed pose, Baumgarte terms active). */
@@ -768,6 +829,7 @@ int main(void)
         cmocka_unit_test(test_redundant_four_bar),
         cmocka_unit_test(test_assemble),
         cmocka_unit_test(test_chain17_dense),
+        cmocka_unit_test(test_plan_read_only_across_data),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

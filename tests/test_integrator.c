@@ -397,7 +397,8 @@ static void test_rkc_stages_on_stiff_decay(void **state)
     assert_true(y2m > 1e100 && y1m > 1e100);
 }
 
-/* ---- the stage sums ---------------------------------------------------------------------------- */
+/* ---- the stage sums ----------------------------------------------------------------------------
+ */
 /* y' = A y, n = 37 (not a multiple of the fused operation's block of 8), A fixed and dense. */
 enum { LC_N = 37 };
 static int lin_rhs(double t, const double *y, double *yd, void *user)
@@ -469,8 +470,9 @@ static void test_fused_stage_sums_bitwise(void **state)
         int same = 0;
         for (int i = 0; i < LC_N; i++)
             same += memcmp(&y[i], &yr[i], sizeof(double)) == 0;
-        print_message("  %s (%d stages): %d of %d entries bitwise equal to the plain loop, |y| %.3g\n",
-                      tables[tb], S, same, LC_N, fabs(y[0]) + fabs(y[LC_N - 1]));
+        print_message(
+            "  %s (%d stages): %d of %d entries bitwise equal to the plain loop, |y| %.3g\n",
+            tables[tb], S, same, LC_N, fabs(y[0]) + fabs(y[LC_N - 1]));
         assert_int_equal(same, LC_N);
         free(F);
         rb_erk_free(e);
@@ -695,6 +697,41 @@ static void test_engine_stable_step_with_clearance(void **state)
     print_message("  through the gap into contact: |x| <= %.3g mm\n", 1e3 * xmax);
     assert_true(xmax < 1e-3 + 1.7e-3 && isfinite(d1->y[0]));
     rb_data_free(d1), rb_model_free(m1), rb_data_free(d0), rb_model_free(m0);
+}
+
+/* The clearances are closed per data (rb_data.gaps_closed), not per thread: two data of the
+ * spring with a 1 mm gap, both 0.5 mm into it. With gaps_closed set on one, its bushing pushes
+ * back with k x (the law as if in contact: what the stable-step estimate sees), while the other,
+ * evaluated in between, has no force at all; the estimate (rb_integrator_init) sets the flag and
+ * leaves it down. Before issue 19's item 5 a _Thread_local flag in law.c closed the gaps of every
+ * data of the thread at once. Tolerance: one linear law, k x / m computed in a few roundings. */
+static void test_engine_gaps_closed_per_data(void **state)
+{
+    (void)state;
+    const double mb = 2, k = 3.09e6, x = 0.5e-3, a = k * x / mb; /* 772.5 m/s^2 */
+    rb_model *m = spring_model(mb, k, 0.01, "rkc2", 0, 1, x);
+    m->law[0].gap = 1e-3; /* test only: the compiled law, before any data */
+    rb_data *closed = rb_data_make(m), *open = rb_data_make(m);
+    double *yc = malloc(sizeof(double) * (size_t)m->ny),
+           *yo = malloc(sizeof(double) * (size_t)m->ny);
+    closed->gaps_closed = 1;
+    assert_int_equal(rb_rhs(m, closed, 0.0, closed->y, yc), 0);
+    assert_int_equal(rb_rhs(m, open, 0.0, open->y, yo), 0);
+    print_message("  0.5 mm into a 1 mm gap: xddot %.6g m/s^2 with the gaps closed, %.6g open\n",
+                  yc[m->nq], yo[m->nq]);
+    assert_near(yc[m->nq], -a, 1e-12 * a);
+    assert_true(yo[m->nq] == 0.0);
+    assert_int_equal(rb_rhs(m, closed, 0.0, closed->y, yc), 0); /* after the open one's */
+    assert_near(yc[m->nq], -a, 1e-12 * a);
+    closed->gaps_closed = 0;
+    rb_error err;
+    assert_int_equal(rb_integrator_init(m, closed, &err), 0); /* the estimate closes them */
+    assert_int_equal(closed->gaps_closed, 0);
+    assert_int_equal(open->gaps_closed, 0);
+    assert_int_equal(rb_rhs(m, closed, 0.0, closed->y, yc), 0);
+    assert_true(yc[m->nq] == 0.0);
+    free(yc), free(yo);
+    rb_data_free(closed), rb_data_free(open), rb_model_free(m);
 }
 
 static void test_engine_auto_substeps_and_stages(void **state)
@@ -958,6 +995,7 @@ int main(void)
         cmocka_unit_test(test_no_allocation_after_first_step),
         cmocka_unit_test(test_engine_stable_step_estimate),
         cmocka_unit_test(test_engine_stable_step_with_clearance),
+        cmocka_unit_test(test_engine_gaps_closed_per_data),
         cmocka_unit_test(test_engine_auto_substeps_and_stages),
         cmocka_unit_test(test_engine_refuses_unstable_step),
         cmocka_unit_test(test_engine_order_and_reference),

@@ -582,6 +582,49 @@ static void expect_no_allocation(rb_model *m, const char *what)
     rb_model_free(m);
 }
 
+/* rb_data_make makes one allocation and rb_data_free one free: before issue 19's item 5 one
+ * calloc per buffer (about twenty, each named in three places, and a field 'scratch' that was
+ * never allocated). Every buffer of RB_DATA_BUFFERS is 64-byte aligned, lies past the rb_data
+ * itself and apart from every other: each filled with its own byte reads it back whole. */
+static void test_data_one_block(void **state)
+{
+    RBT_COUNT_OR_SKIP();
+    (void)state;
+    rb_model *m = rbt_compile(base_spec());
+    assert_true(m->nconstr > 0 && m->nbushing > 0); /* the KKT workspace is in the block too */
+    rbt_count_start();
+    rb_data *d = rb_data_make(m);
+    long made = rbt_count_stop();
+    assert_non_null(d);
+    assert_int_equal(made, 1);
+    const char *end = (const char *)(d + 1);
+    unsigned char tag = 0;
+    int nbuf = 0;
+#define FILL(type, name, count, reset)                                                             \
+    tag++, nbuf++;                                                                                 \
+    assert_int_equal((uintptr_t)d->name % 64, 0);                                                  \
+    assert_true((const char *)d->name >= end);                                                     \
+    memset(d->name, tag, sizeof(type) * (size_t)(count));
+    RB_DATA_BUFFERS(FILL)
+#undef FILL
+    tag = 0;
+#define CHECK(type, name, count, reset)                                                            \
+    tag++;                                                                                         \
+    for (size_t i = 0; i < sizeof(type) * (size_t)(count); i++)                                    \
+        if (((const unsigned char *)d->name)[i] != tag)                                            \
+            fail_msg("%s: byte %zu overwritten", #name, i);
+    RB_DATA_BUFFERS(CHECK)
+#undef CHECK
+    print_message("rb_data_make: %ld allocation for %d buffers and the KKT workspace\n", made,
+                  nbuf);
+    assert_true(nbuf >= 20);
+    rbt_count_start();
+    rb_data_free(d);
+    long freed = rbt_count_stop();
+    assert_int_equal(freed, 1);
+    rb_model_free(m);
+}
+
 static void test_no_allocation_free_bodies(void **state)
 {
     RBT_COUNT_OR_SKIP();
@@ -636,6 +679,7 @@ int main(void)
         cmocka_unit_test(test_sizes),
         cmocka_unit_test(test_computed_from_initial_pose),
         cmocka_unit_test(test_joint_frames),
+        cmocka_unit_test(test_data_one_block),
         cmocka_unit_test(test_no_allocation_free_bodies),
         cmocka_unit_test(test_no_allocation_bushing),
         cmocka_unit_test(test_no_allocation_ideal_joints),
