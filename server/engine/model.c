@@ -410,7 +410,7 @@ rb_data *rb_data_make(const rb_model *m)
     const size_t bytes = a.used;
     a.base = aligned_alloc(RB_ARENA_ALIGN, bytes); /* bytes: a multiple of the alignment */
     if (!a.base) return NULL;
-    memset(a.base, 0, bytes);
+    memset(a.base, 0, bytes); /* before the red zones are poisoned (sanitizer builds) */
     a.used = 0;
     rb_data *d = data_take(m, &a);
     RB_ASSERT(d == (void *)a.base && a.used == bytes);

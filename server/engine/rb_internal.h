@@ -52,16 +52,28 @@ double rb_law_damping_gaps(const rb_law *law, double x, int gaps_closed);
 
 /* One allocation cut into aligned parts (rb_data_make). Every part is taken twice by the same
  * code: first with base NULL, which only adds up the size (and returns NULL), then from the
- * zeroed block of that size, so that the sizing and the cutting cannot disagree. */
+ * zeroed block of that size, so that the sizing and the cutting cannot disagree. Under
+ * AddressSanitizer (make test-sanitize) each part is followed by a poisoned red zone, so that a
+ * buffer overrun is still caught as it was when every buffer was its own calloc. */
 #define RB_ARENA_ALIGN 64 /* bytes: a cache line, and an AVX-512 vector */
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/asan_interface.h>
+#define RB_ARENA_REDZONE RB_ARENA_ALIGN
+#else
+#define RB_ARENA_REDZONE 0
+#endif
 typedef struct rb_arena {
     char *base;  /* NULL while sizing */
     size_t used; /* bytes taken so far (a multiple of RB_ARENA_ALIGN) */
 } rb_arena;
 static inline void *rb_arena_take(rb_arena *a, size_t bytes)
 {
-    void *p = a->base ? a->base + a->used : NULL;
-    a->used += (bytes + RB_ARENA_ALIGN - 1) / RB_ARENA_ALIGN * RB_ARENA_ALIGN;
+    char *p = a->base ? a->base + a->used : NULL;
+    size_t span = (bytes + RB_ARENA_ALIGN - 1) / RB_ARENA_ALIGN * RB_ARENA_ALIGN + RB_ARENA_REDZONE;
+#if defined(__SANITIZE_ADDRESS__)
+    if (p) ASAN_POISON_MEMORY_REGION(p + bytes, span - bytes);
+#endif
+    a->used += span;
     return p;
 }
 
@@ -82,8 +94,8 @@ int rb_kkt_factor(const rb_model *m, rb_data *d, double t);
 /* Solve K x = b in place (b: nv entries then nconstr), world angular form. */
 void rb_kkt_solve(const rb_model *m, rb_data *d, double *b);
 rb_row *rb_kkt_rows(rb_data *d);
-/* The regularisation of row r (eps_r of constraint.c; 0 when the model solves with E = 0 and
- * only a row found dependent gets it): for tests. */
+/* For tests: eps_r of row r, and in *regularize (may be NULL) whether E is on every row (1) or
+ * only on a row found dependent during a factorisation (0). */
 double rb_kkt_row_eps(const rb_model *m, int r, int *regularize);
 
 /* bushing.c / force.c helpers: apply a world force f at world point X on body b. */
