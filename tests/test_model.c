@@ -26,6 +26,10 @@
 #include "rb_alloc_count.h"
 #include "rb_test_util.h"
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/asan_interface.h>
+#endif
+
 /* ---- helpers --------------------------------------------------------------------------------- */
 
 /* Values the compiler computes from O(1) inputs in a few operations: a few ulps. */
@@ -625,6 +629,35 @@ static void test_data_one_block(void **state)
     rb_model_free(m);
 }
 
+/* Under AddressSanitizer (make test-sanitize) every buffer of the one block is followed by a
+ * poisoned red zone (rb_arena_take), so that an overrun of one buffer into the next is caught
+ * as when each was its own calloc: the byte past each buffer's end is poisoned, its last byte
+ * is not. Skipped in the plain build, which has no red zones. */
+static void test_data_red_zones(void **state)
+{
+    (void)state;
+#if defined(__SANITIZE_ADDRESS__)
+    rb_model *m = rbt_compile(base_spec());
+    rb_data *d = rb_data_make(m);
+    int nbuf = 0;
+#define ZONE(type, name, count, reset)                                                             \
+    {                                                                                              \
+        const char *end = (const char *)(d->name + (count));                                       \
+        if (__asan_address_is_poisoned(end - 1) || !__asan_address_is_poisoned(end))               \
+            fail_msg("%s: no red zone at its end", #name);                                         \
+        nbuf++;                                                                                    \
+    }
+    RB_DATA_BUFFERS(ZONE)
+#undef ZONE
+    print_message("red zones after all %d buffers\n", nbuf);
+    rb_data_free(d);
+    rb_model_free(m);
+#else
+    print_message("  no red zones without AddressSanitizer: skipped\n");
+    skip();
+#endif
+}
+
 static void test_no_allocation_free_bodies(void **state)
 {
     RBT_COUNT_OR_SKIP();
@@ -680,6 +713,7 @@ int main(void)
         cmocka_unit_test(test_computed_from_initial_pose),
         cmocka_unit_test(test_joint_frames),
         cmocka_unit_test(test_data_one_block),
+        cmocka_unit_test(test_data_red_zones),
         cmocka_unit_test(test_no_allocation_free_bodies),
         cmocka_unit_test(test_no_allocation_bushing),
         cmocka_unit_test(test_no_allocation_ideal_joints),

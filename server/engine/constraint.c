@@ -34,6 +34,11 @@
  * inside each block (no pivoting). The forward substitution of the right-hand side runs node
  * by node with the factorisation. Bodies that touch no ideal joint are no node at all: M^-1
  * is applied to them directly.
+ *
+ * Ownership: everything decided at compile time (the order, the pattern, eps_r and whether E
+ * is used) is the plan, rb_kkt_plan, owned by the model and read-only after rb_model_compile;
+ * the numbers of a factorisation are the workspace, rb_kkt_work, one per rb_data (in its
+ * arena). The kernels take both, (const rb_kkt_plan *s, rb_kkt_work *w).
  */
 #include "rb_internal.h"
 #include "rb_math.h"
