@@ -98,7 +98,7 @@ add_subdirectory(msgs)
 file(GLOB RB_RT_SOURCES CONFIGURE_DEPENDS server/rt/*.c)
 add_library(rtbush_rt STATIC ${RB_RT_SOURCES})
 target_include_directories(rtbush_rt PUBLIC server/rt)
-target_link_libraries(rtbush_rt PUBLIC rtbush_base)
+target_link_libraries(rtbush_rt PUBLIC rtbush_base PkgConfig::JANSSON) # the timing report
 
 # ---- programs ---------------------------------------------------------------------------------
 file(GLOB RB_TOOL_SOURCES CONFIGURE_DEPENDS server/tools/*.c)

@@ -11,6 +11,7 @@
 #include <stdint.h>
 #include <setjmp.h>
 #include <cmocka.h>
+#include <jansson.h>
 
 #include <errno.h>
 #include <math.h>
@@ -303,9 +304,8 @@ static void test_real_time_factor(void **state)
     rb_timing_free(&t);
 }
 
-/* The JSON report carries the exact counters and quantiles, and is well formed: braces and
- * brackets balance (checked here), and python3 -m json.tool reads it (checked by hand, see
- * the report). The text summary names the counters. */
+/* The JSON report carries the exact counters and quantiles and is JSON: a JSON library wrote it
+ * (jansson), one parses it back. The text summary names the counters. */
 static void test_reports(void **state)
 {
     (void)state;
@@ -327,32 +327,29 @@ static void test_reports(void **state)
     buf[n] = '\0';
     fclose(f);
     remove(path);
-    const char *rpt = getenv("RB_TIMING_JSON_COPY"); /* for the hand check with json.tool */
-    if (rpt) {
-        FILE *g = fopen(rpt, "w");
-        if (g) fputs(buf, g), fclose(g);
+    /* parsed, not pattern-matched: a JSON library wrote it (jansson), one reads it back */
+    json_error_t je;
+    json_t *j = json_loads(buf, 0, &je);
+    if (!j) fail_msg("the timing report is not JSON: line %d: %s", je.line, je.text);
+    json_t *tot = json_object_get(j, "total");
+    assert_int_equal(json_integer_value(json_object_get(tot, "overruns")), 1);
+    assert_int_equal(json_integer_value(json_object_get(tot, "skipped")), 2);
+    assert_int_equal(json_integer_value(json_object_get(tot, "ticks")), 15);
+    json_t *c = json_object_get(tot, "compute_ns");
+    assert_int_equal(json_integer_value(json_object_get(c, "n")), 15);
+    assert_int_equal(json_integer_value(json_object_get(c, "max")), 900000);
+    assert_true(json_is_object(json_object_get(j, "last_window")));
+    assert_int_equal(json_integer_value(json_object_get(j, "budget_ns")), 800000);
+    /* the compute histogram counts every sample once, the overflow bucket ends at the max */
+    json_t *h = json_object_get(json_object_get(j, "histograms"), "compute_ns");
+    long long cnt = 0, top = 0;
+    for (size_t i = 0; i < json_array_size(h); i++) {
+        cnt += json_integer_value(json_array_get(json_array_get(h, i), 2));
+        top = json_integer_value(json_array_get(json_array_get(h, i), 1));
     }
-    long depth = 0, mind = 0;
-    for (size_t i = 0; i < n; i++) {
-        depth += (buf[i] == '{' || buf[i] == '[') - (buf[i] == '}' || buf[i] == ']');
-        if (depth < mind) mind = depth;
-    }
-    assert_int_equal(depth, 0);
-    assert_int_equal(mind, 0);
-    long long v;
-    const char *p = strstr(buf, "\"total\"");
-    assert_non_null(p);
-    assert_non_null(strstr(p, "\"overruns\": 1,"));
-    assert_non_null(strstr(p, "\"skipped\": 2,"));
-    p = strstr(p, "\"compute_ns\"");
-    assert_non_null(p);
-    assert_int_equal(sscanf(p, "\"compute_ns\": {\"n\": %lld", &v), 1);
-    assert_int_equal(v, 15);
-    p = strstr(p, "\"max\": ");
-    assert_int_equal(sscanf(p, "\"max\": %lld", &v), 1);
-    assert_int_equal(v, 900000);
-    assert_non_null(strstr(buf, "\"last_window\": {"));
-    assert_non_null(strstr(buf, "\"budget_ns\": 800000"));
+    assert_int_equal(cnt, 15);
+    assert_true(top >= 900000);
+    json_decref(j);
 
     f = tmpfile();
     rb_timing_write_summary(&t, f);

@@ -152,26 +152,6 @@ static double us(int64_t ns)
     return ns * 1e-3;
 }
 
-/* a string for the JSON summary: jansson refuses invalid UTF-8 (json_string gives NULL and the
- * key would silently go missing), so such bytes are written as '?' (a message from the log, a
- * path in another encoding) */
-static json_t *str(const char *v)
-{
-    json_t *j = json_string(v);
-    if (j) return j;
-    char b[1024];
-    snprintf(b, sizeof b, "%s", v);
-    for (char *c = b; *c; c++)
-        if ((unsigned char)*c >= 0x80) *c = '?';
-    return json_string(b);
-}
-
-/* a number for the JSON summary: null when not finite (jansson refuses NaN and infinities) */
-static json_t *num(double x)
-{
-    return isfinite(x) ? json_real(x) : json_null();
-}
-
 int main(int argc, char **argv)
 {
     const char *csv = NULL, *json = NULL;
@@ -358,8 +338,8 @@ int main(int argc, char **argv)
     if (!ntiming) ok = 0, fprintf(stderr, "rtbush-logsum: no TIMING in the log\n");
     if (json) {
         json_t *root = json_object();
-        json_object_set_new(root, "log", str(path));
-        json_object_set_new(root, "prefix", str(g_prefix));
+        json_object_set_new(root, "log", rb_json_str(path));
+        json_object_set_new(root, "prefix", rb_json_str(g_prefix));
         json_object_set_new(root, "counts",
                             json_pack("{sI sI sI sI sI}", "vehicle_state", (json_int_t)nstate,
                                       "bushing_loads", (json_int_t)nloads, "timing",
@@ -370,13 +350,16 @@ int main(int argc, char **argv)
             json_object_set_new(t, "tick", json_integer(tm.tick));
             json_object_set_new(t, "rate_hz", json_integer(tm.rate_hz));
             json_object_set_new(t, "substeps", json_integer(tm.substeps));
-            json_object_set_new(t, "budget_us", num(us(tm.budget_ns)));
-            json_object_set_new(t, "compute_p50_us", num(us(tm.total_compute_p50_ns)));
-            json_object_set_new(t, "compute_p99_us", num(us(tm.total_compute_p99_ns)));
-            json_object_set_new(t, "compute_max_us", num(us(tm.total_compute_max_ns)));
-            json_object_set_new(t, "wake_latency_p50_us", num(us(tm.total_wake_latency_p50_ns)));
-            json_object_set_new(t, "wake_latency_p99_us", num(us(tm.total_wake_latency_p99_ns)));
-            json_object_set_new(t, "wake_latency_max_us", num(us(tm.total_wake_latency_max_ns)));
+            json_object_set_new(t, "budget_us", rb_json_num(us(tm.budget_ns)));
+            json_object_set_new(t, "compute_p50_us", rb_json_num(us(tm.total_compute_p50_ns)));
+            json_object_set_new(t, "compute_p99_us", rb_json_num(us(tm.total_compute_p99_ns)));
+            json_object_set_new(t, "compute_max_us", rb_json_num(us(tm.total_compute_max_ns)));
+            json_object_set_new(t, "wake_latency_p50_us",
+                                rb_json_num(us(tm.total_wake_latency_p50_ns)));
+            json_object_set_new(t, "wake_latency_p99_us",
+                                rb_json_num(us(tm.total_wake_latency_p99_ns)));
+            json_object_set_new(t, "wake_latency_max_us",
+                                rb_json_num(us(tm.total_wake_latency_max_ns)));
             json_object_set_new(t, "overruns", json_integer(tm.total_tick_overruns));
             json_object_set_new(t, "skipped_ticks", json_integer(tm.total_skipped_ticks));
             json_object_set_new(t, "late_publishes", json_integer(tm.total_late_publishes));
@@ -388,26 +371,30 @@ int main(int argc, char **argv)
         }
         if (nstate > 1) {
             double sim = (t_last - t_first) * 1e-6, wall = (ev_last - ev_first) * 1e-6;
-            json_object_set_new(root, "real_time_factor", num(wall > 0 ? sim / wall : 0.0));
-            json_object_set_new(root, "simulated_s", num(sim));
-            json_object_set_new(root, "log_s", num(wall));
-            json_object_set_new(root, "peak_lateral_acceleration",
-                                json_pack("{so so}", "value_m_s2", num(ay_peak), "t_s", num(ay_t)));
-            json_object_set_new(root, "peak_lateral_displacement",
-                                json_pack("{so so}", "value_m", num(y_peak), "t_s", num(y_t)));
-            json_object_set_new(root, "peak_steering_wheel_angle_rad", num(steer_peak));
+            json_object_set_new(root, "real_time_factor", rb_json_num(wall > 0 ? sim / wall : 0.0));
+            json_object_set_new(root, "simulated_s", rb_json_num(sim));
+            json_object_set_new(root, "log_s", rb_json_num(wall));
+            json_object_set_new(
+                root, "peak_lateral_acceleration",
+                json_pack("{so so}", "value_m_s2", rb_json_num(ay_peak), "t_s", rb_json_num(ay_t)));
+            json_object_set_new(
+                root, "peak_lateral_displacement",
+                json_pack("{so so}", "value_m", rb_json_num(y_peak), "t_s", rb_json_num(y_t)));
+            json_object_set_new(root, "peak_steering_wheel_angle_rad", rb_json_num(steer_peak));
         }
         json_t *bush = json_array();
         for (int j = 0; j < 2; j++)
             if (rbi[j] >= 0)
                 json_array_append_new(
-                    bush, json_pack("{so so so so so so}", "name", str(rbname[j]), "radial_mm",
-                                    num(pk[j][0] * 1e3), "axial_mm", num(pk[j][1] * 1e3),
-                                    "tilt_mrad", num(pk[j][2] * 1e3), "torsion_mrad",
-                                    num(pk[j][3] * 1e3), "peak_force_n", num(pkf[j])));
+                    bush,
+                    json_pack("{so so so so so so}", "name", rb_json_str(rbname[j]), "radial_mm",
+                              rb_json_num(pk[j][0] * 1e3), "axial_mm", rb_json_num(pk[j][1] * 1e3),
+                              "tilt_mrad", rb_json_num(pk[j][2] * 1e3), "torsion_mrad",
+                              rb_json_num(pk[j][3] * 1e3), "peak_force_n", rb_json_num(pkf[j])));
         json_object_set_new(root, "bushings", bush);
-        json_object_set_new(root, "last_status",
-                            json_pack("{ss so}", "state", last_state, "message", str(last_msg)));
+        json_object_set_new(
+            root, "last_status",
+            json_pack("{ss so}", "state", last_state, "message", rb_json_str(last_msg)));
         json_object_set_new(root, "faults", json_integer(faults));
         json_object_set_new(root, "damaged_events", json_integer(damaged));
         json_object_set_new(root, "ok", json_boolean(ok && !damaged));

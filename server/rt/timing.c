@@ -1,6 +1,8 @@
 /* timing.c: log-scale histograms and the tick timing monitor (see rb_timing.h). */
 #include "rb_timing.h"
 
+#include <jansson.h>
+
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -284,64 +286,84 @@ const rb_timing_stats *rb_timing_last_window(const rb_timing *t)
 
 /* ---- reports --------------------------------------------------------------------------------- */
 
-static void json_stats(FILE *f, const rb_timing_stats *s, const char *indent)
+/* JSON through jansson (Debian libjansson-dev): the keys in insertion order, every value a real
+ * number or an integer (a value that is not finite would be refused by jansson: null instead). */
+static json_t *jreal(double v)
 {
-    fprintf(f, "{\n");
-    fprintf(f,
-            "%s  \"ticks\": %lld, \"overruns\": %lld, \"late_publishes\": %lld, \"skipped\": "
-            "%lld, \"catchups\": %lld,\n",
-            indent, (long long)s->c.ticks, (long long)s->c.overruns, (long long)s->c.late_publishes,
-            (long long)s->c.skipped, (long long)s->c.catchups);
-    fprintf(f, "%s  \"sim_s\": %.9g, \"wall_s\": %.9g, \"real_time_factor\": %.6g", indent,
-            s->sim_s, s->wall_s, s->real_time_factor);
-    for (int q = 0; q < RB_TQ_COUNT; q++) {
-        const rb_timing_qstats *x = &s->q[q];
-        fprintf(f,
-                ",\n%s  \"%s_ns\": {\"n\": %lld, \"min\": %lld, \"p50\": %lld, \"p99\": %lld, "
-                "\"p999\": %lld, \"max\": %lld, \"mean\": %.1f}",
-                indent, rb_timing_quantity_name(q), (long long)x->n, (long long)x->min,
-                (long long)x->p50, (long long)x->p99, (long long)x->p999, (long long)x->max,
-                x->mean);
-    }
-    fprintf(f, "\n%s}", indent);
+    return isfinite(v) ? json_real(v) : json_null();
 }
 
-int rb_timing_write_json(const rb_timing *t, FILE *f)
+static json_t *json_stats(const rb_timing_stats *s)
+{
+    json_t *o = json_object();
+    json_object_set_new(o, "ticks", json_integer(s->c.ticks));
+    json_object_set_new(o, "overruns", json_integer(s->c.overruns));
+    json_object_set_new(o, "late_publishes", json_integer(s->c.late_publishes));
+    json_object_set_new(o, "skipped", json_integer(s->c.skipped));
+    json_object_set_new(o, "catchups", json_integer(s->c.catchups));
+    json_object_set_new(o, "sim_s", jreal(s->sim_s));
+    json_object_set_new(o, "wall_s", jreal(s->wall_s));
+    json_object_set_new(o, "real_time_factor", jreal(s->real_time_factor));
+    for (int q = 0; q < RB_TQ_COUNT; q++) {
+        const rb_timing_qstats *x = &s->q[q];
+        char key[64];
+        snprintf(key, sizeof key, "%s_ns", rb_timing_quantity_name(q));
+        json_object_set_new(o, key,
+                            json_pack("{sI sI sI sI sI sI so}", "n", (json_int_t)x->n, "min",
+                                      (json_int_t)x->min, "p50", (json_int_t)x->p50, "p99",
+                                      (json_int_t)x->p99, "p999", (json_int_t)x->p999, "max",
+                                      (json_int_t)x->max, "mean", jreal(x->mean)));
+    }
+    return o;
+}
+
+static json_t *timing_json(const rb_timing *t)
 {
     rb_timing_stats total, win;
     rb_timing_total(t, &total);
     rb_timing_window(t, &win);
-    fprintf(f, "{\n  \"period_ns\": %lld,\n  \"budget_ns\": %lld,\n  \"window_ticks\": %lld,\n",
-            (long long)t->cfg.period_ns, (long long)t->budget_ns, (long long)t->cfg.window_ticks);
-    fprintf(f, "  \"resolution\": %.9g,\n  \"histogram_max_ns\": %lld,\n",
-            ldexp(1.0, -t->cfg.hist_sub_bits), (long long)t->cfg.hist_max_ns);
-    fprintf(f, "  \"windows_completed\": %lld,\n  \"total\": ", (long long)t->nwindows);
-    json_stats(f, &total, "  ");
-    fprintf(f, ",\n  \"last_window\": ");
-    if (t->nwindows > 0)
-        json_stats(f, &t->last_window, "  ");
-    else
-        fprintf(f, "null");
-    fprintf(f, ",\n  \"current_window\": ");
-    json_stats(f, &win, "  ");
-    fprintf(f, ",\n  \"histograms\": {");
+    json_t *o = json_object();
+    json_object_set_new(o, "period_ns", json_integer(t->cfg.period_ns));
+    json_object_set_new(o, "budget_ns", json_integer(t->budget_ns));
+    json_object_set_new(o, "window_ticks", json_integer(t->cfg.window_ticks));
+    json_object_set_new(o, "resolution", json_real(ldexp(1.0, -t->cfg.hist_sub_bits)));
+    json_object_set_new(o, "histogram_max_ns", json_integer(t->cfg.hist_max_ns));
+    json_object_set_new(o, "windows_completed", json_integer(t->nwindows));
+    json_object_set_new(o, "total", json_stats(&total));
+    json_object_set_new(o, "last_window",
+                        t->nwindows > 0 ? json_stats(&t->last_window) : json_null());
+    json_object_set_new(o, "current_window", json_stats(&win));
+    json_t *hs = json_object();
     for (int q = 0; q < RB_TQ_COUNT; q++) {
         const rb_hist *h = &t->all[q];
-        fprintf(f, "%s\n    \"%s_ns\": [", q ? "," : "", rb_timing_quantity_name(q));
-        int first = 1;
+        json_t *a = json_array();
         for (int b = 0; b < h->nbucket; b++) {
             if (!h->count[b]) continue;
             int64_t lo, hi;
             rb_hist_bounds(h, b, &lo, &hi);
             if (b == h->nbucket - 1) hi = h->max; /* overflow: up to the largest sample */
-            fprintf(f, "%s[%lld, %lld, %lld]", first ? "" : ", ", (long long)lo, (long long)hi,
-                    (long long)h->count[b]);
-            first = 0;
+            json_array_append_new(
+                a, json_pack("[III]", (json_int_t)lo, (json_int_t)hi, (json_int_t)h->count[b]));
         }
-        fprintf(f, "]");
+        char key[64];
+        snprintf(key, sizeof key, "%s_ns", rb_timing_quantity_name(q));
+        json_object_set_new(hs, key, a);
     }
-    fprintf(f, "\n  }\n}\n");
-    return ferror(f) ? -1 : 0;
+    json_object_set_new(o, "histograms", hs);
+    return o;
+}
+
+int rb_timing_write_json(const rb_timing *t, FILE *f)
+{
+    json_t *j = timing_json(t);
+    char *txt =
+        j ? json_dumps(j, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(12)) : NULL;
+    json_decref(j);
+    if (!txt) return -1;
+    size_t n = strlen(txt);
+    int rc = fwrite(txt, 1, n, f) != n || fputc('\n', f) == EOF ? -1 : 0;
+    free(txt);
+    return rc || ferror(f) ? -1 : 0;
 }
 
 int rb_timing_write_json_file(const rb_timing *t, const char *path, rb_error *err)
