@@ -174,6 +174,12 @@ add_test(NAME test_sweep_slurm COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_sweep
                                        $<TARGET_FILE_DIR:rtbush-sweep>)
 set_tests_properties(test_sweep_slurm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "sweep;slurm")
+# rtbush-batch's run parameters and summary keys (server/tools/rb_runparams.h): batch, sweep and
+# docs/sweeps.md agree; the summary is valid JSON
+add_test(NAME test_runparams COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_runparams.sh
+                                     $<TARGET_FILE_DIR:rtbush-sweep>)
+set_tests_properties(test_runparams PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS sweep)
 # ---- end rtbush-sweep --------------------------------------------------------------------------
 # ---- rtbush-handling (issue 13): the handling test suite, config/handling/, docs/handling.md ----
 # The primitives are server/car/handling.c (in rtbush_engine); the tool writes its results as JSON
@@ -182,6 +188,8 @@ set_tests_properties(test_sweep_slurm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURC
 # and compliant variants (stable since RB3 was sized for the trailing arm, issue 13 item 1).
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 target_link_libraries(rtbush-handling PRIVATE PkgConfig::JANSSON)
+# rtbush-batch's --summary-json goes through jansson too (issue 14)
+target_link_libraries(rtbush-batch PRIVATE PkgConfig::JANSSON)
 add_test(NAME handling_quick_bushing COMMAND test_handling bushing compliant)
 set_tests_properties(handling_quick_bushing PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      ENVIRONMENT "RB_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600

@@ -8,7 +8,7 @@
 #     the other point still runs, the sweep exits 3;
 #  3. the random designs are reproducible and the Latin hypercube is stratified;
 #  4. a gather or a point run on a directory planned from an edited sweep file is refused;
-#  5. bad sweep files and bad batch options give file:line:col errors and exit 1.
+#  5. bad sweep files give file:line:col errors and exit 1; bad batch options exit 2 (usage).
 # The points over a real sshd: tests/test_sweep_ssh.sh; on a real Slurm: test_sweep_slurm.sh.
 # Skips (77) without GNU parallel or python3.
 set -u
@@ -54,14 +54,14 @@ for ks in 0.5 1.5; do
     for cs in 0.5 1.5; do
         # by hand: the options the sweep must pass (72 km/h = 20 m/s)
         "$BATCH" "$SCEN" --duration 1 --bushing-stiffness-scale $ks --damping-scale $cs \
-            --clearance 0.0001 --speed 20 --stages 15 --summary-json "$TMP/direct$k.json" \
+            --clearance 0.0001 --initial-speed 20 --stages 15 --summary-json "$TMP/direct$k.json" \
             >"$TMP/direct$k.log" 2>&1 || fail "direct run $k failed: $(tail -1 "$TMP/direct$k.log")"
         k=$((k + 1))
     done
 done
 t_direct=$(since "$t0")
 # the paper's bushings, no overrides, for the "overrides change the results" check
-"$BATCH" "$SCEN" --duration 1 --speed 20 --stages 15 --summary-json "$TMP/plain.json" \
+"$BATCH" "$SCEN" --duration 1 --initial-speed 20 --stages 15 --summary-json "$TMP/plain.json" \
     >"$TMP/plain.log" 2>&1 || fail "the plain run failed"
 python3 - "$TMP" <<'EOF' || exit 1
 import csv, json, sys
@@ -98,7 +98,7 @@ assert ov["clearance"] == "0.0001", ov
 rb = [r["bushings.rb1_l.radial"] for r in rows]
 assert rb[0] != rb[2] and rb[0] != rb[1], rb
 plain = load(tmp + "/plain.json")
-assert plain["bushings"]["rb1_l"]["radial"] != rb[0] and plain["speed"] == "20.000000"
+assert plain["bushings"]["rb1_l"]["radial"] != rb[0] and float(plain["speed"]) == 20.0
 print("4 points equal to the direct runs; CSV rows", [r["peaks.lateral_acceleration"] for r in rows])
 EOF
 for png in peaks_lateral_acceleration peaks_roll bushings_rb1_l_radial; do
@@ -255,7 +255,7 @@ sweep:
   parameters:
     variant: [a b]
 EOF
-bad 5:5 "'speed' and 'speed_kmh' set the same option" <<EOF
+bad 5:5 "'speed' and 'speed_kmh' set the same value" <<EOF
 sweep:
   scenario: $SCEN
   parameters:
@@ -279,7 +279,7 @@ for opt in "--clearance -1" "--damping-scale 0" "--bushing-stiffness-scale x" "-
     # shellcheck disable=SC2086
     "$BATCH" "$SCEN" $opt >"$TMP/opt.out" 2>&1
     rc=$?
-    [ $rc = 1 ] || fail "rtbush-batch $opt exited $rc, not 1"
+    [ $rc = 2 ] || fail "rtbush-batch $opt exited $rc, not 2"
     grep -q "rtbush-batch: ${opt%% *} expects" "$TMP/opt.out" || fail "rtbush-batch $opt: $(cat "$TMP/opt.out")"
 done
 echo "PASS"

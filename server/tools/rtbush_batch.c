@@ -1,52 +1,27 @@
 /* rtbush-batch: run one of the paper's scenarios faster than real time with the same fixed-step
  * integrator the server uses (or the variable-step reference), write the time histories of the
- * paper's figures as CSV and a JSON summary of the peaks. Exit 0 on success, 1 on a bad input,
- * 3 when the run failed (a step fault or warnings). */
+ * paper's figures as CSV and a JSON summary of the peaks (jansson). Exit 0 on success, 1 on a bad
+ * input file or an output that could not be written, 2 on a usage error, 3 when the run failed (a
+ * step fault or warnings). The run parameters rtbush-sweep varies and the summary keys it gathers
+ * are listed once, in rb_runparams.h. */
 #include "rb.h"
 #include "rb_car.h"
 #include "rb_integrator.h"
 #include "rb_cli.h"
 #include "rb_file.h"
+#include "rb_opt.h"
+#include "rb_runparams.h"
 
 #include <errno.h>
+#include <jansson.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: rtbush-batch SCENARIO.yaml [--variant ideal|bushing|compliant] [--reference]\n"
-            "                    [--csv OUT.csv] [--summary-json OUT.json] [--table NAME]\n"
-            "                    [--substeps N|auto] [--stages S|auto] [--every N]\n"
-            "                    [--stiff-scale F] [--exact]\n"
-            "                    [--bushing-stiffness-scale F] [--damping-scale F]\n"
-            "                    [--clearance G] [--speed V] [--duration T]\n"
-            "                    [--tire-relaxation L]\n"
-            "  --reference   integrate each tick with the variable-step reference (adaptive\n"
-            "                Dormand-Prince at the model's rtol/atol); --reference-bdf: CVODE BDF\n"
-            "  --every N     write every N-th tick to the CSV (default 1)\n"
-            "  --exact       CSV values as %%.17g (read back to the same double)\n"
-            "  --stiff-scale F  scale the stiff laws (stiff_*) of the compliant variant\n"
-            /* parameter overrides (rb_run_apply_overrides; rtbush-sweep varies them) */
-            "parameter overrides (the bushings' own laws: every law a bushing of the variant\n"
-            "uses except stiff_*; RB1-RB3 and the strut top mounts of paper_car.yaml; none in\n"
-            "the ideal variant):\n"
-            "  --bushing-stiffness-scale F  factor on their force-deformation laws\n"
-            "  --damping-scale F  factor on their damping (the b of c = b df/dx, or c)\n"
-            "  --clearance G      clearance half-width (m) of their radial and axial laws\n"
-            "  --speed V          initial speed (m/s) instead of the scenario's\n"
-            "  --duration T       run T s instead of the scenario's duration (at most 1e6 s)\n"
-            "  --tire-relaxation L  every tire with the relaxation length L (m): contact\n"
-            "                     deflection states, a spring-damper at standstill (rb_tire.h)\n"
-            "Exit status: 0 ok; 1 bad input, or an output file (--csv, --summary-json) that\n"
-            "could not be written in full (e.g. a full disk: the message names the file); 3 the\n"
-            "run failed or counted warnings.\n");
-}
-
-static const char *rb_names[RB_CAR_NRB] = {"rb1_l", "rb1_r", "rb2_l", "rb2_r", "rb3_l", "rb3_r"};
+/* the bushings' names (RB1-RB3 left and right, rb_car.h's order) and their summary fields */
+static const char *const *const rb_names = rb_summary_bushings;
 static const char *wheel_names[4] = {"fl", "fr", "rl", "rr"};
 
 static void csv_header(FILE *f)
@@ -117,90 +92,128 @@ typedef struct peaks {
     double roll; /* |roll angle - its start value| (rad) */
 } peaks;
 
+/* a JSON number, or null when not finite (JSON has no NaN) */
+static void put(json_t *o, const char *key, double v)
+{
+    json_object_set_new(o, key, isfinite(v) ? json_real(v) : json_null());
+}
+
 static void peak(double *p, double v)
 {
     if (fabs(v) > *p) *p = fabs(v);
 }
 
+/* --speed was this program's initial speed (m/s); across the tools it is a playback factor */
+static int refuse_speed(const char *v, void *dest, char *err, size_t errn)
+{
+    (void)v, (void)dest;
+    snprintf(err, errn,
+             "--speed is a playback factor in the other tools; rtbush-batch's initial speed is "
+             "--initial-speed M/S or --speed-kmh KMH");
+    return -1;
+}
+
+/* The options: the run parameters of rb_runparams.h (into p), then the batch's own. */
+typedef struct batch_params {
+    double num[RB_NRUNPARAM]; /* numbers; NAN: not given */
+    int count[RB_NRUNPARAM];  /* counts; -1 not given, 0 auto */
+    const char *name[RB_NRUNPARAM];
+} batch_params;
+
+static void runparam_opts(batch_params *p, rb_opt *o)
+{
+    for (int k = 0; k < RB_NRUNPARAM; k++) {
+        const rb_runparam *rp = &rb_runparams[k];
+        p->num[k] = NAN, p->count[k] = -1, p->name[k] = NULL;
+        rb_opt e = {.name = rp->option, .arg = rp->arg, .help = rp->help};
+        switch (rp->kind) {
+        case RB_RP_POSITIVE:
+            e.kind = RB_OPT_DOUBLE, e.dest = &p->num[k], e.min = 0, e.max = rp->max;
+            e.flags = RB_OPT_ABOVE_MIN;
+            break;
+        case RB_RP_NONNEG:
+            e.kind = RB_OPT_DOUBLE, e.dest = &p->num[k], e.min = 0, e.max = rp->max;
+            break;
+        case RB_RP_COUNT_OR_AUTO:
+            e.kind = RB_OPT_INT, e.dest = &p->count[k], e.min = 1, e.max = rp->max;
+            e.flags = RB_OPT_AUTO;
+            break;
+        default:
+            e.kind = RB_OPT_STRING, e.dest = &p->name[k];
+        }
+        o[k] = e;
+    }
+}
+
+static int given(const batch_params *p, int k)
+{
+    return !isnan(p->num[k]) || p->count[k] >= 0 || p->name[k];
+}
+
 int main(int argc, char **argv)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
-    const char *scen = NULL, *variant = NULL, *csv = NULL, *json = NULL, *table = NULL;
-    int substeps = -1, stages = -1, reference = 0, every = 1;
-    double stiff_scale = 1.0;
-    double bushing_scale = 1.0, damping_scale = 1.0, clearance = -1.0, speed = -1.0, duration = 0;
-    static const char *const value_opts[] = {
-        "--variant",       "--csv",       "--summary-json", "--table",
-        "--substeps",      "--stages",    "--stiff-scale",  "--bushing-stiffness-scale",
-        "--damping-scale", "--clearance", "--speed",        "--duration",
-        "--every",         "--tire-relaxation", NULL};
-    double relax = -1.0;
-    for (int k = 1; k < argc; k++) {
-        const char *a = argv[k];
-        int more = k + 1 < argc;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            return 0;
-        } else if (!strcmp(a, "--reference")) {
-            reference = 1;
-        } else if (!strcmp(a, "--reference-bdf")) {
-            reference = 2;
-        } else if (!strcmp(a, "--exact")) {
-            csv_exact = 1;
-        } else if (rb_cli_is_one_of(a, value_opts) && !more) {
-            fprintf(stderr, "rtbush-batch: option %s needs a value\n", a);
-            return 1;
-        } else if (!strcmp(a, "--variant")) {
-            variant = argv[++k];
-        } else if (!strcmp(a, "--csv")) {
-            csv = argv[++k];
-        } else if (!strcmp(a, "--summary-json")) {
-            json = argv[++k];
-        } else if (!strcmp(a, "--table")) {
-            table = argv[++k];
-        } else if (!strcmp(a, "--substeps")) {
-            if (rb_cli_count("rtbush-batch", a, argv[++k], &substeps)) return 1;
-        } else if (!strcmp(a, "--stages")) {
-            if (rb_cli_count("rtbush-batch", a, argv[++k], &stages)) return 1;
-        } else if (!strcmp(a, "--stiff-scale")) {
-            if (rb_cli_positive("rtbush-batch", a, argv[++k], &stiff_scale)) return 1;
-        } else if (!strcmp(a, "--bushing-stiffness-scale")) {
-            if (rb_cli_positive("rtbush-batch", a, argv[++k], &bushing_scale)) return 1;
-        } else if (!strcmp(a, "--damping-scale")) {
-            if (rb_cli_positive("rtbush-batch", a, argv[++k], &damping_scale)) return 1;
-        } else if (!strcmp(a, "--clearance")) {
-            /* 0 is allowed: --clearance 0 removes the file's clearance */
-            char *end;
-            errno = 0;
-            clearance = strtod(argv[++k], &end);
-            if (errno || end == argv[k] || *end || !isfinite(clearance) || clearance < 0) {
-                fprintf(stderr, "rtbush-batch: --clearance expects a number >= 0 (m) (got '%s')\n",
-                        argv[k]);
-                return 1;
-            }
-        } else if (!strcmp(a, "--tire-relaxation")) {
-            if (rb_cli_positive("rtbush-batch", a, argv[++k], &relax)) return 1;
-        } else if (!strcmp(a, "--speed")) {
-            if (rb_cli_positive("rtbush-batch", a, argv[++k], &speed)) return 1;
-        } else if (!strcmp(a, "--duration")) {
-            if (rb_cli_duration("rtbush-batch", a, argv[++k], RB_MAX_DURATION_S, &duration))
-                return 1;
-        } else if (!strcmp(a, "--every")) {
-            if (rb_cli_count("rtbush-batch", a, argv[++k], &every) || every < 1) return 1;
-        } else if (a[0] == '-') {
-            fprintf(stderr, "rtbush-batch: unknown option '%s' (see --help)\n", a);
-            return 1;
-        } else if (!scen) {
-            scen = a;
-        } else {
-            fprintf(stderr, "rtbush-batch: one scenario only (got '%s' and '%s')\n", scen, a);
-            return 1;
-        }
-    }
-    if (!scen) {
-        usage(stderr);
-        return 1;
-    }
+    const char *csv = NULL, *json = NULL;
+    int reference = 0, reference_bdf = 0, every = 1;
+    double duration = 0, relax = -1.0;
+    batch_params bp;
+    rb_opt opts[RB_NRUNPARAM + 16];
+    runparam_opts(&bp, opts);
+    const rb_opt own[] = {
+        RB_POSNUM("duration", 0, &duration, "S",
+                  "simulated s instead of the scenario's (at most 1e6)", RB_MAX_DURATION_S),
+        RB_STR("csv", 0, &csv, "FILE", "write the time histories (a row per tick)"),
+        RB_STR("summary-json", 0, &json, "FILE", "write the JSON summary of the run"),
+        RB_STR("json", 0, &json, "FILE", "the same as --summary-json"),
+        RB_INT("every", 0, &every, "N", "write every N-th tick to the CSV (default 1)", 1,
+               1000000000),
+        RB_FLAG("exact", 0, &csv_exact, "CSV values as %.17g (read back to the same double)"),
+        RB_FLAG("reference", 0, &reference,
+                "each tick by adaptive Dormand-Prince (the model's tol)"),
+        RB_FLAG("reference-bdf", 0, &reference_bdf, "the reference with CVODE BDF instead"),
+        RB_POSNUM("tire-relaxation", 0, &relax, "M", "every tire with the relaxation length M (m)",
+                  1e3),
+        RB_CALL("speed", 0, NULL, "X", "refused: use --initial-speed or --speed-kmh", refuse_speed),
+        RB_OPT_END};
+    memcpy(opts + RB_NRUNPARAM, own, sizeof own);
+    const rb_opt_prog prog = {
+        .name = "rtbush-batch",
+        .usage = "[options] SCENARIO.yaml",
+        .about = "Run a scenario faster than real time with the server's fixed-step integrator\n"
+                 "(or the variable-step reference); write the paper's time histories as CSV and\n"
+                 "a JSON summary of the peaks. The run parameters (the first options below) are\n"
+                 "the ones rtbush-sweep varies (docs/sweeps.md). The bushings' own laws: every\n"
+                 "law a bushing of the variant uses except stiff_* (RB1-RB3 and the strut top\n"
+                 "mounts of paper_car.yaml; none in the ideal variant).",
+        .footer = "Exit status: 0 ok; 1 a bad scenario or vehicle, or an output file (--csv,\n"
+                  "--summary-json) that could not be written in full (e.g. a full disk: the\n"
+                  "message names the file); 2 a usage error; 3 the run failed or counted\n"
+                  "warnings.",
+        .min_pos = 1,
+        .max_pos = 1};
+    int first = rb_opt_parse(&prog, opts, argc, argv);
+    if (first < 0) return RB_OPT_EXIT(first);
+    const char *scen = argv[first];
+    for (int a = 0; a < RB_NRUNPARAM; a++)
+        for (int b = a + 1; b < RB_NRUNPARAM; b++)
+            if (rb_runparams[a].group == rb_runparams[b].group && given(&bp, a) && given(&bp, b))
+                return RB_OPT_EXIT(rb_opt_usage_error(&prog,
+                                                      "--%s and --%s set the same value; "
+                                                      "give one",
+                                                      rb_runparams[a].option,
+                                                      rb_runparams[b].option));
+    if (reference_bdf) reference = 2;
+    double speed = -1.0;
+    if (given(&bp, RB_RUN_INITIAL_SPEED)) speed = bp.num[RB_RUN_INITIAL_SPEED];
+    if (given(&bp, RB_RUN_SPEED_KMH)) speed = bp.num[RB_RUN_SPEED_KMH] / 3.6;
+#define NUM_OR(id, dflt) (given(&bp, RB_RUN_##id) ? bp.num[RB_RUN_##id] : (dflt))
+    double stiff_scale = NUM_OR(STIFF_SCALE, 1.0);
+    double bushing_scale = NUM_OR(BUSHING_STIFFNESS_SCALE, 1.0);
+    double damping_scale = NUM_OR(DAMPING_SCALE, 1.0);
+    double clearance = NUM_OR(CLEARANCE, -1.0);
+#undef NUM_OR
+    const char *variant = bp.name[RB_RUN_VARIANT], *table = bp.name[RB_RUN_TABLE];
+    int substeps = bp.count[RB_RUN_SUBSTEPS], stages = bp.count[RB_RUN_STAGES];
     rb_error err;
     char buf[1200];
     rb_run r;
@@ -335,54 +348,79 @@ int main(int argc, char **argv)
                is.start_stages, is.stages, is.peak_stages, is.max_stages, is.raises, is.lowers,
                is.saturated, is.rho_start, is.rho, is.rho_peak, is.jvps);
     if (json) {
+        /* the summary through jansson: the keys of rb_runparams.h, the structure of before;
+         * numbers with 17 significant digits (they read back to the same double), a non-finite
+         * one as null (JSON has no NaN) */
+        double rtf = wall > 0 ? d->t / wall : 0.0, rpt = nt ? (double)(d->nrhs - rhs0) / nt : 0.0;
+        json_t *root = json_object(), *jo;
+        json_object_set_new(root, "scenario", json_string(r.sc.name));
+        json_object_set_new(root, "variant", json_string(m->variant));
+        jo = json_object();
+        json_object_set_new(jo, "table", json_string(m->integ.table));
+        json_object_set_new(jo, "stages", json_integer(st.stages));
+        json_object_set_new(jo, "substeps", json_integer(st.substeps));
+        put(jo, "dt", m->integ.dt);
+        json_object_set_new(jo, "reference", json_boolean(reference));
+        json_object_set_new(root, "integrator", jo);
+        jo = json_object();
+        json_object_set_new(jo, "start", json_integer(is.start_stages));
+        json_object_set_new(jo, "end", json_integer(is.stages));
+        json_object_set_new(jo, "peak", json_integer(is.peak_stages));
+        json_object_set_new(jo, "max", json_integer(is.max_stages));
+        json_object_set_new(jo, "raises", json_integer(is.raises));
+        json_object_set_new(jo, "lowers", json_integer(is.lowers));
+        json_object_set_new(jo, "saturated", json_integer(is.saturated));
+        put(jo, "rho_start", is.rho_start);
+        put(jo, "rho_end", is.rho);
+        put(jo, "rho_peak", is.rho_peak);
+        json_object_set_new(jo, "products", json_integer(is.jvps));
+        json_object_set_new(root, "stages", jo);
+        put(root, "speed", r.sc.speed);
+        put(root, "duration", d->t);
+        json_object_set_new(root, "completed", json_boolean(!fault));
+        put(root, "wall_time", wall);
+        put(root, "real_time_factor", rtf);
+        put(root, "rhs_per_tick", rpt);
+        json_object_set_new(root, "warnings", json_integer(nw));
+        put(root, "max_drift", d->max_drift);
+        jo = json_object();
+        put(jo, "vertical_displacement", pk.z_disp);
+        put(jo, "roll_acceleration", pk.roll_acc);
+        put(jo, "lateral_displacement", pk.lat_disp);
+        put(jo, "lateral_acceleration", pk.lat_acc);
+        put(jo, "yaw_rate", pk.yaw_rate);
+        put(jo, "min_speed", pk.min_speed);
+        put(jo, "max_speed", pk.max_speed);
+        put(jo, "min_wheel_load", pk.min_wheel_load);
+        put(jo, "max_wheel_load", pk.max_wheel_load);
+        put(jo, "roll", pk.roll);
+        json_object_set_new(root, "peaks", jo);
+        jo = json_object();
+        put(jo, "stiff_scale", stiff_scale);
+        put(jo, "bushing_stiffness_scale", bushing_scale);
+        put(jo, "damping_scale", damping_scale);
+        put(jo, "clearance", clearance);
+        json_object_set_new(root, "overrides", jo);
+        jo = json_object();
+        for (int b = 0; b < RB_CAR_NRB; b++) {
+            if (r.car.rb_joint[b] < 0) continue;
+            json_t *e = json_object();
+            for (int q = 0; q < 3; q++) {
+                put(e, rb_summary_bushing_fields[2 * q], pk.rb[b][q]);
+                put(e, rb_summary_bushing_fields[2 * q + 1], pk.rb_t[b][q]);
+            }
+            json_object_set_new(jo, rb_names[b], e);
+        }
+        json_object_set_new(root, "bushings", jo);
         FILE *j = rb_file_open_write("rtbush-batch", json);
         if (!j) {
             write_failed = 1;
         } else {
-            fprintf(j, "{\n  \"scenario\": \"%s\",\n  \"variant\": \"%s\",\n", r.sc.name,
-                    m->variant);
-            fprintf(j,
-                    "  \"integrator\": {\"table\": \"%s\", \"stages\": %d, \"substeps\": %d, "
-                    "\"dt\": %g, \"reference\": %s},\n",
-                    m->integ.table, st.stages, st.substeps, m->integ.dt,
-                    reference ? "true" : "false");
-            fprintf(j,
-                    "  \"stages\": {\"start\": %d, \"end\": %d, \"peak\": %d, \"max\": %d, "
-                    "\"raises\": %ld, \"lowers\": %ld, \"saturated\": %ld, \"rho_start\": %.6e, "
-                    "\"rho_end\": %.6e, \"rho_peak\": %.6e, \"products\": %ld},\n",
-                    is.start_stages, is.stages, is.peak_stages, is.max_stages, is.raises, is.lowers,
-                    is.saturated, is.rho_start, is.rho, is.rho_peak, is.jvps);
-            fprintf(j, "  \"speed\": %.6f,\n  \"duration\": %.6f,\n  \"completed\": %s,\n",
-                    r.sc.speed, d->t, fault ? "false" : "true");
-            fprintf(j, "  \"wall_time\": %.6f,\n  \"real_time_factor\": %.3f,\n", wall,
-                    wall > 0 ? d->t / wall : 0.0);
-            fprintf(j, "  \"rhs_per_tick\": %.3f,\n  \"warnings\": %ld,\n  \"max_drift\": %.6e,\n",
-                    nt ? (double)(d->nrhs - rhs0) / nt : 0.0, nw, d->max_drift);
-            fprintf(j,
-                    "  \"peaks\": {\"vertical_displacement\": %.6e, \"roll_acceleration\": "
-                    "%.6e, \"lateral_displacement\": %.6e, \"lateral_acceleration\": %.6e, "
-                    "\"yaw_rate\": %.6e, \"min_speed\": %.6f, \"max_speed\": %.6f, "
-                    "\"min_wheel_load\": %.3f, \"max_wheel_load\": %.3f, \"roll\": %.6e},\n",
-                    pk.z_disp, pk.roll_acc, pk.lat_disp, pk.lat_acc, pk.yaw_rate, pk.min_speed,
-                    pk.max_speed, pk.min_wheel_load, pk.max_wheel_load, pk.roll);
-            fprintf(j,
-                    "  \"overrides\": {\"stiff_scale\": %.17g, \"bushing_stiffness_scale\": "
-                    "%.17g, \"damping_scale\": %.17g, \"clearance\": %.17g},\n",
-                    stiff_scale, bushing_scale, damping_scale, clearance);
-            fprintf(j, "  \"bushings\": {");
-            int first = 1;
-            for (int b = 0; b < RB_CAR_NRB; b++) {
-                if (r.car.rb_joint[b] < 0) continue;
-                fprintf(j,
-                        "%s\n    \"%s\": {\"radial\": %.6e, \"radial_t\": %.4f, \"tangential\": "
-                        "%.6e, \"tangential_t\": %.4f, \"angular\": %.6e, \"angular_t\": %.4f}",
-                        first ? "" : ",", rb_names[b], pk.rb[b][0], pk.rb_t[b][0], pk.rb[b][1],
-                        pk.rb_t[b][1], pk.rb[b][2], pk.rb_t[b][2]);
-                first = 0;
-            }
-            fprintf(j, "%s}\n}\n", first ? "" : "\n  ");
-            if (rb_file_close_write(j, "rtbush-batch", json)) write_failed = 1;
+            int bad = json_dumpf(root, j, JSON_INDENT(2) | JSON_REAL_PRECISION(17)) != 0;
+            bad |= fputc('\n', j) == EOF;
+            if (rb_file_close_write(j, "rtbush-batch", json) || bad) write_failed = 1;
         }
+        json_decref(root);
     }
     free(ydot);
     rb_run_close(&r);

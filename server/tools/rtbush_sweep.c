@@ -3,22 +3,25 @@
  * SWEEP.yaml (docs/sweeps.md) names a scenario, a design (a grid, or N points drawn uniformly or
  * by Latin hypercube with a seed) over the run parameters rtbush-batch exposes (bushing
  * stiffness scale, damping scale, clearance, speed, variant, table, substeps, stages, stiff
- * scale) and the summary fields to gather. The points run on GNU parallel (local cores, or the
- * hosts of --sshloginfile), or one per Slurm array task (--point K, tools/slurm_sweep.sh); the
- * gather step writes one CSV row per point and gnuplot plots of each output against each
- * parameter. There is no scheduler here: parallel or Slurm runs the points, each point is a
- * separate process that writes its own files, and the gather step only reads them.
+ * scale: rb_runparams.h) and the summary fields to gather. The points run on GNU parallel (local
+ * cores, or the hosts of --sshloginfile), or one per Slurm array task (--point K,
+ * tools/slurm_sweep.sh); the gather step writes one CSV row per point and gnuplot plots of each
+ * output against each parameter. There is no scheduler here: parallel or Slurm runs the points,
+ * each point is a separate process that writes its own files, and the gather step only reads them.
  *
  * Output directory: points.csv (the design), points/pNNNNN.{cmd,out,err,json,status,where}
  * (one point), results.csv, plots/OUTPUT.png, parallel.joblog.
  *
- * Exit status: 0 every point ok; 1 bad input (the sweep file, options); 2 the sweep could not
- * run or gather (GNU parallel or gnuplot missing or failing, unwritable output); 3 one or more
- * points failed (they are listed with their parameters and error, and marked in the CSV). */
+ * Exit status (rb_opt.h): 0 every point ok; 1 a bad sweep file, or the sweep could not run or
+ * gather (GNU parallel or gnuplot missing or failing, unwritable output); 2 a usage error; 3 one
+ * or more points failed (they are listed with their parameters and error, and marked in the
+ * CSV). */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include "rb.h"
 #include "rb_cli.h"
 #include "rb_file.h"
+#include "rb_opt.h"
+#include "rb_runparams.h"
 #include "rb_yaml.h"
 
 #include <errno.h>
@@ -44,55 +47,13 @@
 
 enum { VAL_MAX = 32, MAX_POINTS = 100000, MAX_OUTPUTS = 64, OUT_MAX = 64 };
 
-/* ---- the parameters a sweep can vary (each one rtbush-batch option) ------------------------ */
-enum param_kind { NUM_POSITIVE, NUM_NONNEG, COUNT_OR_AUTO, NAME };
-typedef struct param_def {
-    const char *name;   /* key in SWEEP.yaml and column of the CSV */
-    const char *option; /* rtbush-batch option */
-    int kind;           /* enum param_kind */
-    double to_option;   /* factor from the file's unit to the option's (speed_kmh: 1 / 3.6) */
-} param_def;
-static const param_def param_defs[] = {
-    {"bushing_stiffness_scale", "--bushing-stiffness-scale", NUM_POSITIVE, 1.0},
-    {"damping_scale", "--damping-scale", NUM_POSITIVE, 1.0},
-    {"clearance", "--clearance", NUM_NONNEG, 1.0},
-    {"speed", "--speed", NUM_POSITIVE, 1.0},
-    {"speed_kmh", "--speed", NUM_POSITIVE, 1.0 / 3.6},
-    {"stiff_scale", "--stiff-scale", NUM_POSITIVE, 1.0},
-    {"variant", "--variant", NAME, 1.0},
-    {"table", "--table", NAME, 1.0},
-    {"substeps", "--substeps", COUNT_OR_AUTO, 1.0},
-    {"stages", "--stages", COUNT_OR_AUTO, 1.0},
-};
-enum { NPARAM_DEF = (int)(sizeof param_defs / sizeof param_defs[0]) };
-
-/* The fields of rtbush-batch's JSON summary a sweep may gather. */
-static const char *known_outputs[] = {"speed",
-                                      "duration",
-                                      "completed",
-                                      "wall_time",
-                                      "real_time_factor",
-                                      "rhs_per_tick",
-                                      "warnings",
-                                      "max_drift",
-                                      "integrator.table",
-                                      "integrator.stages",
-                                      "integrator.substeps",
-                                      "integrator.dt",
-                                      "peaks.vertical_displacement",
-                                      "peaks.roll_acceleration",
-                                      "peaks.lateral_displacement",
-                                      "peaks.lateral_acceleration",
-                                      "peaks.yaw_rate",
-                                      "peaks.min_speed",
-                                      "peaks.max_speed",
-                                      "peaks.min_wheel_load",
-                                      "peaks.max_wheel_load",
-                                      "peaks.roll",
-                                      NULL};
-static const char *known_bushings[] = {"rb1_l", "rb1_r", "rb2_l", "rb2_r", "rb3_l", "rb3_r", NULL};
-static const char *known_bushing_fields[] = {"radial",  "radial_t",  "tangential", "tangential_t",
-                                             "angular", "angular_t", NULL};
+/* ---- the parameters a sweep can vary and the summary keys it gathers: rtbush-batch's, listed
+ * once in rb_runparams.h (each parameter is one batch option, its value passed as written) ---- */
+enum { NPARAM_DEF = RB_NRUNPARAM };
+#define param_defs           rb_runparams
+#define known_outputs        rb_summary_keys
+#define known_bushings       rb_summary_bushings
+#define known_bushing_fields rb_summary_bushing_fields
 static const char *default_outputs[] = {
     "peaks.lateral_acceleration",  "peaks.roll",     "peaks.roll_acceleration",
     "peaks.vertical_displacement", "peaks.yaw_rate", "bushings.rb1_l.radial",
@@ -102,7 +63,7 @@ enum design { GRID, UNIFORM, LHS };
 static const char *design_names[] = {"grid", "uniform", "lhs"};
 
 typedef struct sweep_param {
-    int def;       /* index into param_defs */
+    int def;       /* index into param_defs (rb_runparams) */
     int line, col; /* of its key */
     int nval;      /* values (a list, or a grid range expanded) */
     char (*val)[VAL_MAX];
@@ -171,10 +132,15 @@ static const char *kind_name(const yaml_node_t *n)
  * value on rtbush-batch's command line and the double the run uses are the same number. */
 static void format_number(char *buf, size_t n, double v)
 {
-    for (int p = 1; p <= 17; p++) {
-        snprintf(buf, n, "%.*g", p, v);
-        if (strtod(buf, NULL) == v) return;
+    char t[64];
+    size_t best = 0;
+    for (int p = 1; p <= 17; p++) { /* the shortest text: 20, not 2e+01 */
+        snprintf(t, sizeof t, "%.*g", p, v);
+        if (strtod(t, NULL) != v || (best && strlen(t) >= best)) continue;
+        snprintf(buf, n, "%s", t);
+        best = strlen(t);
     }
+    if (!best) snprintf(buf, n, "%.17g", v);
 }
 
 static int read_number(reader *r, const yaml_node_t *n, const char *what, double *out)
@@ -204,39 +170,42 @@ static int read_int(reader *r, const yaml_node_t *n, const char *what, long lo, 
 }
 
 /* One value of parameter def from a list node, checked and normalised into buf. */
-static int read_value(reader *r, const yaml_node_t *n, const param_def *def, char *buf)
+static int read_value(reader *r, const yaml_node_t *n, const rb_runparam *def, char *buf)
 {
     const char *t = scalar(n);
-    if (!t) return fail_at(r, n, "%s: expected a value (got %s)", def->name, kind_name(n));
-    if (def->kind == NAME) {
+    if (!t) return fail_at(r, n, "%s: expected a value (got %s)", def->key, kind_name(n));
+    if (def->kind == RB_RP_NAME) {
         size_t len = strlen(t);
         if (len == 0 || len >= VAL_MAX)
-            return fail_at(r, n, "%s: expected a name of 1..%d characters (got '%s')", def->name,
+            return fail_at(r, n, "%s: expected a name of 1..%d characters (got '%s')", def->key,
                            VAL_MAX - 1, t);
         for (size_t k = 0; k < len; k++)
             if (!(t[k] == '_' || t[k] == '-' || t[k] == '.' || (t[k] >= '0' && t[k] <= '9') ||
                   (t[k] >= 'a' && t[k] <= 'z') || (t[k] >= 'A' && t[k] <= 'Z')))
                 return fail_at(r, n, "%s: names are letters, digits, '_', '-', '.' (got '%s')",
-                               def->name, t);
+                               def->key, t);
         memcpy(buf, t, len + 1);
         return 0;
     }
-    if (def->kind == COUNT_OR_AUTO) {
+    if (def->kind == RB_RP_COUNT_OR_AUTO) {
         if (!strcmp(t, "auto")) return snprintf(buf, VAL_MAX, "auto"), 0;
         long v;
-        if (read_int(r, n, def->name, 1, 100000, &v)) {
-            return fail_at(r, n, "%s: expected 'auto' or an integer in 1..100000 (got '%s')",
-                           def->name, t);
+        if (read_int(r, n, def->key, 1, (long)def->max, &v)) {
+            return fail_at(r, n, "%s: expected 'auto' or an integer in 1..%ld (got '%s')", def->key,
+                           (long)def->max, t);
         }
         snprintf(buf, VAL_MAX, "%ld", v);
         return 0;
     }
     double v;
-    if (read_number(r, n, def->name, &v)) return -1;
-    if (def->kind == NUM_POSITIVE && !(v > 0))
-        return fail_at(r, n, "%s: expected a number > 0 (got '%s')", def->name, t);
-    if (def->kind == NUM_NONNEG && v < 0)
-        return fail_at(r, n, "%s: expected a number >= 0 (got '%s')", def->name, t);
+    if (read_number(r, n, def->key, &v)) return -1;
+    if (def->kind == RB_RP_POSITIVE && !(v > 0))
+        return fail_at(r, n, "%s: expected a number > 0 (got '%s')", def->key, t);
+    if (def->kind == RB_RP_NONNEG && v < 0)
+        return fail_at(r, n, "%s: expected a number >= 0 (got '%s')", def->key, t);
+    if (v > def->max)
+        return fail_at(r, n, "%s: expected a number of at most %g (got '%s')", def->key, def->max,
+                       t);
     format_number(buf, VAL_MAX, v);
     return 0;
 }
@@ -244,9 +213,9 @@ static int read_value(reader *r, const yaml_node_t *n, const param_def *def, cha
 /* A range {min, max, n (grid only), spacing: linear|log}. */
 static int read_range(reader *r, const yaml_node_t *n, sweep_param *sp, int design)
 {
-    const param_def *def = &param_defs[sp->def];
-    if (def->kind == NAME || def->kind == COUNT_OR_AUTO)
-        return fail_at(r, n, "%s takes a list of values, not a range", def->name);
+    const rb_runparam *def = &param_defs[sp->def];
+    if (def->kind == RB_RP_NAME || def->kind == RB_RP_COUNT_OR_AUTO)
+        return fail_at(r, n, "%s takes a list of values, not a range", def->key);
     const yaml_node_t *nmin = NULL, *nmax = NULL, *nn = NULL, *nsp = NULL;
     for (yaml_node_pair_t *pr = n->data.mapping.pairs.start; pr < n->data.mapping.pairs.top; pr++) {
         const yaml_node_t *k = yaml_document_get_node(&r->doc, pr->key);
@@ -260,37 +229,39 @@ static int read_range(reader *r, const yaml_node_t *n, sweep_param *sp, int desi
                                                              : NULL;
         if (!slot)
             return fail_at(r, k, "%s: unknown key '%s' in a range (expected min, max, n, spacing)",
-                           def->name, key ? key : "?");
-        if (*slot) return fail_at(r, k, "%s: '%s' given twice", def->name, key);
+                           def->key, key ? key : "?");
+        if (*slot) return fail_at(r, k, "%s: '%s' given twice", def->key, key);
         *slot = v;
     }
-    if (!nmin || !nmax) return fail_at(r, n, "%s: a range needs min and max", def->name);
+    if (!nmin || !nmax) return fail_at(r, n, "%s: a range needs min and max", def->key);
     if (read_number(r, nmin, "min", &sp->min) || read_number(r, nmax, "max", &sp->max)) return -1;
     if (nsp) {
         const char *t = scalar(nsp);
         if (t && !strcmp(t, "log"))
             sp->log = 1;
         else if (!t || strcmp(t, "linear"))
-            return fail_at(r, nsp, "%s: spacing is linear or log (got '%s')", def->name,
+            return fail_at(r, nsp, "%s: spacing is linear or log (got '%s')", def->key,
                            t ? t : kind_name(nsp));
     }
     char tmp[VAL_MAX];
-    if (def->kind == NUM_POSITIVE ? !(sp->min > 0) : sp->min < 0)
-        return fail_at(r, nmin, "%s: min must be %s (got %g)", def->name,
-                       def->kind == NUM_POSITIVE ? "> 0" : ">= 0", sp->min);
+    if (def->kind == RB_RP_POSITIVE ? !(sp->min > 0) : sp->min < 0)
+        return fail_at(r, nmin, "%s: min must be %s (got %g)", def->key,
+                       def->kind == RB_RP_POSITIVE ? "> 0" : ">= 0", sp->min);
+    if (sp->max > def->max)
+        return fail_at(r, nmax, "%s: max must be at most %g (got %g)", def->key, def->max, sp->max);
     if (sp->log && !(sp->min > 0))
-        return fail_at(r, nmin, "%s: log spacing needs min > 0 (got %g)", def->name, sp->min);
+        return fail_at(r, nmin, "%s: log spacing needs min > 0 (got %g)", def->key, sp->min);
     long count = 0;
     if (design == GRID) {
-        if (!nn) return fail_at(r, n, "%s: a grid range needs n (the number of values)", def->name);
+        if (!nn) return fail_at(r, n, "%s: a grid range needs n (the number of values)", def->key);
         if (read_int(r, nn, "n", 1, 10000, &count)) return -1;
     } else if (nn) {
-        return fail_at(r, nn, "%s: n is for grids; a %s design draws sweep.points values",
-                       def->name, design_names[design]);
+        return fail_at(r, nn, "%s: n is for grids; a %s design draws sweep.points values", def->key,
+                       design_names[design]);
     }
     if (sp->max < sp->min || (sp->max == sp->min && count != 1))
-        return fail_at(r, nmax, "%s: max must be above min (got min %g, max %g)", def->name,
-                       sp->min, sp->max);
+        return fail_at(r, nmax, "%s: max must be above min (got min %g, max %g)", def->key, sp->min,
+                       sp->max);
     if (design != GRID) {
         sp->range = 1;
         return 0;
@@ -321,22 +292,22 @@ static int read_parameters(reader *r, const yaml_node_t *n, sweep *s)
         const char *key = scalar(k);
         int def = -1;
         for (int q = 0; q < NPARAM_DEF && key; q++)
-            if (!strcmp(key, param_defs[q].name)) def = q;
+            if (!strcmp(key, param_defs[q].key)) def = q;
         if (def < 0) {
             char list[400] = "";
             for (int q = 0; q < NPARAM_DEF; q++)
                 snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", q ? ", " : "",
-                         param_defs[q].name);
+                         param_defs[q].key);
             return fail_at(r, k, "unknown parameter '%s' (expected one of %s)", key ? key : "?",
                            list);
         }
         for (int p = 0; p < s->nparam; p++) {
-            const char *other = param_defs[s->param[p].def].name;
+            const char *other = param_defs[s->param[p].def].key;
             if (s->param[p].def == def)
                 return fail_at(r, k, "parameter '%s' given twice (first at line %d)", key,
                                s->param[p].line);
-            if (!strcmp(param_defs[s->param[p].def].option, param_defs[def].option))
-                return fail_at(r, k, "'%s' and '%s' set the same option; give one", key, other);
+            if (param_defs[s->param[p].def].group == param_defs[def].group)
+                return fail_at(r, k, "'%s' and '%s' set the same value; give one", key, other);
         }
         sweep_param *sp = &s->param[s->nparam++];
         memset(sp, 0, sizeof *sp);
@@ -682,7 +653,7 @@ static void point_params(const sweep *s, int k, char *buf, size_t n)
     buf[0] = 0;
     for (int p = 0; p < s->nparam; p++)
         snprintf(buf + strlen(buf), n - strlen(buf), "%s%s=%s", p ? " " : "",
-                 param_defs[s->param[p].def].name, s->point[k * s->nparam + p]);
+                 param_defs[s->param[p].def].key, s->point[k * s->nparam + p]);
 }
 
 /* The rtbush-batch command of point k (argv, NULL-terminated; strings in store). */
@@ -700,13 +671,9 @@ static void point_argv(const sweep *s, int k, const char *batch, const char *jso
         format_number(store[n++], PATH_MAX, s->duration);
     }
     for (int p = 0; p < s->nparam; p++) {
-        const param_def *def = &param_defs[s->param[p].def];
-        const char *v = s->point[k * s->nparam + p];
-        snprintf(store[n++], PATH_MAX, "%s", def->option);
-        if (def->to_option != 1.0)
-            format_number(store[n++], PATH_MAX, strtod(v, NULL) * def->to_option);
-        else
-            snprintf(store[n++], PATH_MAX, "%s", v);
+        const rb_runparam *def = &param_defs[s->param[p].def];
+        snprintf(store[n++], PATH_MAX, "--%s", def->option);
+        snprintf(store[n++], PATH_MAX, "%s", s->point[k * s->nparam + p]);
     }
     for (int q = 0; q < n; q++)
         argv[q] = store[q];
@@ -858,7 +825,7 @@ static int run_point(const sweep *s, int k, const char *out, const char *batch)
     snprintf(path, sizeof path, "%s/points", out);
     if (mkdir_p(path)) {
         fprintf(stderr, "rtbush-sweep: cannot create '%s': %s\n", path, strerror(errno));
-        return 2;
+        return RB_EXIT_FAIL;
     }
     snprintf(json, sizeof json, "%s.json", base);
     snprintf(path, sizeof path, "%s.status", base);
@@ -873,7 +840,7 @@ static int run_point(const sweep *s, int k, const char *out, const char *batch)
         for (int q = 0; argv[q]; q++)
             fprintf(f, "%s'%s'", q ? " " : "", argv[q]); /* no value holds a quote */
         fprintf(f, "\n");
-        if (rb_file_close_write(f, "rtbush-sweep", path)) return 2;
+        if (rb_file_close_write(f, "rtbush-sweep", path)) return RB_EXIT_FAIL;
     }
     char outp[PATH_MAX + 16], errp[PATH_MAX + 16];
     snprintf(outp, sizeof outp, "%s.out", base);
@@ -891,10 +858,10 @@ static int run_point(const sweep *s, int k, const char *out, const char *batch)
     snprintf(path, sizeof path, "%s.status", base);
     if (!(f = fopen(path, "w"))) {
         fprintf(stderr, "rtbush-sweep: cannot write '%s': %s\n", path, strerror(errno));
-        return 2;
+        return RB_EXIT_FAIL;
     }
     fprintf(f, "%s\n", status);
-    if (rb_file_close_write(f, "rtbush-sweep", path)) return 2;
+    if (rb_file_close_write(f, "rtbush-sweep", path)) return RB_EXIT_FAIL;
     char params[1024], why[1200];
     point_params(s, k, params, sizeof params);
     if (!strcmp(status, "exit 0")) {
@@ -930,7 +897,7 @@ static int varies(const sweep_param *sp)
 static int is_categorical(const sweep_param *sp)
 {
     int kind = param_defs[sp->def].kind;
-    return kind == NAME || kind == COUNT_OR_AUTO;
+    return kind == RB_RP_NAME || kind == RB_RP_COUNT_OR_AUTO;
 }
 
 /* Position of point value v of a categorical parameter in its list. */
@@ -1021,7 +988,7 @@ static int write_plots(const sweep *s, const char *out, const int *ok)
         for (int p = 0; p < s->nparam; p++) {
             const sweep_param *sp = &s->param[p];
             if (!varies(sp)) continue;
-            fprintf(fg, "set xlabel \"%s\"\nset ylabel \"%s\"\n", param_defs[sp->def].name,
+            fprintf(fg, "set xlabel \"%s\"\nset ylabel \"%s\"\n", param_defs[sp->def].key,
                     s->output[o]);
             if (is_categorical(sp)) {
                 fprintf(fg, "set xtics (");
@@ -1106,7 +1073,7 @@ static int joblog_why(const char *out, int k, char *buf, size_t n)
     return found;
 }
 
-/* 0 every point ok, 3 some failed or missing, 2 when the CSV or the plots cannot be written. */
+/* 0 every point ok, 3 some failed or missing, 1 when the CSV or the plots cannot be written. */
 static int gather(const sweep *s, const char *out)
 {
     char path[PATH_MAX + 32];
@@ -1114,16 +1081,16 @@ static int gather(const sweep *s, const char *out)
     FILE *f = fopen(path, "w");
     if (!f) {
         fprintf(stderr, "rtbush-sweep: cannot write '%s': %s\n", path, strerror(errno));
-        return 2;
+        return RB_EXIT_FAIL;
     }
     int *ok = calloc((size_t)s->npoints, sizeof(int)), nfail = 0;
     if (!ok) {
         fclose(f);
-        return 2;
+        return RB_EXIT_FAIL;
     }
     fprintf(f, "point");
     for (int p = 0; p < s->nparam; p++)
-        fprintf(f, ",%s", param_defs[s->param[p].def].name);
+        fprintf(f, ",%s", param_defs[s->param[p].def].key);
     for (int o = 0; o < s->noutput; o++)
         fprintf(f, ",%s", s->output[o]);
     fprintf(f, ",status,error\n");
@@ -1167,13 +1134,13 @@ static int gather(const sweep *s, const char *out)
         }
         if (have) summary_free(&sm);
     }
-    if (rb_file_close_write(f, "rtbush-sweep", path)) return free(ok), 2;
+    if (rb_file_close_write(f, "rtbush-sweep", path)) return free(ok), RB_EXIT_FAIL;
     printf("gathered %d points (%d ok, %d failed) into %s\n", s->npoints, s->npoints - nfail, nfail,
            path);
     int rc = nfail ? 3 : 0;
     if (s->plots) {
         if (write_plots(s, out, ok))
-            rc = 2;
+            rc = RB_EXIT_FAIL;
         else if (nfail < s->npoints)
             printf("plots: %s/plots/*.png\n", out);
     }
@@ -1254,7 +1221,7 @@ static int write_plan(const sweep *s, const char *out, const char *batch)
     }
     fprintf(f, "point");
     for (int p = 0; p < s->nparam; p++)
-        fprintf(f, ",%s", param_defs[s->param[p].def].name);
+        fprintf(f, ",%s", param_defs[s->param[p].def].key);
     fprintf(f, "\n");
     for (int k = 0; k < s->npoints; k++) {
         fprintf(f, "%d", k);
@@ -1316,93 +1283,90 @@ static int run_parallel(const sweep *s, const char *self, const char *batch, con
     return 0; /* 1..100: that many points failed; their files say why */
 }
 
-static void usage(FILE *f)
+/* --jobs: a count as GNU parallel takes it (N, +N, -N, N%) */
+static int parse_jobs(const char *v, void *dest, char *err, size_t errn)
 {
-    fprintf(
-        f, "usage: rtbush-sweep SWEEP.yaml [--out DIR] [--jobs N] [--sshloginfile FILE]\n"
-           "                    [--batch PATH] [--list | --count | --plan | --point K | --gather]\n"
-           "  Runs every point of the sweep (docs/sweeps.md) as one rtbush-batch run on GNU\n"
-           "  parallel, then gathers DIR/results.csv (one row per point: parameters, outputs,\n"
-           "  status, error) and DIR/plots/<output>.png (gnuplot).\n"
-           "  --out DIR     output directory (default ./sweep-NAME)\n"
-           "  --jobs N      points at a time (parallel --jobs; default: one per core, per host)\n"
-           "  --sshloginfile FILE  run the points on the hosts of FILE (parallel's format; ':'\n"
-           "                is this machine); the binaries, the config files and DIR must be at\n"
-           "                the same paths on every host (a shared file system)\n"
-           "  --batch PATH  the rtbush-batch to run (default: the one beside rtbush-sweep)\n"
-           "  --list        print the points and their rtbush-batch commands; run nothing\n"
-           "  --count       print the number of points (Slurm: --array=0-(count-1))\n"
-           "  --plan        write DIR/plan.txt and DIR/points.csv only (before a Slurm array)\n"
-           "  --point K     run point K only (0-based; a parallel job or a Slurm array task)\n"
-           "  --gather      write results.csv and the plots from the points' files\n"
-           "  (--point and --gather refuse a DIR whose plan.txt another design wrote)\n"
-           "Exit: 0 all points ok, 1 bad input, 2 could not run or gather (or a file could\n"
-           "not be written in full: the message names it), 3 points failed.\n");
+    if (!*v || strspn(v, "0123456789+-%") != strlen(v)) {
+        snprintf(err, errn, "expects a count as parallel takes it (N, +N, -N, N%%)");
+        return -1;
+    }
+    *(const char **)dest = v;
+    return 0;
+}
+
+/* --parameters: the run parameters (rb_runparams.h), one a line: key, rtbush-batch option, kind,
+ * largest value, help */
+static void print_parameters(void)
+{
+    static const char *kinds[] = {"number>0", "number>=0", "count|auto", "name"};
+    for (int k = 0; k < NPARAM_DEF; k++) {
+        const rb_runparam *p = &param_defs[k];
+        printf("%s\t--%s\t%s\t%g\t%s\n", p->key, p->option, kinds[p->kind],
+               p->kind == RB_RP_NAME ? 0.0 : p->max, p->help);
+    }
+}
+
+/* --outputs: the summary keys a sweep may gather, one a line */
+static void print_outputs(void)
+{
+    for (int k = 0; known_outputs[k]; k++)
+        printf("%s\n", known_outputs[k]);
+    for (int b = 0; known_bushings[b]; b++)
+        for (int f = 0; known_bushing_fields[f]; f++)
+            printf("bushings.%s.%s\n", known_bushings[b], known_bushing_fields[f]);
 }
 
 int main(int argc, char **argv)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
-    const char *file = NULL, *out_arg = NULL, *jobs = NULL, *ssh = NULL, *batch_arg = NULL;
-    int mode = 0, point = -1; /* 0 run all, 1 list, 2 count, 3 point, 4 gather, 5 plan */
-    static const char *const value_opts[] = {"--out",   "--jobs",  "--sshloginfile",
-                                             "--batch", "--point", NULL};
-    for (int k = 1; k < argc; k++) {
-        const char *a = argv[k];
-        int more = k + 1 < argc;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            return 0;
-        } else if (!strcmp(a, "--list")) {
-            mode = 1;
-        } else if (!strcmp(a, "--count")) {
-            mode = 2;
-        } else if (!strcmp(a, "--gather")) {
-            mode = 4;
-        } else if (!strcmp(a, "--plan")) {
-            mode = 5;
-        } else if (rb_cli_is_one_of(a, value_opts) && !more) {
-            fprintf(stderr, "rtbush-sweep: option %s needs a value\n", a);
-            return 1;
-        } else if (!strcmp(a, "--out")) {
-            out_arg = argv[++k];
-        } else if (!strcmp(a, "--jobs")) {
-            jobs = argv[++k];
-            if (!*jobs || strspn(jobs, "0123456789+-%") != strlen(jobs)) {
-                fprintf(stderr,
-                        "rtbush-sweep: --jobs expects a count as parallel takes it "
-                        "(N, +N, -N, N%%) (got '%s')\n",
-                        jobs);
-                return 1;
-            }
-        } else if (!strcmp(a, "--sshloginfile")) {
-            ssh = argv[++k];
-        } else if (!strcmp(a, "--batch")) {
-            batch_arg = argv[++k];
-        } else if (!strcmp(a, "--point")) {
-            char *end;
-            errno = 0;
-            long v = strtol(argv[++k], &end, 10);
-            if (errno || end == argv[k] || *end || v < 0 || v >= MAX_POINTS) {
-                fprintf(stderr, "rtbush-sweep: --point expects a point number (got '%s')\n",
-                        argv[k]);
-                return 1;
-            }
-            mode = 3, point = (int)v;
-        } else if (a[0] == '-') {
-            fprintf(stderr, "rtbush-sweep: unknown option '%s' (see --help)\n", a);
-            return 1;
-        } else if (!file) {
-            file = a;
-        } else {
-            fprintf(stderr, "rtbush-sweep: one sweep file only (got '%s' and '%s')\n", file, a);
-            return 1;
-        }
+    const char *out_arg = NULL, *jobs = NULL, *ssh = NULL, *batch_arg = NULL;
+    int list = 0, count = 0, gather_only = 0, plan = 0, point = -1, params = 0, outputs = 0;
+    const rb_opt opts[] = {
+        RB_STR("out", 0, &out_arg, "DIR", "output directory (default ./sweep-NAME)"),
+        RB_CALL("jobs", 0, &jobs, "N",
+                "points at a time (parallel --jobs; default one per core, per host)", parse_jobs),
+        RB_STR("sshloginfile", 0, &ssh, "FILE",
+               "run the points on the hosts of FILE (parallel's format; ':' is this machine)"),
+        RB_STR("batch", 0, &batch_arg, "PATH",
+               "the rtbush-batch to run (default: the one beside rtbush-sweep)"),
+        RB_FLAG("list", 0, &list, "print the points and their rtbush-batch commands; run nothing"),
+        RB_FLAG("count", 0, &count, "print the number of points (Slurm: --array=0-(count-1))"),
+        RB_FLAG("plan", 0, &plan, "write DIR/plan.txt and DIR/points.csv only (before Slurm)"),
+        RB_INT("point", 0, &point, "K", "run point K only (0-based; a parallel job or Slurm task)",
+               0, MAX_POINTS - 1),
+        RB_FLAG("gather", 0, &gather_only,
+                "write results.csv and the plots from the points' files"),
+        RB_FLAG("parameters", 0, &params,
+                "print the parameters (key, rtbush-batch option, kind, maximum, help); no file"),
+        RB_FLAG("outputs", 0, &outputs, "print the summary keys a sweep may gather; no file"),
+        RB_OPT_END};
+    const rb_opt_prog prog = {
+        .name = "rtbush-sweep",
+        .usage = "[options] SWEEP.yaml",
+        .about = "Runs every point of the sweep (docs/sweeps.md) as one rtbush-batch run on GNU\n"
+                 "parallel, then gathers DIR/results.csv (one row per point: parameters, outputs,\n"
+                 "status, error) and DIR/plots/<output>.png (gnuplot). With --sshloginfile the\n"
+                 "binaries, the config files and DIR must be at the same paths on every host.",
+        .footer = "--point and --gather refuse a DIR whose plan.txt another design wrote.\n"
+                  "Exit status: 0 every point ok; 1 a bad sweep file, or the sweep could not run\n"
+                  "or gather (GNU parallel or gnuplot missing or failing, a file not written in\n"
+                  "full: the message names it); 2 a usage error; 3 one or more points failed.",
+        .min_pos = 0,
+        .max_pos = 1};
+    int first = rb_opt_parse(&prog, opts, argc, argv);
+    if (first < 0) return RB_OPT_EXIT(first);
+    if (params || outputs) {
+        if (params) print_parameters();
+        if (outputs) print_outputs();
+        return rb_file_check_stdout("rtbush-sweep") ? RB_EXIT_FAIL : RB_EXIT_OK;
     }
-    if (!file) {
-        usage(stderr);
-        return 1;
-    }
+    if (list + count + plan + gather_only + (point >= 0) > 1)
+        return RB_OPT_EXIT(rb_opt_usage_error(
+            &prog, "--list, --count, --plan, --point and --gather exclude each other"));
+    if (first >= argc) return RB_OPT_EXIT(rb_opt_usage_error(&prog, "missing argument SWEEP.yaml"));
+    const char *file = argv[first];
+    /* 0 run all, 1 list, 2 count, 3 point, 4 gather, 5 plan */
+    int mode = list ? 1 : count ? 2 : point >= 0 ? 3 : gather_only ? 4 : plan ? 5 : 0;
     sweep s;
     rb_error err;
     char buf[1200];
@@ -1433,7 +1397,7 @@ int main(int argc, char **argv)
     if (access(batch, X_OK) && mode != 4) {
         fprintf(stderr, "rtbush-sweep: cannot run rtbush-batch '%s' (--batch PATH)\n", batch);
         sweep_free(&s);
-        return 2;
+        return RB_EXIT_FAIL;
     }
     if (out_arg)
         snprintf(buf, sizeof buf, "%s", out_arg);
@@ -1444,13 +1408,13 @@ int main(int argc, char **argv)
         fprintf(stderr, "rtbush-sweep: cannot create the output directory '%s': %s\n", buf,
                 strerror(errno));
         sweep_free(&s);
-        return 2;
+        return RB_EXIT_FAIL;
     }
     int rc;
     if ((mode == 3 || mode == 4) && check_plan(&s, out, batch)) {
         rc = 1;
     } else if (mode == 5) {
-        rc = write_plan(&s, out, batch) ? 2 : 0;
+        rc = write_plan(&s, out, batch) ? RB_EXIT_FAIL : 0;
         if (!rc) printf("planned %d points into %s (plan.txt, points.csv)\n", s.npoints, out);
     } else if (mode == 3) {
         if (point >= s.npoints) {
@@ -1467,13 +1431,13 @@ int main(int argc, char **argv)
                design_names[s.design], s.nparam, s.scenario, out);
         double t0 = rb_cli_now();
         if (write_plan(&s, out, batch) || run_parallel(&s, self, batch, out, jobs, ssh)) {
-            rc = 2;
+            rc = RB_EXIT_FAIL;
         } else {
             printf("ran %d points in %.2f s wall\n", s.npoints, rb_cli_now() - t0);
             rc = gather(&s, out);
         }
     }
     sweep_free(&s);
-    if (rb_file_check_stdout("rtbush-sweep") && !rc) rc = 2;
+    if (rb_file_check_stdout("rtbush-sweep") && !rc) rc = RB_EXIT_FAIL;
     return rc;
 }

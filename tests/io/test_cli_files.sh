@@ -5,7 +5,7 @@
 #      (rtbush-run, rtbush-batch, rtbush-sweep, rtbush-replay, rtbush-csvpub, rtbush-driver,
 #      rtbush-server --config, rtbush-drive --controls); before, each blocked in open() forever
 #   2. durations past the documented maximum (1e6 s): rtbush-batch --duration 3e6 and
-#      rtbush-run --time 1e10 ran 0 ticks ("completed": true); now refused, exit 1 / 2
+#      rtbush-run --time 1e10 ran 0 ticks ("completed": true); now refused, exit 2 (usage)
 #   3. an unknown option at the end of the line is "unknown", not "needs a value"
 #   (and a UTF-8 byte-order mark before a CSV header is skipped: the column was unknown)
 set -euo pipefail
@@ -59,7 +59,7 @@ expect 0 "2 rows, 0.000 .. 0.010 s, checked" "$B/server/app/rtbush-csvpub" --che
 expect 0 "2 rows, 0.000 .. 0.010 s, checked" "$B/clients/replay/rtbush-replay" --check "$TMP/bom.csv"
 
 echo "-- 2. durations"
-expect 1 "--duration expects a positive number of seconds, at most 1e+06 (got '3e6')" \
+expect 2 "--duration expects a number above 0 and at most 1e+06 (got '3e6')" \
     "$B/rtbush-batch" config/scenarios/lane_change_90.yaml --variant ideal --duration 3e6
 expect 2 "--time expects a positive number of seconds, at most 1e+06 (got '1e10')" \
     "$B/rtbush-run" config/models/arm_bushing.yaml --time 1e10
@@ -74,8 +74,8 @@ expect 1 "settle.yaml:9:11: scenario: key 'settle': at most 3600 s (got 2147484)
 
 echo "-- 3. unknown options"
 expect 2 "unknown option '--bogus'" "$B/rtbush-run" config/models/arm_bushing.yaml --bogus
-expect 1 "unknown option '--bogus'" "$B/rtbush-batch" config/scenarios/lane_change_90.yaml --bogus
-expect 1 "unknown option" "$B/rtbush-sweep" config/sweeps/lhs_bumps.yaml --bogus
+expect 2 "unknown or ambiguous option '--bogus'" "$B/rtbush-batch" config/scenarios/lane_change_90.yaml --bogus
+expect 2 "unknown or ambiguous option '--bogus'" "$B/rtbush-sweep" config/sweeps/lhs_bumps.yaml --bogus
 expect 2 "unknown option --bogus" "$B/rtbush-bushing" --bogus
 expect 2 "unknown option --bogus" "$B/server/app/rtbush-logsum" --bogus
 expect 2 "option --time needs a value" "$B/rtbush-run" config/models/arm_bushing.yaml --time

@@ -1,4 +1,4 @@
-# The car rolling straight on flat ground without driver input (rtbush-batch --speed sets the
+# The car rolling straight on flat ground without driver input (rtbush-batch --initial-speed sets the
 # speed): the low-speed tests of tests/test_lowspeed.c and the issue-13 yaw-rate wander.
 scenario:
   name: coast
