@@ -10,16 +10,29 @@
 
 #include "rb_version.h"
 
-#define MAX_OPTS 96 /* a table longer than this is a programming error (checked) */
-#define KEY_BASE 256 /* getopt_long's val for an option without a short letter: KEY_BASE + index */
-#define KEY_HELP (KEY_BASE + MAX_OPTS)
+#define MAX_OPTS 96  /* a table longer than this is a programming error (checked) */
+#define KEY_BASE 256 /* getopt_long's val for an option without a short letter: KEY_BASE + index   \
+                      */
+#define KEY_HELP    (KEY_BASE + MAX_OPTS)
 #define KEY_VERSION (KEY_BASE + MAX_OPTS + 1)
 
-const char *rb_version(void) { return RB_VERSION; }
-const char *rb_git_commit(void) { return RB_GIT_COMMIT; }
+const char *rb_version(void)
+{
+    return RB_VERSION;
+}
+const char *rb_git_commit(void)
+{
+    return RB_GIT_COMMIT;
+}
 
-static FILE *err_of(const rb_opt_prog *p) { return p->err ? p->err : stderr; }
-static FILE *out_of(const rb_opt_prog *p) { return p->out ? p->out : stdout; }
+static FILE *err_of(const rb_opt_prog *p)
+{
+    return p->err ? p->err : stderr;
+}
+static FILE *out_of(const rb_opt_prog *p)
+{
+    return p->out ? p->out : stdout;
+}
 
 int rb_opt_usage_error(const rb_opt_prog *p, const char *fmt, ...)
 {
@@ -33,6 +46,30 @@ int rb_opt_usage_error(const rb_opt_prog *p, const char *fmt, ...)
     return RB_OPT_USAGE;
 }
 
+/* An option's help text from column 29 on, wrapped at blanks to lines of at most 79 columns
+ * (a word longer than a line stays whole); a '\n' in the text starts a new line. */
+enum { HELP_COL = 29, HELP_WIDTH = 79 };
+static void print_wrapped(FILE *o, const char *t)
+{
+    int col = HELP_COL;
+    while (*t) {
+        if (*t == '\n') {
+            fprintf(o, "\n%*s", HELP_COL, ""), col = HELP_COL, t++;
+            continue;
+        }
+        size_t w = strcspn(t, " \n");
+        if (col > HELP_COL && col + 1 + (int)w > HELP_WIDTH)
+            fprintf(o, "\n%*s", HELP_COL, ""), col = HELP_COL;
+        else if (col > HELP_COL)
+            fputc(' ', o), col++;
+        fprintf(o, "%.*s", (int)w, t);
+        col += (int)w, t += w;
+        while (*t == ' ')
+            t++;
+    }
+    fputc('\n', o);
+}
+
 static void print_help(const rb_opt_prog *p, const rb_opt *opts)
 {
     FILE *o = out_of(p);
@@ -42,15 +79,16 @@ static void print_help(const rb_opt_prog *p, const rb_opt *opts)
     for (const rb_opt *q = opts; q->name; q++) {
         char left[96];
         int n = snprintf(left, sizeof left, "  %s%c%s--%s%s%s", q->key ? "-" : "",
-                         q->key ? q->key : ' ', q->key ? ", " : "  ", q->name,
-                         q->arg ? " " : "", q->arg ? q->arg : "");
+                         q->key ? q->key : ' ', q->key ? ", " : "  ", q->name, q->arg ? " " : "",
+                         q->arg ? q->arg : "");
         if (q->key == 0) /* no stray blank where the letter would be */
             n = snprintf(left, sizeof left, "      --%s%s%s", q->name, q->arg ? " " : "",
                          q->arg ? q->arg : "");
         if (n < 28)
-            fprintf(o, "%-28s %s\n", left, q->help ? q->help : "");
+            fprintf(o, "%-28s ", left);
         else
-            fprintf(o, "%s\n%-28s %s\n", left, "", q->help ? q->help : "");
+            fprintf(o, "%s\n%-28s ", left, "");
+        print_wrapped(o, q->help ? q->help : "");
     }
     fprintf(o, "%-28s %s\n", "  -h, --help", "print this help and exit");
     fprintf(o, "%-28s %s\n", "      --version", "print the version and git commit and exit");
@@ -147,8 +185,7 @@ static int store(const rb_opt_prog *p, const rb_opt *q, const char *v)
     case RB_OPT_FN: {
         char e[256] = "";
         if (q->fn(v, q->dest, e, sizeof e) == 0) return 0;
-        if (v)
-            return rb_opt_usage_error(p, "--%s '%s': %s", q->name, v, e[0] ? e : "bad value");
+        if (v) return rb_opt_usage_error(p, "--%s '%s': %s", q->name, v, e[0] ? e : "bad value");
         return rb_opt_usage_error(p, "--%s: %s", q->name, e[0] ? e : "bad use");
     }
     }
@@ -168,7 +205,7 @@ int rb_opt_parse(const rb_opt_prog *p, const rb_opt *opts, int argc, char **argv
             return RB_OPT_USAGE;
         }
         const rb_opt *q = &opts[n];
-        int has = q->kind == RB_OPT_FLAG                                  ? no_argument
+        int has = q->kind == RB_OPT_FLAG                                   ? no_argument
                   : (q->kind == RB_OPT_FN && (q->flags & RB_OPT_OPTIONAL)) ? optional_argument
                                                                            : required_argument;
         lo[n] = (struct option){q->name, has, NULL, q->key ? q->key : KEY_BASE + n};

@@ -4,7 +4,7 @@
  * assumptions and a worked example: docs/bushings.md. */
 #include "rb_rubber.h"
 #include "rb_file.h"
-#include "rb_cli.h"
+#include "rb_opt.h"
 
 #include <errno.h>
 #include <math.h>
@@ -16,67 +16,11 @@
 #define MAXPTS   10000
 #define EXIT_BAD 2 /* bad options */
 
-static void usage(FILE *f)
-{
-    fprintf(
-        f,
-        "usage: " PROG " [options]\n"
-        "Bushing laws from rubber and geometry: the radial, axial, torsional and conical\n"
-        "(tilt) force-deflection curves of a bonded cylindrical rubber bush, written as the\n"
-        "`laws:` items of a model file (config/models/README.md). See docs/bushings.md.\n"
-        "\n"
-        "geometry (m; defaults: the M10 bush of paper-data.md, a = 10 mm, b = 25 mm, L = 45 mm)\n"
-        "  --inner A            inner (bonded sleeve) radius a, m, > 0 (default 0.010)\n"
-        "  --outer B            outer radius b, m, > a (default 0.025)\n"
-        "  --length L           rubber length, m, > 0 (default 0.045)\n"
-        "rubber law (coefficients in MPa, as in the paper's Tables 1-2)\n"
-        "  --law NAME           paper (default): polynomial (Table 1) for radial and axial,\n"
-        "                       Ogden (Table 2) for torsional and conical, as the paper uses\n"
-        "                       them; polynomial | ogden | neo-hookean for every mode\n"
-        "  --C10 V ... --C03 V  polynomial coefficients C_ij, i + j <= 3 (default Table 1,\n"
-        "                       C03 = 0); keys --C10 --C01 --C20 --C11 --C02 --C30 --C21\n"
-        "                       --C12 --C03\n"
-        "  --ogden M:A[,M:A...] Ogden terms mu_i:alpha_i, 1 to 6 (default Table 2)\n"
-        "  --mu V               neo-Hookean shear modulus, MPa, > 0 (default 2 (C10 + C01) of\n"
-        "                       Table 1 = 1.050122)\n"
-        "  --gamma-limit G      largest shear strain the law may be used at; it must increase\n"
-        "                       monotonically up to there (default 3)\n"
-        "curves\n"
-        "  --mode M             radial | axial | torsional | conical | all (default all)\n"
-        "  --max-deflection X   largest deflection of the table, m (radial, axial) or rad\n"
-        "                       (torsional, conical); with --mode all give per-mode values:\n"
-        "                       radial=X,axial=X,torsional=X,conical=X (any subset). Defaults:\n"
-        "                       radial, axial 0.5 (b - a); torsional 0.5 rad; conical\n"
-        "                       min((b - a) / L, 0.5) rad (nominal shear strain 0.5); radial\n"
-        "                       deflections must stay below b - a\n"
-        "  --points N           table points per curve, 2..%d, including x = 0 (default 41)\n"
-        "  --closed K           finite (default): linear stiffnesses with the finite-length\n"
-        "                       factors of tech-reference d.1; long: the long-bush formulas\n"
-        "  --pair S             two such bushes on one axis, their centres S m apart: the laws\n"
-        "                       of the equivalent single bushing at the midpoint (radial, axial,\n"
-        "                       torsional x2; tilt 2 f_c(theta) + S f_r(S theta / 2), the\n"
-        "                       bushes' radial laws at the lever S / 2; the tilt table ends\n"
-        "                       where S theta / 2 reaches the radial table's end). The tilt\n"
-        "                       then carries the damping b too (it is mostly radial rubber)\n"
-        "output\n"
-        "  --format F           yaml (default): `laws:` items; csv: mode,x,f,f_linear\n"
-        "  --type T             pchip (default) | pwl: the law type of the YAML tables\n"
-        "  --name P             law name prefix (default rb): P_radial, P_axial, P_torsion,\n"
-        "                       P_tilt (the bushing directions of config/models/README.md)\n"
-        "  --damping B          stiffness-proportional damping b, s, >= 0, on the radial and\n"
-        "                       axial laws (default 0.01, paper-data M12; 0: none)\n"
-        "  --out FILE           write to FILE (default standard output)\n"
-        "  --help               this text\n"
-        "\n"
-        "Exit status: 0 ok, 1 the curve could not be computed or written, 2 bad options.\n",
-        MAXPTS);
-}
-
 static int bad(const char *fmt, const char *opt, const char *val)
 {
     fprintf(stderr, PROG ": ");
     fprintf(stderr, fmt, opt, val);
-    fprintf(stderr, "\n" PROG ": see " PROG " --help\n");
+    fprintf(stderr, "\ntry '" PROG " --help'\n");
     return -1;
 }
 
@@ -185,8 +129,8 @@ static void pair_stiffness(double Gr, const rb_bush_geom *g, double S, double Kf
  * tilt moment at theta given the radial forces of both bushes at the deflection S theta / 2 and
  * the lever S / 2. */
 static int pair_curves(const rb_rubber *const mat[RB_BUSH_NMODE], const rb_bush_geom *g,
-                       const rb_bush_opts *o, int mode, double S, int npts,
-                       double xs[][MAXPTS], double fs[][MAXPTS], char *msg, size_t n)
+                       const rb_bush_opts *o, int mode, double S, int npts, double xs[][MAXPTS],
+                       double fs[][MAXPTS], char *msg, size_t n)
 {
     for (int k = 0; k < RB_BUSH_NMODE; k++) {
         if (mode >= 0 && k != mode) continue;
@@ -203,6 +147,31 @@ static int pair_curves(const rb_rubber *const mat[RB_BUSH_NMODE], const rb_bush_
     return 0;
 }
 
+/* --name P: the law name prefix, 1 to 50 characters without blanks or YAML punctuation */
+static int parse_name(const char *v, void *dest, char *err, size_t errn)
+{
+    int okname = strlen(v) >= 1 && strlen(v) <= 50;
+    for (const char *c = v; *c; c++)
+        if (*c <= ' ' || *c == ':' || *c == '#' || *c == ',' || *c == '[' || *c == ']' ||
+            *c == '{' || *c == '}')
+            okname = 0;
+    if (!okname) {
+        snprintf(err, errn, "expects 1 to 50 characters without blanks or YAML punctuation");
+        return -1;
+    }
+    *(const char **)dest = v;
+    return 0;
+}
+
+static const char *const law_names[] = {"paper", "polynomial", "ogden", "neo-hookean", NULL};
+static const char *const mode_names[] = {"radial", "axial", "torsional", "conical", "all", NULL};
+static const char *const closed_names[] = {"finite", "long", NULL};
+static const char *const format_names[] = {"yaml", "csv", NULL};
+static const char *const type_names[] = {"pchip", "pwl", NULL};
+/* the polynomial coefficients C_ij, i + j = 1..3, as --Cij */
+static const char *const coef_names[9] = {"C10", "C01", "C20", "C11", "C02",
+                                          "C30", "C21", "C12", "C03"};
+
 int main(int argc, char **argv)
 {
     rb_bush_geom g = {0.010, 0.025, 0.045};
@@ -210,103 +179,96 @@ int main(int argc, char **argv)
     rb_rubber_paper_polynomial(&poly);
     rb_rubber_paper_ogden(&ogden);
     double mu = -1.0, damping = 0.01, glim = 3.0, xmax[RB_BUSH_NMODE] = {0}, pair = 0.0;
-    int mode = -1, npts = 41, finite = 1, csv = 0, have_max = 0;
-    const char *law = "paper", *out_path = NULL, *prefix = "rb", *type = "pchip", *max_arg = NULL;
-    int poly_given = 0, ogden_given = 0;
-
-    for (int k = 1; k < argc; k++) {
-        const char *a = argv[k], *v = k + 1 < argc ? argv[k + 1] : NULL;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            return 0;
-        }
-        if (strncmp(a, "--", 2) != 0)
-            return bad("unexpected argument %s%s (options start with --)", a, ""), EXIT_BAD;
-        static const char *const known[] = {
-            "--inner",  "--outer",   "--length",      "--law",
-            "--ogden",  "--mu",      "--gamma-limit", "--mode",
-            "--points", "--closed",  "--format",      "--type",
-            "--name",   "--damping", "--out",         "--max-deflection",
-            NULL};
-        int is_coef = strlen(a) == 5 && a[2] == 'C' && a[3] >= '0' && a[3] <= '3' && a[4] >= '0' &&
-                      a[4] <= '3';
-        if (!v && !is_coef && !rb_cli_is_one_of(a, known))
-            return bad("unknown option %s%s", a, ""), EXIT_BAD;
-        if (!v) return bad("%s needs a value%s", a, ""), EXIT_BAD;
-        k++;
-        int r = 0;
-        if (!strcmp(a, "--inner"))
-            r = num(a, v, 1, &g.a);
-        else if (!strcmp(a, "--outer"))
-            r = num(a, v, 1, &g.b);
-        else if (!strcmp(a, "--length"))
-            r = num(a, v, 1, &g.L);
-        else if (!strcmp(a, "--law")) {
-            if (strcmp(v, "paper") && strcmp(v, "polynomial") && strcmp(v, "ogden") &&
-                strcmp(v, "neo-hookean"))
-                r = bad("%s expects paper, polynomial, ogden or neo-hookean (got '%s')", a, v);
-            law = v;
-        } else if (strlen(a) == 5 && a[2] == 'C' && a[3] >= '0' && a[3] <= '3' && a[4] >= '0' &&
-                   a[4] <= '3' && a[3] - '0' + a[4] - '0' >= 1 && a[3] - '0' + a[4] - '0' <= 3) {
-            double c = 0.0;
-            r = num(a, v, -1, &c);
-            poly.c[a[3] - '0'][a[4] - '0'] = c * 1e6;
+    int mode_ix = 4, npts = 41, closed_ix = 0, format_ix = 0, type_ix = 0, law_ix = 0;
+    const char *out_path = NULL, *prefix = "rb", *max_arg = NULL, *ogden_arg = NULL;
+    double coef[9];
+    for (int k = 0; k < 9; k++)
+        coef[k] = NAN;
+    rb_opt opts[40];
+    const rb_opt head[] = {
+        RB_POSNUM("inner", 0, &g.a, "A", "inner (bonded sleeve) radius a, m (default 0.010)",
+                  RB_BUSH_MAX_DIM),
+        RB_POSNUM("outer", 0, &g.b, "B", "outer radius b, m, > a (default 0.025)", RB_BUSH_MAX_DIM),
+        RB_POSNUM("length", 0, &g.L, "L", "rubber length, m (default 0.045)", RB_BUSH_MAX_DIM),
+        RB_CHOICE("law", 0, &law_ix, "NAME",
+                  "paper (default: Table 1 polynomial radial and axial, Table 2 Ogden torsional "
+                  "and conical) | polynomial | ogden | neo-hookean for every mode",
+                  law_names),
+        RB_STR("ogden", 0, &ogden_arg, "M:A[,M:A...]",
+               "Ogden terms mu_i:alpha_i (MPa), 1 to 6 (default Table 2)"),
+        RB_POSNUM("mu", 0, &mu, "V",
+                  "neo-Hookean shear modulus, MPa (default 2 (C10 + C01) of Table 1 = 1.050122)",
+                  1e6),
+        RB_POSNUM("gamma-limit", 0, &glim, "G",
+                  "largest shear strain the law may be used at; it must increase monotonically "
+                  "up to there (default 3)",
+                  1e3),
+        RB_CHOICE("mode", 0, &mode_ix, "M", "radial | axial | torsional | conical | all (default)",
+                  mode_names),
+        RB_STR("max-deflection", 0, &max_arg, "X",
+               "largest deflection of the table, m or rad; with --mode all per mode: "
+               "radial=X,axial=X,torsional=X,conical=X (any subset). Defaults: radial, axial "
+               "0.5 (b - a); torsional 0.5 rad; conical min((b - a) / L, 0.5) rad"),
+        RB_INT("points", 0, &npts, "N", "table points per curve, including x = 0 (default 41)", 2,
+               MAXPTS),
+        RB_CHOICE("closed", 0, &closed_ix, "K",
+                  "finite (default): linear stiffnesses with the finite-length factors of "
+                  "tech-reference d.1; long: the long-bush formulas",
+                  closed_names),
+        RB_POSNUM("pair", 0, &pair, "S",
+                  "two such bushes on one axis, centres S m apart (below 10): the laws of the "
+                  "equivalent single bushing at the midpoint (docs/bushings.md)",
+                  10.0),
+        RB_CHOICE("format", 0, &format_ix, "F",
+                  "yaml (default): `laws:` items; csv: mode,x,f,f_linear", format_names),
+        RB_CHOICE("type", 0, &type_ix, "T",
+                  "pchip (default) | pwl: the law type of the YAML tables", type_names),
+        RB_CALL("name", 0, &prefix, "P",
+                "law name prefix (default rb): P_radial, P_axial, P_torsion, P_tilt", parse_name),
+        RB_NUM("damping", 0, &damping, "B",
+               "stiffness-proportional damping b, s, >= 0, on the radial and axial laws (default "
+               "0.01; 0: none)",
+               0, 1e3),
+        RB_STR("out", 0, &out_path, "FILE", "write to FILE (default standard output)"),
+    };
+    int nopt = 0;
+    for (size_t k = 0; k < sizeof head / sizeof head[0]; k++)
+        opts[nopt++] = head[k];
+    for (int k = 0; k < 9; k++)
+        opts[nopt++] = (rb_opt)RB_NUM(coef_names[k], 0, &coef[k], "V",
+                                      k ? "polynomial coefficient (MPa; default Table 1, C03 = 0)"
+                                        : "polynomial coefficient C_ij, MPa, i + j <= 3 (default "
+                                          "Table 1)",
+                                      0, 0);
+    opts[nopt] = (rb_opt)RB_OPT_END;
+    const rb_opt_prog prog = {
+        .name = PROG,
+        .usage = "[options]",
+        .about = "Bushing laws from rubber and geometry: the radial, axial, torsional and conical\n"
+                 "(tilt) force-deflection curves of a bonded cylindrical rubber bush, written as\n"
+                 "the `laws:` items of a model file (config/models/README.md). See\n"
+                 "docs/bushings.md. Geometry in m (defaults: the M10 bush of paper-data.md);\n"
+                 "rubber coefficients in MPa, as in the paper's Tables 1-2.",
+        .footer = "With --pair the tilt table ends where S theta / 2 reaches the radial table's\n"
+                  "end, and the tilt carries the damping b too (it is mostly radial rubber).\n"
+                  "Exit status: 0 ok, 1 the curve could not be computed or written, 2 bad options.",
+        .min_pos = 0,
+        .max_pos = 0};
+    int first = rb_opt_parse(&prog, opts, argc, argv);
+    if (first < 0) return RB_OPT_EXIT(first);
+    const char *law = law_names[law_ix], *type = type_names[type_ix];
+    int mode = mode_ix == 4 ? -1 : mode_index(mode_names[mode_ix]);
+    int finite = closed_ix == 0, csv = format_ix == 1, have_max = max_arg != NULL;
+    int poly_given = 0, ogden_given = ogden_arg != NULL;
+    for (int k = 0; k < 9; k++)
+        if (!isnan(coef[k])) {
+            poly.c[coef_names[k][1] - '0'][coef_names[k][2] - '0'] = coef[k] * 1e6;
             poly_given = 1;
-        } else if (!strcmp(a, "--ogden")) {
-            r = parse_ogden(v, &ogden);
-            ogden_given = 1;
-        } else if (!strcmp(a, "--mu"))
-            r = num(a, v, 1, &mu);
-        else if (!strcmp(a, "--gamma-limit"))
-            r = num(a, v, 1, &glim);
-        else if (!strcmp(a, "--mode")) {
-            if (!strcmp(v, "all"))
-                mode = -1;
-            else if ((mode = mode_index(v)) < 0)
-                r = bad("%s expects radial, axial, torsional, conical or all (got '%s')", a, v);
-        } else if (!strcmp(a, "--max-deflection"))
-            max_arg = v, have_max = 1;
-        else if (!strcmp(a, "--points")) {
-            char *end;
-            errno = 0;
-            long n = strtol(v, &end, 10);
-            if (errno || end == v || *end || n < 2 || n > MAXPTS)
-                r = bad("%s expects an integer from 2 to 10000 (got '%s')", a, v);
-            npts = (int)n;
-        } else if (!strcmp(a, "--closed")) {
-            if (strcmp(v, "finite") && strcmp(v, "long"))
-                r = bad("%s expects finite or long (got '%s')", a, v);
-            finite = !strcmp(v, "finite");
-        } else if (!strcmp(a, "--format")) {
-            if (strcmp(v, "yaml") && strcmp(v, "csv"))
-                r = bad("%s expects yaml or csv (got '%s')", a, v);
-            csv = !strcmp(v, "csv");
-        } else if (!strcmp(a, "--type")) {
-            if (strcmp(v, "pchip") && strcmp(v, "pwl"))
-                r = bad("%s expects pchip or pwl (got '%s')", a, v);
-            type = v;
-        } else if (!strcmp(a, "--name")) {
-            int okname = strlen(v) >= 1 && strlen(v) <= 50;
-            for (const char *c = v; *c; c++)
-                if (*c <= ' ' || *c == ':' || *c == '#' || *c == ',' || *c == '[' || *c == ']' ||
-                    *c == '{' || *c == '}')
-                    okname = 0;
-            if (!okname)
-                r = bad("%s expects 1 to 50 characters without blanks or YAML punctuation (got "
-                        "'%s')",
-                        a, v);
-            prefix = v;
-        } else if (!strcmp(a, "--damping"))
-            r = num(a, v, 0, &damping);
-        else if (!strcmp(a, "--pair")) {
-            r = num(a, v, 1, &pair);
-            if (!r && !(pair < 10.0)) r = bad("%s expects a spacing below 10 m (got '%s')", a, v);
         }
-        else if (!strcmp(a, "--out"))
-            out_path = v;
-        else
-            r = bad("unknown option %s%s", a, "");
-        if (r < 0) return EXIT_BAD;
+    if (ogden_arg && parse_ogden(ogden_arg, &ogden) < 0) return EXIT_BAD;
+    if (!(pair < 10.0)) {
+        fprintf(stderr, PROG ": --pair expects a spacing below 10 m (got %g)\n", pair);
+        return EXIT_BAD;
     }
 
     char msg[512];
@@ -454,10 +416,10 @@ int main(int argc, char **argv)
             if (mode >= 0 && k != mode) continue;
             char name[64];
             snprintf(name, sizeof name, "%s_%s", prefix, dir[k]);
-            double b = (k == RB_BUSH_RADIAL || k == RB_BUSH_AXIAL ||
-                        (pair > 0 && k == RB_BUSH_CONICAL))
-                           ? damping
-                           : 0.0;
+            double b =
+                (k == RB_BUSH_RADIAL || k == RB_BUSH_AXIAL || (pair > 0 && k == RB_BUSH_CONICAL))
+                    ? damping
+                    : 0.0;
             werr |= rb_bush_write_law_yaml(out, name, type, npts, xs[k], fs[k], b) < 0;
         }
     }

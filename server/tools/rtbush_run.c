@@ -1,11 +1,13 @@
 /* rtbush-run: load a model file, check its stable step, integrate it tick by tick with the
  * fixed-step integrator and report what happened (timing, energy, bushing loads, drift).
- * Optionally compares the end state with the variable-step reference integrator. */
+ * Optionally compares the end state with the variable-step reference integrator. Options:
+ * rb_opt.h (--duration S is the simulated time; --time S, its old name, still works). */
 #include "rb.h"
 #include "rb_load.h"
 #include "rb_cli.h"
 #include "rb_car.h"
 #include "rb_file.h"
+#include "rb_opt.h"
 
 #include <errno.h>
 #include <math.h>
@@ -13,24 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-static void usage(FILE *f)
-{
-    fprintf(f, "usage: rtbush-run MODEL.yaml [options]\n"
-               "  --time T          simulated time in s (default 2, at most 1e6)\n"
-               "  --variant NAME    model variant (for files that declare variants)\n"
-               "  --table NAME      integrator table (overrides the model file)\n"
-               "  --dt H            tick length in s\n"
-               "  --substeps N|auto substeps per tick\n"
-               "  --stages S|auto   stages of a stabilized (rkc) table\n"
-               "  --csv FILE        write a time history (one row per tick)\n"
-               "  --reference       also integrate with the variable-step reference and compare\n"
-               "  --help            this text\n"
-               "Exit status: 0 ok; 1 a bad model, or the CSV could not be written in full (e.g.\n"
-               "a full disk: the message names the file); 2 bad options; 3 a step failed.\n"
-               "The tick-time percentiles are taken over at most 10 million ticks (evenly\n"
-               "spaced) of a longer run.\n");
-}
 
 /* An early exit after the model and its data were made: everything released (the sanitizer
  * build's leak check runs the error paths too), rc returned. */
@@ -45,50 +29,38 @@ static int quit(rb_model *m, rb_data *d, FILE *out, int rc)
 int main(int argc, char **argv)
 {
     setvbuf(stdout, NULL, _IOLBF, 0);
-    const char *path = NULL, *csv = NULL, *table = NULL, *variant = NULL;
+    const char *csv = NULL, *table = NULL, *variant = NULL;
     double tend = 2.0, dt = -1.0;
     int substeps = -1, stages = -1, reference = 0;
-    static const char *const value_opts[] = {"--time",     "--dt",     "--variant", "--table",
-                                             "--substeps", "--stages", "--csv",     NULL};
-    for (int k = 1; k < argc; k++) {
-        const char *a = argv[k];
-        int more = k + 1 < argc;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            return 0;
-        } else if (!strcmp(a, "--reference")) {
-            reference = 1;
-        } else if (rb_cli_is_one_of(a, value_opts) && !more) {
-            fprintf(stderr, "rtbush-run: option %s needs a value\n", a);
-            return 2;
-        } else if (!strcmp(a, "--time")) {
-            if (rb_cli_duration("rtbush-run", a, argv[++k], RB_MAX_DURATION_S, &tend)) return 2;
-        } else if (!strcmp(a, "--dt")) {
-            if (rb_cli_positive("rtbush-run", a, argv[++k], &dt)) return 2;
-        } else if (!strcmp(a, "--variant")) {
-            variant = argv[++k];
-        } else if (!strcmp(a, "--table")) {
-            table = argv[++k];
-        } else if (!strcmp(a, "--substeps")) {
-            if (rb_cli_count("rtbush-run", a, argv[++k], &substeps)) return 2;
-        } else if (!strcmp(a, "--stages")) {
-            if (rb_cli_count("rtbush-run", a, argv[++k], &stages)) return 2;
-        } else if (!strcmp(a, "--csv")) {
-            csv = argv[++k];
-        } else if (a[0] == '-') {
-            fprintf(stderr, "rtbush-run: unknown option '%s' (see --help)\n", a);
-            return 2;
-        } else if (!path) {
-            path = a;
-        } else {
-            fprintf(stderr, "rtbush-run: one model file only (got '%s' and '%s')\n", path, a);
-            return 2;
-        }
-    }
-    if (!path) {
-        usage(stderr);
-        return 2;
-    }
+    const rb_opt opts[] = {
+        RB_POSNUM("duration", 0, &tend, "S", "simulated seconds (default 2, at most 1e6)",
+                  RB_MAX_DURATION_S),
+        RB_POSNUM("time", 0, &tend, "S", "the same as --duration", RB_MAX_DURATION_S),
+        RB_STR("variant", 0, &variant, "NAME", "model variant (files that declare variants)"),
+        RB_STR("table", 0, &table, "NAME", "integrator table (default: the model file's)"),
+        RB_POSNUM("dt", 0, &dt, "H", "tick length in s (default: the model file's)", 10.0),
+        RB_INT_AUTO("substeps", 0, &substeps, "N|auto", "substeps per tick (default: the file's)",
+                    1, 100000),
+        RB_INT_AUTO("stages", 0, &stages, "S|auto", "stages of an rkc table (default: the file's)",
+                    1, 100000),
+        RB_STR("csv", 0, &csv, "FILE", "write a time history (one row per tick)"),
+        RB_FLAG("reference", 0, &reference,
+                "also integrate with the variable-step reference and compare"),
+        RB_OPT_END};
+    const rb_opt_prog prog = {
+        .name = "rtbush-run",
+        .usage = "[options] MODEL.yaml",
+        .about = "Load a model file, check its stable step, integrate it tick by tick with the\n"
+                 "fixed-step integrator and report timing, energy, bushing loads and drift.",
+        .footer = "Exit status: 0 ok; 1 a bad model, or the CSV could not be written in full\n"
+                  "(e.g. a full disk: the message names the file); 2 a usage error; 3 a step\n"
+                  "failed. The tick-time percentiles are taken over at most 10 million ticks\n"
+                  "(evenly spaced) of a longer run.",
+        .min_pos = 1,
+        .max_pos = 1};
+    int first = rb_opt_parse(&prog, opts, argc, argv);
+    if (first < 0) return RB_OPT_EXIT(first);
+    const char *path = argv[first];
 
     rb_error err;
     char buf[1024];

@@ -61,9 +61,11 @@ expect 0 "2 rows, 0.000 .. 0.010 s, checked" "$B/clients/replay/rtbush-replay" -
 echo "-- 2. durations"
 expect 2 "--duration expects a number above 0 and at most 1e+06 (got '3e6')" \
     "$B/rtbush-batch" config/scenarios/lane_change_90.yaml --variant ideal --duration 3e6
-expect 2 "--time expects a positive number of seconds, at most 1e+06 (got '1e10')" \
+expect 2 "--time expects a number above 0 and at most 1e+06 (got '1e10')" \
     "$B/rtbush-run" config/models/arm_bushing.yaml --time 1e10
-expect 2 "--time expects a positive number" "$B/rtbush-run" config/models/arm_bushing.yaml --time nan
+expect 2 "--time expects a number above 0" "$B/rtbush-run" config/models/arm_bushing.yaml --time nan
+expect 2 "--duration expects a number above 0 and at most 1e+06 (got '1e10')" \
+    "$B/rtbush-run" config/models/arm_bushing.yaml --duration=1e10
 # a tick so short that the count overflowed (int: 0 ticks run, exit 0)
 expect 2 "1 s at a 1e-300 s tick is more than 1e+12 ticks" \
     "$B/rtbush-run" config/models/arm_bushing.yaml --time 1 --dt 1e-300
@@ -73,11 +75,11 @@ expect 1 "settle.yaml:9:11: scenario: key 'settle': at most 3600 s (got 2147484)
     "$B/rtbush-batch" "$TMP/settle.yaml" --variant ideal
 
 echo "-- 3. unknown options"
-expect 2 "unknown option '--bogus'" "$B/rtbush-run" config/models/arm_bushing.yaml --bogus
+expect 2 "unknown or ambiguous option '--bogus'" "$B/rtbush-run" config/models/arm_bushing.yaml --bogus
 expect 2 "unknown or ambiguous option '--bogus'" "$B/rtbush-batch" config/scenarios/lane_change_90.yaml --bogus
 expect 2 "unknown or ambiguous option '--bogus'" "$B/rtbush-sweep" config/sweeps/lhs_bumps.yaml --bogus
-expect 2 "unknown option --bogus" "$B/rtbush-bushing" --bogus
+expect 2 "unknown or ambiguous option '--bogus'" "$B/rtbush-bushing" --bogus
 expect 2 "unknown option --bogus" "$B/server/app/rtbush-logsum" --bogus
-expect 2 "option --time needs a value" "$B/rtbush-run" config/models/arm_bushing.yaml --time
+expect 2 "--time needs a value" "$B/rtbush-run" config/models/arm_bushing.yaml --time
 expect 2 "--csv needs a value" "$B/server/app/rtbush-logsum" --csv
 echo "test_cli_files.sh: ok"
