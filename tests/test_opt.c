@@ -39,8 +39,7 @@ static int run(vals *x, ...)
     argv[argc++] = "prog";
     va_list ap;
     va_start(ap, x);
-    for (char *a; (a = va_arg(ap, char *));)
-        argv[argc++] = a;
+    for (char *a; (a = va_arg(ap, char *));) argv[argc++] = a;
     va_end(ap);
     argv[argc] = NULL;
     rb_opt opts[] = {RB_FLAG("flag", 'f', &x->flag, "a flag"),
@@ -51,8 +50,7 @@ static int run(vals *x, ...)
                      RB_CHOICE("variant", 'v', &x->choice, "V", "the car", kinds),
                      RB_CALL("set", 0, x, "K=V", "repeatable", fn_pair),
                      RB_OPT_END};
-    FILE *o = fmemopen(x->out, sizeof x->out - 1, "w"),
-         *e = fmemopen(x->err, sizeof x->err - 1, "w");
+    FILE *o = fmemopen(x->out, sizeof x->out - 1, "w"), *e = fmemopen(x->err, sizeof x->err - 1, "w");
     rb_opt_prog p = {"prog", "[options] FILE [FILE]", "About the program.", "Footer.", 1, 2, o, e};
     int k = rb_opt_parse(&p, opts, argc, argv);
     fclose(o), fclose(e);
@@ -193,8 +191,10 @@ static void test_help_wrapped(void **st)
 int main(void)
 {
     const struct CMUnitTest t[] = {
-        cmocka_unit_test(test_values_both_spellings), cmocka_unit_test(test_usage_errors_named),
-        cmocka_unit_test(test_positional_counts),     cmocka_unit_test(test_help_and_version),
+        cmocka_unit_test(test_values_both_spellings),
+        cmocka_unit_test(test_usage_errors_named),
+        cmocka_unit_test(test_positional_counts),
+        cmocka_unit_test(test_help_and_version),
         cmocka_unit_test(test_help_wrapped),
     };
     return cmocka_run_group_tests(t, NULL, NULL);

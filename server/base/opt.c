@@ -10,29 +10,16 @@
 
 #include "rb_version.h"
 
-#define MAX_OPTS 96  /* a table longer than this is a programming error (checked) */
-#define KEY_BASE 256 /* getopt_long's val for an option without a short letter: KEY_BASE + index   \
-                      */
-#define KEY_HELP    (KEY_BASE + MAX_OPTS)
+#define MAX_OPTS 96 /* a table longer than this is a programming error (checked) */
+#define KEY_BASE 256 /* getopt_long's val for an option without a short letter: KEY_BASE + index */
+#define KEY_HELP (KEY_BASE + MAX_OPTS)
 #define KEY_VERSION (KEY_BASE + MAX_OPTS + 1)
 
-const char *rb_version(void)
-{
-    return RB_VERSION;
-}
-const char *rb_git_commit(void)
-{
-    return RB_GIT_COMMIT;
-}
+const char *rb_version(void) { return RB_VERSION; }
+const char *rb_git_commit(void) { return RB_GIT_COMMIT; }
 
-static FILE *err_of(const rb_opt_prog *p)
-{
-    return p->err ? p->err : stderr;
-}
-static FILE *out_of(const rb_opt_prog *p)
-{
-    return p->out ? p->out : stdout;
-}
+static FILE *err_of(const rb_opt_prog *p) { return p->err ? p->err : stderr; }
+static FILE *out_of(const rb_opt_prog *p) { return p->out ? p->out : stdout; }
 
 int rb_opt_usage_error(const rb_opt_prog *p, const char *fmt, ...)
 {
@@ -79,8 +66,8 @@ static void print_help(const rb_opt_prog *p, const rb_opt *opts)
     for (const rb_opt *q = opts; q->name; q++) {
         char left[96];
         int n = snprintf(left, sizeof left, "  %s%c%s--%s%s%s", q->key ? "-" : "",
-                         q->key ? q->key : ' ', q->key ? ", " : "  ", q->name, q->arg ? " " : "",
-                         q->arg ? q->arg : "");
+                         q->key ? q->key : ' ', q->key ? ", " : "  ", q->name,
+                         q->arg ? " " : "", q->arg ? q->arg : "");
         if (q->key == 0) /* no stray blank where the letter would be */
             n = snprintf(left, sizeof left, "      --%s%s%s", q->name, q->arg ? " " : "",
                          q->arg ? q->arg : "");
@@ -185,7 +172,8 @@ static int store(const rb_opt_prog *p, const rb_opt *q, const char *v)
     case RB_OPT_FN: {
         char e[256] = "";
         if (q->fn(v, q->dest, e, sizeof e) == 0) return 0;
-        if (v) return rb_opt_usage_error(p, "--%s '%s': %s", q->name, v, e[0] ? e : "bad value");
+        if (v)
+            return rb_opt_usage_error(p, "--%s '%s': %s", q->name, v, e[0] ? e : "bad value");
         return rb_opt_usage_error(p, "--%s: %s", q->name, e[0] ? e : "bad use");
     }
     }
@@ -205,7 +193,7 @@ int rb_opt_parse(const rb_opt_prog *p, const rb_opt *opts, int argc, char **argv
             return RB_OPT_USAGE;
         }
         const rb_opt *q = &opts[n];
-        int has = q->kind == RB_OPT_FLAG                                   ? no_argument
+        int has = q->kind == RB_OPT_FLAG                                  ? no_argument
                   : (q->kind == RB_OPT_FN && (q->flags & RB_OPT_OPTIONAL)) ? optional_argument
                                                                            : required_argument;
         lo[n] = (struct option){q->name, has, NULL, q->key ? q->key : KEY_BASE + n};
