@@ -19,7 +19,14 @@ expect 2                                            # no test file
 expect 2 --no-such-option config/handling/ride.yaml
 expect 2 --variant                                  # option without its value
 expect 0 --help
-expect 1 tests/data/handling/bad_number.yaml --out "$OUT"
+expect 0 --version
+grep -qE "^rtbush-handling [0-9][^ ]* \(git [0-9a-f]+(-dirty)?\)$" "$OUT/stdout" ||
+    fail "--version: $(cat "$OUT/stdout")"
+expect 2 --variant=ideal                            # options but no test file
+grep -q "missing argument" "$OUT/stderr" || fail "no test file: $(cat "$OUT/stderr")"
+expect 2 --quiet=1 config/handling/ride.yaml        # a flag given a value
+grep -q "takes no value" "$OUT/stderr" || fail "--quiet=1: $(cat "$OUT/stderr")"
+expect 1 tests/data/handling/bad_number.yaml --out="$OUT"
 grep -q "bad_number.yaml:5:14: .*speed_kmh" "$OUT/stderr" || fail "bad_number: no file:line:col"
 expect 1 tests/data/handling/unknown_result.yaml --variant ideal --out "$OUT"
 grep -q "unknown_result.yaml:7:5: criterion 'stopping_distance'" "$OUT/stderr" ||

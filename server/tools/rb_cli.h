@@ -1,5 +1,5 @@
-/* rb_cli.h: small helpers shared by the command-line programs and benchmarks: option values
- * with clear errors, the monotonic clock, percentiles of sorted samples. */
+/* rb_cli.h: small helpers shared by the command-line programs and benchmarks: the monotonic
+ * clock, percentiles of sorted samples. (Options and their values: server/base/rb_opt.h.) */
 #ifndef RB_CLI_H
 #define RB_CLI_H
 
@@ -20,57 +20,6 @@ static inline double rb_cli_now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* "auto" (0) or an integer 1..100000 for option opt of program prog; -1 with a message. */
-static inline int rb_cli_count(const char *prog, const char *opt, const char *s, int *out)
-{
-    if (!strcmp(s, "auto")) return *out = 0, 0;
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < 1 || v > 100000) {
-        fprintf(stderr, "%s: %s expects 'auto' or a positive integer (got '%s')\n", prog, opt, s);
-        return -1;
-    }
-    return *out = (int)v, 0;
-}
-
-/* A finite number > 0 for option opt; -1 with a message. */
-static inline int rb_cli_positive(const char *prog, const char *opt, const char *s, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(v) || !(v > 0)) {
-        fprintf(stderr, "%s: %s expects a positive number (got '%s')\n", prog, opt, s);
-        return -1;
-    }
-    return *out = v, 0;
-}
-
-/* A duration in s for option opt: finite, > 0 and at most max; -1 with a message. */
-static inline int rb_cli_duration(const char *prog, const char *opt, const char *s, double max,
-                                  double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(v) || !(v > 0) || v > max) {
-        fprintf(stderr, "%s: %s expects a positive number of seconds, at most %g (got '%s')\n",
-                prog, opt, max, s);
-        return -1;
-    }
-    return *out = v, 0;
-}
-
-/* Is a one of the NULL-terminated names? (options that take a value: "needs a value" only for
- * those, "unknown option" for the rest) */
-static inline int rb_cli_is_one_of(const char *a, const char *const *names)
-{
-    for (; *names; names++)
-        if (!strcmp(a, *names)) return 1;
-    return 0;
 }
 
 static inline int rb_cli_cmp_double(const void *a, const void *b)

@@ -5,13 +5,15 @@
  * or table for the plots of tools/handling.sh).
  *
  * Exit 0 when every test ran and met its criteria, 1 on a bad input (test file, vehicle, a run
- * that could not start), 2 on a usage error, 3 when a test failed its criteria. */
+ * that could not start) or a file not written in full, 2 on a usage error (rb_opt.h), 3 when a
+ * test failed its criteria. */
 #include "rb_handling.h"
 #include "rb_cli.h"
+#include "rb_file.h"
+#include "rb_opt.h"
 
 #include <dirent.h>
 #include <errno.h>
-#include <getopt.h>
 #include <jansson.h>
 #include <locale.h>
 #include <math.h>
@@ -22,17 +24,8 @@
 
 static const double d2r = M_PI / 180.0;
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: rtbush-handling TEST.yaml|DIR... [--variant NAME] [--vehicle FILE]\n"
-            "                       [--out DIR] [--quiet]\n"
-            "  TEST.yaml   a handling test file (config/handling/); a directory runs its *.yaml\n"
-            "  --variant   the vehicle variant (ideal, bushing, compliant) instead of the file's\n"
-            "  --vehicle   a vehicle file instead of the test file's\n"
-            "  --out DIR   where the JSON results and CSV histories go (default handling-out)\n"
-            "exit 0 passed, 1 bad input, 2 usage, 3 a test failed its criteria\n");
-}
+/* a file that could not be written in full (its message printed): the exit status is 1 */
+static int write_failed;
 
 /* JSON numbers: non-finite values as null (JSON has no NaN) */
 static json_t *num(double v)
@@ -50,7 +43,8 @@ static int write_trace(const rb_hdl_trace *tr, const char *out, const char *stem
     char path[1200];
     snprintf(path, sizeof path, "%s/%s%s.csv", out, stem, sfx);
     if (rb_hdl_trace_write_csv(tr, path)) {
-        fprintf(stderr, "rtbush-handling: cannot write '%s': %s\n", path, strerror(errno));
+        fprintf(stderr, "rtbush-handling: writing %s failed: %s\n", path, strerror(errno));
+        write_failed = 1;
         return -1;
     }
     return 0;
@@ -69,7 +63,8 @@ static int run_test(const rb_hdl_test *t, json_t *res, const char *out, const ch
         int all_stable = 1;
         char path[1200];
         snprintf(path, sizeof path, "%s/%s.csv", out, stem);
-        FILE *f = fopen(path, "w");
+        FILE *f = rb_file_open_write("rtbush-handling", path);
+        if (!f) write_failed = 1;
         if (f) fprintf(f, "speed_kmh,sigma,r_peak,r_end,r_end_mean,y_end,stable\n");
         for (int k = 0; k < t->nspeeds && !rc; k++) {
             rb_hdl_pulse_result p;
@@ -98,7 +93,7 @@ static int run_test(const rb_hdl_test *t, json_t *res, const char *out, const ch
             printf("  %.0f km/h: yaw-rate growth rate %+.3f 1/s, end %.2e rad/s, %s\n",
                    t->speeds[k] * 3.6, p.sigma, p.r_end, p.stable ? "stable" : "UNSTABLE");
         }
-        if (f) fclose(f);
+        if (rb_file_close_write(f, "rtbush-handling", path)) write_failed = 1;
         json_object_set_new(res, "speeds", arr);
         json_object_set_new(res, "stable_all_speeds", json_boolean(all_stable && !rc));
         put(res, "max_stable_speed_kmh", vmax_stable * 3.6);
@@ -189,7 +184,8 @@ static int run_test(const rb_hdl_test *t, json_t *res, const char *out, const ch
         if (rc) break;
         char path[1200];
         snprintf(path, sizeof path, "%s/%s.csv", out, stem);
-        FILE *f = fopen(path, "w");
+        FILE *f = rb_file_open_write("rtbush-handling", path);
+        if (!f) write_failed = 1;
         if (f) fprintf(f, "f,yaw_gain,yaw_phase_deg,ay_gain,ay_phase_deg\n");
         json_t *arr = json_array();
         for (int k = 0; k < t->nfreq; k++) {
@@ -204,7 +200,7 @@ static int run_test(const rb_hdl_test *t, json_t *res, const char *out, const ch
                 fprintf(f, "%.4f,%.6g,%.4f,%.6g,%.4f\n", p[k].f, p[k].r_gain, DEG(p[k].r_phase),
                         p[k].ay_gain, DEG(p[k].ay_phase));
         }
-        if (f) fclose(f);
+        if (rb_file_close_write(f, "rtbush-handling", path)) write_failed = 1;
         json_object_set_new(res, "points", arr);
         /* characteristic values: gain at the lowest frequency, the resonance, phase at 1 Hz */
         double gmax = 0, fmax_ = 0, ph1 = NAN, aph1 = NAN;
@@ -392,8 +388,10 @@ static int run_file(const char *path, const char *variant, const char *vehicle, 
     json_object_set_new(root, "passed", json_boolean(!failed));
     json_object_set_new(root, "wall_seconds", json_real(rb_cli_now() - w0));
     snprintf(buf, sizeof buf, "%s/%s.json", out, stem);
-    if (json_dump_file(root, buf, JSON_INDENT(2) | JSON_REAL_PRECISION(8))) {
-        fprintf(stderr, "rtbush-handling: cannot write '%s'\n", buf);
+    FILE *jf = rb_file_open_write("rtbush-handling", buf);
+    int bad = !jf || json_dumpf(root, jf, JSON_INDENT(2) | JSON_REAL_PRECISION(8)) != 0;
+    if (jf && rb_file_close_write(jf, "rtbush-handling", buf)) bad = 1;
+    if (bad) {
         json_decref(root);
         return 1;
     }
@@ -412,44 +410,35 @@ int main(int argc, char **argv)
 {
     setlocale(LC_ALL, "C");
     setvbuf(stdout, NULL, _IOLBF, 0);
-    static const struct option opts[] = {
-        {"variant", required_argument, NULL, 'v'}, {"vehicle", required_argument, NULL, 'V'},
-        {"out", required_argument, NULL, 'o'},     {"quiet", no_argument, NULL, 'q'},
-        {"help", no_argument, NULL, 'h'},          {NULL, 0, NULL, 0}};
     const char *variant = NULL, *vehicle = NULL, *out = "handling-out";
-    int quiet = 0, c;
-    while ((c = getopt_long(argc, argv, "hq", opts, NULL)) != -1) {
-        switch (c) {
-        case 'v':
-            variant = optarg;
-            break;
-        case 'V':
-            vehicle = optarg;
-            break;
-        case 'o':
-            out = optarg;
-            break;
-        case 'q':
-            quiet = 1;
-            break;
-        case 'h':
-            usage(stdout);
-            return 0;
-        default:
-            usage(stderr);
-            return 2;
-        }
-    }
-    if (optind >= argc) {
-        usage(stderr);
-        return 2;
-    }
+    int quiet = 0;
+    const rb_opt opts[] = {
+        RB_STR("variant", 0, &variant, "NAME",
+               "the vehicle variant (ideal, bushing, compliant) instead of the file's"),
+        RB_STR("vehicle", 0, &vehicle, "FILE", "a vehicle file instead of the test file's"),
+        RB_STR("out", 0, &out, "DIR",
+               "where the JSON results and CSV histories go (default "
+               "handling-out)"),
+        RB_FLAG("quiet", 'q', &quiet, "no per-test header and result lines"), RB_OPT_END};
+    const rb_opt_prog prog = {
+        .name = "rtbush-handling",
+        .usage = "[options] TEST.yaml|DIR...",
+        .about =
+            "The handling test suite: runs each test file (config/handling/; a directory runs\n"
+            "its *.yaml) and writes OUT/NAME.VARIANT.json (results, criteria) and\n"
+            "OUT/NAME.VARIANT.csv (docs/handling.md).",
+        .footer = "Exit status: 0 every test passed; 1 a bad input, or a file not written in full\n"
+                  "(the message names it); 2 a usage error; 3 a test failed its criteria.",
+        .min_pos = 1,
+        .max_pos = -1};
+    int optind_ = rb_opt_parse(&prog, opts, argc, argv);
+    if (optind_ < 0) return RB_OPT_EXIT(optind_);
     if (mkdir(out, 0777) && errno != EEXIST) {
         fprintf(stderr, "rtbush-handling: cannot create '%s': %s\n", out, strerror(errno));
         return 1;
     }
     int worst = 0;
-    for (int a = optind; a < argc; a++) {
+    for (int a = optind_; a < argc; a++) {
         struct stat st;
         if (stat(argv[a], &st)) {
             fprintf(stderr, "rtbush-handling: %s: %s\n", argv[a], strerror(errno));
@@ -485,5 +474,6 @@ int main(int argc, char **argv)
             free(names[k]);
         }
     }
-    return worst;
+    if (rb_file_check_stdout("rtbush-handling")) write_failed = 1;
+    return write_failed ? 1 : worst;
 }

@@ -55,6 +55,10 @@ check 1 "$M/sw/plan.txt" "$B/rtbush-sweep" config/sweeps/lhs_bumps.yaml --plan -
 check 2 "$M/d.json" "$B/clients/driver/rtbush-driver" --scenario clients/driver/flat_driver.yaml \
     --track clients/driver/iso3888_2.yaml --speed-kmh 60 --json "$M/d.json"
 check 1 "$M/laws.yaml" "$B/rtbush-bushing" --out "$M/laws.yaml"
+# rtbush-handling (before: its result tables were written unchecked)
+mkdir -p "$M/h" 2>/dev/null || true
+check 1 "$M/h/must_fail.ideal.csv" "$B/rtbush-handling" tests/data/handling/must_fail.yaml \
+    --out "$M/h"
 check 1 "$M/rec.lcmlog" "$B/clients/replay/rtbush-replay" --lcm-url memq:// --speed 50 \
     --duration 0.5 --record "$M/rec.lcmlog" config/inputs/lane_change_90.csv
 # standard output on /dev/full
