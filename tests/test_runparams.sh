@@ -88,6 +88,13 @@ python3 -c "import json,sys; s=json.load(open(sys.argv[1]))['speed']; assert abs
     "$TMP/kmh.json" || fail "--speed-kmh 72 is not 20 m/s"
 echo "--initial-speed, --speed-kmh; --speed refused (exit 2)"
 
+# the sweep's modes exclude each other (before: the last one given won)
+printf 'sweep:\n  scenario: %s\n  parameters:\n    damping_scale: [1, 2]\n' "$SCEN" >"$TMP/two.yaml"
+"$SWEEP" "$TMP/two.yaml" --list --count >"$TMP/modes.out" 2>&1
+rc=$?
+[ $rc = 2 ] && grep -q "exclude each other" "$TMP/modes.out" || fail "--list --count: exit $rc, $(cat "$TMP/modes.out")"
+[ "$("$SWEEP" "$TMP/two.yaml" --count)" = 2 ] || fail "--count of two points"
+
 # ---- 4. a name JSON must escape --------------------------------------------------------------
 sed "s#name: .*#name: 'lane\"change\"back\\\\slash'#; s#\.\./#$SRC/config/#g" "$SCEN" >"$TMP/quoted.yaml"
 "$BATCH" "$TMP/quoted.yaml" --duration 0.01 --summary-json "$TMP/quoted.json" >"$TMP/quoted.log" 2>&1 ||

@@ -46,8 +46,10 @@ for gp in tools/figures/fig*.gp; do
 done
 
 # ---- summary of the peaks (JSON) and of a few windows of the time histories (CSV) ----
-jnum() { # FILE KEY [LINE-PATTERN]: the first number after "KEY": on the lines matching PATTERN
-    grep -- "${3:-.}" "$1" | grep -o "\"$2\": [-0-9.eE+]*" | head -1 | awk '{print $2}'
+jnum() { # FILE KEY [BUSHING]: peaks.KEY of rtbush-batch's JSON summary, or bushings.BUSHING.KEY
+    python3 -c 'import json, sys
+d = json.load(open(sys.argv[1]))
+print(repr(d["bushings"][sys.argv[3]][sys.argv[2]] if len(sys.argv) > 3 else d["peaks"][sys.argv[2]]))' "$@"
 }
 csvwin() { # FILE COLUMN T0 T1 -> "max|value| time" over T0 <= t <= T1
     awk -F, -v c="$2" -v t0="$3" -v t1="$4" '
@@ -89,7 +91,7 @@ S="$OUT/summary.md"
     echo "|---|---|---|---|---|"
     for v in "${SPEEDS[@]}"; do for b in rb1_l rb1_r rb2_l rb2_r rb3_l rb3_r; do
         j="$OUT/bumps_${v}_bushing.json"
-        echo "| $v | $b | $(mm "$(jnum "$j" radial "\"$b\"")") @ $(jnum "$j" radial_t "\"$b\"") | $(mm "$(jnum "$j" tangential "\"$b\"")") @ $(jnum "$j" tangential_t "\"$b\"") | $(deg "$(jnum "$j" angular "\"$b\"")") @ $(jnum "$j" angular_t "\"$b\"") |"
+        echo "| $v | $b | $(mm "$(jnum "$j" radial "$b")") @ $(f "$(jnum "$j" radial_t "$b")" 3) | $(mm "$(jnum "$j" tangential "$b")") @ $(f "$(jnum "$j" tangential_t "$b")" 3) | $(deg "$(jnum "$j" angular "$b")") @ $(f "$(jnum "$j" angular_t "$b")" 3) |"
     done; done
     echo
     echo "## Lane change"
