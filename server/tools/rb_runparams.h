@@ -25,25 +25,28 @@ enum rb_runparam_kind {
  * rtbush-batch refuses two of them together. */
 #define RB_RUNPARAMS(X)                                                                            \
     X(BUSHING_STIFFNESS_SCALE, "bushing_stiffness_scale", "bushing-stiffness-scale",               \
-      RB_RP_POSITIVE, 0, 1e6, "F", "factor on the bushings' own laws' force (default 1)")          \
+      RB_RP_POSITIVE, 0, 1e6, "F",                                                                 \
+      "factor on the force of the bushings' own laws (every law a bushing of the variant uses "    \
+      "except stiff_*; default 1)")                                                                \
     X(DAMPING_SCALE, "damping_scale", "damping-scale", RB_RP_POSITIVE, 1, 1e6, "F",                \
-      "factor on their damping b (c = b df/dx; default 1)")                                        \
+      "factor on their damping: the b of c = b df/dx, or a constant c (default 1)")                \
     X(CLEARANCE, "clearance", "clearance", RB_RP_NONNEG, 2, 0.1, "M",                              \
-      "their radial and axial clearance half-width (m)")                                           \
+      "clearance half-width (m) of their radial and axial laws (default: the file's; 0 removes "   \
+      "it)")                                                                                       \
     X(INITIAL_SPEED, "speed", "initial-speed", RB_RP_POSITIVE, 3, 150, "M/S",                      \
       "initial speed (m/s) instead of the scenario's")                                             \
     X(SPEED_KMH, "speed_kmh", "speed-kmh", RB_RP_POSITIVE, 3, 540, "KMH",                          \
       "initial speed (km/h) instead of the scenario's")                                            \
     X(STIFF_SCALE, "stiff_scale", "stiff-scale", RB_RP_POSITIVE, 4, 1e6, "F",                      \
-      "factor on the compliant variant's stiff_* laws (1)")                                        \
+      "factor on the compliant variant's stiff_* laws (default 1)")                                \
     X(VARIANT, "variant", "variant", RB_RP_NAME, 5, 0, "NAME",                                     \
-      "ideal, bushing, compliant (default: the scenario's)")                                       \
+      "vehicle variant: ideal, bushing, compliant (default: the scenario's)")                      \
     X(TABLE, "table", "table", RB_RP_NAME, 6, 0, "NAME",                                           \
-      "integrator table (default: the model file's)")                                              \
+      "integrator table, e.g. rkc2 (default: the model file's)")                                   \
     X(SUBSTEPS, "substeps", "substeps", RB_RP_COUNT_OR_AUTO, 7, 100000, "N|auto",                  \
       "substeps per tick (default: the model file's)")                                             \
     X(STAGES, "stages", "stages", RB_RP_COUNT_OR_AUTO, 8, 100000, "S|auto",                        \
-      "stages of an rkc table (default: the model file's)")
+      "stages of a stabilized (rkc) table (default: the model file's)")
 
 #define RB_RP_ENUM(id, key, opt, kind, group, max, arg, help) RB_RUN_##id,
 enum rb_runparam_id { RB_RUNPARAMS(RB_RP_ENUM) RB_NRUNPARAM };

@@ -169,12 +169,16 @@ int main(int argc, char **argv)
                1000000000),
         RB_FLAG("exact", 0, &csv_exact, "CSV values as %.17g (read back to the same double)"),
         RB_FLAG("reference", 0, &reference,
-                "each tick by adaptive Dormand-Prince (the model's tol)"),
+                "integrate each tick with the variable-step reference (adaptive Dormand-Prince "
+                "at the model's rtol/atol)"),
         RB_FLAG("reference-bdf", 0, &reference_bdf, "the reference with CVODE BDF instead"),
-        RB_POSNUM("tire-relaxation", 0, &relax, "M", "every tire with the relaxation length M (m)",
+        RB_POSNUM("tire-relaxation", 0, &relax, "M",
+                  "every tire with the relaxation length M (m): contact deflection states, a "
+                  "spring-damper at standstill (rb_tire.h)",
                   1e3),
         RB_CALL("speed", 0, NULL, "X", "refused: use --initial-speed or --speed-kmh", refuse_speed),
         RB_OPT_END};
+    _Static_assert(sizeof own / sizeof own[0] <= 16, "opts[] too short for the batch's own");
     memcpy(opts + RB_NRUNPARAM, own, sizeof own);
     const rb_opt_prog prog = {
         .name = "rtbush-batch",
