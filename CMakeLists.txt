@@ -190,6 +190,8 @@ pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 target_link_libraries(rtbush-handling PRIVATE PkgConfig::JANSSON)
 # rtbush-batch's --summary-json goes through jansson too (issue 14)
 target_link_libraries(rtbush-batch PRIVATE PkgConfig::JANSSON)
+# and rtbush-sweep reads it with jansson
+target_link_libraries(rtbush-sweep PRIVATE PkgConfig::JANSSON)
 add_test(NAME handling_quick_bushing COMMAND test_handling bushing compliant)
 set_tests_properties(handling_quick_bushing PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      ENVIRONMENT "RB_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600

@@ -26,6 +26,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <jansson.h>
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
@@ -726,32 +727,35 @@ static void last_line(const char *path, char *buf, size_t n)
     fclose(f);
 }
 
-/* ---- the batch's JSON summary, read with libyaml (JSON is YAML's flow style) -------------- */
+/* ---- the batch's JSON summary, read with jansson ------------------------------------------ */
 
 typedef struct summary {
-    yaml_document_t doc;
-    int ok;
+    json_t *root;
+    char text[64]; /* the last number summary_get formatted */
 } summary;
 
 static int summary_load(const char *path, summary *sm)
 {
     memset(sm, 0, sizeof *sm);
-    FILE *f = fopen(path, "rb");
+    const char *why = NULL;
+    FILE *f = rb_file_open_read(path, "rb", &why); /* a regular file only */
     if (!f) return -1;
-    yaml_parser_t p;
-    yaml_parser_initialize(&p);
-    yaml_parser_set_input_file(&p, f);
-    sm->ok = yaml_parser_load(&p, &sm->doc) && yaml_document_get_root_node(&sm->doc);
-    yaml_parser_delete(&p);
+    sm->root = json_loadf(f, JSON_REJECT_DUPLICATES, NULL);
     fclose(f);
-    if (!sm->ok) return -1;
+    if (!json_is_object(sm->root)) {
+        json_decref(sm->root);
+        sm->root = NULL;
+        return -1;
+    }
     return 0;
 }
 
-/* The scalar text at a dotted path, or NULL. */
+/* The value at a dotted path as text, or NULL (absent, or an object or array). Numbers as
+ * rtbush-batch wrote them (jansson's text of the same double: the CSV copies the summary's
+ * text unchanged), strings unescaped, true, false, null. Valid until the next call. */
 static const char *summary_get(summary *sm, const char *path)
 {
-    yaml_node_t *n = yaml_document_get_root_node(&sm->doc);
+    json_t *n = sm->root;
     char key[OUT_MAX];
     const char *p = path;
     while (n && *p) {
@@ -759,22 +763,25 @@ static const char *summary_get(summary *sm, const char *path)
         size_t l = dot ? (size_t)(dot - p) : strlen(p);
         snprintf(key, sizeof key, "%.*s", (int)l, p);
         p += l + (dot ? 1 : 0);
-        if (n->type != YAML_MAPPING_NODE) return NULL;
-        yaml_node_t *next = NULL;
-        for (yaml_node_pair_t *pr = n->data.mapping.pairs.start; pr < n->data.mapping.pairs.top;
-             pr++) {
-            const char *k = scalar(yaml_document_get_node(&sm->doc, pr->key));
-            if (k && !strcmp(k, key)) next = yaml_document_get_node(&sm->doc, pr->value);
-        }
-        n = next;
+        n = json_is_object(n) ? json_object_get(n, key) : NULL;
     }
-    return scalar(n);
+    if (!n) return NULL;
+    if (json_is_string(n)) return json_string_value(n);
+    if (json_is_true(n)) return "true";
+    if (json_is_false(n)) return "false";
+    if (json_is_null(n)) return "null";
+    if (!json_is_number(n)) return NULL;
+    char *t = json_dumps(n, JSON_ENCODE_ANY | JSON_REAL_PRECISION(17));
+    if (!t) return NULL;
+    snprintf(sm->text, sizeof sm->text, "%s", t);
+    free(t);
+    return sm->text;
 }
 
 static void summary_free(summary *sm)
 {
-    if (sm->ok) yaml_document_delete(&sm->doc);
-    sm->ok = 0;
+    json_decref(sm->root);
+    sm->root = NULL;
 }
 
 /* ---- one point (a parallel job or a Slurm array task) ----------------------------------- */
