@@ -147,47 +147,6 @@ static void test_help_and_version(void **st)
     assert_string_equal(z.out, x.out);
 }
 
-/* a help text longer than a line is wrapped at blanks to 79 columns, continued at column 29,
- * every word kept in order; an explicit '\n' starts a new line there too (before: one line of
- * any length, and a '\n' went back to column 0) */
-static void test_help_wrapped(void **st)
-{
-    (void)st;
-    int flag = 0;
-    static const char *const words =
-        "the first word of a long help text that goes on well past the right margin of a "
-        "terminal so that it must be wrapped twice or more, ending here";
-    rb_opt opts[] = {RB_FLAG("long-help", 0, &flag, words),
-                     RB_FLAG("two-lines", 0, &flag, "first line\nsecond line"), RB_OPT_END};
-    char out[4096] = "";
-    FILE *o = fmemopen(out, sizeof out - 1, "w");
-    rb_opt_prog p = {.name = "prog", .out = o, .max_pos = -1};
-    char *argv[] = {"prog", "--help", NULL};
-    assert_int_equal(rb_opt_parse(&p, opts, 2, argv), RB_OPT_DONE);
-    fclose(o);
-    char joined[1024] = "";
-    int nlines = 0;
-    for (char *line = strtok(out, "\n"); line; line = strtok(NULL, "\n")) {
-        assert_true(strlen(line) <= 79);
-        if (strstr(line, "--long-help")) {
-            assert_int_equal(strstr(line, "the first") - line, 29);
-            strcat(joined, line + 29), nlines = 1;
-        } else if (nlines && !strncmp(line, "                             ", 29) &&
-                   line[29] != ' ') {
-            strcat(joined, " "), strcat(joined, line + 29), nlines++;
-        } else if (nlines) {
-            break;
-        }
-    }
-    assert_true(nlines >= 3);
-    assert_string_equal(joined, words);
-    o = fmemopen(out, sizeof out - 1, "w");
-    p.out = o;
-    assert_int_equal(rb_opt_parse(&p, opts, 2, argv), RB_OPT_DONE);
-    fclose(o);
-    assert_non_null(strstr(out, "first line\n                             second line\n"));
-}
-
 int main(void)
 {
     const struct CMUnitTest t[] = {
@@ -195,7 +154,6 @@ int main(void)
         cmocka_unit_test(test_usage_errors_named),
         cmocka_unit_test(test_positional_counts),
         cmocka_unit_test(test_help_and_version),
-        cmocka_unit_test(test_help_wrapped),
     };
     return cmocka_run_group_tests(t, NULL, NULL);
 }

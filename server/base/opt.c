@@ -33,30 +33,6 @@ int rb_opt_usage_error(const rb_opt_prog *p, const char *fmt, ...)
     return RB_OPT_USAGE;
 }
 
-/* An option's help text from column 29 on, wrapped at blanks to lines of at most 79 columns
- * (a word longer than a line stays whole); a '\n' in the text starts a new line. */
-enum { HELP_COL = 29, HELP_WIDTH = 79 };
-static void print_wrapped(FILE *o, const char *t)
-{
-    int col = HELP_COL;
-    while (*t) {
-        if (*t == '\n') {
-            fprintf(o, "\n%*s", HELP_COL, ""), col = HELP_COL, t++;
-            continue;
-        }
-        size_t w = strcspn(t, " \n");
-        if (col > HELP_COL && col + 1 + (int)w > HELP_WIDTH)
-            fprintf(o, "\n%*s", HELP_COL, ""), col = HELP_COL;
-        else if (col > HELP_COL)
-            fputc(' ', o), col++;
-        fprintf(o, "%.*s", (int)w, t);
-        col += (int)w, t += w;
-        while (*t == ' ')
-            t++;
-    }
-    fputc('\n', o);
-}
-
 static void print_help(const rb_opt_prog *p, const rb_opt *opts)
 {
     FILE *o = out_of(p);
@@ -72,10 +48,9 @@ static void print_help(const rb_opt_prog *p, const rb_opt *opts)
             n = snprintf(left, sizeof left, "      --%s%s%s", q->name, q->arg ? " " : "",
                          q->arg ? q->arg : "");
         if (n < 28)
-            fprintf(o, "%-28s ", left);
+            fprintf(o, "%-28s %s\n", left, q->help ? q->help : "");
         else
-            fprintf(o, "%s\n%-28s ", left, "");
-        print_wrapped(o, q->help ? q->help : "");
+            fprintf(o, "%s\n%-28s %s\n", left, "", q->help ? q->help : "");
     }
     fprintf(o, "%-28s %s\n", "  -h, --help", "print this help and exit");
     fprintf(o, "%-28s %s\n", "      --version", "print the version and git commit and exit");
