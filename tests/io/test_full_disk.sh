@@ -56,10 +56,14 @@ check 1 "$M/s.csv" "$B/server/app/rtbush-logsum" --prefix RP. --csv "$M/s.csv" "
 check 1 "$M/s.json" "$B/server/app/rtbush-logsum" --prefix RP. --json "$M/s.json" "$TMP/run.lcmlog"
 check 1 "$M/suite.json" "$B/bench_suite" --quick --only rhs --json "$M/suite.json"
 check 1 "$M/wake.json" "$B/bench_wake" --seconds 0.02 --json "$M/wake.json"
-check 2 "$M/sw/plan.txt" "$B/rtbush-sweep" config/sweeps/lhs_bumps.yaml --plan --out "$M/sw"
+check 1 "$M/sw/plan.txt" "$B/rtbush-sweep" config/sweeps/lhs_bumps.yaml --plan --out "$M/sw"
 check 2 "$M/d.json" "$B/clients/driver/rtbush-driver" --scenario clients/driver/flat_driver.yaml \
     --track clients/driver/iso3888_2.yaml --speed-kmh 60 --json "$M/d.json"
 check 1 "$M/laws.yaml" "$B/rtbush-bushing" --out "$M/laws.yaml"
+# rtbush-handling (before: its result tables were written unchecked)
+mkdir -p "$M/h" 2>/dev/null || true
+check 1 "$M/h/must_fail.ideal.csv" "$B/rtbush-handling" tests/data/handling/must_fail.yaml \
+    --out "$M/h"
 check 1 "$M/rec.lcmlog" "$B/clients/replay/rtbush-replay" --lcm-url memq:// --speed 50 \
     --duration 0.5 --record "$M/rec.lcmlog" config/inputs/lane_change_90.csv
 # standard output on /dev/full
