@@ -147,6 +147,42 @@ static void test_help_and_version(void **st)
     assert_string_equal(z.out, x.out);
 }
 
+/* a long help line is wrapped at spaces to lines of at most 100 columns, indented under the
+ * first, every word kept in order (one option's help was one line of 220 columns) */
+static void test_help_wrapped(void **st)
+{
+    int flag = 0;
+    const char *long_help =
+        "print the raw axis values of every joystick (10 Hz) and exit after --wall-time or "
+        "Ctrl-C; no window, nothing published, and some more words to pass two hundred "
+        "columns of text in all";
+    rb_opt opts[] = {RB_FLAG("calibrate", 0, &flag, long_help), RB_OPT_END};
+    char out[4096] = "", err[256] = "";
+    FILE *o = fmemopen(out, sizeof out - 1, "w"), *e = fmemopen(err, sizeof err - 1, "w");
+    rb_opt_prog p = {"prog", NULL, NULL, NULL, 0, 0, o, e};
+    char *argv[] = {"prog", "--help", NULL};
+    assert_int_equal(rb_opt_parse(&p, opts, 2, argv), RB_OPT_DONE);
+    fclose(o), fclose(e);
+    int lines = 0;
+    char words[1024] = "";
+    for (char *l = strtok(out, "\n"); l; l = strtok(NULL, "\n")) {
+        assert_true(strlen(l) <= 100);
+        if (strstr(l, "--calibrate")) {
+            assert_int_equal(strspn(l + 29, " "), 0);
+            strcat(words, l + 29);
+            lines++;
+        } else if (lines && strspn(l, " ") == 29) { /* a continuation, indented under the first */
+            strcat(words, " ");
+            strcat(words, l + 29);
+            lines++;
+        } else if (lines) {
+            break;
+        }
+    }
+    assert_true(lines >= 3);
+    assert_string_equal(words, long_help);
+}
+
 int main(void)
 {
     const struct CMUnitTest t[] = {
@@ -154,6 +190,7 @@ int main(void)
         cmocka_unit_test(test_usage_errors_named),
         cmocka_unit_test(test_positional_counts),
         cmocka_unit_test(test_help_and_version),
+        cmocka_unit_test(test_help_wrapped),
     };
     return cmocka_run_group_tests(t, NULL, NULL);
 }

@@ -33,6 +33,28 @@ int rb_opt_usage_error(const rb_opt_prog *p, const char *fmt, ...)
     return RB_OPT_USAGE;
 }
 
+/* text from column col on, broken at spaces into lines of at most HELP_WIDTH columns (a word
+ * longer than the room left stays whole), each further line indented to col */
+#define HELP_WIDTH 100
+static void print_wrapped(FILE *o, const char *text, int col)
+{
+    int room = HELP_WIDTH - col, used = 0;
+    while (*text) {
+        while (*text == ' ')
+            text++;
+        size_t w = strcspn(text, " ");
+        if (!w) break;
+        if (used && used + 1 + (int)w > room) {
+            fprintf(o, "\n%*s", col, "");
+            used = 0;
+        }
+        fprintf(o, "%s%.*s", used ? " " : "", (int)w, text);
+        used += (used ? 1 : 0) + (int)w;
+        text += w;
+    }
+    fputc('\n', o);
+}
+
 static void print_help(const rb_opt_prog *p, const rb_opt *opts)
 {
     FILE *o = out_of(p);
@@ -48,9 +70,10 @@ static void print_help(const rb_opt_prog *p, const rb_opt *opts)
             n = snprintf(left, sizeof left, "      --%s%s%s", q->name, q->arg ? " " : "",
                          q->arg ? q->arg : "");
         if (n < 28)
-            fprintf(o, "%-28s %s\n", left, q->help ? q->help : "");
+            fprintf(o, "%-28s ", left);
         else
-            fprintf(o, "%s\n%-28s %s\n", left, "", q->help ? q->help : "");
+            fprintf(o, "%s\n%-28s ", left, "");
+        print_wrapped(o, q->help ? q->help : "", 29);
     }
     fprintf(o, "%-28s %s\n", "  -h, --help", "print this help and exit");
     fprintf(o, "%-28s %s\n", "      --version", "print the version and git commit and exit");
