@@ -1,4 +1,10 @@
 # Client programs: each in its own folder with its own CMakeLists.txt (and its tests).
+
+# clients/common: what the client programs share (rb_cli.h: option values such as --prefix)
+add_library(rtbush_cli INTERFACE)
+target_include_directories(rtbush_cli INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(rtbush_cli INTERFACE rtbush_base)
+
 foreach(client replay drive driver monitor)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${client}/CMakeLists.txt)
     add_subdirectory(${client})

@@ -21,6 +21,8 @@
 #include "haptic.h"
 #include "keyboard.h"
 #include "rb_auth.h"
+#include "rb_cli.h"
+#include "rb_opt.h"
 #include "rb_msgcheck.h"
 #include "rtbush_bushing_loads_t.h"
 #include "rtbush_driver_input_t.h"
@@ -48,45 +50,20 @@
 #define CAR_G 176
 #define CAR_B 0
 
-static void usage(FILE *f)
-{
-    fputs("usage: rtbush-drive [options]\n"
-          "Drive an rtbush-server: joystick or game controller (axis mapping from --controls) or\n"
-          "the keyboard (arrows: left/right steer, returning to centre when released; up\n"
-          "throttle; down brake; Esc or q quits), DRIVER_INPUT published at --rate with an\n"
-          "increasing seq and gear DRIVE, and a live window of the car from VEHICLE_STATE,\n"
-          "BUSHING_LOADS, TIMING and SIM_STATUS. A joystick with a haptic device and a constant-\n"
-          "force effect gets force feedback from the front tires' aligning moments (a positive\n"
-          "moment, turning the wheels left, pushes the steering wheel left), updated at 100 Hz.\n"
-          "  --lcm-url URL      LCM URL (default: LCM's own default)\n"
-          "  --prefix P         channel prefix (default \"CAR1.\", the server's)\n"
-          "  --controls FILE    axis mapping YAML (default: built-in, the same as\n"
-          "                     config/controls.yaml)\n"
-          "  --rate HZ          DRIVER_INPUT rate, 1..5000 (default 500)\n"
-          "  --duration S       exit after S wall seconds (default: until closed)\n"
-          "  --screenshot F.bmp save the window as BMP and exit after --duration (default 3 s)\n"
-          "  --calibrate        print the raw axis values of every joystick (10 Hz) and exit\n"
-          "                     after --duration or Ctrl-C; no window, nothing published\n"
-          "  --no-window        publish without a window (keyboard unavailable)\n"
-          "  --ffb-gain G       force feedback gain on the front tires' aligning moments,\n"
-          "                     -1000..1000 (default 1; negative flips the direction)\n"
-          "  --ffb-max NM       aligning moment (sum of FL and FR, times the gain) of full\n"
-          "                     force, 0.01..10000 N m (default 30)\n"
-          "  --no-ffb           no force feedback even if the joystick has it\n"
-          "  --key FILE         sign every DRIVER_INPUT with this shared key (a server with\n"
-          "                     auth.key_file; docs/security.md)\n"
-          "  --virtual-steer V  test only: attach SDL's virtual joystick and hold its steering\n"
-          "                     axis at raw V (-1..1, SDL sign: negative = left with the default\n"
-          "                     invert: true); its pedal axes rest released\n"
-          "  --keys SCRIPT      test only: press arrow keys on a schedule, KEY@T0-T1[,...] (KEY\n"
-          "                     left|right|up|down, pressed T0 and released T1 wall seconds\n"
-          "                     after the start; at most 16), as SDL key events pushed into\n"
-          "                     the event queue (SDL_PushEvent); needs the window\n"
-          "  --help             this text\n"
-          "Exit status: 0 done, 1 runtime error (SDL, LCM, screenshot), 2 bad options or\n"
-          "controls file.\n",
-          f);
-}
+static const char DRIVE_ABOUT[] =
+    "Drive an rtbush-server: joystick or game controller (axis mapping from --controls) or\n"
+    "the keyboard (arrows: left/right steer, returning to centre when released; up\n"
+    "throttle; down brake; Esc or q quits), DRIVER_INPUT published at --rate with an\n"
+    "increasing seq and gear DRIVE, and a live window of the car from VEHICLE_STATE,\n"
+    "BUSHING_LOADS, TIMING and SIM_STATUS. A joystick with a haptic device and a constant-\n"
+    "force effect gets force feedback from the front tires' aligning moments (a positive\n"
+    "moment, turning the wheels left, pushes the steering wheel left), updated at 100 Hz.";
+static const char DRIVE_FOOTER[] =
+    "--wall-time is wall-clock seconds: rtbush-drive follows a real-time server and has no\n"
+    "simulated time of its own (--duration, simulated seconds in every rtbush tool, is\n"
+    "refused here).\n"
+    "Exit status: 0 done, 1 runtime error (SDL, LCM, screenshot), 2 bad options, controls\n"
+    "file or key file.";
 
 /* ---- shared state ------------------------------------------------------------------------ */
 
@@ -513,15 +490,6 @@ static int save_bmp(SDL_Renderer *r, const char *file)
 
 /* ---- main -------------------------------------------------------------------------------- */
 
-static int parse_double(const char *s, double lo, double hi, double *out)
-{
-    char *end;
-    double v = strtod(s, &end);
-    if (end == s || *end || !isfinite(v) || v < lo || v > hi) return -1;
-    *out = v;
-    return 0;
-}
-
 static SDL_Joystick *open_joystick(const controls_t *c)
 {
     for (int i = 0; i < SDL_NumJoysticks(); i++) {
@@ -617,94 +585,87 @@ static void push_scripted_keys(key_press_t *k, int n, double t)
     }
 }
 
+/* --keys SCRIPT into a keys_opt */
+typedef struct {
+    key_press_t k[16];
+    int n;
+} keys_opt;
+
+static int opt_keys(const char *v, void *dest, char *err, size_t n)
+{
+    keys_opt *o = dest;
+    if (parse_keys(v, o->k, &o->n) == 0) return 0;
+    snprintf(err, n, "expects KEY@T0-T1[,...] (KEY left, right, up or down; 0 <= T0 < T1; at "
+                     "most 16)");
+    return -1;
+}
+
+/* --duration: simulated seconds in every rtbush tool; this program's limit is wall time */
+static int opt_duration(const char *v, void *dest, char *err, size_t n)
+{
+    (void)v, (void)dest;
+    snprintf(err, n, "rtbush-drive runs on the wall clock: its time limit is --wall-time S "
+                     "(--duration is simulated seconds in every rtbush tool)");
+    return -1;
+}
+
 int main(int argc, char **argv)
 {
-    const char *url = NULL, *prefix = "CAR1.", *controls_file = NULL, *shot = NULL;
+    const char *url = NULL, *prefix = RB_CLI_DEFAULT_PREFIX, *controls_file = NULL, *shot = NULL;
     const char *key = NULL; /* --key: authenticated control */
-    double rate = 500, duration = -1, vsteer = 0;
+    double rate = 500, duration = -1, vsteer = NAN;
     double ffb_gain = 1.0, ffb_max = 30.0;
-    int calibrate = 0, virt = 0, nowin = 0, noffb = 0, nkeys = 0;
-    key_press_t keys[16];
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            return 0;
-        }
-        if (!strcmp(a, "--calibrate")) {
-            calibrate = 1;
-            continue;
-        }
-        if (!strcmp(a, "--no-window")) {
-            nowin = 1;
-            continue;
-        }
-        if (!strcmp(a, "--no-ffb")) {
-            noffb = 1;
-            continue;
-        }
-        static const char *const with_value[] = {
-            "--lcm-url",    "--prefix",        "--controls", "--rate",    "--duration",
-            "--screenshot", "--virtual-steer", "--ffb-gain", "--ffb-max", "--keys",
-            "--key"};
-        int known = 0;
-        for (size_t k = 0; k < sizeof with_value / sizeof *with_value; k++)
-            if (!strcmp(a, with_value[k])) known = 1;
-        if (!known) {
-            fprintf(stderr, "rtbush-drive: unknown option '%s' (see --help)\n", a);
-            return 2;
-        }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "rtbush-drive: %s needs a value\n", a);
-            return 2;
-        }
-        const char *val = argv[++i];
-        if (!strcmp(a, "--lcm-url"))
-            url = val;
-        else if (!strcmp(a, "--prefix"))
-            prefix = val;
-        else if (!strcmp(a, "--controls"))
-            controls_file = val;
-        else if (!strcmp(a, "--screenshot"))
-            shot = val;
-        else if (!strcmp(a, "--key"))
-            key = val;
-        else if (!strcmp(a, "--rate")) {
-            if (parse_double(val, 1, 5000, &rate)) {
-                fprintf(stderr, "rtbush-drive: --rate: '%s' is not a rate in 1..5000 Hz\n", val);
-                return 2;
-            }
-        } else if (!strcmp(a, "--duration")) {
-            if (parse_double(val, 0, 1e6, &duration)) {
-                fprintf(stderr, "rtbush-drive: --duration: '%s' is not a time in 0..1e6 s\n", val);
-                return 2;
-            }
-        } else if (!strcmp(a, "--virtual-steer")) {
-            if (parse_double(val, -1, 1, &vsteer)) {
-                fprintf(stderr, "rtbush-drive: --virtual-steer: '%s' is not in -1..1\n", val);
-                return 2;
-            }
-            virt = 1;
-        } else if (!strcmp(a, "--keys")) {
-            if (parse_keys(val, keys, &nkeys)) {
-                fprintf(stderr,
-                        "rtbush-drive: --keys: '%s' is not KEY@T0-T1[,...] (KEY left, "
-                        "right, up or down; 0 <= T0 < T1; at most 16)\n",
-                        val);
-                return 2;
-            }
-        } else if (!strcmp(a, "--ffb-gain")) {
-            if (parse_double(val, -1000, 1000, &ffb_gain)) {
-                fprintf(stderr, "rtbush-drive: --ffb-gain: '%s' is not in -1000..1000\n", val);
-                return 2;
-            }
-        } else if (!strcmp(a, "--ffb-max")) {
-            if (parse_double(val, 0.01, 10000, &ffb_max)) {
-                fprintf(stderr, "rtbush-drive: --ffb-max: '%s' is not in 0.01..10000 N m\n", val);
-                return 2;
-            }
-        }
-    }
+    int calibrate = 0, virt = 0, nowin = 0, noffb = 0;
+    static keys_opt ks; /* --keys */
+    const rb_opt opts[] = {
+        RB_STR("lcm-url", 0, &url, "URL", "LCM URL (default: LCM's own default)"),
+        RB_CALL("prefix", 0, &prefix, "P", "channel prefix (default \"CAR1.\", the server's)",
+                rb_cli_prefix),
+        RB_STR("controls", 0, &controls_file, "FILE",
+               "axis mapping YAML (default: built-in, the same as config/controls.yaml)"),
+        RB_NUM("rate", 0, &rate, "HZ", "DRIVER_INPUT rate, 1..5000 Hz (default 500)", 1, 5000),
+        RB_NUM("wall-time", 0, &duration, "S",
+               "exit after S wall-clock seconds, 0..1e6 (default: until closed)", 0, 1e6),
+        RB_CALL("duration", 0, NULL, "S", "refused: the limit is wall time, --wall-time S",
+                opt_duration),
+        RB_STR("screenshot", 0, &shot, "F.bmp",
+               "save the window as BMP and exit after --wall-time (default 3 s)"),
+        RB_FLAG("calibrate", 0, &calibrate,
+                "print the raw axis values of every joystick (10 Hz) and exit after --wall-time "
+                "or Ctrl-C; no window, nothing published"),
+        RB_FLAG("no-window", 0, &nowin, "publish without a window (keyboard unavailable)"),
+        RB_NUM("ffb-gain", 0, &ffb_gain, "G",
+               "force feedback gain on the front tires' aligning moments, -1000..1000 "
+               "(default 1; negative flips the direction)",
+               -1000, 1000),
+        RB_NUM("ffb-max", 0, &ffb_max, "NM",
+               "aligning moment (sum of FL and FR, times the gain) of full force, 0.01..10000 "
+               "N m (default 30)",
+               0.01, 10000),
+        RB_FLAG("no-ffb", 0, &noffb, "no force feedback even if the joystick has it"),
+        RB_STR("key", 0, &key, "FILE",
+               "sign every DRIVER_INPUT with this shared key (a server with auth.key_file; "
+               "docs/security.md)"),
+        RB_NUM("virtual-steer", 0, &vsteer, "V",
+               "test only: attach SDL's virtual joystick and hold its steering axis at raw V "
+               "(-1..1, SDL sign: negative = left with the default invert: true); its pedal "
+               "axes rest released",
+               -1, 1),
+        RB_CALL("keys", 0, &ks, "SCRIPT",
+                "test only: press arrow keys on a schedule, KEY@T0-T1[,...] (KEY "
+                "left|right|up|down, pressed T0 and released T1 wall seconds after the start; "
+                "at most 16), as SDL key events pushed into the event queue (SDL_PushEvent); "
+                "needs the window",
+                opt_keys),
+        RB_OPT_END};
+    const rb_opt_prog prog = {"rtbush-drive", "[options]", DRIVE_ABOUT, DRIVE_FOOTER, 0, 0,
+                              NULL, NULL};
+    int first = rb_opt_parse(&prog, opts, argc, argv);
+    if (first < 0) return RB_OPT_EXIT(first);
+    virt = !isnan(vsteer);
+    if (!virt) vsteer = 0;
+    int nkeys = ks.n;
+    key_press_t *keys = ks.k;
     static rb_auth_signer signer; /* --key */
     if (key) {
         rb_error e;
@@ -714,15 +675,12 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    if (shot && nowin) {
-        fprintf(stderr, "rtbush-drive: --screenshot needs the window (drop --no-window)\n");
-        return 2;
-    }
+    if (shot && nowin)
+        return RB_OPT_EXIT(
+            rb_opt_usage_error(&prog, "--screenshot needs the window (drop --no-window)"));
     if (shot && duration < 0) duration = 3;
-    if (nkeys && nowin) {
-        fprintf(stderr, "rtbush-drive: --keys needs the window (drop --no-window)\n");
-        return 2;
-    }
+    if (nkeys && nowin)
+        return RB_OPT_EXIT(rb_opt_usage_error(&prog, "--keys needs the window (drop --no-window)"));
 
     controls_t ctl;
     if (controls_file) {

@@ -51,7 +51,7 @@ run() { # run NAME STEER: one server run driven by the virtual joystick
         --set realtime.cpu=-1 --set realtime.fifo_priority=0 2>"$TMP/server_$name.stderr" &
     SPID=$!
     sleep 0.3
-    "$DRIVE" --lcm-url "$URL" --prefix DRV. --virtual-steer "$steer" --duration 2.6 \
+    "$DRIVE" --lcm-url "$URL" --prefix DRV. --virtual-steer "$steer" --wall-time 2.6 \
         --controls "$HERE/../../config/controls.yaml" --screenshot "$TMP/$name.bmp" 2>"$TMP/drive_$name.stderr" &
     DPID=$!
     # meanwhile, malformed copies of a SIM_STATUS and a BUSHING_LOADS (a string length of -1,
@@ -110,7 +110,7 @@ echo "ok: the screenshot is not blank, shows the car and the status light lit (n
     --set realtime.cpu=-1 --set realtime.fifo_priority=0 2>"$TMP/server_default.stderr" &
 SPID=$!
 sleep 0.3
-"$DRIVE" --lcm-url "$URL" --duration 1.2 --screenshot "$TMP/default.bmp" \
+"$DRIVE" --lcm-url "$URL" --wall-time 1.2 --screenshot "$TMP/default.bmp" \
     2>"$TMP/drive_default.stderr" || { cat "$TMP/drive_default.stderr"; exit 1; }
 "$MONITOR" --lcm-url "$URL" --prefix CAR1. --send stop
 wait "$SPID" || { cat "$TMP/server_default.stderr"; echo "server exit"; exit 1; }
@@ -138,7 +138,7 @@ LPID=$!
 sleep 0.3
 rc=0
 "$DRIVE" --lcm-url "$URL" --prefix DRV. --controls "$DIR/config/controls.yaml" \
-    --keys left@0.6-1.1 --duration 3.8 2>"$TMP/drive_keys.stderr" || rc=$?
+    --keys left@0.6-1.1 --wall-time 3.8 2>"$TMP/drive_keys.stderr" || rc=$?
 cat "$TMP/drive_keys.stderr"
 [ "$rc" -eq 0 ] || { echo "rtbush-drive --keys exit $rc"; exit 1; }
 grep -q "no joystick: keyboard" "$TMP/drive_keys.stderr" || { echo "not on the keyboard"; exit 1; }
