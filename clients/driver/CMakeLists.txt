@@ -2,7 +2,7 @@
 add_library(rtbush_driver_core STATIC driver.c sim.c lcm_run.c)
 target_include_directories(rtbush_driver_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rtbush_driver_core PUBLIC rtbush_server_core rtbush_msgs rtbush_engine
-                      PkgConfig::YAML m)
+                      rtbush_cli PkgConfig::JANSSON PkgConfig::YAML m)
 
 add_executable(rtbush-driver rtbush_driver.c)
 target_link_libraries(rtbush-driver PRIVATE rtbush_driver_core)
@@ -44,3 +44,11 @@ add_test(NAME test_driver_lcm
                  $<TARGET_FILE:rtbush-driver> ${CMAKE_SOURCE_DIR})
 set_tests_properties(test_driver_lcm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      SKIP_RETURN_CODE 77 TIMEOUT 240)
+
+# The command line (rb_opt: --help, --version, usage errors 2 naming option and value), the
+# --json report through jansson (a track name with a quote and a backslash: valid JSON, the keys
+# as before) and runtime failures exit 1, in-process and over memq:// (no network).
+add_test(NAME test_driver_cli
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_driver_cli.sh $<TARGET_FILE:rtbush-driver>
+                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(test_driver_cli PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} TIMEOUT 120)

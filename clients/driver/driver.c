@@ -1,6 +1,7 @@
 /* driver.c: track loading, path follower, speed controller and scoring of rtbush-driver. */
 #include "driver.h"
 
+#include <jansson.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -318,24 +319,34 @@ drv_result drv_finish(drv_driver *d, double tol)
     return r;
 }
 
-static void num_or_null(FILE *f, const char *ind, const char *key, double v, int ok)
+json_t *drv_json_round(double v, int decimals)
 {
-    if (ok)
-        fprintf(f, "%s  \"%s\": %.3f,\n", ind, key, v);
-    else
-        fprintf(f, "%s  \"%s\": null,\n", ind, key);
+    double s = pow(10.0, decimals);
+    return json_real(round(v * s) / s);
 }
 
-void drv_result_json(FILE *f, const drv_result *r, const char *ind)
+json_t *drv_result_json(const drv_result *r)
 {
-    fprintf(f, "{\n%s  \"target_speed_kmh\": %.3f,\n", ind, r->target_speed * 3.6);
-    num_or_null(f, ind, "entry_speed_kmh", r->entry_speed * 3.6, r->entry_speed >= 0);
-    num_or_null(f, ind, "exit_speed_kmh", r->exit_speed * 3.6, r->exit_speed >= 0);
-    fprintf(f,
-            "%s  \"cones_hit\": %d,\n%s  \"edge_violations\": %d,\n"
-            "%s  \"max_lateral_excess_m\": %.4f,\n%s  \"max_steering_wheel_angle_rad\": %.4f,\n"
-            "%s  \"completed\": %s,\n%s  \"passed\": %s,\n%s  \"time_s\": %.3f\n%s}",
-            ind, r->cones_hit, ind, r->edge_violations, ind, r->max_lateral_excess, ind,
-            r->max_steer, ind, r->completed ? "true" : "false", ind, r->passed ? "true" : "false",
-            ind, r->time, ind);
+    json_t *o = json_object();
+    if (!o) return NULL;
+    int bad = 0;
+    bad |= json_object_set_new(o, "target_speed_kmh", drv_json_round(r->target_speed * 3.6, 3));
+    bad |= json_object_set_new(o, "entry_speed_kmh",
+                               r->entry_speed >= 0 ? drv_json_round(r->entry_speed * 3.6, 3)
+                                                   : json_null());
+    bad |= json_object_set_new(o, "exit_speed_kmh",
+                               r->exit_speed >= 0 ? drv_json_round(r->exit_speed * 3.6, 3)
+                                                  : json_null());
+    bad |= json_object_set_new(o, "cones_hit", json_integer(r->cones_hit));
+    bad |= json_object_set_new(o, "edge_violations", json_integer(r->edge_violations));
+    bad |= json_object_set_new(o, "max_lateral_excess_m", drv_json_round(r->max_lateral_excess, 4));
+    bad |= json_object_set_new(o, "max_steering_wheel_angle_rad", drv_json_round(r->max_steer, 4));
+    bad |= json_object_set_new(o, "completed", json_boolean(r->completed));
+    bad |= json_object_set_new(o, "passed", json_boolean(r->passed));
+    bad |= json_object_set_new(o, "time_s", drv_json_round(r->time, 3));
+    if (bad) {
+        json_decref(o);
+        return NULL;
+    }
+    return o;
 }

@@ -100,7 +100,13 @@ void drv_init(drv_driver *d, const drv_track *t, const drv_params *p, double tar
 drv_input driver_step(drv_driver *d, const drv_state *s);
 /* Final scores (passed computed with an entry-speed tolerance of tol m/s; < 0: none). */
 drv_result drv_finish(drv_driver *d, double tol);
-/* The result as a JSON object (no trailing newline). */
-void drv_result_json(FILE *f, const drv_result *r, const char *indent);
+/* The result as a new JSON object (jansson; the caller owns the reference): target, entry and
+ * exit speed in km/h (3 decimals; entry and exit null when the car never got there), cones_hit,
+ * edge_violations, max_lateral_excess_m and max_steering_wheel_angle_rad (4 decimals),
+ * completed, passed, time_s (3 decimals). NULL when out of memory. */
+struct json_t;
+struct json_t *drv_result_json(const drv_result *r);
+/* v rounded to the given number of decimals, as a JSON number (what the report shows) */
+struct json_t *drv_json_round(double v, int decimals);
 
 #endif

@@ -7,7 +7,7 @@
  * --over-lcm the runs of --scenario go to a separate lockstep server instead, each one started
  * at its speed through SIM_CONTROL set_scenario (lcm_run.h). */
 #include <errno.h>
-#include <getopt.h>
+#include <jansson.h>
 #include <math.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -19,7 +19,9 @@
 
 #include "driver.h"
 #include "rb_auth.h"
+#include "rb_cli.h"
 #include "rb_file.h"
+#include "rb_opt.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_vehicle_state_t.h"
 #include "lcm_run.h"
@@ -32,39 +34,20 @@ static void on_signal(int sig)
     g_stop = 1;
 }
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: rtbush-driver [options]\n"
-            "Closed-loop path-following driver on an ISO 3888 track; scores cones, entry speed,\n"
-            "pass/fail.\n\n"
-            "  --track FILE          track YAML (default config/tracks/iso3888_2.yaml)\n"
-            "  --speed-kmh V         entry speed held until the first gate (default 60)\n"
-            "  --json OUT            write the result as JSON to OUT (- = stdout)\n"
-            "  --lcm-url URL         LCM mode: the bus (default udpm://239.255.76.67:7667?ttl=0)\n"
-            "  --prefix P            LCM mode: channel prefix (default CAR1.)\n"
-            "  --timeout-s T         LCM mode: give up after T s of wall time (default 60)\n"
-            "  --key FILE            LCM mode and --over-lcm: sign every message with this shared\n"
-            "                        key (a server with auth.key_file; docs/security.md)\n"
-            "  --scenario FILE       in-process mode: a fresh server (lockstep, memq://) on FILE\n"
-            "  --server-config FILE  in-process: server configuration over the defaults\n"
-            "  --variant V           in-process: ideal, bushing or compliant\n"
-            "  --max-time T          in-process: simulated seconds before giving up (default 60)\n"
-            "  --find-max-speed      with --scenario: bisection over the entry speed\n"
-            "  --over-lcm            with --scenario: each run on the server at --lcm-url\n"
-            "                        (--mode lockstep, --set server.initial_speed_kmh=null),\n"
-            "                        put at the run's speed by SIM_CONTROL set_scenario with a\n"
-            "                        copy of FILE (absolute paths, in /tmp: the server must see\n"
-            "                        them and take them: --set control.scenario_dirs=/tmp\n"
-            "                        --set control.absolute_paths=true); --variant checks the\n"
-            "                        server's; --timeout-s per run\n"
-            "  --min-kmh A --max-kmh B --tol-kmh D   its bracket and resolution (30, 120, 0.5)\n"
-            "  --preview-time S      preview distance per m/s of speed (default 0.42 s)\n"
-            "  --preview-min M       shortest preview distance (default 3 m)\n"
-            "  --trace CSV           in-process: write t,x,y,yaw,speed,steer,throttle,brake\n"
-            "  -v, --verbose         one line per run on stderr\n"
-            "  -h, --help            this text\n");
-}
+static const char DRIVER_ABOUT[] =
+    "Closed-loop path-following driver on an ISO 3888 track; scores cones, entry speed,\n"
+    "pass/fail. LCM mode (default): answers each <prefix>VEHICLE_STATE of a running server\n"
+    "with a <prefix>DRIVER_INPUT until the car has passed the last gate. In-process mode\n"
+    "(--scenario FILE): a fresh server per run (lockstep, memq://).";
+static const char DRIVER_FOOTER[] =
+    "--over-lcm runs each run of --scenario on the server at --lcm-url (--mode lockstep,\n"
+    "--set server.initial_speed_kmh=null), put at the run's speed by SIM_CONTROL set_scenario\n"
+    "with a copy of FILE (absolute paths, in /tmp: the server must see them and take them:\n"
+    "--set control.scenario_dirs=/tmp --set control.absolute_paths=true); --variant checks the\n"
+    "server's; --timeout-s per run.\n"
+    "Exit status: 0 the run passed (--find-max-speed: a maximum was found), 1 it failed or\n"
+    "could not be made (no server, no state, an output not written in full: the message says\n"
+    "which), 2 bad options, track or key file.";
 
 typedef struct lcm_ctx {
     drv_driver *d;
@@ -103,19 +86,57 @@ static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *u)
     send_input(c, &in);
 }
 
-static int write_json(const char *out, const char *body_fmt_track, const drv_result *r,
-                      const char *extra)
+/* The find-max-speed report: the bracket, the answer, the runs. */
+typedef struct max_report {
+    double vmax, lo, hi, tol;
+    int runs;
+} max_report;
+
+/* {"track", "variant", ["over_lcm"], ["find_max_speed"], "result"} through jansson into out
+ * ("-": standard output), every write checked: 0, or -1 after a message naming the file. */
+static int write_json(const char *out, const char *track, const char *variant, int over_lcm,
+                      const max_report *mx, const drv_result *r)
 {
-    FILE *f = strcmp(out, "-") ? fopen(out, "w") : stdout;
-    if (!f) {
-        fprintf(stderr, "rtbush-driver: %s: %s\n", out, strerror(errno));
+    json_t *root = json_object(), *res = drv_result_json(r), *fm = NULL;
+    int bad = !root || !res;
+    if (!bad) {
+        bad |= json_object_set_new(root, "track", json_string(track));
+        bad |= json_object_set_new(root, "variant", json_string(variant ? variant : ""));
+        if (over_lcm) bad |= json_object_set_new(root, "over_lcm", json_true());
+        if (mx) {
+            fm = json_object();
+            bad |= !fm;
+            if (fm) {
+                bad |= json_object_set_new(fm, "max_speed_kmh", drv_json_round(mx->vmax, 3));
+                bad |= json_object_set_new(fm, "min_kmh", json_real(mx->lo));
+                bad |= json_object_set_new(fm, "max_kmh", json_real(mx->hi));
+                bad |= json_object_set_new(fm, "tol_kmh", json_real(mx->tol));
+                bad |= json_object_set_new(fm, "runs", json_integer(mx->runs));
+                bad |= json_object_set_new(root, "find_max_speed", fm);
+            }
+        }
+        bad |= json_object_set_new(root, "result", res);
+        res = NULL;
+    }
+    if (bad) { /* json_string refuses a name that is no UTF-8, or memory ran out */
+        fprintf(stderr, "rtbush-driver: %s: cannot make the JSON report (a name that is not "
+                        "UTF-8, or out of memory)\n", out);
+        json_decref(root);
+        json_decref(res);
         return -1;
     }
-    fprintf(f, "{\n  \"track\": \"%s\",\n%s  \"result\": ", body_fmt_track, extra ? extra : "");
-    drv_result_json(f, r, "  ");
-    fprintf(f, "\n}\n");
-    if (f == stdout) return rb_file_check_stdout("rtbush-driver");
-    return rb_file_close_write(f, "rtbush-driver", out);
+    FILE *f = strcmp(out, "-") ? rb_file_open_write("rtbush-driver", out) : stdout;
+    if (!f) {
+        json_decref(root);
+        return -1;
+    }
+    int wr = json_dumpf(root, f, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(15));
+    json_decref(root);
+    if (wr == 0) fputc('\n', f);
+    if (f == stdout) return rb_file_check_stdout("rtbush-driver") || wr ? -1 : 0;
+    /* a failed json_dumpf leaves the stream's error flag set: the close names the file */
+    int rc = rb_file_close_write(f, "rtbush-driver", out);
+    return rc || wr ? -1 : 0;
 }
 
 /* --over-lcm: every run on a separate lockstep server through SIM_CONTROL set_scenario. */
@@ -130,17 +151,14 @@ static int run_over_lcm(const over_lcm_args *a, const drv_track *t, const drv_pa
 {
     char err[1200], dir[] = "/tmp/rtbush_driver.XXXXXX";
     FILE *tf = NULL;
-    if (a->trace && !(tf = fopen(a->trace, "w"))) {
-        fprintf(stderr, "rtbush-driver: %s: %s\n", a->trace, strerror(errno));
-        return 2;
-    }
+    if (a->trace && !(tf = rb_file_open_write("rtbush-driver", a->trace))) return 1;
     if (tf) fprintf(tf, "t,x,y,yaw,speed,steer,throttle,brake\n");
     lcm_t *lcm = lcm_create(a->url);
     if (!lcm || !mkdtemp(dir)) {
         fprintf(stderr, "rtbush-driver: %s\n", lcm ? strerror(errno) : "lcm_create failed");
         if (lcm) lcm_destroy(lcm);
         if (tf) fclose(tf);
-        return 2;
+        return 1;
     }
     drv_lcm_opts o = {lcm,         a->prefix,  a->scenario, dir, a->variant,
                       a->max_time, a->timeout, a->verbose,  tf,  a->signer};
@@ -170,30 +188,21 @@ static int run_over_lcm(const over_lcm_args *a, const drv_track *t, const drv_pa
     }
     rmdir(dir);
     if (a->find_max) {
-        char extra[512];
-        snprintf(extra, sizeof extra,
-                 "  \"variant\": \"%s\",\n  \"over_lcm\": true,\n  \"find_max_speed\": "
-                 "{\"max_speed_kmh\": %.3f, \"min_kmh\": %g, \"max_kmh\": %g, \"tol_kmh\": %g, "
-                 "\"runs\": %d},\n",
-                 variant, vmax, a->lo, a->hi, a->tol, nr);
+        max_report mx = {vmax, a->lo, a->hi, a->tol, nr};
         printf("%s: %s max speed %.2f km/h (%d runs over LCM)\n", t->name, variant, vmax, nr);
         if (vmax < 0)
             fprintf(stderr, "rtbush-driver: %.1f km/h fails%s%s\n", a->lo, *err ? ": " : "", err);
-        if (a->json && write_json(a->json, t->name, &r, extra) < 0) return 2;
-        if (trace_failed || rb_file_check_stdout("rtbush-driver")) return 2;
+        if (a->json && write_json(a->json, t->name, variant, 1, &mx, &r) < 0) return 1;
+        if (trace_failed || rb_file_check_stdout("rtbush-driver")) return 1;
         return vmax < 0;
     }
     if (rc < 0) fprintf(stderr, "rtbush-driver: %s\n", err);
-    if (rc < 0 && r.entry_speed < 0) return 2;
+    if (rc < 0 && r.entry_speed < 0) return 1;
     printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s (over LCM, %s)\n",
            t->name, a->speed, r.entry_speed * 3.6, r.cones_hit, r.edge_violations,
            r.passed ? "PASS" : "FAIL", variant);
-    if (a->json) {
-        char extra[128];
-        snprintf(extra, sizeof extra, "  \"variant\": \"%s\",\n  \"over_lcm\": true,\n", variant);
-        if (write_json(a->json, t->name, &r, extra) < 0) return 2;
-    }
-    if (trace_failed || rb_file_check_stdout("rtbush-driver")) return 2;
+    if (a->json && write_json(a->json, t->name, variant, 1, NULL, &r) < 0) return 1;
+    if (trace_failed || rb_file_check_stdout("rtbush-driver")) return 1;
     return r.passed ? 0 : 1;
 }
 
@@ -201,159 +210,70 @@ int main(int argc, char **argv)
 {
     const char *track_path = "config/tracks/iso3888_2.yaml", *json = NULL, *scenario = NULL,
                *server_config = NULL, *variant = NULL, *trace = NULL;
-    const char *url = "udpm://239.255.76.67:7667?ttl=0", *prefix = "CAR1.";
+    const char *url = "udpm://239.255.76.67:7667?ttl=0", *prefix = RB_CLI_DEFAULT_PREFIX;
     const char *key = NULL; /* --key: authenticated control */
     double speed = 60, lo = 30, hi = 120, tol = 0.5, max_time = 60, timeout = 60;
     int find_max = 0, verbose = 0;
     int over_lcm = 0; /* --over-lcm */
     drv_params p = drv_params_default();
-    enum {
-        O_TRACK = 256,
-        O_SPEED,
-        O_JSON,
-        O_URL,
-        O_PREFIX,
-        O_TIMEOUT,
-        O_SCEN,
-        O_SCONF,
-        O_VAR,
-        O_MAXT,
-        O_FIND,
-        O_LO,
-        O_HI,
-        O_TOL,
-        O_PT,
-        O_PM,
-        O_TRACE,
-        O_KEY
-    };
-    static const struct option lo_opts[] = {{"track", 1, 0, O_TRACK},
-                                            {"speed-kmh", 1, 0, O_SPEED},
-                                            {"json", 1, 0, O_JSON},
-                                            {"lcm-url", 1, 0, O_URL},
-                                            {"prefix", 1, 0, O_PREFIX},
-                                            {"timeout-s", 1, 0, O_TIMEOUT},
-                                            {"scenario", 1, 0, O_SCEN},
-                                            {"server-config", 1, 0, O_SCONF},
-                                            {"variant", 1, 0, O_VAR},
-                                            {"max-time", 1, 0, O_MAXT},
-                                            {"find-max-speed", 0, 0, O_FIND},
-                                            {"over-lcm", 0, 0, 'L'},
-                                            {"min-kmh", 1, 0, O_LO},
-                                            {"max-kmh", 1, 0, O_HI},
-                                            {"tol-kmh", 1, 0, O_TOL},
-                                            {"preview-time", 1, 0, O_PT},
-                                            {"preview-min", 1, 0, O_PM},
-                                            {"trace", 1, 0, O_TRACE},
-                                            {"key", 1, 0, O_KEY},
-                                            {"verbose", 0, 0, 'v'},
-                                            {"help", 0, 0, 'h'},
-                                            {0, 0, 0, 0}};
-    int ch;
-    while ((ch = getopt_long(argc, argv, "vh", lo_opts, NULL)) != -1) {
-        char *end = NULL;
-        double num = optarg ? strtod(optarg, &end) : 0;
-        int isnum = optarg && end != optarg && !*end && isfinite(num);
-        switch (ch) {
-        case O_TRACK:
-            track_path = optarg;
-            break;
-        case O_JSON:
-            json = optarg;
-            break;
-        case O_URL:
-            url = optarg;
-            break;
-        case O_PREFIX:
-            prefix = optarg;
-            break;
-        case O_SCEN:
-            scenario = optarg;
-            break;
-        case O_SCONF:
-            server_config = optarg;
-            break;
-        case O_VAR:
-            variant = optarg;
-            break;
-        case O_TRACE:
-            trace = optarg;
-            break;
-        case O_KEY:
-            key = optarg;
-            break;
-        case O_FIND:
-            find_max = 1;
-            break;
-        case 'v':
-            verbose = 1;
-            break;
-        case 'L':
-            over_lcm = 1;
-            break;
-        case 'h':
-            usage(stdout);
-            return 0;
-        case O_SPEED:
-        case O_TIMEOUT:
-        case O_MAXT:
-        case O_LO:
-        case O_HI:
-        case O_TOL:
-        case O_PT:
-        case O_PM:
-            if (!isnum || num < 0) {
-                fprintf(stderr, "rtbush-driver: %s needs a number >= 0 (got %s)\n",
-                        argv[optind - 1], optarg);
-                return 2;
-            }
-            if (ch == O_SPEED)
-                speed = num;
-            else if (ch == O_TIMEOUT)
-                timeout = num;
-            else if (ch == O_MAXT)
-                max_time = num;
-            else if (ch == O_LO)
-                lo = num;
-            else if (ch == O_HI)
-                hi = num;
-            else if (ch == O_TOL)
-                tol = num;
-            else if (ch == O_PT)
-                p.preview_time = num;
-            else
-                p.preview_min = num;
-            break;
-        default:
-            usage(stderr);
-            return 2;
-        }
-    }
-    if (optind < argc) {
-        fprintf(stderr, "rtbush-driver: unexpected argument %s\n", argv[optind]);
-        return 2;
-    }
+    const rb_opt opts[] = {
+        RB_STR("track", 0, &track_path, "FILE",
+               "track YAML (default config/tracks/iso3888_2.yaml)"),
+        RB_NUM("speed-kmh", 0, &speed, "KMH",
+               "entry speed held until the first gate, 0..1000 km/h (default 60)", 0, 1000),
+        RB_STR("json", 0, &json, "FILE", "write the result as JSON to FILE (- = stdout)"),
+        RB_STR("lcm-url", 0, &url, "URL",
+               "LCM mode: the bus (default udpm://239.255.76.67:7667?ttl=0)"),
+        RB_CALL("prefix", 0, &prefix, "P", "LCM mode: channel prefix (default CAR1.)",
+                rb_cli_prefix),
+        RB_NUM("timeout-s", 0, &timeout, "S",
+               "LCM mode: give up after S s of wall time, 0..1e6 (default 60)", 0, 1e6),
+        RB_STR("key", 0, &key, "FILE",
+               "LCM mode and --over-lcm: sign every message with this shared key (a server "
+               "with auth.key_file; docs/security.md)"),
+        RB_STR("scenario", 0, &scenario, "FILE",
+               "in-process mode: a fresh server (lockstep, memq://) on FILE"),
+        RB_STR("server-config", 0, &server_config, "FILE",
+               "in-process: server configuration over the defaults"),
+        RB_STR("variant", 0, &variant, "NAME", "in-process: ideal, bushing or compliant"),
+        RB_NUM("max-time", 0, &max_time, "S",
+               "in-process: simulated seconds before giving up, 0..1e6 (default 60)", 0, 1e6),
+        RB_FLAG("find-max-speed", 0, &find_max, "with --scenario: bisection over the entry speed"),
+        RB_FLAG("over-lcm", 0, &over_lcm,
+                "with --scenario: each run on the server at --lcm-url (see below)"),
+        RB_NUM("min-kmh", 0, &lo, "KMH", "--find-max-speed: lowest speed (default 30)", 0, 1000),
+        RB_NUM("max-kmh", 0, &hi, "KMH", "--find-max-speed: highest speed (default 120)", 0,
+               1000),
+        RB_NUM("tol-kmh", 0, &tol, "KMH", "--find-max-speed: resolution (default 0.5)", 0, 1000),
+        RB_NUM("preview-time", 0, &p.preview_time, "S",
+               "preview distance per m/s of speed, 0..100 s (default 0.42)", 0, 100),
+        RB_NUM("preview-min", 0, &p.preview_min, "M",
+               "shortest preview distance, 0..1000 m (default 3)", 0, 1000),
+        RB_STR("trace", 0, &trace, "CSV",
+               "in-process and --over-lcm: write t,x,y,yaw,speed,steer,throttle,brake"),
+        RB_FLAG("verbose", 'v', &verbose, "one line per run on stderr"),
+        RB_OPT_END};
+    const rb_opt_prog prog = {"rtbush-driver", "[options]", DRIVER_ABOUT, DRIVER_FOOTER, 0, 0,
+                              NULL, NULL};
+    int first = rb_opt_parse(&prog, opts, argc, argv);
+    if (first < 0) return RB_OPT_EXIT(first);
+    /* usage errors before any file is read */
+    if (key && scenario && !over_lcm) /* authenticated control: LCM modes only */
+        return RB_OPT_EXIT(rb_opt_usage_error(
+            &prog, "--key is for LCM mode (the in-process server has none)"));
+    if (find_max && !scenario)
+        return RB_OPT_EXIT(rb_opt_usage_error(&prog, "--find-max-speed needs --scenario "
+                                                     "(in-process, or on a server with --over-lcm)"));
+    if (over_lcm && !scenario)
+        return RB_OPT_EXIT(
+            rb_opt_usage_error(&prog, "--over-lcm needs --scenario (the base of each run)"));
+    if (find_max && (!(lo < hi) || tol <= 0))
+        return RB_OPT_EXIT(
+            rb_opt_usage_error(&prog, "need --min-kmh < --max-kmh, --tol-kmh > 0"));
     drv_track t;
     char err[1200];
     if (drv_track_load(track_path, &t, err, sizeof err) < 0) {
         fprintf(stderr, "rtbush-driver: %s\n", err);
-        return 2;
-    }
-    if (key && scenario && !over_lcm) { /* authenticated control: LCM modes only */
-        fprintf(stderr, "rtbush-driver: --key is for LCM mode (the in-process server has none)\n");
-        return 2;
-    }
-    if (find_max && !scenario) {
-        fprintf(stderr, "rtbush-driver: --find-max-speed needs --scenario (in-process, or on a "
-                        "server with --over-lcm)\n");
-        return 2;
-    }
-    if (over_lcm && !scenario) {
-        fprintf(stderr, "rtbush-driver: --over-lcm needs --scenario (the base of each run)\n");
-        return 2;
-    }
-    if (find_max && (!(lo < hi) || tol <= 0)) {
-        fprintf(stderr, "rtbush-driver: need --min-kmh < --max-kmh, --tol-kmh > 0\n");
         return 2;
     }
     if (over_lcm) {
@@ -371,44 +291,33 @@ int main(int argc, char **argv)
     drv_result r;
     if (scenario) {
         FILE *tf = NULL;
-        if (trace && !(tf = fopen(trace, "w"))) {
-            fprintf(stderr, "rtbush-driver: %s: %s\n", trace, strerror(errno));
-            return 2;
-        }
+        if (trace && !(tf = rb_file_open_write("rtbush-driver", trace))) return 1;
         if (tf) fprintf(tf, "t,x,y,yaw,speed,steer,throttle,brake\n");
         drv_sim_opts o = {server_config, scenario, variant, max_time, verbose, tf};
         if (find_max) {
-            if (!(lo < hi) || tol <= 0) {
-                fprintf(stderr, "rtbush-driver: need --min-kmh < --max-kmh, --tol-kmh > 0\n");
-                return 2;
-            }
             int nr = 0;
             memset(&r, 0, sizeof r);
             double vmax = drv_find_max_speed(&o, &t, &p, lo, hi, tol, &nr, &r, err, sizeof err);
-            if (rb_file_close_write(tf, "rtbush-driver", trace)) return 2;
-            char extra[512];
-            snprintf(extra, sizeof extra,
-                     "  \"variant\": \"%s\",\n  \"find_max_speed\": {\"max_speed_kmh\": %.3f, "
-                     "\"min_kmh\": %g, \"max_kmh\": %g, \"tol_kmh\": %g, \"runs\": %d},\n",
-                     variant ? variant : "", vmax, lo, hi, tol, nr);
+            if (rb_file_close_write(tf, "rtbush-driver", trace)) return 1;
+            max_report mx = {vmax, lo, hi, tol, nr};
             printf("%s: %s max speed %.2f km/h (%d runs)\n", t.name, variant ? variant : "", vmax,
                    nr);
             if (vmax < 0)
                 fprintf(stderr, "rtbush-driver: %.1f km/h fails%s%s\n", lo, *err ? ": " : "", err);
-            if (json && write_json(json, t.name, &r, extra) < 0) return 2;
-            if (rb_file_check_stdout("rtbush-driver")) return 2;
+            if (json && write_json(json, t.name, variant, 0, &mx, &r) < 0) return 1;
+            if (rb_file_check_stdout("rtbush-driver")) return 1;
             return vmax < 0;
         }
         err[0] = 0;
         int rc = drv_sim_run(&o, &t, &p, speed, &r, err, sizeof err);
-        if (rb_file_close_write(tf, "rtbush-driver", trace)) return 2;
+        if (rb_file_close_write(tf, "rtbush-driver", trace)) return 1;
         if (rc < 0) fprintf(stderr, "rtbush-driver: %s\n", err);
-        if (rc < 0 && r.entry_speed < 0) return 2;
+        if (rc < 0 && r.entry_speed < 0) return 1;
     } else {
         lcm_t *lcm = lcm_create(url);
         if (!lcm) {
             fprintf(stderr, "rtbush-driver: lcm_create(%s) failed\n", url);
-            return 2;
+            return 1;
         }
         drv_driver d;
         drv_init(&d, &t, &p, speed / 3.6);
@@ -445,16 +354,12 @@ int main(int argc, char **argv)
         r = drv_finish(&d, 1.0);
         if (!c.nstates) {
             fprintf(stderr, "rtbush-driver: no %s received\n", chan_state);
-            return 2;
+            return 1;
         }
     }
     printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s\n", t.name, speed,
            r.entry_speed * 3.6, r.cones_hit, r.edge_violations, r.passed ? "PASS" : "FAIL");
-    if (json) {
-        char extra[128];
-        snprintf(extra, sizeof extra, "  \"variant\": \"%s\",\n", variant ? variant : "");
-        if (write_json(json, t.name, &r, extra) < 0) return 2;
-    }
-    if (rb_file_check_stdout("rtbush-driver")) return 2;
+    if (json && write_json(json, t.name, variant, 0, NULL, &r) < 0) return 1;
+    if (rb_file_check_stdout("rtbush-driver")) return 1;
     return r.passed ? 0 : 1;
 }

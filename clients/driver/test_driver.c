@@ -1,6 +1,7 @@
 /* test_driver.c: rtbush-driver's core: the track and its cones, the reference path, the scoring,
  * and the ideal-joint car through ISO 3888-2 at 60 km/h with no cone hit, in-process in lockstep
  * over memq://. argv[1]: the source directory. */
+#include <jansson.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -92,8 +93,15 @@ static void test_ideal_60(void)
            "max steer %.3f rad, %s\n",
            r.entry_speed * 3.6, r.exit_speed * 3.6, r.cones_hit, r.edge_violations,
            r.max_lateral_excess, r.max_steer, r.passed ? "pass" : "fail");
-    drv_result_json(stdout, &r, "");
+    json_t *j = drv_result_json(&r);
+    CHECK(j != NULL);
+    if (j) json_dumpf(j, stdout, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(15));
     printf("\n");
+    CHECK(j && json_is_true(json_object_get(j, "passed")) &&
+          json_integer_value(json_object_get(j, "cones_hit")) == 0 &&
+          fabs(json_real_value(json_object_get(j, "entry_speed_kmh")) -
+               round(r.entry_speed * 3.6 * 1e3) / 1e3) < 1e-12);
+    json_decref(j);
     CHECK(r.completed && r.passed && r.cones_hit == 0 && r.edge_violations == 0);
     CHECK(fabs(r.entry_speed * 3.6 - 60.0) < 1.0);
 }

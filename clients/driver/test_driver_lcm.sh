@@ -38,7 +38,8 @@ rc=$?
 cat "$OUT/refused.err"
 kill "$SP" 2>/dev/null
 wait "$SP" 2>/dev/null
-[ $rc -eq 2 ] && grep -q "overrides the scenario's speed" "$OUT/refused.err" ||
+# (a runtime refusal: exit 1; 2 is for usage errors)
+[ $rc -eq 1 ] && grep -q "overrides the scenario's speed" "$OUT/refused.err" ||
     { echo "FAIL: --over-lcm against a server at a fixed speed: exit $rc"; exit 1; }
 
 echo "-- 2. --over-lcm"

@@ -52,7 +52,7 @@ fill
 check 1 "$M/b.json" "$B/rtbush-batch" "$SC" --variant ideal --duration 0.01 --summary-json "$M/b.json"
 check 1 "$M/s.csv" "$B/server/app/rtbush-logsum" --prefix RP. --csv "$M/s.csv" "$TMP/run.lcmlog"
 check 2 "$M/sw/plan.txt" "$B/rtbush-sweep" config/sweeps/lhs_bumps.yaml --plan --out "$M/sw"
-check 2 "$M/d.json" "$B/clients/driver/rtbush-driver" --scenario clients/driver/flat_driver.yaml \
+check 1 "$M/d.json" "$B/clients/driver/rtbush-driver" --scenario clients/driver/flat_driver.yaml \
     --track clients/driver/iso3888_2.yaml --speed-kmh 60 --json "$M/d.json"
 check 1 "$M/laws.yaml" "$B/rtbush-bushing" --out "$M/laws.yaml"
 check 1 "$M/rec.lcmlog" "$B/clients/replay/rtbush-replay" --lcm-url memq:// --speed 50 \
