@@ -10,6 +10,7 @@ target_link_libraries(rtbush_replay PUBLIC rtbush_server_core rtbush_engine rtbu
 
 add_executable(rtbush-replay rtbush_replay.c)
 target_link_libraries(rtbush-replay PRIVATE rtbush_replay)
+target_link_libraries(rtbush-replay PRIVATE rtbush_cli) # rb_opt, rb_cli.h
 add_executable(rtbush-log2csv rtbush_log2csv.c)
 target_link_libraries(rtbush-log2csv PRIVATE rtbush_msgs rtbush_io)
 

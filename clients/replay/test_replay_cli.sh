@@ -25,16 +25,25 @@ bad() { # expected message fragment, then the arguments
     [ "$rc" -eq 2 ] || fail "rtbush-replay $*: exit $rc, expected 2"
     grep -q -- "$want" "$TMP/err" || { cat "$TMP/err" >&2; fail "rtbush-replay $*: no '$want'"; }
 }
-bad "--speed 0: expected a positive number" --speed 0 "$CSV"
-bad "--speed x: expected a positive number" --speed x "$CSV"
-bad "--rate 0: expected an integer" --lockstep --rate 0 "$CSV"
-bad "--loop 0: expected a positive integer" --loop=0 "$CSV"
-bad "--start-at -1: expected a non-negative" --start-at -1 "$CSV"
-bad "--format xml: expected csv or log" --format xml "$CSV"
-bad "unknown option --bogus" --bogus "$CSV"
+bad "--speed expects a number above 0 and at most 1e+06 (got '0')" --speed 0 "$CSV"
+bad "--speed expects a number above 0 and at most 1e+06 (got 'x')" --speed=x "$CSV"
+bad "--rate expects an integer from 1 to 100000 (got '0')" --lockstep --rate 0 "$CSV"
+bad "--loop '0': expects a number of passes" --loop=0 "$CSV"
+bad "--start-at expects a number from 0 to 1e+09 (got '-1')" --start-at -1 "$CSV"
+bad "--format expects one of 'csv', 'log' (got 'xml')" --format xml "$CSV"
+bad "unknown or ambiguous option '--bogus'" --bogus "$CSV"
+bad "--no-such-option" --no-such-option "$CSV"
 bad "--speed needs a value" "$CSV" --speed
-bad "no input file given"
-bad "more than one input file" "$CSV" "$CSV"
+bad "--seq0 expects an integer (got '1.5')" --seq0 1.5 "$CSV"
+bad "missing argument"
+bad "unexpected argument" "$CSV" "$CSV"
+bad "--scenario and --max-drive-torque both given" --scenario x.yaml --max-drive-torque 100 "$CSV"
+# the one vocabulary (rb_opt.h): --version names the git commit; --opt=value as --opt value
+"$REPLAY" --version >"$TMP/out" || fail "--version exit $?"
+grep -Eq "^rtbush-replay [0-9][^ ]* \(git [^)]+\)$" "$TMP/out" || fail "--version: $(cat "$TMP/out")"
+"$REPLAY" --check --lockstep --rate=500 --start-at=1 --duration=0.5 "$CSV" 2>"$TMP/err" ||
+    fail "--opt=value"
+grep -q "250 inputs per pass (lockstep)" "$TMP/err" || { cat "$TMP/err"; fail "--rate=500 pass length"; }
 bad "past the end" --start-at 100 "$CSV"
 "$REPLAY" --check "$CSV" 2>"$TMP/err" || fail "--check on the good CSV"
 grep -q "305\|rows" "$TMP/err" || true
