@@ -13,6 +13,7 @@ target_link_libraries(rtbush-replay PRIVATE rtbush_replay)
 target_link_libraries(rtbush-replay PRIVATE rtbush_cli) # rb_opt, rb_cli.h
 add_executable(rtbush-log2csv rtbush_log2csv.c)
 target_link_libraries(rtbush-log2csv PRIVATE rtbush_msgs rtbush_io)
+target_link_libraries(rtbush-log2csv PRIVATE rtbush_base) # rb_opt
 
 # (1) the issue's test: lockstep replay of the 90 km/h lane change against an in-process
 # lockstep server (memq://), recorded trajectory vs the same integrator, bitwise

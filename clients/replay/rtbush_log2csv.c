@@ -14,6 +14,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "rb_opt.h" /* the command line (server/base) */
 #include "rb_file.h"
 #include "rb_lcmlog.h"
 
@@ -253,23 +254,22 @@ static void csv_path(char *out, size_t n, const char *dir, const char *channel)
 
 int main(int argc, char **argv)
 {
-    if (argc == 2 && (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help"))) {
-        printf("usage: rtbush-log2csv LOG.lcmlog OUTDIR\n"
-               "Writes OUTDIR/<channel>.csv for every channel of an rtbush LCM log: a header of\n"
-               "the message's field names (log_utime first: the event's log time in us; arrays\n"
-               "as name_0, name_1, ..., 2-D arrays as name_i_j; strings quoted), one row per\n"
-               "event. Undecodable, unknown or mismatched events are skipped and counted. In the\n"
-               "file names, /, \\, %% and control characters are written as %%XX.\n"
-               "A corrupted event is reported with its file offset and counted; the reading\n"
-               "resumes at the next sync word. OUTDIR is made if missing.\n"
-               "Exit 0; 1 on I/O errors (a file that cannot be written in full: a full disk);\n"
-               "2 on bad arguments; 3 when the log is damaged (what could be read is written).\n");
-        return 0;
-    }
-    if (argc != 3 || argv[1][0] == '-' || argv[2][0] == '-') {
-        fprintf(stderr, "usage: rtbush-log2csv LOG.lcmlog OUTDIR (see --help)\n");
-        return 2;
-    }
+    const rb_opt opts[] = {RB_OPT_END};
+    const rb_opt_prog prog = {
+        "rtbush-log2csv", "LOG.lcmlog OUTDIR",
+        "Writes OUTDIR/<channel>.csv for every channel of an rtbush LCM log: a header of\n"
+        "the message's field names (log_utime first: the event's log time in us; arrays\n"
+        "as name_0, name_1, ..., 2-D arrays as name_i_j; strings quoted), one row per\n"
+        "event. Undecodable, unknown or mismatched events are skipped and counted. In the\n"
+        "file names, /, \\, % and control characters are written as %XX.\n"
+        "A corrupted event is reported with its file offset and counted; the reading\n"
+        "resumes at the next sync word. OUTDIR is made if missing.",
+        "Exit 0; 1 on I/O errors (a file that cannot be written in full: a full disk);\n"
+        "2 on bad arguments; 3 when the log is damaged (what could be read is written).",
+        2, 2, NULL, NULL};
+    int first = rb_opt_parse(&prog, opts, argc, argv);
+    if (first < 0) return RB_OPT_EXIT(first);
+    argv += first - 1; /* argv[1], argv[2]: the log and the directory */
     const char *dir = argv[2];
     rb_lcmlog log;
     const char *why;

@@ -50,6 +50,18 @@ grep -q "305\|rows" "$TMP/err" || true
 "$REPLAY" --check --lockstep --start-at 1 --duration 0.5 "$CSV" 2>"$TMP/err"
 grep -q "500 inputs per pass (lockstep)" "$TMP/err" || { cat "$TMP/err"; fail "lockstep pass length"; }
 
+# rtbush-log2csv's command line (rb_opt): --version, an unknown option or a wrong number of
+# arguments exit 2 and say so
+"$LOG2CSV" --version >"$TMP/out" || fail "rtbush-log2csv --version exit $?"
+grep -Eq "^rtbush-log2csv [0-9][^ ]* \(git [^)]+\)$" "$TMP/out" || fail "log2csv --version: $(cat "$TMP/out")"
+for args in "--no-such-option a b" "only_one" "a b c"; do
+    rc=0
+    # shellcheck disable=SC2086
+    "$LOG2CSV" $args >"$TMP/out" 2>"$TMP/err" || rc=$?
+    [ "$rc" -eq 2 ] || fail "rtbush-log2csv $args: exit $rc, expected 2"
+done
+grep -q "unexpected argument 'c'" "$TMP/err" || { cat "$TMP/err"; fail "log2csv a b c message"; }
+
 echo "-- 2. malformed CSV rows: file:line and field, nothing published"
 cp "$CSV" "$TMP/bad.csv"
 sed -i '50s/^\([^,]*\),[^,]*,/\1,abc,/' "$TMP/bad.csv" # line 50: steering not a number
