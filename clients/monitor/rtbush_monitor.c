@@ -17,7 +17,9 @@
 
 #include "rtbush_bushing_loads_t.h"
 #include "rb_auth.h"
+#include "rb_cli.h"
 #include "rb_msgcheck.h"
+#include "rb_opt.h"
 #include "rtbush_sim_control_t.h"
 #include "rtbush_sim_status_t.h"
 #include "rtbush_timing_t.h"
@@ -42,161 +44,75 @@ typedef struct {
     const char *key; /* --key: sign SIM_CONTROL (authenticated control) */
 } options;
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: rtbush-monitor [OPTIONS]\n"
-            "Shows what an rtbush-server is doing, from its LCM messages (msgs/README.md):\n"
-            "SIM_STATUS, TIMING, VEHICLE_STATE and the BUSHING_LOADS peaks.\n"
-            "\n"
-            "  --lcm-url URL      LCM provider (default " DEFAULT_URL ")\n"
-            "  --prefix P         channel prefix (default " DEFAULT_PREFIX "; \"\" for none)\n"
-            "  --refresh HZ       live view: redraws per second (default 4)\n"
-            "  --once             print one snapshot and exit: waits up to --timeout s for at\n"
-            "                     least one TIMING and one SIM_STATUS, and at least --span s\n"
-            "                     between the first and last TIMING to measure the tick rate\n"
-            "  --json             with --once: the snapshot as JSON (default: text)\n"
-            "  --timeout S        with --once: longest wait (default 5)\n"
-            "  --span S           with --once: TIMING span for the measured rate (default 1)\n"
-            "  --need WHAT        with --once: wait for status (SIM_STATUS only; a paused server\n"
-            "                     publishes no TIMING), timing or both (default)\n"
-            "  --send CMD         send one SIM_CONTROL and exit; CMD is start, pause, resume,\n"
-            "                     reset, stop, set_scenario (with --argument FILE) or\n"
-            "                     set_variant (with --argument NAME, e.g. ideal); seq is\n"
-            "                     the sender's CLOCK_REALTIME in us, so it increases across runs\n"
-            "  --argument ARG     with --send set_scenario: the scenario file as the server\n"
-            "                     sees it; with --send set_variant: the variant's name\n"
-            "  --key FILE         sign SIM_CONTROL (--send and the live keys) with this shared\n"
-            "                     key (a server with auth.key_file; docs/security.md)\n"
-            "  -h, --help         this help\n"
-            "\n"
-            "Live view keys: q quit, p pause, r resume, R reset, s start, x stop (R and x ask\n"
-            "for y to confirm).\n"
-            "The measured tick rate is the ticks per wall-clock second between received TIMING\n"
-            "messages; the simulated rate is ticks per second of their utime.\n"
-            "\n"
-            "Exit status: 0; 1 when LCM cannot be opened or a message cannot be sent; 2 on bad\n"
-            "options; 3 when --once timed out before what --need asks for (the snapshot printed\n"
-            "then has null for what is missing).\n");
-}
+static const char MONITOR_ABOUT[] =
+    "Shows what an rtbush-server is doing, from its LCM messages (msgs/README.md):\n"
+    "SIM_STATUS, TIMING, VEHICLE_STATE and the BUSHING_LOADS peaks.";
+static const char MONITOR_FOOTER[] =
+    "--send's seq is the sender's CLOCK_REALTIME in us, so it increases across runs.\n"
+    "Live view keys: q quit, p pause, r resume, R reset, s start, x stop (R and x ask\n"
+    "for y to confirm).\n"
+    "The measured tick rate is the ticks per wall-clock second between received TIMING\n"
+    "messages; the simulated rate is ticks per second of their utime.\n"
+    "\n"
+    "Exit status: 0; 1 when LCM cannot be opened or a message cannot be sent; 2 on bad\n"
+    "options or key file; 3 when --once timed out before what --need asks for (the snapshot\n"
+    "printed then has null for what is missing).";
 
-static int bad(const char *fmt, const char *a)
-{
-    fprintf(stderr, "rtbush-monitor: ");
-    fprintf(stderr, fmt, a);
-    fprintf(stderr, " (--help for the options)\n");
-    return 2;
-}
+static const char *const CMD_NAMES[] = {"start", "pause",        "resume",      "reset",
+                                        "stop",  "set_scenario", "set_variant", NULL};
+static const char *const NEED_NAMES[] = {"status", "timing", "both", NULL};
 
-static int parse_double(const char *s, double lo, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(v) || v < lo) return -1;
-    *out = v;
-    return 0;
-}
-
-static const char *const CMD_NAMES[] = {"start", "pause",        "resume",     "reset",
-                                        "stop",  "set_scenario", "set_variant"};
-
-static int parse_cmd(const char *s)
-{
-    for (int i = 0; i < (int)(sizeof CMD_NAMES / sizeof CMD_NAMES[0]); i++)
-        if (!strcmp(s, CMD_NAMES[i])) return i;
-    return -1;
-}
-
+/* 0, or RB_OPT_DONE / RB_OPT_USAGE (rb_opt.h) */
 static int parse_options(int argc, char **argv, options *o)
 {
     *o = (options){DEFAULT_URL, DEFAULT_PREFIX, 0, 0, 5.0, 1.0, 4.0, -1, 3, NULL, NULL};
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-            usage(stdout);
-            exit(0);
-        }
-        if (!strcmp(a, "--once")) {
-            o->once = 1;
-            continue;
-        }
-        if (!strcmp(a, "--json")) {
-            o->json = 1;
-            continue;
-        }
-        static const char *const with_value[] = {"--lcm-url",  "--prefix", "--refresh",
-                                                 "--timeout",  "--span",   "--send",
-                                                 "--argument", "--need",   "--key"};
-        int k = -1;
-        const char *val = NULL;
-        for (int j = 0; j < (int)(sizeof with_value / sizeof with_value[0]); j++) {
-            size_t n = strlen(with_value[j]);
-            if (!strncmp(a, with_value[j], n) && (a[n] == 0 || a[n] == '=')) {
-                k = j;
-                val = a[n] == '=' ? a + n + 1 : NULL;
-                break;
-            }
-        }
-        if (k < 0) return bad("unknown option '%s'", a);
-        if (!val) {
-            if (i + 1 >= argc) return bad("%s needs a value", a);
-            val = argv[++i];
-        }
-        switch (k) {
-        case 0:
-            if (!*val) return bad("--lcm-url needs a value%s", "");
-            o->url = val;
-            break;
-        case 1:
-            o->prefix = val;
-            break;
-        case 2:
-            if (parse_double(val, 0.1, &o->refresh_hz) || o->refresh_hz > 100)
-                return bad("--refresh: '%s' is not a rate in 0.1..100 Hz", val);
-            break;
-        case 3:
-            if (parse_double(val, 0, &o->timeout_s) || o->timeout_s > 3600)
-                return bad("--timeout: '%s' is not a time in 0..3600 s", val);
-            break;
-        case 4:
-            if (parse_double(val, 0, &o->span_s) || o->span_s > 3600)
-                return bad("--span: '%s' is not a time in 0..3600 s", val);
-            break;
-        case 5:
-            o->send_cmd = parse_cmd(val);
-            if (o->send_cmd < 0)
-                return bad("--send: unknown command '%s' (start, pause, resume, reset, stop, "
-                           "set_scenario, set_variant)",
-                           val);
-            break;
-        case 6:
-            o->argument = val;
-            break;
-        case 8:
-            o->key = val;
-            break;
-        case 7:
-            if (!strcmp(val, "status"))
-                o->need = 1;
-            else if (!strcmp(val, "timing"))
-                o->need = 2;
-            else if (!strcmp(val, "both"))
-                o->need = 3;
-            else
-                return bad("--need: '%s' is not status, timing or both", val);
-            break;
-        }
-    }
-    if (o->json && !o->once) return bad("--json needs --once%s", "");
-    if (o->send_cmd >= 0 && o->once) return bad("--send and --once do not go together%s", "");
+    int need = 2; /* NEED_NAMES index: both */
+    const rb_opt opts[] = {
+        RB_STR("lcm-url", 0, &o->url, "URL", "LCM provider (default " DEFAULT_URL ")"),
+        RB_CALL("prefix", 0, &o->prefix, "P",
+                "channel prefix (default " DEFAULT_PREFIX "; \"\" for none)", rb_cli_prefix),
+        RB_NUM("refresh", 0, &o->refresh_hz, "HZ",
+               "live view: redraws per second, 0.1..100 (default 4)", 0.1, 100),
+        RB_FLAG("once", 0, &o->once,
+                "print one snapshot and exit: waits up to --timeout s for at least one TIMING "
+                "and one SIM_STATUS, and at least --span s between the first and last TIMING "
+                "to measure the tick rate"),
+        RB_FLAG("json", 0, &o->json, "with --once: the snapshot as JSON (default: text)"),
+        RB_NUM("timeout", 0, &o->timeout_s, "S",
+               "with --once: longest wait, 0..3600 s (default 5)", 0, 3600),
+        RB_NUM("span", 0, &o->span_s, "S",
+               "with --once: TIMING span for the measured rate, 0..3600 s (default 1)", 0, 3600),
+        RB_CHOICE("need", 0, &need, "WHAT",
+                  "with --once: wait for status (SIM_STATUS only; a paused server publishes no "
+                  "TIMING), timing or both (default)",
+                  NEED_NAMES),
+        RB_CHOICE("send", 0, &o->send_cmd, "CMD",
+                  "send one SIM_CONTROL and exit; CMD is start, pause, resume, reset, stop, "
+                  "set_scenario (with --argument FILE) or set_variant (with --argument NAME, "
+                  "e.g. ideal)",
+                  CMD_NAMES),
+        RB_STR("argument", 0, &o->argument, "ARG",
+               "with --send set_scenario: the scenario file as the server sees it; with --send "
+               "set_variant: the variant's name"),
+        RB_STR("key", 0, &o->key, "FILE",
+               "sign SIM_CONTROL (--send and the live keys) with this shared key (a server with "
+               "auth.key_file; docs/security.md)"),
+        RB_OPT_END};
+    const rb_opt_prog prog = {"rtbush-monitor", "[options]", MONITOR_ABOUT, MONITOR_FOOTER, 0, 0,
+                              NULL, NULL};
+    int k = rb_opt_parse(&prog, opts, argc, argv);
+    if (k < 0) return k;
+    o->need = need + 1; /* 1 SIM_STATUS, 2 TIMING, 3 both */
+    if (o->json && !o->once) return rb_opt_usage_error(&prog, "--json needs --once");
+    if (o->send_cmd >= 0 && o->once)
+        return rb_opt_usage_error(&prog, "--send and --once do not go together");
     int with_arg = o->send_cmd == RTBUSH_SIM_CONTROL_T_SET_SCENARIO ||
                    o->send_cmd == RTBUSH_SIM_CONTROL_T_SET_VARIANT;
-    if (with_arg && (!o->argument || !*o->argument))
-        return bad("--send %s needs --argument", CMD_NAMES[o->send_cmd]);
+    if (with_arg && !o->argument)
+        return rb_opt_usage_error(&prog, "--send %s needs --argument", CMD_NAMES[o->send_cmd]);
     if (o->argument && !with_arg)
-        return bad("--argument goes only with --send set_scenario or set_variant%s", "");
-    if (strlen(o->prefix) > 200) return bad("--prefix is too long%s", "");
+        return rb_opt_usage_error(&prog,
+                                  "--argument goes only with --send set_scenario or set_variant");
     return 0;
 }
 
@@ -813,7 +729,7 @@ int main(int argc, char **argv)
 {
     options o;
     int rc = parse_options(argc, argv, &o);
-    if (rc) return rc;
+    if (rc < 0) return RB_OPT_EXIT(rc);
     static rb_auth_signer signer;
     if (o.key) {
         rb_error e;

@@ -36,6 +36,19 @@ for c in start pause resume reset stop; do
 done
 check 0 "--send set_scenario over memq://" "$M" --lcm-url=memq:// --send set_scenario --argument a.yaml
 "$M" --help | grep -q -- '--send' || { echo "FAIL: --help does not document --send"; fail=1; }
+# the one command-line vocabulary (rb_opt.h): --version names the git commit, --opt=value, the
+# option and value named in the error, and the empty prefix still means channels without one
+check 0 "--version" "$M" --version
+grep -Eq "^rtbush-monitor [0-9][^ ]* \(git [^)]+\)$" /tmp/rtbush_monitor_cli.$$ ||
+    { echo "FAIL: --version text"; fail=1; }
+check 2 "--timeout=abc" "$M" --once --timeout=abc
+grep -q -- "--timeout expects a number from 0 to 3600 (got 'abc')" /tmp/rtbush_monitor_cli.$$ ||
+    { echo "FAIL: --timeout=abc message"; fail=1; }
+check 2 "--need=all" "$M" --once --need=all
+grep -q -- "--need expects one of 'status', 'timing', 'both' (got 'all')" /tmp/rtbush_monitor_cli.$$ ||
+    { echo "FAIL: --need=all message"; fail=1; }
+check 0 "--send=pause --prefix= (no prefix)" "$M" --lcm-url memq:// --prefix= --send=pause
+grep -q "on SIM_CONTROL$" /tmp/rtbush_monitor_cli.$$ || { echo "FAIL: empty prefix"; fail=1; }
 out=$("$M" --lcm-url memq:// --once --json --timeout 0.2 2>/dev/null)
 rc=$?
 [ "$rc" -eq 3 ] || { echo "FAIL: --once on an empty bus: exit $rc, want 3"; fail=1; }
