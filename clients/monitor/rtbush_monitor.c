@@ -18,6 +18,7 @@
 #include "rtbush_bushing_loads_t.h"
 #include "rb_auth.h"
 #include "rb_cli.h"
+#include "rb_file.h"
 #include "rb_msgcheck.h"
 #include "rb_opt.h"
 #include "rtbush_sim_control_t.h"
@@ -42,6 +43,7 @@ typedef struct {
     int need;     /* --once waits for: 1 SIM_STATUS, 2 TIMING, 3 both */
     const char *argument;
     const char *key; /* --key: sign SIM_CONTROL (authenticated control) */
+    const char *json_path; /* --json=FILE; NULL or "-": standard output */
 } options;
 
 static const char MONITOR_ABOUT[] =
@@ -62,10 +64,23 @@ static const char *const CMD_NAMES[] = {"start", "pause",        "resume",      
                                         "stop",  "set_scenario", "set_variant", NULL};
 static const char *const NEED_NAMES[] = {"status", "timing", "both", NULL};
 
+/* --json[=FILE]: the snapshot as JSON, on standard output or into FILE ("-": standard output) */
+static int opt_json(const char *v, void *dest, char *err, size_t n)
+{
+    options *o = dest;
+    if (v && !*v) {
+        snprintf(err, n, "an empty file name (--json alone: standard output)");
+        return -1;
+    }
+    o->json = 1;
+    o->json_path = v;
+    return 0;
+}
+
 /* 0, or RB_OPT_DONE / RB_OPT_USAGE (rb_opt.h) */
 static int parse_options(int argc, char **argv, options *o)
 {
-    *o = (options){DEFAULT_URL, DEFAULT_PREFIX, 0, 0, 5.0, 1.0, 4.0, -1, 3, NULL, NULL};
+    *o = (options){DEFAULT_URL, DEFAULT_PREFIX, 0, 0, 5.0, 1.0, 4.0, -1, 3, NULL, NULL, NULL};
     int need = 2; /* NEED_NAMES index: both */
     const rb_opt opts[] = {
         RB_STR("lcm-url", 0, &o->url, "URL", "LCM provider (default " DEFAULT_URL ")"),
@@ -77,7 +92,10 @@ static int parse_options(int argc, char **argv, options *o)
                 "print one snapshot and exit: waits up to --timeout s for at least one TIMING "
                 "and one SIM_STATUS, and at least --span s between the first and last TIMING "
                 "to measure the tick rate"),
-        RB_FLAG("json", 0, &o->json, "with --once: the snapshot as JSON (default: text)"),
+        {.name = "json", .kind = RB_OPT_FN, .dest = o, .arg = "[=FILE]",
+         .help = "with --once: the snapshot as JSON (default: text), on standard output or "
+                 "into FILE",
+         .fn = opt_json, .flags = RB_OPT_OPTIONAL},
         RB_NUM("timeout", 0, &o->timeout_s, "S",
                "with --once: longest wait, 0..3600 s (default 5)", 0, 3600),
         RB_NUM("span", 0, &o->span_s, "S",
@@ -741,9 +759,14 @@ int main(int argc, char **argv)
         g_signer = &signer;
     }
 
+    FILE *json_f = NULL; /* --json=FILE: opened first, so that a bad path fails at once */
+    if (o.json && o.json_path && strcmp(o.json_path, "-") &&
+        !(json_f = rb_file_open_write("rtbush-monitor", o.json_path)))
+        return 1;
     lcm_t *lcm = lcm_create(o.url);
     if (!lcm) {
         fprintf(stderr, "rtbush-monitor: cannot open LCM at '%s'\n", o.url);
+        if (json_f) fclose(json_f);
         return 1;
     }
     if (o.send_cmd >= 0) {
@@ -792,12 +815,19 @@ int main(int argc, char **argv)
         }
     }
     double waited = now_s() - t0;
-    if (o.json)
-        print_json(stdout, &m, &o, waited);
-    else
-        render(&m, &o, text_line, stdout, 40);
+    int wrote = 0; /* the snapshot written, every write checked */
+    if (json_f) {
+        print_json(json_f, &m, &o, waited);
+        wrote = rb_file_close_write(json_f, "rtbush-monitor", o.json_path) == 0;
+    } else {
+        if (o.json)
+            print_json(stdout, &m, &o, waited);
+        else
+            render(&m, &o, text_line, stdout, 40);
+        wrote = rb_file_check_stdout("rtbush-monitor") == 0;
+    }
     int miss_t = (o.need & 2) && !m.have_timing, miss_s = (o.need & 1) && !m.have_status;
-    rc = miss_t || miss_s ? 3 : 0;
+    rc = !wrote ? 1 : miss_t || miss_s ? 3 : 0;
     if (rc)
         fprintf(stderr, "rtbush-monitor: timed out after %.1f s without %s%s%s\n", waited,
                 miss_t ? "TIMING" : "", miss_t && miss_s ? " and " : "",

@@ -60,6 +60,30 @@ assert d["complete"] is False and d["timing"] is None and d["sim_status"] is Non
 assert d["measured"]["tick_rate_hz"] is None
 print("ok: --once --json on an empty bus is valid JSON with nulls")' || fail=1
 fi
+# --json=FILE (--json FILE of the other tools; --json alone stays standard output): the same
+# snapshot into the file; a file that cannot be made or written exits 1 naming it (a full
+# device: the write is checked), as does a standard output that cannot be written
+tmpj=/tmp/rtbush_monitor_cli_json.$$
+"$M" --lcm-url memq:// --once --json="$tmpj" --timeout 0.1 2>/dev/null
+rc=$?
+[ "$rc" -eq 3 ] || { echo "FAIL: --json=FILE on an empty bus: exit $rc, want 3"; fail=1; }
+if command -v python3 >/dev/null; then
+    python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["complete"] is False and d["timing"] is None and d["lcm_url"] == "memq://", d
+print("ok: --json=FILE writes the snapshot into FILE")' "$tmpj" || fail=1
+fi
+rm -f "$tmpj"
+check 1 "--json=FILE in a missing directory" "$M" --lcm-url memq:// --once --json=/nonexistent/dir/x.json --timeout 0.1
+grep -q "cannot write /nonexistent/dir/x.json" /tmp/rtbush_monitor_cli.$$ || { echo "FAIL: not named"; fail=1; }
+check 1 "--json=/dev/full" "$M" --lcm-url memq:// --once --json=/dev/full --timeout 0.1
+grep -q "writing /dev/full failed: No space left on device" /tmp/rtbush_monitor_cli.$$ ||
+    { echo "FAIL: /dev/full not named"; fail=1; }
+rc=0; "$M" --lcm-url memq:// --once --json --timeout 0.1 >/dev/full 2>/tmp/rtbush_monitor_cli.$$ || rc=$?
+[ "$rc" -eq 1 ] && grep -q "writing standard output failed" /tmp/rtbush_monitor_cli.$$ ||
+    { echo "FAIL: --json > /dev/full: exit $rc"; fail=1; }
+check 2 "--json= (empty)" "$M" --once --json=
 out=$("$M" --lcm-url memq:// --once --timeout 0.1 2>/dev/null)
 echo "$out" | grep -q "TIMING  (none received)" || { echo "FAIL: text snapshot"; fail=1; }
 rm -f /tmp/rtbush_monitor_cli.$$
