@@ -60,10 +60,11 @@ find_library(M_LIBRARY m REQUIRED)
 # ---- rtbush_base (server/base): rb_error, RB_ASSERT, the option parser, the version; under all
 add_subdirectory(server/base)
 
-# ---- rtbush_io (server/io): regular-file input, checked output, the checked LCM log reader;
-# no dependency, under everything else
-add_library(rtbush_io STATIC server/io/file.c server/io/lcmlog.c)
+# ---- rtbush_io (server/io): regular-file input, checked output, the checked LCM log reader,
+# the driver input CSV (rb_inputs.h, the car's and the clients'); on base only, under the rest
+add_library(rtbush_io STATIC server/io/file.c server/io/lcmlog.c server/io/inputs.c)
 target_include_directories(rtbush_io PUBLIC server/io)
+target_link_libraries(rtbush_io PUBLIC rtbush_base) # rb_error (rb_inputs.h)
 
 # ---- rtbush_yaml (server/yaml): the one way YAML files are read (file:line:col errors, size and
 # nesting limits), for the loader, the server's configuration, the tools and the clients

@@ -1,6 +1,6 @@
 # Client programs: each in its own folder with its own CMakeLists.txt (and its tests).
 
-# clients/common: what the client programs share (rb_cli.h: option values such as --prefix)
+# clients/common: what the client programs share (rb_client.h: option values such as --prefix)
 add_library(rtbush_cli INTERFACE)
 target_include_directories(rtbush_cli INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(rtbush_cli INTERFACE rtbush_base)

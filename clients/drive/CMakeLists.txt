@@ -9,7 +9,7 @@ add_executable(rtbush-drive rtbush_drive.c controls.c ffb.c keyboard.c haptic.c)
 target_link_libraries(rtbush-drive PRIVATE rtbush_msgs rtbush_yaml PkgConfig::SDL2
                       Threads::Threads m)
 target_link_libraries(rtbush-drive PRIVATE rtbush_auth) # --key: signed DRIVER_INPUT
-target_link_libraries(rtbush-drive PRIVATE rtbush_cli) # rb_opt, rb_cli.h
+target_link_libraries(rtbush-drive PRIVATE rtbush_cli) # rb_opt, rb_client.h
 
 # ffb_level: the force-feedback level from the front aligning moments (zero, sign, linear below
 # saturation with exact values, saturation at +-32767).

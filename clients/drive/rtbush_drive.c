@@ -21,7 +21,7 @@
 #include "haptic.h"
 #include "keyboard.h"
 #include "rb_auth.h"
-#include "rb_cli.h"
+#include "rb_client.h"
 #include "rb_opt.h"
 #include "rb_msgcheck.h"
 #include "rtbush_bushing_loads_t.h"
@@ -611,7 +611,7 @@ static int opt_duration(const char *v, void *dest, char *err, size_t n)
 
 int main(int argc, char **argv)
 {
-    const char *url = NULL, *prefix = RB_CLI_DEFAULT_PREFIX, *controls_file = NULL, *shot = NULL;
+    const char *url = NULL, *prefix = RB_CLIENT_DEFAULT_PREFIX, *controls_file = NULL, *shot = NULL;
     const char *key = NULL; /* --key: authenticated control */
     double rate = 500, duration = -1, vsteer = NAN;
     double ffb_gain = 1.0, ffb_max = 30.0;
@@ -620,7 +620,7 @@ int main(int argc, char **argv)
     const rb_opt opts[] = {
         RB_STR("lcm-url", 0, &url, "URL", "LCM URL (default: LCM's own default)"),
         RB_CALL("prefix", 0, &prefix, "P", "channel prefix (default \"CAR1.\", the server's)",
-                rb_cli_prefix),
+                rb_client_prefix),
         RB_STR("controls", 0, &controls_file, "FILE",
                "axis mapping YAML (default: built-in, the same as config/controls.yaml)"),
         RB_NUM("rate", 0, &rate, "HZ", "DRIVER_INPUT rate, 1..5000 Hz (default 500)", 1, 5000),

@@ -19,7 +19,7 @@
 
 #include "driver.h"
 #include "rb_auth.h"
-#include "rb_cli.h"
+#include "rb_client.h"
 #include "rb_file.h"
 #include "rb_opt.h"
 #include "rtbush_driver_input_t.h"
@@ -210,7 +210,7 @@ int main(int argc, char **argv)
 {
     const char *track_path = "config/tracks/iso3888_2.yaml", *json = NULL, *scenario = NULL,
                *server_config = NULL, *variant = NULL, *trace = NULL;
-    const char *url = "udpm://239.255.76.67:7667?ttl=0", *prefix = RB_CLI_DEFAULT_PREFIX;
+    const char *url = "udpm://239.255.76.67:7667?ttl=0", *prefix = RB_CLIENT_DEFAULT_PREFIX;
     const char *key = NULL; /* --key: authenticated control */
     double speed = 60, lo = 30, hi = 120, tol = 0.5, max_time = 60, timeout = 60;
     int find_max = 0, verbose = 0;
@@ -225,7 +225,7 @@ int main(int argc, char **argv)
         RB_STR("lcm-url", 0, &url, "URL",
                "LCM mode: the bus (default udpm://239.255.76.67:7667?ttl=0)"),
         RB_CALL("prefix", 0, &prefix, "P", "LCM mode: channel prefix (default CAR1.)",
-                rb_cli_prefix),
+                rb_client_prefix),
         RB_NUM("timeout-s", 0, &timeout, "S",
                "LCM mode: give up after S s of wall time, 0..1e6 (default 60)", 0, 1e6),
         RB_STR("key", 0, &key, "FILE",

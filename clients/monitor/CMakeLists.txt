@@ -8,7 +8,7 @@ add_executable(rtbush-monitor rtbush_monitor.c)
 target_include_directories(rtbush-monitor PRIVATE ${CURSES_INCLUDE_DIRS})
 target_link_libraries(rtbush-monitor PRIVATE rtbush_msgs ${CURSES_LIBRARIES} m)
 target_link_libraries(rtbush-monitor PRIVATE rtbush_auth) # --key: signed SIM_CONTROL
-target_link_libraries(rtbush-monitor PRIVATE rtbush_cli rtbush_io) # rb_opt, rb_cli.h, rb_file
+target_link_libraries(rtbush-monitor PRIVATE rtbush_cli rtbush_io) # rb_opt, rb_client.h, rb_file
 
 # Options, --help, exit statuses and the --once / --send paths over memq:// (no network).
 add_test(NAME test_monitor_cli

@@ -17,7 +17,7 @@
 
 #include "rtbush_bushing_loads_t.h"
 #include "rb_auth.h"
-#include "rb_cli.h"
+#include "rb_client.h"
 #include "rb_file.h"
 #include "rb_msgcheck.h"
 #include "rb_opt.h"
@@ -85,7 +85,7 @@ static int parse_options(int argc, char **argv, options *o)
     const rb_opt opts[] = {
         RB_STR("lcm-url", 0, &o->url, "URL", "LCM provider (default " DEFAULT_URL ")"),
         RB_CALL("prefix", 0, &o->prefix, "P",
-                "channel prefix (default " DEFAULT_PREFIX "; \"\" for none)", rb_cli_prefix),
+                "channel prefix (default " DEFAULT_PREFIX "; \"\" for none)", rb_client_prefix),
         RB_NUM("refresh", 0, &o->refresh_hz, "HZ",
                "live view: redraws per second, 0.1..100 (default 4)", 0.1, 100),
         RB_FLAG("once", 0, &o->once,

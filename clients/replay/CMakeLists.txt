@@ -4,16 +4,17 @@
 # rb_server over memq:// with it.
 add_library(rtbush_replay STATIC rb_replay.c)
 target_include_directories(rtbush_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# rtbush_server_core brings rtbush_engine (rb_car: rb_inputs_load_csv), rtbush_rt (rb_clock)
-# and rtbush_msgs (the types, lcm)
-target_link_libraries(rtbush_replay PUBLIC rtbush_server_core rtbush_engine rtbush_msgs m)
+# the player needs only the input CSV reader and the checked files (rtbush_io: rb_inputs.h,
+# rb_lcmlog.h), the messages and their signing (rtbush_auth, rtbush_msgs): no car, no server
+target_link_libraries(rtbush_replay PUBLIC rtbush_io rtbush_auth rtbush_msgs m)
 
 add_executable(rtbush-replay rtbush_replay.c)
 target_link_libraries(rtbush-replay PRIVATE rtbush_replay)
-target_link_libraries(rtbush-replay PRIVATE rtbush_cli) # rb_opt, rb_cli.h
+target_link_libraries(rtbush-replay PRIVATE rtbush_cli) # rb_opt, rb_client.h
+# --scenario: max_drive_torque through the scenario loader (rb_scenario_load)
+target_link_libraries(rtbush-replay PRIVATE rtbush_engine)
 add_executable(rtbush-log2csv rtbush_log2csv.c)
 target_link_libraries(rtbush-log2csv PRIVATE rtbush_msgs rtbush_io)
-target_link_libraries(rtbush-log2csv PRIVATE rtbush_base) # rb_opt
 
 # (1) the issue's test: lockstep replay of the 90 km/h lane change against an in-process
 # lockstep server (memq://), recorded trajectory vs the same integrator, bitwise
@@ -48,3 +49,6 @@ add_test(NAME test_replay_netns
                  $<TARGET_FILE:test_replay_lockstep> $<TARGET_FILE:rtbush-batch>)
 set_tests_properties(test_replay_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      SKIP_RETURN_CODE 77 TIMEOUT 180)
+
+# rtbush-log2csv's command line (rb_opt)
+target_link_libraries(rtbush-log2csv PRIVATE rtbush_base)

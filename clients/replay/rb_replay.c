@@ -10,7 +10,6 @@
 #include "rb_auth.h"
 #include "rb_file.h"
 #include "rb_lcmlog.h"
-#include "rb_clock.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_vehicle_state_t.h"
 
@@ -24,6 +23,14 @@ rb_replay_opts rb_replay_opts_default(void)
     o.answer_timeout = 5;
     o.seq0 = 1;
     return o;
+}
+
+/* CLOCK_MONOTONIC in ns (the player's own: the real-time kernel, server/rt, is no client's) */
+static int64_t rb_monotonic_ns(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (int64_t)t.tv_sec * 1000000000 + t.tv_nsec;
 }
 
 double rb_replay_tick_dt(int rate_hz)

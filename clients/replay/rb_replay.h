@@ -29,7 +29,7 @@
 
 #include <lcm/lcm.h>
 
-#include "rb_car.h"
+#include "rb_inputs.h" /* the scenario input CSV (server/io) */
 
 #ifdef __cplusplus
 extern "C" {

@@ -11,7 +11,7 @@
 
 #include "rb_auth.h"
 #include "rb_car.h"
-#include "rb_cli.h"
+#include "rb_client.h"
 #include "rb_opt.h"
 #include "rb_replay.h"
 
@@ -75,7 +75,7 @@ int main(int argc, char **argv)
     static const char *const formats[] = {"csv", "log", NULL};
     const rb_opt opts[] = {
         RB_STR("lcm-url", 0, &url, "URL", "LCM provider (default udpm://239.255.76.67:7667?ttl=0)"),
-        RB_CALL("prefix", 0, &o.prefix, "P", "channel prefix (default CAR1.)", rb_cli_prefix),
+        RB_CALL("prefix", 0, &o.prefix, "P", "channel prefix (default CAR1.)", rb_client_prefix),
         RB_CHOICE("format", 0, &format, "csv|log",
                   "the file's kind (default: csv when it ends in .csv, else log)", formats),
         RB_STR("log-channel", 0, &logch, "CH",

@@ -12,6 +12,7 @@
 #include <stdint.h>
 
 #include "rb.h"
+#include "rb_inputs.h" /* driver input histories (server/io) */
 
 enum { RB_FL = 0, RB_FR, RB_RL, RB_RR };
 /* Bushings reported: RB1, RB2 (joint 5), RB3 (joint 13), each paper-left (_l) and -right (_r). */
@@ -30,19 +31,6 @@ typedef struct rb_car {
 int rb_car_bind(const rb_model *m, rb_car *car, rb_error *err);
 /* Every body moving at V along +x, the wheels spinning at V / r_eff (rolling). */
 void rb_car_set_speed(const rb_model *m, const rb_car *car, rb_data *d, double V);
-
-/* Driver input history: time-sorted samples, linear in between, held beyond the ends. */
-typedef struct rb_input_series {
-    int n;
-    double *t, *steer, *throttle, *brake, *drive_torque;
-} rb_input_series;
-/* CSV with a header naming its columns: time, steering_wheel_angle (rad), throttle (0..1),
- * brake (0..1), drive_torque (N m at the differential); '#' starts a comment line. Errors name
- * file:line and the field. Nothing is kept on an error. */
-int rb_inputs_load_csv(const char *path, rb_input_series *s, rb_error *err);
-void rb_inputs_free(rb_input_series *s);
-/* Values and slopes at time t. */
-void rb_inputs_at(const rb_input_series *s, double t, double v[4], double rate[4]);
 
 /* Documented limits of a run (README, --help): the simulated duration of a scenario or a run
  * (rtbush-batch --duration, rtbush-run --time, a scenario's `duration:`), about 11.6 days, and
@@ -130,11 +118,6 @@ void rb_run_close(rb_run *r);
  * angle, throttle, brake, drive torque); the car's drive torque is drive_torque + throttle
  * times the scenario's max_drive_torque. Tells the integrator the inputs changed. */
 void rb_run_set_inputs(rb_run *r, const double v[4], const double rate[4]);
-/* The history at time t as a driver_input_t carries it to the server: steering-wheel angle,
- * throttle (the drive torque added as drive_torque / max_drive_torque), brake; the pedals
- * clamped to 0..1 as the server clamps them. rtbush-replay sends these, batch runs use them. */
-void rb_inputs_driver_at(const rb_input_series *s, double max_drive_torque, double t,
-                         double out[3]);
 /* Hold the inputs over the tick k starting at d->t (snapped to k dt) as rtbush-server does when
  * the history is replayed in lockstep (input k = rb_inputs_driver_at((k + 1) dt)): linear from
  * input k - 1 to input k, starting from rest (all 0) before input 0, the car's drive torque
