@@ -68,7 +68,7 @@ target_link_libraries(rtbush_io PUBLIC rtbush_base) # rb_error (rb_inputs.h)
 
 # ---- rtbush_yaml (server/yaml): the one way YAML files are read (file:line:col errors, size and
 # nesting limits), for the loader, the server's configuration, the tools and the clients
-add_library(rtbush_yaml STATIC server/yaml/yaml_file.c)
+add_library(rtbush_yaml STATIC server/yaml/yaml_file.c server/yaml/node.c)
 target_include_directories(rtbush_yaml PUBLIC server/yaml)
 target_link_libraries(rtbush_yaml PUBLIC rtbush_base rtbush_io PkgConfig::YAML)
 
@@ -210,3 +210,7 @@ set_tests_properties(test_full_disk PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_
 add_test(NAME test_cli_files
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/io/test_cli_files.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(test_cli_files PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} TIMEOUT 300)
+# ---- the one command-line vocabulary (docs/cli.md, server/base/rb_opt.h): every program --------
+add_test(NAME test_cli_vocabulary
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_cli_vocabulary.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(test_cli_vocabulary PROPERTIES TIMEOUT 120)
