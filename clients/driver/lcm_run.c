@@ -164,6 +164,23 @@ static int answered(const drv_lcm_ctx *c, const char *unused)
     return c->fresh || (c->have_st && c->st_state == RTBUSH_SIM_STATUS_T_FAULT);
 }
 
+/* s as a YAML double-quoted scalar: " and \ escaped, control bytes as \xHH (a name or a path
+ * with a quote, ": " or " #" was written bare or in single quotes: the trial file did not parse
+ * or said something else) */
+static void yaml_quoted(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        if (*p == '"' || *p == '\\')
+            fprintf(f, "\\%c", *p);
+        else if (*p < 0x20 || *p == 0x7f)
+            fprintf(f, "\\x%02X", *p);
+        else
+            fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
 /* The base scenario at speed_kmh, with absolute paths, as workdir/trial_N.yaml. */
 static int write_trial(drv_lcm_ctx *c, double speed_kmh, char *path, size_t n, char *err,
                        size_t errn)
@@ -187,11 +204,22 @@ static int write_trial(drv_lcm_ctx *c, double speed_kmh, char *path, size_t n, c
         snprintf(err, errn, "%s: %s", path, strerror(errno));
         return -1;
     }
-    fprintf(f,
-            "# rtbush-driver: run %d, %s at %.17g km/h (SIM_CONTROL set_scenario)\n"
-            "scenario:\n  name: %s\n  vehicle: '%s'\n  road: '%s'\n  inputs: '%s'\n",
-            c->nrun, c->o.scenario, speed_kmh, sc.name, abs[0], abs[1], abs[2]);
-    if (sc.variant[0]) fprintf(f, "  variant: %s\n", sc.variant);
+    fprintf(f, "# rtbush-driver: run %d at %.17g km/h (SIM_CONTROL set_scenario) of ", c->nrun,
+            speed_kmh);
+    yaml_quoted(f, c->o.scenario); /* a comment ends at the line's end: no newline in it */
+    fputs("\nscenario:\n  name: ", f);
+    yaml_quoted(f, sc.name);
+    static const char *const keys[3] = {"vehicle", "road", "inputs"};
+    for (int k = 0; k < 3; k++) {
+        fprintf(f, "\n  %s: ", keys[k]);
+        yaml_quoted(f, abs[k]);
+    }
+    fputc('\n', f);
+    if (sc.variant[0]) {
+        fputs("  variant: ", f);
+        yaml_quoted(f, sc.variant);
+        fputc('\n', f);
+    }
     fprintf(f,
             "  speed_kmh: %.17g\n  duration: %.17g\n  settle: %.17g\n  max_drive_torque: %.17g\n",
             speed_kmh, sc.duration, sc.settle, sc.max_drive_torque);

@@ -53,6 +53,28 @@ OVER=(--over-lcm --scenario "$SRC/clients/driver/flat_driver.yaml" --variant ide
 "$DRIVER" "${OVER[@]}" --speed-kmh 60 --json "$OUT/over60.json" || { tail -5 "$OUT/server2.err"; exit 1; }
 grep -q '"passed": true' "$OUT/over60.json" && grep -q '"cones_hit": 0' "$OUT/over60.json" ||
     { echo "FAIL: over LCM at 60 km/h"; exit 1; }
+# the trial files are YAML written by the driver: a scenario name that starts with a quote and
+# holds ':' '#' and '"', and an input file in a folder with a quote in its name, must reach the
+# server as they are (the name was written bare and the paths in single quotes: the trial did
+# not parse)
+mkdir "$OUT/it's here"
+cp "$SRC/tests/data/server/zero_inputs.csv" "$OUT/it's here/zero.csv"
+cat >"$OUT/quoted.yaml" <<EOF
+scenario:
+  name: "'flat':60#x\"q\""
+  vehicle: $SRC/config/vehicles/paper_car.yaml
+  road: $SRC/config/roads/flat.yaml
+  inputs: "$OUT/it's here/zero.csv"
+  speed_kmh: 60
+  duration: 60.0
+  settle: 0.3
+EOF
+QOVER=("${OVER[@]}")
+QOVER[2]="$OUT/quoted.yaml"
+"$DRIVER" "${QOVER[@]}" --speed-kmh 60 --json "$OUT/quoted.json" 2>"$OUT/quoted.err" ||
+    { cat "$OUT/quoted.err"; tail -5 "$OUT/server2.err"; echo "FAIL: a quoted scenario name over LCM"; exit 1; }
+grep -q '"passed": true' "$OUT/quoted.json" || { echo "FAIL: quoted scenario: not passed"; exit 1; }
+echo "ok: over LCM with a scenario name that starts with a quote and an input path with a quote"
 BRACKET=(--find-max-speed --min-kmh 60 --max-kmh 70 --tol-kmh 2.5)
 "$DRIVER" "${OVER[@]}" "${BRACKET[@]}" --json "$OUT/overmax.json" ||
     { tail -5 "$OUT/server2.err"; exit 1; }
