@@ -9,8 +9,8 @@
 
 #include "rb_auth.h"
 #include "rb_file.h"
+#include "rb_clock.h" /* server/base */
 #include "rb_lcmlog.h"
-#include "rb_clock.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_vehicle_state_t.h"
 

@@ -25,21 +25,42 @@ bad() { # expected message fragment, then the arguments
     [ "$rc" -eq 2 ] || fail "rtbush-replay $*: exit $rc, expected 2"
     grep -q -- "$want" "$TMP/err" || { cat "$TMP/err" >&2; fail "rtbush-replay $*: no '$want'"; }
 }
-bad "--speed 0: expected a positive number" --speed 0 "$CSV"
-bad "--speed x: expected a positive number" --speed x "$CSV"
-bad "--rate 0: expected an integer" --lockstep --rate 0 "$CSV"
-bad "--loop 0: expected a positive integer" --loop=0 "$CSV"
-bad "--start-at -1: expected a non-negative" --start-at -1 "$CSV"
-bad "--format xml: expected csv or log" --format xml "$CSV"
-bad "unknown option --bogus" --bogus "$CSV"
+bad "--speed expects a number above 0 and at most 1e+06 (got '0')" --speed 0 "$CSV"
+bad "--speed expects a number above 0 and at most 1e+06 (got 'x')" --speed=x "$CSV"
+bad "--rate expects an integer from 1 to 100000 (got '0')" --lockstep --rate 0 "$CSV"
+bad "--loop '0': expects a number of passes" --loop=0 "$CSV"
+bad "--start-at expects a number from 0 to 1e+09 (got '-1')" --start-at -1 "$CSV"
+bad "--format expects one of 'csv', 'log' (got 'xml')" --format xml "$CSV"
+bad "unknown or ambiguous option '--bogus'" --bogus "$CSV"
+bad "--no-such-option" --no-such-option "$CSV"
 bad "--speed needs a value" "$CSV" --speed
-bad "no input file given"
-bad "more than one input file" "$CSV" "$CSV"
+bad "--seq0 expects an integer (got '1.5')" --seq0 1.5 "$CSV"
+bad "missing argument"
+bad "unexpected argument" "$CSV" "$CSV"
+bad "--scenario and --max-drive-torque both given" --scenario x.yaml --max-drive-torque 100 "$CSV"
+# the one vocabulary (rb_opt.h): --version names the git commit; --opt=value as --opt value
+"$REPLAY" --version >"$TMP/out" || fail "--version exit $?"
+grep -Eq "^rtbush-replay [0-9][^ ]* \(git [^)]+\)$" "$TMP/out" || fail "--version: $(cat "$TMP/out")"
+"$REPLAY" --check --lockstep --rate=500 --start-at=1 --duration=0.5 "$CSV" 2>"$TMP/err" ||
+    fail "--opt=value"
+grep -q "250 inputs per pass (lockstep)" "$TMP/err" || { cat "$TMP/err"; fail "--rate=500 pass length"; }
 bad "past the end" --start-at 100 "$CSV"
 "$REPLAY" --check "$CSV" 2>"$TMP/err" || fail "--check on the good CSV"
 grep -q "305\|rows" "$TMP/err" || true
 "$REPLAY" --check --lockstep --start-at 1 --duration 0.5 "$CSV" 2>"$TMP/err"
 grep -q "500 inputs per pass (lockstep)" "$TMP/err" || { cat "$TMP/err"; fail "lockstep pass length"; }
+
+# rtbush-log2csv's command line (rb_opt): --version, an unknown option or a wrong number of
+# arguments exit 2 and say so
+"$LOG2CSV" --version >"$TMP/out" || fail "rtbush-log2csv --version exit $?"
+grep -Eq "^rtbush-log2csv [0-9][^ ]* \(git [^)]+\)$" "$TMP/out" || fail "log2csv --version: $(cat "$TMP/out")"
+for args in "--no-such-option a b" "only_one" "a b c"; do
+    rc=0
+    # shellcheck disable=SC2086
+    "$LOG2CSV" $args >"$TMP/out" 2>"$TMP/err" || rc=$?
+    [ "$rc" -eq 2 ] || fail "rtbush-log2csv $args: exit $rc, expected 2"
+done
+grep -q "unexpected argument 'c'" "$TMP/err" || { cat "$TMP/err"; fail "log2csv a b c message"; }
 
 echo "-- 2. malformed CSV rows: file:line and field, nothing published"
 cp "$CSV" "$TMP/bad.csv"
