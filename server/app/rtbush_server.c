@@ -33,6 +33,7 @@ typedef struct pending_set {
 static pending_set g_sets[MAX_SETS];
 static int g_nsets;
 static rb_server_config g_scratch;
+static rb_server_hooks g_scratch_hooks; /* so that the test.* keys are checked too */
 
 static int split_kv(const char *kv, char *key, size_t n, const char **value)
 {
@@ -84,6 +85,8 @@ int main(int argc, char **argv)
     const char *config = NULL;
     int no_rt = 0, wait_start = 0;
     rb_server_config_default(&g_scratch);
+    rb_server_hooks_default(&g_scratch_hooks);
+    g_scratch.hooks = &g_scratch_hooks;
     const rb_opt opts[] = {
         RB_STR("config", 0, &config, "FILE",
                "configuration (default config/server.yaml if it exists; overridden by "
