@@ -8,7 +8,7 @@ add_executable(rtbush-monitor rtbush_monitor.c)
 target_include_directories(rtbush-monitor PRIVATE ${CURSES_INCLUDE_DIRS})
 target_link_libraries(rtbush-monitor PRIVATE rtbush_msgfields ${CURSES_LIBRARIES} m)
 target_link_libraries(rtbush-monitor PRIVATE rtbush_auth) # --key: signed SIM_CONTROL
-target_link_libraries(rtbush-monitor PRIVATE rtbush_cli rtbush_io) # rb_opt, rb_client.h, rb_file
+target_link_libraries(rtbush-monitor PRIVATE rtbush_cli rtbush_io PkgConfig::JANSSON) # rb_opt, rb_client.h, rb_file, the JSON
 
 # Options, --help, exit statuses and the --once / --send paths over memq:// (no network).
 add_test(NAME test_monitor_cli
@@ -35,7 +35,7 @@ add_executable(rtbush-monitor-omit rtbush_monitor.c)
 target_include_directories(rtbush-monitor-omit PRIVATE ${CURSES_INCLUDE_DIRS})
 target_link_libraries(rtbush-monitor-omit PRIVATE rtbush_msgfields_omit rtbush_auth
                                                   ${CURSES_LIBRARIES} m)
-target_link_libraries(rtbush-monitor-omit PRIVATE rtbush_cli rtbush_io) # as rtbush-monitor
+target_link_libraries(rtbush-monitor-omit PRIVATE rtbush_cli rtbush_io PkgConfig::JANSSON) # as rtbush-monitor
 add_test(NAME test_msgfields_monitor
          COMMAND ${RB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/test_msgfields.py monitor
                  --lcm-gen ${LCM_GEN} --monitor $<TARGET_FILE:rtbush-monitor>

@@ -23,6 +23,7 @@
 
 #include "rtbush_bushing_loads_t.h"
 #include "rb_auth.h"
+#include "rb_json_file.h"
 #include "rb_client.h"
 #include "rb_file.h"
 #include "rb_msgcheck.h"
@@ -50,7 +51,7 @@ typedef struct {
     int send_cmd; /* -1: none */
     int need;     /* --once waits for: 1 SIM_STATUS, 2 TIMING, 3 both */
     const char *argument;
-    const char *key; /* --key: sign SIM_CONTROL (authenticated control) */
+    const char *key;       /* --key: sign SIM_CONTROL (authenticated control) */
     const char *json_path; /* --json=FILE; NULL or "-": standard output */
 } options;
 
@@ -100,12 +101,16 @@ static int parse_options(int argc, char **argv, options *o)
                 "print one snapshot and exit: waits up to --timeout s for at least one TIMING "
                 "and one SIM_STATUS, and at least --span s between the first and last TIMING "
                 "to measure the tick rate"),
-        {.name = "json", .kind = RB_OPT_FN, .dest = o, .arg = "[=FILE]",
+        {.name = "json",
+         .kind = RB_OPT_FN,
+         .dest = o,
+         .arg = "[=FILE]",
          .help = "with --once: the snapshot as JSON (default: text), on standard output or "
                  "into FILE",
-         .fn = opt_json, .flags = RB_OPT_OPTIONAL},
-        RB_NUM("timeout", 0, &o->timeout_s, "S",
-               "with --once: longest wait, 0..3600 s (default 5)", 0, 3600),
+         .fn = opt_json,
+         .flags = RB_OPT_OPTIONAL},
+        RB_NUM("timeout", 0, &o->timeout_s, "S", "with --once: longest wait, 0..3600 s (default 5)",
+               0, 3600),
         RB_NUM("span", 0, &o->span_s, "S",
                "with --once: TIMING span for the measured rate, 0..3600 s (default 1)", 0, 3600),
         RB_CHOICE("need", 0, &need, "WHAT",
@@ -124,8 +129,8 @@ static int parse_options(int argc, char **argv, options *o)
                "sign SIM_CONTROL (--send and the live keys) with this shared key (a server with "
                "auth.key_file; docs/security.md)"),
         RB_OPT_END};
-    const rb_opt_prog prog = {"rtbush-monitor", "[options]", MONITOR_ABOUT, MONITOR_FOOTER, 0, 0,
-                              NULL, NULL};
+    const rb_opt_prog prog = {
+        "rtbush-monitor", "[options]", MONITOR_ABOUT, MONITOR_FOOTER, 0, 0, NULL, NULL};
     int k = rb_opt_parse(&prog, opts, argc, argv);
     if (k < 0) return k;
     o->need = need + 1; /* 1 SIM_STATUS, 2 TIMING, 3 both */
@@ -323,258 +328,208 @@ static void upper(char *dst, size_t cap, const char *src)
     dst[i] = 0;
 }
 
-/* ---- JSON -------------------------------------------------------------------------------- */
+/* ---- JSON (through jansson, rb_json_file.h: strings from the bus that are not UTF-8 keep their
+ * key with '?' for the bad bytes, a number that is not finite is null) ------------------------- */
 
-static void jstr(FILE *f, const char *s)
+static json_t *jfields(const rb_mf_type *t, const void *msg);
+
+/* A scalar of any kind: integers exact, reals with jansson's 17 digits (exact), a string, a
+ * nested struct as an object. */
+static json_t *jscalar(const rb_mf_field *fd, const void *p)
 {
-    fputc('"', f);
-    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-        if (*p == '"' || *p == '\\')
-            fprintf(f, "\\%c", *p);
-        else if (*p == '\n')
-            fputs("\\n", f);
-        else if (*p == '\t')
-            fputs("\\t", f);
-        else if (*p < 0x20 || *p == 0x7f)
-            fprintf(f, "\\u%04x", *p);
-        else
-            fputc(*p, f);
-    }
-    fputc('"', f);
+    if (fd->kind == RB_MF_STRING) return rb_json_str(rb_mf_str(p));
+    if (fd->kind == RB_MF_STRUCT) return jfields(fd->type, p);
+    if (rb_mf_is_int(fd->kind)) return json_integer((json_int_t)rb_mf_int(fd->kind, p));
+    return rb_json_num(rb_mf_real(fd->kind, p));
 }
 
-static void jnum(FILE *f, double v)
-{
-    if (isfinite(v))
-        fprintf(f, "%.10g", v);
-    else
-        fputs("null", f);
-}
-
-static void jvec(FILE *f, const double *v, int n)
-{
-    fputc('[', f);
-    for (int i = 0; i < n; i++) {
-        if (i) fputs(", ", f);
-        jnum(f, v[i]);
-    }
-    fputc(']', f);
-}
-
-/* ---- fields from the table (rb_msgfields.h) ---------------------------------------------- */
-
-static void jfields(FILE *f, const rb_mf_type *t, const void *msg);
-
-/* A scalar of any kind: integers exact, doubles with 17 digits and floats with 9 (exact), null
- * for a non-finite one (JSON has none), strings escaped, a nested struct as an object. */
-static void jscalar(FILE *f, const rb_mf_field *fd, const void *p)
-{
-    if (fd->kind == RB_MF_STRING) {
-        jstr(f, rb_mf_str(p));
-    } else if (fd->kind == RB_MF_STRUCT) {
-        jfields(f, fd->type, p);
-    } else if (rb_mf_is_int(fd->kind)) {
-        fprintf(f, "%lld", (long long)rb_mf_int(fd->kind, p));
-    } else {
-        double v = rb_mf_real(fd->kind, p);
-        if (isfinite(v))
-            fprintf(f, fd->kind == RB_MF_FLOAT ? "%.9g" : "%.17g", v);
-        else
-            fputs("null", f);
-    }
-}
-
-/* Field fd of msg: a scalar, or nested JSON arrays for its dimensions. */
-static void jfield(FILE *f, const rb_mf_field *fd, const void *msg, int d, long *idx)
+/* Field fd of msg: a scalar, or nested arrays for its dimensions. */
+static json_t *jfield(const rb_mf_field *fd, const void *msg, int d, long *idx)
 {
     if (d == fd->ndim) {
         const void *p = rb_mf_elem(fd, msg, idx);
-        if (p)
-            jscalar(f, fd, p);
-        else
-            fputs("null", f);
-        return;
+        return p ? jscalar(fd, p) : json_null();
     }
     long n = rb_mf_dim_len(fd, d, msg);
-    fputc('[', f);
+    json_t *a = json_array();
     for (long i = 0; i < n; i++) {
-        if (i) fputs(", ", f);
         idx[d] = i;
-        jfield(f, fd, msg, d + 1, idx);
+        json_array_append_new(a, jfield(fd, msg, d + 1, idx));
     }
-    fputc(']', f);
+    return a;
 }
 
-/* Every field of msg (of type t) as a JSON object, named as in the .lcm file. */
-static void jfields(FILE *f, const rb_mf_type *t, const void *msg)
+/* Every field of msg (of type t) as an object, named as in the .lcm file. */
+static json_t *jfields(const rb_mf_type *t, const void *msg)
 {
-    fputc('{', f);
+    json_t *o = json_object();
     for (int i = 0; i < t->nfields; i++) {
         long idx[RB_MF_MAX_DIM];
-        fprintf(f, "%s\"%s\": ", i ? ", " : "", t->fields[i].name);
-        jfield(f, &t->fields[i], msg, 0, idx);
+        json_object_set_new(o, t->fields[i].name, jfield(&t->fields[i], msg, 0, idx));
     }
-    fputc('}', f);
+    return o;
 }
 
 /* The fields of msg whose names start with prefix, as {"rest of the name": value, ...}. */
-static void jprefixed(FILE *f, const rb_mf_type *t, const void *msg, const char *prefix)
+static json_t *jprefixed(const rb_mf_type *t, const void *msg, const char *prefix)
 {
     size_t n = strlen(prefix);
-    int k = 0;
-    fputc('{', f);
+    json_t *o = json_object();
     for (int i = 0; i < t->nfields; i++) {
         const rb_mf_field *fd = &t->fields[i];
         if (strncmp(fd->name, prefix, n)) continue;
         long idx[RB_MF_MAX_DIM];
-        fprintf(f, "%s\"%s\": ", k++ ? ", " : "", fd->name + n);
-        jfield(f, fd, msg, 0, idx);
+        json_object_set_new(o, fd->name + n, jfield(fd, msg, 0, idx));
     }
-    fputc('}', f);
+    return o;
 }
 
-/* ,\n    "fields": every field of the last message received (r), decoded again; null when it
- * no longer decodes (cannot happen: it decoded when received) or was not kept. */
-static void jraw(FILE *f, const rb_mf_type *t, const raw_msg *r)
+/* "fields": every field of the last message received (r), decoded again; null when it no
+ * longer decodes (cannot happen: it decoded when received) or was not kept. */
+static void jraw(json_t *obj, const rb_mf_type *t, const raw_msg *r)
 {
     static union {
         max_align_t align;
         unsigned char bytes[4096];
     } msg;
-    fputs(",\n    \"fields\": ", f);
     memset(&msg, 0, sizeof msg);
     if (!r->len || t->size > sizeof msg.bytes || t->decode(r->data, r->len, &msg) < 0) {
-        fputs("null", f);
+        json_object_set_new(obj, "fields", json_null());
         return;
     }
-    jfields(f, t, &msg);
+    json_object_set_new(obj, "fields", jfields(t, &msg));
     t->cleanup(&msg);
 }
 
-static void print_json(FILE *f, const monitor *m, const options *o, double waited)
+static json_t *jvec(const double *v, int n)
+{
+    json_t *a = json_array();
+    for (int i = 0; i < n; i++)
+        json_array_append_new(a, rb_json_num(v[i]));
+    return a;
+}
+
+#define SET(o, k, v) json_object_set_new((o), (k), (v))
+
+static json_t *json_status(const monitor *m, double now)
+{
+    if (!m->have_status) return json_null();
+    const rtbush_sim_status_t *s = &m->status;
+    json_t *o = json_object();
+    SET(o, "age_s", rb_json_num(now - m->status_t));
+    SET(o, "utime", json_integer(s->utime));
+    SET(o, "state", rb_json_str(state_name(s->state)));
+    SET(o, "state_code", json_integer(s->state));
+    SET(o, "model", rb_json_str(s->model));
+    SET(o, "variant", rb_json_str(s->variant));
+    SET(o, "scenario", rb_json_str(s->scenario));
+    SET(o, "message", rb_json_str(s->message));
+    SET(o, "rejected", jprefixed(&rb_mf_rtbush_sim_status_t, s, "rejected_"));
+    SET(o, "dropped_queue_full", json_integer(s->dropped_queue_full));
+    jraw(o, &rb_mf_rtbush_sim_status_t, &m->raw_status);
+    return o;
+}
+
+static json_t *json_timing(const monitor *m, double now)
+{
+    if (!m->have_timing) return json_null();
+    const rtbush_timing_t *t = &m->timing;
+    json_t *o = json_object();
+    SET(o, "age_s", rb_json_num(now - m->timing_t));
+    SET(o, "utime", json_integer(t->utime));
+    SET(o, "tick", json_integer(t->tick));
+    SET(o, "rate_hz", json_integer(t->rate_hz));
+    SET(o, "substeps", json_integer(t->substeps));
+    SET(o, "budget_ns", json_integer(t->budget_ns));
+    json_t *st = json_object();
+    SET(st, "now", json_integer(t->stages));
+    SET(st, "start", json_integer(t->start_stages));
+    SET(st, "peak", json_integer(t->peak_stages));
+    SET(st, "raises", json_integer(t->stage_raises));
+    SET(st, "lowers", json_integer(t->stage_lowers));
+    SET(st, "saturated", json_integer(t->stage_saturated));
+    SET(st, "spectral_radius", rb_json_num(t->spectral_radius));
+    SET(st, "latent_root", rb_json_num(t->latent_root));
+    SET(o, "stages", st);
+    SET(o, "window", jprefixed(&rb_mf_rtbush_timing_t, t, "window_"));
+    SET(o, "total", jprefixed(&rb_mf_rtbush_timing_t, t, "total_"));
+    SET(o, "real_time_factor", rb_json_num(t->real_time_factor));
+    SET(o, "input_age_us", json_integer(t->input_age_us));
+    SET(o, "health", rb_json_str(health_name(t->health)));
+    SET(o, "health_code", json_integer(t->health));
+    jraw(o, &rb_mf_rtbush_timing_t, &m->raw_timing);
+    return o;
+}
+
+static json_t *json_vehicle(const monitor *m, double now)
+{
+    if (!m->have_vehicle) return json_null();
+    const rtbush_vehicle_state_t *v = &m->vehicle;
+    json_t *o = json_object();
+    SET(o, "age_s", rb_json_num(now - m->vehicle_t));
+    SET(o, "utime", json_integer(v->utime));
+    SET(o, "tick", json_integer(v->tick));
+    SET(o, "speed", rb_json_num(v->speed));
+    SET(o, "speed_kmh", rb_json_num(3.6 * v->speed));
+    SET(o, "position", jvec(v->position, 3));
+    SET(o, "rpy", jvec(v->rpy, 3));
+    SET(o, "yaw_rate", rb_json_num(v->angular_velocity[2]));
+    SET(o, "steering_wheel_angle", rb_json_num(v->steering_wheel_angle));
+    SET(o, "input_seq", json_integer(v->input_seq));
+    jraw(o, &rb_mf_rtbush_vehicle_state_t, &m->raw_vehicle);
+    return o;
+}
+
+static json_t *json_loads_(const monitor *m, double now)
+{
+    if (!m->have_loads) return json_null();
+    json_t *o = json_object();
+    SET(o, "age_s", rb_json_num(now - m->loads_t));
+    SET(o, "tick", json_integer(m->loads_tick));
+    SET(o, "n", json_integer(m->nb_total));
+    json_t *a = json_array();
+    for (int i = 0; i < m->nb; i++)
+        json_array_append_new(a, json_pack("{s:o s:o s:o}", "name", rb_json_str(m->bname[i]),
+                                           "force", rb_json_num(m->bforce[i]), "peak_force",
+                                           rb_json_num(m->bpeak[i])));
+    SET(o, "bushings", a);
+    jraw(o, &rb_mf_rtbush_bushing_loads_t, &m->raw_loads);
+    return o;
+}
+
+/* The --once --json document to f; -1 when it could not be encoded (out of memory). The writes
+ * are checked by the caller when it closes f (rb_file_close_write, rb_file_check_stdout). */
+static int print_json(FILE *f, const monitor *m, const options *o, double waited)
 {
     double now = now_s();
-    fputs("{\n  \"lcm_url\": ", f);
-    jstr(f, o->url);
-    fputs(",\n  \"prefix\": ", f);
-    jstr(f, o->prefix);
-    fprintf(f, ",\n  \"waited_s\": %.3f,\n  \"complete\": %s,\n", waited,
-            m->have_status && m->have_timing ? "true" : "false");
-    fprintf(f,
-            "  \"received\": {\"SIM_STATUS\": %ld, \"TIMING\": %ld, \"VEHICLE_STATE\": %ld, "
-            "\"BUSHING_LOADS\": %ld, \"undecodable\": %ld},\n",
-            m->n_status, m->n_timing, m->n_vehicle, m->n_loads, m->n_bad);
-
-    fputs("  \"sim_status\": ", f);
-    if (m->have_status) {
-        const rtbush_sim_status_t *s = &m->status;
-        fprintf(f,
-                "{\n    \"age_s\": %.3f,\n    \"utime\": %lld,\n    \"state\": ", now - m->status_t,
-                (long long)s->utime);
-        jstr(f, state_name(s->state));
-        fprintf(f, ",\n    \"state_code\": %d,\n    \"model\": ", s->state);
-        jstr(f, s->model);
-        fputs(",\n    \"variant\": ", f);
-        jstr(f, s->variant);
-        fputs(",\n    \"scenario\": ", f);
-        jstr(f, s->scenario);
-        fputs(",\n    \"message\": ", f);
-        jstr(f, s->message);
-        fputs(",\n    \"rejected\": ", f);
-        jprefixed(f, &rb_mf_rtbush_sim_status_t, s, "rejected_");
-        fprintf(f, ",\n    \"dropped_queue_full\": %lld", (long long)s->dropped_queue_full);
-        jraw(f, &rb_mf_rtbush_sim_status_t, &m->raw_status);
-        fputs("\n  }", f);
-    } else {
-        fputs("null", f);
-    }
-
-    fputs(",\n  \"timing\": ", f);
-    if (m->have_timing) {
-        const rtbush_timing_t *t = &m->timing;
-        fprintf(f,
-                "{\n    \"age_s\": %.3f,\n    \"utime\": %lld,\n    \"tick\": %lld,\n"
-                "    \"rate_hz\": %d,\n    \"substeps\": %d,\n    \"budget_ns\": %lld,\n",
-                now - m->timing_t, (long long)t->utime, (long long)t->tick, t->rate_hz, t->substeps,
-                (long long)t->budget_ns);
-        fprintf(f,
-                "    \"stages\": {\"now\": %d, \"start\": %d, \"peak\": %d, \"raises\": %lld, "
-                "\"lowers\": %lld, \"saturated\": %lld, \"spectral_radius\": %.6e, "
-                "\"latent_root\": %.6e},\n",
-                t->stages, t->start_stages, t->peak_stages, (long long)t->stage_raises,
-                (long long)t->stage_lowers, (long long)t->stage_saturated, t->spectral_radius,
-                t->latent_root);
-        fputs("    \"window\": ", f);
-        jprefixed(f, &rb_mf_rtbush_timing_t, t, "window_");
-        fputs(",\n    \"total\": ", f);
-        jprefixed(f, &rb_mf_rtbush_timing_t, t, "total_");
-        fputs(",\n", f);
-        fputs("    \"real_time_factor\": ", f);
-        jnum(f, t->real_time_factor);
-        fprintf(f, ",\n    \"input_age_us\": %lld,\n    \"health\": ", (long long)t->input_age_us);
-        jstr(f, health_name(t->health));
-        fprintf(f, ",\n    \"health_code\": %d", t->health);
-        jraw(f, &rb_mf_rtbush_timing_t, &m->raw_timing);
-        fputs("\n  }", f);
-    } else {
-        fputs("null", f);
-    }
-
+    json_t *j = json_object();
+    SET(j, "lcm_url", rb_json_str(o->url));
+    SET(j, "prefix", rb_json_str(o->prefix));
+    SET(j, "waited_s", rb_json_num(waited));
+    SET(j, "complete", json_boolean(m->have_status && m->have_timing));
+    SET(j, "received",
+        json_pack("{sI sI sI sI sI}", "SIM_STATUS", (json_int_t)m->n_status, "TIMING",
+                  (json_int_t)m->n_timing, "VEHICLE_STATE", (json_int_t)m->n_vehicle,
+                  "BUSHING_LOADS", (json_int_t)m->n_loads, "undecodable", (json_int_t)m->n_bad));
+    SET(j, "sim_status", json_status(m, now));
+    SET(j, "timing", json_timing(m, now));
     double wall_hz, sim_hz, span;
     tick_rates(m, 1, &wall_hz, &sim_hz, &span);
-    fputs(",\n  \"measured\": {\"tick_rate_hz\": ", f);
-    jnum(f, wall_hz);
-    fputs(", \"sim_tick_rate_hz\": ", f);
-    jnum(f, sim_hz);
-    fprintf(f, ", \"span_s\": %.3f, \"timing_samples\": %d}", span, m->ring_n);
-
-    fputs(",\n  \"vehicle_state\": ", f);
-    if (m->have_vehicle) {
-        const rtbush_vehicle_state_t *v = &m->vehicle;
-        fprintf(
-            f,
-            "{\n    \"age_s\": %.3f,\n    \"utime\": %lld,\n    \"tick\": %lld,\n    \"speed\": ",
-            now - m->vehicle_t, (long long)v->utime, (long long)v->tick);
-        jnum(f, v->speed);
-        fputs(",\n    \"speed_kmh\": ", f);
-        jnum(f, 3.6 * v->speed);
-        fputs(",\n    \"position\": ", f);
-        jvec(f, v->position, 3);
-        fputs(",\n    \"rpy\": ", f);
-        jvec(f, v->rpy, 3);
-        fputs(",\n    \"yaw_rate\": ", f);
-        jnum(f, v->angular_velocity[2]);
-        fputs(",\n    \"steering_wheel_angle\": ", f);
-        jnum(f, v->steering_wheel_angle);
-        fprintf(f, ",\n    \"input_seq\": %lld", (long long)v->input_seq);
-        jraw(f, &rb_mf_rtbush_vehicle_state_t, &m->raw_vehicle);
-        fputs("\n  }", f);
-    } else {
-        fputs("null", f);
-    }
-
-    fputs(",\n  \"bushing_loads\": ", f);
-    if (m->have_loads) {
-        fprintf(f,
-                "{\n    \"age_s\": %.3f,\n    \"tick\": %lld,\n    \"n\": %d,\n    \"bushings\": [",
-                now - m->loads_t, (long long)m->loads_tick, m->nb_total);
-        for (int i = 0; i < m->nb; i++) {
-            fputs(i ? ",\n      {\"name\": " : "\n      {\"name\": ", f);
-            jstr(f, m->bname[i]);
-            fputs(", \"force\": ", f);
-            jnum(f, m->bforce[i]);
-            fputs(", \"peak_force\": ", f);
-            jnum(f, m->bpeak[i]);
-            fputc('}', f);
-        }
-        fputs(m->nb ? "\n    ]" : "]", f);
-        jraw(f, &rb_mf_rtbush_bushing_loads_t, &m->raw_loads);
-        fputs("\n  }", f);
-    } else {
-        fputs("null", f);
-    }
-    fputs("\n}\n", f);
+    SET(j, "measured",
+        json_pack("{so so so sI}", "tick_rate_hz", rb_json_num(wall_hz), "sim_tick_rate_hz",
+                  rb_json_num(sim_hz), "span_s", rb_json_num(span), "timing_samples",
+                  (json_int_t)m->ring_n));
+    SET(j, "vehicle_state", json_vehicle(m, now));
+    SET(j, "bushing_loads", json_loads_(m, now));
+    char *txt = json_dumps(j, JSON_INDENT(2) | JSON_PRESERVE_ORDER);
+    json_decref(j);
+    if (!txt) return -1;
+    fputs(txt, f);
+    fputc('\n', f);
+    free(txt);
+    return 0;
 }
+#undef SET
 
 /* ---- text (--once without --json, and the live view share the lines) -------------------- */
 
@@ -835,22 +790,40 @@ static int live(lcm_t *lcm, monitor *m, const options *o)
                     next = 0;
                     continue;
                 }
-                if (ch == 'y' || ch == 'Y') cmd = confirm;
-                else snprintf(note, sizeof note, "%s cancelled", CMD_NAMES[confirm]);
+                if (ch == 'y' || ch == 'Y')
+                    cmd = confirm;
+                else
+                    snprintf(note, sizeof note, "%s cancelled", CMD_NAMES[confirm]);
                 note_until = now_s() + 3.0, next = 0;
                 confirm = -1;
                 if (cmd < 0) continue;
-            } else switch (ch) {
-            case 'q':
-            case 'Q': g_stop = 1; break;
-            case 'p': cmd = RTBUSH_SIM_CONTROL_T_PAUSE; break;
-            case 'r': cmd = RTBUSH_SIM_CONTROL_T_RESUME; break;
-            case 'R': confirm = RTBUSH_SIM_CONTROL_T_RESET; break;
-            case 's': cmd = RTBUSH_SIM_CONTROL_T_START; break;
-            case 'x': confirm = RTBUSH_SIM_CONTROL_T_STOP; break;
-            case KEY_RESIZE: next = 0; break;
-            default: break;
-            }
+            } else
+                switch (ch) {
+                case 'q':
+                case 'Q':
+                    g_stop = 1;
+                    break;
+                case 'p':
+                    cmd = RTBUSH_SIM_CONTROL_T_PAUSE;
+                    break;
+                case 'r':
+                    cmd = RTBUSH_SIM_CONTROL_T_RESUME;
+                    break;
+                case 'R':
+                    confirm = RTBUSH_SIM_CONTROL_T_RESET;
+                    break;
+                case 's':
+                    cmd = RTBUSH_SIM_CONTROL_T_START;
+                    break;
+                case 'x':
+                    confirm = RTBUSH_SIM_CONTROL_T_STOP;
+                    break;
+                case KEY_RESIZE:
+                    next = 0;
+                    break;
+                default:
+                    break;
+                }
             if (confirm >= 0 && cmd < 0) {
                 snprintf(note, sizeof note, "%s the server? y to confirm, any other key cancels",
                          confirm == RTBUSH_SIM_CONTROL_T_STOP ? "stop" : "reset");
@@ -944,14 +917,15 @@ int main(int argc, char **argv)
     double waited = now_s() - t0;
     int wrote = 0; /* the snapshot written, every write checked */
     if (json_f) {
-        print_json(json_f, &m, &o, waited);
-        wrote = rb_file_close_write(json_f, "rtbush-monitor", o.json_path) == 0;
+        int enc = print_json(json_f, &m, &o, waited);
+        wrote = rb_file_close_write(json_f, "rtbush-monitor", o.json_path) == 0 && enc == 0;
     } else {
+        int enc = 0;
         if (o.json)
-            print_json(stdout, &m, &o, waited);
+            enc = print_json(stdout, &m, &o, waited);
         else
             render(&m, &o, text_line, stdout, 40);
-        wrote = rb_file_check_stdout("rtbush-monitor") == 0;
+        wrote = rb_file_check_stdout("rtbush-monitor") == 0 && enc == 0;
     }
     int miss_t = (o.need & 2) && !m.have_timing, miss_s = (o.need & 1) && !m.have_status;
     rc = !wrote ? 1 : miss_t || miss_s ? 3 : 0;
