@@ -4,7 +4,7 @@ add_library(rtbush_server_core STATIC rb_server.c server_control.c server_publis
             server_prepare.c server_hooks.c server_config.c rx.c)
 target_include_directories(rtbush_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Threads REQUIRED)
-target_link_libraries(rtbush_server_core PUBLIC rtbush_rt rtbush_car rtbush_msgs rtbush_auth
+target_link_libraries(rtbush_server_core PUBLIC rtbush_rt rtbush_car rtbush_msgs rtbush_auth PkgConfig::JANSSON
                       PkgConfig::YAML Threads::Threads)
 
 add_executable(rtbush-server rtbush_server.c)

@@ -9,6 +9,8 @@
  */
 #include "server_int.h"
 
+#include "rb_json_file.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -109,24 +111,19 @@ void srv_acct_left(rb_server *s)
 static void acct_write(rb_server *s)
 {
     const char *path = s->hooks.cfg.accounting_report;
-    FILE *f = fopen(path, "w");
-    if (!f) {
-        fprintf(stderr, "rtbush-server: %s: cannot write the accounting report\n", path);
-        return;
-    }
     rb_timing_stats all;
     rb_timing_total(&s->sim.loop.timing, &all);
     const srv_acct *a = &s->hooks.acct;
-    fprintf(f,
-            "{\n  \"mode\": \"%s\",\n  \"period_ns\": %lld,\n  \"segments\": %lld,\n"
-            "  \"running_s\": %.9f,\n  \"elapsed_periods\": %lld,\n  \"ticks\": %lld,\n"
-            "  \"skipped\": %lld,\n  \"left\": %lld,\n  \"pending\": %lld,\n"
-            "  \"accounted\": %lld\n}\n",
-            rb_loop_mode_name(s->cfg.mode), (long long)s->sim.period_ns, (long long)a->segments,
-            (double)a->running_ns * 1e-9, (long long)a->elapsed, (long long)all.c.ticks,
-            (long long)all.c.skipped, (long long)a->left, (long long)a->pending,
-            (long long)(all.c.ticks + all.c.skipped + a->left + a->pending));
-    rb_file_close_write(f, "rtbush-server", path); /* names a failed write */
+    json_t *j = json_pack(
+        "{ss sI sI so sI sI sI sI sI sI}", "mode", rb_loop_mode_name(s->cfg.mode), "period_ns",
+        (json_int_t)s->sim.period_ns, "segments", (json_int_t)a->segments, "running_s",
+        rb_json_num((double)a->running_ns * 1e-9), "elapsed_periods", (json_int_t)a->elapsed,
+        "ticks", (json_int_t)all.c.ticks, "skipped", (json_int_t)all.c.skipped, "left",
+        (json_int_t)a->left, "pending", (json_int_t)a->pending, "accounted",
+        (json_int_t)(all.c.ticks + all.c.skipped + a->left + a->pending));
+    if (!j || rb_json_write_path(j, "rtbush-server", path)) /* names a failed write */
+        fprintf(stderr, "rtbush-server: %s: the accounting report was not written\n", path);
+    json_decref(j);
 }
 
 void srv_hooks_close(rb_server *s)
