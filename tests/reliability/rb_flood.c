@@ -7,12 +7,13 @@
  * the same again and "quiet:2" (name:seconds; "quiet" is the normal 500 Hz DRIVER_INPUT stream,
  * "xN" the same stream at N times the rate plus garbage). Garbage, H x N / 10 datagrams per second
  * on each of the six channels of the prefix (and as many raw UDP datagrams to the group's port,
- * send_raw: not LCM, or LCM framing the server must reject or ignore): random bytes, truncated encodings, messages of another type (a wrong fingerprint), short
- * junk, and on the two input channels messages that decode but must be refused (a NaN pedal, an
- * unknown command, a command with trailing bytes). Each one sent on DRIVER_INPUT or SIM_CONTROL has
- * an expected rejection reason; the sums are compared with the server's SIM_STATUS rejected_*
- * counters. Garbage on the four output channels is counted back by this program's own
- * subscriptions (proof that it was on the bus).
+ * send_raw: not LCM, or LCM framing the server must reject or ignore): random bytes, truncated
+ * encodings, messages of another type (a wrong fingerprint), short junk, and on the two input
+ * channels messages that decode but must be refused (a NaN pedal, an unknown command, a command
+ * with trailing bytes). Each one sent on DRIVER_INPUT or SIM_CONTROL has an expected rejection
+ * reason; the sums are compared with the server's SIM_STATUS rejected_* counters. Garbage on the
+ * four output channels is counted back by this program's own subscriptions (proof that it was on
+ * the bus).
  *
  * Measured: the server's per-window compute (receive + input + step) and wake-latency
  * percentiles from TIMING (the server should run with timing.window_ticks and publish.TIMING
@@ -53,6 +54,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <jansson.h>
 #include <lcm/lcm.h>
 
 #include "rb_reliability.h"
@@ -65,6 +67,12 @@
 #include "rtbush_vehicle_state_t.h"
 
 enum { CH_INPUT = 0, CH_CONTROL, CH_STATE, CH_LOADS, CH_TIMING, CH_STATUS, CH_COUNT };
+/* a number for the JSON report: null when not finite (jansson refuses NaN) */
+static json_t *jnum(double x)
+{
+    return isfinite(x) ? json_real(x) : json_null();
+}
+
 static const char *const ch_names[CH_COUNT] = {"DRIVER_INPUT",  "SIM_CONTROL", "VEHICLE_STATE",
                                                "BUSHING_LOADS", "TIMING",      "SIM_STATUS"};
 /* expected rejection reasons (the SIM_STATUS counters) */
@@ -324,7 +332,8 @@ static void send_garbage(flood *f, int c)
 
 static size_t put_be32(uint8_t *b, uint32_t v)
 {
-    b[0] = (uint8_t)(v >> 24), b[1] = (uint8_t)(v >> 16), b[2] = (uint8_t)(v >> 8), b[3] = (uint8_t)v;
+    b[0] = (uint8_t)(v >> 24), b[1] = (uint8_t)(v >> 16), b[2] = (uint8_t)(v >> 8),
+    b[3] = (uint8_t)v;
     return 4;
 }
 
@@ -351,8 +360,8 @@ static void send_raw(flood *f)
     } else if (kind == 1 || kind == 2 || kind == 4) {
         n += put_be32(b + n, 0x4c433033u); /* "LC03" */
         n += put_be32(b + n, 0x7fff0000u + (uint32_t)f->raw_sent);
-        n += put_be32(b + n, 3000);                     /* message size */
-        n += put_be32(b + n, kind == 4 ? 1400u : 0u);  /* fragment offset */
+        n += put_be32(b + n, 3000);                   /* message size */
+        n += put_be32(b + n, kind == 4 ? 1400u : 0u); /* fragment offset */
         b[n++] = 0, b[n++] = kind == 4 ? 1 : 0;       /* fragment number */
         b[n++] = 0, b[n++] = 2;                       /* fragments in the message */
         if (kind != 4) {
@@ -368,8 +377,10 @@ static void send_raw(flood *f)
         char ch[sizeof f->ch[0]];
         memcpy(ch, f->ch[CH_INPUT], sizeof ch);
         char *dot = strchr(ch, '.');
-        if (dot) *dot = 'X';
-        else ch[0] ^= 1;
+        if (dot)
+            *dot = 'X';
+        else
+            ch[0] ^= 1;
         memcpy(b + n, ch, strlen(ch) + 1), n += strlen(ch) + 1;
         n += (size_t)encode_input(b + n, (int)(sizeof b - n), NAN);
     } else {
@@ -681,8 +692,7 @@ int main(int argc, char **argv)
     printf("  per phase (medians of 250-tick TIMING windows; ratios to the quiet phases around):\n"
            "    phase  windows  compute p50     p99   wake p50     p99   ratio p50   p99   flood "
            "rate   loop CPU (ratio)  run-queue wait  other threads CPU (per tick, schedstat)\n");
-    FILE *jf = json ? fopen(json, "w") : NULL;
-    if (jf) fprintf(jf, "{\n  \"phases\": [\n");
+    json_t *jdoc = json ? json_object() : NULL, *jph = json ? json_array() : NULL;
     int judged_phases = 0;
     for (int k = 0; k < np; k++) {
         double nt = (double)(ph[k].tick1 - ph[k].tick0);
@@ -705,13 +715,13 @@ int main(int argc, char **argv)
             ph[k].name, nw[k], m[k][0] * 1e-3, m[k][1] * 1e-3, m[k][2] * 1e-3, m[k][3] * 1e-3, r50,
             r99, 100 * ph[k].inputs / target, cpu[k] * 1e-3, rcpu,
             nt > 0 ? ph[k].main_wait / nt * 1e-3 : 0, nt > 0 ? ph[k].other_cpu / nt * 1e-3 : 0);
-        if (jf)
-            fprintf(jf,
-                    "    {\"name\": \"%s\", \"windows\": %d, \"compute_p50_ns\": %.0f, "
-                    "\"compute_p99_ns\": %.0f, \"wake_p50_ns\": %.0f, \"wake_p99_ns\": %.0f, "
-                    "\"ratio_p50\": %.4f, \"ratio_p99\": %.4f, \"inputs\": %lld}%s\n",
-                    ph[k].name, nw[k], m[k][0], m[k][1], m[k][2], m[k][3], r50, r99,
-                    (long long)ph[k].inputs, k + 1 < np ? "," : "");
+        if (jph)
+            json_array_append_new(jph, json_pack("{ss si so so so so so so sI}", "name", ph[k].name,
+                                                 "windows", nw[k], "compute_p50_ns", jnum(m[k][0]),
+                                                 "compute_p99_ns", jnum(m[k][1]), "wake_p50_ns",
+                                                 jnum(m[k][2]), "wake_p99_ns", jnum(m[k][3]),
+                                                 "ratio_p50", jnum(r50), "ratio_p99", jnum(r99),
+                                                 "inputs", (json_int_t)ph[k].inputs));
         if (!ph[k].factor) continue;
         if (!reached) {
             short_load++;
@@ -725,8 +735,8 @@ int main(int argc, char **argv)
         }
         judged_phases++;
         /* the limit of this phase: --max-ratio, or --max-ratio-x100 for the x100 phases */
-        const double lim = !strcmp(ph[k].name, "x100") && max_ratio_x100 > 0 ? max_ratio_x100
-                                                                             : max_ratio;
+        const double lim =
+            !strcmp(ph[k].name, "x100") && max_ratio_x100 > 0 ? max_ratio_x100 : max_ratio;
         if (!(r50 <= 2 * max_ratio))
             printf("      FAIL: compute p50 %.2f x the quiet phases' (always judged at %.2f)\n",
                    r50, 2 * max_ratio),
@@ -743,7 +753,7 @@ int main(int argc, char **argv)
             printf("      FAIL: compute p99 %.2f x the quiet phases' (limit %.2f)\n", r99, lim),
                 fails++;
     }
-    if (jf) fprintf(jf, "  ],\n");
+    if (jdoc) json_object_set_new(jdoc, "phases", jph);
     printf("  quiet phases together: compute p50 %.1f us, p99 %.1f us, wake p50 %.1f us, p99 %.1f "
            "us; quiet-to-quiet spread (noise floor) p50 %.3f, p99 %.3f, loop CPU %.3f; load "
            "average %.1f on %ld cores\n",
@@ -754,9 +764,10 @@ int main(int argc, char **argv)
                               : "no (noise floor above the limit; judged at 2 x only)";
     printf("  judged at %.2f: loop CPU %s, p50 %s, p99 %s\n", max_ratio, judgecpu ? "yes" : no_at_r,
            judge50 ? "yes" : no_at_r,
-           judge_p99 ? "yes" : timing_advisory ? no_at_r
-                     : !server_fifo ? "no (the tick thread has no real-time priority)"
-                     : "no (noise floor above the limit)");
+           judge_p99         ? "yes"
+           : timing_advisory ? no_at_r
+           : !server_fifo    ? "no (the tick thread has no real-time priority)"
+                             : "no (noise floor above the limit)");
     if (!judged_phases)
         short_load = short_load ? short_load : 1;
     else
@@ -804,16 +815,23 @@ int main(int argc, char **argv)
            (long long)f->raw_sent);
     printf("  last SIM_STATUS: state %d, message \"%s\"\n", f->st.state, f->last_message);
     if (f->saw_fault) printf("  FAIL: the server reported a fault\n"), fails++;
-    if (jf) {
-        fprintf(jf, "  \"rss_kb\": {\"start\": %ld, \"warm\": %ld, \"end\": %ld, \"max\": %ld},\n",
-                ph[0].rss0, rss_warm, rss_end, rss_max);
-        fprintf(jf, "  \"rejected\": {");
+    if (jdoc) { /* through jansson */
+        json_object_set_new(jdoc, "rss_kb",
+                            json_pack("{sI sI sI sI}", "start", (json_int_t)ph[0].rss0, "warm",
+                                      (json_int_t)rss_warm, "end", (json_int_t)rss_end, "max",
+                                      (json_int_t)rss_max));
+        json_t *rej = json_object();
         for (int r = 0; r < R_COUNT; r++)
-            fprintf(jf, "%s\"%s\": [%lld, %lld]", r ? ", " : "", r_names[r],
-                    (long long)(status_count(&f->st, r) - status_count(&f->st0, r)),
-                    (long long)f->expect[r]);
-        fprintf(jf, "},\n  \"server_socket_drops\": %lld,\n  \"failures\": %d\n}\n", drops, fails);
-        fclose(jf);
+            json_object_set_new(
+                rej, r_names[r],
+                json_pack("[II]", (json_int_t)(status_count(&f->st, r) - status_count(&f->st0, r)),
+                          (json_int_t)f->expect[r]));
+        json_object_set_new(jdoc, "rejected", rej);
+        json_object_set_new(jdoc, "server_socket_drops", json_integer(drops));
+        json_object_set_new(jdoc, "failures", json_integer(fails));
+        if (json_dump_file(jdoc, json, JSON_INDENT(2) | JSON_PRESERVE_ORDER))
+            fprintf(stderr, "rb_flood: writing %s failed\n", json), fails++;
+        json_decref(jdoc);
     }
     for (int c = CH_STATE; c < CH_COUNT; c++)
         lcm_unsubscribe(f->lcm, sub[c]);
