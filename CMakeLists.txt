@@ -87,10 +87,15 @@ file(GLOB RB_LOAD_SOURCES CONFIGURE_DEPENDS server/load/*.c)
 add_library(rtbush_load STATIC ${RB_LOAD_SOURCES})
 target_include_directories(rtbush_load PUBLIC server/load)
 target_link_libraries(rtbush_load PUBLIC rtbush_engine rtbush_yaml rtbush_io)
+# the scenario file (server/scenario): read by the car and by the clients and tools that prepare
+# runs; knows no engine
+add_library(rtbush_scenario STATIC server/scenario/scenario.c)
+target_include_directories(rtbush_scenario PUBLIC server/scenario)
+target_link_libraries(rtbush_scenario PUBLIC rtbush_yaml rtbush_base)
 file(GLOB RB_CAR_SOURCES CONFIGURE_DEPENDS server/car/*.c)
 add_library(rtbush_car STATIC ${RB_CAR_SOURCES})
 target_include_directories(rtbush_car PUBLIC server/car)
-target_link_libraries(rtbush_car PUBLIC rtbush_load rtbush_engine rtbush_yaml rtbush_io)
+target_link_libraries(rtbush_car PUBLIC rtbush_scenario rtbush_load rtbush_engine rtbush_yaml rtbush_io)
 
 # ---- LCM messages (msgs/rtbush/*.lcm -> generated C library rtbush_msgs, optional Java jar) ----
 add_subdirectory(msgs)

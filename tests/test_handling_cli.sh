@@ -35,6 +35,14 @@ expect 1 config/handling/step_steer_90.yaml --variant rigid --out "$OUT"
 grep -q "unknown variant 'rigid'" "$OUT/stderr" || fail "--variant rigid: no message"
 expect 1 config/handling/step_steer_90.yaml --vehicle /nonexistent.yaml --out "$OUT"
 # a criterion the ideal car cannot meet: exit 3, the failure in the JSON
+# a vehicle path longer than the 511 characters kept is refused, not cut (a cut path could name
+# another file that exists)
+LONG="$OUT/long.yaml"
+sed "s|vehicle: ../vehicles/paper_car.yaml|vehicle: $(printf 'x%.0s' $(seq 600))/paper_car.yaml|" \
+    config/handling/braking_100.yaml >"$LONG"
+expect 1 "$LONG" --out "$OUT"
+grep -q "long.yaml:7:[0-9]*: .*key 'vehicle': the path is longer than 511 characters" \
+    "$OUT/stderr" || fail "a vehicle path over 511 characters: $(cat "$OUT/stderr")"
 expect 3 tests/data/handling/must_fail.yaml --out "$OUT"
 python3 - "$OUT/must_fail.ideal.json" <<'PY'
 import json, sys

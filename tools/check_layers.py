@@ -19,6 +19,7 @@ LAYERS = [
     ("server/base/", "base"),
     ("server/engine/", "engine"),
     ("server/yaml/", "yaml"),
+    ("server/scenario/", "scenario"),
     ("server/load/", "load"),
     ("server/car/", "car"),
     ("server/rubber/", "rubber"),
@@ -40,16 +41,17 @@ ALLOWED = {
     "base": set(),
     "engine": {"base"},
     "yaml": {"base", "io"},
+    "scenario": {"base", "yaml"},
     "load": {"base", "engine", "io", "yaml"},
-    "car": {"base", "engine", "load", "io", "yaml"},
+    "car": {"base", "engine", "load", "io", "yaml", "scenario"},
     "rubber": {"base"},
     "rt": {"base"},
     "io": {"base"},
     "msgs": {"base"},
     "auth": {"base", "msgs"},
-    "app": {"base", "engine", "load", "car", "rt", "io", "msgs", "auth", "yaml"},
-    "tools": {"base", "engine", "load", "car", "rubber", "io", "msgs", "yaml"},
-    "clients": {"base", "msgs", "auth", "io", "yaml", "clients"},
+    "app": {"base", "engine", "load", "car", "rt", "io", "msgs", "auth", "yaml", "scenario"},
+    "tools": {"base", "engine", "load", "car", "rubber", "io", "msgs", "yaml", "scenario"},
+    "clients": {"base", "msgs", "auth", "io", "yaml", "clients", "scenario"},
     "bench": {"*"},
     "fuzz": {"*"},
     "tests": {"*"},
@@ -66,7 +68,7 @@ PRIVATE_OK = {"tests", "bench", "fuzz"}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 SYSTEM = re.compile(r'^\s*#\s*include\s+<([^>]+)>', re.M)
 # the engine knows no bus; nor do the loader, the car and the real-time kernel (rt knows no LCM)
-NO_BUS = {"engine", "load", "car", "rt", "rubber", "base", "yaml"}
+NO_BUS = {"engine", "load", "car", "rt", "rubber", "base", "yaml", "scenario"}
 
 
 def layer_of(rel):

@@ -11,7 +11,7 @@
 #include <time.h>
 
 #include "rb_auth.h"
-#include "rb_car.h"
+#include "rb_scenario.h"
 #include "rb_file.h"
 #include "rb_msgcheck.h"
 #include "rtbush_driver_input_t.h"

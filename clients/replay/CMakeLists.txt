@@ -11,8 +11,8 @@ target_link_libraries(rtbush_replay PUBLIC rtbush_io rtbush_auth rtbush_msgs m)
 add_executable(rtbush-replay rtbush_replay.c)
 target_link_libraries(rtbush-replay PRIVATE rtbush_replay)
 target_link_libraries(rtbush-replay PRIVATE rtbush_cli) # rb_opt, rb_client.h
-# --scenario: max_drive_torque through the scenario loader (rb_scenario_load, server/car)
-target_link_libraries(rtbush-replay PRIVATE rtbush_car)
+# --scenario: max_drive_torque through the scenario reader (rb_scenario_load, server/scenario)
+target_link_libraries(rtbush-replay PRIVATE rtbush_scenario)
 add_executable(rtbush-log2csv rtbush_log2csv.c)
 target_link_libraries(rtbush-log2csv PRIVATE rtbush_msgfields rtbush_io)
 

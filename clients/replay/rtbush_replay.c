@@ -10,7 +10,7 @@
 #include <lcm/lcm.h>
 
 #include "rb_auth.h"
-#include "rb_car.h"
+#include "rb_scenario.h"
 #include "rb_client.h"
 #include "rb_opt.h"
 #include "rb_replay.h"

@@ -12,7 +12,8 @@
 #include <stdint.h>
 
 #include "rb.h"
-#include "rb_inputs.h" /* driver input histories (server/io) */
+#include "rb_inputs.h"   /* driver input histories (server/io) */
+#include "rb_scenario.h" /* the scenario file (server/scenario) */
 
 enum { RB_FL = 0, RB_FR, RB_RL, RB_RR };
 /* Bushings reported: RB1, RB2 (joint 5), RB3 (joint 13), each paper-left (_l) and -right (_r). */
@@ -32,37 +33,7 @@ int rb_car_bind(const rb_model *m, rb_car *car, rb_error *err);
 /* Every body moving at V along +x, the wheels spinning at V / r_eff (rolling). */
 void rb_car_set_speed(const rb_model *m, const rb_car *car, rb_data *d, double V);
 
-/* Documented limits of a run (README, --help): the simulated duration of a scenario or a run
- * (rtbush-batch --duration, rtbush-run --time, a scenario's `duration:`), about 11.6 days, and
- * the settling before t = 0 (`settle:`; a car settles in seconds). Tick counts are 64-bit: 1e6 s
- * at a 10 us tick is 1e11 ticks. */
-#define RB_MAX_DURATION_S 1e6
-#define RB_MAX_SETTLE_S   3600.0
-/* The most ticks one run or settling takes (a tick of 1e-300 s would otherwise overflow the
- * count): 1e12, a million seconds at 1 us. */
-#define RB_MAX_TICKS 1e12
-
-/* ceil(duration / dt), the ticks of a run: 0 with *n set, or -1 when it is not finite or above
- * RB_MAX_TICKS. */
-static inline int rb_tick_count(double duration, double dt, int64_t *n)
-{
-    double t = ceil(duration / dt - 1e-9);
-    if (!(t >= 0 && t <= RB_MAX_TICKS)) return -1;
-    *n = (int64_t)t;
-    return 0;
-}
-
-typedef struct rb_scenario {
-    char name[RB_NAME_MAX];
-    char vehicle[512], road[512], inputs[512]; /* paths, resolved against the scenario file */
-    char variant[RB_NAME_MAX];                 /* default variant ("" = the vehicle's own) */
-    char source[512];                          /* the scenario file, for messages ("": none) */
-    double speed;                              /* initial speed (m/s) */
-    double duration;                           /* s */
-    double settle;                             /* settling time before t = 0 (s) */
-    double max_drive_torque;                   /* torque at full throttle (N m) */
-} rb_scenario;
-int rb_scenario_load(const char *path, rb_scenario *sc, rb_error *err);
+/* rb_scenario, rb_scenario_load, the duration, settle and tick limits: rb_scenario.h */
 
 /* A scenario ready to run: the model (with the scenario's road), its data at t = 0 settled
  * at the scenario speed, and the inputs. */

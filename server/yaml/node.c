@@ -334,3 +334,32 @@ int rb_yaml_get_count(rb_yreader *L, const yaml_node_t *map, const char *key, in
     return rb_yaml_fail(L, v, "key '%s': expected 'auto' or a positive integer (got %s)", key,
                         rb_yaml_got(L, v));
 }
+
+/* A small YAML file (a scenario, a handling test) read with the YAML reader (rb_yaml.h): parse,
+ * then read(L, root, out); `what` names the file in messages ("scenario", "handling test"). */
+int rb_yaml_read_file(const char *path, const char *what, rb_yaml_doc_reader read, void *out,
+                      rb_error *err)
+{
+    if (err) memset(err, 0, sizeof *err);
+    yaml_document_t doc;
+    char label[64];
+    snprintf(label, sizeof label, "the %s", what);
+    if (rb_yaml_load(path, label, &doc, err)) return -1;
+    int rc = -1;
+    yaml_node_t *root = yaml_document_get_root_node(&doc);
+    rb_yreader L = {.path = path, .err = err, .doc = &doc};
+    if (!root)
+        rb_error_set(err, path, 1, 1, "empty %s file", what);
+    else
+        rc = read(&L, root, out);
+    yaml_document_delete(&doc);
+    return rc;
+}
+
+int rb_yaml_resolve_path(char *out, size_t n, const char *base, const char *rel)
+{
+    const char *slash = strrchr(base, '/');
+    int len = rel[0] == '/' || !slash ? snprintf(out, n, "%s", rel)
+                                      : snprintf(out, n, "%.*s/%s", (int)(slash - base), base, rel);
+    return len < 0 || (size_t)len >= n ? -1 : 0;
+}

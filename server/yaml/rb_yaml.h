@@ -92,6 +92,17 @@ int rb_yaml_get_bool(rb_yreader *r, const yaml_node_t *map, const char *key, int
 int rb_yaml_get_count(rb_yreader *r, const yaml_node_t *map, const char *key,
                       int *out); /* 'auto' (0) or a positive integer */
 
+/* A small YAML file read whole: rb_yaml_load(path, "the <what>"), then read(reader, root, out)
+ * with a reader on the document; an empty file is "empty <what> file" at 1:1. 0, or -1 with err
+ * filled (err is cleared first). */
+/* rel resolved against the folder of the YAML file base (an absolute rel as it is) into out[n].
+ * -1 when it does not fit: a cut path could name another file that exists. */
+int rb_yaml_resolve_path(char *out, size_t n, const char *base, const char *rel);
+
+typedef int (*rb_yaml_doc_reader)(rb_yreader *r, const yaml_node_t *root, void *out);
+int rb_yaml_read_file(const char *path, const char *what, rb_yaml_doc_reader read, void *out,
+                      rb_error *err);
+
 #ifdef __cplusplus
 }
 #endif

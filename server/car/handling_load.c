@@ -1,8 +1,6 @@
-/* scenario_load.c: the car's own YAML files, read with the one YAML reader (server/yaml,
- * rb_yaml.h) and its file:line:col errors: scenarios (rb_scenario_load, rb_car.h; format
- * config/scenarios/README.md) and handling tests (rb_handling_load, rb_handling.h; format
- * config/handling/README.md). The vehicle a scenario names is loaded by server/load
- * (rb_model_load_variant); the loader knows no scenario. */
+/* handling_load.c: the handling test files (rb_handling_load, rb_handling.h; format
+ * config/handling/README.md), read with the one YAML reader (server/yaml, rb_yaml.h) and its
+ * file:line:col errors. Scenarios are read by server/scenario (rb_scenario.h). */
 #include "rb_car.h"
 #include "rb_handling.h"
 #include "rb_yaml.h"
@@ -13,109 +11,6 @@
 #include <string.h>
 
 static const double pi = 3.14159265358979323846;
-
-/* ---- scenarios ------------------------------------------------------------------------------ */
-
-/* path relative to the directory of `base` (absolute paths as they are). -1 when it does not
- * fit out[n]: cut, it could name another file that exists. */
-static int resolve(char *out, size_t n, const char *base, const char *rel)
-{
-    const char *slash = strrchr(base, '/');
-    int len = rel[0] == '/' || !slash ? snprintf(out, n, "%s", rel)
-                                      : snprintf(out, n, "%.*s/%s", (int)(slash - base), base, rel);
-    return len < 0 || (size_t)len >= n ? -1 : 0;
-}
-
-static int load_scenario_doc(rb_yreader *L, const yaml_node_t *root, rb_scenario *sc)
-{
-    static const char *const top[] = {"scenario", NULL};
-    static const char *const keys[] = {"name",    "vehicle",          "road",  "inputs",
-                                       "variant", "speed_kmh",        "speed", "duration",
-                                       "settle",  "max_drive_torque", NULL};
-    if (root->type != YAML_MAPPING_NODE)
-        return rb_yaml_fail_raw(L, root, "expected a mapping at the top level (got %s)",
-                                rb_yaml_got(L, root));
-    if (rb_yaml_check_keys(L, root, "at the top level", top) < 0) return -1;
-    yaml_node_t *v = rb_yaml_find(L, root, "scenario");
-    if (!v || v->type != YAML_MAPPING_NODE)
-        return rb_yaml_fail_raw(L, v ? v : root, "expected a 'scenario' mapping");
-    snprintf(L->where, sizeof L->where, "scenario: ");
-    if (rb_yaml_check_keys(L, v, "in scenario", keys) < 0) return -1;
-    const char *name = NULL, *veh = NULL, *road = NULL, *in = NULL, *var = NULL;
-    if (rb_yaml_get_name(L, v, "name", 1, &name) < 0) return -1;
-    yaml_node_t *n;
-    if (!(n = rb_yaml_find(L, v, "vehicle")) || rb_yaml_str(L, n, "key 'vehicle'", &veh) < 0)
-        return n ? -1 : rb_yaml_fail(L, v, "missing required key 'vehicle'");
-    if (!(n = rb_yaml_find(L, v, "road")) || rb_yaml_str(L, n, "key 'road'", &road) < 0)
-        return n ? -1 : rb_yaml_fail(L, v, "missing required key 'road'");
-    if (!(n = rb_yaml_find(L, v, "inputs")) || rb_yaml_str(L, n, "key 'inputs'", &in) < 0)
-        return n ? -1 : rb_yaml_fail(L, v, "missing required key 'inputs'");
-    if (rb_yaml_get_name(L, v, "variant", 0, &var) < 0) return -1;
-    double kmh = -1, ms = -1;
-    sc->duration = 0, sc->settle = 1.0, sc->max_drive_torque = 200.0;
-    if (rb_yaml_get_num(L, v, "speed_kmh", 0, RB_YAML_NONNEG, &kmh) < 0 ||
-        rb_yaml_get_num(L, v, "speed", 0, RB_YAML_NONNEG, &ms) < 0 ||
-        rb_yaml_get_num(L, v, "duration", 1, RB_YAML_POSITIVE, &sc->duration) < 0 ||
-        rb_yaml_get_num(L, v, "settle", 0, RB_YAML_NONNEG, &sc->settle) < 0 ||
-        rb_yaml_get_num(L, v, "max_drive_torque", 0, RB_YAML_NONNEG, &sc->max_drive_torque) < 0)
-        return -1;
-    if (sc->duration > RB_MAX_DURATION_S)
-        return rb_yaml_fail(L, rb_yaml_find(L, v, "duration"),
-                            "key 'duration': at most %g s (got %s)", RB_MAX_DURATION_S,
-                            rb_yaml_text(rb_yaml_find(L, v, "duration")));
-    if (sc->settle > RB_MAX_SETTLE_S)
-        return rb_yaml_fail(L, rb_yaml_find(L, v, "settle"), "key 'settle': at most %g s (got %s)",
-                            RB_MAX_SETTLE_S, rb_yaml_text(rb_yaml_find(L, v, "settle")));
-    if ((kmh < 0) == (ms < 0)) return rb_yaml_fail(L, v, "give exactly one of speed_kmh, speed");
-    sc->speed = kmh >= 0 ? kmh / 3.6 : ms;
-    snprintf(sc->name, sizeof sc->name, "%s", name);
-    snprintf(sc->variant, sizeof sc->variant, "%s", var ? var : "");
-    static const char *const pkeys[3] = {"vehicle", "road", "inputs"};
-    char *dst[3] = {sc->vehicle, sc->road, sc->inputs};
-    const char *rel[3] = {veh, road, in};
-    for (int k = 0; k < 3; k++)
-        if (resolve(dst[k], sizeof sc->vehicle, L->path, rel[k]))
-            return rb_yaml_fail(
-                L, rb_yaml_find(L, v, pkeys[k]),
-                "key '%s': the path is longer than %d characters (resolved against the "
-                "scenario's directory)",
-                pkeys[k], (int)sizeof sc->vehicle - 1);
-    snprintf(sc->source, sizeof sc->source, "%s", L->path);
-    return 0;
-}
-
-/* A small YAML file (a scenario, a handling test) read with the YAML reader (rb_yaml.h): parse,
- * then read(L, root, out); `what` names the file in messages ("scenario", "handling test"). */
-typedef int (*doc_reader)(rb_yreader *L, const yaml_node_t *root, void *out);
-static int load_small_doc(const char *path, const char *what, doc_reader read, void *out,
-                          rb_error *err)
-{
-    if (err) memset(err, 0, sizeof *err);
-    yaml_document_t doc;
-    char label[64];
-    snprintf(label, sizeof label, "the %s", what);
-    if (rb_yaml_load(path, label, &doc, err)) return -1;
-    int rc = -1;
-    yaml_node_t *root = yaml_document_get_root_node(&doc);
-    rb_yreader L = {.path = path, .err = err, .doc = &doc};
-    if (!root)
-        rb_error_set(err, path, 1, 1, "empty %s file", what);
-    else
-        rc = read(&L, root, out);
-    yaml_document_delete(&doc);
-    return rc;
-}
-
-static int read_scenario(rb_yreader *L, const yaml_node_t *root, void *out)
-{
-    return load_scenario_doc(L, root, out);
-}
-
-int rb_scenario_load(const char *path, rb_scenario *sc, rb_error *err)
-{
-    memset(sc, 0, sizeof *sc);
-    return load_small_doc(path, "scenario", read_scenario, sc, err);
-}
 
 /* ---- handling test files (config/handling/, rb_handling.h) ----------------------------------- */
 
@@ -294,7 +189,11 @@ static int load_handling_doc(rb_yreader *L, const yaml_node_t *root, rb_hdl_test
     }
     snprintf(t->name, sizeof t->name, "%s", name);
     snprintf(t->source, sizeof t->source, "%s", L->path);
-    resolve(t->car.vehicle, sizeof t->car.vehicle, L->path, veh);
+    if (rb_yaml_resolve_path(t->car.vehicle, sizeof t->car.vehicle, L->path, veh))
+        return rb_yaml_fail(L, rb_yaml_find(L, v, "vehicle"),
+                            "key 'vehicle': the path is longer than %d characters (resolved "
+                            "against the test file's directory)",
+                            (int)sizeof t->car.vehicle - 1);
     snprintf(t->car.variant, sizeof t->car.variant, "%s", var ? var : "");
     return 0;
 }
@@ -307,5 +206,5 @@ static int read_handling(rb_yreader *L, const yaml_node_t *root, void *out)
 int rb_handling_load(const char *path, rb_hdl_test *t, rb_error *err)
 {
     memset(t, 0, sizeof *t);
-    return load_small_doc(path, "handling test", read_handling, t, err);
+    return rb_yaml_read_file(path, "handling test", read_handling, t, err);
 }

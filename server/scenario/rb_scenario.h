@@ -1,0 +1,54 @@
+/* rb_scenario.h (server/scenario): the scenario file (format: config/scenarios/README.md), read
+ * by the car that runs it and by the clients and tools that prepare runs (rtbush-replay
+ * --scenario, rtbush-driver --over-lcm), with the one YAML reader (server/yaml). Knows no engine
+ * and no car: a scenario names its vehicle, road and inputs by path. */
+#ifndef RB_SCENARIO_H
+#define RB_SCENARIO_H
+
+#include <math.h>
+#include <stdint.h>
+
+#include "rb_base.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define RB_SCENARIO_NAME_MAX 64 /* a name's bytes + 1 (the engine's RB_NAME_MAX) */
+
+/* Documented limits of a run (README, --help): the simulated duration of a scenario or a run
+ * (rtbush-batch --duration, rtbush-run --time, a scenario's `duration:`), about 11.6 days, and
+ * the settling before t = 0 (`settle:`; a car settles in seconds). Tick counts are 64-bit: 1e6 s
+ * at a 10 us tick is 1e11 ticks. */
+#define RB_MAX_DURATION_S 1e6
+#define RB_MAX_SETTLE_S   3600.0
+/* The most ticks one run or settling takes (a tick of 1e-300 s would otherwise overflow the
+ * count): 1e12, a million seconds at 1 us. */
+#define RB_MAX_TICKS 1e12
+
+/* ceil(duration / dt), the ticks of a run: 0 with *n set, or -1 when it is not finite or above
+ * RB_MAX_TICKS. */
+static inline int rb_tick_count(double duration, double dt, int64_t *n)
+{
+    double t = ceil(duration / dt - 1e-9);
+    if (!(t >= 0 && t <= RB_MAX_TICKS)) return -1;
+    *n = (int64_t)t;
+    return 0;
+}
+
+typedef struct rb_scenario {
+    char name[RB_SCENARIO_NAME_MAX];
+    char vehicle[512], road[512], inputs[512]; /* paths, resolved against the scenario file */
+    char variant[RB_SCENARIO_NAME_MAX];        /* default variant ("" = the vehicle's own) */
+    char source[512];                          /* the scenario file, for messages ("": none) */
+    double speed;                              /* initial speed (m/s) */
+    double duration;                           /* s */
+    double settle;                             /* settling time before t = 0 (s) */
+    double max_drive_torque;                   /* torque at full throttle (N m) */
+} rb_scenario;
+int rb_scenario_load(const char *path, rb_scenario *sc, rb_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

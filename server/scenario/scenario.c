@@ -1,0 +1,80 @@
+/* scenario.c: the scenario file (rb_scenario.h; format config/scenarios/README.md), read with
+ * the one YAML reader (rb_yaml.h) and its file:line:col errors. Paths are resolved against the
+ * scenario's folder; the files they name are read by whoever runs the scenario. */
+#include "rb_scenario.h"
+#include "rb_yaml.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- scenarios ------------------------------------------------------------------------------ */
+
+static int load_scenario_doc(rb_yreader *L, const yaml_node_t *root, rb_scenario *sc)
+{
+    static const char *const top[] = {"scenario", NULL};
+    static const char *const keys[] = {"name",    "vehicle",          "road",  "inputs",
+                                       "variant", "speed_kmh",        "speed", "duration",
+                                       "settle",  "max_drive_torque", NULL};
+    if (root->type != YAML_MAPPING_NODE)
+        return rb_yaml_fail_raw(L, root, "expected a mapping at the top level (got %s)",
+                                rb_yaml_got(L, root));
+    if (rb_yaml_check_keys(L, root, "at the top level", top) < 0) return -1;
+    yaml_node_t *v = rb_yaml_find(L, root, "scenario");
+    if (!v || v->type != YAML_MAPPING_NODE)
+        return rb_yaml_fail_raw(L, v ? v : root, "expected a 'scenario' mapping");
+    snprintf(L->where, sizeof L->where, "scenario: ");
+    if (rb_yaml_check_keys(L, v, "in scenario", keys) < 0) return -1;
+    const char *name = NULL, *veh = NULL, *road = NULL, *in = NULL, *var = NULL;
+    if (rb_yaml_get_name(L, v, "name", 1, &name) < 0) return -1;
+    yaml_node_t *n;
+    if (!(n = rb_yaml_find(L, v, "vehicle")) || rb_yaml_str(L, n, "key 'vehicle'", &veh) < 0)
+        return n ? -1 : rb_yaml_fail(L, v, "missing required key 'vehicle'");
+    if (!(n = rb_yaml_find(L, v, "road")) || rb_yaml_str(L, n, "key 'road'", &road) < 0)
+        return n ? -1 : rb_yaml_fail(L, v, "missing required key 'road'");
+    if (!(n = rb_yaml_find(L, v, "inputs")) || rb_yaml_str(L, n, "key 'inputs'", &in) < 0)
+        return n ? -1 : rb_yaml_fail(L, v, "missing required key 'inputs'");
+    if (rb_yaml_get_name(L, v, "variant", 0, &var) < 0) return -1;
+    double kmh = -1, ms = -1;
+    sc->duration = 0, sc->settle = 1.0, sc->max_drive_torque = 200.0;
+    if (rb_yaml_get_num(L, v, "speed_kmh", 0, RB_YAML_NONNEG, &kmh) < 0 ||
+        rb_yaml_get_num(L, v, "speed", 0, RB_YAML_NONNEG, &ms) < 0 ||
+        rb_yaml_get_num(L, v, "duration", 1, RB_YAML_POSITIVE, &sc->duration) < 0 ||
+        rb_yaml_get_num(L, v, "settle", 0, RB_YAML_NONNEG, &sc->settle) < 0 ||
+        rb_yaml_get_num(L, v, "max_drive_torque", 0, RB_YAML_NONNEG, &sc->max_drive_torque) < 0)
+        return -1;
+    if (sc->duration > RB_MAX_DURATION_S)
+        return rb_yaml_fail(L, rb_yaml_find(L, v, "duration"),
+                            "key 'duration': at most %g s (got %s)", RB_MAX_DURATION_S,
+                            rb_yaml_text(rb_yaml_find(L, v, "duration")));
+    if (sc->settle > RB_MAX_SETTLE_S)
+        return rb_yaml_fail(L, rb_yaml_find(L, v, "settle"), "key 'settle': at most %g s (got %s)",
+                            RB_MAX_SETTLE_S, rb_yaml_text(rb_yaml_find(L, v, "settle")));
+    if ((kmh < 0) == (ms < 0)) return rb_yaml_fail(L, v, "give exactly one of speed_kmh, speed");
+    sc->speed = kmh >= 0 ? kmh / 3.6 : ms;
+    snprintf(sc->name, sizeof sc->name, "%s", name);
+    snprintf(sc->variant, sizeof sc->variant, "%s", var ? var : "");
+    static const char *const pkeys[3] = {"vehicle", "road", "inputs"};
+    char *dst[3] = {sc->vehicle, sc->road, sc->inputs};
+    const char *rel[3] = {veh, road, in};
+    for (int k = 0; k < 3; k++)
+        if (rb_yaml_resolve_path(dst[k], sizeof sc->vehicle, L->path, rel[k]))
+            return rb_yaml_fail(
+                L, rb_yaml_find(L, v, pkeys[k]),
+                "key '%s': the path is longer than %d characters (resolved against the "
+                "scenario's directory)",
+                pkeys[k], (int)sizeof sc->vehicle - 1);
+    snprintf(sc->source, sizeof sc->source, "%s", L->path);
+    return 0;
+}
+
+static int read_scenario(rb_yreader *L, const yaml_node_t *root, void *out)
+{
+    return load_scenario_doc(L, root, out);
+}
+
+int rb_scenario_load(const char *path, rb_scenario *sc, rb_error *err)
+{
+    memset(sc, 0, sizeof *sc);
+    return rb_yaml_read_file(path, "scenario", read_scenario, sc, err);
+}
