@@ -50,7 +50,21 @@ rc=0; wait "$S1" || rc=$?
 [ "$rc" -eq 0 ] || fail "server 1 exit $rc"
 sleep 0.3
 kill -INT "$L1"; wait "$L1" || true
-"$LOGSUM" --prefix "$P" --min-states 900 "$TMP/run1.lcmlog" || fail "run 1 log incomplete"
+# complete: a VEHICLE_STATE for every tick the server simulated (it publishes each one at 1 kHz).
+# The STOP comes on the wall clock (csvpub --until 1.0 --hold 0.2), so on a loaded machine the
+# server may have simulated less than its 1 s by then (0.756 s at a real-time factor of 0.64):
+# the count is judged against the log's own simulated time, not against a fixed 900.
+"$LOGSUM" --prefix "$P" --min-states 300 --json "$TMP/run1.json" "$TMP/run1.lcmlog" ||
+    fail "run 1 log incomplete"
+python3 - "$TMP/run1.json" <<'PY' || fail "run 1 log incomplete"
+import json, sys
+d = json.load(open(sys.argv[1]))
+n, sim = d["counts"]["vehicle_state"], d["simulated_s"]
+print("run 1: %d VEHICLE_STATE over %.3f s simulated (real-time factor %.3f)"
+      % (n, sim, d["real_time_factor"]))
+assert sim >= 0.3, "the server simulated only %.3f s" % sim
+assert n >= round(sim * 1000) + 1 - 2, "%d VEHICLE_STATE for %.3f s at 1 kHz" % (n, sim)
+PY
 
 echo "-- 2. replay only ${P}DRIVER_INPUT into a lockstep server"
 lcm-logger -q -f --lcm-url="$URL2" "$TMP/run2.lcmlog" 2>"$TMP/logger2.err" &
