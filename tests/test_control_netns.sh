@@ -66,7 +66,11 @@ L=$!; pids+=("$L")
 common=(--config config/server.yaml --scenario tests/data/server/flat_90.yaml --variant bushing
         --mode realtime --rate 1000 --lcm-url "$URL" --prefix "$P" "${rt[@]}"
         --set "control.scenario_dirs=$TMP/scen" --set control.absolute_paths=true)
-"$SERVER" "${common[@]}" --set control.max_csv_bytes=100000000 2>"$TMP/server.err" &
+# the 2-million-row CSV takes a few seconds to read under the sanitizers: the worker's limit (10 s
+# by default) raised to 18 s, under the client's 20 s wait, so that this case tests the error's
+# position and the stream, not the machine's load (test_server.c tests the timeout itself)
+"$SERVER" "${common[@]}" --set control.max_csv_bytes=100000000 \
+    --set control.prepare_timeout_s=18 2>"$TMP/server.err" &
 S=$!; pids+=("$S")
 for i in $(seq 200); do
     grep -q " Hz, .* substeps" "$TMP/server.err" 2>/dev/null && break
