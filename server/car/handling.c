@@ -2,7 +2,6 @@
  * signals, fits, and the manoeuvres of ISO 4138, ISO 7401, ISO 7975, straight-line stability,
  * braking and ride. */
 #include "rb_handling.h"
-#include "rb_integrator.h"
 #include "rb_math.h"
 
 #include <errno.h>

@@ -1,6 +1,5 @@
 /* switch.c: the live switch between the variants of a vehicle (rb_switch.h). */
 #include "rb_switch.h"
-#include "rb_internal.h"
 #include "rb_load.h"
 #include "rb_math.h"
 

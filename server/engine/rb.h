@@ -499,6 +499,14 @@ int rb_integrator_status(const rb_data *d, rb_integ_status *out);
 /* Variable-step reference integration to time tend (CVODE BDF or adaptive ARKODE) at the
  * given tolerances; Euler parameters renormalised at output points. Allocates (not real-time). */
 int rb_reference_integrate(const rb_model *m, rb_data *d, double tend, double rtol, double atol);
+/* The same with a chosen method (rb_reference_integrate is RB_REF_BDF): rtbush-batch's
+ * --reference (Dormand-Prince) and --reference-bdf. Same arguments and return value. */
+enum rb_reference_method {
+    RB_REF_BDF = 0,       /* CVODE BDF, dense direct solver, difference-quotient Jacobian */
+    RB_REF_DORMAND_PRINCE /* ARKODE ERKStep, adaptive Dormand-Prince 5(4) */
+};
+int rb_reference_integrate_method(const rb_model *m, rb_data *d, double tend, double rtol,
+                                  double atol, int method);
 
 #ifdef __cplusplus
 }

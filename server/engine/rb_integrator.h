@@ -134,13 +134,7 @@ typedef struct rb_integ {
  * interval 2.83, real 2.79); the RKC region is a thin strip along the negative real axis, so
  * for RKC it holds only for (nearly) real fast eigenvalues, e.g. overdamped bushings. */
 
-/* Variable-step reference integration with a chosen method (rb_reference_integrate is BDF). */
-enum rb_reference_method {
-    RB_REF_BDF = 0,       /* CVODE BDF, dense direct solver, difference-quotient Jacobian */
-    RB_REF_DORMAND_PRINCE /* ARKODE ERKStep, adaptive Dormand-Prince 5(4) */
-};
-int rb_reference_integrate_method(const rb_model *m, rb_data *d, double tend, double rtol,
-                                  double atol, int method);
+/* rb_reference_integrate_method and enum rb_reference_method are public: rb.h. */
 
 #ifdef __cplusplus
 }

@@ -6,7 +6,6 @@
  * are listed once, in rb_runparams.h. */
 #include "rb.h"
 #include "rb_car.h"
-#include "rb_integrator.h"
 #include "rb_cli.h"
 #include "rb_file.h"
 #include "rb_opt.h"
