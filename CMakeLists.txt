@@ -76,16 +76,21 @@ target_link_libraries(rtbush_yaml PUBLIC rtbush_base rtbush_io PkgConfig::YAML)
 # ---- the engine (server/engine: no loader, no car, no LCM, no clock), the model loader
 # (server/load: YAML -> rb_spec) and the car (server/car: the paper's car, scenarios, runs, the
 # live switch, handling primitives): three libraries, each linking only the layers below it, so
-# that an include or a call upwards (the engine using the car) fails to build.
+# that an include or a call upwards (the engine using the car) fails to build. The engine and
+# the loader (and server/app, rtbush_server_core) keep their public headers in include/ and
+# their private ones beside the sources: a dependent's include path has only include/, so its
+# include of a private header (rb_internal.h, rb_integrator.h, load_internal.h) fails to build
+# (ctest test_layers_build). Tests, bench and fuzz are white-box: rtbush_whitebox below.
 file(GLOB RB_ENGINE_SOURCES CONFIGURE_DEPENDS server/engine/*.c)
 add_library(rtbush_engine STATIC ${RB_ENGINE_SOURCES})
-target_include_directories(rtbush_engine PUBLIC server/engine ${SUNDIALS_INCLUDE_DIR})
+target_include_directories(rtbush_engine PUBLIC server/engine/include ${SUNDIALS_INCLUDE_DIR}
+                           PRIVATE server/engine)
 target_link_libraries(rtbush_engine PUBLIC rtbush_base ${SUNDIALS_ARKODE} ${SUNDIALS_CVODE}
                       ${SUNDIALS_NVECSERIAL} ${SUNDIALS_DENSE} ${SUNDIALS_SUNMATDENSE}
                       ${M_LIBRARY})
 file(GLOB RB_LOAD_SOURCES CONFIGURE_DEPENDS server/load/*.c)
 add_library(rtbush_load STATIC ${RB_LOAD_SOURCES})
-target_include_directories(rtbush_load PUBLIC server/load)
+target_include_directories(rtbush_load PUBLIC server/load/include PRIVATE server/load)
 target_link_libraries(rtbush_load PUBLIC rtbush_engine rtbush_yaml rtbush_io)
 # the scenario file (server/scenario): read by the car and by the clients and tools that prepare
 # runs; knows no engine
@@ -96,6 +101,12 @@ file(GLOB RB_CAR_SOURCES CONFIGURE_DEPENDS server/car/*.c)
 add_library(rtbush_car STATIC ${RB_CAR_SOURCES})
 target_include_directories(rtbush_car PUBLIC server/car)
 target_link_libraries(rtbush_car PUBLIC rtbush_scenario rtbush_load rtbush_engine rtbush_yaml rtbush_io)
+# the private header folders, for the white-box programs only (tests, bench, fuzz): the engine's
+# rb_internal.h and rb_integrator.h, the loader's load_internal.h, server/app's server_int.h and
+# rb_server_test.h
+add_library(rtbush_whitebox INTERFACE)
+target_include_directories(rtbush_whitebox INTERFACE ${CMAKE_SOURCE_DIR}/server/engine
+                           ${CMAKE_SOURCE_DIR}/server/load ${CMAKE_SOURCE_DIR}/server/app)
 
 # ---- LCM messages (msgs/rtbush/*.lcm -> generated C library rtbush_msgs, optional Java jar) ----
 add_subdirectory(msgs)
@@ -121,7 +132,7 @@ foreach(src ${RB_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE server/tools)
-  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_car PkgConfig::JANSSON)
+  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_car rtbush_whitebox PkgConfig::JANSSON)
 endforeach()
 
 # ---- tests: one cmocka program per module, tests/test_<module>.c -------------------------------
@@ -131,7 +142,7 @@ foreach(src ${RB_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} tests/rb_test_util.c)
   target_include_directories(${name} PRIVATE tests)
-  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_car PkgConfig::CMOCKA)
+  target_link_libraries(${name} PRIVATE rtbush_rt rtbush_car rtbush_whitebox PkgConfig::CMOCKA)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                        ENVIRONMENT "RB_SOURCE_DIR=${CMAKE_SOURCE_DIR}" TIMEOUT 600)
@@ -176,6 +187,10 @@ set_tests_properties(test_rubber PROPERTIES ENVIRONMENT
 # ---- the include walls between the layers (docs/architecture.md, tools/check_layers.py) -------
 add_test(NAME test_layers COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_layers.sh)
 set_tests_properties(test_layers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+# and the compiler: a dependent's flags (compile_commands.json) cannot reach a private header
+add_test(NAME test_layers_build
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_layers_build.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(test_layers_build PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 # the engine keeps no state of its own: no thread-local, no mutable file-scope variable, no cast
 # to a non-const model pointer (issue 19 item 5, docs/architecture.md "Ownership inside the engine")
 add_test(NAME test_engine_state COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_engine_state.sh)

@@ -9,7 +9,7 @@ set(RB_FUZZ_TARGETS model scenario server_config server_msgs inputs_csv replay_l
 
 add_library(rtbush_fuzz_util STATIC fuzz_util.c)
 target_include_directories(rtbush_fuzz_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rtbush_fuzz_util PUBLIC rtbush_car)
+target_link_libraries(rtbush_fuzz_util PUBLIC rtbush_car rtbush_whitebox) # white-box
 
 foreach(name ${RB_FUZZ_TARGETS})
   set(srcs fuzz_${name}.c)

@@ -12,11 +12,11 @@ fail() { echo "FAIL: $*"; exit 1; }
 python3 "$CHECK" "$SRC" || fail "the project's tree crosses a wall (see above)"
 TMP=$(mktemp -d /tmp/rtbush_test_layers.XXXXXX)
 trap 'rm -rf "$TMP"' EXIT
-mk() { # a minimal tree: the engine's public and private headers, one message
+mk() { # a minimal tree: the engine's public (include/) and private headers, one message
     rm -rf "$TMP/t"
-    mkdir -p "$TMP/t/server/engine" "$TMP/t/server/car" "$TMP/t/server/rt" "$TMP/t/tools" \
+    mkdir -p "$TMP/t/server/engine/include" "$TMP/t/server/car" "$TMP/t/server/rt" "$TMP/t/tools" \
         "$TMP/t/msgs/rtbush" "$TMP/t/clients"
-    echo '/* public */' >"$TMP/t/server/engine/rb.h"
+    echo '/* public */' >"$TMP/t/server/engine/include/rb.h"
     echo '/* private */' >"$TMP/t/server/engine/rb_internal.h"
     echo 'struct vehicle_state_t { int64_t utime; }' >"$TMP/t/msgs/rtbush/vehicle_state_t.lcm"
     printf '#include "rb.h"\n' >"$TMP/t/server/car/car.c"
@@ -39,6 +39,15 @@ expect_fail "rt including LCM" "server/rt/tick.c:1: includes <lcm/lcm.h> (rt kno
 mk
 printf '#include "rtbush_vehicle_state_t.h"\n' >"$TMP/t/server/car/out.c"
 expect_fail "car including a message type" "car may not use msgs"
+mk
+echo '/* stray */' >"$TMP/t/server/engine/rb_stray.h"
+expect_fail "an engine header outside include/ not listed as private" \
+    "server/engine/rb_stray.h: a header of engine outside server/engine/include/, not listed in PRIVATE"
+mk
+echo '/* moved */' >"$TMP/t/server/engine/include/rb_internal.h"
+rm "$TMP/t/server/engine/rb_internal.h"
+expect_fail "a private header in the public folder" \
+    "server/engine/include/rb_internal.h: private (PRIVATE lists server/engine/rb_internal.h), but in the public folder"
 mk
 echo "server/car/car.c -> server/engine/rb_internal.h" >"$TMP/t/tools/layers_debt.txt"
 expect_fail "a stale debt line" "no longer occurs"

@@ -1,4 +1,4 @@
-/* test_server.c: rtbush-server driven in-process over memq:// (server/app/rb_server.h):
+/* test_server.c: rtbush-server driven in-process over memq:// (server/app/include/rb_server.h):
  * steering response, lockstep determinism, input rejection, watchdog, fault and reset. */
 #include <math.h>
 #include <setjmp.h>

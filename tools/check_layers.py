@@ -57,7 +57,13 @@ ALLOWED = {
     "tests": {"*"},
 }
 
-# headers that only their own layer may include
+# the layers whose public headers are in a folder of their own: the CMake target exports only
+# that folder (PUBLIC include directory), the headers beside the sources are private to the layer
+# and the compiler refuses them to a dependent (ctest test_layers_build)
+PUBLIC_DIRS = {"engine": "server/engine/include/", "load": "server/load/include/",
+               "app": "server/app/include/"}
+# headers that only their own layer may include: in a PUBLIC_DIRS layer exactly the headers
+# outside its include/ (the check fails when the two disagree)
 PRIVATE = {"server/engine/rb_internal.h", "server/engine/rb_integrator.h",
            "server/load/load_internal.h",
            # rb_server's inside and its test hooks (docs/architecture.md, server/app by concern)
@@ -154,6 +160,18 @@ def main():
                 continue
             why = ("private to %s" % tl) if target in PRIVATE else ("%s may not use %s" % (src_layer, tl))
             bad.append("%s:%d: includes %s (%s)" % (rel, line, target, why))
+    # PRIVATE and the public header folders agree
+    all_headers = {h for hs in headers.values() for h in hs if os.path.exists(os.path.join(root, h))}
+    for h in sorted(all_headers):
+        tl = layer_of(h)
+        if tl in PUBLIC_DIRS and not h.startswith(PUBLIC_DIRS[tl]) and h not in PRIVATE:
+            bad.append("%s: a header of %s outside %s, not listed in PRIVATE (move it to the "
+                       "public folder, or list it)" % (h, tl, PUBLIC_DIRS[tl]))
+    for h in sorted(PRIVATE):
+        tl = layer_of(h)
+        pub = PUBLIC_DIRS.get(tl, "") + os.path.basename(h)
+        if tl in PUBLIC_DIRS and pub in all_headers:
+            bad.append("%s: private (PRIVATE lists %s), but in the public folder" % (pub, h))
     stale = sorted(debt - seen_debt)
     for b in bad:
         print("check_layers.py: " + b)

@@ -19,7 +19,8 @@ target_link_libraries(rtbush-log2csv PRIVATE rtbush_msgfields rtbush_io)
 # (1) the issue's test: lockstep replay of the 90 km/h lane change against an in-process
 # lockstep server (memq://), recorded trajectory vs the same integrator, bitwise
 add_executable(test_replay_lockstep test_replay_lockstep.c)
-target_link_libraries(test_replay_lockstep PRIVATE rtbush_replay rtbush_server_core)
+target_link_libraries(test_replay_lockstep PRIVATE rtbush_replay rtbush_server_core
+                      rtbush_whitebox) # a test: rb_integrator.h
 add_test(NAME test_replay_lockstep COMMAND test_replay_lockstep
          --record ${CMAKE_CURRENT_BINARY_DIR}/test_replay_lockstep.lcmlog)
 set_tests_properties(test_replay_lockstep PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}

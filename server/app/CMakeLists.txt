@@ -2,12 +2,17 @@
 # Included from the top level after the tests block (it links test_server).
 add_library(rtbush_server_core STATIC rb_server.c server_control.c server_publish.c server_receive.c
             server_prepare.c server_hooks.c server_config.c rx.c)
-target_include_directories(rtbush_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# public: include/ (rb_server.h, rb_rx.h); private to server/app: server_int.h and
+# rb_server_test.h beside the sources (the tests get them through rtbush_whitebox)
+target_include_directories(rtbush_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Threads REQUIRED)
 target_link_libraries(rtbush_server_core PUBLIC rtbush_rt rtbush_car rtbush_msgs rtbush_auth PkgConfig::JANSSON
                       PkgConfig::YAML Threads::Threads)
 
 add_executable(rtbush-server rtbush_server.c)
+# rtbush-server is server/app itself: it points the hooks at its own (rb_server_test.h)
+target_include_directories(rtbush-server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rtbush-server PRIVATE rtbush_server_core)
 
 foreach(t test_server test_server_alloc test_auth test_server_config)
