@@ -54,11 +54,11 @@ for f in t1 t2; do
         || fail "timing report $f: not 12 ticks at 250 Hz"
 done
 # a bad number names the option and the value (exit 2 before anything is opened)
-expect 2 "--rate '0': server.rate_hz: 0 is outside [1, 100000]" "$SRV" --rate 0
-expect 2 "--rate 'x': server.rate_hz: expected a number" "$SRV" --rate=x
+expect 2 "--rate '0': key 'server.rate_hz': expected an integer in [1, 100000] (got '0')" "$SRV" --rate 0
+expect 2 "--rate 'x': key 'server.rate_hz': expected a number (got 'x')" "$SRV" --rate=x
 expect 2 "--duration '-1'" "$SRV" --duration=-1
 expect 2 "--set 'server.rate_hz': expected KEY=VALUE" "$SRV" --set server.rate_hz
-expect 2 "--set 'no.such=1': unknown key \"no.such\"" "$SRV" --set no.such=1
+expect 2 "--set 'no.such=1': unknown key 'no.such'" "$SRV" --set no.such=1
 expect 2 "unexpected argument 'extra'" "$SRV" extra
 # options override the configuration file whatever their order (--config given last)
 printf 'server:\n  rate_hz: 100\n  mode: asfast\n' >"$TMP/c.yaml"
@@ -67,7 +67,7 @@ expect 0 "at 100 Hz" "${run_srv[@]}" --config="$TMP/c.yaml"
 # the last of two settings of one key wins, as before (--set and its named option alike)
 expect 0 "at 200 Hz" "${run_srv[@]}" --rate 50 --set server.rate_hz=200
 # --speed-kmh: server.initial_speed_kmh (--speed is a playback factor elsewhere)
-expect 2 "--speed-kmh '-5': server.initial_speed_kmh: -5 is outside [0, 1000]" "$SRV" --speed-kmh -5
+expect 2 "--speed-kmh '-5': key 'server.initial_speed_kmh': expected a number in [0, 1000] (got '-5')" "$SRV" --speed-kmh -5
 # and --speed, an abbreviation of --speed-kmh to getopt_long, is refused, not taken for km/h
 expect 2 "--speed '20': the server has no playback factor; an initial speed is --speed-kmh KMH" \
     "$SRV" --speed 20

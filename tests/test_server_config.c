@@ -44,14 +44,14 @@ static void test_duplicate_keys(void **st)
 {
     (void)st;
     EXPECT_ERROR("server:\n  rate_hz: 1000\n  rate_hz: 50\n", 3, 3,
-                 "duplicate key \"server.rate_hz\" (first at line 2, col 3)");
+                 "duplicate key 'server.rate_hz' (first at line 2, col 3)");
     /* the same key spelled dotted at the top */
     EXPECT_ERROR("server:\n  rate_hz: 1000\nserver.rate_hz: 50\n", 3, 1,
-                 "duplicate key \"server.rate_hz\" (first at line 2, col 3)");
+                 "duplicate key 'server.rate_hz' (first at line 2, col 3)");
     /* a section given twice, with different keys */
     EXPECT_ERROR(
         "server:\n  rate_hz: 1000\ninput:\n  watchdog_timeout_s: 0.2\nserver:\n  mode: asfast\n", 5,
-        1, "duplicate section \"server\" (first at line 1, col 1)");
+        1, "duplicate section 'server' (first at line 1, col 1)");
     /* without duplicates the same keys load */
     rb_server_config c;
     rb_error e;
@@ -71,10 +71,10 @@ static void test_hooks(void **st)
     rb_error e;
     assert_int_equal(load_text("test:\n  slow_tick: \"\"\n  accounting_report: \"\"\n", &c, &e), 0);
     EXPECT_ERROR("test:\n  slow_tick: \"10:2000\"\n", 2, 14,
-                 "test.slow_tick: a test hook, which this program does not take");
+                 "key 'test.slow_tick': a test hook, which this program does not take");
     rb_server_config_default(&c);
     assert_int_equal(rb_server_config_set(&c, "test.inject_nonfinite", "5", &e), -1);
-    assert_non_null(strstr(e.msg, "test.inject_nonfinite: a test hook"));
+    assert_non_null(strstr(e.msg, "key 'test.inject_nonfinite': a test hook"));
 
     rb_server_hooks h;
     rb_server_hooks_default(&h);
@@ -110,7 +110,7 @@ static void test_long_path(void **st)
     char *y = malloc(4096), *p = malloc(1100);
     memset(p, 'a', 1099), p[1099] = 0;
     snprintf(y, 4096, "server:\n  scenario: /tmp/%s\n", p);
-    EXPECT_ERROR(y, 2, 13, "server.scenario: longer than 1023 characters");
+    EXPECT_ERROR(y, 2, 13, "key 'server.scenario': longer than 1023 characters (got '/tmp/aaa");
     p[1000] = 0; /* 1005 characters fit */
     snprintf(y, 4096, "server:\n  scenario: /tmp/%s\n", p);
     rb_server_config c;

@@ -80,122 +80,80 @@ int controls_pedal_rest_raw(const axis_map_t *a)
     return a->invert ? 32767 : -32768;
 }
 
-/* ---- YAML -------------------------------------------------------------------------------- */
+/* ---- YAML (the rb_yreader getters of rb_yaml.h: one error style, one number parser) ------- */
 
-typedef struct {
-    const char *file;
-    yaml_document_t *doc;
-    char *err;
-    size_t errlen;
-} ctx_t;
-
-static int fail(ctx_t *x, const yaml_node_t *n, const char *fmt, ...)
+static int get_bool(rb_yreader *r, const yaml_node_t *m, const char *key, int *out)
 {
-    int k = snprintf(x->err, x->errlen, "%s:%d:%d: ", x->file, n ? (int)n->start_mark.line + 1 : 0,
-                     n ? (int)n->start_mark.column + 1 : 0);
-    if (k < 0 || (size_t)k >= x->errlen) return -1;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(x->err + k, x->errlen - (size_t)k, fmt, ap);
-    va_end(ap);
-    return -1;
+    static const char *const words[] = {"false", "no", "true", "yes", NULL};
+    int k;
+    int rc = rb_yaml_get_enum(r, m, key, 0, words, &k);
+    if (rc == 1) *out = k >= 2;
+    return rc;
 }
 
-static const char *scalar(ctx_t *x, const yaml_node_t *n, const char *key)
+static int parse_axis(rb_yreader *r, const yaml_node_t *m, const char *sect, int pedal,
+                      axis_map_t *a)
 {
-    if (n->type != YAML_SCALAR_NODE) {
-        fail(x, n, "%s: expected a scalar", key);
-        return NULL;
+    static const char *const wheel_keys[] = {"axis", "invert", "dead_zone", "gain",
+                                             "curve", "max_angle_rad", NULL};
+    static const char *const pedal_keys[] = {"axis", "invert", "dead_zone", "gain",
+                                             "curve", "range", NULL};
+    static const char *const ranges[] = {"full", "half", NULL};
+    char in[32];
+    snprintf(r->where, sizeof r->where, "%s: ", sect);
+    snprintf(in, sizeof in, "in %s", sect);
+    if (rb_yaml_check_keys(r, m, in, pedal ? pedal_keys : wheel_keys)) return -1;
+    if (rb_yaml_get_int(r, m, "axis", 0, -1, 63, &a->axis) < 0 ||
+        get_bool(r, m, "invert", &a->invert) < 0 ||
+        rb_yaml_get_range(r, m, "dead_zone", 0, 0, 0.9, &a->dead_zone) < 0 ||
+        rb_yaml_get_range(r, m, "gain", 0, 0.01, 100, &a->gain) < 0 ||
+        rb_yaml_get_range(r, m, "curve", 0, 0.1, 10, &a->curve) < 0)
+        return -1;
+    if (!pedal)
+        return rb_yaml_get_range(r, m, "max_angle_rad", 0, 0.01, 20, &a->max_angle_rad) < 0 ? -1
+                                                                                            : 0;
+    return rb_yaml_get_enum(r, m, "range", 0, ranges, &a->half_range) < 0 ? -1 : 0;
+}
+
+static int parse_keyboard(rb_yreader *r, const yaml_node_t *m, controls_t *c)
+{
+    static const char *const keys[] = {"steer_rate", "return_time", "max_angle_rad",
+                                       "pedal_rate", NULL};
+    snprintf(r->where, sizeof r->where, "keyboard: ");
+    if (rb_yaml_check_keys(r, m, "in keyboard", keys)) return -1;
+    return rb_yaml_get_range(r, m, "steer_rate", 0, 0.01, 100, &c->kb_steer_rate) < 0 ||
+                   rb_yaml_get_range(r, m, "return_time", 0, 0.001, 10, &c->kb_return_time) < 0 ||
+                   rb_yaml_get_range(r, m, "max_angle_rad", 0, 0.01, 20, &c->kb_max_angle_rad) <
+                       0 ||
+                   rb_yaml_get_range(r, m, "pedal_rate", 0, 0.01, 100, &c->kb_pedal_rate) < 0
+               ? -1
+               : 0;
+}
+
+static int parse_controls(rb_yreader *r, const yaml_node_t *root, controls_t *c)
+{
+    static const char *const top[] = {"steering", "throttle", "brake", "keyboard", "device", NULL};
+    if (!root) return rb_error_set(r->err, r->path, 1, 1, "empty document");
+    if (root->type != YAML_MAPPING_NODE)
+        return rb_yaml_fail_raw(r, root, "expected a mapping at the top (got %s)",
+                                rb_yaml_got(r, root));
+    if (rb_yaml_check_keys(r, root, "at the top level", top)) return -1;
+    const char *dev;
+    int rc = rb_yaml_get_text(r, root, "device", 0, sizeof c->device, &dev);
+    if (rc < 0) return -1;
+    if (rc) snprintf(c->device, sizeof c->device, "%s", dev);
+    static const char *const axes[] = {"steering", "throttle", "brake"};
+    axis_map_t *maps[] = {&c->steering, &c->throttle, &c->brake};
+    for (int k = 0; k < 3; k++) {
+        yaml_node_t *m;
+        r->where[0] = 0;
+        if ((rc = rb_yaml_get_map(r, root, axes[k], 0, &m)) < 0) return -1;
+        if (rc && parse_axis(r, m, axes[k], k > 0, maps[k])) return -1;
     }
-    return (const char *)n->data.scalar.value;
-}
-
-static int get_num(ctx_t *x, const yaml_node_t *n, const char *key, double lo, double hi,
-                   double *out)
-{
-    const char *s = scalar(x, n, key);
-    if (!s) return -1;
-    char *end;
-    double v = strtod(s, &end);
-    if (end == s || *end || !isfinite(v)) return fail(x, n, "%s: '%s' is not a number", key, s);
-    if (v < lo || v > hi) return fail(x, n, "%s: %g is outside %g..%g", key, v, lo, hi);
-    *out = v;
-    return 0;
-}
-
-static int get_bool(ctx_t *x, const yaml_node_t *n, const char *key, int *out)
-{
-    const char *s = scalar(x, n, key);
-    if (!s) return -1;
-    if (!strcmp(s, "true") || !strcmp(s, "yes"))
-        *out = 1;
-    else if (!strcmp(s, "false") || !strcmp(s, "no"))
-        *out = 0;
-    else
-        return fail(x, n, "%s: '%s' is not true or false", key, s);
-    return 0;
-}
-
-static int parse_axis(ctx_t *x, const yaml_node_t *m, const char *sect, int pedal, axis_map_t *a)
-{
-    if (m->type != YAML_MAPPING_NODE) return fail(x, m, "%s: expected a mapping", sect);
-    for (yaml_node_pair_t *p = m->data.mapping.pairs.start; p < m->data.mapping.pairs.top; p++) {
-        yaml_node_t *k = yaml_document_get_node(x->doc, p->key);
-        yaml_node_t *v = yaml_document_get_node(x->doc, p->value);
-        const char *key = scalar(x, k, sect);
-        if (!key) return -1;
-        double d;
-        if (!strcmp(key, "axis")) {
-            if (get_num(x, v, "axis", -1, 63, &d)) return -1;
-            if (d != floor(d)) return fail(x, v, "axis: %g is not an integer", d);
-            a->axis = (int)d;
-        } else if (!strcmp(key, "invert")) {
-            if (get_bool(x, v, "invert", &a->invert)) return -1;
-        } else if (!strcmp(key, "dead_zone")) {
-            if (get_num(x, v, "dead_zone", 0, 0.9, &a->dead_zone)) return -1;
-        } else if (!strcmp(key, "gain")) {
-            if (get_num(x, v, "gain", 0.01, 100, &a->gain)) return -1;
-        } else if (!strcmp(key, "curve")) {
-            if (get_num(x, v, "curve", 0.1, 10, &a->curve)) return -1;
-        } else if (!pedal && !strcmp(key, "max_angle_rad")) {
-            if (get_num(x, v, "max_angle_rad", 0.01, 20, &a->max_angle_rad)) return -1;
-        } else if (pedal && !strcmp(key, "range")) {
-            const char *s = scalar(x, v, "range");
-            if (!s) return -1;
-            if (!strcmp(s, "full"))
-                a->half_range = 0;
-            else if (!strcmp(s, "half"))
-                a->half_range = 1;
-            else
-                return fail(x, v, "range: '%s' is not full or half", s);
-        } else {
-            return fail(x, k, "%s: unknown key '%s'", sect, key);
-        }
-    }
-    return 0;
-}
-
-static int parse_keyboard(ctx_t *x, const yaml_node_t *m, controls_t *c)
-{
-    if (m->type != YAML_MAPPING_NODE) return fail(x, m, "keyboard: expected a mapping");
-    for (yaml_node_pair_t *p = m->data.mapping.pairs.start; p < m->data.mapping.pairs.top; p++) {
-        yaml_node_t *k = yaml_document_get_node(x->doc, p->key);
-        yaml_node_t *v = yaml_document_get_node(x->doc, p->value);
-        const char *key = scalar(x, k, "keyboard");
-        if (!key) return -1;
-        if (!strcmp(key, "steer_rate")) {
-            if (get_num(x, v, key, 0.01, 100, &c->kb_steer_rate)) return -1;
-        } else if (!strcmp(key, "return_time")) {
-            if (get_num(x, v, key, 0.001, 10, &c->kb_return_time)) return -1;
-        } else if (!strcmp(key, "max_angle_rad")) {
-            if (get_num(x, v, key, 0.01, 20, &c->kb_max_angle_rad)) return -1;
-        } else if (!strcmp(key, "pedal_rate")) {
-            if (get_num(x, v, key, 0.01, 100, &c->kb_pedal_rate)) return -1;
-        } else {
-            return fail(x, k, "keyboard: unknown key '%s'", key);
-        }
-    }
-    return 0;
+    yaml_node_t *kb;
+    r->where[0] = 0;
+    if ((rc = rb_yaml_get_map(r, root, "keyboard", 0, &kb)) < 0) return -1;
+    return rc ? parse_keyboard(r, kb, c) : 0;
 }
 
 int controls_load(const char *file, controls_t *c, char *err, size_t errlen)
@@ -208,42 +166,9 @@ int controls_load(const char *file, controls_t *c, char *err, size_t errlen)
         rb_error_str(&e, err, errlen);
         return -1;
     }
-    ctx_t x = {file, &doc, err, errlen};
-    int rc = -1;
-    yaml_node_t *root = yaml_document_get_root_node(&doc);
-    if (!root) {
-        snprintf(err, errlen, "%s:1:1: empty document", file);
-        goto out;
-    }
-    if (root->type != YAML_MAPPING_NODE) {
-        fail(&x, root, "expected a mapping at the top");
-        goto out;
-    }
-    for (yaml_node_pair_t *p = root->data.mapping.pairs.start; p < root->data.mapping.pairs.top;
-         p++) {
-        yaml_node_t *k = yaml_document_get_node(&doc, p->key);
-        yaml_node_t *v = yaml_document_get_node(&doc, p->value);
-        const char *key = scalar(&x, k, "top level");
-        if (!key) goto out;
-        if (!strcmp(key, "steering")) {
-            if (parse_axis(&x, v, "steering", 0, &c->steering)) goto out;
-        } else if (!strcmp(key, "throttle")) {
-            if (parse_axis(&x, v, "throttle", 1, &c->throttle)) goto out;
-        } else if (!strcmp(key, "brake")) {
-            if (parse_axis(&x, v, "brake", 1, &c->brake)) goto out;
-        } else if (!strcmp(key, "keyboard")) {
-            if (parse_keyboard(&x, v, c)) goto out;
-        } else if (!strcmp(key, "device")) {
-            const char *s = scalar(&x, v, "device");
-            if (!s) goto out;
-            snprintf(c->device, sizeof c->device, "%s", s);
-        } else {
-            fail(&x, k, "unknown key '%s' (steering, throttle, brake, keyboard, device)", key);
-            goto out;
-        }
-    }
-    rc = 0;
-out:
+    rb_yreader r = {.path = file, .err = &e, .doc = &doc};
+    int rc = parse_controls(&r, yaml_document_get_root_node(&doc), c);
+    if (rc) rb_error_str(&e, err, errlen);
     yaml_document_delete(&doc);
-    return rc;
+    return rc ? -1 : 0;
 }

@@ -43,16 +43,16 @@ echo "ok: --version, --opt=value, --duration refused for --wall-time"
 
 printf 'steering:\n  axis: 0\n  gain: abc\n' >"$TMP/bad1.yaml"
 [ "$(status "$DRIVE" --controls "$TMP/bad1.yaml")" -eq 2 ] || fail "bad1 exit"
-grep -q "bad1.yaml:3:9: gain: 'abc' is not a number" "$TMP/err" || { cat "$TMP/err"; fail bad1; }
+grep -q "bad1.yaml:3:9: steering: key 'gain': expected a number (got 'abc')" "$TMP/err" || { cat "$TMP/err"; fail bad1; }
 printf 'steering:\n  axis: 0\nbrake:\n  dead_zone: 0.95\n' >"$TMP/bad2.yaml"
 [ "$(status "$DRIVE" --controls "$TMP/bad2.yaml")" -eq 2 ] || fail "bad2 exit"
-grep -q "bad2.yaml:4:14: dead_zone: 0.95 is outside" "$TMP/err" || { cat "$TMP/err"; fail bad2; }
+grep -q "bad2.yaml:4:14: brake: key 'dead_zone': expected a number in \\[0, 0.9\\] (got '0.95')" "$TMP/err" || { cat "$TMP/err"; fail bad2; }
 printf 'steering:\n  axis: [0\n' >"$TMP/bad3.yaml"
 [ "$(status "$DRIVE" --controls "$TMP/bad3.yaml")" -eq 2 ] || fail "bad3 exit"
 grep -Eq "bad3.yaml:[0-9]+:[0-9]+: " "$TMP/err" || { cat "$TMP/err"; fail bad3; }
 printf 'steering:\n  axes: 0\n' >"$TMP/bad4.yaml"
 [ "$(status "$DRIVE" --controls "$TMP/bad4.yaml")" -eq 2 ] || fail "bad4 exit"
-grep -q "bad4.yaml:2:3: steering: unknown key 'axes'" "$TMP/err" || { cat "$TMP/err"; fail bad4; }
+grep -q "bad4.yaml:2:3: unknown key 'axes' in steering (expected one of: axis, invert," "$TMP/err" || { cat "$TMP/err"; fail bad4; }
 [ "$(status "$DRIVE" --controls "$TMP/none.yaml")" -eq 2 ] || fail "missing file"
 echo "ok: controls file errors with file:line:col"
 

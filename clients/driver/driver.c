@@ -8,149 +8,103 @@
 
 #include <yaml.h>
 
-#include "rb_file.h"
 #include "rb_yaml.h"
 
-static int set_num(const char *v, double *out)
+/* track: {name, vehicle_width, approach, run_out, cone_spacing, sections: [ {k: v, ...}, ... ]},
+ * read with the rb_yreader getters of rb_yaml.h (one error style, one number parser). Keys
+ * beside track: at the top level are ignored, as they always were. */
+static int parse_section(rb_yreader *r, const yaml_node_t *m, int i, drv_section *s)
 {
-    char *end;
-    double x = strtod(v, &end);
-    if (end == v || *end || !isfinite(x)) return -1;
-    *out = x;
+    static const char *const keys[] = {"name", "x0", "length", "width", "y_center", NULL};
+    snprintf(s->name, sizeof s->name, "s%d", i + 1);
+    snprintf(r->where, sizeof r->where, "track.sections item %d: ", i + 1);
+    if (m->type != YAML_MAPPING_NODE)
+        return rb_yaml_fail(r, m, "expected a mapping (got %s)", rb_yaml_got(r, m));
+    if (rb_yaml_check_keys(r, m, "in a track section", keys)) return -1;
+    const char *name;
+    int rc = rb_yaml_get_text(r, m, "name", 0, sizeof s->name, &name);
+    if (rc < 0) return -1;
+    if (rc) {
+        snprintf(s->name, sizeof s->name, "%s", name);
+        snprintf(r->where, sizeof r->where, "track.sections item %d ('%s'): ", i + 1, s->name);
+    }
+    return rb_yaml_get_num(r, m, "x0", 1, RB_YAML_ANY, &s->x0) < 0 ||
+                   rb_yaml_get_num(r, m, "length", 1, RB_YAML_POSITIVE, &s->length) < 0 ||
+                   rb_yaml_get_num(r, m, "width", 1, RB_YAML_POSITIVE, &s->width) < 0 ||
+                   rb_yaml_get_num(r, m, "y_center", 0, RB_YAML_ANY, &s->y_center) < 0
+               ? -1
+               : 0;
+}
+
+static int parse_track(rb_yreader *r, const yaml_node_t *root, drv_track *t)
+{
+    static const char *const keys[] = {"name",    "vehicle_width", "approach", "run_out",
+                                       "cone_spacing", "sections", NULL};
+    if (!root || rb_yaml_is_null(root))
+        return rb_error_set(r->err, r->path, 1, 1, "no track.sections");
+    if (root->type != YAML_MAPPING_NODE)
+        return rb_yaml_fail_raw(r, root, "expected a mapping at the top (got %s)",
+                                rb_yaml_got(r, root));
+    /* duplicate top-level keys are refused, other keys ignored */
+    for (const yaml_node_pair_t *p = root->data.mapping.pairs.start;
+         p < root->data.mapping.pairs.top; p++) {
+        yaml_node_t *k = yaml_document_get_node(r->doc, p->key);
+        if (rb_yaml_is_scalar(k) && !strcmp(rb_yaml_text(k), "track") &&
+            rb_yaml_find_key(r, root, "track") != k)
+            return rb_yaml_fail_raw(r, k, "duplicate key 'track' (first at line %d, col %d)",
+                                    rb_yaml_line(rb_yaml_find_key(r, root, "track")),
+                                    rb_yaml_col(rb_yaml_find_key(r, root, "track")));
+    }
+    yaml_node_t *tr;
+    int rc = rb_yaml_get_map(r, root, "track", 0, &tr);
+    if (rc <= 0) return rc < 0 ? -1 : rb_error_set(r->err, r->path, 1, 1, "no track.sections");
+    snprintf(r->where, sizeof r->where, "track: ");
+    if (rb_yaml_check_keys(r, tr, "in track", keys)) return -1;
+    const char *name;
+    if ((rc = rb_yaml_get_text(r, tr, "name", 0, sizeof t->name, &name)) < 0) return -1;
+    if (rc) snprintf(t->name, sizeof t->name, "%s", name);
+    if (rb_yaml_get_num(r, tr, "vehicle_width", 0, RB_YAML_ANY, &t->vehicle_width) < 0 ||
+        rb_yaml_get_num(r, tr, "approach", 0, RB_YAML_NONNEG, &t->approach) < 0 ||
+        rb_yaml_get_num(r, tr, "run_out", 0, RB_YAML_NONNEG, &t->run_out) < 0 ||
+        rb_yaml_get_num(r, tr, "cone_spacing", 0, RB_YAML_POSITIVE, &t->cone_spacing) < 0)
+        return -1;
+    yaml_node_t *seq = rb_yaml_find(r, tr, "sections");
+    if (!seq) return rb_yaml_fail(r, tr, "no track.sections");
+    if (seq->type != YAML_SEQUENCE_NODE)
+        return rb_yaml_fail(r, seq, "key 'sections': expected a list (got %s)", rb_yaml_got(r, seq));
+    int n = rb_yaml_seq_len(seq);
+    if (n < 1) return rb_yaml_fail(r, seq, "no track.sections");
+    if (n > DRV_MAX_SECTIONS)
+        return rb_yaml_fail(r, seq, "key 'sections': more than %d sections (got %d)",
+                            DRV_MAX_SECTIONS, n);
+    for (int i = 0; i < n; i++) {
+        yaml_node_t *m = rb_yaml_seq_item(r, seq, i);
+        if (parse_section(r, m, i, &t->s[i])) return -1;
+        if (i && t->s[i].x0 < t->s[i - 1].x0 + t->s[i - 1].length)
+            return rb_yaml_fail(r, rb_yaml_find(r, m, "x0"), "section %s overlaps the one before",
+                                t->s[i].name);
+        t->n = i + 1;
+    }
     return 0;
 }
 
-/* A small event walker: track: {scalars..., sections: [ {k: v, ...}, ... ]}. */
 int drv_track_load(const char *path, drv_track *t, char *err, size_t errn)
 {
     memset(t, 0, sizeof *t);
     snprintf(t->name, sizeof t->name, "track");
     t->vehicle_width = 1.6, t->approach = 30.0, t->run_out = 5.0, t->cone_spacing = 3.0;
-    const char *why;
-    FILE *f = rb_file_open_read(path, "rb", &why); /* a regular file only: not a FIFO */
-    if (!f) {
-        snprintf(err, errn, "%s: cannot open: %s", path, why);
+    yaml_document_t doc;
+    rb_error e;
+    /* a regular file only (not a FIFO), nesting limited, one document: rb_yaml.h */
+    if (rb_yaml_load(path, "the track", &doc, &e)) {
+        rb_error_str(&e, err, errn);
         return -1;
     }
-    yaml_parser_t p;
-    yaml_parser_initialize(&p);
-    yaml_parser_set_input_file(&p, f);
-    int nest = 0, depth = 0, in_track = 0, in_sections = 0, sec_depth = 0, rc = 0;
-    int expect_key = 1;
-    char key[64] = "";
-    int cur = -1;
-    for (;;) {
-        yaml_event_t e;
-        if (!yaml_parser_parse(&p, &e)) {
-            snprintf(err, errn, "%s:%zu: %s", path, p.problem_mark.line + 1,
-                     p.problem ? p.problem : "YAML error");
-            rc = -1;
-            break;
-        }
-        yaml_event_type_t ty = e.type;
-        /* the nesting limit of rb_yaml.h: libyaml's cost grows with the depth per token */
-        nest += ty == YAML_MAPPING_START_EVENT || ty == YAML_SEQUENCE_START_EVENT;
-        nest -= ty == YAML_MAPPING_END_EVENT || ty == YAML_SEQUENCE_END_EVENT;
-        if (nest > RB_YAML_MAX_DEPTH) {
-            snprintf(err, errn, "%s:%zu:%zu: nested deeper than %d levels", path,
-                     e.start_mark.line + 1, e.start_mark.column + 1, RB_YAML_MAX_DEPTH);
-            rc = -1, yaml_event_delete(&e);
-            break;
-        }
-        if (ty == YAML_STREAM_END_EVENT) {
-            yaml_event_delete(&e);
-            break;
-        }
-        if (ty == YAML_MAPPING_START_EVENT) {
-            depth++;
-            if (in_sections && depth == sec_depth + 1) {
-                if (t->n >= DRV_MAX_SECTIONS) {
-                    snprintf(err, errn, "%s: more than %d sections", path, DRV_MAX_SECTIONS);
-                    rc = -1, yaml_event_delete(&e);
-                    break;
-                }
-                cur = t->n++;
-                snprintf(t->s[cur].name, sizeof t->s[cur].name, "s%d", cur + 1);
-                t->s[cur].width = -1, t->s[cur].length = -1, t->s[cur].x0 = NAN;
-            }
-            expect_key = 1;
-        } else if (ty == YAML_MAPPING_END_EVENT) {
-            depth--;
-            if (depth == 0) in_track = 0;
-            expect_key = 1;
-        } else if (ty == YAML_SEQUENCE_START_EVENT) {
-            if (in_track && depth == 2 && !strcmp(key, "sections"))
-                in_sections = 1, sec_depth = depth;
-        } else if (ty == YAML_SEQUENCE_END_EVENT) {
-            if (in_sections && depth == sec_depth) in_sections = 0;
-            expect_key = 1;
-        } else if (ty == YAML_SCALAR_EVENT) {
-            const char *v = (const char *)e.data.scalar.value;
-            if (expect_key) {
-                snprintf(key, sizeof key, "%s", v);
-                if (depth == 1 && !strcmp(v, "track")) in_track = 1;
-                expect_key = 0;
-            } else {
-                expect_key = 1;
-                int bad = 0;
-                if (in_sections && depth == sec_depth + 1 && cur >= 0) {
-                    drv_section *s = &t->s[cur];
-                    if (!strcmp(key, "name"))
-                        snprintf(s->name, sizeof s->name, "%s", v);
-                    else if (!strcmp(key, "x0"))
-                        bad = set_num(v, &s->x0);
-                    else if (!strcmp(key, "length"))
-                        bad = set_num(v, &s->length);
-                    else if (!strcmp(key, "width"))
-                        bad = set_num(v, &s->width);
-                    else if (!strcmp(key, "y_center"))
-                        bad = set_num(v, &s->y_center);
-                    else
-                        bad = 2;
-                } else if (in_track && depth == 2) {
-                    if (!strcmp(key, "name"))
-                        snprintf(t->name, sizeof t->name, "%s", v);
-                    else if (!strcmp(key, "vehicle_width"))
-                        bad = set_num(v, &t->vehicle_width);
-                    else if (!strcmp(key, "approach"))
-                        bad = set_num(v, &t->approach);
-                    else if (!strcmp(key, "run_out"))
-                        bad = set_num(v, &t->run_out);
-                    else if (!strcmp(key, "cone_spacing"))
-                        bad = set_num(v, &t->cone_spacing);
-                    else
-                        bad = 2;
-                }
-                if (bad) {
-                    snprintf(err, errn, "%s:%zu: %s '%s' (got %s)", path, e.start_mark.line + 1,
-                             bad == 2 ? "unknown key" : "not a number for", key, v);
-                    rc = -1, yaml_event_delete(&e);
-                    break;
-                }
-            }
-        }
-        yaml_event_delete(&e);
-    }
-    yaml_parser_delete(&p);
-    fclose(f);
-    if (rc) return rc;
-    if (t->n < 1) {
-        snprintf(err, errn, "%s: no track.sections", path);
-        return -1;
-    }
-    for (int i = 0; i < t->n; i++) {
-        drv_section *s = &t->s[i];
-        if (!isfinite(s->x0) || s->length <= 0 || s->width <= 0) {
-            snprintf(err, errn, "%s: section %s needs x0, length > 0 and width > 0", path, s->name);
-            return -1;
-        }
-        if (i && s->x0 < t->s[i - 1].x0 + t->s[i - 1].length) {
-            snprintf(err, errn, "%s: section %s overlaps the one before", path, s->name);
-            return -1;
-        }
-    }
-    if (t->approach < 0 || t->run_out < 0 || t->cone_spacing <= 0) {
-        snprintf(err, errn, "%s: approach and run_out >= 0, cone_spacing > 0", path);
+    rb_yreader r = {.path = path, .err = &e, .doc = &doc};
+    int rc = parse_track(&r, yaml_document_get_root_node(&doc), t);
+    yaml_document_delete(&doc);
+    if (rc) {
+        rb_error_str(&e, err, errn);
         return -1;
     }
     drv_track_cones(t);

@@ -189,14 +189,6 @@ static const key_def *find_key(const char *name)
     return NULL;
 }
 
-static int parse_num(const char *v, double *x)
-{
-    char *end;
-    errno = 0;
-    *x = strtod(v, &end);
-    return (end == v || *end || errno || !isfinite(*x)) ? -1 : 0;
-}
-
 /* Join a relative path to the directory of base (a file path); absolute paths and "" stay. The
  * length of the whole result: out holds at most n - 1 of it, and longer is an error, never a cut
  * path that may name another file. */
@@ -215,7 +207,7 @@ static size_t resolve(char *out, size_t n, const char *base, const char *p)
  * directory relative paths are resolved against (NULL: as given). */
 static int set_key(rb_server_config *c, const key_def *k, const char *const *values, int nval,
                    int is_list, const char *base, const char *file, int line, int col,
-                   rb_error *err)
+                   rb_error *err, rb_yreader *r, const yaml_node_t *vn)
 {
     char *dst = (char *)c + k->off;
     const char *v = nval > 0 ? values[0] : "";
@@ -223,7 +215,7 @@ static int set_key(rb_server_config *c, const key_def *k, const char *const *val
     if (kind == K_HOOK_STR || kind == K_HOOK_PATH) { /* test hooks: apart from the config */
         if (!c->hooks) {
             if (is_list || v[0])
-                return BAD("%s: a test hook, which this program does not take (rb_server_test.h)",
+                return BAD("key '%s': a test hook, which this program does not take (rb_server_test.h)",
                            k->name);
             return 0; /* "" is off: nothing to keep */
         }
@@ -231,7 +223,7 @@ static int set_key(rb_server_config *c, const key_def *k, const char *const *val
         kind = kind == K_HOOK_STR ? K_STR : K_PATH;
     }
     if (kind != K_POLICIES && kind != K_PATHLIST && is_list)
-        return BAD("%s: expected a single value (got a list)", k->name);
+        return BAD("key '%s': expected a single value (got a list)", k->name);
     switch (kind) {
     case K_INT:
     case K_NUM:
@@ -246,11 +238,22 @@ static int set_key(rb_server_config *c, const key_def *k, const char *const *val
                 *(double *)dst = -1;
             return 0;
         }
-        if (parse_num(v, &x)) return BAD("%s: expected a number (got \"%s\")", k->name, v);
-        if (x < k->lo || x > k->hi)
-            return BAD("%s: %g is outside [%g, %g]", k->name, x, k->lo, k->hi);
-        if (k->kind == K_INT || k->kind == K_SUBSTEPS) {
-            if (x != floor(x)) return BAD("%s: expected an integer (got %s)", k->name, v);
+        /* the one number parser of rb_yaml.h, for the file and the command line alike */
+        if (r && vn) {
+            char label[192];
+            snprintf(label, sizeof label, "key '%s'", k->name);
+            if (rb_yaml_num(r, vn, label, RB_YAML_ANY, &x)) return -1;
+        } else {
+            int rc = rb_yaml_parse_num(v, strlen(v), &x);
+            if (rc)
+                return BAD("key '%s': expected a %snumber (got '%s')", k->name,
+                           rc == RB_YAML_NOT_FINITE ? "finite " : "", v);
+        }
+        int integer = k->kind == K_INT || k->kind == K_SUBSTEPS;
+        if (x < k->lo || x > k->hi || (integer && x != floor(x)))
+            return BAD("key '%s': expected %s in [%g, %g] (got '%s')", k->name,
+                       integer ? "an integer" : "a number", k->lo, k->hi, v);
+        if (integer) {
             *(int *)dst = (int)x;
         } else if (k->i64) {
             *(int64_t *)dst = (int64_t)llround(x * k->scale);
@@ -265,7 +268,8 @@ static int set_key(rb_server_config *c, const key_def *k, const char *const *val
         size_t len = kind == K_PATH ? resolve(tmp, sizeof tmp, base, v)
                                        : (size_t)snprintf(tmp, sizeof tmp, "%s", v);
         if (len >= k->size || len >= sizeof tmp)
-            return BAD("%s: longer than %zu characters (got \"%s\")", k->name, k->size - 1, v);
+            return BAD("key '%s': longer than %zu characters (got '%.40s...')", k->name, k->size - 1,
+                       v);
         memcpy(dst, tmp, strlen(tmp) + 1);
         return 0;
     }
@@ -275,11 +279,13 @@ static int set_key(rb_server_config *c, const key_def *k, const char *const *val
         else if (!strcmp(v, "false") || !strcmp(v, "no") || !strcmp(v, "off") || !strcmp(v, "0"))
             *(int *)dst = 0;
         else
-            return BAD("%s: expected true or false (got \"%s\")", k->name, v);
+            return BAD("key '%s': expected true or false (got '%s')", k->name, v);
         return 0;
     case K_MODE: {
         int m = rb_loop_mode_from_name(v);
-        if (m < 0) return BAD("%s: expected realtime, asfast or lockstep (got \"%s\")", k->name, v);
+        if (m < 0)
+            return BAD("key '%s': expected one of realtime, asfast, lockstep (got '%s')", k->name,
+                       v);
         *(int *)dst = m;
         return 0;
     }
@@ -289,18 +295,18 @@ static int set_key(rb_server_config *c, const key_def *k, const char *const *val
         else if (!strcmp(v, "reject"))
             *(int *)dst = RB_STEER_LOCK_REJECT;
         else
-            return BAD("%s: expected clamp or reject (got \"%s\")", k->name, v);
+            return BAD("key '%s': expected one of clamp, reject (got '%s')", k->name, v);
         return 0;
     case K_PATHLIST: {
         int n = 0;
         for (int i = 0; i < nval; i++) {
             if (!values[i][0]) continue;
             if (n == RB_SERVER_DIRS_MAX)
-                return BAD("%s: more than %d folders", k->name, RB_SERVER_DIRS_MAX);
+                return BAD("key '%s': more than %d folders", k->name, RB_SERVER_DIRS_MAX);
             char tmp[RB_SERVER_PATH_MAX];
             resolve(tmp, sizeof tmp, base, values[i]);
             if (strlen(tmp) >= sizeof c->scenario_dirs[0])
-                return BAD("%s: longer than %zu characters (got \"%s\")", k->name,
+                return BAD("key '%s': longer than %zu characters (got '%.40s...')", k->name,
                            sizeof c->scenario_dirs[0] - 1, values[i]);
             snprintf(c->scenario_dirs[n++], sizeof c->scenario_dirs[0], "%s", tmp);
         }
@@ -313,16 +319,16 @@ static int set_key(rb_server_config *c, const key_def *k, const char *const *val
         p->late = RB_LATE_CATCHUP, p->degrade = 0, p->fault = 0;
         for (int i = 0; i < nval; i++) {
             if (rb_policy_config_add(p, values[i]))
-                return BAD("%s: unknown policy \"%s\" (warn, catchup, skip, degrade, fault)",
+                return BAD("key '%s': expected warn, catchup, skip, degrade or fault (got '%s')",
                            k->name, values[i]);
             nlate += !strcmp(values[i], "warn") || !strcmp(values[i], "catchup") ||
                      !strcmp(values[i], "skip");
         }
-        if (nlate > 1) return BAD("%s: at most one of warn, catchup, skip", k->name);
+        if (nlate > 1) return BAD("key '%s': at most one of warn, catchup, skip", k->name);
         return 0;
     }
     }
-    return BAD("%s: internal error", k->name);
+    return BAD("key '%s': internal error", k->name);
 }
 
 int rb_server_config_set(rb_server_config *c, const char *dotted_key, const char *value,
@@ -331,9 +337,9 @@ int rb_server_config_set(rb_server_config *c, const char *dotted_key, const char
     const char *file = "<command line>";
     int line = 0, col = 0;
     const key_def *k = find_key(dotted_key);
-    if (!k) return BAD("unknown key \"%s\" (rtbush-server --help lists them)", dotted_key);
+    if (!k) return BAD("unknown key '%s' (rtbush-server --help lists them)", dotted_key);
     if (k->kind != K_POLICIES && k->kind != K_PATHLIST)
-        return set_key(c, k, &value, 1, 0, NULL, file, 0, 0, err);
+        return set_key(c, k, &value, 1, 0, NULL, file, 0, 0, err, NULL, NULL);
     /* comma-separated list */
     char buf[RB_SERVER_DIRS_MAX * RB_SERVER_PATH_MAX];
     const char *items[8];
@@ -342,7 +348,7 @@ int rb_server_config_set(rb_server_config *c, const char *dotted_key, const char
     for (char *save = NULL, *t = strtok_r(buf, ", []", &save); t && n < 8;
          t = strtok_r(NULL, ", []", &save))
         items[n++] = t;
-    return set_key(c, k, items, n, 1, NULL, file, 0, 0, err);
+    return set_key(c, k, items, n, 1, NULL, file, 0, 0, err, NULL, NULL);
 }
 
 /* Where each key and section of the file was first given: a second one is refused with both
@@ -357,16 +363,19 @@ typedef struct seen_pos {
 } seen_pos;
 
 /* Walk a mapping node; prefix is the dotted path so far. */
-static int walk(yaml_document_t *doc, yaml_node_t *map, const char *prefix, const char *path,
+static int walk(rb_yreader *r, yaml_node_t *map, const char *prefix, const char *path,
                 rb_server_config *c, seen_pos *seen, rb_error *err)
 {
     const char *file = path;
+    yaml_document_t *doc = r->doc;
     for (yaml_node_pair_t *pr = map->data.mapping.pairs.start; pr < map->data.mapping.pairs.top;
          pr++) {
         yaml_node_t *kn = yaml_document_get_node(doc, pr->key);
         yaml_node_t *vn = yaml_document_get_node(doc, pr->value);
         int line = (int)kn->start_mark.line + 1, col = (int)kn->start_mark.column + 1;
-        if (kn->type != YAML_SCALAR_NODE) return BAD("expected a key (got a collection)");
+        if (kn->type != YAML_SCALAR_NODE)
+            return BAD("expected a key name %s (got %s)", prefix[0] ? "in a section" : "at the top level",
+                       rb_yaml_got(r, kn));
         char name[160];
         snprintf(name, sizeof name, "%s%s%s", prefix, prefix[0] ? "." : "",
                  (const char *)kn->data.scalar.value);
@@ -376,21 +385,27 @@ static int walk(yaml_document_t *doc, yaml_node_t *map, const char *prefix, cons
             int any = 0;
             for (int i = 0; i < NKEYS; i++)
                 any |= !strncmp(keys[i].name, name, len) && keys[i].name[len] == '.';
-            if (!any) return BAD("unknown section \"%s\"", name);
+            if (!any)
+                return prefix[0] ? BAD("unknown section '%s' in section '%s'",
+                                       (const char *)kn->data.scalar.value, prefix)
+                                 : BAD("unknown section '%s' at the top level", name);
             for (int i = 0; i < seen->nsec; i++)
                 if (!strcmp(seen->sec[i], name))
-                    return BAD("duplicate section \"%s\" (first at line %d, col %d)", name,
+                    return BAD("duplicate section '%s' (first at line %d, col %d)", name,
                                seen->sec_line[i], seen->sec_col[i]);
             if (seen->nsec == MAX_SECTIONS) return BAD("more than %d sections", MAX_SECTIONS);
             snprintf(seen->sec[seen->nsec], sizeof seen->sec[0], "%s", name);
             seen->sec_line[seen->nsec] = line, seen->sec_col[seen->nsec++] = col;
-            if (walk(doc, vn, name, path, c, seen, err)) return -1;
+            if (walk(r, vn, name, path, c, seen, err)) return -1;
             continue;
         }
-        if (!k) return BAD("unknown key \"%s\"", name);
+        if (!k)
+            return prefix[0] ? BAD("unknown key '%s' in section '%s'",
+                                   (const char *)kn->data.scalar.value, prefix)
+                             : BAD("unknown key '%s' at the top level", name);
         int ki = (int)(k - keys);
         if (seen->key_line[ki])
-            return BAD("duplicate key \"%s\" (first at line %d, col %d)", name, seen->key_line[ki],
+            return BAD("duplicate key '%s' (first at line %d, col %d)", name, seen->key_line[ki],
                        seen->key_col[ki]);
         seen->key_line[ki] = line, seen->key_col[ki] = col;
         line = (int)vn->start_mark.line + 1, col = (int)vn->start_mark.column + 1;
@@ -398,7 +413,7 @@ static int walk(yaml_document_t *doc, yaml_node_t *map, const char *prefix, cons
             const char *v = (const char *)vn->data.scalar.value;
             /* a plain empty or ~ value is null */
             if (k->kind == K_POLICIES) {
-                if (set_key(c, k, &v, 1, 1, path, file, line, col, err)) return -1;
+                if (set_key(c, k, &v, 1, 1, path, file, line, col, err, r, vn)) return -1;
             } else if (k->kind == K_PATHLIST) { /* one folder, or a comma-separated list */
                 char buf[RB_SERVER_DIRS_MAX * RB_SERVER_PATH_MAX];
                 const char *items[RB_SERVER_DIRS_MAX + 1];
@@ -407,8 +422,8 @@ static int walk(yaml_document_t *doc, yaml_node_t *map, const char *prefix, cons
                 for (char *save = NULL, *t = strtok_r(buf, ",", &save);
                      t && n <= RB_SERVER_DIRS_MAX; t = strtok_r(NULL, ",", &save))
                     items[n++] = t;
-                if (set_key(c, k, items, n, 1, path, file, line, col, err)) return -1;
-            } else if (set_key(c, k, &v, 1, 0, path, file, line, col, err)) {
+                if (set_key(c, k, items, n, 1, path, file, line, col, err, r, vn)) return -1;
+            } else if (set_key(c, k, &v, 1, 0, path, file, line, col, err, r, vn)) {
                 return -1;
             }
         } else if (vn->type == YAML_SEQUENCE_NODE) {
@@ -418,12 +433,13 @@ static int walk(yaml_document_t *doc, yaml_node_t *map, const char *prefix, cons
                  it < vn->data.sequence.items.top; it++) {
                 yaml_node_t *in = yaml_document_get_node(doc, *it);
                 if (in->type != YAML_SCALAR_NODE || n == 8)
-                    return BAD("%s: expected a short list of names", name);
+                    return BAD("key '%s': expected a short list of names (got %s)", name,
+                           rb_yaml_got(r, in));
                 items[n++] = (const char *)in->data.scalar.value;
             }
-            if (set_key(c, k, items, n, 1, path, file, line, col, err)) return -1;
+            if (set_key(c, k, items, n, 1, path, file, line, col, err, r, vn)) return -1;
         } else {
-            return BAD("%s: expected a value (got a mapping)", name);
+            return BAD("key '%s': expected a value (got a mapping)", name);
         }
     }
     return 0;
@@ -446,7 +462,8 @@ int rb_server_config_load(const char *path, rb_server_config *c, rb_error *err)
             yaml_document_delete(&doc);
             return rb_error_set(err, path, 0, 0, "out of memory");
         }
-        rc = walk(&doc, root, "", path, c, seen, err);
+        rb_yreader r = {.path = path, .err = err, .doc = &doc};
+        rc = walk(&r, root, "", path, c, seen, err);
         free(seen);
     }
     yaml_document_delete(&doc);

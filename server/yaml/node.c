@@ -185,29 +185,38 @@ static int is_nonfinite_word(const char *t)
     return eq_nocase(t, "inf") || eq_nocase(t, "infinity") || eq_nocase(t, "nan");
 }
 
-/* A plain decimal scalar (ints, floats, 1e-3 forms), finite, with the sign asked for. `label`
- * names it in messages: "key 'mass'" or "key 'position', item 2". */
+/* The one number parser: a plain decimal text (ints, floats, 1e-3 forms) of len bytes, finite.
+ * 0, or RB_YAML_NOT_A_NUMBER / RB_YAML_NOT_FINITE. */
+int rb_yaml_parse_num(const char *t, size_t len, double *out)
+{
+    if (len == 0 || strlen(t) != len) return RB_YAML_NOT_A_NUMBER;
+    if (is_nonfinite_word(t)) return RB_YAML_NOT_FINITE;
+    for (const char *c = t; *c; c++)
+        if (!strchr("0123456789+-.eE", *c)) return RB_YAML_NOT_A_NUMBER;
+    char *end;
+    double v = strtod(t, &end);
+    if (end == t || (size_t)(end - t) != len) return RB_YAML_NOT_A_NUMBER;
+    if (!isfinite(v)) return RB_YAML_NOT_FINITE;
+    *out = v;
+    return 0;
+}
+
+/* A plain decimal scalar (rb_yaml_parse_num), with the sign asked for. `label` names it in
+ * messages: "key 'mass'" or "key 'position', item 2". */
 int rb_yaml_num(rb_yreader *L, const yaml_node_t *n, const char *label, int sign, double *out)
 {
     if (!rb_yaml_is_scalar(n) || n->data.scalar.length == 0)
         return rb_yaml_fail(L, n, "%s: expected a number (got %s)", label, rb_yaml_got(L, n));
-    const char *t = rb_yaml_text(n);
     if (n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE)
         return rb_yaml_fail(L, n, "%s: expected a number (got the quoted string %s)", label,
                             rb_yaml_got(L, n));
-    if (is_nonfinite_word(t))
+    double v;
+    int rc = rb_yaml_parse_num(rb_yaml_text(n), n->data.scalar.length, &v);
+    if (rc == RB_YAML_NOT_FINITE)
         return rb_yaml_fail(L, n, "%s: expected a finite number (got %s)", label,
                             rb_yaml_got(L, n));
-    for (const char *c = t; *c; c++)
-        if (!strchr("0123456789+-.eE", *c))
-            return rb_yaml_fail(L, n, "%s: expected a number (got %s)", label, rb_yaml_got(L, n));
-    char *end;
-    double v = strtod(t, &end);
-    if (end == t || (size_t)(end - t) != n->data.scalar.length)
+    if (rc)
         return rb_yaml_fail(L, n, "%s: expected a number (got %s)", label, rb_yaml_got(L, n));
-    if (!isfinite(v))
-        return rb_yaml_fail(L, n, "%s: expected a finite number (got %s)", label,
-                            rb_yaml_got(L, n));
     if (sign == RB_YAML_POSITIVE && !(v > 0))
         return rb_yaml_fail(L, n, "%s: expected a positive number (got %s)", label,
                             rb_yaml_got(L, n));
@@ -333,4 +342,64 @@ int rb_yaml_get_count(rb_yreader *L, const yaml_node_t *map, const char *key, in
     }
     return rb_yaml_fail(L, v, "key '%s': expected 'auto' or a positive integer (got %s)", key,
                         rb_yaml_got(L, v));
+}
+
+/* A number in [lo, hi]. */
+int rb_yaml_get_range(rb_yreader *L, const yaml_node_t *map, const char *key, int req, double lo,
+                      double hi, double *out)
+{
+    double v;
+    int rc = rb_yaml_get_num(L, map, key, req, RB_YAML_ANY, &v);
+    if (rc <= 0) return rc;
+    if (!(v >= lo && v <= hi)) {
+        yaml_node_t *n = rb_yaml_find(L, map, key);
+        return rb_yaml_fail(L, n, "key '%s': expected a number in [%g, %g] (got %s)", key, lo, hi,
+                            rb_yaml_got(L, n));
+    }
+    *out = v;
+    return 1;
+}
+
+/* An integer in [lo, hi]: the number parser's scalar, without a fraction. */
+int rb_yaml_get_int(rb_yreader *L, const yaml_node_t *map, const char *key, int req, long lo,
+                    long hi, int *out)
+{
+    double v;
+    int rc = rb_yaml_get_num(L, map, key, req, RB_YAML_ANY, &v);
+    if (rc <= 0) return rc;
+    if (v != floor(v) || !(v >= (double)lo && v <= (double)hi)) {
+        yaml_node_t *n = rb_yaml_find(L, map, key);
+        return rb_yaml_fail(L, n, "key '%s': expected an integer in [%ld, %ld] (got %s)", key, lo,
+                            hi, rb_yaml_got(L, n));
+    }
+    *out = (int)v;
+    return 1;
+}
+
+/* Any scalar, "" included, shorter than cap bytes. */
+int rb_yaml_get_text(rb_yreader *L, const yaml_node_t *map, const char *key, int req, size_t cap,
+                     const char **out)
+{
+    yaml_node_t *v = rb_yaml_find(L, map, key);
+    if (!v) return req ? rb_yaml_fail(L, map, "missing required key '%s'", key) : 0;
+    if (!rb_yaml_is_scalar(v))
+        return rb_yaml_fail(L, v, "key '%s': expected a text (got %s)", key, rb_yaml_got(L, v));
+    size_t len = v->data.scalar.length;
+    if (len >= cap || strlen(rb_yaml_text(v)) != len)
+        return rb_yaml_fail(L, v, "key '%s': expected a text of at most %zu characters (got %s)",
+                            key, cap - 1, rb_yaml_got(L, v));
+    *out = rb_yaml_text(v);
+    return 1;
+}
+
+/* A mapping. */
+int rb_yaml_get_map(rb_yreader *L, const yaml_node_t *map, const char *key, int req,
+                    yaml_node_t **out)
+{
+    yaml_node_t *v = rb_yaml_find(L, map, key);
+    if (!v) return req ? rb_yaml_fail(L, map, "missing required key '%s'", key) : 0;
+    if (v->type != YAML_MAPPING_NODE)
+        return rb_yaml_fail(L, v, "key '%s': expected a mapping (got %s)", key, rb_yaml_got(L, v));
+    *out = v;
+    return 1;
 }

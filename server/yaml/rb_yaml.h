@@ -74,6 +74,11 @@ int rb_yaml_check_type_keys(rb_yreader *r, const yaml_node_t *map, const char *c
 const yaml_node_pair_t *rb_yaml_find_pair(rb_yreader *r, const yaml_node_t *map, const char *key);
 yaml_node_t *rb_yaml_find(rb_yreader *r, const yaml_node_t *map, const char *key); /* value */
 yaml_node_t *rb_yaml_find_key(rb_yreader *r, const yaml_node_t *map, const char *key);
+/* The one number parser (every number rtbush reads from YAML, and the command-line values of
+ * the server's keys): a plain decimal text of len bytes (no .inf, .nan, hex or blanks), finite.
+ * 0, or one of: */
+enum { RB_YAML_NOT_A_NUMBER = 1, RB_YAML_NOT_FINITE = 2 };
+int rb_yaml_parse_num(const char *text, size_t len, double *out);
 /* a number node; `label` names it ("key 'mass'", "key 'position', item 2") */
 int rb_yaml_num(rb_yreader *r, const yaml_node_t *n, const char *label, int sign, double *out);
 int rb_yaml_get_num(rb_yreader *r, const yaml_node_t *map, const char *key, int req, int sign,
@@ -91,6 +96,18 @@ int rb_yaml_get_enum(rb_yreader *r, const yaml_node_t *map, const char *key, int
 int rb_yaml_get_bool(rb_yreader *r, const yaml_node_t *map, const char *key, int *out);
 int rb_yaml_get_count(rb_yreader *r, const yaml_node_t *map, const char *key,
                       int *out); /* 'auto' (0) or a positive integer */
+/* a number in [lo, hi]: "key 'gain': expected a number in [0.01, 100] (got '200')" */
+int rb_yaml_get_range(rb_yreader *r, const yaml_node_t *map, const char *key, int req, double lo,
+                      double hi, double *out);
+/* an integer in [lo, hi] (a plain decimal scalar without a fraction) */
+int rb_yaml_get_int(rb_yreader *r, const yaml_node_t *map, const char *key, int req, long lo,
+                    long hi, int *out);
+/* any scalar, "" included, shorter than cap bytes (a free text: a device name, a label) */
+int rb_yaml_get_text(rb_yreader *r, const yaml_node_t *map, const char *key, int req, size_t cap,
+                     const char **out);
+/* a mapping (or, when absent and not required, 0) */
+int rb_yaml_get_map(rb_yreader *r, const yaml_node_t *map, const char *key, int req,
+                    yaml_node_t **out);
 
 #ifdef __cplusplus
 }
