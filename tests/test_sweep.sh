@@ -201,61 +201,61 @@ sweep:
   parameters:
     stiffness: [1, 2]
 EOF
-bad 4:34 "bushing_stiffness_scale: expected a number > 0 (got '-1')" <<EOF
+bad 4:34 "sweep.parameters: key 'bushing_stiffness_scale', item 2: expected a positive number (got '-1')" <<EOF
 sweep:
   scenario: $SCEN
   parameters:
     bushing_stiffness_scale: [1, -1]
 EOF
-bad 4:24 "damping_scale: expected a number (got 'two')" <<EOF
+bad 4:24 "sweep.parameters: key 'damping_scale', item 2: expected a number (got 'two')" <<EOF
 sweep:
   scenario: $SCEN
   parameters:
     damping_scale: [1, two]
 EOF
-bad 4:34 "clearance: max must be above min" <<EOF
+bad 4:34 "sweep.parameters.clearance: key 'max': max must be above min" <<EOF
 sweep:
   scenario: $SCEN
   parameters:
     clearance: {min: 0.001, max: 0.0005, n: 3}
 EOF
-bad 4:16 "clearance: a grid range needs n" <<EOF
+bad 4:16 "sweep.parameters.clearance: a grid range needs n" <<EOF
 sweep:
   scenario: $SCEN
   parameters:
     clearance: {min: 0, max: 0.001}
 EOF
-bad 3:11 "design lhs needs 'points'" <<EOF
+bad 3:11 "sweep: design lhs needs 'points'" <<EOF
 sweep:
   scenario: $SCEN
   design: lhs
   parameters: {damping_scale: {min: 1, max: 2}}
 EOF
-bad 4:3 "'points' is for the random designs" <<EOF
+bad 4:3 "sweep: key 'points' is for the random designs" <<EOF
 sweep:
   scenario: $SCEN
   design: grid
   points: 4
   parameters: {damping_scale: [1, 2]}
 EOF
-bad 2:13 "scenario: cannot read" <<EOF
+bad 2:13 "sweep: key 'scenario': cannot read" <<EOF
 sweep:
   scenario: nowhere.yaml
   parameters: {damping_scale: [1, 2]}
 EOF
-bad 4:13 "outputs: 'peaks.lateral_accel' is not a field" <<EOF
+bad 4:13 "sweep: key 'outputs': 'peaks.lateral_accel' is not a field" <<EOF
 sweep:
   scenario: $SCEN
   parameters: {damping_scale: [1, 2]}
   outputs: [peaks.lateral_accel]
 EOF
-bad 4:15 "variant: names are letters" <<EOF
+bad 4:15 "sweep.parameters: key 'variant', item 1: names are letters" <<EOF
 sweep:
   scenario: $SCEN
   parameters:
     variant: [a b]
 EOF
-bad 5:5 "'speed' and 'speed_kmh' set the same value" <<EOF
+bad 5:5 "sweep.parameters: 'speed' and 'speed_kmh' set the same value" <<EOF
 sweep:
   scenario: $SCEN
   parameters:
@@ -268,7 +268,7 @@ sweep:
   parameters: {damping_scale: [1, 2]
   outputs: [warnings]
 EOF
-bad 4:16 "substeps: expected 'auto' or an integer in 1..100000 (got '0')" <<EOF
+bad 4:16 "sweep.parameters: key 'substeps', item 1: expected 'auto' or an integer in [1, 100000] (got '0')" <<EOF
 sweep:
   scenario: $SCEN
   parameters:

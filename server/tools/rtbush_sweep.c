@@ -61,7 +61,7 @@ static const char *default_outputs[] = {
     "bushings.rb1_r.radial",       "warnings",       NULL};
 
 enum design { GRID, UNIFORM, LHS };
-static const char *design_names[] = {"grid", "uniform", "lhs"};
+static const char *const design_names[] = {"grid", "uniform", "lhs", NULL};
 
 typedef struct sweep_param {
     int def;       /* index into param_defs (rb_runparams) */
@@ -99,34 +99,28 @@ static void sweep_free(sweep *s)
 
 /* ---- reading SWEEP.yaml (libyaml's document API: every node keeps its line and column) ----- */
 
+/* The rb_yreader getters of rb_yaml.h: one error style and one number parser with the model,
+ * scenario, server configuration, controls and track loaders. */
 typedef struct reader {
-    const char *file;
+    rb_yreader y; /* first: a reader is its rb_yreader */
     yaml_document_t doc;
-    rb_error *err;
 } reader;
 
-static int fail_at(reader *r, const yaml_node_t *n, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static int fail_at(reader *r, const yaml_node_t *n, const char *fmt, ...)
-{
-    char msg[sizeof r->err->msg];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    return rb_error_set(r->err, r->file, n ? (int)n->start_mark.line + 1 : 0,
-                        n ? (int)n->start_mark.column + 1 : 0, "%s", msg);
-}
+#define fail_at(r, n, ...) rb_yaml_fail(&(r)->y, (n), __VA_ARGS__)
 
 static const char *scalar(const yaml_node_t *n)
 {
     return n && n->type == YAML_SCALAR_NODE ? (const char *)n->data.scalar.value : NULL;
 }
 
-static const char *kind_name(const yaml_node_t *n)
+static const char *got(reader *r, const yaml_node_t *n)
 {
-    return n->type == YAML_SCALAR_NODE ? "a scalar"
-                                       : (n->type == YAML_SEQUENCE_NODE ? "a list" : "a mapping");
+    return rb_yaml_got(&r->y, n);
+}
+
+static void set_where(reader *r, const char *fmt, const char *arg)
+{
+    snprintf(r->y.where, sizeof r->y.where, fmt, arg);
 }
 
 /* The shortest %g text that reads back to the same double, so that the value in the CSV, the
@@ -144,69 +138,61 @@ static void format_number(char *buf, size_t n, double v)
     if (!best) snprintf(buf, n, "%.17g", v);
 }
 
-static int read_number(reader *r, const yaml_node_t *n, const char *what, double *out)
+static int read_number(reader *r, const yaml_node_t *n, const char *key, int sign, double *out)
 {
-    const char *t = scalar(n);
-    if (!t) return fail_at(r, n, "%s: expected a number (got %s)", what, kind_name(n));
-    char *end;
-    errno = 0;
-    double v = strtod(t, &end);
-    if (errno || end == t || *end || !isfinite(v))
-        return fail_at(r, n, "%s: expected a number (got '%s')", what, t);
-    *out = v;
-    return 0;
+    char label[96];
+    snprintf(label, sizeof label, "key '%s'", key);
+    return rb_yaml_num(&r->y, n, label, sign, out);
 }
 
-static int read_int(reader *r, const yaml_node_t *n, const char *what, long lo, long hi, long *out)
+static int read_int(reader *r, const yaml_node_t *n, const char *key, long lo, long hi, long *out)
 {
-    const char *t = scalar(n);
-    if (!t) return fail_at(r, n, "%s: expected an integer (got %s)", what, kind_name(n));
-    char *end;
-    errno = 0;
-    long v = strtol(t, &end, 10);
-    if (errno || end == t || *end || v < lo || v > hi)
-        return fail_at(r, n, "%s: expected an integer in %ld..%ld (got '%s')", what, lo, hi, t);
-    *out = v;
-    return 0;
+    char label[96];
+    snprintf(label, sizeof label, "key '%s'", key);
+    return rb_yaml_int(&r->y, n, label, lo, hi, out);
 }
 
-/* One value of parameter def from a list node, checked and normalised into buf. */
-static int read_value(reader *r, const yaml_node_t *n, const rb_runparam *def, char *buf)
+/* One value of parameter def from a list node (item > 0: its position), checked and normalised
+ * into buf. */
+static int read_value(reader *r, const yaml_node_t *n, const rb_runparam *def, int item, char *buf)
 {
+    char label[96];
+    if (item)
+        snprintf(label, sizeof label, "key '%s', item %d", def->key, item);
+    else
+        snprintf(label, sizeof label, "key '%s'", def->key);
     const char *t = scalar(n);
-    if (!t) return fail_at(r, n, "%s: expected a value (got %s)", def->key, kind_name(n));
+    if (!t) return fail_at(r, n, "%s: expected a value (got %s)", label, got(r, n));
     if (def->kind == RB_RP_NAME) {
         size_t len = strlen(t);
         if (len == 0 || len >= VAL_MAX)
-            return fail_at(r, n, "%s: expected a name of 1..%d characters (got '%s')", def->key,
-                           VAL_MAX - 1, t);
+            return fail_at(r, n, "%s: expected a name of 1..%d characters (got %s)", label,
+                           VAL_MAX - 1, got(r, n));
         for (size_t k = 0; k < len; k++)
             if (!(t[k] == '_' || t[k] == '-' || t[k] == '.' || (t[k] >= '0' && t[k] <= '9') ||
                   (t[k] >= 'a' && t[k] <= 'z') || (t[k] >= 'A' && t[k] <= 'Z')))
-                return fail_at(r, n, "%s: names are letters, digits, '_', '-', '.' (got '%s')",
-                               def->key, t);
+                return fail_at(r, n, "%s: names are letters, digits, '_', '-', '.' (got %s)", label,
+                               got(r, n));
         memcpy(buf, t, len + 1);
         return 0;
     }
     if (def->kind == RB_RP_COUNT_OR_AUTO) {
         if (!strcmp(t, "auto")) return snprintf(buf, VAL_MAX, "auto"), 0;
         long v;
-        if (read_int(r, n, def->key, 1, (long)def->max, &v)) {
-            return fail_at(r, n, "%s: expected 'auto' or an integer in 1..%ld (got '%s')", def->key,
-                           (long)def->max, t);
-        }
+        if (rb_yaml_int(&r->y, n, label, 1, (long)def->max, &v))
+            return fail_at(r, n, "%s: expected 'auto' or an integer in [1, %ld] (got %s)", label,
+                           (long)def->max, got(r, n));
         snprintf(buf, VAL_MAX, "%ld", v);
         return 0;
     }
     double v;
-    if (read_number(r, n, def->key, &v)) return -1;
-    if (def->kind == RB_RP_POSITIVE && !(v > 0))
-        return fail_at(r, n, "%s: expected a number > 0 (got '%s')", def->key, t);
-    if (def->kind == RB_RP_NONNEG && v < 0)
-        return fail_at(r, n, "%s: expected a number >= 0 (got '%s')", def->key, t);
+    int sign = def->kind == RB_RP_POSITIVE ? RB_YAML_POSITIVE
+               : def->kind == RB_RP_NONNEG ? RB_YAML_NONNEG
+                                           : RB_YAML_ANY;
+    if (rb_yaml_num(&r->y, n, label, sign, &v)) return -1;
     if (v > def->max)
-        return fail_at(r, n, "%s: expected a number of at most %g (got '%s')", def->key, def->max,
-                       t);
+        return fail_at(r, n, "%s: expected a number of at most %g (got %s)", label, def->max,
+                       got(r, n));
     format_number(buf, VAL_MAX, v);
     return 0;
 }
@@ -216,52 +202,35 @@ static int read_range(reader *r, const yaml_node_t *n, sweep_param *sp, int desi
 {
     const rb_runparam *def = &param_defs[sp->def];
     if (def->kind == RB_RP_NAME || def->kind == RB_RP_COUNT_OR_AUTO)
-        return fail_at(r, n, "%s takes a list of values, not a range", def->key);
-    const yaml_node_t *nmin = NULL, *nmax = NULL, *nn = NULL, *nsp = NULL;
-    for (yaml_node_pair_t *pr = n->data.mapping.pairs.start; pr < n->data.mapping.pairs.top; pr++) {
-        const yaml_node_t *k = yaml_document_get_node(&r->doc, pr->key);
-        const yaml_node_t *v = yaml_document_get_node(&r->doc, pr->value);
-        const char *key = scalar(k);
-        const yaml_node_t **slot = !key                      ? NULL
-                                   : !strcmp(key, "min")     ? &nmin
-                                   : !strcmp(key, "max")     ? &nmax
-                                   : !strcmp(key, "n")       ? &nn
-                                   : !strcmp(key, "spacing") ? &nsp
-                                                             : NULL;
-        if (!slot)
-            return fail_at(r, k, "%s: unknown key '%s' in a range (expected min, max, n, spacing)",
-                           def->key, key ? key : "?");
-        if (*slot) return fail_at(r, k, "%s: '%s' given twice", def->key, key);
-        *slot = v;
-    }
-    if (!nmin || !nmax) return fail_at(r, n, "%s: a range needs min and max", def->key);
-    if (read_number(r, nmin, "min", &sp->min) || read_number(r, nmax, "max", &sp->max)) return -1;
-    if (nsp) {
-        const char *t = scalar(nsp);
-        if (t && !strcmp(t, "log"))
-            sp->log = 1;
-        else if (!t || strcmp(t, "linear"))
-            return fail_at(r, nsp, "%s: spacing is linear or log (got '%s')", def->key,
-                           t ? t : kind_name(nsp));
-    }
+        return fail_at(r, n, "key '%s': takes a list of values, not a range", def->key);
+    static const char *const range_keys[] = {"min", "max", "n", "spacing", NULL};
+    static const char *const spacings[] = {"linear", "log", NULL};
+    set_where(r, "sweep.parameters.%s: ", def->key);
+    if (rb_yaml_check_keys(&r->y, n, "in a range", range_keys)) return -1;
+    const yaml_node_t *nmin = rb_yaml_find(&r->y, n, "min"), *nmax = rb_yaml_find(&r->y, n, "max"),
+                      *nn = rb_yaml_find(&r->y, n, "n");
+    if (!nmin || !nmax) return fail_at(r, n, "a range needs min and max");
+    int sign = def->kind == RB_RP_POSITIVE ? RB_YAML_POSITIVE : RB_YAML_NONNEG;
+    if (read_number(r, nmin, "min", sign, &sp->min) ||
+        read_number(r, nmax, "max", RB_YAML_ANY, &sp->max) ||
+        rb_yaml_get_enum(&r->y, n, "spacing", 0, spacings, &sp->log) < 0)
+        return -1;
     char tmp[VAL_MAX];
-    if (def->kind == RB_RP_POSITIVE ? !(sp->min > 0) : sp->min < 0)
-        return fail_at(r, nmin, "%s: min must be %s (got %g)", def->key,
-                       def->kind == RB_RP_POSITIVE ? "> 0" : ">= 0", sp->min);
     if (sp->max > def->max)
-        return fail_at(r, nmax, "%s: max must be at most %g (got %g)", def->key, def->max, sp->max);
+        return fail_at(r, nmax, "key 'max': expected a number of at most %g (got %s)", def->max,
+                       got(r, nmax));
     if (sp->log && !(sp->min > 0))
-        return fail_at(r, nmin, "%s: log spacing needs min > 0 (got %g)", def->key, sp->min);
+        return fail_at(r, nmin, "key 'min': log spacing needs min > 0 (got %s)", got(r, nmin));
     long count = 0;
     if (design == GRID) {
-        if (!nn) return fail_at(r, n, "%s: a grid range needs n (the number of values)", def->key);
+        if (!nn) return fail_at(r, n, "a grid range needs n (the number of values)");
         if (read_int(r, nn, "n", 1, 10000, &count)) return -1;
     } else if (nn) {
-        return fail_at(r, nn, "%s: n is for grids; a %s design draws sweep.points values", def->key,
+        return fail_at(r, nn, "key 'n': n is for grids; a %s design draws sweep.points values",
                        design_names[design]);
     }
     if (sp->max < sp->min || (sp->max == sp->min && count != 1))
-        return fail_at(r, nmax, "%s: max must be above min (got min %g, max %g)", def->key, sp->min,
+        return fail_at(r, nmax, "key 'max': max must be above min (got min %g, max %g)", sp->min,
                        sp->max);
     if (design != GRID) {
         sp->range = 1;
@@ -284,14 +253,16 @@ static int read_range(reader *r, const yaml_node_t *n, sweep_param *sp, int desi
 
 static int read_parameters(reader *r, const yaml_node_t *n, sweep *s)
 {
+    r->y.where[0] = 0;
     if (n->type != YAML_MAPPING_NODE)
-        return fail_at(r, n, "parameters: expected a mapping of parameter: values (got %s)",
-                       kind_name(n));
+        return fail_at(r, n, "sweep: key 'parameters': expected a mapping of parameter: values (got %s)",
+                       got(r, n));
     for (yaml_node_pair_t *pr = n->data.mapping.pairs.start; pr < n->data.mapping.pairs.top; pr++) {
         const yaml_node_t *k = yaml_document_get_node(&r->doc, pr->key);
         const yaml_node_t *v = yaml_document_get_node(&r->doc, pr->value);
         const char *key = scalar(k);
         int def = -1;
+        set_where(r, "%s", "sweep.parameters: ");
         for (int q = 0; q < NPARAM_DEF && key; q++)
             if (!strcmp(key, param_defs[q].key)) def = q;
         if (def < 0) {
@@ -299,14 +270,14 @@ static int read_parameters(reader *r, const yaml_node_t *n, sweep *s)
             for (int q = 0; q < NPARAM_DEF; q++)
                 snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", q ? ", " : "",
                          param_defs[q].key);
-            return fail_at(r, k, "unknown parameter '%s' (expected one of %s)", key ? key : "?",
-                           list);
+            return rb_yaml_fail_raw(&r->y, k, "unknown parameter '%s' in sweep.parameters "
+                                    "(expected one of: %s)", key ? key : "?", list);
         }
         for (int p = 0; p < s->nparam; p++) {
             const char *other = param_defs[s->param[p].def].key;
             if (s->param[p].def == def)
-                return fail_at(r, k, "parameter '%s' given twice (first at line %d)", key,
-                               s->param[p].line);
+                return fail_at(r, k, "duplicate key '%s' (first at line %d, col %d)", key,
+                               s->param[p].line, s->param[p].col);
             if (param_defs[s->param[p].def].group == param_defs[def].group)
                 return fail_at(r, k, "'%s' and '%s' set the same value; give one", key, other);
         }
@@ -318,27 +289,29 @@ static int read_parameters(reader *r, const yaml_node_t *n, sweep *s)
             if (read_range(r, v, sp, s->design)) return -1;
         } else if (v->type == YAML_SEQUENCE_NODE) {
             int nv = (int)(v->data.sequence.items.top - v->data.sequence.items.start);
-            if (nv == 0) return fail_at(r, v, "%s: the list of values is empty", key);
+            if (nv == 0) return fail_at(r, v, "key '%s': the list of values is empty", key);
             sp->val = calloc((size_t)nv, VAL_MAX);
             if (!sp->val) return fail_at(r, v, "out of memory");
             for (int q = 0; q < nv; q++) {
                 const yaml_node_t *it =
                     yaml_document_get_node(&r->doc, v->data.sequence.items.start[q]);
-                if (read_value(r, it, &param_defs[def], sp->val[q])) return -1;
+                if (read_value(r, it, &param_defs[def], q + 1, sp->val[q])) return -1;
                 for (int o = 0; o < q; o++)
                     if (!strcmp(sp->val[o], sp->val[q]))
-                        return fail_at(r, it, "%s: value '%s' is listed twice", key, sp->val[q]);
+                        return fail_at(r, it, "key '%s', item %d: value '%s' is listed twice", key,
+                                       q + 1, sp->val[q]);
                 sp->nval = q + 1;
             }
         } else {
             /* a single value: the parameter is fixed */
             sp->val = calloc(1, VAL_MAX);
             if (!sp->val) return fail_at(r, v, "out of memory");
-            if (read_value(r, v, &param_defs[def], sp->val[0])) return -1;
+            if (read_value(r, v, &param_defs[def], 0, sp->val[0])) return -1;
             sp->nval = 1;
         }
     }
-    if (s->nparam == 0) return fail_at(r, n, "parameters: give at least one parameter");
+    r->y.where[0] = 0;
+    if (s->nparam == 0) return fail_at(r, n, "sweep: key 'parameters': give at least one parameter");
     return 0;
 }
 
@@ -358,25 +331,27 @@ static int output_known(const char *o)
 
 static int read_outputs(reader *r, const yaml_node_t *n, sweep *s)
 {
+    set_where(r, "%s", "sweep: ");
     if (n->type != YAML_SEQUENCE_NODE)
-        return fail_at(r, n, "outputs: expected a list of summary fields (got %s)", kind_name(n));
+        return fail_at(r, n, "key 'outputs': expected a list of summary fields (got %s)",
+                       got(r, n));
     for (yaml_node_item_t *it = n->data.sequence.items.start; it < n->data.sequence.items.top;
          it++) {
         const yaml_node_t *v = yaml_document_get_node(&r->doc, *it);
         const char *t = scalar(v);
-        if (!t) return fail_at(r, v, "outputs: expected a field name (got %s)", kind_name(v));
+        if (!t) return fail_at(r, v, "key 'outputs': expected a field name (got %s)", got(r, v));
         if (!output_known(t))
             return fail_at(r, v,
-                           "outputs: '%s' is not a field of rtbush-batch's summary (e.g. "
+                           "key 'outputs': '%s' is not a field of rtbush-batch's summary (e.g. "
                            "peaks.lateral_acceleration, peaks.roll, bushings.rb1_l.radial, "
                            "warnings; docs/sweeps.md lists them)",
                            t);
         for (int o = 0; o < s->noutput; o++)
-            if (!strcmp(s->output[o], t)) return fail_at(r, v, "outputs: '%s' listed twice", t);
-        if (s->noutput == MAX_OUTPUTS) return fail_at(r, v, "outputs: at most %d", MAX_OUTPUTS);
+            if (!strcmp(s->output[o], t)) return fail_at(r, v, "key 'outputs': '%s' listed twice", t);
+        if (s->noutput == MAX_OUTPUTS) return fail_at(r, v, "key 'outputs': at most %d", MAX_OUTPUTS);
         snprintf(s->output[s->noutput++], OUT_MAX, "%s", t);
     }
-    if (s->noutput == 0) return fail_at(r, n, "outputs: the list is empty");
+    if (s->noutput == 0) return fail_at(r, n, "key 'outputs': the list is empty");
     return 0;
 }
 
@@ -465,7 +440,7 @@ static int sweep_load(const char *path, sweep *s, rb_error *err)
     s->plots = 1, s->seed = 1;
     reader r;
     memset(&r, 0, sizeof r);
-    r.file = path, r.err = err;
+    r.y.path = path, r.y.err = err, r.y.doc = &r.doc;
     /* a regular file, nesting limited, one document (rb_yaml.h) */
     if (rb_yaml_load(path, "the sweep file", &r.doc, err)) return -1;
     if (!realpath(path, s->file)) snprintf(s->file, sizeof s->file, "%s", path);
@@ -474,57 +449,33 @@ static int sweep_load(const char *path, sweep *s, rb_error *err)
     const yaml_node_t *nscen = NULL, *nparams = NULL, *nout = NULL, *npoints = NULL,
                       *ndesign = NULL;
     const yaml_node_t *nseed = NULL;
+    static const char *const top[] = {"sweep", NULL};
     if (!root || root->type != YAML_MAPPING_NODE) {
-        rb_error_set(err, path, root ? (int)root->start_mark.line + 1 : 1,
-                     root ? (int)root->start_mark.column + 1 : 1,
+        rb_error_set(err, path, root ? rb_yaml_line(root) : 1, root ? rb_yaml_col(root) : 1,
                      "expected a mapping with the key 'sweep'");
         goto done;
     }
-    for (yaml_node_pair_t *pr = root->data.mapping.pairs.start; pr < root->data.mapping.pairs.top;
-         pr++) {
-        const yaml_node_t *k = yaml_document_get_node(&r.doc, pr->key);
-        const char *key = scalar(k);
-        if (!key || strcmp(key, "sweep")) {
-            fail_at(&r, k, "unknown top-level key '%s' (expected sweep)", key ? key : "?");
-            goto done;
-        }
-        sw = yaml_document_get_node(&r.doc, pr->value);
-    }
+    if (rb_yaml_check_keys(&r.y, root, "at the top level", top)) goto done;
+    sw = rb_yaml_find(&r.y, root, "sweep");
     if (!sw || sw->type != YAML_MAPPING_NODE) {
-        fail_at(&r, sw ? sw : root, "sweep: expected a mapping");
+        fail_at(&r, sw ? sw : root, "key 'sweep': expected a mapping (got %s)", got(&r, sw));
         goto done;
     }
     /* the keys; design and points first, since the parameters' form depends on the design */
-    static const char *keys[] = {"name", "scenario",   "duration", "design", "points",
-                                 "seed", "parameters", "outputs",  "plots",  NULL};
+    static const char *const keys[] = {"name", "scenario",   "duration", "design", "points",
+                                       "seed", "parameters", "outputs",  "plots",  NULL};
+    if (rb_yaml_check_keys(&r.y, sw, "in sweep", keys)) goto done;
     const yaml_node_t *val[9] = {0}, *keynode[9] = {0};
-    for (yaml_node_pair_t *pr = sw->data.mapping.pairs.start; pr < sw->data.mapping.pairs.top;
-         pr++) {
-        const yaml_node_t *k = yaml_document_get_node(&r.doc, pr->key);
-        const char *key = scalar(k);
-        int q = -1;
-        for (int t = 0; keys[t] && key; t++)
-            if (!strcmp(key, keys[t])) q = t;
-        if (q < 0) {
-            fail_at(&r, k,
-                    "unknown key '%s' in sweep (expected name, scenario, duration, design, "
-                    "points, seed, parameters, outputs, plots)",
-                    key ? key : "?");
-            goto done;
-        }
-        if (val[q]) {
-            fail_at(&r, k, "'%s' given twice", key);
-            goto done;
-        }
-        val[q] = yaml_document_get_node(&r.doc, pr->value), keynode[q] = k;
-    }
+    for (int q = 0; keys[q]; q++)
+        val[q] = rb_yaml_find(&r.y, sw, keys[q]), keynode[q] = rb_yaml_find_key(&r.y, sw, keys[q]);
     nscen = val[1], ndesign = val[3], npoints = val[4], nseed = val[5], nparams = val[6];
     nout = val[7];
+    set_where(&r, "%s", "sweep: ");
     if (val[0]) {
         const char *t = scalar(val[0]);
         if (!t || !*t || strlen(t) >= RB_NAME_MAX || strchr(t, '/')) {
-            fail_at(&r, val[0], "name: expected a short name without '/' (got '%s')",
-                    t ? t : kind_name(val[0]));
+            fail_at(&r, val[0], "key 'name': expected a short name without '/' (got %s)",
+                    got(&r, val[0]));
             goto done;
         }
         snprintf(s->name, sizeof s->name, "%s", t);
@@ -536,14 +487,14 @@ static int sweep_load(const char *path, sweep *s, rb_error *err)
     }
     if (!nscen) {
         fail_at(&r, sw,
-                "sweep: 'scenario' is missing (a scenario file, e.g. "
+                "missing required key 'scenario' (a scenario file, e.g. "
                 "../scenarios/lane_change_90.yaml)");
         goto done;
     }
     {
         const char *t = scalar(nscen);
         if (!t || !*t) {
-            fail_at(&r, nscen, "scenario: expected a file name");
+            fail_at(&r, nscen, "key 'scenario': expected a file name (got %s)", got(&r, nscen));
             goto done;
         }
         char rel[PATH_MAX];
@@ -556,35 +507,19 @@ static int sweep_load(const char *path, sweep *s, rb_error *err)
         }
         if (!realpath(rel, s->scenario) || access(s->scenario, R_OK)) {
             fail_at(&r, nscen,
-                    "scenario: cannot read '%s' (%s; paths are relative to the sweep "
+                    "key 'scenario': cannot read '%s' (%s; paths are relative to the sweep "
                     "file)",
                     rel, strerror(errno ? errno : ENOENT));
             goto done;
         }
     }
-    if (val[2]) {
-        if (read_number(&r, val[2], "duration", &s->duration)) goto done;
-        if (!(s->duration > 0)) {
-            fail_at(&r, val[2], "duration: expected a number > 0 (s) (got '%s')", scalar(val[2]));
-            goto done;
-        }
-    }
-    if (ndesign) {
-        const char *t = scalar(ndesign);
-        s->design = -1;
-        for (int d = 0; d < 3 && t; d++)
-            if (!strcmp(t, design_names[d])) s->design = d;
-        if (s->design < 0) {
-            fail_at(&r, ndesign, "design: expected grid, uniform or lhs (got '%s')",
-                    t ? t : kind_name(ndesign));
-            goto done;
-        }
-    }
+    if (rb_yaml_get_num(&r.y, sw, "duration", 0, RB_YAML_POSITIVE, &s->duration) < 0) goto done;
+    if (rb_yaml_get_enum(&r.y, sw, "design", 0, design_names, &s->design) < 0) goto done;
     if (s->design == GRID) {
         if (npoints || nseed) {
             fail_at(&r, npoints ? keynode[4] : keynode[5],
-                    "'%s' is for the random designs (design: uniform or lhs); a grid runs every "
-                    "combination",
+                    "key '%s' is for the random designs (design: uniform or lhs); a grid runs "
+                    "every combination",
                     npoints ? "points" : "seed");
             goto done;
         }
@@ -602,7 +537,7 @@ static int sweep_load(const char *path, sweep *s, rb_error *err)
         }
     }
     if (!nparams) {
-        fail_at(&r, sw, "sweep: 'parameters' is missing");
+        fail_at(&r, sw, "missing required key 'parameters'");
         goto done;
     }
     if (read_parameters(&r, nparams, s)) goto done;
@@ -612,15 +547,14 @@ static int sweep_load(const char *path, sweep *s, rb_error *err)
         for (int k = 0; default_outputs[k]; k++)
             snprintf(s->output[s->noutput++], OUT_MAX, "%s", default_outputs[k]);
     }
-    if (val[8]) {
-        const char *t = scalar(val[8]);
-        if (t && (!strcmp(t, "true") || !strcmp(t, "false"))) {
-            s->plots = !strcmp(t, "true");
-        } else {
-            fail_at(&r, val[8], "plots: expected true or false (got '%s')", t ? t : "?");
-            goto done;
-        }
+    set_where(&r, "%s", "sweep: ");
+    {
+        static const char *const tf[] = {"false", "true", NULL};
+        int plots = 1;
+        if (rb_yaml_get_enum(&r.y, sw, "plots", 0, tf, &plots) < 0) goto done;
+        s->plots = plots;
     }
+    r.y.where[0] = 0;
     rc = make_design(&r, nparams, s);
 done:
     yaml_document_delete(&r.doc);

@@ -6,6 +6,8 @@
 #include "rb_yaml.h"
 
 #include <ctype.h>
+#include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -360,19 +362,41 @@ int rb_yaml_get_range(rb_yreader *L, const yaml_node_t *map, const char *key, in
     return 1;
 }
 
-/* An integer in [lo, hi]: the number parser's scalar, without a fraction. */
+/* An integer in [lo, hi]: a plain scalar of decimal digits with an optional sign (no fraction,
+ * no exponent: strtol, so that every long is exact, a seed above 2^53 included). */
+int rb_yaml_int(rb_yreader *L, const yaml_node_t *n, const char *label, long lo, long hi,
+                long *out)
+{
+    if (!rb_yaml_is_scalar(n) || n->data.scalar.length == 0)
+        return rb_yaml_fail(L, n, "%s: expected an integer (got %s)", label, rb_yaml_got(L, n));
+    if (n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE)
+        return rb_yaml_fail(L, n, "%s: expected an integer (got the quoted string %s)", label,
+                            rb_yaml_got(L, n));
+    const char *t = rb_yaml_text(n);
+    size_t sg = (*t == '+' || *t == '-'), len = strspn(t + sg, "0123456789");
+    if (len == 0 || sg + len != n->data.scalar.length)
+        return rb_yaml_fail(L, n, "%s: expected an integer (got %s)", label, rb_yaml_got(L, n));
+    errno = 0;
+    long v = strtol(t, NULL, 10);
+    if (errno || v < lo || v > hi)
+        return rb_yaml_fail(L, n, "%s: expected an integer in [%ld, %ld] (got %s)", label, lo, hi,
+                            rb_yaml_got(L, n));
+    *out = v;
+    return 0;
+}
+
 int rb_yaml_get_int(rb_yreader *L, const yaml_node_t *map, const char *key, int req, long lo,
                     long hi, int *out)
 {
-    double v;
-    int rc = rb_yaml_get_num(L, map, key, req, RB_YAML_ANY, &v);
-    if (rc <= 0) return rc;
-    if (v != floor(v) || !(v >= (double)lo && v <= (double)hi)) {
-        yaml_node_t *n = rb_yaml_find(L, map, key);
-        return rb_yaml_fail(L, n, "key '%s': expected an integer in [%ld, %ld] (got %s)", key, lo,
-                            hi, rb_yaml_got(L, n));
-    }
-    *out = (int)v;
+    yaml_node_t *v = rb_yaml_find(L, map, key);
+    if (!v) return req ? rb_yaml_fail(L, map, "missing required key '%s'", key) : 0;
+    char label[80];
+    snprintf(label, sizeof label, "key '%s'", key);
+    long x;
+    if (lo < INT_MIN) lo = INT_MIN;
+    if (hi > INT_MAX) hi = INT_MAX;
+    if (rb_yaml_int(L, v, label, lo, hi, &x) < 0) return -1;
+    *out = (int)x;
     return 1;
 }
 

@@ -99,7 +99,9 @@ int rb_yaml_get_count(rb_yreader *r, const yaml_node_t *map, const char *key,
 /* a number in [lo, hi]: "key 'gain': expected a number in [0.01, 100] (got '200')" */
 int rb_yaml_get_range(rb_yreader *r, const yaml_node_t *map, const char *key, int req, double lo,
                       double hi, double *out);
-/* an integer in [lo, hi] (a plain decimal scalar without a fraction) */
+/* an integer in [lo, hi]: a plain scalar of digits with an optional sign (strtol: exact) */
+int rb_yaml_int(rb_yreader *r, const yaml_node_t *n, const char *label, long lo, long hi,
+                long *out);
 int rb_yaml_get_int(rb_yreader *r, const yaml_node_t *map, const char *key, int req, long lo,
                     long hi, int *out);
 /* any scalar, "" included, shorter than cap bytes (a free text: a device name, a label) */
