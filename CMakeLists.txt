@@ -175,6 +175,11 @@ set_tests_properties(test_layers PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 # to a non-const model pointer (issue 19 item 5, docs/architecture.md "Ownership inside the engine")
 add_test(NAME test_engine_state COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_engine_state.sh)
 set_tests_properties(test_engine_state PROPERTIES TIMEOUT 60)
+# one error style for every YAML loader (issue 19): the same mistakes to model, scenario, server
+# configuration, sweep, controls and track, the same message shape (tests/test_yaml_errors.sh)
+add_test(NAME test_yaml_errors COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_yaml_errors.sh
+                                       ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(test_yaml_errors PROPERTIES TIMEOUT 120)
 # ---- rtbush-sweep (issue 8): parameter sweeps on GNU parallel / Slurm, docs/sweeps.md ----------
 # (rtbush-sweep itself is built by the server/tools glob above)
 add_test(NAME test_sweep COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_sweep.sh
