@@ -1,6 +1,6 @@
-/* fuzz_track.c: the closed-loop driver's track file (drv_track_load, clients/driver/driver.c: a
- * libyaml event walker) on any bytes, then the cone layout and the reference path of what
- * loaded. A failed load names the file (the message starts with the path). */
+/* fuzz_track.c: the closed-loop driver's track file (drv_track_load, clients/driver/driver.c:
+ * the rb_yreader getters of server/yaml) on any bytes, then the cone layout and the reference
+ * path of what loaded. A failed load names the file (the message starts with the path). */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>

@@ -94,10 +94,10 @@ static int get_bool(rb_yreader *r, const yaml_node_t *m, const char *key, int *o
 static int parse_axis(rb_yreader *r, const yaml_node_t *m, const char *sect, int pedal,
                       axis_map_t *a)
 {
-    static const char *const wheel_keys[] = {"axis", "invert", "dead_zone", "gain",
+    static const char *const wheel_keys[] = {"axis",  "invert",        "dead_zone", "gain",
                                              "curve", "max_angle_rad", NULL};
-    static const char *const pedal_keys[] = {"axis", "invert", "dead_zone", "gain",
-                                             "curve", "range", NULL};
+    static const char *const pedal_keys[] = {"axis",  "invert", "dead_zone", "gain",
+                                             "curve", "range",  NULL};
     static const char *const ranges[] = {"full", "half", NULL};
     char in[32];
     snprintf(r->where, sizeof r->where, "%s: ", sect);
@@ -117,8 +117,8 @@ static int parse_axis(rb_yreader *r, const yaml_node_t *m, const char *sect, int
 
 static int parse_keyboard(rb_yreader *r, const yaml_node_t *m, controls_t *c)
 {
-    static const char *const keys[] = {"steer_rate", "return_time", "max_angle_rad",
-                                       "pedal_rate", NULL};
+    static const char *const keys[] = {"steer_rate", "return_time", "max_angle_rad", "pedal_rate",
+                                       NULL};
     snprintf(r->where, sizeof r->where, "keyboard: ");
     if (rb_yaml_check_keys(r, m, "in keyboard", keys)) return -1;
     return rb_yaml_get_range(r, m, "steer_rate", 0, 0.01, 100, &c->kb_steer_rate) < 0 ||

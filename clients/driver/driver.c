@@ -38,8 +38,8 @@ static int parse_section(rb_yreader *r, const yaml_node_t *m, int i, drv_section
 
 static int parse_track(rb_yreader *r, const yaml_node_t *root, drv_track *t)
 {
-    static const char *const keys[] = {"name",    "vehicle_width", "approach", "run_out",
-                                       "cone_spacing", "sections", NULL};
+    static const char *const keys[] = {"name",         "vehicle_width", "approach", "run_out",
+                                       "cone_spacing", "sections",      NULL};
     if (!root || rb_yaml_is_null(root))
         return rb_error_set(r->err, r->path, 1, 1, "no track.sections");
     if (root->type != YAML_MAPPING_NODE)
@@ -71,7 +71,8 @@ static int parse_track(rb_yreader *r, const yaml_node_t *root, drv_track *t)
     yaml_node_t *seq = rb_yaml_find(r, tr, "sections");
     if (!seq) return rb_yaml_fail(r, tr, "no track.sections");
     if (seq->type != YAML_SEQUENCE_NODE)
-        return rb_yaml_fail(r, seq, "key 'sections': expected a list (got %s)", rb_yaml_got(r, seq));
+        return rb_yaml_fail(r, seq, "key 'sections': expected a list (got %s)",
+                            rb_yaml_got(r, seq));
     int n = rb_yaml_seq_len(seq);
     if (n < 1) return rb_yaml_fail(r, seq, "no track.sections");
     if (n > DRV_MAX_SECTIONS)

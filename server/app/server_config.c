@@ -40,7 +40,7 @@ typedef struct key_def {
     const char *help;
 } key_def;
 
-#define OFF(f) offsetof(rb_server_config, f), sizeof(((rb_server_config *)0)->f)
+#define OFF(f)  offsetof(rb_server_config, f), sizeof(((rb_server_config *)0)->f)
 #define HOOK(f) offsetof(rb_server_hooks, f), sizeof(((rb_server_hooks *)0)->f)
 static const key_def keys[] = {
     {"server.rate_hz", K_INT, OFF(rate_hz), 1, 100000, 1, 0, "tick rate (Hz)"},
@@ -215,8 +215,9 @@ static int set_key(rb_server_config *c, const key_def *k, const char *const *val
     if (kind == K_HOOK_STR || kind == K_HOOK_PATH) { /* test hooks: apart from the config */
         if (!c->hooks) {
             if (is_list || v[0])
-                return BAD("key '%s': a test hook, which this program does not take (rb_server_test.h)",
-                           k->name);
+                return BAD(
+                    "key '%s': a test hook, which this program does not take (rb_server_test.h)",
+                    k->name);
             return 0; /* "" is off: nothing to keep */
         }
         dst = (char *)c->hooks + k->off;
@@ -266,10 +267,10 @@ static int set_key(rb_server_config *c, const key_def *k, const char *const *val
     case K_PATH: {
         char tmp[RB_SERVER_PATH_MAX];
         size_t len = kind == K_PATH ? resolve(tmp, sizeof tmp, base, v)
-                                       : (size_t)snprintf(tmp, sizeof tmp, "%s", v);
+                                    : (size_t)snprintf(tmp, sizeof tmp, "%s", v);
         if (len >= k->size || len >= sizeof tmp)
-            return BAD("key '%s': longer than %zu characters (got '%.40s...')", k->name, k->size - 1,
-                       v);
+            return BAD("key '%s': longer than %zu characters (got '%.40s...')", k->name,
+                       k->size - 1, v);
         memcpy(dst, tmp, strlen(tmp) + 1);
         return 0;
     }
@@ -374,8 +375,8 @@ static int walk(rb_yreader *r, yaml_node_t *map, const char *prefix, const char 
         yaml_node_t *vn = yaml_document_get_node(doc, pr->value);
         int line = (int)kn->start_mark.line + 1, col = (int)kn->start_mark.column + 1;
         if (kn->type != YAML_SCALAR_NODE)
-            return BAD("expected a key name %s (got %s)", prefix[0] ? "in a section" : "at the top level",
-                       rb_yaml_got(r, kn));
+            return BAD("expected a key name %s (got %s)",
+                       prefix[0] ? "in a section" : "at the top level", rb_yaml_got(r, kn));
         char name[160];
         snprintf(name, sizeof name, "%s%s%s", prefix, prefix[0] ? "." : "",
                  (const char *)kn->data.scalar.value);
@@ -434,7 +435,7 @@ static int walk(rb_yreader *r, yaml_node_t *map, const char *prefix, const char 
                 yaml_node_t *in = yaml_document_get_node(doc, *it);
                 if (in->type != YAML_SCALAR_NODE || n == 8)
                     return BAD("key '%s': expected a short list of names (got %s)", name,
-                           rb_yaml_got(r, in));
+                               rb_yaml_got(r, in));
                 items[n++] = (const char *)in->data.scalar.value;
             }
             if (set_key(c, k, items, n, 1, path, file, line, col, err, r, vn)) return -1;

@@ -255,7 +255,8 @@ static int read_parameters(reader *r, const yaml_node_t *n, sweep *s)
 {
     r->y.where[0] = 0;
     if (n->type != YAML_MAPPING_NODE)
-        return fail_at(r, n, "sweep: key 'parameters': expected a mapping of parameter: values (got %s)",
+        return fail_at(r, n,
+                       "sweep: key 'parameters': expected a mapping of parameter: values (got %s)",
                        got(r, n));
     for (yaml_node_pair_t *pr = n->data.mapping.pairs.start; pr < n->data.mapping.pairs.top; pr++) {
         const yaml_node_t *k = yaml_document_get_node(&r->doc, pr->key);
@@ -270,8 +271,10 @@ static int read_parameters(reader *r, const yaml_node_t *n, sweep *s)
             for (int q = 0; q < NPARAM_DEF; q++)
                 snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", q ? ", " : "",
                          param_defs[q].key);
-            return rb_yaml_fail_raw(&r->y, k, "unknown parameter '%s' in sweep.parameters "
-                                    "(expected one of: %s)", key ? key : "?", list);
+            return rb_yaml_fail_raw(&r->y, k,
+                                    "unknown parameter '%s' in sweep.parameters "
+                                    "(expected one of: %s)",
+                                    key ? key : "?", list);
         }
         for (int p = 0; p < s->nparam; p++) {
             const char *other = param_defs[s->param[p].def].key;
@@ -311,7 +314,8 @@ static int read_parameters(reader *r, const yaml_node_t *n, sweep *s)
         }
     }
     r->y.where[0] = 0;
-    if (s->nparam == 0) return fail_at(r, n, "sweep: key 'parameters': give at least one parameter");
+    if (s->nparam == 0)
+        return fail_at(r, n, "sweep: key 'parameters': give at least one parameter");
     return 0;
 }
 
@@ -347,8 +351,10 @@ static int read_outputs(reader *r, const yaml_node_t *n, sweep *s)
                            "warnings; docs/sweeps.md lists them)",
                            t);
         for (int o = 0; o < s->noutput; o++)
-            if (!strcmp(s->output[o], t)) return fail_at(r, v, "key 'outputs': '%s' listed twice", t);
-        if (s->noutput == MAX_OUTPUTS) return fail_at(r, v, "key 'outputs': at most %d", MAX_OUTPUTS);
+            if (!strcmp(s->output[o], t))
+                return fail_at(r, v, "key 'outputs': '%s' listed twice", t);
+        if (s->noutput == MAX_OUTPUTS)
+            return fail_at(r, v, "key 'outputs': at most %d", MAX_OUTPUTS);
         snprintf(s->output[s->noutput++], OUT_MAX, "%s", t);
     }
     if (s->noutput == 0) return fail_at(r, n, "key 'outputs': the list is empty");

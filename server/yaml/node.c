@@ -217,8 +217,7 @@ int rb_yaml_num(rb_yreader *L, const yaml_node_t *n, const char *label, int sign
     if (rc == RB_YAML_NOT_FINITE)
         return rb_yaml_fail(L, n, "%s: expected a finite number (got %s)", label,
                             rb_yaml_got(L, n));
-    if (rc)
-        return rb_yaml_fail(L, n, "%s: expected a number (got %s)", label, rb_yaml_got(L, n));
+    if (rc) return rb_yaml_fail(L, n, "%s: expected a number (got %s)", label, rb_yaml_got(L, n));
     if (sign == RB_YAML_POSITIVE && !(v > 0))
         return rb_yaml_fail(L, n, "%s: expected a positive number (got %s)", label,
                             rb_yaml_got(L, n));
@@ -364,8 +363,7 @@ int rb_yaml_get_range(rb_yreader *L, const yaml_node_t *map, const char *key, in
 
 /* An integer in [lo, hi]: a plain scalar of decimal digits with an optional sign (no fraction,
  * no exponent: strtol, so that every long is exact, a seed above 2^53 included). */
-int rb_yaml_int(rb_yreader *L, const yaml_node_t *n, const char *label, long lo, long hi,
-                long *out)
+int rb_yaml_int(rb_yreader *L, const yaml_node_t *n, const char *label, long lo, long hi, long *out)
 {
     if (!rb_yaml_is_scalar(n) || n->data.scalar.length == 0)
         return rb_yaml_fail(L, n, "%s: expected an integer (got %s)", label, rb_yaml_got(L, n));

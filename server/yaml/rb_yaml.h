@@ -1,5 +1,6 @@
 /* rb_yaml.h: the one way YAML files are read (model files, scenarios, the server configuration,
- * sweeps): libyaml's document API behind the checks a file needs before it is parsed.
+ * sweeps, controls, tracks): libyaml's document API behind the checks a file needs before it is
+ * parsed.
  *
  * Why a nesting limit: libyaml's scanner looks through its whole stack of possible simple keys
  * for every token it fetches, one entry per open flow collection ([ or {), so a file nested d
