@@ -44,7 +44,7 @@ expect 2 "deep_controls.yaml:1:74: a list nested deeper than 64 levels" env SDL_
     SDL_AUDIODRIVER=dummy "$B/clients/drive/rtbush-drive" --lcm-url memq:// \
     --controls "$TMP/deep_controls.yaml"
 python3 -c "print('track: ' + '[' * 200)" >"$TMP/deep_track.yaml"
-expect 2 "deep_track.yaml:1:71: nested deeper than 64 levels" "$B/clients/driver/rtbush-driver" \
+expect 2 "deep_track.yaml:1:71: a list nested deeper than 64 levels" "$B/clients/driver/rtbush-driver" \
     --track "$TMP/deep_track.yaml" --scenario clients/driver/flat_driver.yaml --speed-kmh 60
 # /proc's files call themselves regular but may block (/proc/kmsg) or never end
 expect 1 "it is on a kernel pseudo-file system" "$B/rtbush-run" /proc/self/status
