@@ -307,3 +307,10 @@ set_tests_properties(test_cli_vocabulary PROPERTIES TIMEOUT 120)
 # benchmarks (rb_opt), their JSON through jansson (tests/test_cli_app.sh) --------------------------
 add_test(NAME test_cli_app COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_cli_app.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(test_cli_app PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} TIMEOUT 300)
+# ---- the label `slow`: tests that run long simulations of code the faster tests also run --------
+# make test runs them; make test-sanitize leaves them out (ctest -LE slow): under ASan/UBSan they
+# took 10.5 of the pass's 24 CPU minutes, and what they run (the car's tick, rtbush-batch,
+# rtbush-handling, rtbush-sweep's batches) the sanitizers see in test_car, test_handling_cli,
+# test_runparams, test_replay_lockstep and the fuzz replays.
+set_property(TEST test_lowspeed test_straight test_handling handling_quick_bushing handling_mf61
+                  test_sweep test_sweep_ssh test_sweep_slurm APPEND PROPERTY LABELS slow)

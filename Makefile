@@ -36,10 +36,13 @@ cockpit: web-deps build
 test: web-deps build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer, in its own build tree.
+# The suite under AddressSanitizer + UndefinedBehaviorSanitizer, in its own build tree, less the
+# tests labelled `slow` (long simulations of code the other tests also run: CMakeLists.txt);
+# make test-sanitize SANITIZE_CTEST= runs them too.
 # The allocation-count test cases (tests/rb_alloc_count.h) report themselves skipped there;
 # tests/lsan.supp holds the one known leak (lcm's, on a failed decode).
 SANITIZE_BUILD ?= build-sanitize
+SANITIZE_CTEST ?= -LE slow
 SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
                UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
                LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp
@@ -47,7 +50,7 @@ SANITIZE_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 test-sanitize: deps
 	cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRB_SANITIZE=ON -DRB_WERROR=ON
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
-	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS)
+	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS) $(SANITIZE_CTEST)
 
 # The measuring instrument (docs/performance.md): figures printed, bench/results.json,
 # docs/figures/perf_*.png; the full run refreshes the table of docs/performance.md.

@@ -10,6 +10,9 @@ set(RB_FUZZ_TARGETS model scenario server_config server_msgs inputs_csv replay_l
 if(TARGET rtbush_webmsg)
   list(APPEND RB_FUZZ_TARGETS web_msg)
 endif()
+# the list as configured, for tools/fuzz.sh (which targets this tree can build)
+string(REPLACE ";" " " rb_fuzz_list "${RB_FUZZ_TARGETS}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "${rb_fuzz_list}\n")
 
 add_library(rtbush_fuzz_util STATIC fuzz_util.c)
 target_include_directories(rtbush_fuzz_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

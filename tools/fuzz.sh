@@ -18,12 +18,14 @@ if [ "${1:-}" = merge ]; then MODE=merge; shift; fi
 BUILD=${1:-build-fuzz}
 JOBS=${2:-2}
 SECS=${FUZZ_SECONDS:-60}
-ALL=$(sed -n 's/^set(RB_FUZZ_TARGETS \(.*\))$/\1/p' fuzz/CMakeLists.txt)
-TARGETS=${FUZZ_TARGETS:-$ALL}
-[ -n "$TARGETS" ] || { echo "fuzz.sh: no targets (fuzz/CMakeLists.txt: set(RB_FUZZ_TARGETS ...))" >&2; exit 1; }
 command -v clang >/dev/null || { echo "fuzz.sh: clang not found (make deps installs it)" >&2; exit 1; }
 
 CC=clang cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRB_FUZZ=ON >/dev/null
+# every target this tree configured (fuzz/CMakeLists.txt writes the list: web_msg is there only
+# when libwebsockets is)
+ALL=$(cat "$BUILD/fuzz/targets.txt" 2>/dev/null || true)
+TARGETS=${FUZZ_TARGETS:-$ALL}
+[ -n "$TARGETS" ] || { echo "fuzz.sh: no targets ($BUILD/fuzz/targets.txt, from fuzz/CMakeLists.txt)" >&2; exit 1; }
 cmake --build "$BUILD" -j "$JOBS" --target $(for t in $TARGETS; do printf 'fuzz_%s ' "$t"; done)
 
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
@@ -43,19 +45,37 @@ if [ "$MODE" = merge ]; then
   exit 0
 fi
 
+# JOBS targets at a time (each libFuzzer run is one process on one core); the table is printed
+# in the targets' order once all have run
+run_one() {
+  local t=$1 dir=$RUN/$1 rc=0
+  rm -f "$dir/rc"
+  rm -rf "$dir/found" # this run's findings only (fixed ones live in fuzz/regress/)
+  mkdir -p "$dir/new" "$dir/found"
+  local dirs=("$dir/new" "fuzz/corpus/$t")
+  [ -d "fuzz/regress/$t" ] && dirs+=("fuzz/regress/$t")
+  # -timeout: one input running 10 s is a finding (a hang); the memory limit catches runaway
+  # allocation; -print_final_stats gives the figures below
+  "$BUILD/fuzz/fuzz_$t" -max_total_time="$SECS" -timeout=10 -rss_limit_mb=2048 \
+    -print_final_stats=1 -artifact_prefix="$dir/found/" "${dirs[@]}" >"$dir/log" 2>&1 || rc=$?
+  echo "$rc" >"$dir/rc"
+}
+running=0
+for t in $TARGETS; do
+  if [ "$running" -ge "$JOBS" ]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
+  run_one "$t" &
+  running=$((running + 1))
+done
+wait
+
 printf '%-14s %10s %8s %6s %7s %5s  %s\n' target runs exec/s cov features new findings
 bad=0
 for t in $TARGETS; do
   dir=$RUN/$t
-  rm -rf "$dir/found" # this run's findings only (fixed ones live in fuzz/regress/)
-  mkdir -p "$dir/new" "$dir/found"
-  dirs=("$dir/new" "fuzz/corpus/$t")
-  [ -d "fuzz/regress/$t" ] && dirs+=("fuzz/regress/$t")
-  # -timeout: one input running 10 s is a finding (a hang); the memory limit catches runaway
-  # allocation; -print_final_stats gives the figures below
-  rc=0
-  "$BUILD/fuzz/fuzz_$t" -max_total_time="$SECS" -timeout=10 -rss_limit_mb=2048 \
-    -print_final_stats=1 -artifact_prefix="$dir/found/" "${dirs[@]}" >"$dir/log" 2>&1 || rc=$?
+  rc=$(cat "$dir/rc" 2>/dev/null || echo 1)
   stat() { sed -n "s/^stat::$1: *//p" "$dir/log" | tail -1; }
   last=$(grep -E '#[0-9]+.*cov: ' "$dir/log" | tail -1 || true)
   cov=$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<<"$last")
