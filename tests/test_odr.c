@@ -13,6 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
+#include <limits.h>
 
 #include "rb_math.h"
 #include "rb_road.h"
@@ -610,8 +612,8 @@ static void test_malformed_crg(void **st)
     memcpy(row + 20, "\n\n\n\n\n\n\n\n\n\n\n\n\n\n\n\n\n\n\n", 20);
     expect_crg_error(bad, 22, "short data record");
     free(bad);
-    expect_crg_error("$ROAD_CRG\nREFERENCE_LINE_INCREMENT = 1\n$\n$KD_DEFINITION\n#:KRBI\n", 5,
-                     "binary");
+    expect_crg_error("$ROAD_CRG\nREFERENCE_LINE_INCREMENT = 1\n$\n$KD_DEFINITION\n#:KXBI\n", 5,
+                     "unknown data format");
     expect_crg_error("$ROAD_CRG\nREFERENCE_LINE_INCREMENT = 1\n$\n$KD_DEFINITION\n#:LRFI\n"
                      "D:long section at v = 0,m\nD:banking,m\n",
                      7, "banking");
@@ -625,6 +627,220 @@ static void test_malformed_crg(void **st)
     row[8] = '9';
     expect_crg_error(bad, 6, "5 data rows"); /* at END_U */
     free(bad);
+}
+
+/* The test grid of crg_text in a binary format, built here byte by byte (not by rb_crg_write):
+ * the same header, then one big-endian IEEE 754 number per channel and record, NaN where the
+ * ASCII text says *missing*. extra: bytes appended (negative: cut off). Returns the length. */
+static const double crg_vals[5][4] = {{NAN, 0.0, 0.005, 0.015},
+                                      {0.09, 0.1, 0.105, NAN},
+                                      {0.19, 0.2, 0.205, 0.215},
+                                      {0.29, 0.3, NAN, 0.315},
+                                      {0.39, 0.4, 0.405, 0.415}};
+static size_t crg_binary(char *buf, size_t cap, int dbl, int extra, int inf_at)
+{
+    char hdr[4096];
+    crg_text("", hdr, sizeof hdr);
+    char *fmt = strstr(hdr, "#:LRFI");
+    memcpy(fmt + 2, dbl ? "KDBI" : "KRBI", 4);
+    char *data = strstr(hdr, "$$$$");
+    data = strchr(data, '\n') + 1;
+    size_t n = (size_t)(data - hdr);
+    memcpy(buf, hdr, n);
+    int w = dbl ? 8 : 4;
+    for (int i = 0; i < 5; i++)
+        for (int j = 0; j < 4; j++) {
+            double v = (i * 4 + j == inf_at) ? INFINITY : crg_vals[i][j];
+            uint64_t bits;
+            if (dbl) {
+                memcpy(&bits, &v, 8);
+            } else {
+                float f = (float)v;
+                uint32_t b;
+                memcpy(&b, &f, 4);
+                bits = b;
+            }
+            for (int k = 0; k < w; k++)
+                buf[n++] = (char)(bits >> (8 * (w - 1 - k)));
+        }
+    assert_true(n + 16 < cap);
+    if (extra > 0) {
+        memset(buf + n, 0x55, (size_t)extra);
+        n += (size_t)extra;
+    } else {
+        n -= (size_t)-extra;
+    }
+    return n;
+}
+
+/* line of the $$$$ line in crg_text (errors about the binary data point there) */
+static int crg_data_line(void)
+{
+    char hdr[4096];
+    crg_text("", hdr, sizeof hdr);
+    int line = 1;
+    for (const char *q = hdr; q < strstr(hdr, "$$$$"); q++)
+        line += *q == '\n';
+    return line;
+}
+
+/* The binary formats KRBI and KDBI give the grid of the ASCII text: KDBI bit for bit, KRBI to
+ * single precision (|z| < 0.5 m: 3e-8 m), the NaN handled the same; bytes after the records
+ * END_U implies are ignored (as the reference loader does); truncated data, an infinity and an
+ * unknown format are refused at the $$$$ line / the format line. */
+static void test_crg_binary(void **st)
+{
+    (void)st;
+    rb_crg *a = crg_mem("");
+    char buf[8192];
+    rb_error e;
+    for (int dbl = 0; dbl < 2; dbl++) {
+        for (int extra = 0; extra <= 7; extra += 7) {
+            size_t n = crg_binary(buf, sizeof buf, dbl, extra, -1);
+            rb_crg *b = rb_crg_load_mem(buf, n, dbl ? "t.kdbi" : "t.krbi", &e);
+            if (!b) {
+                char m[900];
+                fail_msg("%s", rb_error_str(&e, m, sizeof m));
+            }
+            int nu, nv;
+            double u0, u1, v0, v1;
+            rb_crg_extent(b, &nu, &nv, &u0, &u1, &v0, &v1);
+            assert_int_equal(nu, 5);
+            assert_int_equal(nv, 4);
+            for (int i = 0; i < 5; i++)
+                for (int j = 0; j < 4; j++) {
+                    double za = rb_crg_grid(a, i, j), zb = rb_crg_grid(b, i, j);
+                    if (dbl)
+                        assert_true(memcmp(&za, &zb, sizeof za) == 0);
+                    else
+                        assert_near(zb, za, 3e-8);
+                }
+            rb_crg_free(b);
+        }
+    }
+    rb_crg_free(a);
+    int dl = crg_data_line();
+    size_t n = crg_binary(buf, sizeof buf, 0, -3, -1);
+    buf[n] = 0;
+    rb_crg *b = rb_crg_load_mem(buf, n, "bad.crg", &e);
+    assert_null(b);
+    assert_int_equal(e.line, dl);
+    assert_non_null(strstr(e.msg, "truncated"));
+    n = crg_binary(buf, sizeof buf, 1, 0, 6); /* record 2, channel 3 */
+    b = rb_crg_load_mem(buf, n, "bad.crg", &e);
+    assert_null(b);
+    assert_int_equal(e.line, dl);
+    assert_non_null(strstr(e.msg, "infinite value in record 2, channel 3"));
+}
+
+/* rb_crg_write: the shipped cobbles patch through every format and back. KDBI reads back bit
+ * for bit; LDFI (14 significant digits) within 1e-13 m; KRBI (single precision, |z| < 0.1 m)
+ * within 1e-8 m; LRFI (10 characters: 7 decimals for |z| < 1 m) within 5e-8 m. The surface
+ * between the nodes follows (bilinear and smooth), and the reference line is the same. */
+static void test_crg_write(void **st)
+{
+    (void)st;
+    rb_error e;
+    rb_crg *a = rb_crg_load(rbt_path("config/roads/cobbles.crg"), &e);
+    assert_non_null(a);
+    int nu, nv;
+    double u0, u1, v0, v1;
+    rb_crg_extent(a, &nu, &nv, &u0, &u1, &v0, &v1);
+    static const char *const fmts[] = {"KDBI", "LDFI", "KRBI", "LRFI"};
+    const double tol[] = {0, 1e-13, 1e-8, 5e-8};
+    char out[] = "/tmp/rb_crg_write_XXXXXX";
+    int fd = mkstemp(out);
+    assert_true(fd >= 0);
+    close(fd);
+    for (int f = 0; f < 4; f++) {
+        assert_int_equal(rb_crg_write(a, out, fmts[f], &e), 0);
+        rb_crg *b = rb_crg_load(out, &e);
+        if (!b) {
+            char m[900];
+            fail_msg("%s: %s", fmts[f], rb_error_str(&e, m, sizeof m));
+        }
+        int nu2, nv2;
+        double bu0, bu1, bv0, bv1;
+        rb_crg_extent(b, &nu2, &nv2, &bu0, &bu1, &bv0, &bv1);
+        assert_int_equal(nu2, nu);
+        assert_int_equal(nv2, nv);
+        assert_near(bu0, u0, 1e-12);
+        assert_near(bu1, u1, 1e-9);
+        assert_near(bv0, v0, 1e-12);
+        assert_near(bv1, v1, 1e-12);
+        double worst = 0;
+        for (int i = 0; i < nu; i++)
+            for (int j = 0; j < nv; j++) {
+                double za = rb_crg_grid(a, i, j), zb = rb_crg_grid(b, i, j);
+                if (f == 0) assert_true(memcmp(&za, &zb, sizeof za) == 0);
+                worst = fmax(worst, fabs(za - zb));
+            }
+        printf("cobbles.crg through %s: worst grid difference %.3g m\n", fmts[f], worst);
+        assert_true(worst <= tol[f]);
+        for (int mode = 0; mode < 2; mode++) {
+            rb_crg_set_interp(a, mode ? RB_CRG_SMOOTH : RB_CRG_BILINEAR);
+            rb_crg_set_interp(b, mode ? RB_CRG_SMOOTH : RB_CRG_BILINEAR);
+            for (int k = 0; k < 200; k++) {
+                double u = u0 + (u1 - u0) * k / 199.0,
+                       v = v0 + (v1 - v0) * ((k * 37) % 199) / 198.0;
+                assert_near(rb_crg_z_uv(b, u, v, NULL, NULL), rb_crg_z_uv(a, u, v, NULL, NULL),
+                            4 * tol[f] + 1e-15);
+                double xa, ya, xb, yb;
+                rb_crg_uv_to_xy(a, u, v, &xa, &ya);
+                rb_crg_uv_to_xy(b, u, v, &xb, &yb);
+                assert_near(xb, xa, 1e-9);
+                assert_near(yb, ya, 1e-9);
+            }
+        }
+        rb_crg_free(b);
+    }
+    assert_int_equal(rb_crg_write(a, out, "KXBI", &e), -1);
+    assert_non_null(strstr(e.msg, "unknown OpenCRG data format"));
+    assert_int_equal(rb_crg_write(a, "/nonexistent/dir/x.crg", "KDBI", &e), -1);
+    assert_non_null(strstr(e.msg, "cannot write"));
+    rb_crg_free(a);
+    /* a curved reference line with its z: the phi and z channels written and read back */
+    const char *curved =
+        "$ROAD_CRG\nREFERENCE_LINE_START_U = 0\nREFERENCE_LINE_END_U = 3\n"
+        "REFERENCE_LINE_INCREMENT = 1\nREFERENCE_LINE_START_X = 10\n"
+        "REFERENCE_LINE_START_Y = -2\n$\n$KD_DEFINITION\n#:LDFI\n"
+        "D:reference line phi,rad\nD:reference line z,m\n"
+        "D:long section at v = -1,m\nD:long section at v = 1,m\n$\n"
+        "$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$\n"
+        "           *missing*                 0.0                0.01"
+        "                0.02\n"
+        "                 0.1                 0.1                0.03"
+        "                0.04\n"
+        "                 0.2                 0.2                0.05"
+        "                0.06\n"
+        "                 0.3                 0.3                0.07"
+        "                0.08\n";
+    a = rb_crg_load_mem(curved, strlen(curved), "curved.crg", &e);
+    if (!a) {
+        char m[900];
+        fail_msg("%s", rb_error_str(&e, m, sizeof m));
+    }
+    assert_int_equal(rb_crg_write(a, out, "KDBI", &e), 0);
+    rb_crg *b = rb_crg_load(out, &e);
+    assert_non_null(b);
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 2; j++)
+            assert_near(rb_crg_grid(b, i, j), rb_crg_grid(a, i, j), 0);
+    assert_near(rb_crg_grid(b, 3, 1), 0.3 + 0.08, 1e-15); /* reference z + long section */
+    for (double u = 0; u <= 3; u += 0.25) {
+        double xa, ya, xb, yb;
+        rb_crg_uv_to_xy(a, u, 0.5, &xa, &ya);
+        rb_crg_uv_to_xy(b, u, 0.5, &xb, &yb);
+        assert_near(xb, xa, 1e-12);
+        assert_near(yb, ya, 1e-12);
+    }
+    double x3, y3;
+    rb_crg_uv_to_xy(b, 3, 0, &x3, &y3); /* 10 + cos 0.1 + cos 0.2 + cos 0.3, -2 + sin ... */
+    assert_near(x3, 10 + cos(0.1) + cos(0.2) + cos(0.3), 1e-12);
+    assert_near(y3, -2 + sin(0.1) + sin(0.2) + sin(0.3), 1e-12);
+    rb_crg_free(b);
+    rb_crg_free(a);
+    unlink(out);
 }
 
 /* the paper's bumps as CRG (config/roads/paper_bumps.crg, on paper_bumps.xodr) against the
@@ -824,6 +1040,8 @@ int main(void)
         cmocka_unit_test(test_malformed_xodr),
         cmocka_unit_test(test_crg_grid),
         cmocka_unit_test(test_malformed_crg),
+        cmocka_unit_test(test_crg_binary),
+        cmocka_unit_test(test_crg_write),
         cmocka_unit_test(test_paper_bumps_crg),
         cmocka_unit_test(test_grade_drive_force),
         cmocka_unit_test(test_banked_curve_steer),

@@ -47,6 +47,23 @@ printf '<OpenDRIVE>\n<header revMajor="1" revMinor="6"/>\n<road id="1">\n</road>
 out=$("$EXE" "$tmp/bad.xodr" --st 1 0 0 2>&1); rc=$?
 [ $rc -eq 1 ] || bad "malformed: exit $rc"
 echo "$out" | grep -q "bad.xodr:3:0: <road> has no attribute 'length'" || bad "malformed: '$out'"
+# --write-crg: the cobbles in the binary formats give the same surface (KDBI exactly, KRBI to
+# single precision) at the pothole; a bad format is a usage error, an unreadable input exit 1
+for f in KDBI KRBI LDFI; do
+  "$EXE" --crg config/roads/cobbles.crg --write-crg "$tmp/c.crg" --crg-format $f || bad "--write-crg $f: exit $?"
+  out=$("$EXE" config/roads/paper_bumps.xodr --crg "$tmp/c.crg" --st bumps 6.01 -0.7) || bad "--crg $f exit $?"
+  ref=$("$EXE" config/roads/paper_bumps.xodr --crg config/roads/cobbles.crg --st bumps 6.01 -0.7)
+  python3 -c '
+import json, sys
+a, b = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+tol = 1e-7 if sys.argv[3] == "KRBI" else 0
+assert abs(a["z"] - b["z"]) <= tol and abs(a["z"] + 0.045) < 2e-3, (a["z"], b["z"])
+' "$out" "$ref" $f || bad "--write-crg $f: not the same surface"
+done
+"$EXE" --crg config/roads/cobbles.crg --write-crg "$tmp/c.crg" --crg-format XX >/dev/null 2>&1
+[ $? -eq 2 ] || bad "--crg-format XX: not a usage error"
+out=$("$EXE" --crg "$tmp/none.crg" --write-crg "$tmp/c.crg" 2>&1); rc=$?
+[ $rc -eq 1 ] && echo "$out" | grep -q "none.crg" || bad "--write-crg of a missing file: exit $rc '$out'"
 # usage: two actions, a missing value, a bad number
 "$EXE" config/roads/junction_t.xodr --st 10 1 0 --xy 1 2 >/dev/null 2>&1; rc=$?
 [ $rc -eq 2 ] || bad "--st with --xy: exit $rc"

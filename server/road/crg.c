@@ -1,10 +1,12 @@
-/* crg.c: the OpenCRG reader (the formatted ASCII data formats LRFI and LDFI of the OpenCRG
- * specification) and its interpolation (server/road, docs/roads.md). */
+/* crg.c: the OpenCRG reader (the data formats of the OpenCRG specification: formatted ASCII
+ * LRFI and LDFI, binary KRBI and KDBI) and its interpolation (server/road, docs/roads.md). */
 #include "road_internal.h"
 #include "rb_file.h"
 #include "rb_math.h"
 
 #include <ctype.h>
+#include <limits.h>
+#include <stdint.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -273,7 +275,7 @@ typedef struct hdr {
     int eu_line; /* where END_U was given */
     int bu, bv, nanmode;
     double nanoff;
-    int fmt; /* 0 LRFI, 1 LDFI */
+    int fmt; /* 0 LRFI, 1 LDFI, 2 KRBI, 3 KDBI */
     int nch, chphi, chz;
     double *vpos; /* per channel: v of a long section, NAN for a reference-line channel */
 } hdr;
@@ -510,6 +512,78 @@ static rb_crg *build(crd *R, hdr *h, double *data, int rows)
     return c;
 }
 
+/* The binary data formats (KRBI: 4-byte, KDBI: 8-byte IEEE 754 numbers, big-endian, as the
+ * OpenCRG reference loader reads them): records of one number per channel, one record per u, from
+ * the byte after the $$$$ line's terminator. A NaN is a missing value (GRID_NAN_MODE applies);
+ * an infinity is refused. With END_U given, the records it implies are read and bytes after them
+ * ignored (the reference loader does the same); without it the data must be whole records. */
+static uint64_t be_bytes(const unsigned char *b, int n)
+{
+    uint64_t v = 0;
+    for (int i = 0; i < n; i++)
+        v = v << 8 | b[i];
+    return v;
+}
+
+static int binary_data(crd *R, hdr *h, const unsigned char *p, size_t len, double **out, int *rows)
+{
+    int w = h->fmt == 2 ? 4 : 8;
+    size_t rec = (size_t)h->nch * (size_t)w, nrec = len / rec;
+    char m[160];
+    if (h->has_eu && h->has_inc && h->inc > 0) {
+        double want = (h->eu - h->su) / h->inc + 1;
+        if (!(want >= 1 && want < 1e9)) {
+            return cfail(R, h->eu_line,
+                         "START_U, END_U and INCREMENT give no whole number of "
+                         "records%s",
+                         NULL);
+        }
+        size_t need = (size_t)(want + 0.5);
+        if (nrec < need) {
+            snprintf(m, sizeof m,
+                     "binary data of %zu bytes, but END_U implies %zu records of %zu bytes "
+                     "(%d channels x %d): truncated, or converted as text",
+                     len, need, rec, h->nch, w);
+            return cfail(R, R->line, "%s", m);
+        }
+        nrec = need;
+    } else if (len % rec != 0 || nrec == 0) {
+        snprintf(m, sizeof m,
+                 "binary data of %zu bytes is not a whole number of records of %zu bytes "
+                 "(%d channels x %d): truncated, or converted as text",
+                 len, rec, h->nch, w);
+        return cfail(R, R->line, "%s", m);
+    }
+    if (nrec > INT_MAX || nrec * (size_t)h->nch > MAX_CRG / sizeof(double))
+        return cfail(R, R->line, "more data than %s MB", "256");
+    double *d = malloc(nrec * (size_t)h->nch * sizeof *d);
+    if (!d) return cfail(R, R->line, "out of memory%s", NULL);
+    for (size_t i = 0; i < nrec * (size_t)h->nch; i++) {
+        uint64_t bits = be_bytes(p + i * (size_t)w, w);
+        double v;
+        if (w == 4) {
+            uint32_t b32 = (uint32_t)bits;
+            float f;
+            memcpy(&f, &b32, sizeof f);
+            v = f;
+        } else {
+            memcpy(&v, &bits, sizeof v);
+        }
+        if (isinf(v)) {
+            snprintf(
+                m, sizeof m,
+                "binary data: an infinite value in record %zu, channel %zu (byte %zu of the data)",
+                i / (size_t)h->nch + 1, i % (size_t)h->nch + 1, i * (size_t)w);
+            free(d);
+            return cfail(R, R->line, "%s", m);
+        }
+        d[i] = v;
+    }
+    *out = d;
+    *rows = (int)nrec;
+    return 0;
+}
+
 rb_crg *rb_crg_load_mem(const char *buf, size_t len, const char *name, rb_error *err)
 {
     crd R = {name, err, 0};
@@ -547,7 +621,9 @@ rb_crg *rb_crg_load_mem(const char *buf, size_t len, const char *name, rb_error 
         if (!in_data) {
             if (!strncmp(line, "$$$$", 4)) {
                 if (h.fmt < 0) {
-                    cfail(&R, R.line, "the data starts before a #:LRFI or #:LDFI format line%s",
+                    cfail(&R, R.line,
+                          "the data starts before a format line (#:LRFI, #:LDFI, #:KRBI or "
+                          "#:KDBI)%s",
                           NULL);
                     goto out;
                 }
@@ -556,6 +632,12 @@ rb_crg *rb_crg_load_mem(const char *buf, size_t len, const char *name, rb_error 
                     goto out;
                 }
                 in_data = 1;
+                if (h.fmt >= 2) { /* binary: the records follow this line's terminator */
+                    if (binary_data(&R, &h, (const unsigned char *)p, (size_t)(end - p), &data,
+                                    &rows))
+                        goto out;
+                    break;
+                }
                 continue;
             }
             if (line[0] == '*') continue;
@@ -581,14 +663,12 @@ rb_crg *rb_crg_load_mem(const char *buf, size_t len, const char *name, rb_error 
                         h.fmt = 0;
                     else if (!strncasecmp(s + 2, "LDFI", 4))
                         h.fmt = 1;
-                    else if (!strncasecmp(s + 2, "KRBI", 4) || !strncasecmp(s + 2, "KDBI", 4)) {
-                        cfail(&R, R.line,
-                              "%s: the binary OpenCRG formats are not read (convert "
-                              "to LRFI or LDFI)",
-                              s);
-                        goto out;
-                    } else {
-                        cfail(&R, R.line, "%s: unknown data format (LRFI, LDFI)", s);
+                    else if (!strncasecmp(s + 2, "KRBI", 4))
+                        h.fmt = 2;
+                    else if (!strncasecmp(s + 2, "KDBI", 4))
+                        h.fmt = 3;
+                    else {
+                        cfail(&R, R.line, "%s: unknown data format (LRFI, LDFI, KRBI, KDBI)", s);
                         goto out;
                     }
                 } else if (!strncmp(s, "D:", 2)) {
@@ -697,4 +777,106 @@ rb_crg *rb_crg_load(const char *path, rb_error *err)
     rb_crg *c = rb_crg_load_mem(buf, n, path, err);
     free(buf);
     return c;
+}
+
+/* ---- the writer ----------------------------------------------------------------------------- */
+
+/* one value of an ASCII record in exactly w characters (10 LRFI, 20 LDFI): of the fixed and the
+ * exponent notations that fit, the one that reads back nearest; a NaN as "*missing*" */
+static void ascii_field(char *out, int w, double v)
+{
+    snprintf(out, (size_t)w + 1, "%*s", w, "*missing*");
+    if (isnan(v)) return;
+    double best = INFINITY;
+    char cand[32];
+    for (int e = 0; e < 2; e++)
+        for (int prec = w - 2; prec >= 0; prec--) {
+            int n = snprintf(cand, sizeof cand, e ? "%*.*e" : "%*.*f", w, prec, v);
+            if (n != w) continue;
+            double d = fabs(strtod(cand, NULL) - v);
+            if (d < best) {
+                best = d;
+                memcpy(out, cand, (size_t)w + 1);
+            }
+            break; /* the most digits of this notation that fit */
+        }
+}
+
+static void put_be(FILE *f, double v, int w)
+{
+    unsigned char b[8];
+    uint64_t bits;
+    if (w == 4) {
+        float x = (float)v;
+        uint32_t b32;
+        memcpy(&b32, &x, sizeof b32);
+        bits = b32;
+    } else {
+        memcpy(&bits, &v, sizeof bits);
+    }
+    for (int i = 0; i < w; i++)
+        b[i] = (unsigned char)(bits >> (8 * (w - 1 - i)));
+    fwrite(b, 1, (size_t)w, f);
+}
+
+int rb_crg_write(const rb_crg *c, const char *path, const char *format, rb_error *err)
+{
+    static const char *const fmts[] = {"LRFI", "LDFI", "KRBI", "KDBI"};
+    int fmt = -1;
+    for (int i = 0; i < 4; i++)
+        if (format && !strcasecmp(format, fmts[i])) fmt = i;
+    if (fmt < 0)
+        return rb_error_set(err, path, 0, 0,
+                            "unknown OpenCRG data format '%s' (LRFI, LDFI, KRBI, KDBI)",
+                            format ? format : "");
+    int has_zr = 0;
+    for (int i = 0; i < c->nu; i++)
+        if (c->zr[i] != 0) has_zr = 1;
+    FILE *f = fopen(path, fmt >= 2 ? "wb" : "w");
+    if (!f) return rb_error_set(err, path, 0, 0, "cannot write: %s", strerror(errno));
+    fprintf(f, "$CT\nwritten by rtbush (server/road/crg.c): %d x %d grid\n$\n", c->nu, c->nv);
+    fprintf(f,
+            "$ROAD_CRG\nREFERENCE_LINE_START_U   = %.17g\nREFERENCE_LINE_END_U     = %.17g\n"
+            "REFERENCE_LINE_INCREMENT = %.17g\nREFERENCE_LINE_START_X   = %.17g\n"
+            "REFERENCE_LINE_START_Y   = %.17g\nREFERENCE_LINE_START_PHI = %.17g\n$\n",
+            c->u0, c->u0 + c->du * (c->nu - 1), c->du, c->x0, c->y0, c->phi0);
+    /* the grid as loaded: its NaN handling is done, the NaN that remain stay (mode 0) */
+    fprintf(f, "$ROAD_CRG_OPTS\nBORDER_MODE_U = %d\nBORDER_MODE_V = %d\n$\n", c->border_u,
+            c->border_v);
+    fprintf(f, "$ROAD_CRG_MODS\nGRID_NAN_MODE = 0\n$\n");
+    fprintf(f, "$KD_DEFINITION\n#:%s\nU:reference line u,m,%.17g,%.17g\n", fmts[fmt], c->u0, c->du);
+    if (c->curved) fprintf(f, "D:reference line phi,rad\n");
+    if (has_zr) fprintf(f, "D:reference line z,m\n");
+    for (int j = 0; j < c->nv; j++)
+        fprintf(f, "D:long section at v = %.17g,m\n", c->v[j]);
+    fprintf(f, "$\n%.80s\n",
+            "$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$");
+    int nch = c->nv + c->curved + has_zr;
+    int w = fmt == 0 ? 10 : fmt == 1 ? 20 : fmt == 2 ? 4 : 8, per = fmt == 0 ? 8 : 4;
+    for (int i = 0; i < c->nu; i++) {
+        int k = 0;
+        char field[24];
+        for (int ch = 0; ch < nch; ch++) {
+            double v;
+            if (c->curved && ch == 0)
+                v = i ? c->phi[i - 1] : NAN; /* the first record's phi is unused */
+            else if (has_zr && ch == c->curved)
+                v = c->zr[i];
+            else
+                v = c->z[(size_t)i * c->nv + (ch - c->curved - has_zr)];
+            if (fmt >= 2) {
+                put_be(f, v, w);
+                continue;
+            }
+            ascii_field(field, w, v);
+            fputs(field, f);
+            if (++k == per || ch == nch - 1) {
+                fputc('\n', f);
+                k = 0;
+            }
+        }
+    }
+    int e = rb_file_close_checked(f);
+    if (e) return rb_error_set(err, path, 0, 0, "writing failed: %s", strerror(e));
+    return 0;
 }

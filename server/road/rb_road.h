@@ -4,7 +4,8 @@
  *   - ASAM OpenDRIVE 1.6 / 1.7 (.xodr, read through libxml2): plan view geometry (line, arc,
  *     spiral, poly3, paramPoly3), elevation, superelevation, lane offset, lane sections with
  *     widths, types and material friction, road links and junction connections.
- *   - ASAM OpenCRG (.crg, the formatted ASCII formats LRFI and LDFI): a u/v elevation grid along
+ *   - ASAM OpenCRG (.crg; the formatted ASCII formats LRFI and LDFI and the binary formats KRBI
+ *     and KDBI, read and written): a u/v elevation grid along
  *     a reference line, standalone or attached to an OpenDRIVE road (<surface><CRG>).
  *
  * Coordinates (docs/roads.md "Conventions"): world x, y, z in m (z up), heading in rad from the
@@ -117,11 +118,19 @@ typedef enum rb_crg_interp {
     RB_CRG_SMOOTH /* Catmull-Rom bicubic */
 } rb_crg_interp;
 
-/* Read FILE.crg (LRFI / LDFI). NULL on failure with err filled (file:line). */
+/* Read FILE.crg (LRFI, LDFI, KRBI, KDBI). NULL on failure with err filled (file:line). */
 rb_crg *rb_crg_load(const char *path, rb_error *err);
 rb_crg *rb_crg_load_mem(const char *buf, size_t len, const char *name, rb_error *err);
 void rb_crg_free(rb_crg *crg);
 void rb_crg_set_interp(rb_crg *crg, rb_crg_interp mode);
+
+/* Write c as an OpenCRG file in format "LRFI", "LDFI" (formatted ASCII, 10 or 20 characters
+ * per value) or "KRBI", "KDBI" (binary, 4- or 8-byte big-endian IEEE 754): the grid as loaded
+ * (NaN handling and offsets applied, the NaN left stay NaN), the reference line (u range,
+ * start point, heading and the phi channel of a curved line, the reference-line z), the border
+ * modes. KDBI and LDFI read back equal (KDBI bit for bit), LRFI and KRBI to their precision.
+ * 0, or -1 with err set (an unknown format, a file that cannot be written). */
+int rb_crg_write(const rb_crg *crg, const char *path, const char *format, rb_error *err);
 
 /* Grid size and ranges (u along the reference line, v to its left). */
 void rb_crg_extent(const rb_crg *crg, int *nu, int *nv, double *u0, double *u1, double *v0,

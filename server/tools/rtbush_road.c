@@ -5,6 +5,9 @@
  *                                                          lane and friction at (ROAD, S, T)
  *   rtbush-road FILE.xodr [--crg FILE.crg] --xy X Y        the inverse: road, s, t, lane at (X, Y)
  *   rtbush-road FILE.xodr --plot OUT.png                   plan view (lanes) and elevation
+ *   rtbush-road --crg IN.crg --write-crg OUT.crg [--crg-format KDBI]
+ *                                                          the surface in another OpenCRG data
+ *                                                          format (LRFI, LDFI, KRBI, KDBI)
  *
  * JSON on standard output (jansson). Exit status: 0, 1 (a file unreadable or malformed, a point
  * on no road, the plot not drawn), 2 (usage). */
@@ -197,7 +200,9 @@ done:
 
 int main(int argc, char **argv)
 {
-    const char *crg_path = NULL, *plot_out = NULL;
+    const char *crg_path = NULL, *plot_out = NULL, *crg_out = NULL;
+    int crg_fmt = 3;
+    static const char *const crg_fmts[] = {"LRFI", "LDFI", "KRBI", "KDBI", NULL};
     int st = 0, xy = 0, interp = 0;
     double step = 1.0;
     static const char *const interps[] = {"bilinear", "smooth", NULL};
@@ -234,25 +239,48 @@ int main(int argc, char **argv)
         RB_FLAG("xy", 0, &xy, "--xy X Y: the road point under world (X, Y)"),
         RB_STR("plot", 0, &plot_out, "OUT.png", "draw plan view (lanes) and elevation (gnuplot)"),
         RB_POSNUM("step", 0, &step, "M", "sampling step of the plot along s (default 1 m)", 1000),
+        RB_STR("write-crg", 0, &crg_out, "OUT.crg",
+               "write the --crg surface to OUT.crg (no FILE.xodr needed) in --crg-format"),
+        RB_CHOICE("crg-format", 0, &crg_fmt, "F",
+                  "OpenCRG data format of --write-crg: LRFI | LDFI (ASCII) | KRBI | KDBI "
+                  "(binary, the default)",
+                  crg_fmts),
         RB_CHOICE("interp", 0, &interp, "MODE",
                   "CRG interpolation: bilinear (default) | smooth (Catmull-Rom)", interps),
         RB_OPT_END};
     const rb_opt_prog prog = {
         .name = PROG,
-        .usage = "[options] FILE.xodr (--st ROAD S T | --xy X Y | --plot OUT.png)",
+        .usage = "[options] FILE.xodr (--st ROAD S T | --xy X Y | --plot OUT.png)\n"
+                 "       --crg IN.crg --write-crg OUT.crg [--crg-format F]",
         .about = "An OpenDRIVE road network (and an OpenCRG surface) from the command line: road\n"
                  "coordinates to world and back as JSON, or a plot (docs/roads.md).",
         .footer = "Exit status: 0, 1 (a file unreadable or malformed, the point on no road, the\n"
                   "plot not drawn), 2 (usage).",
-        .min_pos = 1,
+        .min_pos = 0,
         .max_pos = 1};
     int k = rb_opt_parse(&prog, opts, ac, av);
     if (k < 0) {
         free(av);
         return RB_OPT_EXIT(k);
     }
-    const char *xodr = av[k];
+    const char *xodr = k < ac ? av[k] : NULL;
     free(av);
+    if (crg_out) {
+        if (!crg_path || xodr || st || xy || plot_out)
+            return RB_OPT_EXIT(rb_opt_usage_error(
+                &prog, "--write-crg takes --crg IN.crg and no FILE.xodr, --st, --xy or --plot"));
+        rb_error err;
+        char buf[1200];
+        rb_crg *c = rb_crg_load(crg_path, &err);
+        if (!c || rb_crg_write(c, crg_out, crg_fmts[crg_fmt], &err)) {
+            fprintf(stderr, PROG ": %s\n", rb_error_str(&err, buf, sizeof buf));
+            rb_crg_free(c);
+            return RB_EXIT_FAIL;
+        }
+        rb_crg_free(c);
+        return RB_EXIT_OK;
+    }
+    if (!xodr) return RB_OPT_EXIT(rb_opt_usage_error(&prog, "no FILE.xodr given"));
     if (st + xy + (plot_out != NULL) != 1)
         return RB_OPT_EXIT(rb_opt_usage_error(&prog, "give one of --st, --xy and --plot"));
     if (plot_out && strpbrk(plot_out, "'\\\n"))
