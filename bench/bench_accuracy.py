@@ -2,12 +2,21 @@
 """bench_accuracy.py BUILD OUT_JSON [--quick]: the accuracy side of issue 6's real-time factors.
 
 For each variant of the paper car, the 90 km/h lane change (config/scenarios/lane_change_90.yaml)
-run for T s (10 s; --quick 3 s) twice with rtbush-batch: as the server steps it (the model's
-table, stages and substeps at 1 ms) and with --reference (adaptive Dormand-Prince at the model's
+run for T s (10 s; --quick 3 s) twice with rtbush-batch (CSV values --exact): as the server
+steps it (the model's table, stages and substeps at 1 ms) and with --reference (adaptive Dormand-Prince at the model's
 rtol/atol, the same right-hand side). Reported per variant: the largest lateral (y) and planar
 distance between the two chassis trajectories over the run, the distance at the end, the
 lateral displacement peak of each, the table, stages and right-hand sides per tick. The figure
 issue 6 compares with MuJoCo's (16 to 66 mm laterally in 10 s from its own fine-step reference).
+
+Then the work-precision comparison (issue 18): the same lane change with each method of METHODS
+(rkc2 and classical tables, each at several substeps per 1 ms tick; the stages of rkc2 and the
+first substep count of each classical table chosen by the stable-step check, `auto`) against the
+same reference run: error (the largest lateral and planar deviation) against cost per simulated
+second (rtbush-batch's own wall time of its tick loop over the simulated time, the CSV written
+every 10th tick so that formatting stays out of it), and right-hand sides per tick (the cost
+that does not depend on the machine's load). MuJoCo's side of the comparison needs
+libmujoco-dev; when it is not installed it is skipped, with the reason in the output.
 """
 import csv
 import json
@@ -18,10 +27,17 @@ import sys
 import tempfile
 
 
-def batch(build, variant, duration, reference, csv_path, json_path):
+# (table, [substeps, ...]): "auto" is the stable-step check's choice, "xN" N times that choice
+METHODS_FULL = [("rkc2", ["1", "2", "4"]), ("ralston", ["auto", "x2"]), ("rk4", ["auto", "x2"]),
+                ("dormand_prince", ["auto"])]
+METHODS_QUICK = [("rkc2", ["1", "2"]), ("rk4", ["auto"])]
+EVERY = 10  # CSV rows of the work-precision runs (10 ms apart)
+
+
+def batch(build, variant, duration, reference, csv_path, json_path, extra=()):
     exe = os.path.join(build, "rtbush-batch")
     cmd = [exe, "config/scenarios/lane_change_90.yaml", "--variant", variant, "--duration",
-           str(duration), "--csv", csv_path, "--summary-json", json_path]
+           str(duration), "--csv", csv_path, "--summary-json", json_path, "--exact"] + list(extra)
     if reference:
         cmd.append("--reference")
     r = subprocess.run(cmd, capture_output=True, text=True)
@@ -39,13 +55,83 @@ def trajectory(path):
         return [(float(r[it]), float(r[ix]), float(r[iy])) for r in rows]
 
 
+def deviation(a, b):
+    """Largest lateral and planar distance of trajectory a from b at a's tick times, and the
+    planar distance at a's last row (b has a row at every time of a)."""
+    ref = {round(t * 1e6): (x, y) for t, x, y in b}
+    lat = dist = end = 0.0
+    for t, x, y in a:
+        k = round(t * 1e6)
+        if k not in ref:
+            raise RuntimeError("t = %.6f s is not a tick of the reference run" % t)
+        rx, ry = ref[k]
+        lat, dist = max(lat, abs(y - ry)), max(dist, math.hypot(x - rx, y - ry))
+        end = math.hypot(x - rx, y - ry)
+    return lat, dist, end
+
+
+def mujoco_status():
+    """(installed, reason): MuJoCo's part runs only with Debian's libmujoco-dev."""
+    try:
+        r = subprocess.run(["dpkg-query", "-W", "-f=${Status}", "libmujoco-dev"],
+                           capture_output=True, text=True)
+    except OSError as e:
+        return False, "dpkg-query not available (%s)" % e
+    if r.returncode == 0 and "install ok installed" in r.stdout:
+        return True, "libmujoco-dev installed"
+    return False, "libmujoco-dev is not installed (dpkg-query -W libmujoco-dev: %s)" % (
+        (r.stderr or r.stdout).strip() or "not installed")
+
+
+def work_precision(build, tmp, variant, ref, duration, methods):
+    """Each method of methods on variant against the reference trajectory ref."""
+    pts = []
+    for table, steps in methods:
+        auto = None
+        for st in steps:
+            if st.startswith("x"):
+                if auto is None:
+                    raise RuntimeError("%s: %s before auto" % (table, st))
+                n = str(auto * int(st[1:]))
+            else:
+                n = st
+            c = os.path.join(tmp, "wp_%s_%s_%s.csv" % (variant, table, st))
+            j = os.path.join(tmp, "wp_%s_%s_%s.json" % (variant, table, st))
+            extra = ["--table", table, "--substeps", n, "--every", str(EVERY)]
+            try:
+                s = batch(build, variant, duration, 0, c, j, extra)
+            except RuntimeError as e:  # a configuration the stable-step check refuses
+                print("%-9s %-15s substeps %-4s refused: %s" % (variant, table, n, e))
+                pts.append({"table": table, "substeps_asked": n, "refused": str(e)[-300:]})
+                continue
+            integ = s.get("integrator", {})
+            if st == "auto":
+                auto = integ.get("substeps")
+            lat, dist, end = deviation(trajectory(c), ref)
+            p = {"table": table, "stages": integ.get("stages"), "substeps": integ.get("substeps"),
+                 "substeps_asked": n, "rhs_per_tick": s.get("rhs_per_tick"),
+                 "cost_per_sim_s": s["wall_time"] / s["duration"],
+                 "real_time_factor": s.get("real_time_factor"),
+                 "max_lateral_deviation_m": lat, "max_planar_deviation_m": dist,
+                 "end_deviation_m": end}
+            pts.append(p)
+            print("%-9s %-15s %2s x %-3s %6.1f rhs/tick  %8.2f ms per simulated s (%5.1f x real)"
+                  "  lateral max %9.4f mm, planar max %9.4f mm"
+                  % (variant, table, p["stages"] or "-", p["substeps"], p["rhs_per_tick"],
+                     1e3 * p["cost_per_sim_s"], p["real_time_factor"], 1e3 * lat, 1e3 * dist))
+    return pts
+
+
 def main():
     if len(sys.argv) < 3:
         print(__doc__, file=sys.stderr)
         return 2
     build, out = sys.argv[1], sys.argv[2]
-    duration = 3.0 if "--quick" in sys.argv[3:] else 10.0
-    res = {"scenario": "lane_change_90", "duration_s": duration, "variants": {}}
+    quick = "--quick" in sys.argv[3:]
+    duration = 3.0 if quick else 10.0
+    methods = METHODS_QUICK if quick else METHODS_FULL
+    res = {"scenario": "lane_change_90", "duration_s": duration, "variants": {},
+           "work_precision": {"csv_every": EVERY, "methods": methods, "variants": {}}}
     with tempfile.TemporaryDirectory(prefix="rtbush_accuracy.") as tmp:
         for v in ("ideal", "bushing", "compliant"):
             p = {}
@@ -73,6 +159,17 @@ def main():
                   % (v, integ.get("table"), integ.get("stages") or 0, integ.get("substeps") or 0,
                      duration, 1e3 * lat, 1e3 * dist, 1e3 * end,
                      sa["peaks"]["lateral_displacement"], sb["peaks"]["lateral_displacement"]))
+        print("work-precision: each method against the same reference (cost: rtbush-batch's wall"
+              " time of its tick loop per simulated second)")
+        for v in ("ideal", "bushing", "compliant"):
+            ref = trajectory(os.path.join(tmp, "%s1.csv" % v))
+            res["work_precision"]["variants"][v] = work_precision(build, tmp, v, ref, duration,
+                                                                  methods)
+    ok, why = mujoco_status()
+    res["work_precision"]["mujoco"] = {"run": False, "reason": why if not ok else
+                                       "libmujoco-dev is installed but the MJCF comparison is not "
+                                       "written yet"}
+    print("work-precision, MuJoCo: skipped: %s" % res["work_precision"]["mujoco"]["reason"])
     with open(out, "w") as f:
         json.dump(res, f, indent=1)
     return 0

@@ -287,6 +287,31 @@ def table(res):
                      f"{1e3 * x['max_planar_deviation_m']:.2f} | {1e3 * x['end_deviation_m']:.2f} | "
                      f"{x['lateral_peak_m']:.4f} / {x['lateral_peak_reference_m']:.4f} |")
         L.append("")
+    wp = acc.get("work_precision") or {}
+    if wp.get("variants"):
+        L.append(f"Work-precision (issue 18), {acc['scenario']}, {acc['duration_s']:.0f} s, each "
+                 f"method against the same reference run; cost = rtbush-batch's wall time of its "
+                 f"tick loop per simulated second (ms; 1000 / cost = times real time):")
+        L.append("")
+        L.append("| variant | table | stages x substeps | rhs/tick | cost (ms per sim s) | x real | "
+                 "lateral deviation max (mm) | planar max (mm) |")
+        L.append("|---|---|---|---|---|---|---|---|")
+        for v, pts in wp["variants"].items():
+            for p in pts:
+                if "refused" in p:
+                    L.append(f"| {v} | {p['table']} | - x {p['substeps_asked']} | - | - | - | "
+                             f"refused | - |")
+                    continue
+                L.append(f"| {v} | {p['table']} | {p['stages'] or '-'} x {p['substeps']} | "
+                         f"{fmt(p['rhs_per_tick'])} | {1e3 * p['cost_per_sim_s']:.1f} | "
+                         f"{fmt(p['real_time_factor'])} | "
+                         f"{1e3 * p['max_lateral_deviation_m']:.4g} | "
+                         f"{1e3 * p['max_planar_deviation_m']:.4g} |")
+        L.append("")
+        mj = wp.get("mujoco") or {}
+        if not mj.get("run"):
+            L.append(f"MuJoCo's work-precision: not run ({mj.get('reason', 'no reason given')}).")
+            L.append("")
     L.append("| issue 6 target | target | measured | met |")
     L.append("|---|---|---|---|")
     for k, t in res["targets"].items():
@@ -350,6 +375,36 @@ def plots(res, out, figdir):
                 sc_script += f"set title '{title}'\nplot " + ", ".join(parts) + "\n"
         sc_script += "unset multiplot\n"
         gp("perf_scaling", sc_script)
+
+    # work-precision: error against cost, per variant and method
+    wp = g(res, "accuracy", "work_precision", "variants") or {}
+    if wp:
+        cols = {"rkc2": "#d95f02", "ralston": "#1b9e77", "rk4": "#7570b3",
+                "dormand_prince": "#e7298a", "mri": "#66a61e"}
+        wp_script = (f"set multiplot layout 1,{len(wp)} title \"Work-precision, lane change "
+                     f"{g(res, 'accuracy', 'duration_s')} s at 1 ms ticks: deviation from the "
+                     f"reference against cost (solid lateral, dashed planar)\\n{gp_escape(sub)}\"\n"
+                     "set logscale xy\nset format y '%g'\nset xlabel 'ms wall per simulated s'\n"
+                     "set ylabel 'max deviation (mm)'\nset key bottom left\n")
+        for v, pts in wp.items():
+            parts = []
+            for tb in dict.fromkeys(p["table"] for p in pts):
+                dat = os.path.join(out, f"wp_{v}_{tb}.dat")
+                with open(dat, "w") as f:
+                    f.write("# cost_ms lateral_mm planar_mm rhs_per_tick label\n")
+                    for p in pts:
+                        if p["table"] == tb and "refused" not in p:
+                            f.write(f"{1e3 * p['cost_per_sim_s']} "
+                                    f"{max(1e3 * p['max_lateral_deviation_m'], 1e-9)} "
+                                    f"{max(1e3 * p['max_planar_deviation_m'], 1e-9)} "
+                                    f"{p['rhs_per_tick']} {p['stages'] or ''}x{p['substeps']}\n")
+                lc = f"lc rgb '{cols.get(tb, '#666666')}'"
+                parts.append(f"'{dat}' u 1:2 w lp pt 7 {lc} t '{tb}'")
+                parts.append(f"'{dat}' u 1:3 w lp dt 2 pt 6 {lc} notitle")
+                parts.append(f"'{dat}' u 1:2:5 w labels offset 0.6,0.6 font ',8' notitle")
+            wp_script += f"set title '{v}'\nplot " + ", ".join(parts) + "\n"
+        wp_script += "unset multiplot\n"
+        gp("perf_work_precision", wp_script)
 
     # rhs stages
     rhs = res.get("rhs") or {}

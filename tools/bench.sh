@@ -12,7 +12,8 @@
 #   bench_server  the server's own tick (asfast over memq://) and the input-to-state latency
 #                 over LCM udpm (?ttl=0) inside tools/netns.sh
 #   bench_accuracy.py  each variant's lane change at 1 ms against the reference integrator
-#                 (rtbush-batch, 10 s; quick 3 s)
+#                 (rtbush-batch, 10 s; quick 3 s), then the work-precision comparison: rkc2 and
+#                 classical tables at several substeps, error against cost (issue 18)
 #   bench_integrator  (full mode) the integrator tables on the stiff arm bushing, text only
 # then bench/bench_report.py merges everything with the machine (CPU model, load average before
 # and after, date, git commit) into bench/results.json, prints the summary, draws
@@ -62,7 +63,7 @@ fi
 echo "== bench_server: the server's tick and input-to-state latency over LCM (namespace)"
 "$BUILD/bench_server" "$ROOT" --skip-wake "${q[@]}" --json "$OUT/server.json" | tee "$OUT/server.txt"
 echo
-echo "== bench_accuracy: the lane change at 1 ms against the reference integrator"
+echo "== bench_accuracy: the lane change at 1 ms against the reference integrator, work-precision"
 python3 bench/bench_accuracy.py "$BUILD" "$OUT/accuracy.json" "${q[@]}" | tee "$OUT/accuracy.txt"
 if [ "$QUICK" = 0 ] && [ -x "$BUILD/bench_integrator" ]; then
     echo
