@@ -7,6 +7,7 @@
 #include "rb.h"
 #include "rb_car.h"
 #include "rb_integrator.h"
+#include "rb_internal.h" /* rb_kkt_counts, rb_kkt_forget: the factor's reuse, white-box */
 #include "rb_load.h"
 #include "rb_test_util.h"
 
@@ -329,6 +330,76 @@ static void test_combined_throttle_refused(void **state)
 
 /* The three variants have the expected structure (paper-data A15: 88 ideal rows + 2 tie rods;
  * the bushing model: RB1-RB3 and the top mounts; the compliant model has no constraints). */
+/* Issue 18: the constraint solve reuses its factorisation at a state it has factored (the
+ * end-of-step evaluation and the next tick's restart stage, after rb_run_apply_inputs). Run A
+ * reuses; run B, in lockstep, forgets the factor between ticks, so that it factors at every
+ * call as before the change. They must agree bitwise at every tick, A must reuse about once a
+ * tick, B never. Then the negative control of the key: the same state with another steering
+ * input moves the driven rack points, whose rows enter the factor: the solve must factor again,
+ * and its result equal a forced refactorisation's. */
+static void test_factor_reuse(void **state)
+{
+    (void)state;
+    for (int v = 0; v < 2; v++) {
+        const char *variant = v ? "bushing" : "ideal";
+        rb_run a, b;
+        open_run(&a, "config/scenarios/lane_change_90.yaml", variant);
+        open_run(&b, "config/scenarios/lane_change_90.yaml", variant);
+        const rb_model *m = a.m;
+        assert_int_equal(m->ny, b.m->ny);
+        assert_memory_equal(a.d->y, b.d->y, sizeof(double) * (size_t)m->ny);
+        long fa0, ra0, fb0, rb0, fa, ra, fb, rbb;
+        rb_kkt_counts(a.d, &fa0, &ra0);
+        rb_kkt_counts(b.d, &fb0, &rb0);
+        const int n = 400; /* 0.4 s */
+        for (int k = 0; k < n; k++) {
+            rb_run_apply_inputs(&a);
+            rb_run_apply_inputs(&b);
+            rb_kkt_forget(b.d);
+            assert_int_equal(rb_step(m, a.d, m->integ.dt, 0), 0);
+            assert_int_equal(rb_step(b.m, b.d, b.m->integ.dt, 0), 0);
+            if (memcmp(a.d->y, b.d->y, sizeof(double) * (size_t)m->ny)) {
+                fprintf(stderr, "%s: tick %d: the state with reuse differs\n", variant, k);
+                fail();
+            }
+        }
+        rb_kkt_counts(a.d, &fa, &ra);
+        rb_kkt_counts(b.d, &fb, &rbb);
+        printf("[ info     ] %s: %d ticks, with reuse %ld factorisations + %ld reused (%.3f per "
+               "tick), without %ld + %ld\n",
+               variant, n, fa - fa0, ra - ra0, (double)(ra - ra0) / n, fb - fb0, rbb - rb0);
+        assert_true(ra - ra0 >= n - n / 10); /* ~1 a tick: the restart stage */
+        assert_int_equal(rbb - rb0, 0);
+        assert_int_equal((fa - fa0) + (ra - ra0), (fb - fb0) + (rbb - rb0)); /* same calls */
+
+        /* the key holds the driven rows: another steering input at the same state refactors */
+        double *f1 = malloc(sizeof(double) * (size_t)m->ny);
+        double *f2 = malloc(sizeof(double) * (size_t)m->ny);
+        int ch = -1;
+        for (int q = 0; q < m->njoint && ch < 0; q++)
+            if (m->joint[q].model == RB_IDEAL && m->joint[q].drive.kind == RB_DRIVE_INPUT)
+                ch = m->joint[q].drive.channel;
+        assert_true(ch >= 0); /* the tie rods' rack points (paper_car.yaml M1) */
+        rb_rhs(m, a.d, a.d->t, a.d->y, f1);
+        rb_kkt_counts(a.d, &fa0, &ra0);
+        a.d->input[ch] += 0.05; /* rad of steering-wheel angle */
+        rb_rhs(m, a.d, a.d->t, a.d->y, f1);
+        rb_kkt_counts(a.d, &fa, &ra);
+        assert_int_equal(fa - fa0, 1);
+        assert_int_equal(ra - ra0, 0);
+        rb_rhs(m, a.d, a.d->t, a.d->y, f1); /* unchanged: reused */
+        rb_kkt_counts(a.d, &fa0, &ra0);
+        assert_int_equal(ra0 - ra, 1);
+        rb_kkt_forget(a.d);
+        rb_rhs(m, a.d, a.d->t, a.d->y, f2);
+        assert_memory_equal(f1, f2, sizeof(double) * (size_t)m->ny);
+        free(f1);
+        free(f2);
+        rb_run_close(&a);
+        rb_run_close(&b);
+    }
+}
+
 static void test_variants_structure(void **state)
 {
     (void)state;
@@ -354,6 +425,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_variants_structure),
+        cmocka_unit_test(test_factor_reuse),
         cmocka_unit_test(test_bad_inputs),
         cmocka_unit_test(test_inputs_encodings),
         cmocka_unit_test(test_combined_throttle_refused),

@@ -107,6 +107,20 @@ struct rb_kkt_work {
     double *res;   /* (n): residual */
     double *y;     /* (6 nnode): the solve's vector in node order, zero padded */
     rb_row *rows;  /* (nc): the rows of the ideal joints at the last evaluation */
+    /* The factor is a function of what kkt_assemble reads: the world inertias (body
+     * rotations), the rows' Jacobians (body positions and rotations, and the driven joints'
+     * u(t)), and the plan. key holds those inputs of the factor in diag/blk/dinv: the
+     * rotations and positions of the bodies, then the Jacobians of the driven joints' rows
+     * (the others depend on the positions and rotations alone). While it matches, the factor
+     * is reused (rb_constraints_solve): the end-of-step evaluation and the next tick's
+     * restart stage are at the same state. */
+    double *key;  /* (nkey) */
+    int nkey;     /* 12 nbody + 12 nkrow */
+    int nkrow;    /* rows of the driven ideal joints */
+    int *krow;    /* (nkrow) their indices */
+    int key_ok;   /* key describes the factor in the workspace */
+    long nfactor; /* factorisations made by rb_constraints_solve */
+    long nreuse;  /* of its calls, those that reused the factor */
 };
 
 /* ---- pattern and ordering (compile time) ------------------------------------------------- */
@@ -367,9 +381,23 @@ rb_kkt_work *rb_kkt_work_take(const rb_model *m, rb_arena *a)
     double *x = rb_arena_take(a, d * n), *b = rb_arena_take(a, d * n);
     double *res = rb_arena_take(a, d * n), *y = rb_arena_take(a, d * BMAX * nn);
     rb_row *rows = rb_arena_take(a, sizeof(rb_row) * (size_t)s->nc);
+    int nkrow = 0;
+    for (int q = 0; q < m->njoint; q++)
+        if (m->joint[q].model == RB_IDEAL && m->joint[q].drive.kind != RB_DRIVE_NONE)
+            nkrow += m->joint[q].nrow;
+    const int nkey = 12 * m->nbody + 12 * nkrow;
+    double *key = rb_arena_take(a, d * (size_t)nkey);
+    int *krow = rb_arena_take(a, sizeof(int) * (size_t)(nkrow > 0 ? nkrow : 1));
     if (!w) return NULL; /* sizing */
+    nkrow = 0;
+    for (int q = 0; q < m->njoint; q++)
+        if (m->joint[q].model == RB_IDEAL && m->joint[q].drive.kind != RB_DRIVE_NONE)
+            for (int r = 0; r < m->joint[q].nrow; r++)
+                krow[nkrow++] = m->joint[q].row0 + r;
+    w->krow = krow, w->nkrow = nkrow;
     w->diag = diag, w->tmp = tmp, w->dinv = dinv, w->blk = blk, w->Jw = Jw, w->Wi = Wi;
     w->x = x, w->b = b, w->res = res, w->y = y, w->rows = rows;
+    w->key = key, w->nkey = nkey, w->key_ok = 0, w->nfactor = w->nreuse = 0;
     return w;
 }
 
@@ -795,6 +823,7 @@ static void kkt_prepare(const rb_model *m, rb_data *d, double t)
 
 int rb_kkt_factor(const rb_model *m, rb_data *d, double t)
 {
+    d->kkt_work->key_ok = 0; /* (no key kept: the callers are not on the real-time path) */
     kkt_prepare(m, d, t);
     return kkt_factor(m, d, NULL);
 }
@@ -860,12 +889,12 @@ RB_KERNEL static void kkt_backward(const rb_model *m, const rb_data *d, double *
     }
 }
 
-RB_KERNEL void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
+/* The forward substitution on y with the factor in the workspace: the same operations in the
+ * same order as the one eliminate interleaves with the factorisation. */
+RB_KERNEL static void kkt_forward(const rb_model *m, const rb_data *d, double *y)
 {
     const rb_kkt_plan *s = m->kkt;
     const rb_kkt_work *w = d->kkt_work;
-    double *y = d->kkt_work->y;
-    kkt_gather(m, d, b, y);
     for (int k = 0; k < s->nnode; k++)
         if (s->node[k].leaf)
             forward_leaf(s, w, k, y);
@@ -890,7 +919,46 @@ RB_KERNEL void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
                 forward_n(s, w, k, y, 6);
                 break;
             }
+}
+
+RB_KERNEL void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
+{
+    double *y = d->kkt_work->y;
+    kkt_gather(m, d, b, y);
+    kkt_forward(m, d, y);
     kkt_backward(m, d, y, b);
+}
+
+/* 1 when the factor in the workspace was made from the same inputs as the kinematics and
+ * rows in d would give (kkt_prepare done), else 0 with the key set to them. */
+static int kkt_same_factor(const rb_model *m, rb_data *d)
+{
+    rb_kkt_work *w = d->kkt_work;
+    const size_t nb = (size_t)m->nbody, bytes9 = sizeof(double) * 9 * nb;
+    const size_t bytesJ = sizeof w->rows[0].J;
+    double *key = w->key, *kj = key + 12 * nb;
+    int same = w->key_ok && !memcmp(key, d->R, bytes9) &&
+               !memcmp(key + 9 * nb, d->pos, sizeof(double) * 3 * nb);
+    for (int i = 0; same && i < w->nkrow; i++)
+        same = !memcmp(kj + 12 * i, w->rows[w->krow[i]].J, bytesJ);
+    if (same) return 1;
+    memcpy(key, d->R, bytes9);
+    memcpy(key + 9 * nb, d->pos, sizeof(double) * 3 * nb);
+    for (int i = 0; i < w->nkrow; i++)
+        memcpy(kj + 12 * i, w->rows[w->krow[i]].J, bytesJ);
+    return 0;
+}
+
+void rb_kkt_forget(rb_data *d)
+{
+    if (d->kkt_work) d->kkt_work->key_ok = 0;
+}
+
+void rb_kkt_counts(const rb_data *d, long *factor, long *reuse)
+{
+    const rb_kkt_work *w = d->kkt_work;
+    *factor = w ? w->nfactor : 0;
+    *reuse = w ? w->nreuse : 0;
 }
 
 /* Solve K0 x = b for the unregularised K0 = [M D^T; D 0] (world form) with the factor of
@@ -990,7 +1058,15 @@ RB_KERNEL int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
     if (drift > m->drift_warn) d->warning[RB_WARN_CONSTRAINT_DRIFT]++;
     memcpy(x, rhs, sizeof(double) * (size_t)s->n);
     kkt_gather(m, d, x, w->y);
-    if (kkt_factor(m, d, w->y)) return 1; /* with the forward substitution */
+    if (kkt_same_factor(m, d)) {
+        kkt_forward(m, d, w->y);
+        w->nreuse++;
+    } else {
+        w->key_ok = 0;
+        if (kkt_factor(m, d, w->y)) return 1; /* with the forward substitution */
+        w->key_ok = 1;
+        w->nfactor++;
+    }
     kkt_backward(m, d, w->y, x);
     kkt_refine(m, d, rhs, x);
     for (int b = 0; b < m->nbody; b++) {

@@ -93,6 +93,11 @@ rb_kkt_work *rb_kkt_work_take(const rb_model *m, rb_arena *a);
 int rb_kkt_factor(const rb_model *m, rb_data *d, double t);
 /* Solve K x = b in place (b: nv entries then nconstr), world angular form. */
 void rb_kkt_solve(const rb_model *m, rb_data *d, double *b);
+/* Factorisations made by the right-hand side's constraint solve, and its calls that reused the
+ * last one (same body positions and rotations and driven rows: constraint.c). */
+void rb_kkt_counts(const rb_data *d, long *factor, long *reuse);
+/* Forget the factor's key: the next constraint solve factors (tests: with and without reuse). */
+void rb_kkt_forget(rb_data *d);
 rb_row *rb_kkt_rows(rb_data *d);
 /* For tests: eps_r of row r, and in *regularize (may be NULL) whether E is on every row (1) or
  * only on a row found dependent during a factorisation (0). */
