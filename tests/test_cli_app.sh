@@ -2,9 +2,10 @@
 # test_cli_app.sh BUILD (from the source tree's top): the one command-line vocabulary (issue 14,
 # issue 19 item 4; server/base/rb_opt.h) in rtbush-server, rtbush-csvpub, rtbush-logsum,
 # rtbush-keygen and the benchmarks (bench_server, bench_suite, bench_wake, bench_rhs,
-# bench_integrator). For each: --version (exit 0, version and git commit), --help (exit 0),
-# an unknown option (exit 2, named), a value given as --opt=value and as --opt value with the
-# same effect (a number checked in the output), a bad number (exit 2, option and value named).
+# bench_integrator, bench_mri). For each: --version (exit 0, version and git commit), --help
+# (exit 0), an unknown option (exit 2, named), a value given as --opt=value and as --opt value
+# with the same effect (a number checked in the output), a bad number (exit 2, option and value
+# named).
 # Then what is specific: rtbush-server's key-setting options checked where they are parsed (a
 # bad --rate was reported as "<command line>: server.rate_hz: ..." without the option) and
 # still applied after the configuration file; rtbush-logsum --json through jansson, valid with
@@ -32,7 +33,7 @@ KEYGEN=$B/rtbush-keygen
 
 echo "-- every program: --version, --help, an unknown option"
 for p in "$SRV" "$CSVPUB" "$LOGSUM" "$KEYGEN" "$B/bench_server" "$B/bench_suite" "$B/bench_wake" \
-         "$B/bench_rhs" "$B/bench_integrator"; do
+         "$B/bench_rhs" "$B/bench_integrator" "$B/bench_mri"; do
     name=$(basename "$p")
     expect 0 "$name " "$p" --version
     grep -qE "^$name [0-9]+\.[0-9]+\.[0-9]+ \(git ([0-9a-f]{12}(-dirty)?|unknown)\)$" "$TMP/out" \
