@@ -223,32 +223,25 @@ int main(int argc, char **argv)
     printf("%-16s %-28s %10s %10s %12s\n", "coupling", "fast integrator", "slow rhs", "fast",
            "us per step");
     int fail = 0;
-    for (int c = 0; c < ncpl; c++) {
-        const int nf[] = {8, 16, 32};
-        for (int k = 0; k < 3; k++) {
-            double s, f, ye, us = mri_run(ctx, n, cpl[c].id, nf[k], -1, steps, &s, &f, &ye);
+    /* per coupling: ARKStep inside at H/8, H/16, H/32, then the custom stepper at 0, 1, 4, 8
+     * substeps per stage interval */
+    const int nfast_steps[7] = {8, 16, 32, 0, 0, 0, 0}, ncustom[7] = {-1, -1, -1, 0, 1, 4, 8};
+    for (int c = 0; c < ncpl; c++)
+        for (int k = 0; k < 7; k++) {
+            char what[40];
+            if (ncustom[k] < 0)
+                snprintf(what, sizeof what, "arkstep heun_euler H/%d", nfast_steps[k]);
+            else
+                snprintf(what, sizeof what, "custom, %d substeps/stage", ncustom[k]);
+            double s = 0, f = 0, ye = 0;
+            double us = mri_run(ctx, n, cpl[c].id, nfast_steps[k], ncustom[k], steps, &s, &f, &ye);
             if (us < 0) {
                 fail = 1;
-                printf("%-16s arkstep heun_euler H/%-9d failed\n", cpl[c].name, nf[k]);
-                continue;
+                printf("%-16s %-28s failed\n", cpl[c].name, what);
+            } else {
+                printf("%-16s %-28s %10.2f %10.1f %12.2f\n", cpl[c].name, what, s, f, us);
             }
-            char what[40];
-            snprintf(what, sizeof what, "arkstep heun_euler H/%d", nf[k]);
-            printf("%-16s %-28s %10.2f %10.1f %12.2f\n", cpl[c].name, what, s, f, us);
         }
-        const int ns[] = {0, 1, 4, 8};
-        for (int k = 0; k < 4; k++) {
-            double s, f, ye, us = mri_run(ctx, n, cpl[c].id, 0, ns[k], steps, &s, &f, &ye);
-            if (us < 0) {
-                fail = 1;
-                printf("%-16s custom, %d substeps: failed\n", cpl[c].name, ns[k]);
-                continue;
-            }
-            char what[40];
-            snprintf(what, sizeof what, "custom, %d substeps/stage", ns[k]);
-            printf("%-16s %-28s %10.2f %10.1f %12.2f\n", cpl[c].name, what, s, f, us);
-        }
-    }
     /* the engine's single-rate step with the bushing car's table, on the same vector size */
     double *y = malloc(sizeof(double) * (size_t)n);
     for (int i = 0; i < n; i++)
