@@ -939,7 +939,7 @@ static void bench_systems(void)
         double t0 = rb_cli_now();
         for (int k = 0; k < per; k++) {
             double ww = 40.0 + 1e-3 * k;
-            rb_pt_input in = {1.0, 0.0, RB_PT_GEAR_AUTO, {ww, ww * 1.01}, ww * 0.29, 0.29};
+            rb_pt_input in = {1.0, 0.0, RB_PT_GEAR_AUTO, {ww, ww * 1.01}, ww * 0.29};
             rb_pt_step(&p, &st, &in, 1e-3);
         }
         tb[b] = (rb_cli_now() - t0) / per;

@@ -246,7 +246,7 @@ static void test_unit(void **state)
     rb_pt_reset(&p, &s);
     s.gear = 2, s.locked = 1;
     double ww = 4000 * RPM / rb_pt_ratio(&p, 2);
-    rb_pt_input in = {0.5, 0, RB_PT_GEAR_AUTO, {ww, ww}, ww * 0.29, 0.29};
+    rb_pt_input in = {0.5, 0, RB_PT_GEAR_AUTO, {ww, ww}, ww * 0.29};
     for (int k = 0; k < 10000; k++)
         rb_pt_step(&p, &s, &in, 1e-3);
     assert_int_equal(s.gear, 2);

@@ -8,6 +8,8 @@
  * - Free fall: r(t) = r0 + v0 t + g t^2 / 2, which RK4 integrates exactly (degree <= 4).
  * - The quaternion rate 1/2 L(p)^T w' against a central difference of p along a known motion.
  * - rb_data_reset, and the non-finite guard of rb_rhs.
+ * - The driveline rotor on two spins (rb_spin_coupling), free and on revolute joints: the
+ *   common and differential modes' closed forms.
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -410,6 +412,63 @@ static void test_nonfinite_state(void **state)
     nonfinite_run(rbt_compile(s));
 }
 
+/* Two wheels of spin inertia I with a rotor a on (w'_0 + w'_1): the mass matrix on the spins is
+ * [I + a, a; a, I + a], so under axle torques T0, T1 the common mode is
+ * alpha_0 + alpha_1 = (T0 + T1) / (I + 2 a) and the differential one alpha_0 - alpha_1 =
+ * (T0 - T1) / I (an open differential's: the engine does not turn). Wheel 1 is turned 90 deg
+ * about z (its axle along the world's -x) so that the body frames matter. joints: each on a
+ * revolute joint about its axle (the constraint solve), else free (Newton-Euler). Tolerance:
+ * rounding of O(100) numbers (1e-12), 1e-9 through the regularised KKT solve. */
+static void spin_pair_check(int joints, double a)
+{
+    const double I = 1.1, T0 = 300.0, T1 = 120.0;
+    rb_spec *s = rb_spec_new();
+    v3_zero(s->gravity);
+    rb_body *b0 = rbt_body(s, "wl", 10.0, 0.6, I, 0.6, 0, 0.8, 0);
+    (void)b0;
+    rb_body *b1 = rbt_body(s, "wr", 10.0, 0.6, I, 0.6, 0, -0.8, 0);
+    const double q90[4] = {sqrt(0.5), 0, 0, sqrt(0.5)};
+    memcpy(b1->p0, q90, sizeof q90);
+    const double T[2] = {T0, T1};
+    for (int k = 0; k < 2; k++) {
+        rb_force *f = rb_spec_add_force(s, k ? "t1" : "t0", RB_FORCE_POINT, k, -1);
+        f->body_frame = 1, f->torque[1] = T[k];
+        if (joints) {
+            rb_joint *j =
+                rb_spec_add_joint(s, k ? "p1" : "p0", RB_JOINT_REVOLUTE, RB_IDEAL, RB_GROUND, k);
+            v3_set(j->ai, 0, 1, 0), v3_set(j->aj, 0, 1, 0);
+            if (k) v3_set(j->ai, -1, 0, 0); /* ground's axis: body 1's y in the world */
+            v3_set(j->si, 0, k ? -0.8 : 0.8, 0);
+        }
+    }
+    int ch = rb_spec_add_input(s, "rotor");
+    s->spin.body[0] = 0, s->spin.body[1] = 1, s->spin.input = ch;
+    rb_model *m = rbt_compile(s);
+    rb_data *d = rb_data_make(m);
+    d->input[ch] = a;
+    assert_int_equal(rb_rhs(m, d, 0.0, d->y, d->ydot), 0);
+    const double *vd = d->ydot + m->nq, tol = joints ? 1e-9 : 1e-12;
+    double sum = vd[4] + vd[6 + 4], dif = vd[4] - vd[6 + 4];
+    printf("spin pair (%s, a = %g): alpha %.9f %.9f, sum %.9f (expect %.9f), diff %.9f (%.9f)\n",
+           joints ? "revolute joints" : "free", a, vd[4], vd[10], sum, (T0 + T1) / (I + 2 * a), dif,
+           (T0 - T1) / I);
+    assert_near(sum, (T0 + T1) / (I + 2 * a), tol * 100);
+    assert_near(dif, (T0 - T1) / I, tol * 100);
+    for (int k = 0; k < 2; k++) /* nothing but the spins moves */
+        assert_near(vd[6 * k + 3], 0.0, tol), assert_near(vd[6 * k + 5], 0.0, tol);
+    rb_data_free(d);
+    rb_model_free(m);
+}
+
+static void test_spin_coupling(void **state)
+{
+    (void)state;
+    spin_pair_check(0, 0.0);
+    spin_pair_check(0, 8.4); /* I_e (i_g i_f)^2 / 4 of the family car in first gear */
+    spin_pair_check(1, 0.0);
+    spin_pair_check(1, 8.4);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -422,6 +481,7 @@ int main(void)
         cmocka_unit_test(test_reset_restores_initial_state),
         cmocka_unit_test(test_reset_ideal_joint_repeats),
         cmocka_unit_test(test_nonfinite_state),
+        cmocka_unit_test(test_spin_coupling),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

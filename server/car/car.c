@@ -124,13 +124,13 @@ static void powertrain_inputs(rb_run *r, double throttle)
             r->drv_clutch,
             r->drv_gear,
             {d->y[m->nq + 6 * c->wheel[RB_FL] + 4], d->y[m->nq + 6 * c->wheel[RB_FR] + 4]},
-            chassis_forward_speed(r),
-            c->r_eff};
+            chassis_forward_speed(r)};
         rb_pt_step(&r->pt, &r->pts, &in, dt);
     }
     const rb_pt_state *s = &r->pts;
-    double val[4] = {s->wheel_torque[0], s->wheel_torque[1], -s->drag, s->lift};
-    for (int q = 0; q < 4; q++)
+    double val[RB_PT_NIN] = {s->wheel_torque[0], s->wheel_torque[1], -s->drag, s->lift,
+                             s->spin_inertia};
+    for (int q = 0; q < RB_PT_NIN; q++)
         if (r->pt_in[q] >= 0)
             d->input[r->pt_in[q]] = live ? val[q] : 0.0, d->input_rate[r->pt_in[q]] = 0.0;
 }
@@ -289,6 +289,14 @@ static int add_powertrain(rb_spec *s, const rb_pt_params *p, rb_error *err)
         nf->force[k ? 2 : 0] = 1.0;
         nf->drive.kind = RB_DRIVE_INPUT, nf->drive.channel = ch, nf->drive.a[1] = 1.0;
     }
+    /* the engine's rotor on the driven wheels' spins (the ECU's spin_inertia, 0 unless the
+     * clutch is locked) */
+    static const char *const wname[2] = {"wheel_front_r", "wheel_front_l"};
+    for (int k = 0; k < 2; k++)
+        if ((s->spin.body[k] = rb_spec_find_body(s, wname[k])) < 0)
+            return rb_error_set(err, s->source, 0, 0, "powertrain: no body '%s'", wname[k]);
+    if ((s->spin.input = rb_spec_add_input(s, "pt_spin_inertia")) < 0)
+        return rb_error_set(err, s->source, 0, 0, "out of memory");
     return 0;
 }
 
@@ -428,8 +436,9 @@ static int pt_bind(rb_run *r, rb_error *err)
         if (r->br_on && r->br_in[q] < 0)
             return rb_error_set(err, r->m->source, 0, 0, "brakes: no input '%s'", bn[q]);
     }
-    static const char *const names[4] = {"pt_drive_fl", "pt_drive_fr", "pt_aero_x", "pt_aero_z"};
-    for (int q = 0; q < 4; q++) {
+    static const char *const names[RB_PT_NIN] = {"pt_drive_fl", "pt_drive_fr", "pt_aero_x",
+                                                 "pt_aero_z", "pt_spin_inertia"};
+    for (int q = 0; q < RB_PT_NIN; q++) {
         r->pt_in[q] = -1;
         for (int k = 0; r->pt_on && k < r->m->ninput; k++)
             if (!strcmp(r->m->input_name[k], names[q])) r->pt_in[q] = k;

@@ -22,6 +22,9 @@ enum { RB_FL = 0, RB_FR, RB_RL, RB_RR };
 /* Bushings reported: RB1, RB2 (joint 5), RB3 (joint 13), each paper-left (_l) and -right (_r). */
 enum { RB_CAR_NRB = 6 };
 
+/* the powertrain's input channels in the model (rb_run.pt_in) */
+#define RB_PT_NIN 5
+
 typedef struct rb_car {
     int chassis;
     int wheel[4];             /* body indices FL FR RL RR */
@@ -92,17 +95,18 @@ typedef struct rb_run {
     int pt_on;
     rb_pt_params pt;
     rb_pt_state pts;
-    int pt_in[4];      /* input channels: drive FL, drive FR, aero along chassis x, along z */
-    int64_t pt_tick;   /* the last tick stepped (rb_run_set_inputs may be called twice a tick) */
-    double drv_clutch; /* the driver's clutch pedal 0..1 (rb_run_set_driver) */
+    int pt_in[RB_PT_NIN]; /* input channels: drive FL, drive FR, aero along chassis x, along z,
+                             the engine rotor's inertia on the front spins */
+    int64_t pt_tick;      /* the last tick stepped (rb_run_set_inputs may be called twice a tick) */
+    double drv_clutch;    /* the driver's clutch pedal 0..1 (rb_run_set_driver) */
     int drv_gear; /* the driver's gear (RB_PT_GEAR_AUTO by default: rtbush-batch drives in D) */
     /* The brake system (sc.brakes; docs/vehicle.md "Brakes"): per-wheel friction torques from
      * the hydraulics, ABS and ESC, stepped with the powertrain; the paper's brake input is 0. */
     int br_on;
     rb_brake_params br;
     rb_brake_state brs;
-    int br_in[4];    /* input channels of the wheels' brake torques FL FR RL RR */
-    int64_t br_tick; /* the last tick stepped */
+    int br_in[4];          /* input channels of the wheels' brake torques FL FR RL RR */
+    int64_t br_tick;       /* the last tick stepped */
     rb_car_steering steer; /* the steering system (steer.on = 0: the steer input drives the rack
                               directly, as the paper's car) */
 } rb_run;

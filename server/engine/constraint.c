@@ -105,6 +105,8 @@ struct rb_kkt_work {
     double *Wi;    /* (9 nbody): its inverse A J'^-1 A^T, for the leaf bodies only */
     double *x, *b; /* (n): solution, right-hand side kept for refinement */
     double *res;   /* (n): residual */
+    double *sg;    /* (n): the spin coupling's torque vector g */
+    double *sz;    /* (n): K^-1 g */
     double *y;     /* (6 nnode): the solve's vector in node order, zero padded */
     rb_row *rows;  /* (nc): the rows of the ideal joints at the last evaluation */
     /* The factor is a function of what kkt_assemble reads: the world inertias (body
@@ -380,6 +382,7 @@ rb_kkt_work *rb_kkt_work_take(const rb_model *m, rb_arena *a)
     double *Jw = rb_arena_take(a, d * 9 * m->nbody), *Wi = rb_arena_take(a, d * 9 * m->nbody);
     double *x = rb_arena_take(a, d * n), *b = rb_arena_take(a, d * n);
     double *res = rb_arena_take(a, d * n), *y = rb_arena_take(a, d * BMAX * nn);
+    double *sg = rb_arena_take(a, d * n), *sz = rb_arena_take(a, d * n);
     rb_row *rows = rb_arena_take(a, sizeof(rb_row) * (size_t)s->nc);
     int nkrow = 0;
     for (int q = 0; q < m->njoint; q++)
@@ -396,7 +399,7 @@ rb_kkt_work *rb_kkt_work_take(const rb_model *m, rb_arena *a)
                 krow[nkrow++] = m->joint[q].row0 + r;
     w->krow = krow, w->nkrow = nkrow;
     w->diag = diag, w->tmp = tmp, w->dinv = dinv, w->blk = blk, w->Jw = Jw, w->Wi = Wi;
-    w->x = x, w->b = b, w->res = res, w->y = y, w->rows = rows;
+    w->x = x, w->b = b, w->res = res, w->y = y, w->rows = rows, w->sg = sg, w->sz = sz;
     w->key = key, w->nkey = nkey, w->key_ok = 0, w->nfactor = w->nreuse = 0;
     return w;
 }
@@ -1019,6 +1022,34 @@ static void kkt_solve_refined(const rb_model *m, rb_data *d, const double *b, do
     kkt_refine(m, d, b, x);
 }
 
+/* The driveline inertia a on two spins (rb_spin_coupling) added to the solved x, world form:
+ * K + a g g^T with g the unit torques about both axles (A e_y), by Sherman-Morrison with one
+ * more solve of the same factor, x -= a (g.x) / (1 + a g.K^-1 g) K^-1 g; the reactions
+ * (lambda) follow. */
+static void spin_couple_kkt(const rb_model *m, rb_data *d, double a)
+{
+    rb_kkt_work *w = d->kkt_work;
+    const int n = m->kkt->n;
+    double *g = w->sg, *z = w->sz, *x = w->x;
+    memset(g, 0, sizeof(double) * (size_t)n);
+    for (int q = 0; q < 2; q++) {
+        const int b = m->spin.body[q];
+        const double *R = d->R + 9 * b;
+        g[6 * b + 3] = R[1], g[6 * b + 4] = R[4], g[6 * b + 5] = R[7];
+    }
+    kkt_solve_refined(m, d, g, z);
+    double s = 0.0, gz = 0.0;
+    for (int q = 0; q < 2; q++) {
+        const int b = m->spin.body[q];
+        const double *R = d->R + 9 * b;
+        for (int i = 0; i < 3; i++)
+            s += R[3 * i + 1] * x[6 * b + 3 + i], gz += R[3 * i + 1] * z[6 * b + 3 + i];
+    }
+    const double c = a * s / (1.0 + a * gz);
+    for (int k = 0; k < n; k++)
+        x[k] -= c * z[k];
+}
+
 RB_KERNEL int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
 {
     const rb_kkt_plan *s = m->kkt;
@@ -1069,6 +1100,8 @@ RB_KERNEL int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
     }
     kkt_backward(m, d, w->y, x);
     kkt_refine(m, d, rhs, x);
+    const double ca = rb_spin_inertia(m, d);
+    if (ca > 0) spin_couple_kkt(m, d, ca);
     for (int b = 0; b < m->nbody; b++) {
         double *acc = d->acc + 6 * b;
         v3_copy(acc, x + 6 * b);

@@ -144,6 +144,17 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
         goto fail;
     }
     if (m->ninput) memcpy(m->input_name, s->input_name, (size_t)m->ninput * RB_NAME_MAX);
+    m->spin = s->spin;
+    if (m->spin.input >= 0 && (m->spin.input >= m->ninput || m->spin.body[0] < 0 ||
+                               m->spin.body[0] >= m->nbody || m->spin.body[1] < 0 ||
+                               m->spin.body[1] >= m->nbody || m->spin.body[0] == m->spin.body[1])) {
+        rb_error_set(err, s->source, 0, 0,
+                     "spin coupling: bodies %d and %d, input %d: need two distinct bodies and "
+                     "an input channel of the model",
+                     m->spin.body[0], m->spin.body[1], m->spin.input);
+        goto fail;
+    }
+    if (m->spin.input < 0) m->spin.body[0] = m->spin.body[1] = -1;
 
     for (int k = 0; k < m->nlaw; k++) {
         rb_law *l = &m->law[k];

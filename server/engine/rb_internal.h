@@ -25,6 +25,14 @@ static inline int rb_kin(const rb_model *m, int b)
     return b < 0 ? m->nbody : b;
 }
 
+/* The driveline inertia on the coupled spins this right-hand side (rb_spin_coupling), 0: none. */
+static inline double rb_spin_inertia(const rb_model *m, const rb_data *d)
+{
+    if (m->spin.input < 0) return 0.0;
+    const double a = d->input[m->spin.input];
+    return a > 0 ? a : 0.0;
+}
+
 /* One constraint row in world form over v = [rdot_i, w_i, rdot_j, w_j] (w world):
  * Phi, Phi_t (explicit time derivative), the 12 Jacobian entries and gamma
  * (Phi_ddot = D vdot - gamma, so D vdot = gamma holds on the motion). */

@@ -18,6 +18,24 @@ static void free_body_acc(const rb_model *m, rb_data *d, int k)
     m3_mulv(acc + 3, b->inv_inertia, nb);
 }
 
+/* The driveline inertia a on the two coupled spins of free bodies (rb_spin_coupling): with
+ * g the unit spin torque on both axles, (M + a g g^T) x = f by Sherman-Morrison,
+ * x = x0 - a (g.x0) / (1 + a g.M^-1 g) M^-1 g, in the body frames. */
+static void spin_couple_free(const rb_model *m, rb_data *d, double a)
+{
+    double s = 0.0, gz = 0.0;
+    for (int q = 0; q < 2; q++) {
+        const int b = m->spin.body[q];
+        s += d->acc[6 * b + 4], gz += m->body[b].inv_inertia[4];
+    }
+    const double c = a * s / (1.0 + a * gz);
+    for (int q = 0; q < 2; q++) {
+        const int b = m->spin.body[q];
+        for (int i = 0; i < 3; i++)
+            d->acc[6 * b + 3 + i] -= c * m->body[b].inv_inertia[3 * i + 1];
+    }
+}
+
 int rb_rhs(const rb_model *m, rb_data *d, double t, const double *y, double *ydot)
 {
     d->nrhs++;
@@ -30,6 +48,8 @@ int rb_rhs(const rb_model *m, rb_data *d, double t, const double *y, double *ydo
     } else {
         for (int k = 0; k < m->nbody; k++)
             free_body_acc(m, d, k);
+        const double a = rb_spin_inertia(m, d);
+        if (a > 0) spin_couple_free(m, d, a);
     }
     const double *v = y + m->nq;
     for (int k = 0; k < m->nbody; k++) {

@@ -100,12 +100,6 @@ static int wanted_gear(const rb_pt_params *p, const rb_pt_state *s, const rb_pt_
 void rb_pt_step(const rb_pt_params *p, rb_pt_state *s, const rb_pt_input *in, double dt)
 {
     double w_wheel = 0.5 * (in->w_wheel[0] + in->w_wheel[1]);
-    /* chassis acceleration, filtered over 20 ms (the reflected inertia's input) */
-    if (s->have_prev) {
-        double a = (in->v - s->v_prev) / dt, tau = 0.02;
-        s->acc_f += (a - s->acc_f) * dt / (tau + dt);
-    }
-    s->v_prev = in->v, s->have_prev = 1;
     /* gearbox: a shift is a neutral of shift_time, then the clutch takes up the new gear */
     s->since_shift += dt;
     int want = wanted_gear(p, s, in, w_wheel);
@@ -145,11 +139,11 @@ void rb_pt_step(const rb_pt_params *p, rb_pt_state *s, const rb_pt_input *in, do
     if (s->gear == 0) eng = 0;
     s->engagement = eng;
     double cap = eng * p->clutch_max_torque, tc = 0.0;
+    int was_locked = s->locked && s->was_locked;
     if (s->locked) {
-        /* the torque that keeps it locked: the engine's less its inertia's share of the driven
-         * side's acceleration */
-        double alpha = in->r_wheel > 0 ? ratio * s->acc_f / in->r_wheel : 0.0;
-        tc = te - p->inertia * alpha;
+        /* the torque that keeps it locked: the engine's less what its inertia took over the
+         * last tick, I_e dw_c / dt (the driven side's measured change, exact on average) */
+        tc = was_locked ? te - p->inertia * (w_c - s->w_c_prev) / dt : te;
         if (fabs(tc) > cap || cap <= 0)
             s->locked = 0;
         else
@@ -167,9 +161,14 @@ void rb_pt_step(const rb_pt_params *p, rb_pt_state *s, const rb_pt_input *in, do
         }
         s->w_engine = fmax(w1, 0.0);
     }
+    s->was_locked = s->locked, s->w_c_prev = w_c;
+    /* locked: the engine torque goes to the wheels and its inertia rides on their spins (the
+     * multibody's rotor); slipping: the clutch's torque, no rotor */
+    s->spin_inertia = s->locked ? 0.25 * p->inertia * ratio * ratio : 0.0;
+    double tdrive = s->locked ? te : tc;
     s->t_clutch = tc;
     /* final drive and differential */
-    double tin = tc * ratio;
+    double tin = tdrive * ratio;
     if (tin * w_wheel > 0) tin *= p->efficiency; /* losses on driving torque */
     double tl = 0.5 * tin, tr = 0.5 * tin;
     if (p->diff == RB_PT_DIFF_LSD) {

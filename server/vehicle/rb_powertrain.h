@@ -9,11 +9,12 @@
  * applies the wheel torques and the aero forces over the tick (docs/vehicle.md, "Powertrain").
  *
  * Engine speed: with the clutch locked it is the driven side's speed (the wheels' mean spin
- * times the gear and final-drive ratios); the engine and driveline inertias are reflected to the
- * wheels through the chassis's longitudinal acceleration of the previous tick (the rotating-mass
- * factor). With the clutch slipping the engine speed is its own state, integrated at the tick
- * under the engine torque and the clutch's Coulomb torque. No allocation; no state outside
- * rb_powertrain. */
+ * times the gear and final-drive ratios), and the engine's inertia is a driveline rotor on the
+ * driven wheels' spins, I_e (i_g i_f)^2 / 4 on (w_FL + w_FR)^2 / 2 (spin_inertia, which the
+ * car layer hands to the multibody's rb_spin_coupling: exact in the mass matrix, so it holds
+ * back a spinning wheel). With the clutch slipping the engine speed is its own state,
+ * integrated at the tick under the engine torque and the clutch's Coulomb torque. No
+ * allocation; no state outside rb_powertrain. */
 #ifndef RB_POWERTRAIN_H
 #define RB_POWERTRAIN_H
 
@@ -81,15 +82,15 @@ typedef struct rb_pt_state {
     int locked;      /* clutch locked */
     int fuel_cut;    /* rev limiter */
     double idle_int; /* idle controller integral (throttle) */
-    double v_prev;   /* chassis forward speed at the previous tick */
-    double acc_f;    /* filtered chassis acceleration (m/s^2) */
-    int have_prev;
+    double w_c_prev; /* the clutch's driven side at the previous tick (rad/s) */
+    int was_locked;  /* locked over the previous tick, in the present gear */
     /* outputs of the last step */
     double engagement;      /* 0..1 */
     double t_engine;        /* N m, the map's at the effective throttle */
     double t_clutch;        /* N m through the clutch */
     double wheel_torque[2]; /* N m driving the left (FL) and right (FR) driven wheels */
     double drag, lift;      /* N */
+    double spin_inertia;    /* kg m^2: the engine's rotor on the driven spins, 0 unless locked */
     int64_t shifts;         /* shifts done */
 } rb_pt_state;
 
@@ -99,7 +100,6 @@ typedef struct rb_pt_input {
     int gear;          /* the driver's request (RB_PT_GEAR_AUTO: automatic drive) */
     double w_wheel[2]; /* driven wheels' spin (rad/s, + rolling forward): left FL, right FR */
     double v;          /* chassis forward speed (m/s) */
-    double r_wheel;    /* rolling radius (m) for the inertia reflection */
 } rb_pt_input;
 
 /* Check the parameters: NULL when they are consistent, else a message naming the field. */

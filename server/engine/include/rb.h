@@ -221,6 +221,19 @@ typedef struct rb_integrator_opts {
     double rtol, atol;       /* reference integrator tolerances */
 } rb_integrator_opts;
 
+/* ---- a driveline inertia on two spins --------------------------------------------------------
+ * The engine side of an open differential with the clutch locked: a rotor of inertia a (kg m^2,
+ * reflected so that its speed is w'_i + w'_j) whose kinetic energy 0.5 a (w'_i,y + w'_j,y)^2
+ * couples the spins of bodies i and j about their own y axes (the axles). It enters the mass
+ * matrix exactly (a rank-one update of the acceleration solve, rhs.c), so it can be large against
+ * the wheels' own inertia at no cost to the explicit step. a is the value of input channel
+ * `input`, held over the tick (<= 0: no coupling, e.g. clutch slipping or neutral). The rotor's
+ * own reaction on the body carrying it and its gyroscopic moment are not modelled. */
+typedef struct rb_spin_coupling {
+    int body[2]; /* the two bodies, -1: none */
+    int input;   /* input channel holding a (kg m^2), -1: none */
+} rb_spin_coupling;
+
 /* ---- the spec: a model under construction (growable, names resolved by index) --------------- */
 typedef struct rb_spec {
     int nbody, njoint, nforce, nlaw, ninput;
@@ -235,6 +248,7 @@ typedef struct rb_spec {
     double regularization;                  /* relative constraint regularisation */
     double drift_warn;                      /* |Phi| above which a warning is counted */
     rb_road road;                           /* the road under the tires (owned) */
+    rb_spin_coupling spin;                  /* driveline inertia on two spins (none: -1) */
     rb_integrator_opts integ;
     char name[RB_NAME_MAX];    /* model name */
     char variant[RB_NAME_MAX]; /* variant loaded ("" when the file has none) */
@@ -285,6 +299,7 @@ typedef struct rb_model {
     rb_road road;          /* the road under the tires (owned, deep copy of the spec's) */
     int ntire;             /* tire force elements */
     int nx; /* extra states after the bodies' (3 per relaxed tire): ny = 13 nbody + nx */
+    rb_spin_coupling spin; /* driveline inertia on two spins (rb_spin_coupling; none: -1) */
     rb_integrator_opts integ;
     rb_kkt_plan *kkt; /* the constraint solve's plan (rb_model_compile); NULL when nconstr == 0 */
     char name[RB_NAME_MAX];
