@@ -221,6 +221,145 @@ static void test_lsd_turn(void **state)
     assert_true(yaw[1] < yaw[0]);
 }
 
+/* Wheel spin-up on ice: first gear, clutch locked, full throttle, the road's friction scaled
+ * to 1e-4 so the tires hardly resist. With the engine's rotor on the driven spins the wheels
+ * accelerate at alpha = (T + M_tire) / (I_w + I_e (i_g i_f)^2 / 2) (T the ECU's torque per
+ * wheel; the open differential's share 1/2 of the rotor's common mode per wheel; M_tire the
+ * tire's moment about the axle, here its rolling resistance, about -10 N m of ~800); with a
+ * near-zero engine inertia at T / I_w. Measured: the mean front spin's change over each of the
+ * ticks 20..40 of the throttle step, against the tick's torques. Tolerance 1e-4: M_tire is
+ * taken at the step's last right-hand side, not averaged over the tick, and the suspension's
+ * pitch rides in the body-frame spin. Before the rotor the engine inertia did not load the
+ * wheels (alpha = T / I_w with I_e = 0.16: 17 times the first). */
+static double ice_spin_up(double inertia)
+{
+    rb_run r;
+    open_at(&r, 15 / 3.6);
+    rb_run_set_driver(&r, 0.0, 1);
+    assert_int_equal(r.pts.gear, 1);
+    r.pt.inertia = inertia;
+    r.m->road.mu_scale = 1e-4;
+    const double Iw = r.m->body[r.car.wheel[RB_FL]].inertia[4], ratio = rb_pt_ratio(&r.pt, 1);
+    const double dt = r.m->integ.dt;
+    double worst = 0, alpha_sum = 0, mt_sum = 0;
+    int n = 0;
+    for (int k = 0; k < 40; k++) {
+        double w0 = 0.5 * (wheel(&r, RB_FL) + wheel(&r, RB_FR));
+        tick(&r, 0, 1.0, 0);
+        double w1 = 0.5 * (wheel(&r, RB_FL) + wheel(&r, RB_FR));
+        if (k < 20) continue; /* the throttle's first ticks */
+        assert_true(r.pts.locked);
+        double mt = 0; /* the tires' moment about their axles (mean of the two) */
+        for (int q = RB_FL; q <= RB_FR; q++) {
+            const double *R = r.d->R + 9 * r.car.wheel[q], *M = r.d->tire[r.car.tire[q]].moment;
+            mt += 0.5 * (M[0] * R[1] + M[1] * R[4] + M[2] * R[7]);
+        }
+        double T = 0.5 * (r.pts.wheel_torque[0] + r.pts.wheel_torque[1]);
+        double expect = (T + mt) / (Iw + 0.5 * inertia * ratio * ratio), got = (w1 - w0) / dt;
+        worst = fmax(worst, fabs(got / expect - 1));
+        alpha_sum += got, mt_sum += mt, n++;
+    }
+    printf("ice, I_e %.3g kg m^2 (rotor %.2f kg m^2 per wheel, I_w %.3f, tire %.1f N m): wheel "
+           "alpha %.1f rad/s^2, off (T + M) / (I_w + I_e i^2 / 2) by %.3f %% at worst, "
+           "engine %.0f rpm\n",
+           inertia, 0.5 * inertia * ratio * ratio, Iw, mt_sum / n, alpha_sum / n, 100 * worst,
+           r.pts.w_engine / RPM);
+    assert_true(worst < 1e-4);
+    rb_run_close(&r);
+    return alpha_sum / n;
+}
+
+static void test_ice_spin_up(void **state)
+{
+    (void)state;
+    double with = ice_spin_up(0.16), without = ice_spin_up(1e-3);
+    assert_true(without > 5 * with);
+}
+
+/* Clutch launch with the pedal, first gear, from rest (the launch clutch's automatic
+ * engagement off): the driver revs the engine with the pedal pressed (throttle 0.35, 1 s), then
+ * lets the pedal up over 0.1 s at throttle 0.4. The clutch's capacity (230 N m) is above the
+ * engine's torque, so the clutch drags the engine down; the clutch locks when the driven side
+ * catches up. On the dry road the front wheels spin up first, lock the clutch at 2189 rpm, and
+ * drag the engine down to 879 rpm as they regain grip; the engine then recovers with the car.
+ * Checked on both: while slipping the engine's own state obeys I_e dw_e / dt = T_e - T_c
+ * (explicit Euler at the tick, to rounding) and the clutch dissipates (T_c slip >= 0); the
+ * lock at the driven side's speed. Dry: the dip (more than 1000 rpm below the revs) and the
+ * recovery (more than 800 rpm above the dip after 2 s). Ice (friction x 1e-4): the torque balance
+ * of the driven wheels from the release, across the slip, the lock and the locked phase:
+ * the impulse of the drive and the tire torques about the axles = I_w sum dw + I_e (i_g i_f)
+ * dw_e over the locked part (the rotor), within 0.05 % (the tire's moment is taken at each
+ * step's last right-hand side; the engine speed snaps to the driven side's at the lock). */
+static void clutch_launch(int ice)
+{
+    rb_run r;
+    open_at(&r, 0.0);
+    r.pt.auto_launch = 0;
+    if (ice) r.m->road.mu_scale = 1e-4;
+    const double dt = r.m->integ.dt, ratio = rb_pt_ratio(&r.pt, 1);
+    const double Iw = r.m->body[r.car.wheel[RB_FL]].inertia[4];
+    double revs = 0, dip = 1e9, heat = 0, worst_euler = 0, impulse = 0, we_lock = 0, v_lock = 0;
+    int k_lock = -1, k_dip = -1;
+    const int k_release = 1000, k_end = ice ? 1300 : 3000;
+    double spin0 = 0;
+    for (int k = 0; k < k_end; k++) {
+        double pedal = k < k_release ? 1.0 : fmax(0.0, 1.0 - (k - k_release) * dt / 0.1);
+        rb_run_set_driver(&r, pedal, 1);
+        if (k == k_release) {
+            revs = r.pts.w_engine;
+            spin0 = wheel(&r, RB_FL) + wheel(&r, RB_FR);
+        }
+        double we0 = r.pts.w_engine;
+        tick(&r, 0, k < k_release ? 0.35 : 0.4, 0);
+        const rb_pt_state *s = &r.pts;
+        if (k < k_release) continue;
+        double mt = 0; /* the tires' moments about the axles */
+        for (int q = RB_FL; q <= RB_FR; q++) {
+            const double *R = r.d->R + 9 * r.car.wheel[q], *M = r.d->tire[r.car.tire[q]].moment;
+            mt += M[0] * R[1] + M[1] * R[4] + M[2] * R[7];
+        }
+        impulse += (s->wheel_torque[0] + s->wheel_torque[1] + mt) * dt;
+        if (s->locked && k_lock < 0) {
+            k_lock = k, we_lock = s->w_engine, v_lock = vx(&r);
+            assert_true(s->w_engine == s->w_c_prev); /* the driven side at the tick's start */
+        }
+        if (!s->locked) {
+            double slip = we0 - s->w_c_prev; /* at the tick's start, as the ECU saw it */
+            heat += s->t_clutch * slip * dt;
+            assert_true(s->t_clutch * slip >= 0);
+            double res = r.pt.inertia * (s->w_engine - we0) / dt - (s->t_engine - s->t_clutch);
+            worst_euler = fmax(worst_euler, fabs(res));
+        }
+        if (s->w_engine < dip) dip = s->w_engine, k_dip = k;
+    }
+    assert_true(k_lock > 0 && r.pts.locked);
+    double spin = wheel(&r, RB_FL) + wheel(&r, RB_FR), we_end = 0.5 * spin * ratio;
+    double momentum = Iw * (spin - spin0) + r.pt.inertia * ratio * (we_end - we_lock);
+    printf("pedal launch (%s): revs %.0f rpm, lowest %.0f rpm at %.3f s after the release, lock "
+           "at %.3f s (%.0f rpm, %.1f km/h), %.0f rpm at %.1f s; clutch heat %.0f J; Euler "
+           "residual %.2g N m; axle impulse %.3f N m s, spin momentum %.3f (%+.3f %%)\n",
+           ice ? "ice" : "dry", revs / RPM, dip / RPM, (k_dip - k_release) * dt,
+           (k_lock - k_release) * dt, we_lock / RPM, v_lock * 3.6, r.pts.w_engine / RPM,
+           (k_end - k_release) * dt, heat, worst_euler, impulse, momentum,
+           100 * (impulse / momentum - 1));
+    assert_true(heat > 0);
+    assert_true(worst_euler < 1e-6);
+    if (ice) {
+        assert_near(impulse / momentum, 1.0, 5e-4);
+    } else {
+        assert_true(revs - dip > 1000 * RPM);
+        assert_true(r.pts.w_engine > dip + 800 * RPM);
+    }
+    rb_run_close(&r);
+}
+
+static void test_clutch_launch(void **state)
+{
+    (void)state;
+    clutch_launch(0);
+    clutch_launch(1);
+}
+
 /* The ECU alone: the map's corners, ratios, and the schedule's hysteresis (no hunting between
  * gears at a speed between the up- and downshift thresholds). */
 static void test_unit(void **state)
@@ -327,6 +466,7 @@ int main(void)
         cmocka_unit_test(test_full_throttle), cmocka_unit_test(test_locked_speed),
         cmocka_unit_test(test_top_speed),     cmocka_unit_test(test_engine_braking),
         cmocka_unit_test(test_idle),          cmocka_unit_test(test_lsd_turn),
+        cmocka_unit_test(test_ice_spin_up),   cmocka_unit_test(test_clutch_launch),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
