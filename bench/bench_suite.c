@@ -958,7 +958,8 @@ static void bench_systems(void)
             double t0 = rb_cli_now();
             for (int k = 0; k < per; k++) {
                 double w = 80.0 - 1e-3 * k;
-                rb_brake_input in = {0.8, {w, w * 0.7, w, w}, 80 * 0.29, 0.3, 1.0, 0.29};
+                rb_brake_input in = {0.8,  {w, w * 0.7, w, w},    80 * 0.29, 0.3, 1.0, 0.29,
+                                     -8.0, {0.7, -0.7, 0.7, -0.7}};
                 rb_brake_step(&bp, &bs, &in, 1e-3);
             }
             tb[b] = (rb_cli_now() - t0) / per;

@@ -51,7 +51,7 @@ static void test_hydraulics(void **state)
     assert_near(rb_brake_circuit(&p, 3, 20e5), 20e5, 0);
     rb_brake_state s;
     rb_brake_reset(&p, &s);
-    rb_brake_input in = {0.5, {50, 50, 50, 50}, 50 * 0.29, 0, 0, 0.29};
+    rb_brake_input in = {0.5, {50, 50, 50, 50}, 50 * 0.29, 0, 0, 0.29, 0, {0, 0, 0, 0}};
     for (int k = 0; k < 40; k++)
         rb_brake_step(&p, &s, &in, 1e-3);
     assert_near(s.p[0], 50e5 * (1 - exp(-1.0)), 1e-3);
@@ -75,54 +75,130 @@ static void test_hydraulics(void **state)
     assert_int_equal(s.abs_active, 0);
 }
 
-/* A full stop from 100 km/h, brake from t = 0: distance (m), the longest time any wheel was
- * locked (spin below 1 rad/s while the car moves faster than 1 m/s), ABS active ticks */
-static void stop(int abs_on, double *dist, double *lock_max, int *nabs)
+/* A full stop from 100 km/h, brake from t = 0, on a road of friction mu: distance (m), the
+ * longest time any wheel was locked (spin below 1 rad/s while the car moves faster than
+ * 1 m/s), ABS active ticks, and the reference-speed estimate's largest and mean absolute error
+ * against the chassis's forward speed while ABS works (above its 1 m/s) */
+typedef struct stop_out {
+    double dist, lock_max, ref_max, ref_mean, t_max, v_at_max;
+    int nabs;
+} stop_out;
+
+static stop_out stop(int abs_on, int ref_source, double mu)
 {
     rb_run r;
     rb_error err;
     char buf[1200];
+    stop_out o = {0, 0, 0, 0, 0, 0, 0};
     if (rb_run_open(&r, rbt_path(SCEN), NULL, &err)) {
         fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
         fail();
     }
     assert_true(r.br_on);
     rb_run_set_abs_esc(&r, abs_on, -1);
-    int c = r.car.chassis;
+    r.br.ref_source = ref_source;
+    r.m->road.mu_scale = mu;
+    int c = r.car.chassis, n = 0;
     double x0 = r.d->y[7 * c], dt = r.m->integ.dt, locked[4] = {0, 0, 0, 0};
-    *lock_max = 0, *nabs = 0;
-    for (int k = 0; k < 6000; k++) {
+    for (int k = 0; k < 12000; k++) {
         const double v[4] = {0, 0, 1.0, 0}, rate[4] = {0, 0, 0, 0};
+        double vx0 = r.d->y[r.m->nq + 6 * c]; /* the speed the ECU estimates at this tick */
         rb_run_set_inputs(&r, v, rate);
+        if (vx0 > 1.0) {
+            double e = fabs(r.brs.v_ref - vx0);
+            if (e > o.ref_max) o.t_max = k * dt, o.v_at_max = vx0;
+            o.ref_max = fmax(o.ref_max, e), o.ref_mean += e, n++;
+        }
         assert_int_equal(rb_step(r.m, r.d, dt, 0), 0);
         double vx = r.d->y[r.m->nq + 6 * c];
-        if (r.brs.abs_active) (*nabs)++;
+        if (r.brs.abs_active) o.nabs++;
         for (int q = 0; q < 4; q++) {
             double w = r.d->y[r.m->nq + 6 * r.car.wheel[q] + 4];
             locked[q] = (fabs(w) < 1.0 && vx > 1.0) ? locked[q] + dt : 0;
-            if (locked[q] > *lock_max) *lock_max = locked[q];
+            if (locked[q] > o.lock_max) o.lock_max = locked[q];
         }
         if (vx < 0.05) break;
     }
-    *dist = r.d->y[7 * c] - x0;
+    o.ref_mean /= n > 0 ? n : 1;
+    o.dist = r.d->y[7 * c] - x0;
     rb_run_close(&r);
+    return o;
 }
 
+/* ABS from 100 km/h on mu = 1 (the issue's criterion): no wheel locked longer than 0.1 s, a
+ * stopping distance no longer than the locked wheels' (ABS off). ABS works from its own
+ * reference-speed estimate (the wheel speeds and the accelerometer); the estimate tracks the
+ * chassis speed within 0.3 m/s at worst and 0.1 m/s on average (measured 0.207 and 0.065; the
+ * wheels run at 8-15 % slip, 1-4 m/s below the car, while modulated: a reference that followed
+ * the fastest wheel alone would be off by that much). With the true chassis speed as the
+ * reference the stop is within 0.5 m of the estimate's (42.64 against 42.68 m). On mu = 0.3
+ * the same holds, the estimate within 0.4 m/s (measured 0.311). */
 static void test_abs_stop(void **state)
 {
     (void)state;
-    double d_abs, d_lock, l_abs, l_lock;
-    int n_abs, n_lock;
-    stop(1, &d_abs, &l_abs, &n_abs);
-    stop(0, &d_lock, &l_lock, &n_lock);
-    printf("100 km/h to rest: ABS %.2f m (longest lock %.3f s, %d ticks modulating); "
-           "ABS off %.2f m (longest lock %.3f s)\n",
-           d_abs, l_abs, n_abs, d_lock, l_lock);
-    assert_true(l_lock > 1.0); /* the reference really locks */
-    assert_int_equal(n_lock, 0);
-    assert_true(l_abs <= 0.1);
-    assert_true(n_abs > 500);
-    assert_true(d_abs <= d_lock);
+    stop_out a = stop(1, RB_BRAKE_REF_ESTIMATE, 1.0), l = stop(0, RB_BRAKE_REF_ESTIMATE, 1.0);
+    stop_out t = stop(1, RB_BRAKE_REF_CHASSIS, 1.0);
+    printf("100 km/h to rest, mu 1: ABS %.2f m (longest lock %.3f s, %d ticks modulating; "
+           "reference speed off by %.3f m/s at worst, %.3f m/s on average); with the chassis "
+           "speed as the reference %.2f m; ABS off %.2f m (longest lock %.3f s)\n",
+           a.dist, a.lock_max, a.nabs, a.ref_max, a.ref_mean, t.dist, l.dist, l.lock_max);
+    assert_true(l.lock_max > 1.0); /* the reference really locks */
+    assert_int_equal(l.nabs, 0);
+    assert_true(a.lock_max <= 0.1);
+    assert_true(a.nabs > 500);
+    assert_true(a.dist <= l.dist);
+    assert_true(a.ref_max < 0.3 && a.ref_mean < 0.1);
+    assert_near(a.dist, t.dist, 0.5);
+    stop_out ai = stop(1, RB_BRAKE_REF_ESTIMATE, 0.3), li = stop(0, RB_BRAKE_REF_ESTIMATE, 0.3);
+    printf("mu 0.3: ABS %.2f m (longest lock %.3f s; reference off by %.3f m/s at worst (t %.3f s, "
+           "%.2f m/s), %.3f on average); ABS off %.2f m\n",
+           ai.dist, ai.lock_max, ai.ref_max, ai.t_max, ai.v_at_max, ai.ref_mean, li.dist);
+    assert_true(ai.lock_max <= 0.1);
+    assert_true(ai.dist <= li.dist);
+    assert_true(ai.ref_max < 0.4);
+}
+
+/* The reference-speed estimator alone (B9): (1) a steady left turn, 20 m/s and 0.5 rad/s, each
+ * wheel rolling at its own ground speed v - r y_k: moved to the centre of mass they agree and
+ * the estimate is 20 m/s exactly. (2) All four wheels locked at 20 m/s under 3 m/s^2 of
+ * deceleration: the estimate follows the accelerometer, pulled towards the wheels only with
+ * ref_down_time and at most ref_down_rate (0.5 m/s^2), to rounding; after 0.1 s it is within
+ * 0.06 m/s of the truth 19.7 while the wheels say 0. (3) Braked, one wheel faster than the
+ * prediction: the estimate jumps to it (a braked wheel cannot run faster than the car). */
+static void test_ref_unit(void **state)
+{
+    (void)state;
+    rb_brake_params p;
+    load(&p);
+    rb_brake_state s;
+    rb_brake_reset(&p, &s);
+    const double v = 20, yaw = 0.5, R = 0.29, y[4] = {0.70, -0.70, 0.69, -0.69};
+    rb_brake_input in = {0, {0, 0, 0, 0}, v, yaw, 0, R, 0, {y[0], y[1], y[2], y[3]}};
+    for (int k = 0; k < 4; k++)
+        in.w[k] = (v - yaw * y[k]) / R;
+    for (int n = 0; n < 10; n++)
+        rb_brake_step(&p, &s, &in, 1e-3);
+    assert_near(s.v_ref, v, 1e-12);
+    for (int k = 0; k < 4; k++)
+        assert_near(s.slip[k], 0.0, 1e-12);
+    /* (2) locked wheels */
+    rb_brake_reset(&p, &s);
+    s.have_ref = 1, s.v_ref = v;
+    rb_brake_input lk = {1.0, {0, 0, 0, 0}, v, 0, 0, R, -3.0, {y[0], y[1], y[2], y[3]}};
+    const double dt = 1e-3, g = dt / (p.ref_down_time + dt);
+    double expect = v;
+    for (int n = 0; n < 100; n++) {
+        rb_brake_step(&p, &s, &lk, dt);
+        double pred = expect - 3.0 * dt;
+        expect = pred + fmax(-pred * g, -p.ref_down_rate * dt);
+    }
+    printf("locked wheels, 0.1 s: reference %.4f m/s (truth 19.7, wheels 0)\n", s.v_ref);
+    assert_near(s.v_ref, expect, 1e-9);
+    assert_near(s.v_ref, 19.7, 0.06);
+    /* (3) one wheel recovers above the prediction */
+    lk.w[2] = 19.68 / R; /* above the prediction 19.647 */
+    rb_brake_step(&p, &s, &lk, dt);
+    assert_near(s.v_ref, 19.68, 1e-12);
 }
 
 /* ESC's reference: v delta / (L (1 + K v^2)), limited to mu g / v; the wheel it brakes */
@@ -134,7 +210,8 @@ static void test_esc_unit(void **state)
     rb_brake_state s;
     rb_brake_reset(&p, &s);
     double v = 20, steer = 0.8; /* a left turn */
-    rb_brake_input in = {0, {v / 0.29, v / 0.29, v / 0.29, v / 0.29}, v, 0, steer, 0.29};
+    rb_brake_input in = {
+        0, {v / 0.29, v / 0.29, v / 0.29, v / 0.29}, v, 0, steer, 0.29, 0, {0, 0, 0, 0}};
     rb_brake_step(&p, &s, &in, 1e-3);
     double ref = v * (steer / 16) / (2.47 * (1 + 0.0025 * v * v));
     assert_near(s.yaw_ref, ref, 1e-12);
@@ -186,9 +263,8 @@ static void test_bad_yaml(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_hydraulics),
-        cmocka_unit_test(test_abs_stop),
-        cmocka_unit_test(test_esc_unit),
+        cmocka_unit_test(test_hydraulics), cmocka_unit_test(test_abs_stop),
+        cmocka_unit_test(test_ref_unit),   cmocka_unit_test(test_esc_unit),
         cmocka_unit_test(test_bad_yaml),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

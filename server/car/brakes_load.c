@@ -34,7 +34,7 @@ static int read_brakes(rb_yreader *L, const yaml_node_t *root, void *out)
     rb_brake_params *p = out;
     static const char *const top[] = {"brakes", NULL};
     static const char *const keys[] = {"p_max_bar", "lag", "knee_bar", "prop_slope", "front",
-                                       "rear",      "abs", "esc",      NULL};
+                                       "rear",      "abs", "esc",      "reference",  NULL};
     static const char *const akeys[] = {"slip_dump",       "slip_rise", "dump_rate_bar_s",
                                         "rise_rate_bar_s", "min_speed", NULL};
     static const char *const ekeys[] = {"wheelbase",   "understeer_gradient", "mu",
@@ -85,6 +85,22 @@ static int read_brakes(rb_yreader *L, const yaml_node_t *root, void *out)
         rb_yaml_get_range(L, e, "min_speed", 1, 0, 50, &p->esc_min_speed) < 0)
         return -1;
     p->esc_gain = eg * BAR, p->esc_max = em * BAR;
+    /* B9: the reference-speed estimator (optional section) */
+    static const char *const rkeys[] = {"source", "down_time", "down_rate", "follow_time", NULL};
+    static const char *const sources[] = {"estimate", "chassis", NULL};
+    yaml_node_t *rf = NULL;
+    p->ref_source = RB_BRAKE_REF_ESTIMATE, p->ref_down_time = 1.0, p->ref_follow_time = 0.05;
+    p->ref_down_rate = 0.5;
+    if (rb_yaml_get_map(L, v, "reference", 0, &rf) < 0) return -1;
+    if (rf) {
+        snprintf(L->where, sizeof L->where, "brakes reference: ");
+        if (rb_yaml_check_keys(L, rf, "reference", rkeys) < 0 ||
+            rb_yaml_get_enum(L, rf, "source", 0, sources, &p->ref_source) < 0 ||
+            rb_yaml_get_range(L, rf, "down_time", 0, 0, 10, &p->ref_down_time) < 0 ||
+            rb_yaml_get_range(L, rf, "down_rate", 0, 0, 20, &p->ref_down_rate) < 0 ||
+            rb_yaml_get_range(L, rf, "follow_time", 0, 0, 10, &p->ref_follow_time) < 0)
+            return -1;
+    }
     const char *why = rb_brake_check(p);
     if (why) return rb_yaml_fail_raw(L, v, "brakes: %s", why);
     return 0;

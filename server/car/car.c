@@ -151,9 +151,21 @@ static void brake_inputs(rb_run *r, double pedal, double steer)
     int live;
     if (ecu_due(r, &r->br_tick, &live)) {
         const double *v = d->y + m->nq + 6 * c->chassis; /* v[5]: the yaw rate (body z) */
-        rb_brake_input in = {pedal, {0, 0, 0, 0}, chassis_forward_speed(r), v[5], steer, c->r_eff};
-        for (int q = 0; q < 4; q++)
-            in.w[q] = d->y[m->nq + 6 * c->wheel[q] + 4];
+        const double *Rc = d->R + 9 * c->chassis, *rc = d->y + 7 * c->chassis;
+        /* the accelerometer: the specific force (acceleration less gravity) along the chassis x */
+        double f[3], fb[3];
+        v3_sub(f, d->acc + 6 * c->chassis, m->gravity);
+        m3_tmulv(fb, Rc, f);
+        rb_brake_input in = {pedal, {0, 0, 0, 0}, chassis_forward_speed(r), v[5], steer, c->r_eff,
+                             fb[0], {0, 0, 0, 0}};
+        for (int q = 0; q < 4; q++) {
+            const int b = c->wheel[q];
+            double dr[3], db[3];
+            in.w[q] = d->y[m->nq + 6 * b + 4];
+            v3_sub(dr, d->y + 7 * b, rc);
+            m3_tmulv(db, Rc, dr);
+            in.wheel_y[q] = db[1];
+        }
         rb_brake_step(&r->br, &r->brs, &in, dt);
     }
     for (int q = 0; q < 4; q++)
