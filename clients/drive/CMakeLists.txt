@@ -48,3 +48,13 @@ set_tests_properties(test_drive_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURC
                      SKIP_RETURN_CODE 77 TIMEOUT 120)
 # Real-time server and 500 Hz input publication, timed: alone (see server/app/CMakeLists.txt).
 set_tests_properties(test_drive_netns PROPERTIES RUN_SERIAL ON)
+
+# The powertrain's keys: a 1 kHz realtime server with the default powertrain (30 km/h); --keys
+# pushes e, e, c (held), d, a: DRIVER_INPUT carries the gears 1, 2, 3, 2, 100 and the clutch,
+# VEHICLE_STATE's engaged gear follows through each shift's neutral (check_gears.py).
+add_test(NAME test_drive_gears_netns
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_drive_gears_netns.sh
+                 $<TARGET_FILE:rtbush-server> $<TARGET_FILE:rtbush-drive>
+                 $<TARGET_FILE:rtbush-monitor> $<TARGET_FILE:rtbush-log2csv>)
+set_tests_properties(test_drive_gears_netns PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     SKIP_RETURN_CODE 77 TIMEOUT 60 RUN_SERIAL ON)

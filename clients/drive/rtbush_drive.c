@@ -532,7 +532,10 @@ static void ffb_report(int ok, const char *why, double gain, double max_nm)
         fprintf(stderr, "rtbush-drive: force feedback: off (%s)\n", why);
 }
 
-/* --keys: one scheduled press of an arrow key */
+/* --keys: one scheduled press of an arrow key (KB_LEFT..KB_DOWN) or of a powertrain key */
+enum { KEY_CLUTCH = KB_NKEYS, KEY_GEAR_UP, KEY_GEAR_DOWN, KEY_AUTO, KEY_COUNT };
+static const char *const key_names[KEY_COUNT] = {"left", "right", "up", "down", "c", "e", "d", "a"};
+
 typedef struct {
     int key;
     double t0, t1; /* press and release, wall seconds after the loop starts */
@@ -551,6 +554,8 @@ static int parse_keys(const char *s, key_press_t *k, int *n)
         name[len] = 0;
         if (s[len] != '@' || *n >= 16) return -1;
         int key = kb_key_by_name(name);
+        for (int q = KB_NKEYS; key < 0 && q < KEY_COUNT; q++)
+            if (!strcmp(name, key_names[q])) key = q;
         char *end;
         double a = strtod(s + len + 1, &end);
         if (key < 0 || end == s + len + 1 || *end != '-') return -1;
@@ -583,8 +588,9 @@ static int arrow_key(SDL_Scancode sc)
 /* Push the key events of the presses due at time t (s after the start) into SDL's queue. */
 static void push_scripted_keys(key_press_t *k, int n, double t)
 {
-    static const SDL_Scancode sc[KB_NKEYS] = {SDL_SCANCODE_LEFT, SDL_SCANCODE_RIGHT,
-                                              SDL_SCANCODE_UP, SDL_SCANCODE_DOWN};
+    static const SDL_Scancode sc[KEY_COUNT] = {
+        SDL_SCANCODE_LEFT, SDL_SCANCODE_RIGHT, SDL_SCANCODE_UP, SDL_SCANCODE_DOWN,
+        SDL_SCANCODE_C,    SDL_SCANCODE_E,     SDL_SCANCODE_D,  SDL_SCANCODE_A};
     for (int i = 0; i < n; i++) {
         int down = !k[i].down_sent && t >= k[i].t0,
             up = k[i].down_sent && !k[i].up_sent && t >= k[i].t1;
@@ -601,8 +607,8 @@ static void push_scripted_keys(key_press_t *k, int n, double t)
             k[i].down_sent = 1;
         else
             k[i].up_sent = 1;
-        fprintf(stderr, "rtbush-drive: key %s %s at %.3f s\n",
-                (const char *[]){"left", "right", "up", "down"}[k[i].key], down ? "down" : "up", t);
+        fprintf(stderr, "rtbush-drive: key %s %s at %.3f s\n", key_names[k[i].key],
+                down ? "down" : "up", t);
     }
 }
 
@@ -617,8 +623,8 @@ static int opt_keys(const char *v, void *dest, char *err, size_t n)
     keys_opt *o = dest;
     if (parse_keys(v, o->k, &o->n) == 0) return 0;
     snprintf(err, n,
-             "expects KEY@T0-T1[,...] (KEY left, right, up or down; 0 <= T0 < T1; at "
-             "most 16)");
+             "expects KEY@T0-T1[,...] (KEY left, right, up, down, c, e, d or a; 0 <= T0 < "
+             "T1; at most 16)");
     return -1;
 }
 
@@ -679,10 +685,10 @@ int main(int argc, char **argv)
                "axes rest released",
                -1, 1),
         RB_CALL("keys", 0, &ks, "SCRIPT",
-                "test only: press arrow keys on a schedule, KEY@T0-T1[,...] (KEY "
-                "left|right|up|down, pressed T0 and released T1 wall seconds after the start; "
-                "at most 16), as SDL key events pushed into the event queue (SDL_PushEvent); "
-                "needs the window",
+                "test only: press keys on a schedule, KEY@T0-T1[,...] (KEY "
+                "left|right|up|down, or c|e|d|a: clutch, gear up, gear down, automatic; "
+                "pressed T0 and released T1 wall seconds after the start; at most 16), as SDL "
+                "key events pushed into the event queue (SDL_PushEvent); needs the window",
                 opt_keys),
         RB_OPT_END};
     const rb_opt_prog prog = {"rtbush-drive", "[options]", DRIVE_ABOUT, DRIVE_FOOTER, 0, 0,
