@@ -83,6 +83,11 @@ static void test_tsda_hand_values(void **state)
     rb_data *d = rb_data_make(m);
     assert_int_equal(rb_rhs(m, d, 0.0, d->y, d->ydot), 0);
     check_tsda(m, d, 100 + 36 - 20); /* 116 N */
+    /* rb_force_tsda: the same force on body i, from the kinematics alone */
+    double fq[3];
+    assert_int_equal(rb_force_tsda(m, d, 0, 0.0, fq), 0);
+    assert_vec(fq, 0.6 * 116, 0, 0.8 * 116, HAND_TOL);
+    assert_int_equal(rb_force_tsda(m, d, 1, 0.0, fq), -1); /* no such TSDA */
     /* stored energy 1/2 k (l - l0)^2 = 5 J */
     rb_energy_t e;
     rb_energy(m, d, &e);

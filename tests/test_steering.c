@@ -69,10 +69,10 @@ typedef struct ramp_rec {
 /* Hand wheel from 0 at rate (rad/s) for dur seconds at 100 km/h, every 10 ms recorded. Quasi-
  * steady: at 2 deg/s the lateral acceleration rises 0.06 g/s, against the car's yaw response
  * time of about 0.15 s (lane_change_90): a lag of 0.01 g. */
-static void ramp(int assist_on, double rate, double dur, ramp_rec *r)
+static void ramp_variant(const char *variant, int assist_on, double rate, double dur, ramp_rec *r)
 {
     rb_hdl_session s;
-    open_car(&s, "bushing", 100 / 3.6);
+    open_car(&s, variant, 100 / 3.6);
     s.run.steer.p.assist_on = assist_on;
     double dt = s.run.m->integ.dt;
     int n = (int)lround(dur / dt);
@@ -87,6 +87,11 @@ static void ramp(int assist_on, double rate, double dur, ramp_rec *r)
         }
     }
     rb_hdl_close(&s);
+}
+
+static void ramp(int assist_on, double rate, double dur, ramp_rec *r)
+{
+    ramp_variant("bushing", assist_on, rate, dur, r);
 }
 
 /* y at x = x0 along a monotonic record (linear between samples) */
@@ -249,6 +254,67 @@ static void test_rack_force(void **state)
     rb_hdl_close(&s);
 }
 
+/* The compliant variant, whose tie rods are TSDA springs (M1: 1e7 N/m) instead of ideal
+ * joints (steering.rack.tie_rod_springs): the rack force is the springs' force on the rack.
+ * Checked: at 100 km/h and 10 deg the rack's balance (the springs' force, the torsion bar and
+ * the assist against m a, within the rack's friction and damping); the on-centre gradient and
+ * the torque at 0.4 g in the same S12 bands as the bushing car's, and within 10 % of its
+ * (rec_on: test_torque_gradient runs first); and without tie_rod_springs the compliant variant
+ * is refused with the reason. */
+static void test_compliant(void **state)
+{
+    (void)state;
+    rb_hdl_session s;
+    open_car(&s, "compliant", 100 / 3.6);
+    assert_true(s.run.steer.tie_joint[0] < 0 && s.run.steer.tie_force[0] >= 0);
+    for (int k = 0; k < 2000; k++)
+        assert_int_equal(rb_hdl_tick(&s, 10 * d2r * fmin(1.0, k / 500.0), 0.0, 0.0), 0);
+    const rb_car_steering *st = &s.run.steer;
+    rb_steer_rack rk;
+    rb_car_steering_rack(s.run.m, st, s.run.d, &rk);
+    double ax[3];
+    m3_mulv(ax, s.run.d->R + 9 * st->chassis_body, st->axis);
+    double ma = s.run.m->body[st->rack_body].mass * v3_dot(s.run.d->acc + 6 * st->rack_body, ax);
+    double F_steer = st->out.tb_torque / st->p.ratio + st->out.pinion_extra;
+    printf("compliant, 100 km/h, 10 deg: rack force %.2f N (springs), steering side %.2f N, "
+           "m a %.3f N\n",
+           rk.force, F_steer, ma);
+    assert_true(fabs(rk.force) > 500.0);
+    assert_true(fabs(rk.force + F_steer - ma) <= st->p.fric_rack + st->p.c_rack * fabs(rk.v) + 1.0);
+    rb_hdl_close(&s);
+    static ramp_rec rec_c;
+    ramp_variant("compliant", 1, 2.0 * d2r, 7.5, &rec_c);
+    double a, b, rms, a0, b0, rms0;
+    int used = rb_hdl_linfit(rec_c.ay, rec_c.thw, rec_c.n, 0.05, 0.15, &a, &b, &rms);
+    rb_hdl_linfit(rec_on.ay, rec_on.thw, rec_on.n, 0.05, 0.15, &a0, &b0, &rms0);
+    double t04 = at(rec_c.ay, rec_c.thw, rec_c.n, 0.4);
+    printf("compliant: on-centre gradient %.2f N m/g (bushing %.2f), %.2f N m at 0.4 g (bushing "
+           "%.2f)\n",
+           b, b0, t04, at(rec_on.ay, rec_on.thw, rec_on.n, 0.4));
+    assert_true(used > 100);
+    assert_true(b >= 8.0 && b <= 15.0);
+    assert_true(t04 >= 2.0 && t04 <= 5.0);
+    assert_near(b / b0, 1.0, 0.1);
+    /* without the springs named: refused, saying why */
+    char path[] = "/tmp/rb_steering_XXXXXX.yaml";
+    int fd = mkstemps(path, 5);
+    assert_true(fd >= 0);
+    FILE *in = fopen(rbt_path("config/vehicles/eps_car.yaml"), "r"), *out = fdopen(fd, "w");
+    char line[1024];
+    while (fgets(line, sizeof line, in))
+        if (!strstr(line, "tie_rod_springs:")) fputs(line, out);
+    fclose(in), fclose(out);
+    rb_run_opts o = rb_run_opts_default();
+    rb_error err;
+    rb_model *m = rb_run_compile(path, "compliant", NULL, &o, &err);
+    char buf[1200];
+    printf("%s\n", rb_error_str(&err, buf, sizeof buf));
+    unlink(path);
+    assert_null(m);
+    assert_non_null(strstr(err.msg, "tie_rod_springs"));
+    assert_non_null(strstr(err.msg, "variant compliant"));
+}
+
 /* ---- errors in the section ----------------------------------------------------------------- */
 
 /* eps_car.yaml with the line holding `from` replaced by `to`; the error names the line and
@@ -329,7 +395,7 @@ int main(void)
         cmocka_unit_test(test_boost_curve),  cmocka_unit_test(test_torque_gradient),
         cmocka_unit_test(test_assist_ratio), cmocka_unit_test(test_angle_torque_modes),
         cmocka_unit_test(test_rack_force),   cmocka_unit_test(test_bad_yaml),
-        cmocka_unit_test(test_bad_tie_rod),
+        cmocka_unit_test(test_bad_tie_rod),  cmocka_unit_test(test_compliant),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

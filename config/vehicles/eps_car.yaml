@@ -6,15 +6,15 @@
 # tie rods' constraint force on the rack. Derived from paper_car.yaml: keep the two in step
 # (only the rack body, its joint, the tie rods and the steering section differ).
 #
-# Variants ideal and bushing (the tie rods are ideal distance joints on the rack; the compliant
-# variant's TSDA tie rods are refused by the steering system).
+# Variants ideal and bushing (the tie rods are ideal distance joints on the rack) and compliant
+# (its TSDA tie rods, steering.rack.tie_rod_springs, carry the rack force).
 model:
   name: eps_car
   gravity: [0, 0, -9.81]
   baumgarte: {alpha: 20, beta: 20}  # M18 says 10; 20 keeps the ideal model's drift < 1 mm at 1 ms (rkc2)
 
 variants:
-  names: [ideal, bushing, compliant]  # compliant: refused by the steering system
+  names: [ideal, bushing, compliant]
   default: bushing
 
 integrator:
@@ -459,6 +459,7 @@ steering:
     chassis: chassis
     axis: [0, 1, 0]
     tie_rods: [tie_rod_l, tie_rod_r]
+    tie_rod_springs: [tie_rod_spring_l, tie_rod_spring_r]   # the compliant variant's (M1)
     damping: 2000              # S7: N s/m
     friction: 100              # S8: N
     friction_speed: 0.0005

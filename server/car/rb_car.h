@@ -48,20 +48,22 @@ void rb_car_set_speed(const rb_model *m, const rb_car *car, rb_data *d, double V
 /* The steering system of a vehicle file's `steering:` section (steering_car.c): the driver's
  * side (server/vehicle) bound to the multibody's rack. Off (on = 0) for the paper's car. */
 typedef struct rb_car_steering {
-    int on;                       /* the vehicle file has a steering section */
-    int live;                     /* set once settling is done: rb_run_set_inputs ticks it */
-    rb_steer_params p;            /* parameters (rack mass: the rack body's) */
-    rb_steer_state s;             /* the driver's side */
-    rb_steer_out out;             /* the last tick's outputs */
-    double driver_torque;         /* torque mode: the driver's torque held over the next tick */
-    char rack[RB_NAME_MAX];       /* the rack body, on a translational joint to `chassis` */
-    char chassis[RB_NAME_MAX];    /* the body the rack slides in */
-    char tie_rod[2][RB_NAME_MAX]; /* the tie-rod joints on the rack (ideal) */
-    double axis[3];               /* rack axis, chassis frame (unit) */
-    int line, col;                /* where the section is (messages) */
+    int on;                          /* the vehicle file has a steering section */
+    int live;                        /* set once settling is done: rb_run_set_inputs ticks it */
+    rb_steer_params p;               /* parameters (rack mass: the rack body's) */
+    rb_steer_state s;                /* the driver's side */
+    rb_steer_out out;                /* the last tick's outputs */
+    double driver_torque;            /* torque mode: the driver's torque held over the next tick */
+    char rack[RB_NAME_MAX];          /* the rack body, on a translational joint to `chassis` */
+    char chassis[RB_NAME_MAX];       /* the body the rack slides in */
+    char tie_rod[2][RB_NAME_MAX];    /* the tie-rod joints on the rack (ideal) */
+    char tie_spring[2][RB_NAME_MAX]; /* their TSDA stand-ins where a variant lacks them, "" */
+    double axis[3];                  /* rack axis, chassis frame (unit) */
+    int line, col;                   /* where the section is (messages) */
     /* bound to the compiled model */
     int rack_body, chassis_body, tie_joint[2], force_input; /* steer_force input channel */
-    double rack0[3]; /* the rack's centre in the chassis frame at the model's pose (m) */
+    int tie_force[2]; /* the TSDA tie rods (force elements) where tie_joint is -1 */
+    double rack0[3];  /* the rack's centre in the chassis frame at the model's pose (m) */
 } rb_car_steering;
 
 /* The `steering:` section of a vehicle file into st (st->on = 0 when there is none). 0, or -1

@@ -18,8 +18,9 @@ static const char *const top_keys[] = {"mode", "ratio",  "hand_wheel", "torsion_
 static const char *const hw_keys[] = {"inertia",        "damping", "friction",
                                       "friction_speed", "lock",    NULL};
 static const char *const tb_keys[] = {"stiffness", "damping", NULL};
-static const char *const rack_keys[] = {"body",    "chassis",  "axis",           "tie_rods",
-                                        "damping", "friction", "friction_speed", NULL};
+static const char *const rack_keys[] = {"body",     "chassis",         "axis",
+                                        "tie_rods", "tie_rod_springs", "damping",
+                                        "friction", "friction_speed",  NULL};
 static const char *const assist_keys[] = {"on", "lag", "torsion_bar_torque", "curves", NULL};
 static const char *const curve_keys[] = {"speed_kmh", "assist", NULL};
 static const char *const mode_names[] = {"angle", "torque", NULL};
@@ -158,15 +159,23 @@ static int read_section(rb_yreader *L, const yaml_node_t *root, void *out)
     if (!(n > 1e-9))
         return rb_yaml_fail(L, rb_yaml_find(L, m, "axis"), "key 'axis': a zero vector");
     v3_scale(st->axis, st->axis, 1.0 / n);
-    yaml_node_t *tr = rb_yaml_find(L, m, "tie_rods");
-    if (!tr) return rb_yaml_fail(L, m, "missing required key 'tie_rods'");
-    if (tr->type != YAML_SEQUENCE_NODE || rb_yaml_seq_len(tr) != 2)
-        return rb_yaml_fail(L, tr, "key 'tie_rods': expected the two tie-rod joints (got %s)",
-                            rb_yaml_got(L, tr));
-    for (int k = 0; k < 2; k++) {
-        const char *name = NULL;
-        if (rb_yaml_name(L, rb_yaml_seq_item(L, tr, k), "key 'tie_rods'", &name) < 0) return -1;
-        snprintf(st->tie_rod[k], sizeof st->tie_rod[k], "%s", name);
+    /* the tie rods: ideal joints on the rack, and (optional) the TSDA springs that stand for
+     * them in variants without those joints (the compliant one) */
+    static const char *const trk[2] = {"tie_rods", "tie_rod_springs"};
+    for (int q = 0; q < 2; q++) {
+        yaml_node_t *tr = rb_yaml_find(L, m, trk[q]);
+        if (!tr && q == 0) return rb_yaml_fail(L, m, "missing required key 'tie_rods'");
+        if (!tr) continue;
+        if (tr->type != YAML_SEQUENCE_NODE || rb_yaml_seq_len(tr) != 2)
+            return rb_yaml_fail(L, tr, "key '%s': expected the two tie-rod %s (got %s)", trk[q],
+                                q ? "springs (tsda forces)" : "joints", rb_yaml_got(L, tr));
+        for (int k = 0; k < 2; k++) {
+            const char *name = NULL;
+            char label[40];
+            snprintf(label, sizeof label, "key '%s'", trk[q]);
+            if (rb_yaml_name(L, rb_yaml_seq_item(L, tr, k), label, &name) < 0) return -1;
+            snprintf(q ? st->tie_spring[k] : st->tie_rod[k], sizeof st->tie_rod[k], "%s", name);
+        }
     }
     if (rb_yaml_get_map(L, v, "assist", 0, &m) < 0) return -1;
     if (m && read_assist(L, m, p) < 0) return -1;
@@ -188,6 +197,50 @@ static int find_spec_joint(const rb_spec *s, const char *name)
     return -1;
 }
 
+static int find_spec_force(const rb_spec *s, const char *name)
+{
+    for (int f = 0; f < s->nforce; f++)
+        if (!strcmp(s->force[f].name, name)) return f;
+    return -1;
+}
+
+/* The tie rod k of the variant in s: its ideal joint on the rack, or else its TSDA spring
+ * between the rack and another body (tie_rod_springs). 0, or -1 with err saying why not. */
+static int check_tie_rod(const rb_spec *s, const rb_car_steering *st, int k, int rack,
+                         rb_error *err)
+{
+    const char *in_var = s->variant[0] ? " in variant " : "";
+    int j = find_spec_joint(s, st->tie_rod[k]);
+    if (j >= 0) {
+        const rb_joint *J = &s->joint[j];
+        if (J->model != RB_IDEAL || (J->bi != rack && J->bj != rack))
+            return rb_error_set(err, s->source, st->line, st->col,
+                                "steering: tie rod '%s' must be an ideal joint on the rack '%s'",
+                                st->tie_rod[k], st->rack);
+        return 0;
+    }
+    if (!st->tie_spring[k][0])
+        return rb_error_set(err, s->source, st->line, st->col,
+                            "steering: tie rod '%s' is not a joint of the model%s%s, and "
+                            "steering.rack names no tie_rod_springs to use instead (the rack "
+                            "force is the tie rods' force on the rack)",
+                            st->tie_rod[k], in_var, s->variant);
+    int f = find_spec_force(s, st->tie_spring[k]);
+    if (f < 0)
+        return rb_error_set(err, s->source, st->line, st->col,
+                            "steering: neither the tie rod joint '%s' nor the tie rod spring '%s' "
+                            "is in the model%s%s",
+                            st->tie_rod[k], st->tie_spring[k], in_var, s->variant);
+    const rb_force *F = &s->force[f];
+    if (F->type != RB_FORCE_TSDA || (F->bi != rack && F->bj != rack) || F->bi == F->bj ||
+        F->point_drive.kind != RB_DRIVE_NONE)
+        return rb_error_set(err, s->source, st->line, st->col,
+                            "steering: tie rod spring '%s' must be a tsda between the rack '%s' "
+                            "and another body, its points not driven (the rack moves them)",
+                            st->tie_spring[k], st->rack);
+    return 0;
+}
+
 int rb_car_steering_add(rb_spec *s, const rb_car_steering *st, rb_error *err)
 {
     if (!st->on) return 0;
@@ -198,18 +251,8 @@ int rb_car_steering_add(rb_spec *s, const rb_car_steering *st, rb_error *err)
     if (ch < 0)
         return rb_error_set(err, s->source, st->line, st->col,
                             "steering: chassis body '%s' is not a body of the model", st->chassis);
-    for (int k = 0; k < 2; k++) {
-        int j = find_spec_joint(s, st->tie_rod[k]);
-        if (j < 0)
-            return rb_error_set(err, s->source, st->line, st->col,
-                                "steering: tie rod '%s' is not a joint of the model%s%s",
-                                st->tie_rod[k], s->variant[0] ? " in variant " : "", s->variant);
-        const rb_joint *J = &s->joint[j];
-        if (J->model != RB_IDEAL || (J->bi != rack && J->bj != rack))
-            return rb_error_set(err, s->source, st->line, st->col,
-                                "steering: tie rod '%s' must be an ideal joint on the rack '%s'",
-                                st->tie_rod[k], st->rack);
-    }
+    for (int k = 0; k < 2; k++)
+        if (check_tie_rod(s, st, k, rack, err)) return -1;
     const rb_body *C = &s->body[ch];
     if (C->p0[1] != 0 || C->p0[2] != 0 || C->p0[3] != 0)
         return rb_error_set(err, s->source, st->line, st->col,
@@ -264,10 +307,15 @@ int rb_car_steering_bind(const rb_model *m, rb_car_steering *st, rb_error *err)
     st->force_input = -1;
     for (int k = 0; k < m->ninput; k++)
         if (!strcmp(m->input_name[k], "steer_force")) st->force_input = k;
-    for (int k = 0; k < 2; k++)
+    int tie_ok = 1;
+    for (int k = 0; k < 2; k++) {
         st->tie_joint[k] = rb_model_find_joint(m, st->tie_rod[k]);
-    if (st->rack_body < 0 || st->chassis_body < 0 || st->force_input < 0 || st->tie_joint[0] < 0 ||
-        st->tie_joint[1] < 0)
+        st->tie_force[k] = -1;
+        for (int f = 0; st->tie_joint[k] < 0 && st->tie_spring[k][0] && f < m->nforce; f++)
+            if (!strcmp(m->force[f].name, st->tie_spring[k])) st->tie_force[k] = f;
+        tie_ok &= st->tie_joint[k] >= 0 || st->tie_force[k] >= 0;
+    }
+    if (st->rack_body < 0 || st->chassis_body < 0 || st->force_input < 0 || !tie_ok)
         return rb_error_set(err, m->source, st->line, st->col,
                             "steering: the compiled model lacks the steering system's parts");
     v3_sub(st->rack0, m->body[st->rack_body].r0, m->body[st->chassis_body].r0);
@@ -291,12 +339,19 @@ void rb_car_steering_rack(const rb_model *m, const rb_car_steering *st, rb_data 
     v3_sub(vrel, d->vel + 3 * b, d->vel + 3 * c);
     v3_sub(vrel, vrel, w);
     rk->v = v3_dot(vrel, ax);
-    /* the tie rods' constraint forces on the rack (reaction: on each joint's body j) */
+    /* the tie rods' forces on the rack: the joints' constraint forces (reaction: on each
+     * joint's body j), or the springs' */
     double F = 0.0;
     for (int k = 0; k < 2; k++) {
-        const rb_joint *J = &m->joint[st->tie_joint[k]];
-        double s = J->bj == b ? 1.0 : -1.0;
-        F += s * v3_dot(d->reaction + 6 * st->tie_joint[k], ax);
+        if (st->tie_joint[k] >= 0) {
+            const rb_joint *J = &m->joint[st->tie_joint[k]];
+            double s = J->bj == b ? 1.0 : -1.0;
+            F += s * v3_dot(d->reaction + 6 * st->tie_joint[k], ax);
+        } else {
+            double fi[3];
+            rb_force_tsda(m, d, st->tie_force[k], d->t, fi);
+            F += (m->force[st->tie_force[k]].bi == b ? 1.0 : -1.0) * v3_dot(fi, ax);
+        }
     }
     rk->force = F;
     rk->speed = v3_norm(d->vel + 3 * c);

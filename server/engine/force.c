@@ -66,6 +66,33 @@ static double drive_scale(const rb_force *f, const rb_data *d, double t)
     return u;
 }
 
+/* A TSDA's tension (N, > 0 pulls P_i towards P_j) at the kinematics in d, its points and the
+ * unit vector n from P_i to P_j. */
+static double tsda_tension(const rb_model *m, const rb_data *d, const rb_force *f, double t,
+                           double *Pi, double *Pj, double *n)
+{
+    double rate;
+    double l = tsda_geo(m, d, f, t, Pi, Pj, n, &rate);
+    double x = l - f->length0, F = f->k * x + f->c * rate, g;
+    if (f->spring_law >= 0)
+        rb_law_eval_gaps(&m->law[f->spring_law], x, d->gaps_closed, &g, NULL), F += g;
+    if (f->damper_law >= 0)
+        rb_law_eval_gaps(&m->law[f->damper_law], rate, d->gaps_closed, &g, NULL), F += g;
+    F -= f->actuator * drive_scale(f, d, t);
+    /* Coulomb friction resisting the length's rate (not scaled by the drive) */
+    if (f->friction != 0.0) F += f->friction * tanh(rate / f->friction_speed);
+    return F;
+}
+
+int rb_force_tsda(const rb_model *m, const rb_data *d, int k, double t, double *force_i)
+{
+    if (k < 0 || k >= m->nforce || m->force[k].type != RB_FORCE_TSDA) return -1;
+    double Pi[3], Pj[3], n[3];
+    double F = tsda_tension(m, d, &m->force[k], t, Pi, Pj, n);
+    v3_scale(force_i, n, F);
+    return 0;
+}
+
 void rb_forces_applied(const rb_model *m, rb_data *d, double t)
 {
     for (int k = 0; k < m->nbody; k++) {
@@ -80,16 +107,8 @@ void rb_forces_applied(const rb_model *m, rb_data *d, double t)
         const rb_force *f = &m->force[k];
         switch (f->type) {
         case RB_FORCE_TSDA: {
-            double Pi[3], Pj[3], n[3], rate;
-            double l = tsda_geo(m, d, f, t, Pi, Pj, n, &rate);
-            double x = l - f->length0, F = f->k * x + f->c * rate, g;
-            if (f->spring_law >= 0)
-                rb_law_eval_gaps(&m->law[f->spring_law], x, d->gaps_closed, &g, NULL), F += g;
-            if (f->damper_law >= 0)
-                rb_law_eval_gaps(&m->law[f->damper_law], rate, d->gaps_closed, &g, NULL), F += g;
-            F -= f->actuator * drive_scale(f, d, t);
-            /* Coulomb friction resisting the length's rate (not scaled by the drive) */
-            if (f->friction != 0.0) F += f->friction * tanh(rate / f->friction_speed);
+            double Pi[3], Pj[3], n[3];
+            double F = tsda_tension(m, d, f, t, Pi, Pj, n);
             /* tension F pulls i towards j */
             double fi[3], fj[3];
             v3_scale(fi, n, F);

@@ -395,6 +395,10 @@ int rb_rhs(const rb_model *m, rb_data *d, double t, const double *y, double *ydo
 
 /* Stages, each reading only what the earlier ones wrote (called by rb_rhs). */
 void rb_kinematics(const rb_model *m, rb_data *d, const double *y);
+/* The force on body i of TSDA element k (world, N) at the kinematics in d (the last
+ * rb_kinematics or right-hand side) and time t; body j gets its opposite. 0, or -1 when k is
+ * not a TSDA. */
+int rb_force_tsda(const rb_model *m, const rb_data *d, int k, double t, double *force_i);
 void rb_forces_applied(const rb_model *m, rb_data *d, double t);   /* gravity, force elements */
 void rb_bushings(const rb_model *m, rb_data *d, double t);         /* bushing joints */
 int rb_constraints_solve(const rb_model *m, rb_data *d, double t); /* ideal joints -> acc */
