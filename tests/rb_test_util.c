@@ -15,6 +15,24 @@
 #include "rb_math.h"
 #include "rb_test_util.h"
 
+void rbt_run_open(rb_run *r, const char *rel, const rb_run_opts *o)
+{
+    rb_error err;
+    char path[1024], buf[1200];
+    snprintf(path, sizeof path, "%s", rbt_path(rel));
+    if (rb_run_open(r, path, o, &err)) {
+        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
+        fail();
+    }
+}
+
+void rbt_run_tick(rb_run *r, double steer, double throttle, double brake)
+{
+    const double v[4] = {steer, throttle, brake, 0}, rate[4] = {0, 0, 0, 0};
+    rb_run_set_inputs(r, v, rate);
+    assert_int_equal(rb_step(r->m, r->d, r->m->integ.dt, 0), 0);
+}
+
 rb_model *rbt_compile(rb_spec *s)
 {
     rb_error err;

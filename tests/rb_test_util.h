@@ -5,6 +5,7 @@
 #include <math.h>
 
 #include "rb.h"
+#include "rb_car.h"
 
 /* Compile a spec or fail the test with the compile error. Frees the spec. */
 rb_model *rbt_compile(rb_spec *s);
@@ -31,6 +32,16 @@ void rbt_rand_quat(double *p);
 void rbt_spec_pose(const rb_spec *s, int b, double *r, double *A);
 /* |a - b| for 3-vectors. */
 double rbt_dist3(const double *a, const double *b);
+
+/* ---- runs of a scenario (server/car) ----------------------------------------------------------
+ */
+
+/* rb_run_open of the scenario at rel (rbt_path) with options o (NULL: the defaults), or fail the
+ * test with the loader's message. */
+void rbt_run_open(rb_run *r, const char *rel, const rb_run_opts *o);
+/* One tick of r with the steering-wheel angle, throttle and brake held (no drive torque); fails
+ * the test when the step fails. */
+void rbt_run_tick(rb_run *r, double steer, double throttle, double brake);
 
 /* ---- numeric assertions: on failure, print the values and fail the cmocka test at the line of
  * the macro ------------------------------------------------------------------------------------ */

@@ -87,13 +87,8 @@ typedef struct stop_out {
 static stop_out stop(int abs_on, int ref_source, double mu)
 {
     rb_run r;
-    rb_error err;
-    char buf[1200];
     stop_out o = {0, 0, 0, 0, 0, 0, 0};
-    if (rb_run_open(&r, rbt_path(SCEN), NULL, &err)) {
-        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
-        fail();
-    }
+    rbt_run_open(&r, SCEN, NULL);
     assert_true(r.br_on);
     rb_run_set_abs_esc(&r, abs_on, -1);
     r.br.ref_source = ref_source;
@@ -101,15 +96,13 @@ static stop_out stop(int abs_on, int ref_source, double mu)
     int c = r.car.chassis, n = 0;
     double x0 = r.d->y[7 * c], dt = r.m->integ.dt, locked[4] = {0, 0, 0, 0};
     for (int k = 0; k < 12000; k++) {
-        const double v[4] = {0, 0, 1.0, 0}, rate[4] = {0, 0, 0, 0};
         double vx0 = r.d->y[r.m->nq + 6 * c]; /* the speed the ECU estimates at this tick */
-        rb_run_set_inputs(&r, v, rate);
+        rbt_run_tick(&r, 0, 0, 1.0);
         if (vx0 > 1.0) {
             double e = fabs(r.brs.v_ref - vx0);
             if (e > o.ref_max) o.t_max = k * dt, o.v_at_max = vx0;
             o.ref_max = fmax(o.ref_max, e), o.ref_mean += e, n++;
         }
-        assert_int_equal(rb_step(r.m, r.d, dt, 0), 0);
         double vx = r.d->y[r.m->nq + 6 * c];
         if (r.brs.abs_active) o.nabs++;
         for (int q = 0; q < 4; q++) {

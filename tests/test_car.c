@@ -19,16 +19,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-static void open_run_opts(rb_run *r, const char *rel, const rb_run_opts *o)
-{
-    rb_error err;
-    char path[1024], buf[1200];
-    snprintf(path, sizeof path, "%s", rbt_path(rel));
-    if (rb_run_open(r, path, o, &err)) {
-        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
-        fail();
-    }
-}
+#define open_run_opts rbt_run_open
 
 static void open_run(rb_run *r, const char *rel, const char *variant)
 {

@@ -26,24 +26,13 @@
 
 static void open_at(rb_run *r, double speed)
 {
-    rb_error err;
-    char buf[1200];
     rb_run_opts o = rb_run_opts_default();
     o.speed = speed;
-    if (rb_run_open(r, rbt_path(SCEN), &o, &err)) {
-        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
-        fail();
-    }
+    rbt_run_open(r, SCEN, &o);
     assert_true(r->pt_on);
 }
 
-/* one tick with steering-wheel angle, throttle and brake held */
-static void tick(rb_run *r, double steer, double throttle, double brake)
-{
-    const double v[4] = {steer, throttle, brake, 0}, rate[4] = {0, 0, 0, 0};
-    rb_run_set_inputs(r, v, rate);
-    assert_int_equal(rb_step(r->m, r->d, r->m->integ.dt, 0), 0);
-}
+#define tick rbt_run_tick
 
 static double vx(const rb_run *r)
 {
