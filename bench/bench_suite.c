@@ -16,8 +16,9 @@
  *             tick reaches 80 % of the period (log-interpolated between the bracketing rates)
  *   systems   the car's systems (docs/vehicle.md): the powertrain's and the brakes' ECU steps
  *             alone (rb_pt_step, rb_brake_step), and the 1 kHz tick (rb_run_set_inputs +
- *             rb_step) of acceleration_full_throttle with its powertrain and the brake system of
- *             braking_100_abs against the same scenario without either (the paper's elements)
+ *             rb_step) of acceleration_full_throttle with its powertrain, with the brake system
+ *             of braking_100_abs, with both and with neither (the paper's elements); the engine
+ *             rotor's share of the powertrain run's right-hand side
  *   scaling   cost per simulated second at 1 kHz against model size: chains of 17..340 links
  *             (ideal revolute joints with zonneveld_5_3_4, revolute bushings with rkc2, auto
  *             substeps/stages) and 1, 2, 4, 8 paper cars in one model (specs merged with name
@@ -969,31 +970,65 @@ static void bench_systems(void)
                sb.p50 * 1e9, sb.p99 * 1e9);
         set_stats(J, "brake_ecu_step", sb);
     }
-    /* the tick with and without the powertrain, interleaved in blocks */
+    /* the tick with both systems, none, the powertrain alone and the brakes alone, interleaved
+     * in blocks of 100 ticks */
     int n = g_quick ? 1000 : 5000;
-    rb_run r[2];
-    for (int q = 0; q < 2; q++) {
+    enum { NRUN = 4 };
+    static const char *const rname[NRUN] = {"tick_systems", "tick_no_systems", "tick_powertrain",
+                                            "tick_brakes"};
+    rb_run r[NRUN];
+    double *tq[NRUN];
+    for (int q = 0; q < NRUN; q++) {
         rb_scenario s2 = sc;
-        if (q) s2.powertrain[0] = 0, s2.brakes[0] = 0;
+        if (q == 1 || q == 3) s2.powertrain[0] = 0;
+        if (q == 1 || q == 2) s2.brakes[0] = 0;
         rb_run_opts o = rb_run_opts_default();
         o.speed = 60 / 3.6;
         if (rb_run_open_scenario(&r[q], &s2, &o, &err)) die_err("systems", &err);
+        tq[q] = alloc_d((size_t)n);
     }
-    double *t0 = alloc_d((size_t)n), *t1 = alloc_d((size_t)n);
-    for (int b = 0; b < n; b += 100) {
-        ticks_of(&r[0], 100, t0 + b);
-        ticks_of(&r[1], 100, t1 + b);
+    for (int b = 0; b < n; b += 100)
+        for (int q = 0; q < NRUN; q++)
+            ticks_of(&r[q], 100, tq[q] + b);
+    stats sq[NRUN];
+    for (int q = 0; q < NRUN; q++)
+        sq[q] = stats_of(tq[q], n), set_stats(J, rname[q], sq[q]);
+    const double base = sq[1].p50;
+    printf("1 kHz tick, acceleration_full_throttle from 60 km/h, p50 (p99) us: none %.2f (%.2f); "
+           "powertrain %.2f (%.2f), +%.2f us (%.1f %%); brakes %.2f (%.2f), +%.2f us (%.1f %%); "
+           "both %.2f (%.2f), +%.2f us (%.1f %%)\n",
+           1e6 * base, 1e6 * sq[1].p99, 1e6 * sq[2].p50, 1e6 * sq[2].p99, 1e6 * (sq[2].p50 - base),
+           100 * (sq[2].p50 - base) / base, 1e6 * sq[3].p50, 1e6 * sq[3].p99,
+           1e6 * (sq[3].p50 - base), 100 * (sq[3].p50 - base) / base, 1e6 * sq[0].p50,
+           1e6 * sq[0].p99, 1e6 * (sq[0].p50 - base), 100 * (sq[0].p50 - base) / base);
+    /* the engine's rotor on the front spins (rb_spin_coupling): one right-hand side of the
+     * powertrain run with its inertia on and off, interleaved */
+    {
+        rb_run *R = &r[2];
+        int ch = R->m->spin.input, nr = g_quick ? 2000 : 10000;
+        double *ya = alloc_d((size_t)R->m->ny), *yd = alloc_d((size_t)R->m->ny);
+        double *ton = alloc_d((size_t)nr), *toff = alloc_d((size_t)nr);
+        memcpy(ya, R->d->y, sizeof(double) * (size_t)R->m->ny);
+        for (int k = 0; k < nr; k++) {
+            for (int q = 0; q < 2; q++) {
+                R->d->input[ch] = q ? 0.0 : 8.4; /* first gear's I_e (i_g i_f)^2 / 4 */
+                double a = rb_cli_now();
+                rb_rhs(R->m, R->d, R->d->t, ya, yd);
+                (q ? toff : ton)[k] = rb_cli_now() - a;
+            }
+        }
+        stats son = stats_of(ton, nr), soff = stats_of(toff, nr);
+        printf("right-hand side of the powertrain run, the engine's rotor on / off: p50 %.2f / "
+               "%.2f us (+%.2f us, %.1f %%)\n",
+               1e6 * son.p50, 1e6 * soff.p50, 1e6 * (son.p50 - soff.p50),
+               100 * (son.p50 - soff.p50) / soff.p50);
+        set_stats(J, "rhs_rotor_on", son);
+        set_stats(J, "rhs_rotor_off", soff);
+        free(ya), free(yd), free(ton), free(toff);
     }
-    stats s0 = stats_of(t0, n), s1 = stats_of(t1, n);
-    printf("1 kHz tick, acceleration_full_throttle from 60 km/h: with powertrain and brakes p50 "
-           "%.2f us "
-           "p99 %.2f us; without p50 %.2f us p99 %.2f us; difference p50 %.2f us (%.1f %%)\n",
-           s0.p50 * 1e6, s0.p99 * 1e6, s1.p50 * 1e6, s1.p99 * 1e6, (s0.p50 - s1.p50) * 1e6,
-           100 * (s0.p50 - s1.p50) / s1.p50);
-    set_stats(J, "tick_systems", s0);
-    set_stats(J, "tick_no_systems", s1);
-    rb_run_close(&r[0]), rb_run_close(&r[1]);
-    free(tb), free(t0), free(t1);
+    for (int q = 0; q < NRUN; q++)
+        rb_run_close(&r[q]), free(tq[q]);
+    free(tb);
     set(g_json, "systems", J);
 }
 

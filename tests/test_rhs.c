@@ -460,9 +460,46 @@ static void spin_pair_check(int joints, double a)
     rb_model_free(m);
 }
 
+/* The constraint solve's general path: wheel 0's joint is a revolute about its x axis, so it
+ * cannot spin (the closed form does not apply); wheel 1 spins with the rotor alone,
+ * alpha_1 = T1 / (I + a), and wheel 0's axle acceleration is 0. */
+static void spin_locked_check(double a)
+{
+    const double I = 1.1, T1 = 120.0;
+    rb_spec *s = rb_spec_new();
+    v3_zero(s->gravity);
+    rbt_body(s, "wl", 10.0, 0.6, I, 0.6, 0, 0.8, 0);
+    rbt_body(s, "wr", 10.0, 0.6, I, 0.6, 0, -0.8, 0);
+    for (int k = 0; k < 2; k++) {
+        rb_force *f = rb_spec_add_force(s, k ? "t1" : "t0", RB_FORCE_POINT, k, -1);
+        f->body_frame = 1, f->torque[1] = k ? T1 : 300.0;
+        rb_joint *j =
+            rb_spec_add_joint(s, k ? "p1" : "p0", RB_JOINT_REVOLUTE, RB_IDEAL, RB_GROUND, k);
+        if (k)
+            v3_set(j->ai, 0, 1, 0), v3_set(j->aj, 0, 1, 0);
+        else
+            v3_set(j->ai, 1, 0, 0), v3_set(j->aj, 1, 0, 0);
+        v3_set(j->si, 0, k ? -0.8 : 0.8, 0);
+    }
+    int ch = rb_spec_add_input(s, "rotor");
+    s->spin.body[0] = 0, s->spin.body[1] = 1, s->spin.input = ch;
+    rb_model *m = rbt_compile(s);
+    rb_data *d = rb_data_make(m);
+    d->input[ch] = a;
+    assert_int_equal(rb_rhs(m, d, 0.0, d->y, d->ydot), 0);
+    const double *vd = d->ydot + m->nq;
+    printf("spin pair, wheel 0 locked (a = %g): alpha %.3g %.9f (expect 0, %.9f)\n", a, vd[4],
+           vd[10], T1 / (I + a));
+    assert_near(vd[4], 0.0, 1e-7);
+    assert_near(vd[10], T1 / (I + a), 1e-7);
+    rb_data_free(d);
+    rb_model_free(m);
+}
+
 static void test_spin_coupling(void **state)
 {
     (void)state;
+    spin_locked_check(8.4);
     spin_pair_check(0, 0.0);
     spin_pair_check(0, 8.4); /* I_e (i_g i_f)^2 / 4 of the family car in first gear */
     spin_pair_check(1, 0.0);

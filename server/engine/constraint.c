@@ -1022,28 +1022,66 @@ static void kkt_solve_refined(const rb_model *m, rb_data *d, const double *b, do
     kkt_refine(m, d, b, x);
 }
 
+/* Whether every constraint row on body b lets it spin about its axle u (world): the rows'
+ * angular part on b is orthogonal to u (a revolute joint about the axle, or no joint). */
+static int spin_free(const rb_model *m, const rb_kkt_work *w, int b, const double *u)
+{
+    const rb_kkt_plan *s = m->kkt;
+    for (int q = 0; q < s->nideal; q++) {
+        const rb_joint *j = &m->joint[s->ideal[q]];
+        if (j->bi != b && j->bj != b) continue;
+        const int side = j->bi == b ? 0 : 1;
+        for (int r = j->row0; r < j->row0 + j->nrow; r++) {
+            const double *J = w->rows[r].J + 6 * side + 3;
+            double dot = J[0] * u[0] + J[1] * u[1] + J[2] * u[2];
+            if (fabs(dot) > 1e-12 * (fabs(J[0]) + fabs(J[1]) + fabs(J[2])) + 1e-300) return 0;
+        }
+    }
+    return 1;
+}
+
 /* The driveline inertia a on two spins (rb_spin_coupling) added to the solved x, world form:
- * K + a g g^T with g the unit torques about both axles (A e_y), by Sherman-Morrison with one
- * more solve of the same factor, x -= a (g.x) / (1 + a g.K^-1 g) K^-1 g; the reactions
- * (lambda) follow. */
+ * K + a g g^T with g the unit torques about both axles u = A e_y, by Sherman-Morrison,
+ * x -= a (g.x) / (1 + a g.z) z with z = K^-1 g; the reactions (lambda) follow. When both
+ * bodies may spin freely about their axles (spin_free) and the axle is a principal axis of
+ * their inertia, z is each body's own spin, W u, with no reaction: closed form. Otherwise one
+ * more solve of the same factor, not refined (a regularised row's 1e-6 relative error in z is
+ * that of the correction, not of x). */
 static void spin_couple_kkt(const rb_model *m, rb_data *d, double a)
 {
     rb_kkt_work *w = d->kkt_work;
     const int n = m->kkt->n;
     double *g = w->sg, *z = w->sz, *x = w->x;
-    memset(g, 0, sizeof(double) * (size_t)n);
+    double u[2][3];
+    int closed = 1;
     for (int q = 0; q < 2; q++) {
         const int b = m->spin.body[q];
-        const double *R = d->R + 9 * b;
-        g[6 * b + 3] = R[1], g[6 * b + 4] = R[4], g[6 * b + 5] = R[7];
+        const double *R = d->R + 9 * b, *Ji = m->body[b].inv_inertia;
+        u[q][0] = R[1], u[q][1] = R[4], u[q][2] = R[7];
+        closed &= Ji[1] == 0.0 && Ji[7] == 0.0 && spin_free(m, w, b, u[q]);
     }
-    kkt_solve_refined(m, d, g, z);
     double s = 0.0, gz = 0.0;
+    if (closed) {
+        double c0 = 0.0;
+        for (int q = 0; q < 2; q++) {
+            const int b = m->spin.body[q];
+            s += v3_dot(u[q], x + 6 * b + 3), gz += m->body[b].inv_inertia[4];
+        }
+        c0 = a * s / (1.0 + a * gz);
+        for (int q = 0; q < 2; q++) {
+            const int b = m->spin.body[q];
+            v3_axpy(x + 6 * b + 3, -c0 * m->body[b].inv_inertia[4], u[q]);
+        }
+        return;
+    }
+    memset(g, 0, sizeof(double) * (size_t)n);
+    for (int q = 0; q < 2; q++)
+        v3_copy(g + 6 * m->spin.body[q] + 3, u[q]);
+    memcpy(z, g, sizeof(double) * (size_t)n);
+    rb_kkt_solve(m, d, z);
     for (int q = 0; q < 2; q++) {
         const int b = m->spin.body[q];
-        const double *R = d->R + 9 * b;
-        for (int i = 0; i < 3; i++)
-            s += R[3 * i + 1] * x[6 * b + 3 + i], gz += R[3 * i + 1] * z[6 * b + 3 + i];
+        s += v3_dot(u[q], x + 6 * b + 3), gz += v3_dot(u[q], z + 6 * b + 3);
     }
     const double c = a * s / (1.0 + a * gz);
     for (int k = 0; k < n; k++)
