@@ -412,34 +412,31 @@ static void test_nonfinite_state(void **state)
     nonfinite_run(rbt_compile(s));
 }
 
-/* Two wheels of spin inertia I with a rotor a on (w'_0 + w'_1): the mass matrix on the spins is
- * [I + a, a; a, I + a], so under axle torques T0, T1 the common mode is
- * alpha_0 + alpha_1 = (T0 + T1) / (I + 2 a) and the differential one alpha_0 - alpha_1 =
- * (T0 - T1) / I (an open differential's: the engine does not turn). Wheel 1 is turned 90 deg
- * about z (its axle along the world's -x) so that the body frames matter. joints: each on a
- * revolute joint about its axle (the constraint solve), else free (Newton-Euler). Tolerance:
- * rounding of O(100) numbers (1e-12), 1e-9 through the regularised KKT solve. */
-static void spin_pair_check(int joints, double a)
+#define SPIN_I  1.1   /* the wheels' spin inertia (kg m^2) */
+#define SPIN_T0 300.0 /* axle torques (N m) */
+#define SPIN_T1 120.0
+
+/* The two wheels, axle torques T0 and T1, the rotor a, and one right-hand side; joints: 0 free,
+ * 1 each on a revolute joint about its axle, 2 the same but wheel 0's about its x axis (its
+ * spin locked). Wheel 1 is turned 90 deg about z (its axle along the world's -x) when rotate. */
+static rb_model *spin_pair(int joints, int rotate, double a, rb_data **out)
 {
-    const double I = 1.1, T0 = 300.0, T1 = 120.0;
     rb_spec *s = rb_spec_new();
     v3_zero(s->gravity);
-    rb_body *b0 = rbt_body(s, "wl", 10.0, 0.6, I, 0.6, 0, 0.8, 0);
-    (void)b0;
-    rb_body *b1 = rbt_body(s, "wr", 10.0, 0.6, I, 0.6, 0, -0.8, 0);
+    rbt_body(s, "wl", 10.0, 0.6, SPIN_I, 0.6, 0, 0.8, 0);
+    rb_body *b1 = rbt_body(s, "wr", 10.0, 0.6, SPIN_I, 0.6, 0, -0.8, 0);
     const double q90[4] = {sqrt(0.5), 0, 0, sqrt(0.5)};
-    memcpy(b1->p0, q90, sizeof q90);
-    const double T[2] = {T0, T1};
+    if (rotate) memcpy(b1->p0, q90, sizeof q90);
     for (int k = 0; k < 2; k++) {
         rb_force *f = rb_spec_add_force(s, k ? "t1" : "t0", RB_FORCE_POINT, k, -1);
-        f->body_frame = 1, f->torque[1] = T[k];
-        if (joints) {
-            rb_joint *j =
-                rb_spec_add_joint(s, k ? "p1" : "p0", RB_JOINT_REVOLUTE, RB_IDEAL, RB_GROUND, k);
-            v3_set(j->ai, 0, 1, 0), v3_set(j->aj, 0, 1, 0);
-            if (k) v3_set(j->ai, -1, 0, 0); /* ground's axis: body 1's y in the world */
-            v3_set(j->si, 0, k ? -0.8 : 0.8, 0);
-        }
+        f->body_frame = 1, f->torque[1] = k ? SPIN_T1 : SPIN_T0;
+        if (!joints) continue;
+        rb_joint *j =
+            rb_spec_add_joint(s, k ? "p1" : "p0", RB_JOINT_REVOLUTE, RB_IDEAL, RB_GROUND, k);
+        v3_set(j->ai, 0, 1, 0), v3_set(j->aj, 0, 1, 0);
+        if (k && rotate) v3_set(j->ai, -1, 0, 0); /* ground's axis: body 1's y in the world */
+        if (!k && joints == 2) v3_set(j->ai, 1, 0, 0), v3_set(j->aj, 1, 0, 0);
+        v3_set(j->si, 0, k ? -0.8 : 0.8, 0);
     }
     int ch = rb_spec_add_input(s, "rotor");
     s->spin.body[0] = 0, s->spin.body[1] = 1, s->spin.input = ch;
@@ -447,6 +444,21 @@ static void spin_pair_check(int joints, double a)
     rb_data *d = rb_data_make(m);
     d->input[ch] = a;
     assert_int_equal(rb_rhs(m, d, 0.0, d->y, d->ydot), 0);
+    *out = d;
+    return m;
+}
+
+/* Two wheels of spin inertia I with a rotor a on (w'_0 + w'_1): the mass matrix on the spins is
+ * [I + a, a; a, I + a], so under axle torques T0, T1 the common mode is
+ * alpha_0 + alpha_1 = (T0 + T1) / (I + 2 a) and the differential one alpha_0 - alpha_1 =
+ * (T0 - T1) / I (an open differential's: the engine does not turn). Free (Newton-Euler) or on
+ * revolute joints about the axles (the constraint solve's closed form). Tolerance: rounding of
+ * O(100) numbers (1e-12), 1e-9 through the regularised KKT solve. */
+static void spin_pair_check(int joints, double a)
+{
+    const double I = SPIN_I, T0 = SPIN_T0, T1 = SPIN_T1;
+    rb_data *d;
+    rb_model *m = spin_pair(joints, 1, a, &d);
     const double *vd = d->ydot + m->nq, tol = joints ? 1e-9 : 1e-12;
     double sum = vd[4] + vd[6 + 4], dif = vd[4] - vd[6 + 4];
     printf("spin pair (%s, a = %g): alpha %.9f %.9f, sum %.9f (expect %.9f), diff %.9f (%.9f)\n",
@@ -465,33 +477,13 @@ static void spin_pair_check(int joints, double a)
  * alpha_1 = T1 / (I + a), and wheel 0's axle acceleration is 0. */
 static void spin_locked_check(double a)
 {
-    const double I = 1.1, T1 = 120.0;
-    rb_spec *s = rb_spec_new();
-    v3_zero(s->gravity);
-    rbt_body(s, "wl", 10.0, 0.6, I, 0.6, 0, 0.8, 0);
-    rbt_body(s, "wr", 10.0, 0.6, I, 0.6, 0, -0.8, 0);
-    for (int k = 0; k < 2; k++) {
-        rb_force *f = rb_spec_add_force(s, k ? "t1" : "t0", RB_FORCE_POINT, k, -1);
-        f->body_frame = 1, f->torque[1] = k ? T1 : 300.0;
-        rb_joint *j =
-            rb_spec_add_joint(s, k ? "p1" : "p0", RB_JOINT_REVOLUTE, RB_IDEAL, RB_GROUND, k);
-        if (k)
-            v3_set(j->ai, 0, 1, 0), v3_set(j->aj, 0, 1, 0);
-        else
-            v3_set(j->ai, 1, 0, 0), v3_set(j->aj, 1, 0, 0);
-        v3_set(j->si, 0, k ? -0.8 : 0.8, 0);
-    }
-    int ch = rb_spec_add_input(s, "rotor");
-    s->spin.body[0] = 0, s->spin.body[1] = 1, s->spin.input = ch;
-    rb_model *m = rbt_compile(s);
-    rb_data *d = rb_data_make(m);
-    d->input[ch] = a;
-    assert_int_equal(rb_rhs(m, d, 0.0, d->y, d->ydot), 0);
+    rb_data *d;
+    rb_model *m = spin_pair(2, 0, a, &d);
     const double *vd = d->ydot + m->nq;
     printf("spin pair, wheel 0 locked (a = %g): alpha %.3g %.9f (expect 0, %.9f)\n", a, vd[4],
-           vd[10], T1 / (I + a));
+           vd[10], SPIN_T1 / (SPIN_I + a));
     assert_near(vd[4], 0.0, 1e-7);
-    assert_near(vd[10], T1 / (I + a), 1e-7);
+    assert_near(vd[10], SPIN_T1 / (SPIN_I + a), 1e-7);
     rb_data_free(d);
     rb_model_free(m);
 }

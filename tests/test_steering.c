@@ -254,6 +254,42 @@ static void test_rack_force(void **state)
     rb_hdl_close(&s);
 }
 
+/* eps_car.yaml copied to path (a mkstemps template ending in ".yaml") with the first line
+ * holding `from` replaced by `to` (NULL: the line dropped); returns that line's number. */
+static int eps_copy(char *path, const char *from, const char *to)
+{
+    int fd = mkstemps(path, 5);
+    assert_true(fd >= 0);
+    FILE *in = fopen(rbt_path("config/vehicles/eps_car.yaml"), "r"), *out = fdopen(fd, "w");
+    assert_non_null(in), assert_non_null(out);
+    char line[1024];
+    int ln = 0, hit = 0;
+    while (fgets(line, sizeof line, in)) {
+        ln++;
+        if (!hit && strstr(line, from)) {
+            hit = ln;
+            if (to) fputs(to, out);
+        } else {
+            fputs(line, out);
+        }
+    }
+    fclose(in), fclose(out);
+    assert_true(hit > 0);
+    return hit;
+}
+
+/* The run's model of the vehicle file at path in variant: refused (the message printed and
+ * left in err); the file is removed. */
+static void compile_refused(const char *path, const char *variant, rb_error *err)
+{
+    rb_run_opts o = rb_run_opts_default();
+    rb_model *m = rb_run_compile(path, variant, NULL, &o, err);
+    char buf[1200];
+    printf("%s\n", rb_error_str(err, buf, sizeof buf));
+    unlink(path);
+    assert_null(m);
+}
+
 /* The compliant variant, whose tie rods are TSDA springs (M1: 1e7 N/m) instead of ideal
  * joints (steering.rack.tie_rod_springs): the rack force is the springs' force on the rack.
  * Checked: at 100 km/h and 10 deg the rack's balance (the springs' force, the torsion bar and
@@ -297,20 +333,9 @@ static void test_compliant(void **state)
     assert_near(b / b0, 1.0, 0.1);
     /* without the springs named: refused, saying why */
     char path[] = "/tmp/rb_steering_XXXXXX.yaml";
-    int fd = mkstemps(path, 5);
-    assert_true(fd >= 0);
-    FILE *in = fopen(rbt_path("config/vehicles/eps_car.yaml"), "r"), *out = fdopen(fd, "w");
-    char line[1024];
-    while (fgets(line, sizeof line, in))
-        if (!strstr(line, "tie_rod_springs:")) fputs(line, out);
-    fclose(in), fclose(out);
-    rb_run_opts o = rb_run_opts_default();
+    eps_copy(path, "tie_rod_springs:", NULL);
     rb_error err;
-    rb_model *m = rb_run_compile(path, "compliant", NULL, &o, &err);
-    char buf[1200];
-    printf("%s\n", rb_error_str(&err, buf, sizeof buf));
-    unlink(path);
-    assert_null(m);
+    compile_refused(path, "compliant", &err);
     assert_non_null(strstr(err.msg, "tie_rod_springs"));
     assert_non_null(strstr(err.msg, "variant compliant"));
 }
@@ -322,21 +347,7 @@ static void test_compliant(void **state)
 static void bad_yaml(const char *from, const char *to, int line_delta, const char *expect)
 {
     char path[] = "/tmp/rb_steering_XXXXXX.yaml";
-    int fd = mkstemps(path, 5);
-    assert_true(fd >= 0);
-    FILE *in = fopen(rbt_path("config/vehicles/eps_car.yaml"), "r"), *out = fdopen(fd, "w");
-    assert_non_null(in), assert_non_null(out);
-    char line[1024];
-    int ln = 0, hit = 0;
-    while (fgets(line, sizeof line, in)) {
-        ln++;
-        if (!hit && strstr(line, from))
-            fputs(to, out), hit = ln;
-        else
-            fputs(line, out);
-    }
-    fclose(in), fclose(out);
-    assert_true(hit > 0);
+    int hit = eps_copy(path, from, to);
     rb_car_steering st;
     rb_error err;
     memset(&err, 0, sizeof err);
@@ -363,6 +374,8 @@ static void test_bad_yaml(void **state)
              "      - {speed_kmh: 20, assist: [0, 0.2, 0.8, 3.5, 8.0, 13, 19, 26, 40]}\n", 0,
              "increase");
     bad_yaml("    tie_rods:", "    tie_rods: [tie_rod_l]\n", 0, "tie_rods");
+    bad_yaml("    tie_rod_springs:", "    tie_rod_springs: tie_rod_spring_l\n", 0,
+             "tie_rod_springs");
 }
 
 /* A tie rod that is not a joint of the model: refused when the run's model is compiled, at the
@@ -371,20 +384,9 @@ static void test_bad_tie_rod(void **state)
 {
     (void)state;
     char path[] = "/tmp/rb_steering_XXXXXX.yaml";
-    int fd = mkstemps(path, 5);
-    assert_true(fd >= 0);
-    FILE *in = fopen(rbt_path("config/vehicles/eps_car.yaml"), "r"), *out = fdopen(fd, "w");
-    char line[1024];
-    while (fgets(line, sizeof line, in))
-        fputs(strstr(line, "tie_rods: [") ? "    tie_rods: [tie_rod_l, track_rod_r]\n" : line, out);
-    fclose(in), fclose(out);
-    rb_run_opts o = rb_run_opts_default();
+    eps_copy(path, "tie_rods: [", "    tie_rods: [tie_rod_l, track_rod_r]\n");
     rb_error err;
-    rb_model *m = rb_run_compile(path, "bushing", NULL, &o, &err);
-    char buf[1200];
-    printf("%s\n", rb_error_str(&err, buf, sizeof buf));
-    unlink(path);
-    assert_null(m);
+    compile_refused(path, "bushing", &err);
     assert_non_null(strstr(err.msg, "track_rod_r"));
     assert_true(err.line > 400);
 }
