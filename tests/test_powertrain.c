@@ -230,10 +230,11 @@ static double ice_spin_up(double inertia)
     r.m->road.mu_scale = 1e-4;
     const double Iw = r.m->body[r.car.wheel[RB_FL]].inertia[4], ratio = rb_pt_ratio(&r.pt, 1);
     const double dt = r.m->integ.dt;
-    double worst = 0, alpha_sum = 0, mt_sum = 0;
+    double worst = 0, alpha_sum = 0, mt_sum = 0, worst_body = 0;
     int n = 0;
     for (int k = 0; k < 40; k++) {
         double w0 = 0.5 * (wheel(&r, RB_FL) + wheel(&r, RB_FR));
+        int cut_before = r.pts.fuel_cut;
         tick(&r, 0, 1.0, 0);
         double w1 = 0.5 * (wheel(&r, RB_FL) + wheel(&r, RB_FR));
         if (k < 20) continue; /* the throttle's first ticks */
@@ -246,6 +247,13 @@ static double ice_spin_up(double inertia)
         double T = 0.5 * (r.pts.wheel_torque[0] + r.pts.wheel_torque[1]);
         double expect = (T + mt) / (Iw + 0.5 * inertia * ratio * ratio), got = (w1 - w0) / dt;
         worst = fmax(worst, fabs(got / expect - 1));
+        /* the housing's reaction about the axles: the drive elements' -2 T plus the rotor's
+         * correction against -(what the wheels got, 2 (I_w alpha - M)) - I_e alpha_e, with
+         * alpha_e = i alpha; the correction lags one tick (the driven side's last change) */
+        double body = -2 * T + r.pts.rotor_reaction;
+        double truth = -2 * (Iw * got - mt) - inertia * ratio * got;
+        if (!r.pts.fuel_cut && !cut_before) /* the limiter's cuts change alpha within a tick */
+            worst_body = fmax(worst_body, fabs(body / truth - 1));
         alpha_sum += got, mt_sum += mt, n++;
     }
     printf("ice, I_e %.3g kg m^2 (rotor %.2f kg m^2 per wheel, I_w %.3f, tire %.1f N m): wheel "
@@ -253,7 +261,10 @@ static double ice_spin_up(double inertia)
            "engine %.0f rpm\n",
            inertia, 0.5 * inertia * ratio * ratio, Iw, mt_sum / n, alpha_sum / n, 100 * worst,
            r.pts.w_engine / RPM);
+    printf("  the body's reaction about the axles against the housing's: off by %.3f %% at worst\n",
+           100 * worst_body);
     assert_true(worst < 1e-4);
+    assert_true(worst_body < 0.01);
     rb_run_close(&r);
     return alpha_sum / n;
 }

@@ -129,7 +129,7 @@ static void powertrain_inputs(rb_run *r, double throttle)
     }
     const rb_pt_state *s = &r->pts;
     double val[RB_PT_NIN] = {s->wheel_torque[0], s->wheel_torque[1], -s->drag, s->lift,
-                             s->spin_inertia};
+                             s->spin_inertia,    s->rotor_reaction};
     for (int q = 0; q < RB_PT_NIN; q++)
         if (r->pt_in[q] >= 0)
             d->input[r->pt_in[q]] = live ? val[q] : 0.0, d->input_rate[r->pt_in[q]] = 0.0;
@@ -309,6 +309,14 @@ static int add_powertrain(rb_spec *s, const rb_pt_params *p, rb_error *err)
             return rb_error_set(err, s->source, 0, 0, "powertrain: no body '%s'", wname[k]);
     if ((s->spin.input = rb_spec_add_input(s, "pt_spin_inertia")) < 0)
         return rb_error_set(err, s->source, 0, 0, "out of memory");
+    /* and the housing's reaction to it that the drive elements do not give (a torque on the
+     * chassis about its y, the axles') */
+    int ch = rb_spec_add_input(s, "pt_rotor_reaction");
+    rb_force *nf =
+        ch < 0 ? NULL : rb_spec_add_force(s, "pt_rotor_reaction", RB_FORCE_POINT, chassis, -1);
+    if (!nf) return rb_error_set(err, s->source, 0, 0, "out of memory");
+    nf->body_frame = 1, nf->torque[1] = 1.0;
+    nf->drive.kind = RB_DRIVE_INPUT, nf->drive.channel = ch, nf->drive.a[1] = 1.0;
     return 0;
 }
 
@@ -448,8 +456,9 @@ static int pt_bind(rb_run *r, rb_error *err)
         if (r->br_on && r->br_in[q] < 0)
             return rb_error_set(err, r->m->source, 0, 0, "brakes: no input '%s'", bn[q]);
     }
-    static const char *const names[RB_PT_NIN] = {"pt_drive_fl", "pt_drive_fr", "pt_aero_x",
-                                                 "pt_aero_z", "pt_spin_inertia"};
+    static const char *const names[RB_PT_NIN] = {"pt_drive_fl",     "pt_drive_fr",
+                                                 "pt_aero_x",       "pt_aero_z",
+                                                 "pt_spin_inertia", "pt_rotor_reaction"};
     for (int q = 0; q < RB_PT_NIN; q++) {
         r->pt_in[q] = -1;
         for (int k = 0; r->pt_on && k < r->m->ninput; k++)

@@ -23,7 +23,7 @@ enum { RB_FL = 0, RB_FR, RB_RL, RB_RR };
 enum { RB_CAR_NRB = 6 };
 
 /* the powertrain's input channels in the model (rb_run.pt_in) */
-#define RB_PT_NIN 5
+#define RB_PT_NIN 6
 
 typedef struct rb_car {
     int chassis;
@@ -98,7 +98,8 @@ typedef struct rb_run {
     rb_pt_params pt;
     rb_pt_state pts;
     int pt_in[RB_PT_NIN]; /* input channels: drive FL, drive FR, aero along chassis x, along z,
-                             the engine rotor's inertia on the front spins */
+                             the engine rotor's inertia on the front spins, its reaction on the
+                             chassis */
     int64_t pt_tick;      /* the last tick stepped (rb_run_set_inputs may be called twice a tick) */
     double drv_clutch;    /* the driver's clutch pedal 0..1 (rb_run_set_driver) */
     int drv_gear; /* the driver's gear (RB_PT_GEAR_AUTO by default: rtbush-batch drives in D) */

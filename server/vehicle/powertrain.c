@@ -143,13 +143,16 @@ void rb_pt_step(const rb_pt_params *p, rb_pt_state *s, const rb_pt_input *in, do
     if (s->locked) {
         /* the torque that keeps it locked: the engine's less what its inertia took over the
          * last tick, I_e dw_c / dt (the driven side's measured change, exact on average) */
-        tc = was_locked ? te - p->inertia * (w_c - s->w_c_prev) / dt : te;
+        double alpha_e = was_locked ? (w_c - s->w_c_prev) / dt : 0.0;
+        tc = te - p->inertia * alpha_e;
+        s->rotor_reaction = p->inertia * alpha_e * (ratio - 1.0);
         if (fabs(tc) > cap || cap <= 0)
             s->locked = 0;
         else
             s->w_engine = w_c;
     }
     if (!s->locked) {
+        s->rotor_reaction = 0.0;
         double slip = s->w_engine - w_c;
         tc = slip > 0 ? cap : slip < 0 ? -cap : 0.0;
         double w1 = s->w_engine + dt * (te - tc) / p->inertia;

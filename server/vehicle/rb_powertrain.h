@@ -91,6 +91,9 @@ typedef struct rb_pt_state {
     double wheel_torque[2]; /* N m driving the left (FL) and right (FR) driven wheels */
     double drag, lift;      /* N */
     double spin_inertia;    /* kg m^2: the engine's rotor on the driven spins, 0 unless locked */
+    double rotor_reaction;  /* N m about the axles (+ the wheels' forward spin), on the body: the
+                               housing's reaction less the drive's, I_e alpha_e (i - 1), from the
+                               driven side's change over the last tick (locked; else 0) */
     int64_t shifts;         /* shifts done */
 } rb_pt_state;
 
