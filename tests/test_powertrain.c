@@ -281,7 +281,7 @@ static void test_ice_spin_up(void **state)
  * lets the pedal up over 0.1 s at throttle 0.4. The clutch's capacity (230 N m) is above the
  * engine's torque, so the clutch drags the engine down; the clutch locks when the driven side
  * catches up. On the dry road the front wheels spin up first, lock the clutch at 2189 rpm, and
- * drag the engine down to 879 rpm as they regain grip; the engine then recovers with the car.
+ * drag the engine down to 896 rpm as they regain grip; the engine then recovers with the car.
  * Checked on both: while slipping the engine's own state obeys I_e dw_e / dt = T_e - T_c
  * (explicit Euler at the tick, to rounding) and the clutch dissipates (T_c slip >= 0); the
  * lock at the driven side's speed. Dry: the dip (more than 1000 rpm below the revs) and the
