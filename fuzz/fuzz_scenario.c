@@ -18,7 +18,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         fuzz_check_error(&e, path);
         return 0;
     }
-    FUZZ_CHECK(sc.name[0] && sc.vehicle[0] && sc.road[0] && sc.inputs[0]);
+    FUZZ_CHECK(sc.name[0] && sc.vehicle[0] && (sc.road[0] || sc.odr[0]) && sc.inputs[0]);
     FUZZ_CHECK(isfinite(sc.speed) && sc.speed >= 0);
     FUZZ_CHECK(isfinite(sc.duration) && sc.duration > 0);
     FUZZ_CHECK(isfinite(sc.settle) && sc.settle >= 0);

@@ -1,6 +1,7 @@
 /* car.c: the paper's car: parts by name, start-up at speed, settling to static equilibrium,
  * input histories, and the outputs of the paper's figures. */
 #include "rb_car.h"
+#include "rb_car_road.h"
 #include "rb_load.h"
 #include "rb_math.h"
 #include "rb_file.h"
@@ -74,6 +75,7 @@ void rb_car_set_speed(const rb_model *m, const rb_car *car, rb_data *d, double V
 
 void rb_run_close(rb_run *r)
 {
+    rb_run_close_odr(r);
     rb_data_free(r->d);
     rb_model_free(r->m);
     rb_inputs_free(&r->in);
@@ -667,6 +669,10 @@ int rb_run_open_scenario(rb_run *r, const rb_scenario *sc, const rb_run_opts *op
         break;
     }
     free_road(rs, &flat);
+    if (rb_run_open_odr(r, err)) { /* road: FILE.xodr, and the start on it */
+        rb_run_close(r);
+        return -1;
+    }
     if (rb_integrator_init(r->m, r->d, err)) {
         rb_run_close(r);
         return -1;

@@ -101,10 +101,14 @@ typedef struct rb_run {
     int br_on;
     rb_brake_params br;
     rb_brake_state brs;
-    int br_in[4];    /* input channels of the wheels' brake torques FL FR RL RR */
-    int64_t br_tick; /* the last tick stepped */
+    int br_in[4];          /* input channels of the wheels' brake torques FL FR RL RR */
+    int64_t br_tick;       /* the last tick stepped */
     rb_car_steering steer; /* the steering system (steer.on = 0: the steer input drives the rack
                               directly, as the paper's car) */
+    /* The scenario's OpenDRIVE network (sc.odr; NULL: none) and the tires' adapter on it
+     * (rb_car_road.h, rb_run_open_odr), owned by the run */
+    struct rb_odr *odr;
+    struct rb_car_road *odr_road;
 } rb_run;
 /* How to open a run; zero-initialised means "as the files say". */
 typedef struct rb_run_opts {

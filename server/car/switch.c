@@ -64,8 +64,8 @@ int rb_variant_set_open(rb_variant_set *vs, rb_run *r, const char *const *names,
     memset(vs, 0, sizeof *vs);
     if (!names || n < 1)
         return rb_error_set(err, r->sc.vehicle, 0, 0, "variant switch: no variants named");
-    rb_spec *rs = rb_spec_load(r->sc.road, err);
-    if (!rs) return -1;
+    rb_spec *rs = r->sc.road[0] ? rb_spec_load(r->sc.road, err) : NULL;
+    if (r->sc.road[0] && !rs) return -1;
     /* the run's own first */
     vs->v[0].m = r->m, vs->v[0].d = r->d, vs->v[0].car = r->car;
     snprintf(vs->v[0].name, sizeof vs->v[0].name, "%s", r->m->variant);
@@ -84,10 +84,12 @@ int rb_variant_set_open(rb_variant_set *vs, rb_run *r, const char *const *names,
         ok.variant = names[k];
         ok.powertrain = r->pt_on ? &r->pt : NULL;
         ok.brakes = r->br_on;
-        if (!(v->m = rb_run_compile(r->sc.vehicle, names[k], &rs->road, &ok, err))) {
+        if (!(v->m = rb_run_compile(r->sc.vehicle, names[k], rs ? &rs->road : NULL, &ok, err))) {
             rc = -1;
             break;
         }
+        /* an OpenDRIVE network's query (rb_car_road.h) goes with the run to every variant */
+        v->m->road.query = r->m->road.query, v->m->road.query_ctx = r->m->road.query_ctx;
         vs->n++;
         if (!(v->d = rb_data_make(v->m))) {
             rc = rb_error_set(err, r->sc.vehicle, 0, 0, "out of memory");

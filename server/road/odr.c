@@ -457,6 +457,28 @@ int rb_odr_lane_edges(const rb_odr *net, int road_i, double s, double *left, dou
     return nl;
 }
 
+int rb_odr_lane_span(const rb_odr *net, int road_i, double s, int lane_id, double *t_right,
+                     double *t_left, int *type)
+{
+    if (!net || road_i < 0 || road_i >= net->nr || lane_id == 0) return -1;
+    const road *r = &net->r[road_i];
+    const section *sc = section_at(r, s);
+    if (!sc) return -1;
+    int side = lane_id > 0, k = (lane_id > 0 ? lane_id : -lane_id) - 1;
+    if (k >= (side ? sc->nl : sc->nr)) return -1;
+    const lane *ln = side ? sc->left : sc->right;
+    double ds = s - sc->s, e = 0;
+    for (int q = 0; q < k; q++)
+        e += lane_width(&ln[q], ds);
+    double off = poly_at(r->loff, r->nloff, s, NULL), w = lane_width(&ln[k], ds);
+    if (side)
+        *t_right = off + e, *t_left = off + e + w;
+    else
+        *t_left = off - e, *t_right = off - e - w;
+    if (type) *type = ln[k].type;
+    return ln[k].id == lane_id ? 0 : -1;
+}
+
 /* ---- surface ------------------------------------------------------------------------------ */
 
 /* z and its partial derivatives in (s, t) from elevation, superelevation and the CRG */

@@ -110,6 +110,13 @@ int rb_odr_next(const rb_odr *net, int road, int dir, int *contact);
 int rb_odr_lane_edges(const rb_odr *net, int road, double s, double *left, double *right, int max,
                       int *nright);
 
+/* One lane at (road, s): the t of its right and left edges (t_right <= t_left; lane offset
+ * included, relative to the reference line's direction, not the lane's driving direction) and
+ * its rb_lane_type (type may be NULL). 0, or -1 when the road or the lane does not exist at s
+ * (lane 0, the centre lane, has no span). A lane of zero width there has t_right == t_left. */
+int rb_odr_lane_span(const rb_odr *net, int road, double s, int lane, double *t_right,
+                     double *t_left, int *type);
+
 /* ---- OpenCRG ------------------------------------------------------------------------------ */
 
 typedef enum rb_crg_interp {

@@ -47,6 +47,19 @@ typedef struct rb_scenario {
     double max_drive_torque;                   /* torque at full throttle (N m) */
     char powertrain[512]; /* the powertrain file ("": none, the paper's constant drive torque) */
     char brakes[512];     /* the brake-system file ("": none, the paper's brake demand 0..1) */
+    /* `road: FILE.xodr` (docs/roads.md "Scenarios on OpenDRIVE roads"): the OpenDRIVE network
+     * the tires stand on (road[] is then "": the vehicle file's own flat road under it), with an
+     * optional `crg: FILE.crg` laid on every road of it ("": none). */
+    char odr[512], crg[512];
+    /* `start: {road, s, lane[, speed | speed_kmh]}`: the car on lane `start_lane` of road
+     * `start_road` at `start_s`, heading along the lane's driving direction (has_start 0: at
+     * x = 0 heading +x, as on every other road). The car that opens the network checks them
+     * and reports a bad one at start_line / start_col (of the road, s and lane keys). */
+    int has_start;
+    char start_road[RB_SCENARIO_NAME_MAX];
+    double start_s;
+    int start_lane;
+    int start_line[3], start_col[3]; /* 0 road, 1 s, 2 lane */
 } rb_scenario;
 int rb_scenario_load(const char *path, rb_scenario *sc, rb_error *err);
 
