@@ -66,6 +66,7 @@ publish:
   # motion platforms and image generators: the motion at the cueing reference point and the
   # wheels' states (docs/motion.md)
   MOTION_CUE: 1000
+  ROAD_STATE: 1000 # only for a scenario on an OpenDRIVE road (docs/roads.md)
 
 # The motion-cue outputs (MOTION_CUE, docs/motion.md)
 motion:

@@ -56,7 +56,7 @@ add_executable(rtbush-csvpub rtbush_csvpub.c)
 target_link_libraries(rtbush-csvpub PRIVATE rtbush_server_core m)
 add_executable(rtbush-logsum rtbush_logsum.c)
 target_link_libraries(rtbush-logsum PRIVATE rtbush_msgs rtbush_io rtbush_base PkgConfig::JANSSON m)
-foreach(t logger_netns server_rt10 motion_netns)
+foreach(t logger_netns server_rt10 motion_netns road_netns)
   if(EXISTS ${CMAKE_SOURCE_DIR}/tests/test_${t}.sh)
     add_test(NAME test_${t}
              COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_${t}.sh ${CMAKE_BINARY_DIR})

@@ -207,7 +207,7 @@ int main(int argc, char **argv)
         fprintf(out, "t,y,ay,steering_wheel_angle,rb1_l_radial,rb1_r_radial\n");
     }
     long nstate = 0, ntiming = 0, nloads = 0, ninput = 0, nstatus = 0, faults = 0;
-    long nmotion = 0, nsteer = 0; /* MOTION_CUE, STEERING_FEEDBACK: counted */
+    long nmotion = 0, nsteer = 0, nroad = 0; /* MOTION_CUE, STEERING_FEEDBACK, ROAD_STATE */
     rtbush_timing_t tm;
     memset(&tm, 0, sizeof tm);
     char last_state[16] = "none", last_msg[512] = "";
@@ -272,6 +272,8 @@ int main(int argc, char **argv)
             nmotion++;
         } else if (is_ch(ch, "STEERING_FEEDBACK")) {
             nsteer++;
+        } else if (is_ch(ch, "ROAD_STATE")) {
+            nroad++;
         } else if (is_ch(ch, "SIM_STATUS")) {
             rtbush_sim_status_t m;
             if (rtbush_sim_status_t_decode_checked(ev->data, ev->datalen, &m) > 0) {
@@ -293,8 +295,8 @@ int main(int argc, char **argv)
     if (r < 0) return 1;
 
     printf("log %s: %ld VEHICLE_STATE, %ld BUSHING_LOADS, %ld TIMING, %ld DRIVER_INPUT, %ld "
-           "SIM_STATUS, %ld MOTION_CUE, %ld STEERING_FEEDBACK (prefix \"%s\")\n",
-           path, nstate, nloads, ntiming, ninput, nstatus, nmotion, nsteer, g_prefix);
+           "SIM_STATUS, %ld MOTION_CUE, %ld STEERING_FEEDBACK, %ld ROAD_STATE (prefix \"%s\")\n",
+           path, nstate, nloads, ntiming, ninput, nstatus, nmotion, nsteer, nroad, g_prefix);
     if (ntiming) {
         printf("timing (last TIMING, tick %lld, %d Hz, %d substeps, budget %.1f us):\n",
                (long long)tm.tick, tm.rate_hz, tm.substeps, us(tm.budget_ns));

@@ -73,6 +73,8 @@ static const key_def keys[] = {
     {"publish.SIM_STATUS", K_NUM, OFF(pub_status_hz), 0, 1e6, 1, 0, "rate (Hz; idle: 1..10)"},
     {"publish.MOTION_CUE", K_NUM, OFF(pub_motion_hz), 0, 1e6, 1, 0,
      "rate (Hz), 0 never (motion platform and image generator, docs/motion.md)"},
+    {"publish.ROAD_STATE", K_NUM, OFF(pub_road_hz), 0, 1e6, 1, 0,
+     "rate (Hz), 0 never (a scenario on an OpenDRIVE road, docs/roads.md)"},
     {"motion.reference_point", K_VEC3, OFF(motion_ref), -10, 10, 1, 0,
      "[x, y, z] cueing reference point, chassis frame from its CoM (m)"},
     {"motion.udp", K_STR, OFF(motion_udp), 0, 0, 1, 0,
@@ -167,6 +169,7 @@ void rb_server_config_default(rb_server_config *c)
     c->pub_state_hz = 1000, c->pub_bushing_hz = 100, c->pub_timing_hz = 10, c->pub_status_hz = 2;
     c->pub_steering_hz = 1000; /* force-feedback wheels: every tick at the default rate */
     c->pub_motion_hz = 1000;   /* motion platforms: every tick at the default rate */
+    c->pub_road_hz = 1000;     /* lane-relative state: every tick at the default rate */
     /* MC1 (docs/motion.md): the driver's head of a small left-hand-drive car */
     c->motion_ref[0] = -0.45, c->motion_ref[1] = 0.37, c->motion_ref[2] = 0.65;
     c->timing = rb_timing_config_default(1000000);

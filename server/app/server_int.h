@@ -25,6 +25,7 @@
 #include <stdatomic.h>
 
 #include "rb_auth.h"
+#include "rb_car_road.h"
 #include "rb_clock.h"
 #include "rb_rx.h"
 #include "rb_server.h"
@@ -37,6 +38,7 @@
 #include "rtbush_vehicle_state_t.h"
 #include "rtbush_steering_feedback_t.h"
 #include "rtbush_motion_cue_t.h"
+#include "rtbush_road_state_t.h"
 #include <netinet/in.h>
 
 enum {
@@ -48,6 +50,7 @@ enum {
     CH_STATUS,
     CH_STEER,
     CH_MOTION,
+    CH_ROAD,
     CH_COUNT
 };
 
@@ -141,6 +144,9 @@ typedef struct srv_publish {
     struct sockaddr_in udp_to;              /* where the packets go */
     uint8_t udp_pkt[RB_MOTION_PACKET_SIZE]; /* the packet, encoded in place */
     int64_t udp_sent, udp_errors;           /* packets sent, sendto failures */
+    /* ROAD_STATE (a scenario on an OpenDRIVE road: run.odr) */
+    rtbush_road_state_t rs;
+    rb_lane_tracker lt;
 } srv_publish;
 
 /* ---- server_receive.c ---- */

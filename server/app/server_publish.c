@@ -14,11 +14,12 @@
 #include <string.h>
 
 #include "rb_car.h"
+#include "rb_car_road.h"
 #include "rb_version.h"
 
 static const char *const ch_names[CH_COUNT] = {"DRIVER_INPUT",      "SIM_CONTROL", "VEHICLE_STATE",
                                                "BUSHING_LOADS",     "TIMING",      "SIM_STATUS",
-                                               "STEERING_FEEDBACK", "MOTION_CUE"};
+                                               "STEERING_FEEDBACK", "MOTION_CUE",  "ROAD_STATE"};
 
 const char *rb_server_version(void)
 {
@@ -249,6 +250,33 @@ static void publish_loads(rb_server *s)
     publish_buf(s, CH_LOADS, n);
 }
 
+/* ROAD_STATE: the lane-relative state at the tick's state (rb_car_road.h; no allocation) */
+static void publish_road(rb_server *s)
+{
+    srv_publish *p = &s->pub;
+    rb_lane_state o;
+    rb_run_lane_state(&s->sim.run, &p->lt, &o);
+    rtbush_road_state_t *m = &p->rs;
+    memset(m, 0, sizeof *m);
+    m->utime = p->vs.utime, m->tick = s->sim.tick;
+    m->on_road = (int8_t)o.on_road;
+    if (o.on_road) {
+        m->road_index = o.road;
+        size_t n = strlen(o.road_id);
+        memcpy(m->road_id, o.road_id, n < sizeof m->road_id ? n : sizeof m->road_id - 1);
+        m->s = o.s, m->t = o.t, m->lane = o.lane, m->lane_type = (int8_t)o.lane_type;
+        m->lane_width = o.lane_width, m->heading = o.heading;
+        m->left = o.left, m->right = o.right, m->friction = o.friction;
+        for (int k = 0; k < 4; k++) {
+            m->tire_on_road[k] = (int8_t)o.tire_on_road[k];
+            m->tire_left[k] = o.tire_left[k], m->tire_right[k] = o.tire_right[k];
+            m->tire_friction[k] = o.tire_friction[k];
+        }
+    }
+    int n = rtbush_road_state_t_encode(p->buf[CH_ROAD], 0, p->buf_size[CH_ROAD], m);
+    publish_buf(s, CH_ROAD, n);
+}
+
 static void phase_publish_locked(rb_server *s, const rb_tick_decision *dec)
 {
     srv_publish *p = &s->pub;
@@ -259,6 +287,7 @@ static void phase_publish_locked(rb_server *s, const rb_tick_decision *dec)
     if (rb_publish_due(k, p->decim[CH_TIMING], 0, 1, 0)) srv_publish_timing(s);
     if (s->sim.run.steer.on && rb_publish_due(k, p->decim[CH_STEER], 0, 1, 0)) publish_steering(s);
     if (rb_publish_due(k, p->decim[CH_MOTION], lvl, f, 0)) srv_publish_motion(s);
+    if (s->sim.run.odr && rb_publish_due(k, p->decim[CH_ROAD], lvl, f, 0)) publish_road(s);
     int64_t rej = 0;
     for (int i = 1; i < RB_INPUT_NREASON; i++)
         rej += s->recv.in.n.rejected[i];
@@ -312,6 +341,8 @@ int srv_publish_open(rb_server *s, rb_error *err)
     p->decim[CH_STATUS] = rb_publish_decimation(rate, c->pub_status_hz);
     p->decim[CH_STEER] = rb_publish_decimation(rate, c->pub_steering_hz);
     p->decim[CH_MOTION] = rb_publish_decimation(rate, c->pub_motion_hz);
+    p->decim[CH_ROAD] = rb_publish_decimation(rate, c->pub_road_hz);
+    rb_lane_tracker_init(&p->lt, NULL); /* on the run's network at the first ROAD_STATE */
 
     int nb = m->nbushing;
     for (int k = 0; k < sim->vset.n; k++)
@@ -363,6 +394,7 @@ int srv_publish_open(rb_server *s, rb_error *err)
     p->buf_size[CH_TIMING] = rtbush_timing_t_encoded_size(&p->tm);
     p->buf_size[CH_STEER] = rtbush_steering_feedback_t_encoded_size(&p->sf);
     p->buf_size[CH_MOTION] = rtbush_motion_cue_t_encoded_size(&p->mc);
+    p->buf_size[CH_ROAD] = rtbush_road_state_t_encoded_size(&p->rs);
     for (int ch = CH_STATE; ch < CH_COUNT; ch++) {
         p->buf[ch] = malloc((size_t)p->buf_size[ch]);
         if (!p->buf[ch]) return rb_error_set(err, "server", 0, 0, "out of memory");

@@ -192,11 +192,13 @@ void rb_lane_state_eval(rb_lane_tracker *lt, const double pos[3], double yaw, co
                         rb_lane_state *o)
 {
     memset(o, 0, sizeof *o);
+    o->road_id = "";
     const rb_odr *net = lt->net;
     rb_odr_point p;
     if (!net || rb_odr_world_to_st(net, pos[0], pos[1], &lt->hint[0], &p)) return;
     o->on_road = 1;
-    o->road = p.road, o->s = p.s, o->t = p.t, o->friction = p.friction;
+    o->road = p.road, o->road_id = rb_odr_id(net, p.road), o->s = p.s, o->t = p.t,
+    o->friction = p.friction;
     /* the car's lane: the one under the CoM, else the last one seen (carried across a link) */
     int lane = p.lane;
     if (!lane && lt->lane && lt->road >= 0) lane = lane_on(net, lt->road, lt->lane, p.road);
@@ -229,6 +231,7 @@ void rb_run_lane_state(const rb_run *r, rb_lane_tracker *lt, rb_lane_state *o)
     if (lt->net != r->odr) rb_lane_tracker_init(lt, r->odr);
     if (!r->odr) {
         memset(o, 0, sizeof *o);
+        o->road_id = "";
         return;
     }
     const rb_data *d = r->d;

@@ -43,11 +43,12 @@ void rb_run_close_odr(rb_run *r); /* rb_run_close calls it */
  * lane's driving direction (right-hand traffic: lanes < 0 along s, lanes > 0 against s);
  * distances are positive inside the lane. */
 typedef struct rb_lane_state {
-    int on_road;   /* the chassis CoM over a road (0: the fields below are 0) */
-    int road;      /* road index (rb_odr_id) */
-    double s, t;   /* the chassis CoM's road coordinates */
-    int lane;      /* the car's lane: under the CoM, or the last one it was in */
-    int lane_type; /* rb_lane_type */
+    int on_road;         /* the chassis CoM over a road (0: the fields below are 0) */
+    int road;            /* road index */
+    const char *road_id; /* its id (rb_odr_id; "" off the road) */
+    double s, t;         /* the chassis CoM's road coordinates */
+    int lane;            /* the car's lane: under the CoM, or the last one it was in */
+    int lane_type;       /* rb_lane_type */
     double lane_width;
     double heading;     /* chassis yaw minus the lane's driving direction, (-pi, pi] */
     double left, right; /* the CoM to the lane's edges (m) */

@@ -76,6 +76,7 @@ typedef struct rb_server_config {
     double pub_state_hz, pub_bushing_hz, pub_timing_hz, pub_status_hz;
     double pub_steering_hz; /* STEERING_FEEDBACK (a car with a steering system) */
     double pub_motion_hz;   /* MOTION_CUE (docs/motion.md) */
+    double pub_road_hz;     /* ROAD_STATE (a scenario on an OpenDRIVE road, docs/roads.md) */
     /* motion: the motion-cue outputs (MOTION_CUE and the UDP packet of docs/motion.md) */
     double motion_ref[3]; /* cueing reference point, chassis frame from its CoM (m) */
     char motion_udp[128]; /* "HOST:PORT" (IPv4): the MOTION_CUE packet by UDP too; "" off */
