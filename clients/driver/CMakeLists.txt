@@ -1,11 +1,11 @@
 # clients/driver: rtbush-driver, the closed-loop path-following test driver (ISO 3888 tracks) as
 # an LCM client. The driver itself (track, path follower, speed control, scoring, the bisection,
-# the JSON report) is the small library rtbush_driver_model in model/ (base, yaml, io, jansson:
-# no bus, no server), which rtbush-closedloop (server/app: the same driver on in-process servers)
-# links too.
+# the JSON report) is the small library rtbush_driver_model in model/ (base, yaml, io, road,
+# jansson: no bus, no server; road: a lane of an OpenDRIVE road as the path), which
+# rtbush-closedloop (server/app: the same driver on in-process servers) links too.
 add_library(rtbush_driver_model STATIC model/driver.c model/report.c)
 target_include_directories(rtbush_driver_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/model)
-target_link_libraries(rtbush_driver_model PUBLIC rtbush_yaml rtbush_io rtbush_base
+target_link_libraries(rtbush_driver_model PUBLIC rtbush_yaml rtbush_io rtbush_base rtbush_road
                       PkgConfig::JANSSON PkgConfig::YAML m)
 
 add_library(rtbush_driver_core STATIC lcm_run.c)

@@ -44,6 +44,9 @@ target_link_libraries(rtbush-closedloop PRIVATE rtbush_server_core rtbush_driver
 # tests/test_closedloop.c (a white-box test of the top level's tests/test_*.c) runs its core
 target_sources(test_closedloop PRIVATE closedloop.c)
 target_link_libraries(test_closedloop PRIVATE rtbush_server_core rtbush_driver_model)
+# tests/test_lane_follow.c: the same core following a lane of an OpenDRIVE road (docs/roads.md)
+target_sources(test_lane_follow PRIVATE closedloop.c)
+target_link_libraries(test_lane_follow PRIVATE rtbush_server_core rtbush_driver_model)
 add_test(NAME test_closedloop_cli
          COMMAND sh ${CMAKE_SOURCE_DIR}/tests/test_closedloop_cli.sh
                  $<TARGET_FILE:rtbush-closedloop> ${CMAKE_SOURCE_DIR})

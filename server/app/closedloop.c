@@ -5,13 +5,30 @@
 #include <string.h>
 
 #include "rtbush_driver_input_t.h"
+#include "rtbush_road_state_t.h"
 #include "rtbush_sim_status_t.h"
 #include "rtbush_vehicle_state_t.h"
 
 typedef struct bus {
     drv_state s;
     int fresh;
+    drv_driver *d; /* a road track: ROAD_STATE's tire margins go to it */
+    long nroad;    /* ROAD_STATE messages seen */
 } bus;
+
+/* ROAD_STATE: each tire contact's distance to the nearer edge of the car's lane */
+static void on_road(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch;
+    bus *b = u;
+    rtbush_road_state_t m;
+    if (!b->d || rtbush_road_state_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) return;
+    b->nroad++;
+    for (int k = 0; k < 4; k++) {
+        double mk = m.on_road && m.tire_on_road[k] ? fmin(m.tire_left[k], m.tire_right[k]) : -1e9;
+        drv_note_margin(b->d, (double)m.utime * 1e-6, k, mk);
+    }
+}
 
 static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
@@ -33,7 +50,7 @@ static int publish_input(lcm_t *lcm, const char *chan, int64_t seq, int64_t utim
                                in->brake,
                                RTBUSH_DRIVER_INPUT_T_GEAR_DRIVE,
                                0,
-                               0.0, /* clutch */
+                               0.0,  /* clutch */
                                0.0}; /* steering_torque: angle mode */
     uint8_t buf[128];
     int n = rtbush_driver_input_t_encode(buf, 0, sizeof buf, &m);
@@ -63,6 +80,7 @@ int drv_sim_run(const drv_sim_opts *o, const drv_track *t, const drv_params *p, 
     c.autostart = 1;
     c.duration_s = 0;
     c.pub_state_hz = c.rate_hz, c.pub_bushing_hz = 0, c.pub_timing_hz = 0, c.pub_status_hz = 1;
+    c.pub_road_hz = t->npath > 0 ? c.rate_hz : 0; /* a road track: the tires' lane margins */
     c.rt.lock_memory = 0, c.rt.fifo_priority = 0, c.rt.cpu = -1;
     c.timing_report[0] = 0;
     lcm_t *lcm = lcm_create("memq://");
@@ -80,6 +98,10 @@ int drv_sim_run(const drv_sim_opts *o, const drv_track *t, const drv_params *p, 
     }
     drv_driver d;
     drv_init(&d, t, p, speed_kmh / 3.6);
+    if (t->npath > 0) {
+        b.d = &d;
+        lcm_subscribe(lcm, "DRV.ROAD_STATE", on_road, &b);
+    }
     int64_t seq = 0;
     int rc = 0;
     /* the first input before any state: straight ahead, pedals released */
@@ -117,9 +139,20 @@ int drv_sim_run(const drv_sim_opts *o, const drv_track *t, const drv_params *p, 
     }
     rb_server_close(s);
     lcm_destroy(lcm);
+    if (t->npath > 0 && !b.nroad && !rc) {
+        snprintf(err, errn, "no ROAD_STATE: the scenario has no OpenDRIVE road (road: FILE.xodr)");
+        rc = -1;
+    }
     *r = drv_finish(&d, 1.0);
     if (rc) r->passed = 0;
-    if (o->verbose)
+    if (o->verbose && r->road)
+        fprintf(stderr,
+                "rtbush-closedloop: %s %.2f km/h on %s: %.1f m at %.2f km/h mean, lane offset "
+                "%.3f m max, tire margin %.3f m min (tire %d at %.2f s), %s\n",
+                o->variant && *o->variant ? o->variant : "(scenario)", speed_kmh, t->name,
+                r->s_travelled, r->mean_speed * 3.6, r->max_offset, r->min_margin,
+                r->min_margin_tire, r->min_margin_t, r->passed ? "pass" : "fail");
+    else if (o->verbose)
         fprintf(
             stderr,
             "rtbush-closedloop: %s %.2f km/h: entry %.2f km/h, %d cones, %d edges (%.3f m), %s\n",

@@ -10,12 +10,15 @@
 #include "driver.h"
 #include "rb_file.h"
 #include "rb_opt.h"
+#include "rb_scenario.h"
 
 static const char ABOUT[] =
     "Closed-loop path-following driver on an ISO 3888 track against in-process servers (a\n"
     "fresh rtbush-server per run, lockstep over memq://: no network); scores cones, entry speed,\n"
     "pass/fail. --find-max-speed bisects the entry speed. rtbush-driver is the same driver\n"
-    "against a running server over LCM.";
+    "against a running server over LCM. With --road (or --lane: the scenario's road) it follows\n"
+    "a lane of an OpenDRIVE road at --speed-kmh instead, and passes when every tire stayed in\n"
+    "the lane (ROAD_STATE; docs/roads.md \"Following a lane\").";
 static const char FOOTER[] =
     "Exit status: 0 the run passed (--find-max-speed: a maximum was found), 1 it failed or\n"
     "could not be made (the server would not open, it faulted, an output not written in full:\n"
@@ -24,7 +27,8 @@ static const char FOOTER[] =
 int main(int argc, char **argv)
 {
     const char *track_path = "config/tracks/iso3888_2.yaml", *json = NULL, *scenario = NULL,
-               *server_config = NULL, *variant = NULL, *trace = NULL;
+               *server_config = NULL, *variant = NULL, *trace = NULL, *road = NULL, *road_id = NULL;
+    int lane = 0;
     double speed = 60, lo = 30, hi = 120, tol = 0.5, max_time = 60;
     int find_max = 0, verbose = 0;
     drv_params p = drv_params_default();
@@ -47,6 +51,13 @@ int main(int argc, char **argv)
         DRV_PARAM_OPTS(&p),
         RB_STR("json", 0, &json, "FILE", "write the result as JSON to FILE (- = stdout)"),
         RB_STR("trace", 0, &trace, "CSV", "write t,x,y,yaw,speed,steer,throttle,brake"),
+        RB_STR("road", 0, &road, "FILE.xodr",
+               "follow a lane of this OpenDRIVE road (the scenario must be on it)"),
+        RB_INT("lane", 0, &lane, "ID",
+               "the lane to follow (default -1; without --road: the scenario's road)", -1000, 1000),
+        RB_STR("road-id", 0, &road_id, "ID",
+               "the road the lane starts on (default: the scenario's start road, or the file's "
+               "first)"),
         RB_FLAG("verbose", 'v', &verbose, "one line per run on stderr"),
         RB_OPT_END};
     const rb_opt_prog prog = {
@@ -58,7 +69,24 @@ int main(int argc, char **argv)
         return RB_OPT_EXIT(rb_opt_usage_error(&prog, "need --min-kmh < --max-kmh, --tol-kmh > 0"));
     drv_track t;
     char err[1200];
-    if (drv_track_load(track_path, &t, err, sizeof err) < 0) {
+    if (road || lane) {
+        /* a lane of an OpenDRIVE road: the file, road and lane given, else the scenario's */
+        rb_scenario sc;
+        rb_error e;
+        if (rb_scenario_load(scenario, &sc, &e)) {
+            fprintf(stderr, "rtbush-closedloop: %s\n", rb_error_str(&e, err, sizeof err));
+            return RB_EXIT_USAGE;
+        }
+        if (!road && !sc.odr[0])
+            return RB_OPT_EXIT(rb_opt_usage_error(
+                &prog, "--lane without --road needs a scenario with road: FILE.xodr"));
+        if (!road_id && sc.has_start) road_id = sc.start_road;
+        if (!lane) lane = sc.has_start ? sc.start_lane : -1;
+        if (drv_track_load_road(road ? road : sc.odr, road_id, lane, &t, err, sizeof err) < 0) {
+            fprintf(stderr, "rtbush-closedloop: %s\n", err);
+            return RB_EXIT_USAGE;
+        }
+    } else if (drv_track_load(track_path, &t, err, sizeof err) < 0) {
         fprintf(stderr, "rtbush-closedloop: %s\n", err);
         return RB_EXIT_USAGE;
     }
@@ -86,8 +114,14 @@ int main(int argc, char **argv)
     if (rb_file_close_write(tf, "rtbush-closedloop", trace)) return RB_EXIT_FAIL;
     if (rc < 0) fprintf(stderr, "rtbush-closedloop: %s\n", err);
     if (rc < 0 && r.entry_speed < 0) return RB_EXIT_FAIL;
-    printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s\n", t.name, speed,
-           r.entry_speed * 3.6, r.cones_hit, r.edge_violations, r.passed ? "PASS" : "FAIL");
+    if (r.road)
+        printf("%s: %.1f km/h (mean %.2f km/h) over %.1f m: lane offset %.3f m max, tire margin "
+               "%.3f m min, %s\n",
+               t.name, speed, r.mean_speed * 3.6, r.s_travelled, r.max_offset, r.min_margin,
+               r.passed ? "PASS" : "FAIL");
+    else
+        printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s\n", t.name, speed,
+               r.entry_speed * 3.6, r.cones_hit, r.edge_violations, r.passed ? "PASS" : "FAIL");
     if (json && drv_report_write("rtbush-closedloop", json, t.name, variant, 0, NULL, &r) < 0)
         return RB_EXIT_FAIL;
     if (rb_file_check_stdout("rtbush-closedloop")) return RB_EXIT_FAIL;

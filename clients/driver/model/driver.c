@@ -8,6 +8,7 @@
 
 #include <yaml.h>
 
+#include "rb_road.h"
 #include "rb_yaml.h"
 
 /* track: {name, vehicle_width, approach, run_out, cone_spacing, sections: [ {k: v, ...}, ... ]},
@@ -112,6 +113,103 @@ int drv_track_load(const char *path, drv_track *t, char *err, size_t errn)
     return 0;
 }
 
+/* ---- a lane of an OpenDRIVE road ---------------------------------------------------------- */
+
+void drv_track_free(drv_track *t)
+{
+    free(t->px), free(t->py);
+    t->px = t->py = NULL;
+    t->npath = 0;
+}
+
+static int path_push(drv_track *t, int *cap, double x, double y)
+{
+    if (t->npath == *cap) {
+        int nc = *cap ? 2 * *cap : 4096;
+        double *nx = realloc(t->px, sizeof(double) * (size_t)nc);
+        if (nx) t->px = nx;
+        double *ny = nx ? realloc(t->py, sizeof(double) * (size_t)nc) : NULL;
+        if (!ny) return -1;
+        t->py = ny, *cap = nc;
+    }
+    t->px[t->npath] = x, t->py[t->npath] = y;
+    t->npath++;
+    return 0;
+}
+
+int drv_track_load_road(const char *xodr, const char *road_id, int lane, drv_track *t, char *err,
+                        size_t errn)
+{
+    memset(t, 0, sizeof *t);
+    t->run_out = 0, t->approach = 0, t->cone_spacing = 3.0, t->vehicle_width = 1.6;
+    rb_error e;
+    rb_odr *net = rb_odr_load(xodr, &e);
+    if (!net) {
+        rb_error_str(&e, err, errn);
+        return -1;
+    }
+    int ri = road_id && road_id[0] ? rb_odr_find(net, road_id) : 0;
+    int rc = -1;
+    if (ri < 0 || ri >= rb_odr_count(net)) {
+        snprintf(err, errn, "%s: no road '%s'", xodr, road_id ? road_id : "");
+        goto out;
+    }
+    double tr, tl;
+    if (lane == 0 ||
+        rb_odr_lane_span(net, ri, lane < 0 ? 0 : rb_odr_length(net, ri), lane, &tr, &tl, NULL)) {
+        snprintf(err, errn, "%s: road '%s' has no lane %d at its %s", xodr, rb_odr_id(net, ri),
+                 lane, lane < 0 ? "start" : "end (where its lanes > 0 are entered)");
+        goto out;
+    }
+    snprintf(t->name, sizeof t->name, "road %.24s lane %d", rb_odr_id(net, ri), lane);
+    t->lane = lane;
+    int cap = 0, nroad = rb_odr_count(net);
+    unsigned char *seen = calloc((size_t)nroad, 1);
+    if (!seen) {
+        snprintf(err, errn, "out of memory");
+        goto out;
+    }
+    /* right-hand traffic: lanes < 0 along s, > 0 against s */
+    int dir = lane < 0 ? 1 : -1, ok = 1;
+    while (ri >= 0 && !seen[ri] && ok) {
+        seen[ri] = 1;
+        double len = rb_odr_length(net, ri);
+        int n = (int)ceil(len / DRV_PATH_STEP);
+        if (n < 1) n = 1;
+        for (int k = t->npath ? 1 : 0; k <= n; k++) { /* the joint point once */
+            double s = dir > 0 ? len * k / n : len * (n - k) / n;
+            rb_odr_point p;
+            if (rb_odr_lane_span(net, ri, s, lane, &tr, &tl, NULL) ||
+                rb_odr_st_to_world(net, ri, s, 0.5 * (tr + tl), &p)) {
+                ok = 0; /* the lane ends */
+                break;
+            }
+            if (t->npath >= DRV_PATH_MAX || path_push(t, &cap, p.x, p.y)) {
+                ok = 0;
+                break;
+            }
+        }
+        int contact;
+        int next = rb_odr_next(net, ri, dir, &contact);
+        if (next < 0) break;
+        int ndir = contact == 0 ? 1 : -1; /* entered at its start: along s */
+        if (ndir != dir) lane = -lane;
+        dir = ndir, ri = next;
+    }
+    free(seen);
+    if (t->npath < 2) {
+        snprintf(err, errn, "%s: lane %d gives no centre line", xodr, t->lane);
+        drv_track_free(t);
+        goto out;
+    }
+    for (int k = 1; k < t->npath; k++)
+        t->path_length += hypot(t->px[k] - t->px[k - 1], t->py[k] - t->py[k - 1]);
+    rc = 0;
+out:
+    rb_odr_free(net);
+    return rc;
+}
+
 void drv_track_cones(drv_track *t)
 {
     t->ncones = 0;
@@ -173,6 +271,8 @@ void drv_init(drv_driver *d, const drv_track *t, const drv_params *p, double tar
     d->target_speed = target_speed;
     d->r.target_speed = target_speed;
     d->r.entry_speed = -1, d->r.exit_speed = -1;
+    d->r.road = t && t->npath > 0;
+    d->path_i = -1;
 }
 
 static double clampd(double v, double lo, double hi)
@@ -207,8 +307,115 @@ static void score(drv_driver *d, double x, double y, double yaw)
     }
 }
 
+/* a road track: the centre line's point nearest (x, y), walking from the last one (a global
+ * search at the first step) */
+static int path_nearest(const drv_track *t, int from, double x, double y)
+{
+    int best = 0;
+    double bd = INFINITY;
+    int lo = 0, hi = t->npath - 1;
+    if (from >= 0) lo = from > 40 ? from - 40 : 0, hi = from + 400 < hi ? from + 400 : hi;
+    for (int k = lo; k <= hi; k++) {
+        double dd = (t->px[k] - x) * (t->px[k] - x) + (t->py[k] - y) * (t->py[k] - y);
+        if (dd < bd) bd = dd, best = k;
+    }
+    return best;
+}
+
+/* the point at arc length L ahead of point i along the centre line (its end beyond) */
+static void path_ahead(const drv_track *t, int i, double L, double *x, double *y)
+{
+    while (i + 1 < t->npath) {
+        double l = hypot(t->px[i + 1] - t->px[i], t->py[i + 1] - t->py[i]);
+        if (l >= L) {
+            double u = l > 0 ? L / l : 0;
+            *x = t->px[i] + u * (t->px[i + 1] - t->px[i]);
+            *y = t->py[i] + u * (t->py[i + 1] - t->py[i]);
+            return;
+        }
+        L -= l, i++;
+    }
+    *x = t->px[t->npath - 1], *y = t->py[t->npath - 1];
+}
+
+/* the speed controller: PI on throttle with the drag feed-forward, P on brake */
+static void speed_control(drv_driver *d, double v, double dt, drv_input *in)
+{
+    const drv_params *p = &d->p;
+    double e = d->target_speed - v;
+    d->i_err = clampd(d->i_err + e * dt, -2.0, 5.0);
+    double u = p->throttle_ff * v * v + p->kp_speed * e + p->ki_speed * d->i_err;
+    in->throttle = clampd(u, 0, 1);
+    in->brake = clampd(-p->kb_speed * e, 0, 1);
+    if (e > -0.3) in->brake = 0;
+}
+
+/* pure pursuit towards (xp, yp): the hand-wheel angle */
+static double pursue(drv_driver *d, double x, double y, double yaw, double xp, double yp)
+{
+    const drv_params *p = &d->p;
+    double dx = xp - x, dy = yp - y;
+    double ly = -sin(yaw) * dx + cos(yaw) * dy;
+    double l2 = dx * dx + dy * dy;
+    double kappa = 2.0 * ly / (l2 > 1e-6 ? l2 : 1e-6);
+    double sw = clampd(p->steer_ratio * atan(p->wheelbase * kappa), -p->steer_lock, p->steer_lock);
+    if (fabs(sw) > d->r.max_steer) d->r.max_steer = fabs(sw);
+    return sw;
+}
+
+static drv_input road_step(drv_driver *d, const drv_state *st)
+{
+    const drv_track *t = d->track;
+    double dt = st->t - d->t_prev;
+    if (dt < 0 || dt > 0.1) dt = 0;
+    d->t_prev = st->t;
+    d->r.time = st->t;
+    int first = !d->started;
+    d->started = 1;
+    int i = path_nearest(t, first ? -1 : d->path_i, st->x, st->y);
+    /* the CoM's distance from the centre line: to the nearer of the segments at i */
+    double off = INFINITY;
+    for (int k = i > 0 ? i - 1 : 0; k <= i && k + 1 < t->npath; k++) {
+        double ax = t->px[k], ay = t->py[k], bx = t->px[k + 1] - ax, by = t->py[k + 1] - ay;
+        double l2 = bx * bx + by * by,
+               u = l2 > 0 ? ((st->x - ax) * bx + (st->y - ay) * by) / l2 : 0;
+        u = clampd(u, 0, 1);
+        off = fmin(off, hypot(st->x - ax - u * bx, st->y - ay - u * by));
+    }
+    if (first) {
+        d->path_s0 = i * DRV_PATH_STEP;
+        d->r.entry_speed = st->speed;
+    } else if (isfinite(off) && off > d->r.max_offset) {
+        d->r.max_offset = off;
+    }
+    d->path_i = i;
+    d->r.s_travelled = i * DRV_PATH_STEP - d->path_s0;
+    d->v_sum += st->speed, d->n_steps++;
+    drv_input in = {0, 0, 0};
+    double L = fmax(d->p.preview_min, d->p.preview_time * st->speed), xp, yp;
+    /* the end: the preview and 5 m short of the line's last point */
+    if ((t->npath - 1 - i) * DRV_PATH_STEP < L + 5.0) {
+        d->done = 1;
+        d->r.completed = 1;
+        d->r.exit_speed = st->speed;
+    }
+    path_ahead(t, i, L, &xp, &yp);
+    in.steering_wheel_angle = pursue(d, st->x, st->y, st->yaw, xp, yp);
+    speed_control(d, st->speed, dt, &in);
+    return in;
+}
+
+void drv_note_margin(drv_driver *d, double t, int tire, double margin)
+{
+    if (!d->r.margin_known || margin < d->r.min_margin) {
+        d->r.min_margin = margin, d->r.min_margin_tire = tire, d->r.min_margin_t = t;
+        d->r.margin_known = 1;
+    }
+}
+
 drv_input driver_step(drv_driver *d, const drv_state *st)
 {
+    if (d->track->npath > 0) return road_step(d, st);
     const drv_track *t = d->track;
     const drv_params *p = &d->p;
     if (!d->started) {
@@ -269,6 +476,11 @@ drv_result drv_finish(drv_driver *d, double tol)
         r.cones_hit += d->cone_hit[k];
     for (int i = 0; i < d->track->n; i++)
         r.edge_violations += d->section_violated[i];
+    if (r.road) {
+        r.mean_speed = d->n_steps ? d->v_sum / (double)d->n_steps : 0;
+        r.passed = r.completed && (!r.margin_known || r.min_margin > 0);
+        return r;
+    }
     int speed_ok = tol < 0 || (r.entry_speed >= 0 && fabs(r.entry_speed - r.target_speed) <= tol);
     r.passed = r.completed && speed_ok && r.cones_hit == 0 && r.edge_violations == 0;
     return r;
@@ -299,6 +511,14 @@ json_t *drv_result_json(const drv_result *r)
     bad |= json_object_set_new(o, "completed", json_boolean(r->completed));
     bad |= json_object_set_new(o, "passed", json_boolean(r->passed));
     bad |= json_object_set_new(o, "time_s", drv_json_round(r->time, 3));
+    if (r->road) { /* lane following (docs/roads.md "Following a lane") */
+        bad |= json_object_set_new(o, "mean_speed_kmh", drv_json_round(r->mean_speed * 3.6, 3));
+        bad |= json_object_set_new(o, "distance_m", drv_json_round(r->s_travelled, 2));
+        bad |= json_object_set_new(o, "max_lane_offset_m", drv_json_round(r->max_offset, 4));
+        bad |=
+            json_object_set_new(o, "min_tire_margin_m",
+                                r->margin_known ? drv_json_round(r->min_margin, 4) : json_null());
+    }
     if (bad) {
         json_decref(o);
         return NULL;

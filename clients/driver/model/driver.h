@@ -7,7 +7,13 @@
  *
  * Coordinates: the track's x and y are relative to the car's CoM at the first state seen plus
  * the track's approach distance: the car starts `approach` m before x = 0 of the track, on its
- * y = 0 line. ISO 8855 axes; positive steering turns left (+y). */
+ * y = 0 line. ISO 8855 axes; positive steering turns left (+y).
+ *
+ * Or a lane of an OpenDRIVE road (drv_track_load_road; docs/roads.md "Following a lane"): the
+ * lane's centre line sampled from the road file (server/road) along the lane's driving
+ * direction, on through the successor roads, in world coordinates (the scenario puts the car
+ * on the lane: `start:`). The same pure pursuit on it, the speed held all the way; the run ends
+ * near the end of the line. */
 #ifndef RB_DRIVER_H
 #define RB_DRIVER_H
 
@@ -34,7 +40,26 @@ typedef struct drv_track {
     int ncones;
     double cone_x[DRV_MAX_CONES], cone_y[DRV_MAX_CONES];
     int cone_section[DRV_MAX_CONES];
+    /* a lane of an OpenDRIVE road (npath > 0; then n = 0 and ncones = 0): its centre line,
+     * world coordinates, a point every DRV_PATH_STEP m (px, py malloc'd: drv_track_free) */
+    int npath;
+    double *px, *py;
+    double path_length; /* m */
+    int lane;           /* the lane id on the first road */
 } drv_track;
+
+#define DRV_PATH_STEP 0.5    /* m between the centre line's points */
+#define DRV_PATH_MAX  400000 /* points: 200 km */
+
+/* The centre line of lane `lane` of road `road_id` (NULL or "": the file's first road) of an
+ * OpenDRIVE file, along the lane's driving direction (right-hand traffic: lanes < 0 along s,
+ * > 0 against it) from the road's start to its end, then on through the links (rb_odr_next;
+ * the lane id flips where a link turns the direction of s) while the lane exists, until a road
+ * comes round again. 0, or -1 with a message in err (an unreadable file at file:line, an
+ * unknown road, a lane it does not have). */
+int drv_track_load_road(const char *xodr, const char *road_id, int lane, drv_track *t, char *err,
+                        size_t errn);
+void drv_track_free(drv_track *t); /* the centre line of a road track (nothing for gates) */
 
 /* Load a track YAML (track: name, vehicle_width, approach, run_out, cone_spacing, sections: [
  * {name, x0, length, width, y_center} ]). 0, or -1 with a message in err. */
@@ -79,6 +104,16 @@ typedef struct drv_result {
     int completed;             /* the car passed the last gate */
     int passed;                /* completed, entry speed within tolerance, no cone, no edge */
     double time;               /* s at the end */
+    /* a road track (lane following): */
+    int road;            /* 1: the run followed a lane (the fields below are meaningful) */
+    double max_offset;   /* largest |distance of the CoM from the lane's centre line| (m) */
+    double mean_speed;   /* m/s over the run */
+    int margin_known;    /* min_margin was measured (rtbush-closedloop: from ROAD_STATE) */
+    double min_margin;   /* smallest distance of a tire contact to an edge of the car's lane
+                            over the run (m; < 0: outside); passed needs it > 0 when known */
+    int min_margin_tire; /* at which tire (FL, FR, RL, RR = 0..3) */
+    double min_margin_t; /* and when (s) */
+    double s_travelled;  /* m along the centre line */
 } drv_result;
 
 typedef struct drv_driver {
@@ -92,13 +127,20 @@ typedef struct drv_driver {
     int done;     /* ran past the last gate + run_out */
     unsigned char cone_hit[DRV_MAX_CONES];
     unsigned char section_violated[DRV_MAX_SECTIONS];
+    int path_i;            /* a road track: the centre line's point nearest the CoM last */
+    double path_s0, v_sum; /* where along it the run began; speed summed over the steps */
+    long n_steps;
     drv_result r;
 } drv_driver;
 
 void drv_init(drv_driver *d, const drv_track *t, const drv_params *p, double target_speed);
 /* One step: read the state, score it, return the input. Sets d->done at the end of the run. */
 drv_input driver_step(drv_driver *d, const drv_state *s);
-/* Final scores (passed computed with an entry-speed tolerance of tol m/s; < 0: none). */
+/* A road track: record a tire contact's distance to an edge of the car's lane (margin, m, from
+ * ROAD_STATE or the like) at time t; the smallest is the run's min_margin. */
+void drv_note_margin(drv_driver *d, double t, int tire, double margin);
+/* Final scores (passed computed with an entry-speed tolerance of tol m/s; < 0: none; a road
+ * track: completed, and every tire inside the lane when that was measured). */
 drv_result drv_finish(drv_driver *d, double tol);
 /* The result as a new JSON object (jansson; the caller owns the reference): target, entry and
  * exit speed in km/h (3 decimals; entry and exit null when the car never got there), cones_hit,
