@@ -166,6 +166,8 @@ endforeach()
 target_link_libraries(test_msgs PRIVATE rtbush_msgs)
 # the road library (server/road): its test, its tool and its bench
 target_link_libraries(test_odr PRIVATE rtbush_road)
+# test_lane_follow (linked in server/app): about 7 s alone in Release, 15 s beside other tests
+set_tests_properties(test_lane_follow PROPERTIES LABELS slow)
 target_link_libraries(rtbush-road PRIVATE rtbush_road PkgConfig::JANSSON)
 target_link_libraries(bench_road PRIVATE rtbush_road)
 add_test(NAME test_road_cli COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_road_cli.sh

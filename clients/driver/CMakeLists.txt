@@ -56,6 +56,15 @@ add_test(NAME test_driver_lcm
 set_tests_properties(test_driver_lcm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      SKIP_RETURN_CODE 77 TIMEOUT 240)
 
+# rtbush-driver following lane -1 of the country road at 80 km/h against a lockstep server on
+# config/scenarios/country_road_80.yaml (docs/roads.md "Following a lane"), scored from
+# ROAD_STATE; about 9 s: slow.
+add_test(NAME test_driver_road_lcm
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_driver_road_lcm.sh
+                 $<TARGET_FILE:rtbush-server> $<TARGET_FILE:rtbush-driver> ${CMAKE_SOURCE_DIR})
+set_tests_properties(test_driver_road_lcm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS slow)
+
 # The command line (rb_opt: --help, --version, usage errors 2 naming option and value, the
 # in-process options pointed to rtbush-closedloop) and runtime failures exit 1 over memq:// (no
 # network). rtbush-closedloop's own (the JSON report, its failures): tests/test_closedloop_cli.sh.

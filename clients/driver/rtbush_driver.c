@@ -23,6 +23,7 @@
 #include "rb_file.h"
 #include "rb_opt.h"
 #include "rtbush_driver_input_t.h"
+#include "rtbush_road_state_t.h"
 #include "rtbush_vehicle_state_t.h"
 #include "lcm_run.h"
 
@@ -38,7 +39,9 @@ static const char DRIVER_ABOUT[] =
     "pass/fail. LCM mode (default): answers each <prefix>VEHICLE_STATE of a running server\n"
     "with a <prefix>DRIVER_INPUT until the car has passed the last gate. --over-lcm --scenario\n"
     "FILE: each run on the server, put at the run's speed. The same driver on in-process\n"
-    "servers (no bus): rtbush-closedloop.";
+    "servers (no bus): rtbush-closedloop. With --road FILE.xodr --lane N it follows that lane of\n"
+    "an OpenDRIVE road at --speed-kmh instead (the server's scenario on that road), and passes\n"
+    "when every tire stayed in the lane (<prefix>ROAD_STATE; docs/roads.md).";
 static const char DRIVER_FOOTER[] =
     "--over-lcm runs each run of --scenario on the server at --lcm-url (--mode lockstep,\n"
     "--set server.initial_speed_kmh=null), put at the run's speed by SIM_CONTROL set_scenario\n"
@@ -50,6 +53,7 @@ static const char DRIVER_FOOTER[] =
     "which), 2 bad options, track or key file.";
 
 typedef struct lcm_ctx {
+    long nroad; /* ROAD_STATE seen (a road track) */
     drv_driver *d;
     lcm_t *lcm;
     char chan_in[128];
@@ -58,6 +62,20 @@ typedef struct lcm_ctx {
     drv_input last;         /* the last input sent */
     rb_auth_signer *signer; /* --key: signed inputs; NULL: plain */
 } lcm_ctx;
+
+/* ROAD_STATE (a road track): each tire contact's distance to the nearer edge of the lane */
+static void on_road(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)ch;
+    lcm_ctx *c = u;
+    rtbush_road_state_t m;
+    if (rtbush_road_state_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) return;
+    c->nroad++;
+    for (int k = 0; k < 4; k++)
+        drv_note_margin(c->d, (double)m.utime * 1e-6, k,
+                        m.on_road && m.tire_on_road[k] ? fmin(m.tire_left[k], m.tire_right[k])
+                                                       : -1e9);
+}
 
 static void send_input(lcm_ctx *c, const drv_input *in)
 {
@@ -70,7 +88,7 @@ static void send_input(lcm_ctx *c, const drv_input *in)
                                  in->brake,
                                  RTBUSH_DRIVER_INPUT_T_GEAR_DRIVE,
                                  0,
-                                 0.0, /* clutch */
+                                 0.0,  /* clutch */
                                  0.0}; /* steering_torque: angle mode */
     rb_auth_publish_driver_input(c->lcm, c->chan_in, &msg, c->signer);
     c->last = *in;
@@ -163,6 +181,8 @@ int main(int argc, char **argv)
                *variant = NULL, *trace = NULL;
     const char *url = "udpm://239.255.76.67:7667?ttl=0", *prefix = RB_CLIENT_DEFAULT_PREFIX;
     const char *key = NULL; /* --key: authenticated control */
+    const char *road = NULL, *road_id = NULL;
+    int lane = 0;
     double speed = 60, lo = 30, hi = 120, tol = 0.5, max_time = 60, timeout = 60;
     int find_max = 0, verbose = 0;
     int over_lcm = 0; /* --over-lcm */
@@ -196,6 +216,11 @@ int main(int argc, char **argv)
         DRV_PARAM_OPTS(&p),
         RB_STR("trace", 0, &trace, "CSV",
                "--over-lcm: write t,x,y,yaw,speed,steer,throttle,brake of every run"),
+        RB_STR("road", 0, &road, "FILE.xodr",
+               "follow a lane of this OpenDRIVE road (the server's scenario on it)"),
+        RB_INT("lane", 0, &lane, "ID", "the lane to follow (default -1)", -1000, 1000),
+        RB_STR("road-id", 0, &road_id, "ID",
+               "the road the lane starts on (default: the file's first)"),
         RB_FLAG("verbose", 'v', &verbose, "one line per run on stderr"),
         RB_OPT_END};
     const rb_opt_prog prog = {
@@ -218,7 +243,7 @@ int main(int argc, char **argv)
         return RB_OPT_EXIT(rb_opt_usage_error(&prog, "need --min-kmh < --max-kmh, --tol-kmh > 0"));
     drv_track t;
     char err[1200];
-    if (drv_track_load(track_path, &t, err, sizeof err) < 0) {
+    if (drv_track_open(track_path, road, road_id, lane, NULL, NULL, 0, &t, err, sizeof err) < 0) {
         fprintf(stderr, "rtbush-driver: %s\n", err);
         return 2;
     }
@@ -250,11 +275,14 @@ int main(int argc, char **argv)
             lcm_destroy(lcm);
             return 2;
         }
-        lcm_ctx c = {&d, lcm, "", 0, 0, {0, 0, 0}, key ? &signer : NULL};
+        lcm_ctx c = {0, &d, lcm, "", 0, 0, {0, 0, 0}, key ? &signer : NULL};
         char chan_state[128];
         snprintf(c.chan_in, sizeof c.chan_in, "%sDRIVER_INPUT", prefix);
         snprintf(chan_state, sizeof chan_state, "%sVEHICLE_STATE", prefix);
         lcm_subscribe(lcm, chan_state, on_state, &c);
+        char chan_road[128];
+        snprintf(chan_road, sizeof chan_road, "%sROAD_STATE", prefix);
+        if (t.npath > 0) lcm_subscribe(lcm, chan_road, on_road, &c);
         signal(SIGINT, on_signal);
         signal(SIGTERM, on_signal);
         struct timespec t0, t1;
@@ -278,9 +306,15 @@ int main(int argc, char **argv)
             fprintf(stderr, "rtbush-driver: no %s received\n", chan_state);
             return 1;
         }
+        if (t.npath > 0 && !c.nroad) { /* a lane without its margins is not scored */
+            fprintf(stderr,
+                    "rtbush-driver: no %s received (the server's scenario has no "
+                    "OpenDRIVE road)\n",
+                    chan_road);
+            r.passed = 0;
+        }
     }
-    printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s\n", t.name, speed,
-           r.entry_speed * 3.6, r.cones_hit, r.edge_violations, r.passed ? "PASS" : "FAIL");
+    drv_print_result(t.name, speed, &r);
     if (json && drv_report_write("rtbush-driver", json, t.name, variant, 0, NULL, &r) < 0) return 1;
     if (rb_file_check_stdout("rtbush-driver")) return 1;
     return r.passed ? 0 : 1;

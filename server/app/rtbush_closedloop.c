@@ -69,24 +69,15 @@ int main(int argc, char **argv)
         return RB_OPT_EXIT(rb_opt_usage_error(&prog, "need --min-kmh < --max-kmh, --tol-kmh > 0"));
     drv_track t;
     char err[1200];
-    if (road || lane) {
-        /* a lane of an OpenDRIVE road: the file, road and lane given, else the scenario's */
-        rb_scenario sc;
-        rb_error e;
-        if (rb_scenario_load(scenario, &sc, &e)) {
-            fprintf(stderr, "rtbush-closedloop: %s\n", rb_error_str(&e, err, sizeof err));
-            return RB_EXIT_USAGE;
-        }
-        if (!road && !sc.odr[0])
-            return RB_OPT_EXIT(rb_opt_usage_error(
-                &prog, "--lane without --road needs a scenario with road: FILE.xodr"));
-        if (!road_id && sc.has_start) road_id = sc.start_road;
-        if (!lane) lane = sc.has_start ? sc.start_lane : -1;
-        if (drv_track_load_road(road ? road : sc.odr, road_id, lane, &t, err, sizeof err) < 0) {
-            fprintf(stderr, "rtbush-closedloop: %s\n", err);
-            return RB_EXIT_USAGE;
-        }
-    } else if (drv_track_load(track_path, &t, err, sizeof err) < 0) {
+    rb_scenario sc; /* --lane without --road: the scenario's road, start road and lane */
+    memset(&sc, 0, sizeof sc);
+    rb_error e;
+    if ((road || lane) && rb_scenario_load(scenario, &sc, &e)) {
+        fprintf(stderr, "rtbush-closedloop: %s\n", rb_error_str(&e, err, sizeof err));
+        return RB_EXIT_USAGE;
+    }
+    if (drv_track_open(track_path, road, road_id, lane, sc.odr, sc.has_start ? sc.start_road : NULL,
+                       sc.has_start ? sc.start_lane : 0, &t, err, sizeof err) < 0) {
         fprintf(stderr, "rtbush-closedloop: %s\n", err);
         return RB_EXIT_USAGE;
     }
@@ -114,14 +105,7 @@ int main(int argc, char **argv)
     if (rb_file_close_write(tf, "rtbush-closedloop", trace)) return RB_EXIT_FAIL;
     if (rc < 0) fprintf(stderr, "rtbush-closedloop: %s\n", err);
     if (rc < 0 && r.entry_speed < 0) return RB_EXIT_FAIL;
-    if (r.road)
-        printf("%s: %.1f km/h (mean %.2f km/h) over %.1f m: lane offset %.3f m max, tire margin "
-               "%.3f m min, %s\n",
-               t.name, speed, r.mean_speed * 3.6, r.s_travelled, r.max_offset, r.min_margin,
-               r.passed ? "PASS" : "FAIL");
-    else
-        printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s\n", t.name, speed,
-               r.entry_speed * 3.6, r.cones_hit, r.edge_violations, r.passed ? "PASS" : "FAIL");
+    drv_print_result(t.name, speed, &r);
     if (json && drv_report_write("rtbush-closedloop", json, t.name, variant, 0, NULL, &r) < 0)
         return RB_EXIT_FAIL;
     if (rb_file_check_stdout("rtbush-closedloop")) return RB_EXIT_FAIL;

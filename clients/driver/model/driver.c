@@ -210,6 +210,19 @@ out:
     return rc;
 }
 
+int drv_track_open(const char *track, const char *road, const char *road_id, int lane,
+                   const char *sc_odr, const char *sc_road, int sc_lane, drv_track *t, char *err,
+                   size_t errn)
+{
+    if (!road && !lane) return drv_track_load(track, t, err, errn);
+    if (!road && !(sc_odr && sc_odr[0])) {
+        snprintf(err, errn, "--lane without --road needs a scenario with road: FILE.xodr");
+        return -1;
+    }
+    return drv_track_load_road(road ? road : sc_odr, road_id ? road_id : sc_road,
+                               lane ? lane : (sc_lane ? sc_lane : -1), t, err, errn);
+}
+
 void drv_track_cones(drv_track *t)
 {
     t->ncones = 0;

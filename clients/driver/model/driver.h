@@ -60,6 +60,14 @@ typedef struct drv_track {
 int drv_track_load_road(const char *xodr, const char *road_id, int lane, drv_track *t, char *err,
                         size_t errn);
 void drv_track_free(drv_track *t); /* the centre line of a road track (nothing for gates) */
+/* The track of a run, as rtbush-driver and rtbush-closedloop choose it from their options: a
+ * lane of an OpenDRIVE road when road or lane is given (road NULL: sc_odr, the scenario's
+ * `road: FILE.xodr`; road_id NULL: sc_road, the scenario's start road, NULL or "" the file's
+ * first; lane 0: sc_lane, the scenario's start lane, 0 then -1), else the gates of the track
+ * file. 0, or -1 with a message in err. */
+int drv_track_open(const char *track, const char *road, const char *road_id, int lane,
+                   const char *sc_odr, const char *sc_road, int sc_lane, drv_track *t, char *err,
+                   size_t errn);
 
 /* Load a track YAML (track: name, vehicle_width, approach, run_out, cone_spacing, sections: [
  * {name, x0, length, width, y_center} ]). 0, or -1 with a message in err. */
@@ -173,6 +181,10 @@ typedef struct drv_max_report {
  * with prog and names the file. mx NULL: a single run. */
 int drv_report_write(const char *prog, const char *out, const char *track, const char *variant,
                      int over_lcm, const drv_max_report *mx, const drv_result *r);
+
+/* The one-line result on standard output: a track's entry speed, cones, edges; a road track's
+ * mean speed, distance, lane offset and tire margin; PASS or FAIL. */
+void drv_print_result(const char *track, double speed_kmh, const drv_result *r);
 
 /* The entry-speed search's bracket as rb_opt entries (rb_opt.h), the same in both programs. */
 #define DRV_SEARCH_OPTS(lo, hi, tol)                                                               \

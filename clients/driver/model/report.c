@@ -81,3 +81,16 @@ int drv_report_write(const char *prog, const char *out, const char *track, const
     int rc = rb_file_close_write(f, prog, out);
     return rc || wr ? -1 : 0;
 }
+
+void drv_print_result(const char *track, double speed_kmh, const drv_result *r)
+{
+    if (r->road)
+        printf("%s: %.1f km/h (mean %.2f km/h) over %.1f m: lane offset %.3f m max, tire margin "
+               "%.3f m min, %s\n",
+               track, speed_kmh, r->mean_speed * 3.6, r->s_travelled, r->max_offset, r->min_margin,
+               r->passed ? "PASS" : "FAIL");
+    else
+        printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s\n", track,
+               speed_kmh, r->entry_speed * 3.6, r->cones_hit, r->edge_violations,
+               r->passed ? "PASS" : "FAIL");
+}
