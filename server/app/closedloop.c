@@ -12,8 +12,9 @@
 typedef struct bus {
     drv_state s;
     int fresh;
-    drv_driver *d; /* a road track: ROAD_STATE's tire margins go to it */
-    long nroad;    /* ROAD_STATE messages seen */
+    drv_driver *d;          /* a road track: ROAD_STATE's tire margins go to it */
+    long nroad;             /* ROAD_STATE messages seen */
+    rtbush_road_state_t rs; /* the last one (the trace's road columns) */
 } bus;
 
 /* ROAD_STATE: each tire contact's distance to the nearer edge of the car's lane */
@@ -24,6 +25,7 @@ static void on_road(const lcm_recv_buf_t *rb, const char *ch, void *u)
     rtbush_road_state_t m;
     if (!b->d || rtbush_road_state_t_decode(rb->data, 0, (int)rb->data_size, &m) < 0) return;
     b->nroad++;
+    b->rs = m;
     for (int k = 0; k < 4; k++) {
         double mk = m.on_road && m.tire_on_road[k] ? fmin(m.tire_left[k], m.tire_right[k]) : -1e9;
         drv_note_margin(b->d, (double)m.utime * 1e-6, k, mk);
@@ -131,10 +133,19 @@ int drv_sim_run(const drv_sim_opts *o, const drv_track *t, const drv_params *p, 
         }
         if (!b.fresh) continue;
         in = driver_step(&d, &b.s);
-        if (o->trace)
-            fprintf(o->trace, "%.4f,%.4f,%.4f,%.5f,%.4f,%.4f,%.3f,%.3f\n", b.s.t,
-                    b.s.x - d.x_origin, b.s.y - d.y_origin, b.s.yaw, b.s.speed,
-                    in.steering_wheel_angle, in.throttle, in.brake);
+        if (o->trace) {
+            fprintf(o->trace, "%.4f,%.4f,%.4f,%.5f,%.4f,%.4f,%.3f,%.3f", b.s.t, b.s.x - d.x_origin,
+                    b.s.y - d.y_origin, b.s.yaw, b.s.speed, in.steering_wheel_angle, in.throttle,
+                    in.brake);
+            if (t->npath > 0) { /* the last ROAD_STATE (DRV_TRACE_ROAD_COLUMNS) */
+                const rtbush_road_state_t *m = &b.rs;
+                fprintf(o->trace, ",%d,%.4f,%.5f,%d,%.6f,%.5f,%.5f", m->road_index, m->s, m->t,
+                        m->lane, m->heading, m->left, m->right);
+                for (int k = 0; k < 4; k++)
+                    fprintf(o->trace, ",%.5f,%.5f", m->tire_left[k], m->tire_right[k]);
+            }
+            fputc('\n', o->trace);
+        }
         if (d.done || b.s.t > o->max_time) break;
     }
     rb_server_close(s);

@@ -14,8 +14,13 @@ typedef struct drv_sim_opts {
     const char *variant;       /* ideal, bushing, compliant ("" = the scenario's) */
     double max_time;           /* s of simulated time before giving up */
     int verbose;
-    FILE *trace; /* optional CSV: t,x,y,yaw,speed,steer,throttle,brake */
+    FILE *trace; /* optional CSV: t,x,y,yaw,speed,steer,throttle,brake; a road track adds the
+                    last ROAD_STATE's DRV_TRACE_ROAD_COLUMNS */
 } drv_sim_opts;
+
+#define DRV_TRACE_ROAD_COLUMNS                                                                     \
+    ",road,s,t_road,lane,heading_rel,left,right,fl_left,fl_right,fr_left,fr_right,rl_left,"        \
+    "rl_right,rr_left,rr_right"
 
 /* One run at speed_kmh. 0 with r filled, or -1 with err (the server would not open, or it
  * faulted: then r is filled too, not passed). */

@@ -50,7 +50,8 @@ int main(int argc, char **argv)
         DRV_SEARCH_OPTS(&lo, &hi, &tol),
         DRV_PARAM_OPTS(&p),
         RB_STR("json", 0, &json, "FILE", "write the result as JSON to FILE (- = stdout)"),
-        RB_STR("trace", 0, &trace, "CSV", "write t,x,y,yaw,speed,steer,throttle,brake"),
+        RB_STR("trace", 0, &trace, "CSV",
+               "write t,x,y,yaw,speed,steer,throttle,brake (a road: and the ROAD_STATE fields)"),
         RB_STR("road", 0, &road, "FILE.xodr",
                "follow a lane of this OpenDRIVE road (the scenario must be on it)"),
         RB_INT("lane", 0, &lane, "ID",
@@ -83,7 +84,9 @@ int main(int argc, char **argv)
     }
     FILE *tf = NULL;
     if (trace && !(tf = rb_file_open_write("rtbush-closedloop", trace))) return RB_EXIT_FAIL;
-    if (tf) fprintf(tf, "t,x,y,yaw,speed,steer,throttle,brake\n");
+    if (tf)
+        fprintf(tf, "t,x,y,yaw,speed,steer,throttle,brake%s\n",
+                t.npath > 0 ? DRV_TRACE_ROAD_COLUMNS : "");
     drv_sim_opts o = {server_config, scenario, variant, max_time, verbose, tf};
     drv_result r;
     memset(&r, 0, sizeof r);
