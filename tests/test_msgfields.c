@@ -21,7 +21,7 @@
 
 static void every_type_by_fingerprint_and_name(void **state)
 {
-    assert_int_equal(rb_mf_ntypes, 10); /* msgs/rtbush/<type>.lcm: 10 files */
+    assert_int_equal(rb_mf_ntypes, 11); /* msgs/rtbush/<type>.lcm: 11 files */
     for (int i = 0; i < rb_mf_ntypes; i++) {
         const rb_mf_type *t = rb_mf_types[i];
         assert_ptr_equal(rb_mf_by_hash(t->get_hash()), t);
@@ -45,6 +45,7 @@ static void every_type_by_fingerprint_and_name(void **state)
     assert_int_equal(rb_mf_rtbush_signed_sim_control_t.checked, 1);
     assert_int_equal(rb_mf_rtbush_driver_input_t.checked, 0);
     assert_int_equal(rb_mf_rtbush_signed_driver_input_t.checked, 0);
+    assert_int_equal(rb_mf_rtbush_road_state_t.checked, 0); /* fixed size: road_id[32] */
 }
 
 static void fields_offsets_and_dims(void **state)
