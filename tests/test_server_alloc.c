@@ -58,6 +58,14 @@ static void test_tick_allocates_nothing_steering(void **st)
     tick_allocates_nothing("config/scenarios/eps_weave_100.yaml");
 }
 
+/* A scenario on an OpenDRIVE road (issue 16): the tires' road queries and ROAD_STATE's lane
+ * state (five rb_odr_world_to_st with hints, the lane spans, the encoder into its buffer) every
+ * tick; memq:// without a subscriber copies nothing. */
+static void test_tick_allocates_nothing_road(void **st)
+{
+    tick_allocates_nothing("config/scenarios/country_road_80.yaml");
+}
+
 /* SET_SCENARIO (issue 14): the worker prepares the run (it allocates, off the tick thread, and
  * is left alone until it is done); the tick that takes it swaps pointers and allocates nothing.
  * (Its SIM_STATUS and VEHICLE_STATE go to channels nobody here subscribes to, which memq://
@@ -111,6 +119,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {cmocka_unit_test(test_tick_allocates_nothing),
                                        cmocka_unit_test(test_tick_allocates_nothing_steering),
+                                       cmocka_unit_test(test_tick_allocates_nothing_road),
                                        cmocka_unit_test(test_scenario_switch_allocates_nothing)};
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
