@@ -410,6 +410,7 @@ void srv_prepare_poll(rb_server *s)
         srv_lock(s);
         p->old_run = s->sim.run, p->old_vset = s->sim.vset, p->old_buf = NULL, p->retired = 1;
         s->sim.run = p->run, s->sim.vset = p->vset, s->sim.substeps = p->substeps;
+        rb_lane_tracker_init(&s->pub.lt, NULL); /* ROAD_STATE: on the new run's network */
         memset(&p->run, 0, sizeof p->run), memset(&p->vset, 0, sizeof p->vset);
         if (p->loads_buf) {
             p->old_buf = s->pub.buf[CH_LOADS];
