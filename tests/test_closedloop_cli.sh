@@ -1,7 +1,8 @@
 #!/bin/sh
 # test_closedloop_cli.sh CLOSEDLOOP SRC: rtbush-closedloop's command line (rb_opt.h) and its JSON
 # report (in process, memq://: no network):
-#   - --help, --version; no --scenario, --min-kmh > --max-kmh and a missing track exit 2;
+#   - --help, --version; no --scenario, --min-kmh > --max-kmh and a missing track exit 2; so do
+#     a road run's bad --lane, --road-id and .xodr (named at its line);
 #   - --json is written through jansson: a track whose name holds a quote and a backslash gives
 #     valid JSON with the name intact, the keys and values of the report (60 km/h on ISO 3888-2
 #     passes, 0 cones), the same on stdout (--json -);
@@ -24,6 +25,18 @@ grep -q -- "--scenario FILE is required" "$TMP/err" || fail "no --scenario: mess
     fail "--min-kmh > --max-kmh"
 [ "$(status "$D" --scenario "$SC" --track "$TMP/none.yaml")" -eq 2 ] || fail "a missing track file: not 2"
 grep -q "$TMP/none.yaml" "$TMP/err" || fail "a missing track file: not named"
+# a lane of an OpenDRIVE road (docs/roads.md "Following a lane"): --lane on a scenario with no
+# .xodr road, an unknown --road-id, a lane the road does not have, a malformed .xodr exit 2
+CR="$SRC/config/scenarios/country_road_80.yaml" X="$SRC/config/roads/country_road.xodr"
+[ "$(status "$D" --scenario "$SC" --lane -1)" -eq 2 ] || fail "--lane on a flat scenario: not 2"
+grep -q "needs a scenario with road: FILE.xodr" "$TMP/err" || fail "--lane on a flat road: message"
+[ "$(status "$D" --scenario "$CR" --road "$X" --road-id 9)" -eq 2 ] || fail "--road-id 9: not 2"
+grep -q "no road '9'" "$TMP/err" || fail "--road-id 9: message"
+[ "$(status "$D" --scenario "$CR" --road "$X" --lane -3)" -eq 2 ] || fail "--lane -3: not 2"
+grep -q "has no lane -3" "$TMP/err" || fail "--lane -3: message"
+printf '<OpenDRIVE>\n<header revMajor="1" revMinor="7"/>\n<road id="1"/>\n</OpenDRIVE>\n' >"$TMP/bad.xodr"
+[ "$(status "$D" --scenario "$CR" --road "$TMP/bad.xodr")" -eq 2 ] || fail "bad .xodr: not 2"
+grep -q "bad.xodr:3:" "$TMP/err" || fail "bad .xodr: not named at its line"
 echo "ok: --help, --version, usage errors exit 2"
 
 # a track name with a quote and a backslash (YAML "iso \"3888\" \\ 2")
