@@ -125,7 +125,7 @@ static int send_input(drv_lcm_ctx *c, const drv_input *in)
                                in->brake,
                                RTBUSH_DRIVER_INPUT_T_GEAR_DRIVE,
                                0,
-                               0.0, /* clutch */
+                               0.0,  /* clutch */
                                0.0}; /* steering_torque: angle mode */
     c->fresh = 0;
     return rb_auth_publish_driver_input(c->o.lcm, c->ch_in, &m, c->o.signer); /* --key */
@@ -194,9 +194,11 @@ static int write_trial(drv_lcm_ctx *c, double speed_kmh, char *path, size_t n, c
         snprintf(err, errn, "%s", rb_error_str(&e, eb, sizeof eb));
         return -1;
     }
-    char *files[3] = {sc.vehicle, sc.road, sc.inputs}, abs[3][PATH_MAX];
-    for (int k = 0; k < 3; k++)
-        if (!realpath(files[k], abs[k])) {
+    /* road: the OpenDRIVE network (with its CRG and the start on it) when the scenario has one */
+    char *files[4] = {sc.vehicle, sc.odr[0] ? sc.odr : sc.road, sc.inputs, sc.crg},
+         abs[4][PATH_MAX];
+    for (int k = 0; k < 4; k++)
+        if (files[k][0] && !realpath(files[k], abs[k])) {
             snprintf(err, errn, "%s: %s", files[k], strerror(errno));
             return -1;
         }
@@ -217,6 +219,16 @@ static int write_trial(drv_lcm_ctx *c, double speed_kmh, char *path, size_t n, c
         yaml_quoted(f, abs[k]);
     }
     fputc('\n', f);
+    if (sc.crg[0]) {
+        fputs("  crg: ", f);
+        yaml_quoted(f, abs[3]);
+        fputc('\n', f);
+    }
+    if (sc.has_start) {
+        fputs("  start: {road: ", f);
+        yaml_quoted(f, sc.start_road);
+        fprintf(f, ", s: %.17g, lane: %d}\n", sc.start_s, sc.start_lane);
+    }
     if (sc.variant[0]) {
         fputs("  variant: ", f);
         yaml_quoted(f, sc.variant);

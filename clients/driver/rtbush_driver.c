@@ -166,9 +166,12 @@ static int run_over_lcm(const over_lcm_args *a, const drv_track *t, const drv_pa
     }
     if (rc < 0) fprintf(stderr, "rtbush-driver: %s\n", err);
     if (rc < 0 && r.entry_speed < 0) return 1;
-    printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s (over LCM, %s)\n",
-           t->name, a->speed, r.entry_speed * 3.6, r.cones_hit, r.edge_violations,
-           r.passed ? "PASS" : "FAIL", variant);
+    if (r.road) /* a lane: its tire margins are not scored over --over-lcm (docs/roads.md) */
+        drv_print_result(t->name, a->speed, &r);
+    else
+        printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s (over LCM, %s)\n",
+               t->name, a->speed, r.entry_speed * 3.6, r.cones_hit, r.edge_violations,
+               r.passed ? "PASS" : "FAIL", variant);
     if (a->json && drv_report_write("rtbush-driver", a->json, t->name, variant, 1, NULL, &r) < 0)
         return 1;
     if (trace_failed || rb_file_check_stdout("rtbush-driver")) return 1;

@@ -3,6 +3,7 @@
 #include "driver.h"
 
 #include <jansson.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "rb_file.h"
@@ -84,10 +85,12 @@ int drv_report_write(const char *prog, const char *out, const char *track, const
 
 void drv_print_result(const char *track, double speed_kmh, const drv_result *r)
 {
+    char margin[64] = "not measured (no ROAD_STATE)";
+    if (r->margin_known) snprintf(margin, sizeof margin, "%.3f m min", r->min_margin);
     if (r->road)
         printf("%s: %.1f km/h (mean %.2f km/h) over %.1f m: lane offset %.3f m max, tire margin "
-               "%.3f m min, %s\n",
-               track, speed_kmh, r->mean_speed * 3.6, r->s_travelled, r->max_offset, r->min_margin,
+               "%s, %s\n",
+               track, speed_kmh, r->mean_speed * 3.6, r->s_travelled, r->max_offset, margin,
                r->passed ? "PASS" : "FAIL");
     else
         printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s\n", track,
