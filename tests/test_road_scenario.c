@@ -270,13 +270,50 @@ static void test_lane_state_analytic(void **st)
     rb_odr_free(n);
 }
 
+/* crg: FILE.crg lays the surface on every road of the network (u = s, v = t): the cobbles'
+ * crowns and potholes under lane -1's start; a missing CRG file is refused. */
+static void test_scenario_crg(void **st)
+{
+    (void)st;
+    const char *p = write_scenario("  start: {road: \"1\", s: 5, lane: -1, speed_kmh: 30}\n",
+                                   "  crg: ../roads/cobbles.crg\n");
+    rb_run r;
+    rb_error e;
+    int rc = rb_run_open(&r, p, NULL, &e);
+    unlink(p);
+    if (rc) {
+        char b[900];
+        fail_msg("%s", rb_error_str(&e, b, sizeof b));
+    }
+    rb_odr *bare = country();
+    double dmax = 0;
+    for (double x = 0.5; x < 20; x += 0.05)
+        for (double y = -1.4; y <= 1.4; y += 0.1) {
+            double z0, z1, n[3], mu;
+            assert_int_equal(rb_odr_query(bare, x, y, NULL, &z0, n, &mu), 0);
+            assert_int_equal(rb_odr_query(r.odr, x, y, NULL, &z1, n, &mu), 0);
+            dmax = fmax(dmax, fabs(z1 - z0));
+        }
+    printf("cobbles laid on the country road: largest height difference %.4f m\n", dmax);
+    assert_true(dmax > 0.03 && dmax < 0.05); /* the 40 mm potholes below the crowns */
+    rb_run_close(&r);
+    p = write_scenario("", "  speed_kmh: 30\n  crg: ../roads/none.crg\n");
+    rc = rb_run_open(&r, p, NULL, &e);
+    unlink(p);
+    assert_int_equal(rc, -1);
+    char b[900];
+    rb_error_str(&e, b, sizeof b);
+    printf("refused: %s\n", b);
+    assert_non_null(strstr(b, "none.crg"));
+    rb_odr_free(bare);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_lane_state_analytic),
-        cmocka_unit_test(test_start_errors),
-        cmocka_unit_test(test_start_lane_right),
-        cmocka_unit_test(test_start_lane_left),
+        cmocka_unit_test(test_lane_state_analytic), cmocka_unit_test(test_start_errors),
+        cmocka_unit_test(test_start_lane_right),    cmocka_unit_test(test_start_lane_left),
+        cmocka_unit_test(test_scenario_crg),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
