@@ -56,16 +56,33 @@ static const char *write_scenario(const char *start, const char *extra)
     return path;
 }
 
+/* Write, open and remove the scenario: rb_run_open's status, e filled on failure. */
+static int open_scenario(const char *start, const char *extra, rb_run *r, rb_error *e)
+{
+    const char *p = write_scenario(start, extra);
+    int rc = rb_run_open(r, p, NULL, e);
+    unlink(p);
+    return rc;
+}
+
+/* The same, which must open. */
+static void open_ok(const char *start, const char *extra, rb_run *r)
+{
+    rb_error e;
+    if (open_scenario(start, extra, r, &e)) {
+        char b[900];
+        fail_msg("%s", rb_error_str(&e, b, sizeof b));
+    }
+}
+
 static void expect_open_error(const char *start, const char *extra, int line, int col,
                               const char *what)
 {
-    const char *p = write_scenario(start, extra);
     rb_run r;
     rb_error e;
-    int rc = rb_run_open(&r, p, NULL, &e);
+    int rc = open_scenario(start, extra, &r, &e);
     char b[1200];
     rb_error_str(&e, b, sizeof b);
-    unlink(p);
     if (rc == 0) {
         rb_run_close(&r);
         fail_msg("accepted: %s", start);
@@ -125,15 +142,8 @@ static void start_on(int lane, double s0, double want_t, double want_yaw)
     char start[200];
     snprintf(start, sizeof start, "  start: {road: \"1\", s: %g, lane: %d, speed_kmh: 80}\n", s0,
              lane);
-    const char *p = write_scenario(start, "");
     rb_run r;
-    rb_error e;
-    int rc = rb_run_open(&r, p, NULL, &e);
-    unlink(p);
-    if (rc) {
-        char b[900];
-        fail_msg("%s", rb_error_str(&e, b, sizeof b));
-    }
+    open_ok(start, "", &r);
     assert_non_null(r.odr);
     rb_car_out o;
     rb_rhs(r.m, r.d, r.d->t, r.d->y, r.d->ydot);
@@ -275,16 +285,9 @@ static void test_lane_state_analytic(void **st)
 static void test_scenario_crg(void **st)
 {
     (void)st;
-    const char *p = write_scenario("  start: {road: \"1\", s: 5, lane: -1, speed_kmh: 30}\n",
-                                   "  crg: ../roads/cobbles.crg\n");
     rb_run r;
-    rb_error e;
-    int rc = rb_run_open(&r, p, NULL, &e);
-    unlink(p);
-    if (rc) {
-        char b[900];
-        fail_msg("%s", rb_error_str(&e, b, sizeof b));
-    }
+    open_ok("  start: {road: \"1\", s: 5, lane: -1, speed_kmh: 30}\n",
+            "  crg: ../roads/cobbles.crg\n", &r);
     rb_odr *bare = country();
     double dmax = 0;
     for (double x = 0.5; x < 20; x += 0.05)
@@ -297,10 +300,8 @@ static void test_scenario_crg(void **st)
     printf("cobbles laid on the country road: largest height difference %.4f m\n", dmax);
     assert_true(dmax > 0.03 && dmax < 0.05); /* the 40 mm potholes below the crowns */
     rb_run_close(&r);
-    p = write_scenario("", "  speed_kmh: 30\n  crg: ../roads/none.crg\n");
-    rc = rb_run_open(&r, p, NULL, &e);
-    unlink(p);
-    assert_int_equal(rc, -1);
+    rb_error e;
+    assert_int_equal(open_scenario("", "  speed_kmh: 30\n  crg: ../roads/none.crg\n", &r, &e), -1);
     char b[900];
     rb_error_str(&e, b, sizeof b);
     printf("refused: %s\n", b);
