@@ -178,6 +178,13 @@ static int run_over_lcm(const over_lcm_args *a, const drv_track *t, const drv_pa
     return r.passed ? 0 : 1;
 }
 
+/* The run's track: a road track's centre line freed at exit (every return of main) */
+static drv_track g_track;
+static void free_track(void)
+{
+    drv_track_free(&g_track);
+}
+
 int main(int argc, char **argv)
 {
     const char *track_path = "config/tracks/iso3888_2.yaml", *json = NULL, *scenario = NULL,
@@ -244,9 +251,10 @@ int main(int argc, char **argv)
             rb_opt_usage_error(&prog, "--over-lcm needs --scenario (the base of each run)"));
     if (find_max && (!(lo < hi) || tol <= 0))
         return RB_OPT_EXIT(rb_opt_usage_error(&prog, "need --min-kmh < --max-kmh, --tol-kmh > 0"));
-    drv_track t;
+    atexit(free_track);
     char err[1200];
-    if (drv_track_open(track_path, road, road_id, lane, NULL, NULL, 0, &t, err, sizeof err) < 0) {
+    if (drv_track_open(track_path, road, road_id, lane, NULL, NULL, 0, &g_track, err, sizeof err) <
+        0) {
         fprintf(stderr, "rtbush-driver: %s\n", err);
         return 2;
     }
@@ -260,7 +268,7 @@ int main(int argc, char **argv)
         over_lcm_args a = {url,      prefix,  scenario, variant, json,
                            trace,    speed,   lo,       hi,      tol,
                            max_time, timeout, find_max, verbose, key ? &signer : NULL};
-        return run_over_lcm(&a, &t, &p);
+        return run_over_lcm(&a, &g_track, &p);
     }
     drv_result r;
     {
@@ -270,7 +278,7 @@ int main(int argc, char **argv)
             return 1;
         }
         drv_driver d;
-        drv_init(&d, &t, &p, speed / 3.6);
+        drv_init(&d, &g_track, &p, speed / 3.6);
         static rb_auth_signer signer; /* --key */
         rb_error ke;
         if (key && rb_auth_signer_open(&signer, key, &ke)) {
@@ -285,7 +293,7 @@ int main(int argc, char **argv)
         lcm_subscribe(lcm, chan_state, on_state, &c);
         char chan_road[128];
         snprintf(chan_road, sizeof chan_road, "%sROAD_STATE", prefix);
-        if (t.npath > 0) lcm_subscribe(lcm, chan_road, on_road, &c);
+        if (g_track.npath > 0) lcm_subscribe(lcm, chan_road, on_road, &c);
         signal(SIGINT, on_signal);
         signal(SIGTERM, on_signal);
         struct timespec t0, t1;
@@ -309,7 +317,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "rtbush-driver: no %s received\n", chan_state);
             return 1;
         }
-        if (t.npath > 0 && !c.nroad) { /* a lane without its margins is not scored */
+        if (g_track.npath > 0 && !c.nroad) { /* a lane without its margins is not scored */
             fprintf(stderr,
                     "rtbush-driver: no %s received (the server's scenario has no "
                     "OpenDRIVE road)\n",
@@ -317,8 +325,9 @@ int main(int argc, char **argv)
             r.passed = 0;
         }
     }
-    drv_print_result(t.name, speed, &r);
-    if (json && drv_report_write("rtbush-driver", json, t.name, variant, 0, NULL, &r) < 0) return 1;
+    drv_print_result(g_track.name, speed, &r);
+    if (json && drv_report_write("rtbush-driver", json, g_track.name, variant, 0, NULL, &r) < 0)
+        return 1;
     if (rb_file_check_stdout("rtbush-driver")) return 1;
     return r.passed ? 0 : 1;
 }

@@ -4,6 +4,7 @@
  * --find-max-speed: the bisection over the entry speed. rtbush-driver is the same driver as an
  * LCM client (a running server; --over-lcm for the same search there). */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "closedloop.h"
@@ -23,6 +24,13 @@ static const char FOOTER[] =
     "Exit status: 0 the run passed (--find-max-speed: a maximum was found), 1 it failed or\n"
     "could not be made (the server would not open, it faulted, an output not written in full:\n"
     "the message says which), 2 bad options or track file.";
+
+/* The run's track: a road track's centre line freed at exit (every return of main) */
+static drv_track g_track;
+static void free_track(void)
+{
+    drv_track_free(&g_track);
+}
 
 int main(int argc, char **argv)
 {
@@ -68,7 +76,7 @@ int main(int argc, char **argv)
     if (!scenario) return RB_OPT_EXIT(rb_opt_usage_error(&prog, "--scenario FILE is required"));
     if (find_max && (!(lo < hi) || tol <= 0))
         return RB_OPT_EXIT(rb_opt_usage_error(&prog, "need --min-kmh < --max-kmh, --tol-kmh > 0"));
-    drv_track t;
+    atexit(free_track);
     char err[1200];
     rb_scenario sc; /* --lane without --road: the scenario's road, start road and lane */
     memset(&sc, 0, sizeof sc);
@@ -78,7 +86,7 @@ int main(int argc, char **argv)
         return RB_EXIT_USAGE;
     }
     if (drv_track_open(track_path, road, road_id, lane, sc.odr, sc.has_start ? sc.start_road : NULL,
-                       sc.has_start ? sc.start_lane : 0, &t, err, sizeof err) < 0) {
+                       sc.has_start ? sc.start_lane : 0, &g_track, err, sizeof err) < 0) {
         fprintf(stderr, "rtbush-closedloop: %s\n", err);
         return RB_EXIT_USAGE;
     }
@@ -86,30 +94,32 @@ int main(int argc, char **argv)
     if (trace && !(tf = rb_file_open_write("rtbush-closedloop", trace))) return RB_EXIT_FAIL;
     if (tf)
         fprintf(tf, "t,x,y,yaw,speed,steer,throttle,brake%s\n",
-                t.npath > 0 ? DRV_TRACE_ROAD_COLUMNS : "");
+                g_track.npath > 0 ? DRV_TRACE_ROAD_COLUMNS : "");
     drv_sim_opts o = {server_config, scenario, variant, max_time, verbose, tf};
     drv_result r;
     memset(&r, 0, sizeof r);
     err[0] = 0;
     if (find_max) {
         int nr = 0;
-        double vmax = drv_find_max_speed(&o, &t, &p, lo, hi, tol, &nr, &r, err, sizeof err);
+        double vmax = drv_find_max_speed(&o, &g_track, &p, lo, hi, tol, &nr, &r, err, sizeof err);
         if (rb_file_close_write(tf, "rtbush-closedloop", trace)) return RB_EXIT_FAIL;
         drv_max_report mx = {vmax, lo, hi, tol, nr};
-        printf("%s: %s max speed %.2f km/h (%d runs)\n", t.name, variant ? variant : "", vmax, nr);
+        printf("%s: %s max speed %.2f km/h (%d runs)\n", g_track.name, variant ? variant : "", vmax,
+               nr);
         if (vmax < 0)
             fprintf(stderr, "rtbush-closedloop: %.1f km/h fails%s%s\n", lo, *err ? ": " : "", err);
-        if (json && drv_report_write("rtbush-closedloop", json, t.name, variant, 0, &mx, &r) < 0)
+        if (json &&
+            drv_report_write("rtbush-closedloop", json, g_track.name, variant, 0, &mx, &r) < 0)
             return RB_EXIT_FAIL;
         if (rb_file_check_stdout("rtbush-closedloop")) return RB_EXIT_FAIL;
         return vmax < 0 ? RB_EXIT_FAIL : RB_EXIT_OK;
     }
-    int rc = drv_sim_run(&o, &t, &p, speed, &r, err, sizeof err);
+    int rc = drv_sim_run(&o, &g_track, &p, speed, &r, err, sizeof err);
     if (rb_file_close_write(tf, "rtbush-closedloop", trace)) return RB_EXIT_FAIL;
     if (rc < 0) fprintf(stderr, "rtbush-closedloop: %s\n", err);
     if (rc < 0 && r.entry_speed < 0) return RB_EXIT_FAIL;
-    drv_print_result(t.name, speed, &r);
-    if (json && drv_report_write("rtbush-closedloop", json, t.name, variant, 0, NULL, &r) < 0)
+    drv_print_result(g_track.name, speed, &r);
+    if (json && drv_report_write("rtbush-closedloop", json, g_track.name, variant, 0, NULL, &r) < 0)
         return RB_EXIT_FAIL;
     if (rb_file_check_stdout("rtbush-closedloop")) return RB_EXIT_FAIL;
     return r.passed ? RB_EXIT_OK : RB_EXIT_FAIL;
