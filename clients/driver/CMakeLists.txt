@@ -57,8 +57,8 @@ set_tests_properties(test_driver_lcm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE
                      SKIP_RETURN_CODE 77 TIMEOUT 240)
 
 # rtbush-driver following lane -1 of the country road at 80 km/h against a lockstep server on
-# config/scenarios/country_road_80.yaml (docs/roads.md "Following a lane"), scored from
-# ROAD_STATE; about 9 s: slow.
+# config/scenarios/country_road_80.yaml started late (docs/roads.md "Following a lane"), scored
+# from ROAD_STATE; about 7 s on a loaded machine, a tick a round trip over udpm: slow.
 add_test(NAME test_driver_road_lcm
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_driver_road_lcm.sh
                  $<TARGET_FILE:rtbush-server> $<TARGET_FILE:rtbush-driver> ${CMAKE_SOURCE_DIR})

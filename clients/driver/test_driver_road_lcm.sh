@@ -2,9 +2,10 @@
 # test_driver_road_lcm.sh SERVER DRIVER SRC: rtbush-driver following a lane of an OpenDRIVE road
 # (docs/roads.md "Following a lane") as an LCM program against a separate lockstep rtbush-server
 # over udpm inside a private network namespace (tools/netns.sh; exit 77 = skipped where none
-# can be made). The server runs config/scenarios/country_road_80.yaml (the ideal car on lane -1
-# of road 1 at s = 20 m, 80 km/h); the driver follows lane -1 of config/roads/country_road.xodr
-# at 80 km/h to the end of road 2, scoring each tire against the lane's edges from ROAD_STATE:
+# can be made). The server runs config/scenarios/country_road_80.yaml started at road 2's
+# s = 250 m (the ideal car on lane -1 at 80 km/h); the driver follows lane -1 of
+# config/roads/country_road.xodr (from road 1) at 80 km/h to the end of road 2, from where the car
+# is, scoring each tire against the lane's edges from ROAD_STATE:
 # it passes, with the speed held and every tire inside the lane; the same driver on the paper's
 # flat road (no ROAD_STATE) is not scored a pass.
 set -u
@@ -17,8 +18,13 @@ trap '[ -n "$SP" ] && kill "$SP" 2>/dev/null; rm -rf "$OUT"' EXIT
 fail() { echo "test_driver_road_lcm.sh: FAIL: $*" >&2; tail -5 "$OUT/server.err" >&2; exit 1; }
 COMMON=(--config "$SRC/config/server.yaml" --variant ideal --mode lockstep --no-rt --lcm-url "$U"
         --prefix DRVR. --set server.initial_speed_kmh=80 --duration 60)
-"$SERVER" "${COMMON[@]}" --scenario "$SRC/config/scenarios/country_road_80.yaml" \
-    2>"$OUT/server.err" &
+# country_road_80.yaml started on road 2 at s = 250 m (the last 150 m: the straight and the
+# widening lane; the whole road is test_lane_follow's, in process): 7 s simulated, each tick a
+# round trip between the two programs
+sed "s|start: {road: \"1\", s: 20,|start: {road: \"2\", s: 250,|; s|\.\./|$SRC/config/|g" \
+    "$SRC/config/scenarios/country_road_80.yaml" >"$OUT/late.yaml"
+grep -q 'road: "2", s: 250' "$OUT/late.yaml" || fail "the late start was not written"
+"$SERVER" "${COMMON[@]}" --scenario "$OUT/late.yaml" 2>"$OUT/server.err" &
 SP=$!
 "$DRIVER" --lcm-url "$U" --prefix DRVR. --road "$SRC/config/roads/country_road.xodr" --lane -1 \
     --road-id 1 --speed-kmh 80 --timeout-s 120 --json "$OUT/run.json" || fail "driver exit $?"
@@ -31,7 +37,7 @@ import json, sys
 r = json.load(open(sys.argv[1]))["result"]
 assert r["passed"] and r["completed"], r
 assert abs(r["mean_speed_kmh"] - 80) < 1, r["mean_speed_kmh"]
-assert r["distance_m"] > 760, r["distance_m"]
+assert 130 < r["distance_m"] < 150, r["distance_m"]
 assert 0.5 < r["min_tire_margin_m"] < 1.2, r["min_tire_margin_m"]
 print("ok: %.1f m at %.2f km/h, tire margin %.4f m min, lane offset %.4f m max" %
       (r["distance_m"], r["mean_speed_kmh"], r["min_tire_margin_m"], r["max_lane_offset_m"]))
