@@ -1,11 +1,11 @@
 # clients/driver: rtbush-driver, the closed-loop path-following test driver (ISO 3888 tracks) as
 # an LCM client. The driver itself (track, path follower, speed control, scoring, the bisection,
-# the JSON report) is the small library rtbush_driver_model in model/ (base, yaml, io, jansson:
-# no bus, no server), which rtbush-closedloop (server/app: the same driver on in-process servers)
-# links too.
+# the JSON report) is the small library rtbush_driver_model in model/ (base, yaml, io, road,
+# jansson: no bus, no server; road: a lane of an OpenDRIVE road as the path), which
+# rtbush-closedloop (server/app: the same driver on in-process servers) links too.
 add_library(rtbush_driver_model STATIC model/driver.c model/report.c)
 target_include_directories(rtbush_driver_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/model)
-target_link_libraries(rtbush_driver_model PUBLIC rtbush_yaml rtbush_io rtbush_base
+target_link_libraries(rtbush_driver_model PUBLIC rtbush_yaml rtbush_io rtbush_base rtbush_road
                       PkgConfig::JANSSON PkgConfig::YAML m)
 
 add_library(rtbush_driver_core STATIC lcm_run.c)
@@ -55,6 +55,15 @@ add_test(NAME test_driver_lcm
                  $<TARGET_FILE:rtbush-driver> ${CMAKE_SOURCE_DIR} $<TARGET_FILE:rtbush-closedloop>)
 set_tests_properties(test_driver_lcm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      SKIP_RETURN_CODE 77 TIMEOUT 240)
+
+# rtbush-driver following lane -1 of the country road at 80 km/h against a lockstep server on
+# config/scenarios/country_road_80.yaml started late (docs/roads.md "Following a lane"), scored
+# from ROAD_STATE; about 7 s on a loaded machine, a tick a round trip over udpm: slow.
+add_test(NAME test_driver_road_lcm
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_driver_road_lcm.sh
+                 $<TARGET_FILE:rtbush-server> $<TARGET_FILE:rtbush-driver> ${CMAKE_SOURCE_DIR})
+set_tests_properties(test_driver_road_lcm PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS slow)
 
 # The command line (rb_opt: --help, --version, usage errors 2 naming option and value, the
 # in-process options pointed to rtbush-closedloop) and runtime failures exit 1 over memq:// (no

@@ -138,7 +138,12 @@ static void prep_run(rb_server *s, const char *path, int ny, int nbushing, int l
         goto refused;
     }
     if (check_regular(sc.vehicle, c->max_yaml_bytes, "control.max_yaml_bytes", why, sizeof why) ||
-        check_regular(sc.road, c->max_yaml_bytes, "control.max_yaml_bytes", why, sizeof why) ||
+        (sc.road[0] &&
+         check_regular(sc.road, c->max_yaml_bytes, "control.max_yaml_bytes", why, sizeof why)) ||
+        (sc.odr[0] &&
+         check_regular(sc.odr, c->max_yaml_bytes, "control.max_yaml_bytes", why, sizeof why)) ||
+        (sc.crg[0] &&
+         check_regular(sc.crg, c->max_yaml_bytes, "control.max_yaml_bytes", why, sizeof why)) ||
         check_regular(sc.inputs, c->max_csv_bytes, "control.max_csv_bytes", why, sizeof why))
         goto refused;
     rb_run_opts o = s->sim.opts;
@@ -405,6 +410,7 @@ void srv_prepare_poll(rb_server *s)
         srv_lock(s);
         p->old_run = s->sim.run, p->old_vset = s->sim.vset, p->old_buf = NULL, p->retired = 1;
         s->sim.run = p->run, s->sim.vset = p->vset, s->sim.substeps = p->substeps;
+        rb_lane_tracker_init(&s->pub.lt, NULL); /* ROAD_STATE: on the new run's network */
         memset(&p->run, 0, sizeof p->run), memset(&p->vset, 0, sizeof p->vset);
         if (p->loads_buf) {
             p->old_buf = s->pub.buf[CH_LOADS];

@@ -3,6 +3,7 @@
 #include "driver.h"
 
 #include <jansson.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "rb_file.h"
@@ -80,4 +81,19 @@ int drv_report_write(const char *prog, const char *out, const char *track, const
     /* a failed json_dumpf leaves the stream's error flag set: the close names the file */
     int rc = rb_file_close_write(f, prog, out);
     return rc || wr ? -1 : 0;
+}
+
+void drv_print_result(const char *track, double speed_kmh, const drv_result *r)
+{
+    char margin[64] = "not measured (no ROAD_STATE)";
+    if (r->margin_known) snprintf(margin, sizeof margin, "%.3f m min", r->min_margin);
+    if (r->road)
+        printf("%s: %.1f km/h (mean %.2f km/h) over %.1f m: lane offset %.3f m max, tire margin "
+               "%s, %s\n",
+               track, speed_kmh, r->mean_speed * 3.6, r->s_travelled, r->max_offset, margin,
+               r->passed ? "PASS" : "FAIL");
+    else
+        printf("%s: %.1f km/h (entry %.2f km/h): %d cones, %d edge violations, %s\n", track,
+               speed_kmh, r->entry_speed * 3.6, r->cones_hit, r->edge_violations,
+               r->passed ? "PASS" : "FAIL");
 }
