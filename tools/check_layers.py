@@ -59,7 +59,7 @@ ALLOWED = {
     "tools": {"base", "engine", "load", "car", "rubber", "road", "io", "msgs", "yaml", "scenario",
               "vehicle"},
     "driver_model": {"base", "yaml", "io"},
-    "clients": {"base", "msgs", "auth", "io", "yaml", "clients", "scenario", "driver_model"},
+    "clients": {"base", "msgs", "auth", "io", "yaml", "clients", "scenario", "driver_model", "road"},
     "bench": {"*"},
     "fuzz": {"*"},
     "tests": {"*"},

@@ -14,9 +14,15 @@ add_library(rtbush_webmsg STATIC web_msg.c)
 target_include_directories(rtbush_webmsg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rtbush_webmsg PUBLIC rtbush_msgs rtbush_msgfields m)
 
+# the road the page draws (web_road.h): OpenDRIVE through server/road, the engine's YAML road
+# description re-evaluated here (test_web_road checks it against the engine's)
+add_library(rtbush_webroad STATIC web_road.c)
+target_include_directories(rtbush_webroad PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rtbush_webroad PUBLIC rtbush_base rtbush_road rtbush_yaml m)
+
 add_executable(rtbush-web rtbush_web.c)
 target_compile_definitions(rtbush-web PRIVATE RB_WEB_DIR="${RB_WEB_OUT}")
-target_link_libraries(rtbush-web PRIVATE rtbush_webmsg rtbush_auth rtbush_yaml rtbush_cli
+target_link_libraries(rtbush-web PRIVATE rtbush_webmsg rtbush_webroad rtbush_auth rtbush_yaml rtbush_scenario rtbush_cli
                       PkgConfig::LWS PkgConfig::JANSSON Threads::Threads)
 
 # The web app, bundled into ${RB_WEB_OUT} (index.html, cockpit.css, cockpit.js) by esbuild from
@@ -68,3 +74,10 @@ set_tests_properties(test_browser_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1
 add_executable(test_web_msg test_web_msg.c)
 target_link_libraries(test_web_msg PRIVATE rtbush_webmsg)
 add_test(NAME test_web_msg COMMAND test_web_msg)
+
+# the road the page draws (web_road.c) against the engine's road heights and the road library
+add_executable(test_web_road test_web_road.c)
+target_link_libraries(test_web_road PRIVATE rtbush_webroad rtbush_load rtbush_engine
+                      PkgConfig::JANSSON)
+add_test(NAME test_web_road COMMAND test_web_road ${PROJECT_SOURCE_DIR}/config
+                                    ${CMAKE_CURRENT_SOURCE_DIR}/testdata)

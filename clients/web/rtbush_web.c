@@ -32,10 +32,12 @@
 #include "rb_client.h"
 #include "rb_msgcheck.h"
 #include "rb_opt.h"
+#include "rb_scenario.h"
 #include "rb_yaml.h"
 #include "rtbush_driver_input_t.h"
 #include "rtbush_sim_control_t.h"
 #include "web_msg.h"
+#include "web_road.h"
 
 #ifndef RB_WEB_DIR
 #define RB_WEB_DIR "."
@@ -81,6 +83,8 @@ static struct {
     pss **clients;         /* by pool index */
     char *track_json;      /* LWS_PRE + the track frame */
     int track_len;
+    char *road_json; /* the road mesh served at /road.json (web_road.h), NULL: none */
+    size_t road_len;
     pss *driver; /* the client that holds the driver's seat */
     int64_t driver_last_ns;
     int64_t seq;
@@ -425,6 +429,53 @@ static int origin_ok(struct lws *wsi)
     return strcmp(o, host) == 0;
 }
 
+/* /road.json: the road mesh, sent in chunks as the socket takes them (start-up data, once per
+ * page load: lws may buffer a partial chunk) */
+typedef struct http_pss {
+    size_t off;
+} http_pss;
+#define HTTP_CHUNK 16384
+
+static int cb_http(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in,
+                   size_t len)
+{
+    http_pss *h = user;
+    static unsigned char chunk[LWS_PRE + HTTP_CHUNK]; /* the service thread's only */
+    switch (reason) {
+    case LWS_CALLBACK_HTTP: {
+        unsigned char hdr[LWS_PRE + 512], *start = hdr + LWS_PRE, *p = start,
+                                          *end = hdr + sizeof hdr - 1;
+        h->off = 0;
+        if (!B.road_json) {
+            lws_return_http_status(wsi, HTTP_STATUS_NOT_FOUND, "no --road given to rtbush-web");
+            return lws_http_transaction_completed(wsi) ? -1 : 0;
+        }
+        if (lws_add_http_common_headers(wsi, HTTP_STATUS_OK, "application/json", B.road_len, &p,
+                                        end) ||
+            lws_finalize_write_http_header(wsi, start, &p, end))
+            return 1;
+        lws_callback_on_writable(wsi);
+        return 0;
+    }
+    case LWS_CALLBACK_HTTP_WRITEABLE: {
+        if (!B.road_json || h->off >= B.road_len) return 0;
+        size_t n = B.road_len - h->off;
+        if (n > HTTP_CHUNK) n = HTTP_CHUNK;
+        memcpy(chunk + LWS_PRE, B.road_json + h->off, n);
+        int final = h->off + n == B.road_len;
+        if (lws_write(wsi, chunk + LWS_PRE, n, final ? LWS_WRITE_HTTP_FINAL : LWS_WRITE_HTTP) !=
+            (int)n)
+            return 1;
+        h->off += n;
+        if (final) return lws_http_transaction_completed(wsi) ? -1 : 0;
+        lws_callback_on_writable(wsi);
+        return 0;
+    }
+    default:
+        return lws_callback_http_dummy(wsi, reason, user, in, len);
+    }
+}
+
 static int cb_ws(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in,
                  size_t len)
 {
@@ -519,7 +570,8 @@ static void on_signal(int sig)
 int main(int argc, char **argv)
 {
     const char *url = NULL, *prefix = RB_CLIENT_DEFAULT_PREFIX, *address = "127.0.0.1";
-    const char *key = NULL, *track = NULL, *web_dir = RB_WEB_DIR;
+    const char *key = NULL, *track = NULL, *web_dir = RB_WEB_DIR, *road = NULL, *scenario = NULL;
+    double road_step = 1.0;
     int port = 8765, max_clients = 16, allow_input = 0;
     double max_rate = 60, wall_time = 0;
     const rb_opt opts[] = {
@@ -539,6 +591,12 @@ int main(int argc, char **argv)
                "sign every DRIVER_INPUT and SIM_CONTROL with this shared key (docs/security.md)"),
         RB_STR("track", 0, &track, "FILE",
                "a track file (config/tracks/*.yaml) sent to the page: its cones"),
+        RB_STR("road", 0, &road, "FILE",
+               "the road drawn in the page: OpenDRIVE (.xodr) or a road file (config/roads/*.yaml)"),
+        RB_STR("scenario", 0, &scenario, "FILE",
+               "draw this scenario's road (its road: file) unless --road is given"),
+        RB_NUM("road-step", 0, &road_step, "M",
+               "OpenDRIVE roads sampled every M metres along s (default 1)", 0.05, 100),
         RB_STR("web-dir", 0, &web_dir, "DIR", "the web app's files (default: the build's)"),
         RB_NUM("wall-time", 0, &wall_time, "S", "exit after S wall seconds (default 0: never)", 0,
                1e6),
@@ -566,6 +624,25 @@ int main(int argc, char **argv)
         fprintf(stderr, "rtbush-web: warning: %s: %s (the web app is not built: WebSocket only)\n",
                 index, strerror(errno));
     if (load_track(track)) return RB_EXIT_USAGE;
+    static rb_scenario sc;
+    if (!road && scenario) {
+        rb_error e = {0};
+        char eb[1024];
+        if (rb_scenario_load(scenario, &sc, &e)) {
+            fprintf(stderr, "rtbush-web: %s\n", rb_error_str(&e, eb, sizeof eb));
+            return RB_EXIT_USAGE;
+        }
+        if (sc.road[0]) road = sc.road;
+    }
+    if (road) {
+        rb_error e = {0};
+        char eb[1024];
+        B.road_json = rbw_road_mesh(road, road_step, &B.road_len, &e);
+        if (!B.road_json) {
+            fprintf(stderr, "rtbush-web: %s\n", rb_error_str(&e, eb, sizeof eb));
+            return RB_EXIT_USAGE;
+        }
+    }
 
     B.prefix = prefix;
     B.allow_input = allow_input;
@@ -594,7 +671,7 @@ int main(int argc, char **argv)
 
     lws_set_log_level(LLL_ERR, NULL);
     static const struct lws_protocols protocols[] = {
-        {"http", lws_callback_http_dummy, 0, 0, 0, NULL, 0},
+        {"http", cb_http, sizeof(http_pss), 0, 0, NULL, 0},
         {"rtbush", cb_ws, sizeof(pss), RX_MAX, 0, NULL, 0},
         {NULL, NULL, 0, 0, 0, NULL, 0}};
     static struct lws_http_mount mount;
@@ -603,12 +680,18 @@ int main(int argc, char **argv)
     mount.origin = web_dir;
     mount.def = "index.html";
     mount.origin_protocol = LWSMPRO_FILE;
+    static struct lws_http_mount mount_road; /* /road.json: cb_http (the longer mountpoint) */
+    mount_road.mountpoint = "/road.json";
+    mount_road.mountpoint_len = 10;
+    mount_road.origin = "http";
+    mount_road.origin_protocol = LWSMPRO_CALLBACK;
+    mount_road.mount_next = &mount;
     struct lws_context_creation_info info;
     memset(&info, 0, sizeof info);
     info.port = port;
     info.iface = address;
     info.protocols = protocols;
-    info.mounts = &mount;
+    info.mounts = &mount_road;
     info.options = LWS_SERVER_OPTION_DISABLE_IPV6;
     /* the service buffer holds a whole frame: lws_write of a longer one sends a part and keeps
      * the rest in a buffer it allocates */
@@ -663,5 +746,6 @@ int main(int argc, char **argv)
     free(B.txpool);
     free(B.clients);
     free(B.track_json);
+    free(B.road_json);
     return RB_EXIT_OK;
 }
