@@ -64,7 +64,7 @@ set_tests_properties(test_web_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60 RU
 add_test(NAME test_browser_netns
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_browser_netns.sh $<TARGET_FILE:rtbush-server>
                  $<TARGET_FILE:rtbush-web> $<TARGET_FILE:rtbush-monitor>
-                 $<TARGET_FILE:rtbush-log2csv> ${CMAKE_BINARY_DIR})
+                 $<TARGET_FILE:rtbush-log2csv> ${CMAKE_BINARY_DIR} $<TARGET_FILE:rtbush-road>)
 # About 25 s on a quiet machine; 55 s with the load of a shared 2-core box (chromium start-up and
 # SwiftShader shader compilation dominate): label browser, ctest -LE browser leaves it out.
 set_tests_properties(test_browser_netns PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 RUN_SERIAL ON

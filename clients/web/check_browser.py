@@ -14,6 +14,7 @@ with open(sys.argv[2]) as f:
         rows[int(r["utime"])] = float(r["speed"])
 print("webgl renderer: %s; %.1f frames/s at 1280x720" % (res.get("webgl"), res["fps"]))
 print("pixels: %s" % res["pixels"])
+print("road under the car: %s" % res.get("road"))
 for k in ("key_left", "key_right", "pad_left", "pad_right"):
     print("%s: %s" % (k, res[k]))
 n = 0

@@ -591,8 +591,9 @@ int main(int argc, char **argv)
                "sign every DRIVER_INPUT and SIM_CONTROL with this shared key (docs/security.md)"),
         RB_STR("track", 0, &track, "FILE",
                "a track file (config/tracks/*.yaml) sent to the page: its cones"),
-        RB_STR("road", 0, &road, "FILE",
-               "the road drawn in the page: OpenDRIVE (.xodr) or a road file (config/roads/*.yaml)"),
+        RB_STR(
+            "road", 0, &road, "FILE",
+            "the road drawn in the page: OpenDRIVE (.xodr) or a road file (config/roads/*.yaml)"),
         RB_STR("scenario", 0, &scenario, "FILE",
                "draw this scenario's road (its road: file) unless --road is given"),
         RB_NUM("road-step", 0, &road_step, "M",

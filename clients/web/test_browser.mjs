@@ -8,8 +8,12 @@
 //           gamepad (navigator.getGamepads, injected before the page loads, plugged in after the
 //           keyboard part) turn the car the
 //           right way (yaw rate sign of VEHICLE_STATE, with the bridge's input_seq applied)
+//           The road drawn is the scenario's (flat, z0 = -0.4904): the built geometry under the
+//           car is at that height.
 //   refuse  (a bridge without --allow-input) the arrows are sent, refused and counted by the
-//           bridge, shown as refused on the page; the server applies no input
+//           bridge, shown as refused on the page; the server applies no input. The road drawn
+//           is the OpenDRIVE country road: the built geometry passes through the points of
+//           RB_ROAD_POINTS (rtbush-road --st: x, y, z, lane_type) within 1 cm, in their lanes.
 // Prints one JSON line of results ("RESULT {...}") and exits 1 on a failed check.
 import { createRequire } from 'module';
 import fs from 'fs';
@@ -42,6 +46,7 @@ try {
   const page = await ctx.newPage();
   page.on('pageerror', (e) => console.error('page error: ' + e.message));
   await page.goto(url + '?cam=chase&scale=1'); // full resolution for the frame rate and the view
+  stage('page loaded');
   await page.waitForFunction(() => window.cockpit && window.cockpit.connected && window.cockpit.vs && window.cockpit.bridge,
                              null, { timeout: 15000 }).catch(() => fail('the page did not connect and receive VEHICLE_STATE'));
   stage('connected');
@@ -67,11 +72,7 @@ try {
     // the chase view: classify the canvas's pixels
     await page.screenshot({ path: `${outdir}/cockpit_chase.png` });
     const classify = () => page.evaluate(() => {
-      const c = document.querySelector('#view canvas');
-      const gl = c.getContext('webgl2');
-      const W = gl.drawingBufferWidth, H = gl.drawingBufferHeight;
-      const px = new Uint8Array(W * H * 4);
-      gl.readPixels(0, 0, W, H, gl.RGBA, gl.UNSIGNED_BYTE, px);
+      const { W, H, px } = window.cockpit.readPixels(); // rendered and read in one task
       const count = (x0, x1, y0, y1, f) => { // fractions of the width/height, y from the top
         let n = 0, t = 0;
         for (let y = Math.floor(y0 * H); y < Math.floor(y1 * H); y += 2)
@@ -101,6 +102,12 @@ try {
     if (!(p.sky_top > 0.5 && p.red_top < 0.01)) fail(`no sky above: ${JSON.stringify(p)}`);
 
     stage('view checked');
+    // the scenario's road as drawn: under the car, at the flat road's z0
+    res.road = await page.evaluate(() => { const p = window.cockpit.vs.position, c = window.cockpit;
+      return { format: c.road.format, tiles: c.road.tiles, under_car: c.roadAt(p[0], p[1]), lane_left: c.roadAt(p[0] + 30, 3.5) }; });
+    if (res.road.format !== 'yaml') fail(`the scenario's road was not drawn: ${JSON.stringify(res.road)}`);
+    if (!(res.road.under_car && Math.abs(res.road.under_car.z - -0.4904) < 0.002 && res.road.under_car.type === 'driving'))
+      fail(`the road under the car: ${JSON.stringify(res.road)}, expected driving at z = -0.4904`);
     await page.evaluate(() => window.cockpit.setScale(0.25)); // then a small buffer: responsive input on a loaded machine
     // the keyboard: left arrow (with throttle) turns left, right arrow right
     // hold until the yaw rate has the expected sign (at most 10 s), then read the state
@@ -136,6 +143,22 @@ try {
     if (!(res.pad_right.r < -0.05 && res.pad_right.sw < 0)) fail(`gamepad right: ${JSON.stringify(res.pad_right)}`);
     if (!(res.pad_right.seq > res.key_right.seq)) fail('the gamepad input was not applied after the keyboard');
   } else {
+    // the OpenDRIVE road as drawn against the road library's points
+    await page.waitForFunction(() => window.cockpit.road.tiles > 0, null, { timeout: 10000 })
+      .catch(() => fail('the OpenDRIVE road was not built'));
+    const pts = JSON.parse(process.env.RB_ROAD_POINTS || '[]');
+    if (pts.length < 6) fail('no reference points (RB_ROAD_POINTS)');
+    res.road_points = await page.evaluate((pts) => pts.map((p) => ({ s: p.s, t: p.t, lane_type: p.lane_type, z: p.z,
+      drawn: window.cockpit.roadAt(p.x, p.y) })), pts);
+    res.road_format = await page.evaluate(() => window.cockpit.road.format);
+    for (const p of res.road_points) {
+      const want = p.lane_type === 'none' ? 'verge' : p.lane_type; // beyond the last lane: the verge drawn
+      if (!p.drawn || Math.abs(p.drawn.z - p.z) > 0.01 || p.drawn.type !== want)
+        fail(`the road drawn at s ${p.s}, t ${p.t}: ${JSON.stringify(p.drawn)}, expected ${want} at z ${p.z}`);
+    }
+    res.road_off = await page.evaluate((p) => window.cockpit.roadAt(p.x + 200, p.y - 200), pts[0]);
+    if (res.road_off) fail(`a road drawn 280 m from the road: ${JSON.stringify(res.road_off)}`);
+    stage('OpenDRIVE road checked');
     const seq0 = await page.evaluate(() => window.cockpit.vs.input_seq);
     await page.keyboard.down('ArrowLeft');
     await sleep(800);

@@ -1,5 +1,5 @@
 #!/bin/sh
-# test_browser_netns.sh SERVER WEB MONITOR LOG2CSV BUILD: the cockpit page in Debian's headless
+# test_browser_netns.sh SERVER WEB MONITOR LOG2CSV BUILD ROAD: the cockpit page in Debian's headless
 # chromium (playwright-core, test_browser.mjs) against rtbush-web and a real rtbush-server
 # (realtime at 200 Hz, to leave the software renderer some CPU; the flat road at 90 km/h, no
 # watchdog brake so that it keeps its speed until the page drives) inside a private network namespace, LCM at ttl=0:
@@ -10,9 +10,14 @@
 #   (yaw rate sign);
 #   without --allow-input: the page's input is refused, counted and shown; the server applies
 #   none.
+#   The roads drawn: the first bridge draws the scenario's road (--scenario: the flat YAML road at
+#   z0 = -0.4904, checked under the car); the second the OpenDRIVE country road (--road), whose
+#   built geometry must pass through the points ROAD (rtbush-road --st) gives at five (s, t) in
+#   its driving lanes (curves, a paramPoly3, 12 m of elevation, superelevation) and one beyond
+#   the shoulder, with their lane types.
 # Exit 77 (skipped, with the reason) without node, chromium, the npm packages or the built app.
 set -eu
-SERVER=$1 WEB=$2 MONITOR=$3 LOG2CSV=$4 BUILD=$5
+SERVER=$1 WEB=$2 MONITOR=$3 LOG2CSV=$4 BUILD=$5 ROAD=$6
 HERE=$(cd "$(dirname "$0")" && pwd)
 DIR=$(cd "$HERE/../.." && pwd)
 command -v node >/dev/null || { echo "node not found (Debian: nodejs): skipped"; exit 77; }
@@ -49,10 +54,20 @@ SPID=$!
 lcm-logger -q -f --lcm-url="$URL" -c 'COCK\.VEHICLE_STATE' "$TMP/vs.lcmlog" 2>"$TMP/logger.stderr" &
 LPID=$!
 "$WEB" --lcm-url "$URL" --prefix COCK. --port 8765 --allow-input \
-    --track "$DIR/config/tracks/iso3888_2.yaml" 2>"$TMP/web1.stderr" &
+    --track "$DIR/config/tracks/iso3888_2.yaml" --scenario "$DIR/tests/data/server/flat_90.yaml" \
+    2>"$TMP/web1.stderr" &
 W1=$!
-"$WEB" --lcm-url "$URL" --prefix COCK. --port 8766 2>"$TMP/web2.stderr" &
+"$WEB" --lcm-url "$URL" --prefix COCK. --port 8766 --road "$DIR/config/roads/country_road.xodr" \
+    2>"$TMP/web2.stderr" &
 W2=$!
+# the reference points of the country road (the road library's own answer)
+pts=
+for st in "1 50 -1.75" "1 200 1.75" "1 380 -1.75" "2 100 -1.75" "2 250 1.75" "1 200 -6.5"; do
+    # shellcheck disable=SC2086
+    p=$("$ROAD" "$DIR/config/roads/country_road.xodr" --st $st | tr -d ' \n')
+    pts="$pts${pts:+,}$p"
+done
+export RB_ROAD_POINTS="[$pts]"
 sleep 0.5
 rc=0
 node "$HERE/test_browser.mjs" http://127.0.0.1:8765/ input "$OUT" >"$TMP/input.out" || rc=1

@@ -171,7 +171,8 @@ static void xodr_road(const char *path, int expect_dashed)
                 rb_odr_st_to_world(net, r, p.s, p.t - 0.003, &a);
                 rb_odr_st_to_world(net, r, p.s, p.t + 0.003, &b);
                 if (a.lane == b.lane)
-                    fprintf(stderr, "road %d s %.4f t %.4f lane %d: no edge (nearest %.4f)\n", r, p.s, p.t, a.lane, best);
+                    fprintf(stderr, "road %d s %.4f t %.4f lane %d: no edge (nearest %.4f)\n", r,
+                            p.s, p.t, a.lane, best);
                 CHECK(a.lane != b.lane);
             }
         }

@@ -159,7 +159,7 @@ static void marks_free(marks *ms)
 #define MAXE 72 /* edges in a row: 2 x 32 lanes, the centre, two verges */
 
 typedef struct strip {
-    jbuf xyz;  /* the numbers, comma-separated */
+    jbuf xyz; /* the numbers, comma-separated */
     int rows, edges;
     int types[MAXE]; /* per gap: rb_lane_type, or -1 for the verge */
     int open;
@@ -174,8 +174,8 @@ static const char *type_name(int t)
 static int mark_kind(int below, int above)
 {
     int db = below == RB_LANE_DRIVING, da = above == RB_LANE_DRIVING;
-    if (db && da) return 1;  /* dashed */
-    if (db || da) return 0;  /* solid */
+    if (db && da) return 1; /* dashed */
+    if (db || da) return 0; /* solid */
     return -1;
 }
 
@@ -197,14 +197,15 @@ static void strip_close(jbuf *out, strip *st, int *first_strip, const char *road
     memset(st, 0, sizeof *st);
 }
 
-/* ---- OpenDRIVE -------------------------------------------------------------------------------- */
+/* ---- OpenDRIVE --------------------------------------------------------------------------------
+ */
 
 #define VERGE_M 20.0 /* the verge drawn beyond the outermost lane edge either side (m) */
 
 /* The t of the centre lane (the lane offset) at (road, s): where the lane ids change sign
  * (rb_road.h gives the outer edges only), by bisection between the innermost edges. */
-static double centre_t(const rb_odr *net, int r, double s, const double *L, int nl,
-                       const double *R, int nr)
+static double centre_t(const rb_odr *net, int r, double s, const double *L, int nl, const double *R,
+                       int nr)
 {
     double lo = nr ? R[0] : L[0] - 50, hi = nl ? L[0] : R[0] + 50;
     if (hi - lo < 1e-9) return lo;
@@ -265,7 +266,8 @@ static void odr_road(const rb_odr *net, int r, double step, jbuf *out, int *firs
     for (int k = 0; k <= nsamp; k++) {
         double s = k == nsamp ? len : k * len / nsamp;
         int n = odr_row(net, r, s, t, types);
-        int same = st.open && n == st.edges && !memcmp(types, st.types, sizeof(int) * (size_t)(n - 1));
+        int same =
+            st.open && n == st.edges && !memcmp(types, st.types, sizeof(int) * (size_t)(n - 1));
         if (!same && st.open && k > 0) {
             /* the strip ends where its lanes end: one more row just before s */
             double tp[MAXE];
@@ -338,8 +340,8 @@ static char *mesh_xodr(const char *path, double step, size_t *len, rb_error *err
 /* ---- the engine's road description (YAML) ---------------------------------------------------- */
 
 static const char *const road_keys[] = {"z0", "mu_scale", "bumps", "paper_bumps", "profile", NULL};
-static const char *const bump_keys[] = {"shape", "x0", "length", "height", "y_center", "width",
-                                        NULL};
+static const char *const bump_keys[] = {"shape",    "x0",    "length", "height",
+                                        "y_center", "width", NULL};
 static const char *const bump_shapes[] = {"one_minus_cos", "half_sine", NULL};
 
 static int add_bump(rb_yreader *y, const yaml_node_t *at, rbw_yroad *r, rbw_ybump b)
@@ -403,7 +405,8 @@ static int read_yroad(rb_yreader *y, const yaml_node_t *root, void *out)
         for (int k = 0; k < n; k++) {
             yaml_node_t *pt = rb_yaml_seq_item(y, pv, k);
             if (pt->type != YAML_SEQUENCE_NODE || rb_yaml_seq_len(pt) != 2)
-                return rb_yaml_fail(y, pt, "key 'profile', item %d: expected a point [x, z] (got %s)",
+                return rb_yaml_fail(y, pt,
+                                    "key 'profile', item %d: expected a point [x, z] (got %s)",
                                     k + 1, rb_yaml_got(y, pt));
             if (rb_yaml_num(y, rb_yaml_seq_item(y, pt, 0), "key 'profile'", RB_YAML_ANY,
                             &r->px[k]) < 0 ||
@@ -489,8 +492,8 @@ static double profile_z(const rbw_yroad *r, double x)
     double h = px[hi] - px[lo], t = (x - px[lo]) / h;
     double d0 = pchip_slope(px, pz, n, lo), d1 = pchip_slope(px, pz, n, hi);
     double t2 = t * t, t3 = t2 * t;
-    return (2 * t3 - 3 * t2 + 1) * pz[lo] + (t3 - 2 * t2 + t) * h * d0 + (-2 * t3 + 3 * t2) * pz[hi] +
-           (t3 - t2) * h * d1;
+    return (2 * t3 - 3 * t2 + 1) * pz[lo] + (t3 - 2 * t2 + t) * h * d0 +
+           (-2 * t3 + 3 * t2) * pz[hi] + (t3 - t2) * h * d1;
 }
 
 #define BUMP_EDGE 0.05 /* server/engine/include/rb_tire.h RB_BUMP_EDGE */
@@ -503,7 +506,8 @@ double rbw_yroad_height(const rbw_yroad *r, double x, double y)
         double s = x - b->x0, L = b->length;
         if (!(s > 0.0 && s < L)) continue;
         double kk = M_PI / L;
-        double f = b->half_sine ? b->height * sin(kk * s) : 0.5 * b->height * (1.0 - cos(2.0 * kk * s));
+        double f =
+            b->half_sine ? b->height * sin(kk * s) : 0.5 * b->height * (1.0 - cos(2.0 * kk * s));
         double g = 1.0;
         if (b->width > 0.0) {
             double u = fabs(y - b->y_center) - 0.5 * b->width;
@@ -518,12 +522,12 @@ double rbw_yroad_height(const rbw_yroad *r, double x, double y)
 }
 
 /* the page's road on a YAML road: two 3.5 m lanes, y = -1.75 .. 5.25 (docs/cockpit.md W1) */
-#define YL_RIGHT  -1.75
-#define YL_CENTRE 1.75
-#define YL_LEFT   5.25
+#define YL_RIGHT    -1.75
+#define YL_CENTRE   1.75
+#define YL_LEFT     5.25
 #define YL_SHOULDER 0.75
-#define YX_START  -200.0
-#define YX_END    2000.0
+#define YX_START    -200.0
+#define YX_END      2000.0
 
 static int cmp_dbl(const void *a, const void *b)
 {
@@ -604,7 +608,7 @@ static char *mesh_yaml(const char *path, size_t *len, rb_error *err)
     }
     marks_json(&out, &ms);
     jb_printf(&out, ",\"ground_z\":");
-    jb_num(&out, zmin - 0.02, 0);
+    jb_num(&out, zmin - 0.05, 0);
     jb_printf(&out, "}");
     int bad = out.oom || ms.oom;
     marks_free(&ms);

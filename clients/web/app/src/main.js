@@ -5,6 +5,7 @@
 // are, with z up for every camera.
 import * as THREE from 'three';
 import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js';
+import { buildRoad, roadAt } from './road.js';
 
 const C = (window.cockpit = {
   connected: false, vs: null, timing: null, status: null, bridge: null, track: null,
@@ -15,40 +16,74 @@ const num = (v, d = NaN) => (typeof v === 'number' && isFinite(v) ? v : d);
 const params = new URLSearchParams(location.search);
 
 // ---- scene ---------------------------------------------------------------------------------
+// The software renderer (SwiftShader) is the floor this page must run on: no lights and no
+// lit materials (the light is baked into vertex colours), no shadows, an opaque canvas without
+// stencil or preserved buffer (the compositor copies nothing and blends nothing), one draw call
+// per road tile, per instanced cone set, per merged horizon; drawn road first so that the depth
+// test rejects the grass and the hills behind it (docs/cockpit.md, "Frame rate").
 const ROAD_COLOR = 0x555555, GRASS_COLOR = 0x3f7a2e, SKY_COLOR = 0x8ec5ff, CAR_COLOR = 0xd01818;
-const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+const EXP = params.get('exp') || '';
+const renderer = new THREE.WebGLRenderer({ antialias: false, alpha: false, stencil: EXP.includes('stencil'),
+  preserveDrawingBuffer: EXP.includes('pdb'), powerPreference: EXP.includes('hp') ? 'high-performance' : 'default' });
 renderer.setPixelRatio(1);
 q('view').appendChild(renderer.domElement);
-const scene = new THREE.Scene();
+if (EXP.includes('nooverlay')) for (const id of ['hud', 'plots', 'help']) q(id).style.display = 'none';
+if (EXP.includes('square')) for (const id of ['hud', 'plots', 'help']) q(id).style.borderRadius = '0';
+const scene = (C.scene = new THREE.Scene());
 scene.background = new THREE.Color(SKY_COLOR);
-scene.add(new THREE.HemisphereLight(0xffffff, 0x556655, 1.6));
-const sun = new THREE.DirectionalLight(0xffffff, 1.2);
-sun.position.set(-50, 80, 120);
-scene.add(sun);
 
-// few draw calls and little per-pixel work: the software renderer (SwiftShader) is the floor
-// this page must run on. Lit materials on the car and the cones only; the road, its markings
-// and the grass unlit and each one mesh.
-const basic = (c) => new THREE.MeshLambertMaterial({ color: c });
+const LIGHT_DIR = new THREE.Vector3(-0.35, 0.45, 0.82).normalize();
+// a geometry's colour with the light baked in per vertex from its normals
+function baked(geo, color) {
+  const c = new THREE.Color(color), n = geo.attributes.normal, v = new THREE.Vector3();
+  const col = new Float32Array(n.count * 3);
+  for (let i = 0; i < n.count; i++) {
+    v.fromBufferAttribute(n, i);
+    const l = 0.55 + 0.45 * Math.max(0, v.dot(LIGHT_DIR));
+    col[3 * i] = c.r * l, col[3 * i + 1] = c.g * l, col[3 * i + 2] = c.b * l;
+  }
+  geo.setAttribute('color', new THREE.BufferAttribute(col, 3));
+  return geo;
+}
+const vcol = new THREE.MeshBasicMaterial({ vertexColors: true });
 const flat = (c) => new THREE.MeshBasicMaterial({ color: c });
 function planeGeo(x0, x1, y0, y1, z) {
   const g = new THREE.PlaneGeometry(x1 - x0, y1 - y0);
   g.translate((x0 + x1) / 2, (y0 + y1) / 2, z);
   return g;
 }
-function plane(x0, x1, y0, y1, z, mat) {
-  const m = new THREE.Mesh(planeGeo(x0, x1, y0, y1, z), mat);
-  scene.add(m);
-  return m;
-}
-// the road: a flat plane (the scenarios' flat road), two 3.5 m lanes from y = -1.75 to 5.25,
-// white edge lines and a dashed centre line; grass beyond
+// the road: the bridge's /road.json (its --road or --scenario: OpenDRIVE lanes and markings, or
+// the YAML road's heights and bumps: road.js); without one, a flat plane at z = 0 with two
+// 3.5 m lanes from y = -1.75 to 5.25, white edge lines and a dashed centre line
 const X0 = -200, X1 = 2000;
-plane(X0, X1, -400, 400, -0.02, flat(GRASS_COLOR));
-plane(X0, X1, -2.5, 6.0, 0, flat(ROAD_COLOR));
-const marks = [planeGeo(X0, X1, -1.85, -1.70, 0.005), planeGeo(X0, X1, 5.20, 5.35, 0.005)];
-for (let x = X0; x < X1; x += 12) marks.push(planeGeo(x, x + 3, 1.67, 1.83, 0.005));
-scene.add(new THREE.Mesh(mergeGeometries(marks), flat(0xf2f2f2)));
+let roadGroup = null;
+C.road = { source: 'none', tiles: 0, triangles: 0 };
+function flatRoad() {
+  const g = new THREE.Group();
+  const grass = new THREE.Mesh(planeGeo(X0, X1, -400, 400, -0.02), flat(GRASS_COLOR));
+  grass.renderOrder = 5;
+  const parts = [planeGeo(X0, X1, -2.5, 6.0, 0)];
+  const marks = [planeGeo(X0, X1, -1.85, -1.70, 0.005), planeGeo(X0, X1, 5.20, 5.35, 0.005)];
+  for (let x = X0; x < X1; x += 12) marks.push(planeGeo(x, x + 3, 1.67, 1.83, 0.005));
+  g.add(new THREE.Mesh(mergeGeometries(marks), flat(0xf2f2f2)));
+  g.add(new THREE.Mesh(mergeGeometries(parts), flat(ROAD_COLOR)));
+  g.add(grass);
+  return g;
+}
+function setRoad(g) {
+  if (roadGroup) { scene.remove(roadGroup); roadGroup.traverse((o) => o.geometry && o.geometry.dispose()); }
+  roadGroup = g;
+  scene.add(g);
+}
+setRoad(flatRoad());
+fetch('road.json').then((r) => (r.ok ? r.json() : null)).then((m) => {
+  if (!m || !Array.isArray(m.strips)) { C.road.source = 'flat (the bridge has no --road)'; return; }
+  const b = buildRoad(m, vcol, flat(GRASS_COLOR));
+  setRoad(b.group);
+  C.road = { source: m.file, format: m.format, tiles: b.tiles.length, triangles: b.tris, groundZ: b.groundZ, built: b };
+  if (C.track) buildTrack(C.track); // the cones onto the road's surface
+}).catch((e) => { C.road.source = 'error: ' + e; });
+C.roadAt = (x, y) => (C.road.built ? roadAt(C.road.built.tiles, x, y) : null);
 // a horizon of distant hills so that roll and pitch read at a glance (one mesh)
 const hills = [];
 for (let i = 0; i < 24; i++) {
@@ -59,14 +94,16 @@ for (let i = 0; i < 24; i++) {
   hills.push(g);
 }
 const hillMesh = new THREE.Mesh(mergeGeometries(hills), flat(0x5f8f55));
+hillMesh.renderOrder = 6;
 scene.add(hillMesh); // follows the car: always on the horizon
 
 // ISO 3888-2 cones from the track frame: both edges of every section, at both ends and at most
 // cone_spacing apart (config/tracks/iso3888_2.yaml)
 let cones = null;
-const coneGeo = new THREE.ConeGeometry(0.15, 0.5, 12);
+const coneGeo = new THREE.ConeGeometry(0.15, 0.5, 8);
 coneGeo.rotateX(Math.PI / 2);
-const coneMat = basic(0xff7a00);
+baked(coneGeo, 0xff7a00);
+const coneMat = EXP.includes('sharedmat') ? vcol : new THREE.MeshBasicMaterial({ vertexColors: true }); // (its own: instanced)
 function buildTrack(t) {
   if (cones) { scene.remove(cones); cones.dispose(); cones = null; }
   if (!t || !Array.isArray(t.sections)) return;
@@ -81,7 +118,8 @@ function buildTrack(t) {
   }
   cones = new THREE.InstancedMesh(coneGeo, coneMat, at.length); // one draw call
   const m = new THREE.Matrix4();
-  at.forEach(([x, y], i) => cones.setMatrixAt(i, m.makeTranslation(x, y, 0.25)));
+  // on the road surface drawn (its z where the road is known, else the flat road's 0)
+  at.forEach(([x, y], i) => { const h = C.roadAt(x, y); cones.setMatrixAt(i, m.makeTranslation(x, y, (h ? h.z : 0) + 0.25)); });
   C.cones = at.length;
   scene.add(cones);
 }
@@ -91,14 +129,14 @@ function buildTrack(t) {
 const CG_H = 0.5, WB_F = 1.2, WB_R = 1.45, TRACK = 1.5, R_WHEEL = 0.31;
 const car = new THREE.Group();
 scene.add(car);
-const body = new THREE.Mesh(new THREE.BoxGeometry(4.3, 1.75, 0.6), basic(CAR_COLOR));
+const body = new THREE.Mesh(baked(new THREE.BoxGeometry(4.3, 1.75, 0.6), CAR_COLOR), vcol);
 body.position.set(-0.1, 0, -0.05);
 car.add(body);
-const cabin = new THREE.Mesh(new THREE.BoxGeometry(2.1, 1.5, 0.5), basic(0x992020));
+const cabin = new THREE.Mesh(baked(new THREE.BoxGeometry(2.1, 1.5, 0.5), 0x992020), vcol);
 cabin.position.set(-0.4, 0, 0.5);
 car.add(cabin);
-const wheelGeo = new THREE.CylinderGeometry(R_WHEEL, R_WHEEL, 0.22, 16);
-const wheelMat = basic(0x151515);
+const wheelGeo = baked(new THREE.CylinderGeometry(R_WHEEL, R_WHEEL, 0.22, 12), 0x202020);
+const wheelMat = vcol;
 const wheels = [];
 for (const [x, y] of [[WB_F, TRACK / 2], [WB_F, -TRACK / 2], [-WB_R, TRACK / 2], [-WB_R, -TRACK / 2]]) {
   const hub = new THREE.Group();
@@ -110,7 +148,7 @@ for (const [x, y] of [[WB_F, TRACK / 2], [WB_F, -TRACK / 2], [-WB_R, TRACK / 2],
 }
 
 // cameras
-const camera = new THREE.PerspectiveCamera(60, 16 / 9, 0.1, 3000);
+const camera = new THREE.PerspectiveCamera(60, 16 / 9, 0.1, 1500); // (the hills at 700 m)
 camera.up.set(0, 0, 1);
 const CAMS = ['driver', 'chase', 'top'];
 C.cam = CAMS.includes(params.get('cam')) ? params.get('cam') : 'driver';
@@ -170,37 +208,44 @@ function applyState(vs) {
 
 // ---- head-up display ---------------------------------------------------------------------------
 const GEARS = { '-1': 'R', 0: 'N', 1: 'D' };
+// a DOM text is written only when it changed: each write costs a paint and a composite
+const shown = new Map();
+function setText(id, text, cls) {
+  if (shown.get(id) === text) return;
+  shown.set(id, text);
+  const el = q(id);
+  el.textContent = text;
+  if (cls !== undefined) el.className = cls;
+}
 function hud() {
   const vs = C.vs;
   if (vs) {
     const s = num(vs.speed);
-    q('speed').textContent = isFinite(s) ? (s * 3.6).toFixed(1) : '--.-';
-    q('simtime').textContent = (num(vs.utime, 0) / 1e6).toFixed(3);
-    q('steer').textContent = isFinite(num(vs.steering_wheel_angle)) ? (vs.steering_wheel_angle * 180 / Math.PI).toFixed(0) : '--';
+    setText('speed', isFinite(s) ? (s * 3.6).toFixed(1) : '--.-');
+    setText('simtime', (num(vs.utime, 0) / 1e6).toFixed(3));
+    setText('steer', isFinite(num(vs.steering_wheel_angle)) ? (vs.steering_wheel_angle * 180 / Math.PI).toFixed(0) : '--');
     // fields the server may or may not have (engine speed and gear of the powertrain)
     const rpm = num(vs.engine_speed_rpm, num(vs.engine_rpm, isFinite(num(vs.engine_speed)) ? vs.engine_speed * 30 / Math.PI : NaN));
-    q('rpm').textContent = isFinite(rpm) ? rpm.toFixed(0) : '--';
+    setText('rpm', isFinite(rpm) ? rpm.toFixed(0) : '--');
     const g = vs.gear ?? vs.current_gear ?? inputState.gear;
-    q('gear').textContent = GEARS[g] ?? String(g);
+    setText('gear', GEARS[g] ?? String(g));
   }
   const t = C.timing;
   if (t) {
     const health = ['ok', 'DEGRADED', 'FAULT'][num(t.health, 0)] ?? t.health;
-    q('timing').textContent = `${t.rate_hz} Hz, rtf ${num(t.real_time_factor, 0).toFixed(3)}, ` +
-      `p99 ${(num(t.window_compute_p99_ns, 0) / 1e3).toFixed(0)} us, overruns ${t.window_tick_overruns}, ${health}`;
+    setText('timing', `${t.rate_hz} Hz, rtf ${num(t.real_time_factor, 0).toFixed(3)}, ` +
+      `p99 ${(num(t.window_compute_p99_ns, 0) / 1e3).toFixed(0)} us, overruns ${t.window_tick_overruns}, ${health}`);
   }
   const st = C.status;
-  if (st) q('state').textContent = ['INIT', 'READY', 'RUNNING', 'PAUSED', 'FAULT', 'STOPPED'][st.state] ?? st.state;
+  if (st) setText('state', ['INIT', 'READY', 'RUNNING', 'PAUSED', 'FAULT', 'STOPPED'][st.state] ?? st.state);
   const b = C.bridge;
   if (b) {
-    const el = q('inputstate');
-    el.textContent = b.allow_input
+    setText('inputstate', b.allow_input
       ? `allowed${b.signed ? ', signed' : ''}${b.driver ? ' (you drive)' : ''}, ${b.input_accepted} sent`
-      : `refused by the bridge (no --allow-input): ${b.input_refused} refused`;
-    el.className = b.allow_input ? '' : 'refused';
+      : `refused by the bridge (no --allow-input): ${b.input_refused} refused`, b.allow_input ? '' : 'refused');
   }
-  q('cam').textContent = C.cam;
-  q('fps').textContent = `${C.fps.toFixed(1)} (x${scale.toFixed(2)})`;
+  setText('cam', C.cam);
+  setText('fps', `${C.fps.toFixed(1)} (x${scale.toFixed(2)})`);
 }
 
 // ---- plots: 10 s of lateral acceleration, yaw rate and each bushing's load --------------------
@@ -240,6 +285,7 @@ function drawSeries(ss, y0, h, title, unit, colors) {
   });
 }
 function drawPlots() {
+  if (pc.hidden || document.hidden) return;
   pctx.clearRect(0, 0, pc.width, pc.height);
   pctx.font = '11px sans-serif';
   drawSeries([ay], 0, 100, 'lateral acceleration', 'm/s²', ['#4d96ff']);
@@ -258,6 +304,8 @@ window.addEventListener('keydown', (e) => {
     C.cam = CAMS[(CAMS.indexOf(C.cam) + 1) % CAMS.length];
   } else if (e.key === 'g' || e.key === 'G') {
     openCalib();
+  } else if (e.key === 'p' || e.key === 'P') {
+    pc.hidden = !pc.hidden; // hidden plots are not drawn
   }
 });
 window.addEventListener('keyup', (e) => keys.delete(e.key));
@@ -389,15 +437,31 @@ connect();
 
 // ---- the frame loop ------------------------------------------------------------------------------------
 let fpsT0 = performance.now(), fpsN = 0;
+const emptyScene = new THREE.Scene();
+emptyScene.background = new THREE.Color(SKY_COLOR);
 function frame(now) {
   placeCamera();
-  renderer.render(scene, camera);
+  if (EXP.includes('empty')) renderer.render(emptyScene, camera);
+  else if (!EXP.includes('norender')) renderer.render(scene, camera);
   C.frames++;
   fpsN++;
   if (now - fpsT0 >= 1000) { C.fps = (fpsN * 1000) / (now - fpsT0); fpsT0 = now; fpsN = 0; adaptScale(); }
   requestAnimationFrame(frame);
 }
 // the HUD and the plots on their own clock, whatever the frame rate
-setInterval(hud, 50);
-setInterval(drawPlots, 100);
+// (10 Hz and 5 Hz: on the software renderer every DOM or 2D-canvas change is a raster and a
+// composite of its layer that the 3D view's frames wait for)
+if (!EXP.includes('nohud')) setInterval(hud, 100);
+if (!EXP.includes('noplots')) setInterval(drawPlots, 200);
+// the view's pixels, for the tests: rendered and read in one task (the drawing buffer is not
+// preserved after it is composited)
+C.readPixels = () => {
+  placeCamera();
+  renderer.render(scene, camera);
+  const gl = renderer.getContext(), W = gl.drawingBufferWidth, H = gl.drawingBufferHeight;
+  const px = new Uint8Array(W * H * 4);
+  gl.readPixels(0, 0, W, H, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  return { W, H, px };
+};
+C.renderInfo = () => ({ calls: renderer.info.render.calls, triangles: renderer.info.render.triangles });
 requestAnimationFrame(frame);
