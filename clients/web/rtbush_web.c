@@ -673,7 +673,10 @@ int main(int argc, char **argv)
     lws_set_log_level(LLL_ERR, NULL);
     static const struct lws_protocols protocols[] = {
         {"http", cb_http, sizeof(http_pss), 0, 0, NULL, 0},
-        {"rtbush", cb_ws, sizeof(pss), RX_MAX, 0, NULL, 0},
+        /* tx_packet_size: lws_issue_raw hands the socket at most this (or, when 0, the
+         * protocol's rx_buffer_size, our 64 bytes) + LWS_PRE + 4 bytes per write and buffers the
+         * rest of the frame with an allocation: a whole frame and its header in one send */
+        {"rtbush", cb_ws, sizeof(pss), RX_MAX, 0, NULL, RBW_FRAME_MAX + 16},
         {NULL, NULL, 0, 0, 0, NULL, 0}};
     static struct lws_http_mount mount;
     mount.mountpoint = "/";
