@@ -3,6 +3,7 @@
 # realtime rtbush-server at 1 kHz on the flat road at 90 km/h (prefix CAR1., LCM at ttl=0), the
 # bridge rtbush-web with --allow-input and the ISO 3888-2 cones, and the page in headless chromium
 # (SwiftShader), which saves what it shows to BUILD/cockpit/cockpit.png every 2 s. Prints the URL.
+# The page draws the scenario's road, or COCKPIT_ROAD (an .xodr or a road .yaml) when set.
 # Stops after COCKPIT_SECONDS (default 0: at Ctrl-C). The namespace's 127.0.0.1 is its own: to
 # drive from a browser on your desktop run server and bridge without a namespace (README,
 # "The browser cockpit").
@@ -30,7 +31,9 @@ ip link set lo up 2>/dev/null || true
     2>"$OUT/server.log" &
 pids+=($!)
 "$B/clients/web/rtbush-web" --lcm-url "$URL" --prefix CAR1. --port 8765 --allow-input \
-    --track "$DIR/config/tracks/iso3888_2.yaml" 2>"$OUT/web.log" &
+    --track "$DIR/config/tracks/iso3888_2.yaml" \
+    ${COCKPIT_ROAD:+--road "$COCKPIT_ROAD"} --scenario "$DIR/tests/data/server/flat_90.yaml" \
+    2>"$OUT/web.log" &
 pids+=($!)
 sleep 0.5
 echo "cockpit: http://127.0.0.1:8765/ (inside the namespace; logs and screenshots in $OUT)"

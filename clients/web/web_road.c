@@ -521,7 +521,7 @@ double rbw_yroad_height(const rbw_yroad *r, double x, double y)
     return z;
 }
 
-/* the page's road on a YAML road: two 3.5 m lanes, y = -1.75 .. 5.25 (docs/cockpit.md W1) */
+/* the page's road on a YAML road: two 3.5 m lanes, y = -1.75 .. 5.25 (clients/web/README.md W1) */
 #define YL_RIGHT    -1.75
 #define YL_CENTRE   1.75
 #define YL_LEFT     5.25

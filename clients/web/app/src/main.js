@@ -20,15 +20,16 @@ const params = new URLSearchParams(location.search);
 // lit materials (the light is baked into vertex colours), no shadows, an opaque canvas without
 // stencil or preserved buffer (the compositor copies nothing and blends nothing), one draw call
 // per road tile, per instanced cone set, per merged horizon; drawn road first so that the depth
-// test rejects the grass and the hills behind it (docs/cockpit.md, "Frame rate").
+// test rejects the grass and the hills behind it (clients/web/README.md, "Frame rate").
 const ROAD_COLOR = 0x555555, GRASS_COLOR = 0x3f7a2e, SKY_COLOR = 0x8ec5ff, CAR_COLOR = 0xd01818;
+// ?exp=...: what a frame costs, by parts (tools/cockpit_fps.sh): norender (no 3D frames), empty
+// (the sky only), nohud, noplots, nooverlay (HUD, plots and help hidden)
 const EXP = params.get('exp') || '';
-const renderer = new THREE.WebGLRenderer({ antialias: false, alpha: false, stencil: EXP.includes('stencil'),
-  preserveDrawingBuffer: EXP.includes('pdb'), powerPreference: EXP.includes('hp') ? 'high-performance' : 'default' });
+const renderer = new THREE.WebGLRenderer({ antialias: false, alpha: false, stencil: false,
+  preserveDrawingBuffer: false });
 renderer.setPixelRatio(1);
 q('view').appendChild(renderer.domElement);
 if (EXP.includes('nooverlay')) for (const id of ['hud', 'plots', 'help']) q(id).style.display = 'none';
-if (EXP.includes('square')) for (const id of ['hud', 'plots', 'help']) q(id).style.borderRadius = '0';
 const scene = (C.scene = new THREE.Scene());
 scene.background = new THREE.Color(SKY_COLOR);
 
@@ -87,7 +88,7 @@ C.roadAt = (x, y) => (C.road.built ? roadAt(C.road.built.tiles, x, y) : null);
 // a horizon of distant hills so that roll and pitch read at a glance (one mesh)
 const hills = [];
 for (let i = 0; i < 24; i++) {
-  const a = (i / 24) * Math.PI * 2, r = 700;
+  const a = (i / 24) * Math.PI * 2, r = 600;
   const g = new THREE.ConeGeometry(60 + (i % 5) * 15, 40 + (i % 3) * 25, 8);
   g.rotateX(Math.PI / 2);
   g.translate(Math.cos(a) * r, Math.sin(a) * r, 10);
@@ -103,7 +104,7 @@ let cones = null;
 const coneGeo = new THREE.ConeGeometry(0.15, 0.5, 8);
 coneGeo.rotateX(Math.PI / 2);
 baked(coneGeo, 0xff7a00);
-const coneMat = EXP.includes('sharedmat') ? vcol : new THREE.MeshBasicMaterial({ vertexColors: true }); // (its own: instanced)
+const coneMat = new THREE.MeshBasicMaterial({ vertexColors: true }); // its own: an instanced mesh's program
 function buildTrack(t) {
   if (cones) { scene.remove(cones); cones.dispose(); cones = null; }
   if (!t || !Array.isArray(t.sections)) return;
@@ -148,7 +149,7 @@ for (const [x, y] of [[WB_F, TRACK / 2], [WB_F, -TRACK / 2], [-WB_R, TRACK / 2],
 }
 
 // cameras
-const camera = new THREE.PerspectiveCamera(60, 16 / 9, 0.1, 1500); // (the hills at 700 m)
+const camera = new THREE.PerspectiveCamera(60, 16 / 9, 0.1, 900); // the hills at 600 m; road tiles beyond culled
 camera.up.set(0, 0, 1);
 const CAMS = ['driver', 'chase', 'top'];
 C.cam = CAMS.includes(params.get('cam')) ? params.get('cam') : 'driver';
