@@ -10,15 +10,7 @@
 
 #include "rtbush_bushing_loads_t.h"
 #include "web_msg.h"
-
-static int fails;
-#define CHECK(c)                                                                                   \
-    do {                                                                                           \
-        if (!(c)) {                                                                                \
-            fprintf(stderr, "%s:%d: FAIL %s\n", __FILE__, __LINE__, #c);                           \
-            fails++;                                                                               \
-        }                                                                                          \
-    } while (0)
+#include "test_check.h"
 
 static void put_be32(uint8_t *p, int32_t v)
 {

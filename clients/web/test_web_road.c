@@ -22,15 +22,7 @@
 #include "rb_road.h"
 #include "rb_tire.h"
 #include "web_road.h"
-
-static int fails;
-#define CHECK(c)                                                                                   \
-    do {                                                                                           \
-        if (!(c)) {                                                                                \
-            fprintf(stderr, "%s:%d: FAIL %s\n", __FILE__, __LINE__, #c);                           \
-            fails++;                                                                               \
-        }                                                                                          \
-    } while (0)
+#include "test_check.h"
 
 static const char *cfg, *tdata;
 

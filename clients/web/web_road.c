@@ -154,6 +154,22 @@ static void marks_free(marks *ms)
     memset(ms, 0, sizeof *ms);
 }
 
+/* the mesh's opening, up to its strips' "[", and its closing after the strips' "]" */
+static void mesh_head(jbuf *out, const char *path, const char *format)
+{
+    jb_printf(out, "{\"type\":\"road\",\"file\":");
+    jb_str(out, path);
+    jb_printf(out, ",\"format\":\"%s\",\"strips\":[", format);
+}
+
+static void mesh_tail(jbuf *out, const marks *ms, double ground_z)
+{
+    marks_json(out, ms);
+    jb_printf(out, ",\"ground_z\":");
+    jb_num(out, ground_z, 0);
+    jb_printf(out, "}");
+}
+
 /* ---- strips: rows of edges ------------------------------------------------------------------- */
 
 #define MAXE 72 /* edges in a row: 2 x 32 lanes, the centre, two verges */
@@ -314,17 +330,12 @@ static char *mesh_xodr(const char *path, double step, size_t *len, rb_error *err
     jbuf out = {0};
     marks ms = {0};
     double zmin = INFINITY;
-    jb_printf(&out, "{\"type\":\"road\",\"file\":");
-    jb_str(&out, path);
-    jb_printf(&out, ",\"format\":\"xodr\",\"strips\":[");
+    mesh_head(&out, path, "xodr");
     int first = 1;
     for (int r = 0; r < rb_odr_count(net); r++)
         odr_road(net, r, step, &out, &first, &ms, &zmin);
     jb_printf(&out, "]");
-    marks_json(&out, &ms);
-    jb_printf(&out, ",\"ground_z\":");
-    jb_num(&out, isfinite(zmin) ? zmin - 0.5 : 0, 0);
-    jb_printf(&out, "}");
+    mesh_tail(&out, &ms, isfinite(zmin) ? zmin - 0.5 : 0);
     rb_odr_free(net);
     int oom = out.oom || ms.oom;
     marks_free(&ms);
@@ -584,9 +595,8 @@ static char *mesh_yaml(const char *path, size_t *len, rb_error *err)
     jbuf out = {0};
     marks ms = {0};
     double zmin = INFINITY;
-    jb_printf(&out, "{\"type\":\"road\",\"file\":");
-    jb_str(&out, path);
-    jb_printf(&out, ",\"format\":\"yaml\",\"strips\":[{\"road\":\"yaml\",\"types\":[");
+    mesh_head(&out, path, "yaml");
+    jb_printf(&out, "{\"road\":\"yaml\",\"types\":[");
     for (int e = 0; e + 1 < ny; e++) {
         double ym = 0.5 * (ys[e] + ys[e + 1]);
         jb_printf(&out, "%s\"%s\"", e ? "," : "",
@@ -606,10 +616,7 @@ static char *mesh_yaml(const char *path, size_t *len, rb_error *err)
         for (int i = 0; i < nx; i++)
             mark_add(&ms, m, xs[i], my[j], rbw_yroad_height(&r, xs[i], my[j]));
     }
-    marks_json(&out, &ms);
-    jb_printf(&out, ",\"ground_z\":");
-    jb_num(&out, zmin - 0.05, 0);
-    jb_printf(&out, "}");
+    mesh_tail(&out, &ms, zmin - 0.05);
     int bad = out.oom || ms.oom;
     marks_free(&ms);
     if (bad) {
