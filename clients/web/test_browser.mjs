@@ -153,7 +153,8 @@ try {
     res.road_format = await page.evaluate(() => window.cockpit.road.format);
     for (const p of res.road_points) {
       const want = p.lane_type === 'none' ? 'verge' : p.lane_type; // beyond the last lane: the verge drawn
-      if (!p.drawn || Math.abs(p.drawn.z - p.z) > 0.01 || p.drawn.type !== want)
+      const zw = want === 'verge' ? p.z - 0.02 : p.z; // (drawn 2 cm low: road.js VERGE_DROP)
+      if (!p.drawn || Math.abs(p.drawn.z - zw) > 0.01 || p.drawn.type !== want)
         fail(`the road drawn at s ${p.s}, t ${p.t}: ${JSON.stringify(p.drawn)}, expected ${want} at z ${p.z}`);
     }
     res.road_off = await page.evaluate((p) => window.cockpit.roadAt(p.x + 200, p.y - 200), pts[0]);

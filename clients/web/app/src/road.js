@@ -1,7 +1,7 @@
 // road.js: the road the bridge serves at /road.json (clients/web/web_road.h), built into
 // meshes: lanes coloured by their OpenDRIVE type with the light baked into the vertex colours
-// (an unlit material: no per-pixel lighting on the software renderer), markings 2 cm above the
-// surface, solid or dashed (3 m on, 9 m off), all cut into 200 m tiles so that the camera's
+// (an unlit material: no per-pixel lighting on the software renderer), verges 2 cm below the
+// road, markings 2 cm above the surface, solid or dashed (3 m on, 9 m off), all cut into 200 m tiles so that the camera's
 // frustum culls what is behind or beside it (one draw call a tile). roadAt(x, y) answers from
 // the built geometry (a ray from above), for the tests.
 import * as THREE from 'three';
@@ -16,7 +16,7 @@ const LANE_HEX = {
 const lin = (hex) => { const c = new THREE.Color(hex); return [c.r, c.g, c.b]; };
 const LANE_RGB = Object.fromEntries(Object.entries(LANE_HEX).map(([k, v]) => [k, lin(v)]));
 const MARK_RGB = lin(0xf2f2f2);
-const MARK_W = 0.12, MARK_LIFT = 0.02, DASH_ON = 3, DASH_PERIOD = 12;
+const MARK_W = 0.12, MARK_LIFT = 0.02, DASH_ON = 3, DASH_PERIOD = 12, VERGE_DROP = 0.02;
 const LIGHT = new THREE.Vector3(-0.35, 0.45, 0.82).normalize();
 export const TYPES = Object.keys(LANE_RGB).concat(['mark']);
 
@@ -55,6 +55,9 @@ function addStrip(tiles, st) {
   for (let e = 0; e + 1 < E; e++) {
     const name = st.types[e] in LANE_RGB ? st.types[e] : 'other';
     const rgb = LANE_RGB[name], ti = TYPES.indexOf(name);
+    // verges VERGE_DROP below the road: where roads meet (junctions) one road's verge lies over
+    // another's lanes, and the lanes must win the depth test
+    const dz = name === 'verge' ? -VERGE_DROP : 0;
     const cols = [];
     for (let r = 0; r < rows; r++) // per row: the colour at edge e and e + 1 (this gap's)
       cols.push(shade(rgb, normalAt(P, rows, E, r, e, e, e + 1)), shade(rgb, normalAt(P, rows, E, r, e + 1, e, e + 1)));
@@ -63,8 +66,8 @@ function addStrip(tiles, st) {
       const t = tileOf(tiles, (P[a] + P[d]) / 2, (P[a + 1] + P[d + 1]) / 2);
       const ca = cols[2 * r], cb = cols[2 * r + 1], cc = cols[2 * r + 2], cd = cols[2 * r + 3];
       // counter-clockwise seen from above (edges go right to left, rows forward): front faces
-      pushTri(t, [P[a], P[a + 1], P[a + 2], P[d], P[d + 1], P[d + 2], P[b], P[b + 1], P[b + 2]], [ca, cd, cb], ti);
-      pushTri(t, [P[a], P[a + 1], P[a + 2], P[c], P[c + 1], P[c + 2], P[d], P[d + 1], P[d + 2]], [ca, cc, cd], ti);
+      pushTri(t, [P[a], P[a + 1], P[a + 2] + dz, P[d], P[d + 1], P[d + 2] + dz, P[b], P[b + 1], P[b + 2] + dz], [ca, cd, cb], ti);
+      pushTri(t, [P[a], P[a + 1], P[a + 2] + dz, P[c], P[c + 1], P[c + 2] + dz, P[d], P[d + 1], P[d + 2] + dz], [ca, cc, cd], ti);
     }
   }
 }
