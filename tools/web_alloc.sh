@@ -5,8 +5,8 @@
 # read every frame (and with "slow" a third that reads slowly through a 4 KiB buffer); the
 # counter is armed after a warm-up, for SECONDS (default 5). Prints the allocations, the frames
 # the clients received, their ratio, those made inside libwebsockets and each allocating call
-# stack. With RB_ALLOC_MAX=X (ctest test_web_alloc): exit 1 when libwebsockets made more than X
-# allocations per frame. Exit 77 for a sanitizer build (the sanitizer owns malloc).
+# stack. With RB_ALLOC_MAX=X (ctest test_web_alloc): exit 1 when the bridge made more than X
+# allocations per frame, in any thread. Exit 77 for a sanitizer build (the sanitizer owns malloc).
 set -euo pipefail
 B=${1:?usage: tools/web_alloc.sh BUILD [SECONDS] [slow]}
 B=$(cd "$B" && pwd)
@@ -53,7 +53,7 @@ print("web_alloc: %d allocations in %.1f s, %d frames received (%s): %.4f per fr
                                                 lws, lws / max(f, 1)))
 if sys.argv[4]:
     assert f > 100, "too few frames received: %d" % f
-    assert lws / f <= float(sys.argv[4]), "libwebsockets allocates %.4f per frame (at most %s)" % (
-        lws / f, sys.argv[4])
+    assert n / f <= float(sys.argv[4]), "%.4f allocations per frame (at most %s), %.4f of them in libwebsockets" % (
+        n / f, sys.argv[4], lws / f)
     print("web_alloc: ok")
 PY

@@ -85,10 +85,11 @@ add_test(NAME test_web_road COMMAND test_web_road ${PROJECT_SOURCE_DIR}/config
 # an LD_PRELOAD allocation counter for the bridge (tools/web_alloc.sh; a development tool)
 add_library(rtbush_alloccount MODULE alloc_count.c)
 set_target_properties(rtbush_alloccount PROPERTIES PREFIX "lib" OUTPUT_NAME rtbush_alloccount)
-# the bridge's allocations per WebSocket frame in steady state, counted by that preload: none in
-# libwebsockets (it had cut every frame to the protocol's 64-byte rx buffer and buffered the
-# rest with an allocation, one a frame, until tx_packet_size was set); skipped (77) under a
-# sanitizer build
+# the bridge's allocations per WebSocket frame in steady state, counted by that preload, in any
+# thread: none (libwebsockets had cut every frame to the protocol's 64-byte rx buffer and
+# buffered the rest with an allocation, one a frame, until tx_packet_size was set; SIM_STATUS's
+# decoder allocated five strings a message until it was decoded only when it changes); skipped
+# (77) under a sanitizer build
 add_test(NAME test_web_alloc COMMAND ${CMAKE_COMMAND} -E env RB_ALLOC_MAX=0.01
                                      bash ${PROJECT_SOURCE_DIR}/tools/web_alloc.sh ${CMAKE_BINARY_DIR} 3)
 set_tests_properties(test_web_alloc PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60 RUN_SERIAL ON)

@@ -54,6 +54,15 @@ def bridge_until(ws, pred, timeout=3.0):
 def refuse():
     w0 = WS(H, PORT)
     seq0 = newest(w0, "vehicle_state")["input_seq"]  # the server's last applied input (-1: none)
+    # SIM_STATUS, re-encoded by the bridge with only its utime new while nothing else changed
+    # (decoded only on a change: rtbush_web.c): the sim time advances, the rest is the server's
+    s1 = newest(w0, "sim_status", 4)
+    time.sleep(0.6)
+    s2 = newest(w0, "sim_status", 4)
+    print("sim_status: utime %d -> %d, state %d, model %s" % (s1["utime"], s2["utime"], s2["state"],
+                                                             s2["model"]))
+    assert s2["utime"] > s1["utime"], (s1, s2)
+    assert s2["model"] == s1["model"] == "paper_car" and s2["state"] == s1["state"] == 2, (s1, s2)
     w0.close()
     # 1. ten clients at once
     clients = [WS(H, PORT) for _ in range(10)]

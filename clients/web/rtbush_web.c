@@ -10,8 +10,8 @@
  * socket takes it: a slow client skips frames (counted) and never holds up the others, the
  * bridge or the LCM thread. Every buffer is made at start-up (the slots, one send buffer per
  * client slot, --max-clients of them): nothing is allocated per message in steady state
- * (SIM_STATUS, at a few Hz, goes through lcm-gen's checked decoder, which allocates its
- * strings). */
+ * (SIM_STATUS goes through lcm-gen's checked decoder, which allocates its strings, only when it
+ * differs from the last one in more than its utime). */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <inttypes.h>
@@ -152,12 +152,36 @@ static void on_raw(const lcm_recv_buf_t *rb, const char *channel, void *user)
         }
         break;
     case CH_ST: {
-        rtbush_sim_status_t st;
-        if (rtbush_sim_status_t_decode_checked(rb->data, (int)rb->data_size, &st) >= 0) {
+        /* lcm-gen's decoder allocates the five strings: decoded only when the message differs
+         * from the last one in more than its utime (the first field, big-endian, after the
+         * 8-byte fingerprint), which in steady state it does not */
+        static rtbush_sim_status_t st;
+        static unsigned char last[RBW_FRAME_MAX];
+        static size_t last_n;
+        static int have;
+        const unsigned char *d = rb->data;
+        size_t n = rb->data_size;
+        if (have && n == last_n && n >= 16 && !memcmp(d, last, 8) &&
+            !memcmp(d + 16, last + 16, n - 16)) {
+            uint64_t u = 0;
+            for (int i = 8; i < 16; i++)
+                u = (u << 8) | d[i];
+            st.utime = (int64_t)u;
             ok = 1;
-            len = rbw_json_sim_status(&st, scratch, sizeof scratch);
-            rtbush_sim_status_t_decode_cleanup(&st);
+        } else {
+            if (have) rtbush_sim_status_t_decode_cleanup(&st);
+            have = rtbush_sim_status_t_decode_checked(d, (int)n, &st) >= 0;
+            ok = have;
+            last_n = have && n <= sizeof last ? n : 0;
+            if (last_n) memcpy(last, d, n);
+            have = have && last_n; /* (a message too large to keep: decoded every time) */
+            if (ok && !have) {
+                len = rbw_json_sim_status(&st, scratch, sizeof scratch);
+                rtbush_sim_status_t_decode_cleanup(&st);
+                break;
+            }
         }
+        if (ok) len = rbw_json_sim_status(&st, scratch, sizeof scratch);
         break;
     }
     }
