@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "rb_pchip.h"
 #include "rb_road.h"
 #include "rb_yaml.h"
 
@@ -451,67 +452,12 @@ void rbw_yroad_free(rbw_yroad *r)
     r->nprofile = 0;
 }
 
-static double sgn(double v)
-{
-    return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0);
-}
-
-/* PCHIP node slopes, MATLAB's rules (server/engine/law.c rb_pchip_slope) */
-static double pchip_end(double h0, double h1, double del0, double del1)
-{
-    double d = ((2.0 * h0 + h1) * del0 - h0 * del1) / (h0 + h1);
-    if (sgn(d) != sgn(del0))
-        d = 0.0;
-    else if (sgn(del0) != sgn(del1) && fabs(d) > fabs(3.0 * del0))
-        d = 3.0 * del0;
-    return d;
-}
-
-static double pchip_slope(const double *x, const double *y, int n, int k)
-{
-    if (n == 2) return (y[1] - y[0]) / (x[1] - x[0]);
-    if (k == 0) {
-        double h0 = x[1] - x[0], h1 = x[2] - x[1];
-        return pchip_end(h0, h1, (y[1] - y[0]) / h0, (y[2] - y[1]) / h1);
-    }
-    if (k == n - 1) {
-        double hn = x[n - 1] - x[n - 2], hm = x[n - 2] - x[n - 3];
-        return pchip_end(hn, hm, (y[n - 1] - y[n - 2]) / hn, (y[n - 2] - y[n - 3]) / hm);
-    }
-    double hl = x[k] - x[k - 1], hr = x[k + 1] - x[k];
-    double dl = (y[k] - y[k - 1]) / hl, dr = (y[k + 1] - y[k]) / hr;
-    if (sgn(dl) * sgn(dr) <= 0.0) return 0.0;
-    double w1 = 2.0 * hr + hl, w2 = hr + 2.0 * hl;
-    return (w1 + w2) / (w1 / dl + w2 / dr);
-}
-
-static double profile_z(const rbw_yroad *r, double x)
-{
-    int n = r->nprofile;
-    const double *px = r->px, *pz = r->pz;
-    if (n <= 0) return 0.0;
-    if (n == 1 || x <= px[0]) return pz[0];
-    if (x >= px[n - 1]) return pz[n - 1];
-    int lo = 0, hi = n - 1;
-    while (hi - lo > 1) {
-        int mid = (lo + hi) / 2;
-        if (px[mid] <= x)
-            lo = mid;
-        else
-            hi = mid;
-    }
-    double h = px[hi] - px[lo], t = (x - px[lo]) / h;
-    double d0 = pchip_slope(px, pz, n, lo), d1 = pchip_slope(px, pz, n, hi);
-    double t2 = t * t, t3 = t2 * t;
-    return (2 * t3 - 3 * t2 + 1) * pz[lo] + (t3 - 2 * t2 + t) * h * d0 +
-           (-2 * t3 + 3 * t2) * pz[hi] + (t3 - t2) * h * d1;
-}
-
 #define BUMP_EDGE 0.05 /* server/engine/include/rb_tire.h RB_BUMP_EDGE */
 
 double rbw_yroad_height(const rbw_yroad *r, double x, double y)
 {
-    double z = r->z0 + profile_z(r, x);
+    double dzdx;
+    double z = r->z0 + rb_pchip_eval(r->px, r->pz, r->nprofile, x, &dzdx);
     for (int k = 0; k < r->nbump; k++) {
         const rbw_ybump *b = &r->bump[k];
         double s = x - b->x0, L = b->length;

@@ -8,8 +8,9 @@
  *     no road marks: a boundary between driving lanes is dashed, one between a driving lane and
  *     anything else solid).
  *   - The engine's road description (config/roads/NAME.yaml, `road:` with z0, profile, bumps,
- *     paper_bumps): z0 + the PCHIP profile + the 1 - cos / half-sine bumps, evaluated as
- *     server/engine/road.c does (a client may not link the engine: test_web_road checks the two
+ *     paper_bumps): z0 + the PCHIP profile (server/base rb_pchip.h, the engine's own) + the
+ *     1 - cos / half-sine bumps, evaluated as server/engine/road.c does (a client may not link
+ *     the engine: the bumps' few lines are written here again, and test_web_road checks the two
  *     against each other), on the page's two 3.5 m lanes (y = -1.75 .. 5.25), rows along x
  *     dense over each bump and each profile interval.
  *

@@ -41,6 +41,7 @@
  * prepare; rb_law_copy treats dst as raw memory.
  */
 #include "rb.h"
+#include "rb_pchip.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -412,37 +413,6 @@ int rb_law_copy(rb_law *dst, const rb_law *src)
 
 /* ---- prepare: validation, PCHIP slopes, node energies -----------------------------------------
  */
-
-/* MATLAB pchipend: the one-sided three-point slope, kept shape-preserving. */
-static double pchip_end_slope(double h0, double h1, double del0, double del1)
-{
-    double d = ((2.0 * h0 + h1) * del0 - h0 * del1) / (h0 + h1);
-    if (sign_of(d) != sign_of(del0))
-        d = 0.0;
-    else if (sign_of(del0) != sign_of(del1) && fabs(d) > fabs(3.0 * del0))
-        d = 3.0 * del0;
-    return d;
-}
-
-/* Slope of node k of the PCHIP through (x, y), MATLAB's rules: interior nodes the weighted
- * harmonic mean of the two secants (0 where they change sign), end nodes pchipend. */
-double rb_pchip_slope(const double *x, const double *y, int n, int k)
-{
-    if (n == 2) return (y[1] - y[0]) / (x[1] - x[0]);
-    if (k == 0) {
-        double h0 = x[1] - x[0], h1 = x[2] - x[1];
-        return pchip_end_slope(h0, h1, (y[1] - y[0]) / h0, (y[2] - y[1]) / h1);
-    }
-    if (k == n - 1) {
-        double hn = x[n - 1] - x[n - 2], hm = x[n - 2] - x[n - 3];
-        return pchip_end_slope(hn, hm, (y[n - 1] - y[n - 2]) / hn, (y[n - 2] - y[n - 3]) / hm);
-    }
-    double hl = x[k] - x[k - 1], hr = x[k + 1] - x[k];
-    double dl = (y[k] - y[k - 1]) / hl, dr = (y[k + 1] - y[k]) / hr;
-    if (sign_of(dl) * sign_of(dr) <= 0.0) return 0.0;
-    double w1 = 2.0 * hr + hl, w2 = hr + 2.0 * hl;
-    return (w1 + w2) / (w1 / dl + w2 / dr);
-}
 
 static void pchip_slopes(int n, const double *x, const double *y, double *d)
 {

@@ -1,12 +1,12 @@
 /* road.c: rigid road surface z(x, y): base height, optional PCHIP profile table z(x) and
  * 1 - cos / half-sine bumps with smooth lateral edges (conventions in rb_tire.h).
  *
- * The PCHIP node slopes are law.c's (rb_pchip_slope, MATLAB pchip's rules). A node slope needs
- * only its two neighbouring secants, so slopes are computed on the fly: nothing to prepare,
- * nothing allocated.
+ * The profile is the PCHIP of server/base (rb_pchip.h, MATLAB pchip's rules), evaluated on the
+ * fly: nothing to prepare, nothing allocated.
  */
 #include "rb.h"
 #include "rb_tire.h"
+#include "rb_pchip.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -137,27 +137,7 @@ static double sign_of(double v)
 
 static double profile_height(const rb_road *r, double x, double *dzdx)
 {
-    int n = r->nprofile;
-    const double *px = r->px, *pz = r->pz;
-    *dzdx = 0.0;
-    if (n <= 0) return 0.0;
-    if (n == 1 || x <= px[0]) return pz[0];
-    if (x >= px[n - 1]) return pz[n - 1];
-    int lo = 0, hi = n - 1; /* px[lo] <= x < px[hi] */
-    while (hi - lo > 1) {
-        int mid = (lo + hi) / 2;
-        if (px[mid] <= x)
-            lo = mid;
-        else
-            hi = mid;
-    }
-    double h = px[hi] - px[lo], t = (x - px[lo]) / h;
-    double d0 = rb_pchip_slope(px, pz, n, lo), d1 = rb_pchip_slope(px, pz, n, hi);
-    double t2 = t * t, t3 = t2 * t;
-    double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
-    double g00 = 6 * t2 - 6 * t, g10 = 3 * t2 - 4 * t + 1, g01 = -g00, g11 = 3 * t2 - 2 * t;
-    *dzdx = (g00 * pz[lo] + g01 * pz[hi]) / h + g10 * d0 + g11 * d1;
-    return h00 * pz[lo] + h10 * h * d0 + h01 * pz[hi] + h11 * h * d1;
+    return rb_pchip_eval(r->px, r->pz, r->nprofile, x, dzdx);
 }
 
 /* ---- bumps --------------------------------------------------------------------------------- */
@@ -195,8 +175,7 @@ void rb_road_height(const rb_road *r, double x, double y, double *z, double *dzd
     (void)rb_road_surface(r, x, y, z, dzdx, dzdy);
 }
 
-double rb_road_surface(const rb_road *r, double x, double y, double *z, double *dzdx,
-                       double *dzdy)
+double rb_road_surface(const rb_road *r, double x, double y, double *z, double *dzdx, double *dzdy)
 {
     double zx, zz = r->z0 + profile_height(r, x, &zx), zy = 0.0, mu = 1.0;
     if (r->query) {

@@ -81,9 +81,6 @@ double rb_law_secant(const rb_law *law, double x);
 double rb_law_damping(const rb_law *law, double x);
 /* Stored energy V(x) = integral_0^x f (exact for every kind). */
 double rb_law_energy(const rb_law *law, double x);
-/* Slope at node k of the monotone PCHIP through n points (MATLAB pchip's rules); also used by
- * the road's height profile. */
-double rb_pchip_slope(const double *x, const double *y, int n, int k);
 /* Validate, set `odd`, compute PCHIP slopes (allocates). -1 with err on a bad law. */
 int rb_law_prepare(rb_law *law, rb_error *err);
 /* Deep copy (tables included) and release of a law's tables. */
