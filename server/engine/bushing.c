@@ -210,6 +210,14 @@ RB_KERNEL void rb_bushings(const rb_model *m, rb_data *d, double t)
     }
 }
 
+RB_KERNEL void rb_bushings_subset(const rb_model *m, rb_data *d, double t, const int *joints, int n)
+{
+    for (int k = 0; k < n; k++) {
+        const rb_joint *j = &m->joint[joints[k]];
+        if (j->model == RB_BUSHING) bushing_one(m, d, j, t, &d->bushing[j->bushing]);
+    }
+}
+
 double rb_bushing_energy(const rb_model *m, const rb_data *d, const rb_joint *j,
                          const rb_bushing_out *o)
 {

@@ -929,6 +929,24 @@ RB_KERNEL void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
     kkt_backward(m, d, y, b);
 }
 
+void rb_kkt_force_acc(const rb_model *m, rb_data *d)
+{
+    const rb_kkt_plan *s = m->kkt;
+    double *x = d->kkt_work->x;
+    for (int b = 0; b < m->nbody; b++) {
+        v3_copy(x + 6 * b, d->frc + 3 * b);
+        v3_copy(x + 6 * b + 3, d->trq + 3 * b);
+    }
+    for (int r = 0; r < s->nc; r++)
+        x[s->nv + r] = 0.0;
+    rb_kkt_solve(m, d, x);
+    for (int b = 0; b < m->nbody; b++) {
+        double *acc = d->acc + 6 * b;
+        v3_copy(acc, x + 6 * b);
+        m3_tmulv(acc + 3, d->R + 9 * b, x + 6 * b + 3);
+    }
+}
+
 /* 1 when the factor in the workspace was made from the same inputs as the kinematics and
  * rows in d would give (kkt_prepare done), else 0 with the key set to them. */
 static int kkt_same_factor(const rb_model *m, rb_data *d)

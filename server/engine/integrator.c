@@ -545,6 +545,7 @@ void rb_integrator_free(rb_data *d)
 {
     if (!d || !d->integ) return;
     rb_integ *in = d->integ;
+    rb_mrkc_free(in->mr, d);
     if (in->ladder) {
         for (int k = 0; k <= in->lad_hi - in->lad_lo; k++)
             rb_erk_free(in->ladder[k]); /* in->erk is one of them */
@@ -564,23 +565,17 @@ static double safety_of(const rb_model *m)
     return m->integ.safety > 0 && m->integ.safety <= 1 ? m->integ.safety : 0.8;
 }
 
-/* Spectral radius of df/dy at (d->t, d->y): nonlinear power iteration on finite-difference
- * Jacobian-vector products, as in RKC's spcrad (Sommeijer, Shampine & Verwer 1998): the
- * perturbation keeps the norm sqrt(eps) |y| and is redirected along f(y + v) - f(y). A real
- * dominant eigenvalue gives converging ratios; a complex pair makes them cycle, then the
- * geometric mean of the last ratios (||J^k v||^(1/k)) is used. */
-static int spectral_radius(const rb_model *m, rb_data *d, double *work, double *rho, int *converged,
-                           int thorough)
+/* rb_integrator.h */
+int rb_power_radius(int n, const double *y, rb_vec_fn f, void *user, double *work, int thorough,
+                    double *rho, int *converged)
 {
     /* thorough (the running estimate's start): at least 12 iterations and three ratios in a
      * row within 1e-3; two ratios after 3 iterations stopped the 10 km/h ideal car at 242 1/s
      * of its 2.8e4 (wheel spin, Cs R^2 / (I V)) */
     enum { MAXIT = 100, TAIL = 20 };
     const int maxit = thorough ? 100 : 50, minit = thorough ? 12 : 2;
-    int n = m->ny;
     double *fn = work, *v = work + n, *fv = work + 2 * n, hist[MAXIT];
-    const double *y = d->y;
-    if (rb_rhs(m, d, d->t, y, fn)) return -1;
+    if (f(user, y, fn)) return -1;
     double ynrm = 0, vnrm = 0;
     for (int i = 0; i < n; i++)
         ynrm += y[i] * y[i];
@@ -599,7 +594,7 @@ static int spectral_radius(const rb_model *m, rb_data *d, double *work, double *
     int it, done = 0;
     double sigma = 0;
     for (it = 0; it < maxit && !done; it++) {
-        if (rb_rhs(m, d, d->t, v, fv)) return -1;
+        if (f(user, v, fv)) return -1;
         double dfn = 0;
         for (int i = 0; i < n; i++)
             dfn += (fv[i] - fn[i]) * (fv[i] - fn[i]);
@@ -629,7 +624,31 @@ static int spectral_radius(const rb_model *m, rb_data *d, double *work, double *
     vnrm = sqrt(vnrm);
     for (int i = 0; i < n; i++)
         v[i] = vnrm > 0 && isfinite(vnrm) ? v[i] / vnrm : 0.0;
-    return rb_rhs(m, d, d->t, y, d->ydot) ? -1 : 0; /* outputs back at the current state */
+    return 0;
+}
+
+typedef struct rhs_at {
+    const rb_model *m;
+    rb_data *d;
+} rhs_at;
+
+static int rhs_at_t(void *user, const double *y, double *out)
+{
+    rhs_at *a = user;
+    return rb_rhs(a->m, a->d, a->d->t, y, out);
+}
+
+/* Spectral radius of df/dy at (d->t, d->y): nonlinear power iteration on finite-difference
+ * Jacobian-vector products, as in RKC's spcrad (Sommeijer, Shampine & Verwer 1998): the
+ * perturbation keeps the norm sqrt(eps) |y| and is redirected along f(y + v) - f(y). A real
+ * dominant eigenvalue gives converging ratios; a complex pair makes them cycle, then the
+ * geometric mean of the last ratios (||J^k v||^(1/k)) is used. */
+static int spectral_radius(const rb_model *m, rb_data *d, double *work, double *rho, int *converged,
+                           int thorough)
+{
+    rhs_at a = {m, d};
+    if (rb_power_radius(m->ny, d->y, rhs_at_t, &a, work, thorough, rho, converged)) return -1;
+    return rb_rhs(m, d, d->t, d->y, d->ydot) ? -1 : 0; /* outputs back at the current state */
 }
 
 /* Interval, stages and substeps for the table in m->integ at spectral radius rho. */
@@ -823,6 +842,10 @@ void rb_integrator_restart(const rb_model *m, rb_data *d)
     rb_integ *in = d->integ;
     if (!in) return;
     in->m = m, in->d = d;
+    if (in->mr) {
+        rb_mrkc_restart(in->mr);
+        return;
+    }
     if (in->every > 0) {
         int s0 = in->st.start_stages, lo = in->lad_lo;
         if (in->ladder) in->erk = in->ladder[s0 - lo];
@@ -1005,10 +1028,38 @@ static int thorough_start(const rb_model *m, rb_data *d, rb_integ *in)
     return 0;
 }
 
+/* rb_integrator_init for the multirate table (mrkc.c). */
+static int mrkc_init(const rb_model *m, rb_data *d, rb_error *err)
+{
+    rb_integ *in = calloc(1, sizeof *in);
+    if (!in || !(in->work = malloc(sizeof(double) * 4 * (size_t)m->ny))) {
+        free(in);
+        return rb_error_set(err, m->source, 0, 0, "integrator: out of memory");
+    }
+    in->m = m, in->d = d, in->info = rb_table_find("rkc2");
+    in->ylast = in->work + 3 * m->ny;
+    d->integ = in;
+    if (!(in->mr = rb_mrkc_create(m, d, &in->stab, err))) {
+        rb_integrator_free(d);
+        return -1;
+    }
+    in->stages = in->stab.stages;
+    in->substeps = in->stab.substeps;
+    in->h = m->integ.dt / in->substeps;
+    in->st.stages = in->st.start_stages = in->st.peak_stages = in->st.max_stages = in->stages;
+    in->st.rho_start = in->stab.rho;
+    return 0;
+}
+
 int rb_integrator_init(const rb_model *m, rb_data *d, rb_error *err)
 {
     rb_integrator_free(d);
     const rb_integrator_opts *o = &m->integ;
+    if (!strcmp(o->table, RB_MRKC_NAME)) {
+        if (!(o->dt > 0))
+            return rb_error_set(err, m->source, 0, 0, "integrator dt must be > 0 (got %g)", o->dt);
+        return mrkc_init(m, d, err);
+    }
     const rb_table_info *info = rb_table_find(o->table);
     if (!info)
         return rb_error_set(err, m->source, 0, 0, "unknown integrator table '%s' (accepted: %s)",
@@ -1083,6 +1134,7 @@ int rb_step(const rb_model *m, rb_data *d, double h, int substeps)
     int n = substeps > 0 ? substeps : in->substeps;
     double hs = h / n;
     in->m = m, in->d = d;
+    if (in->mr) return rb_mrkc_step(in->mr, m, d, h, n);
     if (changed_outside(m, d)) rb_erk_reset(in->erk, d->t); /* reset, assembly, state load */
     product_begin(m, d, in);
     int r = RB_STEP_OK;
@@ -1124,6 +1176,7 @@ void rb_integrator_inputs_changed(const rb_model *m, rb_data *d)
     rb_integ *in = d->integ;
     if (!in) return;
     in->m = m, in->d = d;
+    if (in->mr) return; /* the split is exact whatever the inputs of the frozen operator */
     rb_erk_reset(in->erk, d->t);
     remember(m, d);
 }

@@ -89,9 +89,40 @@ int rb_erk_stages(const rb_erk *e);               /* stages of the (repaired) ta
 ARKodeButcherTable rb_erk_table(const rb_erk *e); /* the table in use (owned by e) */
 void rb_erk_free(rb_erk *e);
 
+/* ---- the spectral radius by power iteration (integrator.c) ---------------------------------- */
+/* out = f(y): 0 ok, nonzero failure. */
+typedef int (*rb_vec_fn)(void *user, const double *y, double *out);
+/* Spectral radius of df/dy at y by nonlinear power iteration on finite-difference products
+ * (RKC's spcrad), n entries; work (3 n), the last direction left as a unit vector in work + n.
+ * thorough: at least 12 iterations and three ratios in a row within 1e-3. 0 or -1. */
+int rb_power_radius(int n, const double *y, rb_vec_fn f, void *user, double *work, int thorough,
+                    double *rho, int *converged);
+
+/* ---- the multirate rkc2 (mrkc.c, integrator table name "mrkc2") ------------------------------ */
+#define RB_MRKC_NAME "mrkc2"
+typedef struct rb_mrkc rb_mrkc;
+/* The fast partition, stages and frozen-operator data for m at the state in d (allocates; start
+ * up only). *stab gets the slow partition's radius, stages, interval and substeps. NULL with
+ * err when no stable configuration exists or a configured one is unstable. */
+rb_mrkc *rb_mrkc_create(const rb_model *m, rb_data *d, rb_stability *stab, rb_error *err);
+/* One tick of length h in n substeps (no allocation). 0, or RB_STEP_FAILED. */
+int rb_mrkc_step(rb_mrkc *mr, const rb_model *m, rb_data *d, double h, int n);
+/* Forget the frozen operator (the next step refreshes it at the state in d). */
+void rb_mrkc_restart(rb_mrkc *mr);
+void rb_mrkc_free(rb_mrkc *mr, rb_data *d);
+/* What it chose: fast joints (indices into m->joint, up to cap), their count is returned;
+ * slow stages, fast rhs per step, radii of the partitions, fast rhs so far. */
+typedef struct rb_mrkc_info {
+    int nfast, slow_stages, fast_per_step; /* fast joints, slow stages, fast rhs a step */
+    double rho_full, rho_slow, rho_fast;
+    long nfast_rhs;
+} rb_mrkc_info;
+int rb_mrkc_get(const rb_mrkc *mr, rb_mrkc_info *info, int *fast, int cap);
+
 /* ---- the engine integrator (d->integ) -------------------------------------------------------- */
 typedef struct rb_integ {
     rb_erk *erk;
+    rb_mrkc *mr; /* the multirate integrator (table "mrkc2"), erk is NULL then */
     const rb_model *m; /* for the callbacks, refreshed by every rb_step */
     rb_data *d;
     const rb_table_info *info;

@@ -99,6 +99,27 @@ void rb_kkt_counts(const rb_data *d, long *factor, long *reuse);
 /* Forget the factor's key: the next constraint solve factors (tests: with and without reuse). */
 void rb_kkt_forget(rb_data *d);
 rb_row *rb_kkt_rows(rb_data *d);
+/* The multirate integrator's fast partition (mrkc.c): the constrained accelerations of the
+ * applied forces in d->frc / d->trq alone (no velocity terms, constraint rows' right-hand side
+ * 0) with the factor already in the workspace, whatever state it was made at (the frozen
+ * inverse-mass operator), into d->acc (body-frame angular part with d's rotations). */
+void rb_kkt_force_acc(const rb_model *m, rb_data *d);
+/* bushing.c: the listed bushing joints only (indices into m->joint), as rb_bushings does. */
+void rb_bushings_subset(const rb_model *m, rb_data *d, double t, const int *joints, int n);
+/* rhs.c: the listed bushings' forces alone at y into d->frc / d->trq (kinematics first). */
+void rb_fast_forces(const rb_model *m, rb_data *d, double t, const double *y, const int *joints,
+                    int n);
+/* The fast partition's right-hand side: qdot of every body from its velocity, vdot the
+ * accelerations of the listed bushings' forces minus f0 (3 nbody forces then 3 nbody torques,
+ * world; NULL: none) through the frozen operator (rb_kkt_force_acc; free bodies: M^-1 f
+ * without the gyroscopic term), the extra states' rates 0. Does not count in d->nrhs. Returns
+ * > 0 on a non-finite value. No allocation. */
+int rb_rhs_fast(const rb_model *m, rb_data *d, double t, const double *y, double *ydot,
+                const int *joints, int n, const double *f0);
+/* stepcheck.c: the fastest rate (1/s) of a bushing joint's laws on the lighter of its bodies:
+ * damping c / m (c = b K for stiffness-proportional damping) or sqrt(K / m), the larger; the
+ * largest sqrt(K / m) alone in *omega (may be NULL). */
+double rb_bushing_rate(const rb_model *m, int joint, double *omega);
 /* For tests: eps_r of row r, and in *regularize (may be NULL) whether E is on every row (1) or
  * only on a row found dependent during a factorisation (0). */
 double rb_kkt_row_eps(const rb_model *m, int r, int *regularize);

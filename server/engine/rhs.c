@@ -18,6 +18,61 @@ static void free_body_acc(const rb_model *m, rb_data *d, int k)
     m3_mulv(acc + 3, b->inv_inertia, nb);
 }
 
+/* qdot from the velocities (both right-hand sides: their difference is then exactly 0). */
+static void rb_qdot(const rb_model *m, const double *y, double *ydot)
+{
+    const double *v = y + m->nq;
+    for (int k = 0; k < m->nbody; k++) {
+        double *qd = ydot + 7 * k;
+        v3_copy(qd, v + 6 * k);
+        quat_rate(qd + 3, y + 7 * k + 3, v + 6 * k + 3);
+    }
+}
+
+/* Non-finite entries in ydot or y (see rb_rhs). */
+static int rb_nonfinite(const rb_model *m, const double *y, const double *ydot)
+{
+    double nf = 0.0;
+    for (int k = 0; k < m->ny; k++)
+        nf += (ydot[k] - ydot[k]) + (y[k] - y[k]);
+    return nf != 0.0; /* NaN != 0 too */
+}
+
+void rb_fast_forces(const rb_model *m, rb_data *d, double t, const double *y, const int *joints,
+                    int n)
+{
+    rb_kinematics(m, d, y);
+    memset(d->frc, 0, sizeof(double) * 3 * (size_t)(m->nbody + 1));
+    memset(d->trq, 0, sizeof(double) * 3 * (size_t)(m->nbody + 1));
+    rb_bushings_subset(m, d, t, joints, n);
+}
+
+int rb_rhs_fast(const rb_model *m, rb_data *d, double t, const double *y, double *ydot,
+                const int *joints, int n, const double *f0)
+{
+    rb_fast_forces(m, d, t, y, joints, n);
+    if (f0) {
+        const int nb = 3 * m->nbody;
+        for (int k = 0; k < nb; k++)
+            d->frc[k] -= f0[k], d->trq[k] -= f0[nb + k];
+    }
+    if (m->nconstr > 0) {
+        rb_kkt_force_acc(m, d);
+    } else {
+        for (int k = 0; k < m->nbody; k++) {
+            const rb_body *b = &m->body[k];
+            double *acc = d->acc + 6 * k, nb[3];
+            v3_scale(acc, d->frc + 3 * k, 1.0 / b->mass);
+            m3_tmulv(nb, d->R + 9 * k, d->trq + 3 * k);
+            m3_mulv(acc + 3, b->inv_inertia, nb);
+        }
+    }
+    rb_qdot(m, y, ydot);
+    memcpy(ydot + m->nq, d->acc, sizeof(double) * (size_t)m->nv);
+    if (m->nx) memset(ydot + 13 * m->nbody, 0, sizeof(double) * (size_t)m->nx);
+    return rb_nonfinite(m, y, ydot);
+}
+
 int rb_rhs(const rb_model *m, rb_data *d, double t, const double *y, double *ydot)
 {
     d->nrhs++;
@@ -31,21 +86,13 @@ int rb_rhs(const rb_model *m, rb_data *d, double t, const double *y, double *ydo
         for (int k = 0; k < m->nbody; k++)
             free_body_acc(m, d, k);
     }
-    const double *v = y + m->nq;
-    for (int k = 0; k < m->nbody; k++) {
-        double *qd = ydot + 7 * k;
-        v3_copy(qd, v + 6 * k);
-        quat_rate(qd + 3, y + 7 * k + 3, v + 6 * k + 3);
-    }
+    rb_qdot(m, y, ydot);
     memcpy(ydot + m->nq, d->acc, sizeof(double) * (size_t)m->nv);
     if (m->nx) memcpy(ydot + 13 * m->nbody, d->xs_dot, sizeof(double) * (size_t)m->nx);
     /* the state too: a non-finite coordinate that feeds no force (a free body's position)
      * would otherwise ride along unnoticed. x - x is 0 for a finite x and NaN otherwise, so
      * one sum without branches (it vectorises) tells whether any entry is not finite. */
-    double nf = 0.0;
-    for (int k = 0; k < m->ny; k++)
-        nf += (ydot[k] - ydot[k]) + (y[k] - y[k]);
-    if (nf != 0.0) bad = 1; /* NaN != 0 too */
+    if (rb_nonfinite(m, y, ydot)) bad = 1;
     if (bad) d->warning[RB_WARN_NONFINITE]++;
     if (ydot != d->ydot) memcpy(d->ydot, ydot, sizeof(double) * (size_t)m->ny);
     return bad;

@@ -186,3 +186,23 @@ double rb_undamped_mode(const rb_model *m, int *joint, int *dir)
     }
     return wmax;
 }
+
+double rb_bushing_rate(const rb_model *m, int joint, double *omega)
+{
+    const rb_joint *j = &m->joint[joint];
+    double rate = 0.0;
+    if (omega) *omega = 0.0;
+    if (j->model != RB_BUSHING) return 0.0;
+    for (int d = 0; d < RB_DIR_COUNT; d++) {
+        if (j->law[d] < 0) continue;
+        const rb_law *L = &m->law[j->law[d]];
+        double mass = lighter(m, j, d == RB_DIR_TILT || d == RB_DIR_TORSION);
+        if (!(mass > 0) || !isfinite(mass)) continue;
+        double k = law_stiffness(L);
+        double c = L->damping == RB_DAMP_CONSTANT ? fabs(L->damp) : fabs(L->damp) * k;
+        double r = fmax(c / mass, sqrt(k / mass));
+        if (r > rate) rate = r;
+        if (omega && sqrt(k / mass) > *omega) *omega = sqrt(k / mass);
+    }
+    return rate;
+}
