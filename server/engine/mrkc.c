@@ -32,11 +32,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MR_MAX_FAST 12   /* candidate fast sets: the k fastest bushing joints, k <= this */
-#define MR_FAST_COST 0.2 /* M1: a fast rhs costs this fraction of a full rhs (measured 0.1-0.2) */
-#define MR_MAX_FSUB 16   /* fast substeps per half step at most */
-#define MR_FAST_STAGES 16 /* more fast substeps before more fast stages than this */
-#define MR_MAX_SLOW 32   /* slow stages at most */
+#define MR_MAX_FAST     12  /* candidate fast sets: the k fastest bushing joints, k <= this */
+#define MR_FAST_COST    0.2 /* M1: a fast rhs costs this fraction of a full rhs (measured 0.1-0.2) */
+#define MR_MAX_FSUB     16  /* fast substeps per half step at most */
+#define MR_FAST_STAGES  16  /* more fast substeps before more fast stages than this */
+#define MR_MAX_SLOW     32  /* slow stages at most */
 #define MR_SLOW_H_OMEGA 1.0 /* M2: h sqrt(K / m) of a bushing left in the slow partition */
 
 typedef struct rkc_coef {
@@ -46,8 +46,8 @@ typedef struct rkc_coef {
 } rkc_coef;
 
 struct rb_mrkc {
-    rb_data *df;   /* the fast partition's data: its workspace holds the frozen factor */
-    int *fast;     /* (njoint) the fast bushing joints, nfast of them */
+    rb_data *df; /* the fast partition's data: its workspace holds the frozen factor */
+    int *fast;   /* (njoint) the fast bushing joints, nfast of them */
     int nfast;
     int swapped;   /* d and df have exchanged their constraint workspaces (odd times) */
     int frozen_ok; /* df's factor is of the state (tlast, ylast) */
@@ -420,8 +420,8 @@ rb_mrkc *rb_mrkc_create(const rb_model *m, rb_data *d, rb_stability *stab, rb_er
         double cost = sS * (1.0 + MR_FAST_COST) + nfr * MR_FAST_COST + 1.0;
         const int sF = nfr;
         if (cost < best_cost)
-            best_cost = cost, best_k = k, best_sS = sS, best_sF = sF, best_rS = rS,
-            best_rF = rF, best_beta = beta;
+            best_cost = cost, best_k = k, best_sS = sS, best_sF = sF, best_rS = rS, best_rF = rF,
+            best_beta = beta;
     }
     d->gaps_closed = mr->df->gaps_closed = 0;
     if (!fail) fail |= refresh(mr, m, d); /* outputs and the frozen operator at the state */

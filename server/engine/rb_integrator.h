@@ -122,7 +122,7 @@ int rb_mrkc_get(const rb_mrkc *mr, rb_mrkc_info *info, int *fast, int cap);
 /* ---- the engine integrator (d->integ) -------------------------------------------------------- */
 typedef struct rb_integ {
     rb_erk *erk;
-    rb_mrkc *mr; /* the multirate integrator (table "mrkc2"), erk is NULL then */
+    rb_mrkc *mr;       /* the multirate integrator (table "mrkc2"), erk is NULL then */
     const rb_model *m; /* for the callbacks, refreshed by every rb_step */
     rb_data *d;
     const rb_table_info *info;

@@ -98,8 +98,8 @@ int rb_step_growth(const rb_model *m, const rb_data *d, int substeps, int nticks
         double w[3] = {vv[3], vv[4], vv[5]}, Iw[3];
         for (int r = 0; r < 3; r++)
             Iw[r] = I[3 * r] * w[0] + I[3 * r + 1] * w[1] + I[3 * r + 2] * w[2];
-        e[bi] = m->body[bi].mass * (vv[0] * vv[0] + vv[1] * vv[1] + vv[2] * vv[2]) +
-                w[0] * Iw[0] + w[1] * Iw[1] + w[2] * Iw[2];
+        e[bi] = m->body[bi].mass * (vv[0] * vv[0] + vv[1] * vv[1] + vv[2] * vv[2]) + w[0] * Iw[0] +
+                w[1] * Iw[1] + w[2] * Iw[2];
         etot += e[bi];
     }
     for (int r = 0; r < 3 && etot > 0; r++) {
@@ -128,8 +128,10 @@ done:
 static double law_stiffness(const rb_law *L)
 {
     switch (L->kind) {
-    case RB_LAW_LINEAR: return fabs(L->k);
-    case RB_LAW_POLY: return L->ncoef > 0 ? fabs(L->coef[0]) : 0.0;
+    case RB_LAW_LINEAR:
+        return fabs(L->k);
+    case RB_LAW_POLY:
+        return L->ncoef > 0 ? fabs(L->coef[0]) : 0.0;
     default: {
         double s = 0.0;
         for (int i = 0; i + 1 < L->npts; i++) {

@@ -1,0 +1,265 @@
+/* test_mrkc.c: the multirate rkc2 integrator (server/engine/mrkc.c, table "mrkc2"): the order
+ * of its coupling on a small stiff/non-stiff linear problem, its accuracy against the reference,
+ * determinism, no allocation in the step, and the refusals. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rb.h"
+#include "rb_car.h"
+#include "rb_integrator.h"
+#include "rb_load.h"
+#include "rb_alloc_count.h"
+#include "rb_test_util.h"
+
+static void init_or_fail(const rb_model *m, rb_data *d)
+{
+    rb_error e;
+    if (rb_integrator_init(m, d, &e)) {
+        fprintf(stderr, "%s\n", e.msg);
+        fail();
+    }
+}
+
+/* Two bodies on a line, no gravity, linear laws (a spherical bushing's Rayleigh damping of a
+ * linear law is b k I): "arm" (2 kg) on a stiff, damped anchor to the ground (k = 1.5e6 N/m,
+ * b = 0.01 s: eigenvalues near -c/m = -7.5e3 1/s and -k/c = -100 1/s), "mass" (20 kg) on a
+ * soft one to the arm (2e4 N/m, b = 2e-3 s: about 32 rad/s). Initial deformations 0.1 mm and
+ * 1 cm and a velocity of the mass: a linear ODE with one stiff and one slow mode pair. */
+static rb_model *two_mass_model(int stages, double dt)
+{
+    rb_spec *s = rb_spec_new();
+    s->gravity[2] = 0;
+    rbt_body(s, "arm", 2.0, 0.01, 0.01, 0.01, 1e-4, 0, 0);
+    rbt_body(s, "mass", 20.0, 0.2, 0.2, 0.2, 1e-4 + 0.01, 0, 0);
+    int ka = rbt_linear_law(s, "anchor_k", 1.5e6, 0.01);
+    int ks = rbt_linear_law(s, "soft_k", 2e4, 2e-3);
+    rb_joint *j = rb_spec_add_joint(s, "anchor", RB_JOINT_SPHERICAL, RB_BUSHING, RB_GROUND, 0);
+    j->law[RB_DIR_RADIAL] = ka;
+    j = rb_spec_add_joint(s, "soft", RB_JOINT_SPHERICAL, RB_BUSHING, 0, 1);
+    j->law[RB_DIR_RADIAL] = ks;
+    snprintf(s->integ.table, sizeof s->integ.table, "%s", RB_MRKC_NAME);
+    s->integ.stages = stages;
+    s->integ.substeps = 1;
+    s->integ.dt = dt;
+    s->integ.safety = 0.8;
+    return rbt_compile(s);
+}
+
+static void set_two_mass_state(const rb_model *m, rb_data *d)
+{
+    rb_data_reset(m, d);
+    d->y[m->nq + 6 * 1 + 0] = 0.3; /* the mass moves along x at 0.3 m/s */
+    d->t = 0;
+}
+
+/* The largest position difference of the bodies. */
+static double pos_diff(const rb_model *m, const double *a, const double *b)
+{
+    double e = 0;
+    for (int k = 0; k < m->nbody; k++)
+        for (int i = 0; i < 3; i++)
+            e = fmax(e, fabs(a[7 * k + i] - b[7 * k + i]));
+    return e;
+}
+
+/* The coupling's order: the error at T = 0.1 s against the reference falls by 4 when the step
+ * halves (order 2), from h = 1 ms, where the stiff mode has h |lambda| = 7.5 (the stiff
+ * bushing fast, subcycled; the slow step 2 stages). Measured: ratios 4.0 and 4.0. */
+static void test_order_two_mass(void **state)
+{
+    (void)state;
+    rb_model *m = two_mass_model(0, 1e-3);
+    rb_data *d = rb_data_make(m), *r = rb_data_make(m);
+    enum { NT = 100 };
+    double *yref = malloc(sizeof(double) * (size_t)m->ny * NT);
+    set_two_mass_state(m, r);
+    for (int k = 0; k < NT; k++) { /* the reference at every tick */
+        assert_int_equal(rb_reference_integrate(m, r, (k + 1) * 1e-3, 1e-12, 1e-14), 0);
+        memcpy(yref + (size_t)k * m->ny, r->y, sizeof(double) * (size_t)m->ny);
+    }
+    double err[3];
+    for (int q = 0; q < 3; q++) {
+        set_two_mass_state(m, d);
+        init_or_fail(m, d);
+        rb_mrkc *mr = ((rb_integ *)d->integ)->mr;
+        rb_mrkc_info info;
+        int fast[4];
+        int nf = rb_mrkc_get(mr, &info, fast, 4);
+        assert_int_equal(nf, 1); /* the anchor alone is fast */
+        assert_string_equal(m->joint[fast[0]].name, "anchor");
+        assert_int_equal(info.slow_stages, 2);
+        int sub = 1 << q;
+        err[q] = 0;
+        for (int k = 0; k < NT; k++) {
+            assert_int_equal(rb_step(m, d, 1e-3, sub), RB_STEP_OK);
+            err[q] = fmax(err[q], pos_diff(m, d->y, yref + (size_t)k * m->ny));
+        }
+        rb_mrkc_get(mr, &info, NULL, 0);
+        print_message(
+            "  h = %g ms: position error %.3e m (fast rhs %ld, rho slow %.3g fast %.3g)\n",
+            1.0 / sub, err[q], info.nfast_rhs, info.rho_slow, info.rho_fast);
+    }
+    for (int q = 0; q < 2; q++) {
+        double ratio = err[q] / err[q + 1];
+        print_message("  ratio %.2f\n", ratio);
+        assert_true(ratio > 3.2 && ratio < 5.0);
+    }
+    assert_true(err[0] < 2e-6);
+    free(yref);
+    rb_data_free(d);
+    rb_data_free(r);
+    rb_model_free(m);
+}
+
+static rb_model *load_or_fail(const char *rel, const char *table, int stages, double dt)
+{
+    rb_error e;
+    rb_spec *s = rb_spec_load(rbt_path(rel), &e);
+    if (!s) {
+        fprintf(stderr, "%s\n", e.msg);
+        fail();
+    }
+    snprintf(s->integ.table, sizeof s->integ.table, "%s", table);
+    s->integ.stages = stages;
+    if (dt > 0) s->integ.dt = dt;
+    return rbt_compile(s);
+}
+
+/* Against the reference on arm_bushing.yaml (the stiff sub-problem of the bushing car: the
+ * arm on RB1/RB2, a ball joint, a spring-damper and a bump load) over 0.3 s at 1 ms: no worse
+ * than rkc2 (measured at 0.5 s: mrkc2 3.02e-7 m, rkc2 3.14e-7 m), with fewer full rhs. */
+static void test_arm_vs_reference(void **state)
+{
+    (void)state;
+    double err[2];
+    long nrhs[2];
+    const char *tables[2] = {"rkc2", RB_MRKC_NAME};
+    for (int q = 0; q < 2; q++) {
+        rb_model *m = load_or_fail("config/models/arm_bushing.yaml", tables[q], 0, 0);
+        rb_data *d = rb_data_make(m), *r = rb_data_make(m);
+        assert_true(rb_assemble(m, d, 1e-12, 30) >= 0);
+        memcpy(r->y, d->y, sizeof(double) * (size_t)m->ny);
+        init_or_fail(m, d);
+        long n0 = d->nrhs;
+        for (int k = 0; k < 300; k++)
+            assert_int_equal(rb_step(m, d, m->integ.dt, 0), RB_STEP_OK);
+        nrhs[q] = d->nrhs - n0;
+        assert_int_equal(rb_reference_integrate(m, r, d->t, 1e-10, 1e-12), 0);
+        err[q] = pos_diff(m, d->y, r->y);
+        print_message("  %s: position error %.3e m, %ld full rhs in 300 ticks\n", tables[q], err[q],
+                      nrhs[q]);
+        rb_data_free(d);
+        rb_data_free(r);
+        rb_model_free(m);
+    }
+    assert_true(err[1] < 1.5 * err[0] + 1e-8);
+    assert_true(nrhs[1] < nrhs[0]);
+}
+
+/* Two runs of the bushing car's lane change are bitwise equal at every tick; no allocation in
+ * the step (the allocation-counting build). */
+static void test_deterministic_car(void **state)
+{
+    (void)state;
+    rb_run a, b;
+    rb_run_opts o = rb_run_opts_default();
+    o.variant = "bushing";
+    o.table = RB_MRKC_NAME;
+    rb_error e;
+    char path[1024];
+    snprintf(path, sizeof path, "%s", rbt_path("config/scenarios/lane_change_90.yaml"));
+    if (rb_run_open(&a, path, &o, &e) || rb_run_open(&b, path, &o, &e)) {
+        fprintf(stderr, "%s\n", e.msg);
+        fail();
+    }
+    const rb_model *m = a.m;
+    assert_string_equal(m->integ.table, RB_MRKC_NAME);
+    assert_memory_equal(a.d->y, b.d->y, sizeof(double) * (size_t)m->ny);
+    for (int k = 0; k < 300; k++) {
+        rb_run_apply_inputs(&a);
+        rb_run_apply_inputs(&b);
+        assert_int_equal(rb_step(a.m, a.d, m->integ.dt, 0), RB_STEP_OK);
+        assert_int_equal(rb_step(b.m, b.d, m->integ.dt, 0), RB_STEP_OK);
+        if (memcmp(a.d->y, b.d->y, sizeof(double) * (size_t)m->ny)) {
+            fprintf(stderr, "tick %d: the two runs differ\n", k);
+            fail();
+        }
+    }
+    rb_mrkc_info info;
+    int fast[16], nf = rb_mrkc_get(((rb_integ *)a.d->integ)->mr, &info, fast, 16);
+    print_message("  bushing car: %d fast joints, slow stages %d, fast rhs a step %d, rho full "
+                  "%.4g slow %.4g fast %.4g\n",
+                  nf, info.slow_stages, info.fast_per_step, info.rho_full, info.rho_slow,
+                  info.rho_fast);
+    assert_true(info.slow_stages < 6); /* rkc2 needs 9 for the full radius */
+    for (int k = 0; k < nf; k++)       /* the fast set holds RB1 and RB2 of both sides */
+        print_message("    fast: %s\n", m->joint[fast[k]].name);
+    int rb12 = 0;
+    for (int k = 0; k < nf; k++)
+        rb12 += !strncmp(m->joint[fast[k]].name, "rb1", 3) ||
+                !strncmp(m->joint[fast[k]].name, "rb2", 3);
+    assert_int_equal(rb12, 4);
+    {
+        RBT_COUNT_OR_SKIP();
+        rbt_count_start();
+        for (int k = 0; k < 50; k++) {
+            rb_run_apply_inputs(&a);
+            assert_int_equal(rb_step(a.m, a.d, m->integ.dt, 0), RB_STEP_OK);
+        }
+        assert_int_equal(rbt_count_stop(), 0);
+    }
+    rb_run_close(&a);
+    rb_run_close(&b);
+}
+
+/* Refusals: configured slow stages that cannot hold the slow partition's radius (arm_bushing
+ * at a 20 ms tick: h rho ~ 5.5 against rkc2's 2-stage interval of about 2); a model without
+ * bushing joints. */
+static void test_refusals(void **state)
+{
+    (void)state;
+    rb_model *m = load_or_fail("config/models/arm_bushing.yaml", RB_MRKC_NAME, 2, 0.02);
+    rb_data *d = rb_data_make(m);
+    assert_true(rb_assemble(m, d, 1e-12, 30) >= 0);
+    rb_error e;
+    assert_int_not_equal(rb_integrator_init(m, d, &e), 0);
+    print_message("  %s\n", e.msg);
+    assert_non_null(strstr(e.msg, "slow stages"));
+    assert_null(d->integ);
+    assert_int_equal(rb_step(m, d, m->integ.dt, 0), RB_STEP_NOT_READY);
+    rb_data_free(d);
+    rb_model_free(m);
+    /* the same model with auto stages is accepted (the refusal is the configuration's) */
+    m = load_or_fail("config/models/arm_bushing.yaml", RB_MRKC_NAME, 0, 0.02);
+    d = rb_data_make(m);
+    assert_true(rb_assemble(m, d, 1e-12, 30) >= 0);
+    init_or_fail(m, d);
+    rb_data_free(d);
+    rb_model_free(m);
+    m = load_or_fail("config/models/pendulum.yaml", RB_MRKC_NAME, 0, 0);
+    d = rb_data_make(m);
+    assert_int_not_equal(rb_integrator_init(m, d, &e), 0);
+    print_message("  %s\n", e.msg);
+    assert_non_null(strstr(e.msg, "no bushing joint"));
+    rb_data_free(d);
+    rb_model_free(m);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_order_two_mass),
+        cmocka_unit_test(test_arm_vs_reference),
+        cmocka_unit_test(test_deterministic_car),
+        cmocka_unit_test(test_refusals),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
