@@ -28,9 +28,10 @@ import tempfile
 
 
 # (table, [substeps, ...]): "auto" is the stable-step check's choice, "xN" N times that choice
-METHODS_FULL = [("rkc2", ["1", "2", "4"]), ("ralston", ["auto", "x2"]), ("rk4", ["auto", "x2"]),
-                ("dormand_prince", ["auto"])]
-METHODS_QUICK = [("rkc2", ["1", "2"]), ("rk4", ["auto"])]
+# mrkc2: the multirate rkc2 (server/engine/mrkc.c; refused on `ideal`, which has no bushing)
+METHODS_FULL = [("rkc2", ["1", "2", "4"]), ("mrkc2", ["1", "2"]), ("ralston", ["auto", "x2"]),
+                ("rk4", ["auto", "x2"]), ("dormand_prince", ["auto"])]
+METHODS_QUICK = [("rkc2", ["1", "2"]), ("mrkc2", ["1"]), ("rk4", ["auto"])]
 EVERY = 10  # CSV rows of the work-precision runs (10 ms apart)
 
 
