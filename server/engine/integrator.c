@@ -508,7 +508,7 @@ ARKodeButcherTable rb_erk_table(const rb_erk *e)
 
 /* ---- the engine integrator ------------------------------------------------------------------- */
 
-static void renormalise(const rb_model *m, double *y)
+void rb_renormalise(const rb_model *m, double *y)
 {
     for (int k = 0; k < m->nbody; k++) {
         double *p = y + 7 * k + 3;
@@ -538,7 +538,7 @@ static int engine_rhs(double t, const double *y, double *ydot, void *user)
 static void engine_post(double t, double *y, void *user)
 {
     (void)t;
-    renormalise(((rb_integ *)user)->m, y);
+    rb_renormalise(((rb_integ *)user)->m, y);
 }
 
 void rb_integrator_free(rb_data *d)
@@ -1244,7 +1244,7 @@ int rb_reference_integrate_method(const rb_model *m, rb_data *d, double tend, do
     SUNContext_Free(&ctx);
     if (r) return -1;
     d->t = tend;
-    renormalise(m, d->y);
+    rb_renormalise(m, d->y);
     if (rb_rhs(m, d, d->t, d->y, d->ydot)) return -1; /* outputs at the final state */
     if (d->integ) rb_integrator_inputs_changed(m, d); /* the fixed-step run restarts here */
     return 0;

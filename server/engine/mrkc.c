@@ -130,17 +130,6 @@ static int rkc_step(rb_mrkc *mr, const rkc_coef *co, mr_fn f, double t, double h
     return 0;
 }
 
-static void renormalise(const rb_model *m, double *y)
-{
-    for (int k = 0; k < m->nbody; k++) {
-        double *p = y + 7 * k + 3;
-        double nn = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
-        if (nn > 0)
-            for (int i = 0; i < 4; i++)
-                p[i] /= nn;
-    }
-}
-
 static int fast_fn(rb_mrkc *mr, double t, const double *y, double *out)
 {
     mr->info.nfast_rhs++;
@@ -479,7 +468,7 @@ static int fast_flow(rb_mrkc *mr, int i, double t, double h)
     const double hf = h / mr->mf[i];
     for (int k = 0; k < mr->mf[i]; k++) {
         if (rkc_step(mr, &mr->cf[i], forced_fn, t + k * hf, hf, mr->d->y)) return 1;
-        renormalise(mr->m, mr->d->y);
+        rb_renormalise(mr->m, mr->d->y);
     }
     return 0;
 }

@@ -89,6 +89,9 @@ int rb_erk_stages(const rb_erk *e);               /* stages of the (repaired) ta
 ARKodeButcherTable rb_erk_table(const rb_erk *e); /* the table in use (owned by e) */
 void rb_erk_free(rb_erk *e);
 
+/* Euler parameters of every body of y back to unit norm (after each step). */
+void rb_renormalise(const rb_model *m, double *y);
+
 /* ---- the spectral radius by power iteration (integrator.c) ---------------------------------- */
 /* out = f(y): 0 ok, nonzero failure. */
 typedef int (*rb_vec_fn)(void *user, const double *y, double *out);
