@@ -195,7 +195,8 @@ void rb_road_height(const rb_road *r, double x, double y, double *z, double *dzd
     (void)rb_road_surface(r, x, y, z, dzdx, dzdy);
 }
 
-double rb_road_surface(const rb_road *r, double x, double y, double *z, double *dzdx, double *dzdy)
+double rb_road_surface(const rb_road *r, double x, double y, double *z, double *dzdx,
+                       double *dzdy)
 {
     double zx, zz = r->z0 + profile_height(r, x, &zx), zy = 0.0, mu = 1.0;
     if (r->query) {

@@ -166,7 +166,8 @@ void rb_tire_slip_forces(const rb_tire_params *p, double Fz, double mu_scale, do
     if (Mz) *Mz = mz;
 }
 
-static void road_normal(const rb_road *road, double x, double y, double *z, double *n, double *mu)
+static void road_normal(const rb_road *road, double x, double y, double *z, double *n,
+                        double *mu)
 {
     double zx, zy;
     *mu = rb_road_surface(road, x, y, z, &zx, &zy);
