@@ -1013,6 +1013,13 @@ int rb_integrator_status(const rb_data *d, rb_integ_status *out)
     if (!in) return -1;
     *out = in->st;
     out->latent = in->latent;
+    if (in->mr) { /* the multirate integrator's slow stages */
+        rb_mrkc_info mi;
+        rb_mrkc_get(in->mr, &mi, NULL, 0);
+        out->stages = mi.slow_stages, out->peak_stages = mi.peak_stages;
+        out->max_stages = mi.max_stages;
+        out->raises = mi.raises, out->saturated = mi.saturated;
+    }
     return 0;
 }
 

@@ -32,18 +32,33 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MR_MAX_FAST     12  /* candidate fast sets: the k fastest bushing joints, k <= this */
-#define MR_FAST_COST    0.2 /* M1: a fast rhs costs this fraction of a full rhs (measured 0.1-0.2) */
-#define MR_MAX_FSUB     16  /* fast substeps per half step at most */
+#define MR_MAX_FAST     12  /* candidate fast sets (rate thresholds) tried at most */
+#define MR_FAST_COST    0.2 /* M1: a fast rhs costs this fraction of a full rhs (measured 0.2) */
+#define MR_MAX_FSUB     16  /* fast substeps per stage interval at most */
 #define MR_FAST_STAGES  16  /* more fast substeps before more fast stages than this */
 #define MR_MAX_SLOW     32  /* slow stages at most */
+#define MR_LADDER       12  /* slow stage counts above the start's (the rkc2 ladder's 12) */
+#define MR_RAISE_TO     1.2 /* a raise takes the stages for this times the need (integrator.c) */
+#define MR_LOWER_AT     1.5 /* a lower needs the stages for this times the need */
+#define MR_LOWER_AFTER  16  /* ... in this many ticks in a row */
 #define MR_SLOW_H_OMEGA 1.0 /* M2: h sqrt(K / m) of a bushing left in the slow partition */
 
 typedef struct rkc_coef {
     int s;
-    double mu[RB_RKC_MAX_STAGES + 1], nu[RB_RKC_MAX_STAGES + 1], mut[RB_RKC_MAX_STAGES + 1];
-    double gt[RB_RKC_MAX_STAGES + 1], c[RB_RKC_MAX_STAGES + 1];
+    double mu[MR_FAST_STAGES + 1], nu[MR_FAST_STAGES + 1], mut[MR_FAST_STAGES + 1];
+    double gt[MR_FAST_STAGES + 1], c[MR_FAST_STAGES + 1];
 } rkc_coef;
+
+/* One slow stage count: the rkc2 table of s stages (Butcher form, A row-major), its real
+ * stability interval, and per stage interval i (1 .. s, the last one up to c = 1) the fast
+ * rkc2 coefficients and substeps. */
+typedef struct mis_plan {
+    int s;
+    double beta;
+    double *A, *b, *c;
+    rkc_coef *cf;
+    int *mf;
+} mis_plan;
 
 struct rb_mrkc {
     rb_data *df; /* the fast partition's data: its workspace holds the frozen factor */
@@ -54,13 +69,13 @@ struct rb_mrkc {
     double tlast;
     double *ylast, *ystart, *y0, *yb[3], *F0, *Fj, *tmp, *work;
     double *f0; /* (6 nbody) the fast forces at the step's start: f_F is their increment */
-    /* slow: the rkc2 table of s_S stages (Butcher form, A row-major); its stage derivatives */
-    int ss;
-    double *A, *b, *c, *FS, *g;
-    /* fast: per stage interval i (1 .. s_S, the last one up to c = 1), rkc2 coefficients and
-     * substeps */
-    rkc_coef *cf;
-    int *mf;
+    /* the slow stage counts s0 .. s0 + nplan - 1 (the start's choice first) and the one in use;
+     * the slow stage derivatives (s max) and the forcing of a fast flow */
+    mis_plan *plan;
+    int nplan, cur, low_count;
+    double need_rho; /* the slow partition's start-up radius / safety (1/s) */
+    double H;        /* the step the plans were made for */
+    double *FS, *g;
     const rb_model *m;
     rb_data *d;
     double tfast; /* the frozen time of the fast flow in progress */
@@ -233,15 +248,24 @@ void rb_mrkc_free(rb_mrkc *mr, rb_data *d)
     if (mr->swapped && d) swap_work(mr, d); /* each data gets its own workspace back */
     rb_data_free(mr->df);
     free(mr->fast);
-    free(mr->A);
-    free(mr->cf);
+    for (int k = 0; mr->plan && k < mr->nplan; k++) {
+        free(mr->plan[k].A);
+        free(mr->plan[k].cf);
+        free(mr->plan[k].mf);
+    }
+    free(mr->plan);
+    free(mr->FS);
     free(mr->ylast);
     free(mr);
 }
 
 void rb_mrkc_restart(rb_mrkc *mr)
 {
-    if (mr) mr->frozen_ok = 0;
+    if (!mr) return;
+    mr->frozen_ok = 0;
+    mr->cur = 0, mr->low_count = 0; /* the start's stages (rb_integrator_restart) */
+    mr->info.slow_stages = mr->info.peak_stages = mr->plan[0].s;
+    mr->info.raises = mr->info.saturated = 0;
 }
 
 int rb_mrkc_get(const rb_mrkc *mr, rb_mrkc_info *info, int *fast, int cap)
@@ -306,23 +330,77 @@ static int fast_rhs(int s, double h_rho, double safety, int *nrhs)
     return 0;
 }
 
-static int mis_setup(rb_mrkc *mr, int s, double h_rho, double safety)
+static int plan_make(mis_plan *P, int s, double h_rho, double safety)
 {
-    const size_t ny = (size_t)mr->m->ny;
-    mr->ss = s;
-    mr->A = malloc(sizeof(double) * ((size_t)(s * s + 2 * s) + (size_t)(s + 1) * ny));
-    mr->cf = calloc((size_t)s + 1, sizeof *mr->cf);
-    mr->mf = calloc((size_t)s + 1, sizeof *mr->mf);
-    if (!mr->A || !mr->cf || !mr->mf) return -1;
-    mr->b = mr->A + s * s, mr->c = mr->b + s, mr->FS = mr->c + s, mr->g = mr->FS + (size_t)s * ny;
-    if (slow_table(s, mr->A, mr->b, mr->c)) return -1;
+    P->s = s;
+    P->beta = rkc2_beta(s);
+    P->A = malloc(sizeof(double) * (size_t)(s * s + 2 * s));
+    P->cf = calloc((size_t)s + 1, sizeof *P->cf);
+    P->mf = calloc((size_t)s + 1, sizeof *P->mf);
+    if (!P->A || !P->cf || !P->mf || !(P->beta > 0)) return -1;
+    P->b = P->A + s * s, P->c = P->b + s;
+    if (slow_table(s, P->A, P->b, P->c)) return -1;
     for (int i = 1; i <= s; i++) {
-        double di = (i < s ? mr->c[i] : 1.0) - mr->c[i - 1];
+        double di = (i < s ? P->c[i] : 1.0) - P->c[i - 1];
         int sf = 0;
-        if (fast_plan(di * h_rho, safety, &sf, &mr->mf[i])) return -1;
-        rkc2_coef(sf, &mr->cf[i]);
+        if (fast_plan(di * h_rho, safety, &sf, &P->mf[i])) return -1;
+        rkc2_coef(sf, &P->cf[i]);
     }
     return 0;
+}
+
+/* The ladder of slow stage counts from s0 (MR_LADDER above it, as the rkc2 integrator's), and
+ * the stage derivatives' storage for the largest. */
+static int mis_setup(rb_mrkc *mr, int s0, double h_rho, double safety)
+{
+    int hi = s0 + MR_LADDER > MR_MAX_SLOW ? MR_MAX_SLOW : s0 + MR_LADDER;
+    mr->plan = calloc((size_t)(hi - s0 + 1), sizeof *mr->plan);
+    if (!mr->plan) return -1;
+    mr->nplan = 0;
+    for (int s = s0; s <= hi; s++) {
+        mis_plan *P = &mr->plan[mr->nplan];
+        if (plan_make(P, s, h_rho, safety)) {
+            free(P->A), free(P->cf), free(P->mf);
+            memset(P, 0, sizeof *P);
+            if (s == s0) return -1;
+            break;
+        }
+        mr->nplan++;
+    }
+    const size_t ny = (size_t)mr->m->ny, smax = (size_t)mr->plan[mr->nplan - 1].s;
+    mr->FS = malloc(sizeof(double) * (smax + 1) * ny);
+    if (!mr->FS) return -1;
+    mr->g = mr->FS + smax * ny;
+    mr->cur = 0;
+    return 0;
+}
+
+/* The slow stages for this tick (before it): raised at once when the need (the start-up radius
+ * with the safety factor, or the latent tire root of the last tick's outputs, rb_internal.h)
+ * exceeds the interval in use; lowered after MR_LOWER_AFTER ticks in a row that would allow
+ * fewer. The rkc2 integrator's rule (integrator.c) without its running power iteration. */
+static void decide_plan(rb_mrkc *mr, const rb_model *m, const rb_data *d)
+{
+    const double need = mr->H * fmax(mr->need_rho, rb_tire_latent_root(m, d));
+    int c = mr->cur;
+    if (need > mr->plan[c].beta) {
+        int t = c;
+        while (t + 1 < mr->nplan && mr->plan[t].beta < MR_RAISE_TO * need)
+            t++;
+        if (mr->plan[t].beta < need) mr->info.saturated++;
+        if (t > c) mr->info.raises++;
+        mr->cur = t, mr->low_count = 0;
+    } else if (c > 0) {
+        int t = 0;
+        while (t < c && mr->plan[t].beta < MR_LOWER_AT * need)
+            t++;
+        if (t >= c)
+            mr->low_count = 0;
+        else if (++mr->low_count >= MR_LOWER_AFTER)
+            mr->cur = t, mr->low_count = 0;
+    }
+    mr->info.slow_stages = mr->plan[mr->cur].s;
+    if (mr->info.slow_stages > mr->info.peak_stages) mr->info.peak_stages = mr->info.slow_stages;
 }
 
 rb_mrkc *rb_mrkc_create(const rb_model *m, rb_data *d, rb_stability *stab, rb_error *err)
@@ -448,7 +526,10 @@ rb_mrkc *rb_mrkc_create(const rb_model *m, rb_data *d, rb_stability *stab, rb_er
         return NULL;
     }
     mr->info.nfast = best_k;
-    mr->info.slow_stages = best_sS;
+    mr->info.slow_stages = mr->info.peak_stages = best_sS;
+    mr->info.max_stages = mr->plan[mr->nplan - 1].s;
+    mr->H = H;
+    mr->need_rho = best_rS / safety;
     mr->info.fast_per_step = best_sF;
     mr->info.rho_full = rho_full;
     mr->info.rho_slow = best_rS;
@@ -465,9 +546,10 @@ rb_mrkc *rb_mrkc_create(const rb_model *m, rb_data *d, rb_stability *stab, rb_er
 /* The fast flow of stage interval i over h from time t, forced by g (in place on d->y). */
 static int fast_flow(rb_mrkc *mr, int i, double t, double h)
 {
-    const double hf = h / mr->mf[i];
-    for (int k = 0; k < mr->mf[i]; k++) {
-        if (rkc_step(mr, &mr->cf[i], forced_fn, t + k * hf, hf, mr->d->y)) return 1;
+    const mis_plan *P = &mr->plan[mr->cur];
+    const double hf = h / P->mf[i];
+    for (int k = 0; k < P->mf[i]; k++) {
+        if (rkc_step(mr, &P->cf[i], forced_fn, t + k * hf, hf, mr->d->y)) return 1;
         rb_renormalise(mr->m, mr->d->y);
     }
     return 0;
@@ -481,12 +563,13 @@ static int fast_flow(rb_mrkc *mr, int i, double t, double h)
  * variables follow the slow forcing (the quasi-static arm of a stiff bushing). */
 static int mis_step(rb_mrkc *mr, double t0, double H)
 {
-    const int s = mr->ss, n = mr->m->ny;
+    const mis_plan *P = &mr->plan[mr->cur];
+    const int s = P->s, n = mr->m->ny;
     double *y = mr->d->y;
     if (slow_fn(mr, t0, y, mr->FS)) return 1;
     for (int i = 1; i <= s; i++) {
-        const double ci = i < s ? mr->c[i] : 1.0, di = ci - mr->c[i - 1];
-        const double *Ai = i < s ? mr->A + i * s : mr->b, *Ap = mr->A + (i - 1) * s;
+        const double ci = i < s ? P->c[i] : 1.0, di = ci - P->c[i - 1];
+        const double *Ai = i < s ? P->A + i * s : P->b, *Ap = P->A + (i - 1) * s;
         for (int k = 0; k < n; k++)
             mr->g[k] = 0.0;
         for (int j = 0; j < i; j++) {
@@ -494,7 +577,7 @@ static int mis_step(rb_mrkc *mr, double t0, double H)
             for (int k = 0; k < n; k++)
                 mr->g[k] += w * F[k];
         }
-        if (fast_flow(mr, i, t0 + mr->c[i - 1] * H, di * H)) return 1;
+        if (fast_flow(mr, i, t0 + P->c[i - 1] * H, di * H)) return 1;
         if (i < s && slow_fn(mr, t0 + ci * H, y, mr->FS + (size_t)i * n)) return 1;
     }
     return 0;
@@ -511,6 +594,7 @@ int rb_mrkc_step(rb_mrkc *mr, const rb_model *m, rb_data *d, double h, int n)
             return RB_STEP_FAILED;
         }
     const double hs = h / (n > 0 ? n : 1);
+    decide_plan(mr, m, d);
     for (int i = 0; i < (n > 0 ? n : 1); i++) {
         const double t0 = d->t;
         memcpy(mr->ystart, d->y, sizeof(double) * (size_t)m->ny);

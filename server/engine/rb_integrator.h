@@ -117,6 +117,8 @@ void rb_mrkc_free(rb_mrkc *mr, rb_data *d);
  * slow stages, fast rhs per step, radii of the partitions, fast rhs so far. */
 typedef struct rb_mrkc_info {
     int nfast, slow_stages, fast_per_step; /* fast joints, slow stages, fast rhs a step */
+    int peak_stages, max_stages;           /* most slow stages since init; the ladder's top */
+    long raises, saturated;                /* slow stage raises; needs above the ladder */
     double rho_full, rho_slow, rho_fast;
     long nfast_rhs;
 } rb_mrkc_info;
