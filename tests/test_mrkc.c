@@ -220,6 +220,44 @@ static void test_deterministic_car(void **state)
     rb_run_close(&b);
 }
 
+/* ABS braking from 100 km/h (bushing car): the tires slide and grip again, their latent roots
+ * ask for more slow stages than the start's 3; the ladder raises them before the tick. Before
+ * the ladder (stages fixed at the start): 7979 warnings and a diverging run. */
+static void test_braking_raises(void **state)
+{
+    (void)state;
+    rb_run r;
+    rb_run_opts o = rb_run_opts_default();
+    o.variant = "bushing";
+    o.table = RB_MRKC_NAME;
+    rb_error e;
+    char path[1024];
+    snprintf(path, sizeof path, "%s", rbt_path("config/scenarios/braking_100_abs.yaml"));
+    if (rb_run_open(&r, path, &o, &e)) {
+        fprintf(stderr, "%s\n", e.msg);
+        fail();
+    }
+    long w0 = 0;
+    for (int k = 0; k < RB_WARN_COUNT; k++)
+        w0 += r.d->warning[k];
+    int n = (int)lround(r.sc.duration / r.m->integ.dt);
+    for (int k = 0; k < n; k++) {
+        rb_run_apply_inputs(&r);
+        assert_int_equal(rb_step(r.m, r.d, r.m->integ.dt, 0), RB_STEP_OK);
+    }
+    long w = -w0;
+    for (int k = 0; k < RB_WARN_COUNT; k++)
+        w += r.d->warning[k];
+    rb_integ_status st;
+    rb_integrator_status(r.d, &st);
+    print_message("  %d ticks: %ld warnings, slow stages start %d peak %d, %ld raises\n", n, w,
+                  st.start_stages, st.peak_stages, st.raises);
+    assert_int_equal(w, 0);
+    assert_true(st.raises > 0);
+    assert_true(st.peak_stages > 3);
+    rb_run_close(&r);
+}
+
 /* Refusals: configured slow stages that cannot hold the slow partition's radius (arm_bushing
  * at a 20 ms tick: h rho ~ 5.5 against rkc2's 2-stage interval of about 2); a model without
  * bushing joints. */
@@ -259,6 +297,7 @@ int main(void)
         cmocka_unit_test(test_order_two_mass),
         cmocka_unit_test(test_arm_vs_reference),
         cmocka_unit_test(test_deterministic_car),
+        cmocka_unit_test(test_braking_raises),
         cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
