@@ -1019,6 +1019,7 @@ int rb_integrator_status(const rb_data *d, rb_integ_status *out)
         out->stages = mi.slow_stages, out->peak_stages = mi.peak_stages;
         out->max_stages = mi.max_stages;
         out->raises = mi.raises, out->saturated = mi.saturated;
+        out->rho = mi.rho_run, out->jvps = mi.jvps;
     }
     return 0;
 }

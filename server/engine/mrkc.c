@@ -27,21 +27,26 @@
 #include "rb_integrator.h"
 #include "rb_internal.h"
 
+#include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define MR_MAX_FAST     12  /* candidate fast sets (rate thresholds) tried at most */
-#define MR_FAST_COST    0.2 /* M1: a fast rhs costs this fraction of a full rhs (measured 0.2) */
-#define MR_MAX_FSUB     16  /* fast substeps per stage interval at most */
-#define MR_FAST_STAGES  16  /* more fast substeps before more fast stages than this */
-#define MR_MAX_SLOW     32  /* slow stages at most */
-#define MR_LADDER       12  /* slow stage counts above the start's (the rkc2 ladder's 12) */
-#define MR_RAISE_TO     1.2 /* a raise takes the stages for this times the need (integrator.c) */
-#define MR_LOWER_AT     1.5 /* a lower needs the stages for this times the need */
-#define MR_LOWER_AFTER  16  /* ... in this many ticks in a row */
-#define MR_SLOW_H_OMEGA 1.0 /* M2: h sqrt(K / m) of a bushing left in the slow partition */
+#define MR_MAX_FAST     12   /* candidate fast sets (rate thresholds) tried at most */
+#define MR_FAST_COST    0.2  /* M1: a fast rhs costs this fraction of a full rhs (measured 0.2) */
+#define MR_MAX_FSUB     16   /* fast substeps per stage interval at most */
+#define MR_FAST_STAGES  16   /* more fast substeps before more fast stages than this */
+#define MR_MAX_SLOW     32   /* slow stages at most */
+#define MR_LADDER       12   /* slow stage counts above the start's (the rkc2 ladder's 12) */
+#define MR_RAISE_TO     1.2  /* a raise takes the stages for this times the need (integrator.c) */
+#define MR_LOWER_AT     1.5  /* a lower needs the stages for this times the need */
+#define MR_LOWER_AFTER  16   /* ... in this many ticks in a row */
+#define MR_EVERY        20   /* ticks between the running estimate's products (integrator.c's) */
+#define MR_BURST        8    /* products at one a tick after init and after a rise */
+#define MR_ADMIX        1e-7 /* random part of each new direction */
+#define MR_SLOW_H_OMEGA 1.0  /* M2: h sqrt(K / m) of a bushing left in the slow partition */
 
 typedef struct rkc_coef {
     int s;
@@ -73,8 +78,14 @@ struct rb_mrkc {
      * the slow stage derivatives (s max) and the forcing of a fast flow */
     mis_plan *plan;
     int nplan, cur, low_count;
-    double need_rho; /* the slow partition's start-up radius / safety (1/s) */
-    double H;        /* the step the plans were made for */
+    double safety; /* the stable-step safety factor */
+    /* the running estimate of the slow partition's radius (integrator.c's, on f_S): one
+     * product every MR_EVERY ticks (every tick in a burst), warm-started direction */
+    double *jv_v, *jv_fv, hist[4], rho_run;
+    int nhist, burst;
+    long ticks, next_jvp;
+    uint32_t seed;
+    double H; /* the step the plans were made for */
     double *FS, *g;
     const rb_model *m;
     rb_data *d;
@@ -242,6 +253,89 @@ static int refresh(rb_mrkc *mr, const rb_model *m, rb_data *d)
     return r;
 }
 
+static double xorshift_unit(uint32_t *seed)
+{
+    uint32_t x = *seed;
+    x ^= x << 13, x ^= x >> 17, x ^= x << 5;
+    *seed = x;
+    return (double)(x >> 8) / (double)(1u << 24) - 0.5;
+}
+
+/* The running estimate as at the start: the start-up radius, a fixed direction in the
+ * velocities and extra states (f_S moves no position). */
+static void running_reset(rb_mrkc *mr)
+{
+    const rb_model *m = mr->m;
+    mr->seed = 88675123u;
+    double vn = 0;
+    for (int i = 0; i < m->ny; i++) {
+        mr->jv_v[i] = i < m->nq ? 0.0 : xorshift_unit(&mr->seed);
+        vn += mr->jv_v[i] * mr->jv_v[i];
+    }
+    for (int i = 0; i < m->ny; i++)
+        mr->jv_v[i] /= sqrt(vn);
+    mr->rho_run = mr->info.rho_slow;
+    mr->info.rho_run = mr->rho_run, mr->info.jvps = 0;
+    mr->nhist = 0, mr->burst = MR_BURST, mr->ticks = 0, mr->next_jvp = 0;
+}
+
+/* Before the step (f0 captured at y): f_S(t, y + eps v) into jv_fv; *eps its perturbation, 0
+ * when no product is due or it failed. Counters and drift are left as they were. */
+static void product_begin(rb_mrkc *mr, double t, const double *y, double *eps)
+{
+    rb_data *d = mr->d;
+    const int n = mr->m->ny;
+    *eps = 0;
+    if (mr->ticks++ < mr->next_jvp) return;
+    double ynrm = 0, *yp = mr->yb[0]; /* scratch until the step */
+    for (int i = 0; i < n; i++)
+        ynrm += y[i] * y[i];
+    const double e = sqrt(DBL_EPSILON) * fmax(sqrt(ynrm), 1.0);
+    for (int i = 0; i < n; i++)
+        yp[i] = y[i] + e * mr->jv_v[i];
+    long warn[RB_WARN_COUNT];
+    double drift = d->max_drift;
+    memcpy(warn, d->warning, sizeof warn);
+    int r = slow_fn(mr, t, yp, mr->jv_fv);
+    memcpy(d->warning, warn, sizeof warn);
+    d->max_drift = drift;
+    if (mr->burst > 0) mr->burst--;
+    mr->next_jvp = mr->ticks + (mr->burst > 0 ? 0 : MR_EVERY - 1);
+    if (!r) *eps = e;
+}
+
+/* After the step: |J_S v| from f_S(y) (the step's first slow stage), the next direction, and
+ * the estimate: the geometric mean of the last ratios, as integrator.c's. */
+static void product_end(rb_mrkc *mr, double eps)
+{
+    const int n = mr->m->ny;
+    double *w = mr->jv_fv, wn = 0, vn = 0;
+    for (int i = 0; i < n; i++) {
+        w[i] = (w[i] - mr->FS[i]) / eps;
+        wn += w[i] * w[i];
+    }
+    wn = sqrt(wn);
+    if (!(wn > 0) || !isfinite(wn)) return;
+    for (int i = 0; i < n; i++) {
+        mr->jv_v[i] = i < mr->m->nq ? 0.0 : w[i] / wn + MR_ADMIX * xorshift_unit(&mr->seed);
+        vn += mr->jv_v[i] * mr->jv_v[i];
+    }
+    for (int i = 0; i < n; i++)
+        mr->jv_v[i] /= sqrt(vn);
+    for (int k = 3; k > 0; k--)
+        mr->hist[k] = mr->hist[k - 1];
+    mr->hist[0] = wn;
+    if (mr->nhist < 4) mr->nhist++;
+    double lsum = 0;
+    for (int k = 0; k < mr->nhist; k++)
+        lsum += log(mr->hist[k]);
+    const double prev = mr->rho_run;
+    mr->rho_run = exp(lsum / mr->nhist);
+    mr->info.rho_run = mr->rho_run;
+    if (mr->rho_run > 1.05 * prev && mr->burst < 2) mr->burst = 2, mr->next_jvp = mr->ticks;
+    mr->info.jvps++;
+}
+
 void rb_mrkc_free(rb_mrkc *mr, rb_data *d)
 {
     if (!mr) return;
@@ -262,6 +356,7 @@ void rb_mrkc_free(rb_mrkc *mr, rb_data *d)
 void rb_mrkc_restart(rb_mrkc *mr)
 {
     if (!mr) return;
+    running_reset(mr);
     mr->frozen_ok = 0;
     mr->cur = 0, mr->low_count = 0; /* the start's stages (rb_integrator_restart) */
     mr->info.slow_stages = mr->info.peak_stages = mr->plan[0].s;
@@ -381,7 +476,7 @@ static int mis_setup(rb_mrkc *mr, int s0, double h_rho, double safety)
  * fewer. The rkc2 integrator's rule (integrator.c) without its running power iteration. */
 static void decide_plan(rb_mrkc *mr, const rb_model *m, const rb_data *d)
 {
-    const double need = mr->H * fmax(mr->need_rho, rb_tire_latent_root(m, d));
+    const double need = mr->H * fmax(mr->rho_run / mr->safety, rb_tire_latent_root(m, d));
     int c = mr->cur;
     if (need > mr->plan[c].beta) {
         int t = c;
@@ -410,7 +505,7 @@ rb_mrkc *rb_mrkc_create(const rb_model *m, rb_data *d, rb_stability *stab, rb_er
     memset(stab, 0, sizeof *stab);
     rb_mrkc *mr = calloc(1, sizeof *mr);
     if (mr) mr->df = rb_data_make(m), mr->fast = malloc(sizeof(int) * (size_t)(m->njoint + 1));
-    if (mr) mr->ylast = malloc(sizeof(double) * 14 * ny + sizeof(double) * 6 * (size_t)m->nbody);
+    if (mr) mr->ylast = malloc(sizeof(double) * 16 * ny + sizeof(double) * 6 * (size_t)m->nbody);
     if (!mr || !mr->df || !mr->fast || !mr->ylast) {
         rb_mrkc_free(mr, d);
         rb_error_set(err, m->source, 0, 0, "integrator '%s': out of memory", RB_MRKC_NAME);
@@ -425,7 +520,9 @@ rb_mrkc *rb_mrkc_create(const rb_model *m, rb_data *d, rb_stability *stab, rb_er
     mr->Fj = p, p += ny;
     mr->tmp = p, p += ny;
     mr->work = p, p += 3 * ny;
-    mr->f0 = p; /* 6 nbody */
+    mr->f0 = p, p += 6 * (size_t)m->nbody;
+    mr->jv_v = p, p += ny;
+    mr->jv_fv = p;
     mr->m = m, mr->d = d;
     memcpy(mr->df->y, d->y, sizeof(double) * ny);
     sync_inputs(m, d, mr->df);
@@ -529,7 +626,9 @@ rb_mrkc *rb_mrkc_create(const rb_model *m, rb_data *d, rb_stability *stab, rb_er
     mr->info.slow_stages = mr->info.peak_stages = best_sS;
     mr->info.max_stages = mr->plan[mr->nplan - 1].s;
     mr->H = H;
-    mr->need_rho = best_rS / safety;
+    mr->safety = safety;
+    mr->info.rho_slow = best_rS;
+    running_reset(mr);
     mr->info.fast_per_step = best_sF;
     mr->info.rho_full = rho_full;
     mr->info.rho_slow = best_rS;
@@ -599,7 +698,10 @@ int rb_mrkc_step(rb_mrkc *mr, const rb_model *m, rb_data *d, double h, int n)
         const double t0 = d->t;
         memcpy(mr->ystart, d->y, sizeof(double) * (size_t)m->ny);
         capture_f0(mr, t0, d->y);
+        double eps = 0;
+        if (i == 0) product_begin(mr, t0, d->y, &eps);
         int bad = mis_step(mr, t0, hs);
+        if (!bad && eps > 0) product_end(mr, eps);
         if (!bad) {
             d->t = t0 + hs;
             d->nstep++;

@@ -119,6 +119,8 @@ typedef struct rb_mrkc_info {
     int nfast, slow_stages, fast_per_step; /* fast joints, slow stages, fast rhs a step */
     int peak_stages, max_stages;           /* most slow stages since init; the ladder's top */
     long raises, saturated;                /* slow stage raises; needs above the ladder */
+    long jvps;                             /* the running estimate's products */
+    double rho_run;                        /* its slow radius now (1/s) */
     double rho_full, rho_slow, rho_fast;
     long nfast_rhs;
 } rb_mrkc_info;
