@@ -220,9 +220,11 @@ static void test_deterministic_car(void **state)
     rb_run_close(&b);
 }
 
-/* ABS braking from 100 km/h (bushing car): the tires slide and grip again, their latent roots
- * ask for more slow stages than the start's 3; the ladder raises them before the tick. Before
- * the ladder (stages fixed at the start): 7979 warnings and a diverging run. */
+/* ABS braking from 100 km/h to rest (bushing car): the tires slide and grip again, and at rest
+ * their low-speed modes grow; the slow stages rise from the start's 3 (the latent roots and the
+ * running estimate). Before the ladder (stages fixed at the start): 7979 warnings and a
+ * diverging run; with the latent roots alone: no warning, but 0.1 mm of lateral drift and a
+ * lateral acceleration of 4.9 m/s^2 in straight braking. */
 static void test_braking_raises(void **state)
 {
     (void)state;
@@ -241,18 +243,25 @@ static void test_braking_raises(void **state)
     for (int k = 0; k < RB_WARN_COUNT; k++)
         w0 += r.d->warning[k];
     int n = (int)lround(r.sc.duration / r.m->integ.dt);
+    const double y0 = r.d->y[7 * r.car.chassis + 1];
+    double lat = 0;
     for (int k = 0; k < n; k++) {
         rb_run_apply_inputs(&r);
         assert_int_equal(rb_step(r.m, r.d, r.m->integ.dt, 0), RB_STEP_OK);
+        lat = fmax(lat, fabs(r.d->y[7 * r.car.chassis + 1] - y0));
     }
     long w = -w0;
     for (int k = 0; k < RB_WARN_COUNT; k++)
         w += r.d->warning[k];
     rb_integ_status st;
     rb_integrator_status(r.d, &st);
-    print_message("  %d ticks: %ld warnings, slow stages start %d peak %d, %ld raises\n", n, w,
-                  st.start_stages, st.peak_stages, st.raises);
+    print_message("  %d ticks: %ld warnings, slow stages start %d peak %d, %ld raises, %ld "
+                  "products, lateral drift %.3g m\n",
+                  n, w, st.start_stages, st.peak_stages, st.raises, st.jvps, lat);
     assert_int_equal(w, 0);
+    /* straight braking stays straight: with the latent root alone (no running estimate) the
+     * car rocking at rest after the stop, 0.1-0.3 m/s, went 0.1 mm sideways */
+    assert_true(lat < 1e-6);
     assert_true(st.raises > 0);
     assert_true(st.peak_stages > 3);
     rb_run_close(&r);
@@ -294,10 +303,8 @@ static void test_refusals(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_order_two_mass),
-        cmocka_unit_test(test_arm_vs_reference),
-        cmocka_unit_test(test_deterministic_car),
-        cmocka_unit_test(test_braking_raises),
+        cmocka_unit_test(test_order_two_mass),    cmocka_unit_test(test_arm_vs_reference),
+        cmocka_unit_test(test_deterministic_car), cmocka_unit_test(test_braking_raises),
         cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
