@@ -1,27 +1,32 @@
 /* mrkc.c: the multirate rkc2 integrator (table name "mrkc2", issue 18; docs/performance.md).
  *
  * The right-hand side is split, at every step, into a fast and a slow part, f = f_F + f_S:
- *     f_F(y) = ( qdot(v) ; A0 F_fast(q, v) ; 0 )       f_S(y) = f(y) - f_F(y)
- * F_fast the forces of the fast bushing joints alone, A0 the constrained inverse-mass operator
- * frozen at the step's start (the factor of K = [M D^T; D -E] that the end-of-step evaluation of
- * the last step made: the workspaces of d and of the fast data are exchanged, no refactoring).
- * qdot is in f_F, so f_S moves only velocities and extra states (its q rows are exactly 0), and
- * the stiff spring-damper of a fast bushing lies whole in one partition.
- * A step of length H is the Strang composition
- *     fast(H/2) o slow(H) o fast(H/2)
- * slow: one rkc2 step of s_S stages on f_S (time runs here: t0 .. t0 + H); fast: m_F rkc2
- * steps of s_F stages each on f_F at a frozen time. Strang is of order 2 for any split that is
- * fixed over the step, and each flow is taken by a method of order 2: the scheme is of order 2
- * (tests/test_mrkc.c measures it). The sum f_F + f_S is f exactly whatever A0 is, so freezing
- * A0 costs no order. A fast rhs costs kinematics, the fast bushings and a forward and backward
- * substitution with A0's factor; a slow rhs a full rhs and a fast one.
+ *     f_F(y) = ( qdot(v) ; A0 (F_fast(q, v) - F_el0) ; 0 )       f_S(y) = f(y) - f_F(y)
+ * F_fast the forces of the fast bushing joints alone; F_el0 their elastic part at the step's
+ * start (the forces at the start's positions with every velocity 0: the static load they carry,
+ * which goes to the slow part); A0 the constrained inverse-mass operator frozen at the step's
+ * start (the factor of K = [M D^T; D -E] that the end-of-step evaluation of the last step made:
+ * the workspaces of d and of the fast data are exchanged, no refactoring). qdot is in f_F, so
+ * f_S moves only velocities and extra states (its q rows are exactly 0). The sum f_F + f_S is f
+ * exactly whatever A0 and F_el0 are.
+ *
+ * The coupling is the multirate infinitesimal step (MIS; Wensch, Knoth & Galant 2009) on the
+ * rkc2 table of s_S stages (A, b, c): stage i is the fast flow from Y_i-1 over
+ * (c_i - c_i-1) H forced by sum_j (a_ij - a_i-1,j) / (c_i - c_i-1) f_S(Y_j), the last one up to
+ * c = 1 with the weights b; each fast flow is taken by rkc2 steps sized for the fast radius.
+ * Without a fast part it is the rkc2 step (the slow stability interval is rkc2's); order 2
+ * (tests/test_mrkc.c measures it). A fast rhs costs kinematics, the fast bushings and a forward
+ * and backward substitution with A0's factor; a slow rhs a full rhs and a fast one.
  *
  * The fast partition is chosen at start-up from the stable-step analysis: the bushing joints
- * ordered by their own fastest rate (rb_bushing_rate), the candidate sets the k fastest
- * (k = 1 .. MR_MAX_FAST), and for each the spectral radii of f_S and f_F by power iteration
+ * ordered by their own fastest rate (rb_bushing_rate), each candidate set every joint at or
+ * above one rate, and for each the spectral radii of f_S and f_F by power iteration
  * (rb_power_radius), the stages they need, and the cost estimate (assumption M1 below); the
  * cheapest is taken. Configured stages (`stages`) are the slow stages and are refused when the
  * slow partition's radius exceeds their interval, as rb_integrator_init refuses rkc2.
+ * At run time the slow stages follow integrator.c's rule: a ladder from the start's count,
+ * raised before a tick on the latent tire root or the running estimate (a power iteration on
+ * f_S, one product every MR_EVERY ticks), lowered after MR_LOWER_AFTER ticks.
  * No allocation after rb_mrkc_create; the order of every operation is fixed: deterministic.
  */
 #include "rb_integrator.h"
@@ -206,10 +211,10 @@ static int pw_full(void *u, const double *y, double *out)
 
 /* The split of this step: f_F carries the fast forces minus their elastic part at the step's
  * start (the forces at the start's positions with every velocity 0: the static load a bushing
- * carries), which goes to the slow part. Each partition then stays near balance: alone in the
- * fast flow, the static load would kick the stiff mode at every step (measured: a position
- * error of 0.7 mm on arm_bushing.yaml against 3e-7 m); its damping part must stay fast, as a
- * constant in the slow flow it acts on velocities the fast flow has already damped (unstable). */
+ * carries), which goes to the slow part, so that each partition stays near balance. Found with
+ * the Strang composition tried first (docs/performance.md): there, moving the whole start force
+ * (damping included) to the slow part was unstable, a constant damping force acting on
+ * velocities the fast flow had already damped; the damping part stays fast. */
 static void capture_f0(rb_mrkc *mr, double t, const double *y)
 {
     const rb_model *m = mr->m;
