@@ -164,22 +164,29 @@ static void test_arm_vs_reference(void **state)
     assert_true(nrhs[1] < nrhs[0]);
 }
 
+/* A run of the scenario on the bushing car with mrkc2, or fail the test. */
+static void open_mrkc_run(rb_run *r, const char *rel)
+{
+    rb_run_opts o = rb_run_opts_default();
+    o.variant = "bushing";
+    o.table = RB_MRKC_NAME;
+    rb_error e;
+    char path[1024];
+    snprintf(path, sizeof path, "%s", rbt_path(rel));
+    if (rb_run_open(r, path, &o, &e)) {
+        fprintf(stderr, "%s\n", e.msg);
+        fail();
+    }
+}
+
 /* Two runs of the bushing car's lane change are bitwise equal at every tick; no allocation in
  * the step (the allocation-counting build). */
 static void test_deterministic_car(void **state)
 {
     (void)state;
     rb_run a, b;
-    rb_run_opts o = rb_run_opts_default();
-    o.variant = "bushing";
-    o.table = RB_MRKC_NAME;
-    rb_error e;
-    char path[1024];
-    snprintf(path, sizeof path, "%s", rbt_path("config/scenarios/lane_change_90.yaml"));
-    if (rb_run_open(&a, path, &o, &e) || rb_run_open(&b, path, &o, &e)) {
-        fprintf(stderr, "%s\n", e.msg);
-        fail();
-    }
+    open_mrkc_run(&a, "config/scenarios/lane_change_90.yaml");
+    open_mrkc_run(&b, "config/scenarios/lane_change_90.yaml");
     const rb_model *m = a.m;
     assert_string_equal(m->integ.table, RB_MRKC_NAME);
     assert_memory_equal(a.d->y, b.d->y, sizeof(double) * (size_t)m->ny);
@@ -229,16 +236,7 @@ static void test_braking_raises(void **state)
 {
     (void)state;
     rb_run r;
-    rb_run_opts o = rb_run_opts_default();
-    o.variant = "bushing";
-    o.table = RB_MRKC_NAME;
-    rb_error e;
-    char path[1024];
-    snprintf(path, sizeof path, "%s", rbt_path("config/scenarios/braking_100_abs.yaml"));
-    if (rb_run_open(&r, path, &o, &e)) {
-        fprintf(stderr, "%s\n", e.msg);
-        fail();
-    }
+    open_mrkc_run(&r, "config/scenarios/braking_100_abs.yaml");
     long w0 = 0;
     for (int k = 0; k < RB_WARN_COUNT; k++)
         w0 += r.d->warning[k];
