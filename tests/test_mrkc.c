@@ -179,8 +179,7 @@ static void open_mrkc_run(rb_run *r, const char *rel)
     }
 }
 
-/* Two runs of the bushing car's lane change are bitwise equal at every tick; no allocation in
- * the step (the allocation-counting build). */
+/* Two runs of the bushing car's lane change are bitwise equal at every tick. */
 static void test_deterministic_car(void **state)
 {
     (void)state;
@@ -214,17 +213,30 @@ static void test_deterministic_car(void **state)
         rb12 += !strncmp(m->joint[fast[k]].name, "rb1", 3) ||
                 !strncmp(m->joint[fast[k]].name, "rb2", 3);
     assert_int_equal(rb12, 4);
-    {
-        RBT_COUNT_OR_SKIP();
-        rbt_count_start();
-        for (int k = 0; k < 50; k++) {
-            rb_run_apply_inputs(&a);
-            assert_int_equal(rb_step(a.m, a.d, m->integ.dt, 0), RB_STEP_OK);
-        }
-        assert_int_equal(rbt_count_stop(), 0);
-    }
     rb_run_close(&a);
     rb_run_close(&b);
+}
+
+/* No allocation in the step (the allocation-counting build; skipped elsewhere), products of
+ * the running estimate included (a burst runs one a tick after the start). */
+static void test_no_allocation(void **state)
+{
+    RBT_COUNT_OR_SKIP();
+    (void)state;
+    rb_run a;
+    open_mrkc_run(&a, "config/scenarios/lane_change_90.yaml");
+    rb_run_apply_inputs(&a);
+    assert_int_equal(rb_step(a.m, a.d, a.m->integ.dt, 0), RB_STEP_OK); /* warm-up tick */
+    rbt_count_start();
+    int bad = 0;
+    for (int k = 0; k < 50; k++) {
+        rb_run_apply_inputs(&a);
+        bad |= rb_step(a.m, a.d, a.m->integ.dt, 0);
+    }
+    long n = rbt_count_stop();
+    rb_run_close(&a);
+    assert_int_equal(bad, 0);
+    assert_int_equal(n, 0);
 }
 
 /* ABS braking from 100 km/h to rest (bushing car): the tires slide and grip again, and at rest
@@ -302,8 +314,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_order_two_mass),    cmocka_unit_test(test_arm_vs_reference),
-        cmocka_unit_test(test_deterministic_car), cmocka_unit_test(test_braking_raises),
-        cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_deterministic_car), cmocka_unit_test(test_no_allocation),
+        cmocka_unit_test(test_braking_raises),    cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
