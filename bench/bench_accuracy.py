@@ -28,7 +28,7 @@ import tempfile
 
 
 # (table, [substeps, ...]): "auto" is the stable-step check's choice, "xN" N times that choice
-# mrkc2: the multirate rkc2 (server/engine/mrkc.c; refused on `ideal`, which has no bushing)
+# mrkc2: the multirate rkc2 (server/engine/mrkc.c; on `ideal`, which has no bushing, it is rkc2)
 METHODS_FULL = [("rkc2", ["1", "2", "4"]), ("mrkc2", ["1", "2"]), ("ralston", ["auto", "x2"]),
                 ("rk4", ["auto", "x2"]), ("dormand_prince", ["auto"])]
 METHODS_QUICK = [("rkc2", ["1", "2"]), ("mrkc2", ["1"]), ("rk4", ["auto"])]

@@ -277,9 +277,8 @@ static void test_braking_raises(void **state)
     rb_run_close(&r);
 }
 
-/* Refusals: configured slow stages that cannot hold the slow partition's radius (arm_bushing
- * at a 20 ms tick: h rho ~ 5.5 against rkc2's 2-stage interval of about 2); a model without
- * bushing joints. */
+/* Refusal: configured slow stages that cannot hold the slow partition's radius (arm_bushing
+ * at a 20 ms tick: h rho ~ 5.5 against rkc2's 2-stage interval of about 2). */
 static void test_refusals(void **state)
 {
     (void)state;
@@ -301,21 +300,39 @@ static void test_refusals(void **state)
     init_or_fail(m, d);
     rb_data_free(d);
     rb_model_free(m);
-    m = load_or_fail("config/models/pendulum.yaml", RB_MRKC_NAME, 0, 0);
-    d = rb_data_make(m);
-    assert_int_not_equal(rb_integrator_init(m, d, &e), 0);
-    print_message("  %s\n", e.msg);
-    assert_non_null(strstr(e.msg, "no bushing joint"));
-    rb_data_free(d);
-    rb_model_free(m);
+}
+
+/* A model without a bushing joint has nothing to split: mrkc2 runs it as rkc2, bit for bit
+ * (a vehicle file naming mrkc2 serves its `ideal` variant too). */
+static void test_no_bushing_is_rkc2(void **state)
+{
+    (void)state;
+    rb_model *m[2] = {load_or_fail("config/models/pendulum.yaml", RB_MRKC_NAME, 0, 0),
+                      load_or_fail("config/models/pendulum.yaml", "rkc2", 0, 0)};
+    rb_data *d[2];
+    for (int q = 0; q < 2; q++) {
+        assert_int_equal(m[q]->nbushing, 0);
+        d[q] = rb_data_make(m[q]);
+        init_or_fail(m[q], d[q]);
+    }
+    assert_null(((rb_integ *)d[0]->integ)->mr);
+    for (int k = 0; k < 200; k++)
+        for (int q = 0; q < 2; q++)
+            assert_int_equal(rb_step(m[q], d[q], m[q]->integ.dt, 0), RB_STEP_OK);
+    assert_memory_equal(d[0]->y, d[1]->y, sizeof(double) * (size_t)m[0]->ny);
+    for (int q = 0; q < 2; q++) {
+        rb_data_free(d[q]);
+        rb_model_free(m[q]);
+    }
 }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_order_two_mass),    cmocka_unit_test(test_arm_vs_reference),
-        cmocka_unit_test(test_deterministic_car), cmocka_unit_test(test_no_allocation),
-        cmocka_unit_test(test_braking_raises),    cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_order_two_mass),     cmocka_unit_test(test_arm_vs_reference),
+        cmocka_unit_test(test_deterministic_car),  cmocka_unit_test(test_no_allocation),
+        cmocka_unit_test(test_braking_raises),     cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_no_bushing_is_rkc2),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -33,6 +33,12 @@ add_test(NAME test_replay_lockstep_stages COMMAND test_replay_lockstep
          --want-raises 1)
 set_tests_properties(test_replay_lockstep_stages PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      TIMEOUT 300)
+# (1b') issue 18: the same with the multirate integrator (a copy of the vehicle file naming mrkc2)
+add_test(NAME test_replay_lockstep_mrkc2
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_replay_lockstep_mrkc2.sh
+                 $<TARGET_FILE:test_replay_lockstep>)
+set_tests_properties(test_replay_lockstep_mrkc2 PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                     TIMEOUT 300)
 # (1c) issue 15: the powertrain (engine, clutch, the 1-2 shift at 3.8 s) stepped by the server and
 # by the batch loop through rb_run_set_inputs agrees bitwise; gear sent: GEAR_AUTO
 add_test(NAME test_replay_lockstep_powertrain COMMAND test_replay_lockstep

@@ -560,6 +560,13 @@ void rb_integrator_free(rb_data *d)
     d->integ = NULL;
 }
 
+/* The single-rate table the engine integrator runs: the model's, or rkc2 for "mrkc2" on a model
+ * without a bushing joint (nothing to split: the multirate step would be rkc2's). */
+static const char *single_table(const rb_model *m)
+{
+    return strcmp(m->integ.table, RB_MRKC_NAME) ? m->integ.table : "rkc2";
+}
+
 static double safety_of(const rb_model *m)
 {
     return m->integ.safety > 0 && m->integ.safety <= 1 ? m->integ.safety : 0.8;
@@ -700,7 +707,7 @@ static int stable_step(const rb_model *m, rb_data *d, rb_stability *out, int *co
                        int thorough)
 {
     memset(out, 0, sizeof *out);
-    const rb_table_info *info = rb_table_find(m->integ.table);
+    const rb_table_info *info = rb_table_find(single_table(m));
     if (!info || !(m->integ.dt > 0)) return -1;
     rb_integ *in = d->integ;
     double *work = in ? in->work : malloc(sizeof(double) * 3 * (size_t)m->ny);
@@ -817,7 +824,7 @@ static int running_estimate_init(const rb_model *m, rb_data *d, rb_integ *in, rb
             in->ladder[0] = in->erk;
             continue;
         }
-        in->ladder[k] = rb_erk_create(m->ny, d->y, d->t, o->table, lo + k, in->h, engine_rhs,
+        in->ladder[k] = rb_erk_create(m->ny, d->y, d->t, in->info->name, lo + k, in->h, engine_rhs,
                                       engine_post, in, err);
         if (!in->ladder[k]) return -1;
         warm_instance(m, d, in, in->ladder[k]);
@@ -1063,12 +1070,12 @@ int rb_integrator_init(const rb_model *m, rb_data *d, rb_error *err)
 {
     rb_integrator_free(d);
     const rb_integrator_opts *o = &m->integ;
-    if (!strcmp(o->table, RB_MRKC_NAME)) {
+    if (!strcmp(o->table, RB_MRKC_NAME) && m->nbushing > 0) {
         if (!(o->dt > 0))
             return rb_error_set(err, m->source, 0, 0, "integrator dt must be > 0 (got %g)", o->dt);
         return mrkc_init(m, d, err);
     }
-    const rb_table_info *info = rb_table_find(o->table);
+    const rb_table_info *info = rb_table_find(single_table(m));
     if (!info)
         return rb_error_set(err, m->source, 0, 0, "unknown integrator table '%s' (accepted: %s)",
                             o->table, table_names());
@@ -1125,8 +1132,8 @@ int rb_integrator_init(const rb_model *m, rb_data *d, rb_error *err)
                 "rtbush: integrator '%s': step %g s is above %g of the stable step %g s "
                 "(spectral radius %g 1/s)\n",
                 o->table, in->h, safety_of(m), in->stab.h_stable, in->stab.rho);
-    in->erk = rb_erk_create(m->ny, d->y, d->t, o->table, in->stages, in->h, engine_rhs, engine_post,
-                            in, err);
+    in->erk = rb_erk_create(m->ny, d->y, d->t, info->name, in->stages, in->h, engine_rhs,
+                            engine_post, in, err);
     if (!in->erk || running_estimate_init(m, d, in, err)) {
         rb_integrator_free(d);
         return -1;
