@@ -21,7 +21,7 @@
  * The fast partition is chosen at start-up from the stable-step analysis: the bushing joints
  * ordered by their own fastest rate (rb_bushing_rate), each candidate set every joint at or
  * above one rate, and for each the spectral radii of f_S and f_F by power iteration
- * (rb_power_radius), the stages they need, and the cost estimate (assumption M1 below); the
+ * (rb_power_radius), the stages they need, and the cost estimate (assumption MR1 below); the
  * cheapest is taken. Configured stages (`stages`) are the slow stages and are refused when the
  * slow partition's radius exceeds their interval, as rb_integrator_init refuses rkc2.
  * At run time the slow stages follow integrator.c's rule: a ladder from the start's count,
@@ -40,7 +40,7 @@
 #include <string.h>
 
 #define MR_MAX_FAST     12   /* candidate fast sets (rate thresholds) tried at most */
-#define MR_FAST_COST    0.2  /* M1: a fast rhs costs this fraction of a full rhs (measured 0.2) */
+#define MR_FAST_COST    0.2  /* MR1: a fast rhs costs this fraction of a full rhs (measured 0.2) */
 #define MR_MAX_FSUB     16   /* fast substeps per stage interval at most */
 #define MR_FAST_STAGES  16   /* more fast substeps before more fast stages than this */
 #define MR_MAX_SLOW     32   /* slow stages at most */
@@ -51,7 +51,7 @@
 #define MR_EVERY        20   /* ticks between the running estimate's products (integrator.c's) */
 #define MR_BURST        8    /* products at one a tick after init and after a rise */
 #define MR_ADMIX        1e-7 /* random part of each new direction */
-#define MR_SLOW_H_OMEGA 1.0  /* M2: h sqrt(K / m) of a bushing left in the slow partition */
+#define MR_SLOW_H_OMEGA 1.0  /* MR2: h sqrt(K / m) of a bushing left in the slow partition */
 
 typedef struct rkc_coef {
     int s;
@@ -555,8 +555,8 @@ rb_mrkc *rb_mrkc_create(const rb_model *m, rb_data *d, rb_stability *stab, rb_er
                 rate[i] = rate[i - 1], order[i] = order[i - 1], omega[i] = omega[i - 1], i--;
             rate[i] = r, order[i] = j, omega[i] = w;
         }
-    /* M2: a slow bushing's spring is split from the kinematics (leapfrog-like, stable to
-     * H omega < 2): its H omega must stay below MR_SLOW_H_OMEGA */
+    /* MR2 (docs/performance.md): a slow bushing's spring is split from the kinematics
+     * (leapfrog-like, stable to H omega < 2): its H omega must stay below MR_SLOW_H_OMEGA */
     double wslow_max = 0; /* the largest omega of the joints left slow */
     double best_cost = INFINITY;
     int best_k = -1, best_sS = 0, best_sF = 0, ncand = 0;
