@@ -508,7 +508,7 @@ ARKodeButcherTable rb_erk_table(const rb_erk *e)
 
 /* ---- the engine integrator ------------------------------------------------------------------- */
 
-static void renormalise(const rb_model *m, double *y)
+void rb_renormalise(const rb_model *m, double *y)
 {
     for (int k = 0; k < m->nbody; k++) {
         double *p = y + 7 * k + 3;
@@ -538,13 +538,14 @@ static int engine_rhs(double t, const double *y, double *ydot, void *user)
 static void engine_post(double t, double *y, void *user)
 {
     (void)t;
-    renormalise(((rb_integ *)user)->m, y);
+    rb_renormalise(((rb_integ *)user)->m, y);
 }
 
 void rb_integrator_free(rb_data *d)
 {
     if (!d || !d->integ) return;
     rb_integ *in = d->integ;
+    rb_mrkc_free(in->mr, d);
     if (in->ladder) {
         for (int k = 0; k <= in->lad_hi - in->lad_lo; k++)
             rb_erk_free(in->ladder[k]); /* in->erk is one of them */
@@ -559,28 +560,29 @@ void rb_integrator_free(rb_data *d)
     d->integ = NULL;
 }
 
+/* The single-rate table the engine integrator runs: the model's, or rkc2 for "mrkc2" on a model
+ * without a bushing joint (nothing to split: the multirate step would be rkc2's). */
+static const char *single_table(const rb_model *m)
+{
+    return strcmp(m->integ.table, RB_MRKC_NAME) ? m->integ.table : "rkc2";
+}
+
 static double safety_of(const rb_model *m)
 {
     return m->integ.safety > 0 && m->integ.safety <= 1 ? m->integ.safety : 0.8;
 }
 
-/* Spectral radius of df/dy at (d->t, d->y): nonlinear power iteration on finite-difference
- * Jacobian-vector products, as in RKC's spcrad (Sommeijer, Shampine & Verwer 1998): the
- * perturbation keeps the norm sqrt(eps) |y| and is redirected along f(y + v) - f(y). A real
- * dominant eigenvalue gives converging ratios; a complex pair makes them cycle, then the
- * geometric mean of the last ratios (||J^k v||^(1/k)) is used. */
-static int spectral_radius(const rb_model *m, rb_data *d, double *work, double *rho, int *converged,
-                           int thorough)
+/* rb_integrator.h */
+int rb_power_radius(int n, const double *y, rb_vec_fn f, void *user, double *work, int thorough,
+                    double *rho, int *converged)
 {
     /* thorough (the running estimate's start): at least 12 iterations and three ratios in a
      * row within 1e-3; two ratios after 3 iterations stopped the 10 km/h ideal car at 242 1/s
      * of its 2.8e4 (wheel spin, Cs R^2 / (I V)) */
     enum { MAXIT = 100, TAIL = 20 };
     const int maxit = thorough ? 100 : 50, minit = thorough ? 12 : 2;
-    int n = m->ny;
     double *fn = work, *v = work + n, *fv = work + 2 * n, hist[MAXIT];
-    const double *y = d->y;
-    if (rb_rhs(m, d, d->t, y, fn)) return -1;
+    if (f(user, y, fn)) return -1;
     double ynrm = 0, vnrm = 0;
     for (int i = 0; i < n; i++)
         ynrm += y[i] * y[i];
@@ -599,7 +601,7 @@ static int spectral_radius(const rb_model *m, rb_data *d, double *work, double *
     int it, done = 0;
     double sigma = 0;
     for (it = 0; it < maxit && !done; it++) {
-        if (rb_rhs(m, d, d->t, v, fv)) return -1;
+        if (f(user, v, fv)) return -1;
         double dfn = 0;
         for (int i = 0; i < n; i++)
             dfn += (fv[i] - fn[i]) * (fv[i] - fn[i]);
@@ -629,7 +631,31 @@ static int spectral_radius(const rb_model *m, rb_data *d, double *work, double *
     vnrm = sqrt(vnrm);
     for (int i = 0; i < n; i++)
         v[i] = vnrm > 0 && isfinite(vnrm) ? v[i] / vnrm : 0.0;
-    return rb_rhs(m, d, d->t, y, d->ydot) ? -1 : 0; /* outputs back at the current state */
+    return 0;
+}
+
+typedef struct rhs_at {
+    const rb_model *m;
+    rb_data *d;
+} rhs_at;
+
+static int rhs_at_t(void *user, const double *y, double *out)
+{
+    rhs_at *a = user;
+    return rb_rhs(a->m, a->d, a->d->t, y, out);
+}
+
+/* Spectral radius of df/dy at (d->t, d->y): nonlinear power iteration on finite-difference
+ * Jacobian-vector products, as in RKC's spcrad (Sommeijer, Shampine & Verwer 1998): the
+ * perturbation keeps the norm sqrt(eps) |y| and is redirected along f(y + v) - f(y). A real
+ * dominant eigenvalue gives converging ratios; a complex pair makes them cycle, then the
+ * geometric mean of the last ratios (||J^k v||^(1/k)) is used. */
+static int spectral_radius(const rb_model *m, rb_data *d, double *work, double *rho, int *converged,
+                           int thorough)
+{
+    rhs_at a = {m, d};
+    if (rb_power_radius(m->ny, d->y, rhs_at_t, &a, work, thorough, rho, converged)) return -1;
+    return rb_rhs(m, d, d->t, d->y, d->ydot) ? -1 : 0; /* outputs back at the current state */
 }
 
 /* Interval, stages and substeps for the table in m->integ at spectral radius rho. */
@@ -681,7 +707,7 @@ static int stable_step(const rb_model *m, rb_data *d, rb_stability *out, int *co
                        int thorough)
 {
     memset(out, 0, sizeof *out);
-    const rb_table_info *info = rb_table_find(m->integ.table);
+    const rb_table_info *info = rb_table_find(single_table(m));
     if (!info || !(m->integ.dt > 0)) return -1;
     rb_integ *in = d->integ;
     double *work = in ? in->work : malloc(sizeof(double) * 3 * (size_t)m->ny);
@@ -798,7 +824,7 @@ static int running_estimate_init(const rb_model *m, rb_data *d, rb_integ *in, rb
             in->ladder[0] = in->erk;
             continue;
         }
-        in->ladder[k] = rb_erk_create(m->ny, d->y, d->t, o->table, lo + k, in->h, engine_rhs,
+        in->ladder[k] = rb_erk_create(m->ny, d->y, d->t, in->info->name, lo + k, in->h, engine_rhs,
                                       engine_post, in, err);
         if (!in->ladder[k]) return -1;
         warm_instance(m, d, in, in->ladder[k]);
@@ -823,6 +849,10 @@ void rb_integrator_restart(const rb_model *m, rb_data *d)
     rb_integ *in = d->integ;
     if (!in) return;
     in->m = m, in->d = d;
+    if (in->mr) {
+        rb_mrkc_restart(in->mr);
+        return;
+    }
     if (in->every > 0) {
         int s0 = in->st.start_stages, lo = in->lad_lo;
         if (in->ladder) in->erk = in->ladder[s0 - lo];
@@ -990,6 +1020,14 @@ int rb_integrator_status(const rb_data *d, rb_integ_status *out)
     if (!in) return -1;
     *out = in->st;
     out->latent = in->latent;
+    if (in->mr) { /* the multirate integrator's slow stages */
+        rb_mrkc_info mi;
+        rb_mrkc_get(in->mr, &mi, NULL, 0);
+        out->stages = mi.slow_stages, out->peak_stages = mi.peak_stages;
+        out->max_stages = mi.max_stages;
+        out->raises = mi.raises, out->saturated = mi.saturated;
+        out->rho = mi.rho_run, out->jvps = mi.jvps;
+    }
     return 0;
 }
 
@@ -1005,11 +1043,39 @@ static int thorough_start(const rb_model *m, rb_data *d, rb_integ *in)
     return 0;
 }
 
+/* rb_integrator_init for the multirate table (mrkc.c). */
+static int mrkc_init(const rb_model *m, rb_data *d, rb_error *err)
+{
+    rb_integ *in = calloc(1, sizeof *in);
+    if (!in || !(in->work = malloc(sizeof(double) * 4 * (size_t)m->ny))) {
+        free(in);
+        return rb_error_set(err, m->source, 0, 0, "integrator: out of memory");
+    }
+    in->m = m, in->d = d, in->info = rb_table_find("rkc2");
+    in->ylast = in->work + 3 * m->ny;
+    d->integ = in;
+    if (!(in->mr = rb_mrkc_create(m, d, &in->stab, err))) {
+        rb_integrator_free(d);
+        return -1;
+    }
+    in->stages = in->stab.stages;
+    in->substeps = in->stab.substeps;
+    in->h = m->integ.dt / in->substeps;
+    in->st.stages = in->st.start_stages = in->st.peak_stages = in->st.max_stages = in->stages;
+    in->st.rho_start = in->stab.rho;
+    return 0;
+}
+
 int rb_integrator_init(const rb_model *m, rb_data *d, rb_error *err)
 {
     rb_integrator_free(d);
     const rb_integrator_opts *o = &m->integ;
-    const rb_table_info *info = rb_table_find(o->table);
+    if (!strcmp(o->table, RB_MRKC_NAME) && m->nbushing > 0) {
+        if (!(o->dt > 0))
+            return rb_error_set(err, m->source, 0, 0, "integrator dt must be > 0 (got %g)", o->dt);
+        return mrkc_init(m, d, err);
+    }
+    const rb_table_info *info = rb_table_find(single_table(m));
     if (!info)
         return rb_error_set(err, m->source, 0, 0, "unknown integrator table '%s' (accepted: %s)",
                             o->table, table_names());
@@ -1066,8 +1132,8 @@ int rb_integrator_init(const rb_model *m, rb_data *d, rb_error *err)
                 "rtbush: integrator '%s': step %g s is above %g of the stable step %g s "
                 "(spectral radius %g 1/s)\n",
                 o->table, in->h, safety_of(m), in->stab.h_stable, in->stab.rho);
-    in->erk = rb_erk_create(m->ny, d->y, d->t, o->table, in->stages, in->h, engine_rhs, engine_post,
-                            in, err);
+    in->erk = rb_erk_create(m->ny, d->y, d->t, info->name, in->stages, in->h, engine_rhs,
+                            engine_post, in, err);
     if (!in->erk || running_estimate_init(m, d, in, err)) {
         rb_integrator_free(d);
         return -1;
@@ -1083,6 +1149,7 @@ int rb_step(const rb_model *m, rb_data *d, double h, int substeps)
     int n = substeps > 0 ? substeps : in->substeps;
     double hs = h / n;
     in->m = m, in->d = d;
+    if (in->mr) return rb_mrkc_step(in->mr, m, d, h, n);
     if (changed_outside(m, d)) rb_erk_reset(in->erk, d->t); /* reset, assembly, state load */
     product_begin(m, d, in);
     int r = RB_STEP_OK;
@@ -1124,6 +1191,7 @@ void rb_integrator_inputs_changed(const rb_model *m, rb_data *d)
     rb_integ *in = d->integ;
     if (!in) return;
     in->m = m, in->d = d;
+    if (in->mr) return; /* the split is exact whatever the inputs of the frozen operator */
     rb_erk_reset(in->erk, d->t);
     remember(m, d);
 }
@@ -1191,7 +1259,7 @@ int rb_reference_integrate_method(const rb_model *m, rb_data *d, double tend, do
     SUNContext_Free(&ctx);
     if (r) return -1;
     d->t = tend;
-    renormalise(m, d->y);
+    rb_renormalise(m, d->y);
     if (rb_rhs(m, d, d->t, d->y, d->ydot)) return -1; /* outputs at the final state */
     if (d->integ) rb_integrator_inputs_changed(m, d); /* the fixed-step run restarts here */
     return 0;
