@@ -932,6 +932,8 @@ RB_KERNEL void rb_kkt_solve(const rb_model *m, rb_data *d, double *b)
     kkt_backward(m, d, y, b);
 }
 
+static void spin_couple_kkt(const rb_model *m, rb_data *d, double a);
+
 void rb_kkt_force_acc(const rb_model *m, rb_data *d)
 {
     const rb_kkt_plan *s = m->kkt;
@@ -943,6 +945,10 @@ void rb_kkt_force_acc(const rb_model *m, rb_data *d)
     for (int r = 0; r < s->nc; r++)
         x[s->nv + r] = 0.0;
     rb_kkt_solve(m, d, x);
+    /* the driveline rotor is part of the mass operator (rb_spin_coupling): the fast part sees it
+     * as the full right-hand side does, so the two parts still add up to it */
+    const double ca = rb_spin_inertia(m, d);
+    if (ca > 0) spin_couple_kkt(m, d, ca);
     for (int b = 0; b < m->nbody; b++) {
         double *acc = d->acc + 6 * b;
         v3_copy(acc, x + 6 * b);

@@ -84,6 +84,8 @@ int rb_rhs_fast(const rb_model *m, rb_data *d, double t, const double *y, double
             m3_tmulv(nb, d->R + 9 * k, d->trq + 3 * k);
             m3_mulv(acc + 3, b->inv_inertia, nb);
         }
+        const double a = rb_spin_inertia(m, d);
+        if (a > 0) spin_couple_free(m, d, a);
     }
     rb_qdot(m, y, ydot);
     memcpy(ydot + m->nq, d->acc, sizeof(double) * (size_t)m->nv);
