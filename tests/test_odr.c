@@ -843,6 +843,53 @@ static void test_crg_write(void **st)
     unlink(out);
 }
 
+/* rb_odr_set_friction_map: a straight OpenCRG grid of friction values in world coordinates
+ * (x 20..100 m, y -5..5 m on the country road's road 1) replaces the lanes' friction inside it,
+ * the lane's stays outside it and at a NaN value; a curved map is refused. */
+static void test_friction_map_lib(void **st)
+{
+    (void)st;
+    const char *text = "$ROAD_CRG\nREFERENCE_LINE_START_U = 0\nREFERENCE_LINE_END_U = 80\n"
+                       "REFERENCE_LINE_INCREMENT = 40\nREFERENCE_LINE_START_X = 20\n"
+                       "REFERENCE_LINE_START_Y = 0\n$\n$ROAD_CRG_MODS\nGRID_NAN_MODE = 0\n$\n"
+                       "$KD_DEFINITION\n#:LDFI\nD:long section at v = -5,m\n"
+                       "D:long section at v = 5,m\n$\n$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$\n"
+                       "                 0.3                 0.5\n"
+                       "                 0.3                 0.5\n"
+                       "           *missing*                 0.5\n";
+    rb_error e;
+    rb_crg *map = rb_crg_load_mem(text, strlen(text), "mu.crg", &e);
+    assert_non_null(map);
+    rb_odr *n = load("config/roads/country_road.xodr");
+    assert_int_equal(rb_odr_set_friction_map(n, map, "mu.crg", &e), 0);
+    double z, nn[3], mu;
+    rb_odr_hint h = {-1, -1};
+    assert_int_equal(rb_odr_query(n, 30, -1.75, &h, &z, nn, &mu), 0);
+    assert_near(mu, 0.3 + 0.2 * (3.25 / 10), 1e-12); /* bilinear across v */
+    assert_int_equal(rb_odr_query(n, 50, -4.5, &h, &z, nn, &mu), 0);
+    assert_near(mu, 0.31, 1e-12); /* road 1's shoulder edge: the map, not the shoulder's 0.6 */
+    assert_int_equal(rb_odr_query(n, 10, -1.75, &h, &z, nn, &mu), 0);
+    assert_near(mu, 1.0, 0); /* before the map: the lane's */
+    assert_int_equal(rb_odr_query(n, 95, -4.0, &h, &z, nn, &mu), 0);
+    assert_true(mu != 0.3 && mu > 0.5); /* the NaN cell's neighbourhood: the lane's friction */
+    rb_odr_point p;
+    assert_int_equal(rb_odr_st_to_world(n, 0, 50, 1.75, &p), 0);
+    assert_near(p.friction, 0.3 + 0.2 * (6.75 / 10), 1e-12); /* points too (ROAD_STATE) */
+    rb_odr_free(n);
+    /* curved: refused */
+    const char *curved = "$ROAD_CRG\nREFERENCE_LINE_START_U = 0\nREFERENCE_LINE_END_U = 1\n"
+                         "REFERENCE_LINE_INCREMENT = 1\n$\n$KD_DEFINITION\n#:LDFI\n"
+                         "D:reference line phi,rad\nD:long section at v = 0,m\n$\n$$$$\n"
+                         "           *missing*                 0.5\n"
+                         "                 0.1                 0.5\n";
+    map = rb_crg_load_mem(curved, strlen(curved), "c.crg", &e);
+    assert_non_null(map);
+    n = load("config/roads/country_road.xodr");
+    assert_int_equal(rb_odr_set_friction_map(n, map, "c.crg", &e), -1);
+    assert_non_null(strstr(e.msg, "straight"));
+    rb_odr_free(n);
+}
+
 /* the paper's bumps as CRG (config/roads/paper_bumps.crg, on paper_bumps.xodr) against the
  * engine's analytic bumps (rb_road_paper_bumps): the 1 - cos bumps within 0.3 mm where the
  * lateral factor is 0 or 1 (the grid's 0.025 m along u), the lateral 0.05 m ramps within 12 mm
@@ -1042,6 +1089,7 @@ int main(void)
         cmocka_unit_test(test_malformed_crg),
         cmocka_unit_test(test_crg_binary),
         cmocka_unit_test(test_crg_write),
+        cmocka_unit_test(test_friction_map_lib),
         cmocka_unit_test(test_paper_bumps_crg),
         cmocka_unit_test(test_grade_drive_force),
         cmocka_unit_test(test_banked_curve_steer),

@@ -64,6 +64,12 @@ done
 [ $? -eq 2 ] || bad "--crg-format XX: not a usage error"
 out=$("$EXE" --crg "$tmp/none.crg" --write-crg "$tmp/c.crg" 2>&1); rc=$?
 [ $rc -eq 1 ] && echo "$out" | grep -q "none.crg" || bad "--write-crg of a missing file: exit $rc '$out'"
+# --friction-map: the map's 0.4 at (road 1, s 50, lane -1) of the country road, the lane's 1.0
+# without it
+printf '$ROAD_CRG\nREFERENCE_LINE_START_U = 0\nREFERENCE_LINE_END_U = 80\nREFERENCE_LINE_INCREMENT = 80\nREFERENCE_LINE_START_X = 20\n$\n$KD_DEFINITION\n#:LDFI\nD:long section at v = -5,m\nD:long section at v = 5,m\n$\n$$$$\n%20s%20s\n%20s%20s\n' 0.4 0.4 0.4 0.4 >"$tmp/mu.crg"
+out=$("$EXE" config/roads/country_road.xodr --friction-map "$tmp/mu.crg" --st 1 50 -1.75) || bad "--friction-map exit $?"
+echo "$out" | python3 -c 'import json,sys; p=json.load(sys.stdin); assert p["friction"] == 0.4, p' ||
+    bad "--friction-map: $out"
 # usage: two actions, a missing value, a bad number
 "$EXE" config/roads/junction_t.xodr --st 10 1 0 --xy 1 2 >/dev/null 2>&1; rc=$?
 [ $rc -eq 2 ] || bad "--st with --xy: exit $rc"

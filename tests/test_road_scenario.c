@@ -309,12 +309,93 @@ static void test_scenario_crg(void **st)
     rb_odr_free(bare);
 }
 
+/* A friction map (docs/roads.md "Friction"): mu 0.3 over road 1 from x = 20 to 100 m, written
+ * to path. nan_cell: one grid value NaN (the lane's friction there). */
+static void write_friction_map(const char *path, double mu, int nan_cell)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "$CT\nfriction map for test_road_scenario\n$\n$ROAD_CRG\n"
+               "REFERENCE_LINE_START_U = 0\nREFERENCE_LINE_END_U = 80\n"
+               "REFERENCE_LINE_INCREMENT = 10\nREFERENCE_LINE_START_X = 20\n"
+               "REFERENCE_LINE_START_Y = 0\nREFERENCE_LINE_START_PHI = 0\n$\n"
+               "$ROAD_CRG_MODS\nGRID_NAN_MODE = 0\n$\n$KD_DEFINITION\n#:LDFI\n"
+               "D:long section at v = -5,m\nD:long section at v = 0,m\n"
+               "D:long section at v = 5,m\n$\n"
+               "$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$$\n");
+    for (int i = 0; i < 9; i++) {
+        for (int j = 0; j < 3; j++) {
+            if (nan_cell && i == 4 && j == 0)
+                fprintf(f, "%20s", "*missing*");
+            else
+                fprintf(f, "%20.13e", mu);
+        }
+        fputc('\n', f);
+    }
+    fclose(f);
+}
+
+/* Full brake from 60 km/h for 1 s on lane -1 of road 1 (s = 30 m on), with and without a friction
+ * map of mu_map there: the mean deceleration. The paper's full brake demand locks the wheels
+ * (issue 15's brief: 39 m from 90 km/h), so the deceleration is the sliding friction's, which the
+ * map scales: the ratio of the two runs is the map's mu (within 15 %: the tire's sliding
+ * coefficient falls a little with speed, and the 0.3 s before the lock). */
+static double brake_decel(const char *map)
+{
+    char extra[900] = "";
+    if (map) snprintf(extra, sizeof extra, "  friction_map: %s\n", map);
+    rb_run r;
+    open_ok("  start: {road: \"1\", s: 30, lane: -1, speed_kmh: 60}\n", extra, &r);
+    rb_car_out o;
+    rb_rhs(r.m, r.d, r.d->t, r.d->y, r.d->ydot);
+    rb_car_outputs(r.m, &r.car, r.d, &o);
+    double v0 = o.speed;
+    const int n = (int)(1.0 / r.m->integ.dt);
+    for (int k = 0; k < n; k++)
+        rbt_run_tick(&r, 0.0, 0.0, 1.0);
+    rb_rhs(r.m, r.d, r.d->t, r.d->y, r.d->ydot);
+    rb_car_outputs(r.m, &r.car, r.d, &o);
+    double a = (v0 - o.speed) / 1.0;
+    printf("full brake from %.2f m/s %s: %.2f m/s after 1 s, %.3f m/s^2 (%.3f g), x %.2f m\n", v0,
+           map ? "on the friction map" : "on the lane's friction", o.speed, a, a / 9.81, o.pos[0]);
+    assert_true(o.pos[0] > 30 && o.pos[0] < 100); /* inside the map all along */
+    rb_run_close(&r);
+    return a;
+}
+
+static void test_friction_map(void **st)
+{
+    (void)st;
+    char map[] = "/tmp/rb_friction_map_XXXXXX";
+    int fd = mkstemp(map);
+    assert_true(fd >= 0);
+    close(fd);
+    write_friction_map(map, 0.3, 0);
+    double a1 = brake_decel(NULL), a3 = brake_decel(map);
+    printf("deceleration ratio %.3f (the map's mu 0.3)\n", a3 / a1);
+    assert_true(a1 > 6.0);
+    assert_true(fabs(a3 / a1 - 0.3) < 0.045);
+    /* a value outside [0, 10] is refused, naming the map, the row and the column */
+    write_friction_map(map, -0.5, 0);
+    rb_run r;
+    rb_error e;
+    char extra[900];
+    snprintf(extra, sizeof extra, "  friction_map: %s\n", map);
+    assert_int_equal(open_scenario("  speed_kmh: 30\n", extra, &r, &e), -1);
+    char b[900];
+    rb_error_str(&e, b, sizeof b);
+    printf("refused: %s\n", b);
+    assert_non_null(strstr(b, map));
+    assert_non_null(strstr(b, "row 1 (u = 0 m), column 1 (v = -5 m)"));
+    unlink(map);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_lane_state_analytic), cmocka_unit_test(test_start_errors),
         cmocka_unit_test(test_start_lane_right),    cmocka_unit_test(test_start_lane_left),
-        cmocka_unit_test(test_scenario_crg),
+        cmocka_unit_test(test_scenario_crg),        cmocka_unit_test(test_friction_map),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

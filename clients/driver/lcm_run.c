@@ -195,9 +195,9 @@ static int write_trial(drv_lcm_ctx *c, double speed_kmh, char *path, size_t n, c
         return -1;
     }
     /* road: the OpenDRIVE network (with its CRG and the start on it) when the scenario has one */
-    char *files[4] = {sc.vehicle, sc.odr[0] ? sc.odr : sc.road, sc.inputs, sc.crg},
-         abs[4][PATH_MAX];
-    for (int k = 0; k < 4; k++)
+    char *files[5] = {sc.vehicle, sc.odr[0] ? sc.odr : sc.road, sc.inputs, sc.crg, sc.fmap},
+         abs[5][PATH_MAX];
+    for (int k = 0; k < 5; k++)
         if (files[k][0] && !realpath(files[k], abs[k])) {
             snprintf(err, errn, "%s: %s", files[k], strerror(errno));
             return -1;
@@ -222,6 +222,11 @@ static int write_trial(drv_lcm_ctx *c, double speed_kmh, char *path, size_t n, c
     if (sc.crg[0]) {
         fputs("  crg: ", f);
         yaml_quoted(f, abs[3]);
+        fputc('\n', f);
+    }
+    if (sc.fmap[0]) {
+        fputs("  friction_map: ", f);
+        yaml_quoted(f, abs[4]);
         fputc('\n', f);
     }
     if (sc.has_start) {

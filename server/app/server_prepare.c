@@ -144,6 +144,8 @@ static void prep_run(rb_server *s, const char *path, int ny, int nbushing, int l
          check_regular(sc.odr, c->max_yaml_bytes, "control.max_yaml_bytes", why, sizeof why)) ||
         (sc.crg[0] &&
          check_regular(sc.crg, c->max_yaml_bytes, "control.max_yaml_bytes", why, sizeof why)) ||
+        (sc.fmap[0] &&
+         check_regular(sc.fmap, c->max_yaml_bytes, "control.max_yaml_bytes", why, sizeof why)) ||
         check_regular(sc.inputs, c->max_csv_bytes, "control.max_csv_bytes", why, sizeof why))
         goto refused;
     rb_run_opts o = s->sim.opts;

@@ -128,6 +128,13 @@ int rb_run_open_odr(rb_run *r, rb_error *err)
         }
         rb_odr_attach_crg(net, crg);
     }
+    if (sc->fmap[0]) {
+        rb_crg *map = rb_crg_load(sc->fmap, err);
+        if (!map || rb_odr_set_friction_map(net, map, sc->fmap, err)) {
+            rb_odr_free(net);
+            return -1;
+        }
+    }
     rb_car_road *cr = malloc(sizeof *cr);
     if (!cr) {
         rb_odr_free(net);

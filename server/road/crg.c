@@ -207,6 +207,11 @@ void rb_crg_uv_to_xy(const rb_crg *c, double u, double v, double *x, double *y)
     *y = c->py[i] + d * sp + v * cp;
 }
 
+int rb_crg_curved(const rb_crg *c)
+{
+    return c->curved;
+}
+
 int rb_crg_xy_to_uv(const rb_crg *c, double x, double y, double *u, double *v)
 {
     if (!c->curved) {

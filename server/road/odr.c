@@ -115,6 +115,7 @@ struct rb_odr {
     int *cstart, *cseg; /* CSR: the segments of cell c are cseg[cstart[c] .. cstart[c + 1]) */
     rb_crg **owned;
     int nowned;
+    const rb_crg *fmap; /* the friction map (owned, in `owned`), NULL: none */
 };
 
 /* ---- numerics --------------------------------------------------------------------------- */
@@ -524,6 +525,20 @@ static double surf_z(const rb_odr *net, const road *r, double s, double t, doubl
     return z;
 }
 
+/* The friction map's value at world (x, y) where it has one (inside its grid, not NaN), else
+ * the lane's friction fl. */
+static double map_friction(const rb_crg *map, double x, double y, double fl)
+{
+    double u, v, mu, du, dv;
+    int nu, nv;
+    double u0, u1, v0, v1;
+    if (rb_crg_xy_to_uv(map, x, y, &u, &v) != 0) return fl;
+    rb_crg_extent(map, &nu, &nv, &u0, &u1, &v0, &v1);
+    if (u < u0 || u > u1 || v < v0 || v > v1) return fl;
+    if (rb_crg_eval(map, u, v, &mu, &du, &dv) != 0 || !isfinite(mu)) return fl;
+    return mu;
+}
+
 static void fill_point(const rb_odr *net, int ri, double s, double t, double rx, double ry,
                        double hdg, double kappa, rb_odr_point *p)
 {
@@ -547,6 +562,7 @@ static void fill_point(const rb_odr *net, int ri, double s, double t, double rx,
     p->n[2] = n2 / nn;
     double inside;
     p->lane = lane_at(r, s, t, &p->lane_type, &p->friction, &inside);
+    if (net->fmap) p->friction = map_friction(net->fmap, p->x, p->y, p->friction);
 }
 
 int rb_odr_st_to_world(const rb_odr *net, int ri, double s, double t, rb_odr_point *p)
@@ -1401,6 +1417,44 @@ void rb_odr_attach_crg(rb_odr *net, rb_crg *crg)
         a->s1 = r->len;
         a->zscale = 1;
     }
+}
+
+int rb_odr_set_friction_map(rb_odr *net, rb_crg *map, const char *name, rb_error *err)
+{
+    if (!net || !map) return rb_error_set(err, name, 0, 0, "no network or no map");
+    if (rb_crg_curved(map)) {
+        rb_crg_free(map);
+        return rb_error_set(err, name, 0, 0,
+                            "friction map: its reference line must be straight (no 'reference "
+                            "line phi' channel; REFERENCE_LINE_START_PHI turns it): a curved one "
+                            "would cost a search along it in every tire's query");
+    }
+    int nu, nv;
+    double u0, u1, v0, v1;
+    rb_crg_extent(map, &nu, &nv, &u0, &u1, &v0, &v1);
+    for (int i = 0; i < nu; i++)
+        for (int j = 0; j < nv; j++) {
+            double mu = rb_crg_grid(map, i, j);
+            if (!isnan(mu) && !(mu >= 0 && mu <= 10)) {
+                char m[300];
+                snprintf(m, sizeof m,
+                         "friction map: %g at row %d (u = %g m), column %d (v = %g m): a "
+                         "friction coefficient is in [0, 10] (NaN: the lane's)",
+                         mu, i + 1, u0 + (u1 - u0) * (nu > 1 ? (double)i / (nu - 1) : 0), j + 1,
+                         v0 + (v1 - v0) * (nv > 1 ? (double)j / (nv - 1) : 0));
+                rb_crg_free(map);
+                return rb_error_set(err, name, 0, 0, "%s", m);
+            }
+        }
+    rb_crg **o = realloc(net->owned, (size_t)(net->nowned + 1) * sizeof *o);
+    if (!o) {
+        rb_crg_free(map);
+        return rb_error_set(err, name, 0, 0, "out of memory");
+    }
+    net->owned = o;
+    net->owned[net->nowned++] = map;
+    net->fmap = map;
+    return 0;
 }
 
 static int resolve(rd *R, rb_odr *net, const xmlNode *root)

@@ -54,7 +54,8 @@ typedef struct rb_odr_point {
     double n[3];     /* unit surface normal (grade, superelevation, CRG included), n[2] > 0 */
     int lane;        /* OpenDRIVE lane id (> 0 left, < 0 right); 0: outside every lane */
     int lane_type;   /* rb_lane_type of that lane (RB_LANE_NONE outside) */
-    double friction; /* lane material friction (1.0 when the file gives none) */
+    double friction; /* lane material friction (1.0 when the file gives none), or the friction
+                        map's value there (rb_odr_set_friction_map) */
 } rb_odr_point;
 
 /* A caller's hint for the inverse: the road and the segment of the spatial index found last.
@@ -84,6 +85,14 @@ double rb_odr_length(const rb_odr *net, int road);
 /* Attach a CRG surface to every road of net (as the OpenDRIVE <surface><CRG mode="attached">
  * would: u = s, v = t, z added to the road's). The network takes ownership of crg. */
 void rb_odr_attach_crg(rb_odr *net, rb_crg *crg);
+
+/* A friction map (docs/roads.md "Friction"): an OpenCRG grid on its own straight reference line
+ * (world x, y through REFERENCE_LINE_START_X/_Y/_PHI; a curved line is refused) whose values are
+ * the tire-road friction coefficient. Inside the grid, where it has a value (not NaN), the value
+ * replaces the lane's material friction in every point and query; outside, the lane's stays.
+ * The network takes ownership of map (freed on failure too). 0, or -1 with err set (name: the
+ * map's file) for a value outside [0, 10], naming its row, column, u and v. */
+int rb_odr_set_friction_map(rb_odr *net, rb_crg *map, const char *name, rb_error *err);
 
 /* Road coordinates to world: the point at (road, s, t) with heading, normal, lane, friction.
  * s is clamped to [0, length]. 0, or -1 for a bad road index. */

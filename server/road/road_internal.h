@@ -11,5 +11,7 @@ int rb_crg_eval(const rb_crg *crg, double u, double v, double *z, double *dz_du,
 
 /* reference-line heading of a CRG at u (its own reference line) */
 double rb_crg_phi(const rb_crg *crg, double u);
+/* 1 when the reference line is curved (a phi channel), 0 when straight. */
+int rb_crg_curved(const rb_crg *crg);
 
 #endif

@@ -49,8 +49,9 @@ typedef struct rb_scenario {
     char brakes[512];     /* the brake-system file ("": none, the paper's brake demand 0..1) */
     /* `road: FILE.xodr` (docs/roads.md "Scenarios on OpenDRIVE roads"): the OpenDRIVE network
      * the tires stand on (road[] is then "": the vehicle file's own flat road under it), with an
-     * optional `crg: FILE.crg` laid on every road of it ("": none). */
-    char odr[512], crg[512];
+     * optional `crg: FILE.crg` laid on every road of it ("": none) and an optional
+     * `friction_map: FILE.crg` (rb_odr_set_friction_map; "": none). */
+    char odr[512], crg[512], fmap[512];
     /* `start: {road, s, lane[, speed | speed_kmh]}`: the car on lane `start_lane` of road
      * `start_road` at `start_s`, heading along the lane's driving direction (has_start 0: at
      * x = 0 heading +x, as on every other road). The car that opens the network checks them

@@ -57,7 +57,8 @@ static int load_scenario_doc(rb_yreader *L, const yaml_node_t *root, rb_scenario
     static const char *const keys[] = {
         "name",       "vehicle", "road",     "inputs", "variant",
         "speed_kmh",  "speed",   "duration", "settle", "max_drive_torque",
-        "powertrain", "brakes",  "crg",      "start",  NULL};
+        "powertrain", "brakes",  "crg",      "start",  "friction_map",
+        NULL};
     if (root->type != YAML_MAPPING_NODE)
         return rb_yaml_fail_raw(L, root, "expected a mapping at the top level (got %s)",
                                 rb_yaml_got(L, root));
@@ -98,6 +99,15 @@ static int load_scenario_doc(rb_yreader *L, const yaml_node_t *root, rb_scenario
         if (rb_yaml_str(L, n, "key 'crg'", &crg) < 0) return -1;
         if (rb_yaml_resolve_path(sc->crg, sizeof sc->crg, L->path, crg))
             return rb_yaml_fail(L, n, "key 'crg': the path is too long");
+    }
+    const char *fm = NULL; /* optional: a friction map (docs/roads.md "Friction") */
+    if ((n = rb_yaml_find(L, v, "friction_map"))) {
+        if (!odr)
+            return rb_yaml_fail(L, n,
+                                "key 'friction_map': needs an OpenDRIVE road (road: FILE.xodr)");
+        if (rb_yaml_str(L, n, "key 'friction_map'", &fm) < 0) return -1;
+        if (rb_yaml_resolve_path(sc->fmap, sizeof sc->fmap, L->path, fm))
+            return rb_yaml_fail(L, n, "key 'friction_map': the path is too long");
     }
     double kmh = -1, ms = -1;
     if ((n = rb_yaml_find(L, v, "start"))) {

@@ -4,6 +4,7 @@
  *   rtbush-road FILE.xodr [--crg FILE.crg] --st ROAD S T   the world point, heading, normal,
  *                                                          lane and friction at (ROAD, S, T)
  *   rtbush-road FILE.xodr [--crg FILE.crg] --xy X Y        the inverse: road, s, t, lane at (X, Y)
+ *   (--friction-map FILE.crg: the friction those report from a friction map)
  *   rtbush-road FILE.xodr --plot OUT.png                   plan view (lanes) and elevation
  *   rtbush-road --crg IN.crg --write-crg OUT.crg [--crg-format KDBI]
  *                                                          the surface in another OpenCRG data
@@ -200,7 +201,7 @@ done:
 
 int main(int argc, char **argv)
 {
-    const char *crg_path = NULL, *plot_out = NULL, *crg_out = NULL;
+    const char *crg_path = NULL, *plot_out = NULL, *crg_out = NULL, *fmap_path = NULL;
     int crg_fmt = 3;
     static const char *const crg_fmts[] = {"LRFI", "LDFI", "KRBI", "KDBI", NULL};
     int st = 0, xy = 0, interp = 0;
@@ -235,6 +236,8 @@ int main(int argc, char **argv)
     const rb_opt opts[] = {
         RB_STR("crg", 0, &crg_path, "FILE.crg",
                "an OpenCRG surface laid on every road (u = s, v = t, its z added)"),
+        RB_STR("friction-map", 0, &fmap_path, "FILE.crg",
+               "a friction map: an OpenCRG grid of friction values in world x, y (docs/roads.md)"),
         RB_FLAG("st", 0, &st, "--st ROAD S T: the world point at road ROAD (its id), s, t"),
         RB_FLAG("xy", 0, &xy, "--xy X Y: the road point under world (X, Y)"),
         RB_STR("plot", 0, &plot_out, "OUT.png", "draw plan view (lanes) and elevation (gnuplot)"),
@@ -311,6 +314,14 @@ int main(int argc, char **argv)
         }
         rb_crg_set_interp(c, interp ? RB_CRG_SMOOTH : RB_CRG_BILINEAR);
         rb_odr_attach_crg(net, c);
+    }
+    if (fmap_path) {
+        rb_crg *c = rb_crg_load(fmap_path, &err);
+        if (!c || rb_odr_set_friction_map(net, c, fmap_path, &err)) {
+            fprintf(stderr, PROG ": %s\n", rb_error_str(&err, buf, sizeof buf));
+            rb_odr_free(net);
+            return RB_EXIT_FAIL;
+        }
     }
     int rc;
     if (st) {
