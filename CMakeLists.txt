@@ -313,6 +313,7 @@ set_tests_properties(test_cli_app PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DI
 # make test runs them; make test-sanitize leaves them out (ctest -LE slow): under ASan/UBSan they
 # took 10.5 of the pass's 24 CPU minutes, and what they run (the car's tick, rtbush-batch,
 # rtbush-handling, rtbush-sweep's batches) the sanitizers see in test_car, test_handling_cli,
-# test_runparams, test_replay_lockstep and the fuzz replays.
+# test_runparams, test_replay_lockstep and the fuzz replays (the 60 s soak is labelled so in
+# tests/reliability: its memory is checked under valgrind in make test).
 set_property(TEST test_lowspeed test_straight test_handling handling_quick_bushing handling_mf61
                   test_sweep test_sweep_ssh test_sweep_slurm APPEND PROPERTY LABELS slow)

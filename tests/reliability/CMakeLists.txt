@@ -38,8 +38,10 @@ foreach(t test_reliability_flood test_reliability_valgrind)
     set_tests_properties(${t} PROPERTIES RUN_SERIAL ON)
   endif()
 endforeach()
+# the soak is `slow` for the sanitizer pass (make test-sanitize: ctest -LE slow): a 60 s session
+# whose memory the Release pass checks under valgrind (test_reliability_valgrind)
 if(TEST test_reliability_soak)
-  set_tests_properties(test_reliability_soak PROPERTIES LABELS "reliability;soak"
+  set_tests_properties(test_reliability_soak PROPERTIES LABELS "reliability;soak;slow"
                        ENVIRONMENT "RB_SOAK_SECONDS=60")
 endif()
 # Under AddressSanitizer the allocator keeps freed blocks in a quarantine (up to 256 MB) to catch
