@@ -7,7 +7,7 @@
 #      CSV loads for a second on the worker and fails on its last line, of one over
 #      control.max_csv_bytes, of one whose inputs are a 0600 secret, of /etc/shadow and of the
 #      secret itself: VEHICLE_STATE keeps arriving at the tick rate meanwhile (at least 90 % of
-#      the ticks, no gap over 50 ms; before the fix the FIFO froze the loop for good and the CSV
+#      the ticks, no gap over 50 ms, 200 ms under the sanitizers; before the fix the FIFO froze the loop for good and the CSV
 #      for seconds) and each error arrives on SIM_STATUS; then no 8-character piece of the
 #      secret is anywhere in the recorded log.
 #   2. The unsigned SIM_CONTROL sequence per sender (control_netns_client seq).
@@ -77,18 +77,25 @@ for i in $(seq 200); do
     kill -0 "$S" 2>/dev/null || fail "server exited"
     sleep 0.05
 done
+# The gap is the client's: LCM's arrival times in this process, which shares the machine's two
+# cores with another ctest job. Under the sanitizers (a server linked with libasan) that job runs
+# ~3 times slower and the client was seen descheduled for 83 ms while the server missed no tick
+# (gap_ticks 1, 97 % of the ticks in the window): there the bound is 200 ms, still far below the
+# freezes this checks for (2.9 s for a 10-million-row CSV, for ever for a FIFO).
+GAP_MS=50
+if ldd "$SERVER" 2>/dev/null | grep -q libasan; then GAP_MS=200; fi
 check() { # PATH WANT: the error WANT arrives, the stream goes on meanwhile
     local out
     out=$("$CLIENT" scenario "$URL" "$P" "$1" 1000 20) || { echo "$out"; fail "set_scenario $1: no end"; }
     echo "  $(basename "$1"): $out"
     grep -q -- "$2" <<<"$out" || fail "set_scenario $1: not \"$2\""
-    python3 - "$out" <<'EOF' || fail "set_scenario $1: the stream stalled"
+    python3 - "$out" "$GAP_MS" <<'EOF' || fail "set_scenario $1: the stream stalled"
 import sys
 w = sys.argv[1].split()
 states, expected, gap_ms = int(w[1]), float(w[3]), float(w[5])
-# 90 % of the ticks, no gap over 50 ms (the freeze was 2.9 s for a 10-million-row CSV, and for
+# 90 % of the ticks, no gap over GAP_MS (the freeze was 2.9 s for a 10-million-row CSV, and for
 # ever for a FIFO); the wait is short for the refusals: judge the ratio only over 100 ticks
-ok = gap_ms <= 50 and (expected < 100 or states >= 0.9 * expected)
+ok = gap_ms <= float(sys.argv[2]) and (expected < 100 or states >= 0.9 * expected)
 print("    %d of %.0f ticks, largest gap %.1f ms: %s" % (states, expected, gap_ms,
       "ok" if ok else "FAIL"))
 sys.exit(0 if ok else 1)
