@@ -328,6 +328,41 @@ static void test_combined_throttle_refused(void **state)
  * tick, B never. Then the negative control of the key: the same state with another steering
  * input moves the driven rack points, whose rows enter the factor: the solve must factor again,
  * and its result equal a forced refactorisation's. */
+/* model.refine: false (paper_car.yaml): the ideal variant's regularised solve without its
+ * refinement step. Against the refined solve over 2 s of the 90 km/h lane change the chassis'
+ * path differs by rounding amplified by the redundant rows' small pivots (0.33 um over 10 s,
+ * docs/performance.md PF1): bounded at 10 um, 250 times below rkc2's own 2.5 mm error against
+ * the reference; and not 0, or the key would not reach the solve. */
+static void test_refine_off(void **state)
+{
+    (void)state;
+    rb_run a, b;
+    open_run(&a, "config/scenarios/lane_change_90.yaml", "ideal");
+    open_run(&b, "config/scenarios/lane_change_90.yaml", "ideal");
+    assert_int_equal(a.m->refine, 0);
+    ((rb_model *)b.m)->refine = 1;
+    const int c = a.car.chassis;
+    double worst = 0.0;
+    for (int k = 0; k < 2000; k++) {
+        rb_run_apply_inputs(&a);
+        rb_run_apply_inputs(&b);
+        assert_int_equal(rb_step(a.m, a.d, a.m->integ.dt, 0), 0);
+        assert_int_equal(rb_step(b.m, b.d, b.m->integ.dt, 0), 0);
+        for (int i = 0; i < 3; i++) {
+            double e = fabs(a.d->y[7 * c + i] - b.d->y[7 * c + i]);
+            if (e > worst) worst = e;
+        }
+    }
+    printf("[ info     ] ideal, 2 s of lane_change_90: chassis position without refinement off by "
+           "%.3g m\n",
+           worst);
+    assert_true(worst > 0.0);
+    assert_true(worst < 1e-5);
+    assert_int_equal(a.d->warning[RB_WARN_CONSTRAINT_DRIFT], 0);
+    rb_run_close(&a);
+    rb_run_close(&b);
+}
+
 static void test_factor_reuse(void **state)
 {
     (void)state;
@@ -417,6 +452,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_variants_structure),
         cmocka_unit_test(test_factor_reuse),
+        cmocka_unit_test(test_refine_off),
         cmocka_unit_test(test_bad_inputs),
         cmocka_unit_test(test_inputs_encodings),
         cmocka_unit_test(test_combined_throttle_refused),

@@ -116,6 +116,7 @@ static void test_pendulum_numbers(void **state)
     assert_true(s->baumgarte_alpha == 10 && s->baumgarte_beta == 10);
     assert_true(s->regularization == 1e-10);
     assert_true(s->drift_warn == 1e-3);
+    assert_int_equal(s->refine, 1); /* the default: the dynamics' solve refines */
     assert_string_equal(s->integ.table, "zonneveld_5_3_4");
     assert_int_equal(s->integ.stages, 0);   /* auto */
     assert_int_equal(s->integ.substeps, 0); /* auto */
@@ -669,6 +670,7 @@ static void test_error_nan(void **state)
     EXPECT_ERROR(BODY "    velocity: [0, 0, -1e999]\n", 5, 22,
                  "key 'velocity', item 3: expected a finite number (got '-1e999')");
     EXPECT_ERROR("model: {drift_warn: NaN}\n", 1, 21, "expected a finite number (got 'NaN')");
+    EXPECT_ERROR("model: {refine: maybe}\n", 1, 17, "refine");
 }
 
 static void test_error_unknown_body(void **state)

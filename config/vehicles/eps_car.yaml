@@ -12,6 +12,7 @@ model:
   name: eps_car
   gravity: [0, 0, -9.81]
   baumgarte: {alpha: 20, beta: 20}  # M18 says 10; 20 keeps the ideal model's drift < 1 mm at 1 ms (rkc2)
+  refine: false  # as paper_car.yaml: the ideal variant's solve without its refinement step (PF1)
 
 variants:
   names: [ideal, bushing, compliant]

@@ -17,6 +17,11 @@ model:
   name: paper_car
   gravity: [0, 0, -9.81]
   baumgarte: {alpha: 20, beta: 20}  # M18 says 10; 20 keeps the ideal model's drift < 1 mm at 1 ms (rkc2)
+  # The ideal variant's 3 redundant rows (A15) make its constraint solve regularised; the
+  # refinement step that takes its answer from 1e-6 relative to rounding was 18 % of the
+  # ideal tick (callgrind, issue 18). Without it the 90 km/h lane change moves 0.33 um
+  # laterally in 10 s, against rkc2's own 2.5 mm from the reference (docs/performance.md PF1).
+  refine: false
 
 variants:
   names: [ideal, bushing, compliant]

@@ -1161,7 +1161,7 @@ RB_KERNEL int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
         w->nfactor++;
     }
     kkt_backward(m, d, w->y, x);
-    kkt_refine(m, d, rhs, x);
+    if (m->refine) kkt_refine(m, d, rhs, x); /* (model.refine: off, the first solve's error) */
     const double ca = rb_spin_inertia(m, d);
     if (ca > 0) spin_couple_kkt(m, d, ca);
     for (int b = 0; b < m->nbody; b++) {

@@ -111,6 +111,7 @@ rb_model *rb_model_compile(const rb_spec *s, rb_error *err)
     m->baumgarte_beta = s->baumgarte_beta;
     m->regularization = s->regularization;
     m->drift_warn = s->drift_warn;
+    m->refine = s->refine != 0;
     {
         char msg[256];
         if (rb_road_check(&s->road, msg, sizeof msg)) {

@@ -13,6 +13,7 @@ rb_spec *rb_spec_new(void)
     s->baumgarte_beta = 10.0;
     s->regularization = 1e-10;
     s->drift_warn = 1e-3;
+    s->refine = 1;
     s->spin.body[0] = s->spin.body[1] = s->spin.input = -1;
     rb_road_init(&s->road, 0.0);
     strcpy(s->integ.table, "zonneveld_5_3_4");

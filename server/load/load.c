@@ -354,8 +354,8 @@ int rb_ld_load_joint_models(loader *L, const yaml_node_t *map, int *model)
 static const char *const top_keys[] = {"model",    "integrator", "inputs",   "mirror",
                                        "laws",     "bodies",     "joints",   "forces",
                                        "variants", "road",       "steering", NULL};
-static const char *const model_keys[] = {"name",           "gravity",    "baumgarte",
-                                         "regularization", "drift_warn", NULL};
+static const char *const model_keys[] = {"name",       "gravity", "baumgarte", "regularization",
+                                         "drift_warn", "refine",  NULL};
 static const char *const baumgarte_keys[] = {"alpha", "beta", NULL};
 static const char *const integ_keys[] = {"table", "stages",        "min_stages", "max_stages",
                                          "dt",    "substeps",      "safety",     "rtol",
@@ -387,7 +387,8 @@ static int load_model(loader *L, const yaml_node_t *root)
     if (rb_yaml_get_name(&L->y, m, "name", 0, &name) < 0 ||
         rb_yaml_get_vec(&L->y, m, "gravity", 3, 0, s->gravity) < 0 ||
         rb_yaml_get_num(&L->y, m, "regularization", 0, RB_YAML_POSITIVE, &s->regularization) < 0 ||
-        rb_yaml_get_num(&L->y, m, "drift_warn", 0, RB_YAML_POSITIVE, &s->drift_warn) < 0)
+        rb_yaml_get_num(&L->y, m, "drift_warn", 0, RB_YAML_POSITIVE, &s->drift_warn) < 0 ||
+        rb_yaml_get_bool(&L->y, m, "refine", &s->refine) < 0)
         return -1;
     if (name) snprintf(s->name, sizeof s->name, "%s", name);
     if (!(bv = rb_yaml_find(&L->y, m, "baumgarte"))) return 0;

@@ -244,6 +244,8 @@ typedef struct rb_spec {
     double baumgarte_alpha, baumgarte_beta; /* s^-1 */
     double regularization;                  /* relative constraint regularisation */
     double drift_warn;                      /* |Phi| above which a warning is counted */
+    int refine; /* 1 (default): one step of iterative refinement in the dynamics' constraint
+                   solve of a model with redundant rows (regularised); 0: none (constraint.c) */
     rb_road road;                           /* the road under the tires (owned) */
     rb_spin_coupling spin;                  /* driveline inertia on two spins (none: -1) */
     rb_integrator_opts integ;
@@ -293,6 +295,7 @@ typedef struct rb_model {
     double baumgarte_alpha, baumgarte_beta;
     double regularization; /* relative regularisation of the KKT rows (eps_r) */
     double drift_warn;     /* |Phi| above which RB_WARN_CONSTRAINT_DRIFT counts (m) */
+    int refine;            /* the dynamics' solve refines (rb_spec.refine) */
     rb_road road;          /* the road under the tires (owned, deep copy of the spec's) */
     int ntire;             /* tire force elements */
     int nx; /* extra states after the bodies' (3 per relaxed tire): ny = 13 nbody + nx */
