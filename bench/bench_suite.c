@@ -241,9 +241,10 @@ static void plain_tick(plain_rk *p, const rb_model *m, rb_data *d, double h, int
 }
 
 /* ---- 1. right-hand side, whole and by stage -------------------------------------------------- */
-enum { ST_KIN = 0, ST_FORCES, ST_BUSH, ST_SOLVE, ST_SUM, ST_WHOLE, ST_COUNT };
+enum { ST_KIN = 0, ST_FORCES, ST_BUSH, ST_SOLVE, ST_SUM, ST_WHOLE, ST_REUSE, ST_COUNT };
 static const char *g_stage_names[ST_COUNT] = {"kinematics",       "applied_forces", "bushings",
-                                              "constraint_solve", "stages_sum",     "whole"};
+                                              "constraint_solve", "stages_sum",     "whole",
+                                              "solve_reused"};
 
 static void bench_rhs(double tclock)
 {
@@ -275,13 +276,21 @@ static void bench_rhs(double tclock)
             rb_forces_applied(m, d, t);
             double t2 = rb_cli_now();
             rb_bushings(m, d, t);
+            /* at one state the solve would reuse its factor (constraint.c): forgotten, so that
+             * each sample is a stage's solve, which factors; the reused one is timed apart */
+            if (m->nconstr) rb_kkt_forget(d);
             double t3 = rb_cli_now();
             if (m->nconstr) rb_constraints_solve(m, d, t);
             double t4 = rb_cli_now();
+            if (m->nconstr) rb_kkt_forget(d);
+            double t4b = rb_cli_now();
             rb_rhs(m, d, t, y, ydot);
             double t5 = rb_cli_now();
+            if (m->nconstr) rb_constraints_solve(m, d, t);
+            double t6 = rb_cli_now();
             smp[ST_KIN][k] = t1 - t0, smp[ST_FORCES][k] = t2 - t1, smp[ST_BUSH][k] = t3 - t2;
-            smp[ST_SOLVE][k] = t4 - t3, smp[ST_SUM][k] = t4 - t0, smp[ST_WHOLE][k] = t5 - t4;
+            smp[ST_SOLVE][k] = t4 - t3, smp[ST_SUM][k] = (t4 - t3) + (t3 - t0);
+            smp[ST_WHOLE][k] = t5 - t4b, smp[ST_REUSE][k] = t6 - t5;
         }
         stats st[ST_COUNT];
         for (int k = 0; k < ST_COUNT; k++)
