@@ -23,6 +23,7 @@
 
 #include "rb.h"
 #include "rb_integrator.h"
+#include "rb_math.h"
 #include "rb_test_util.h"
 
 #define NDIR  RB_DIR_COUNT
@@ -1244,9 +1245,36 @@ static void test_conservation_translational(void **state)
     conservation_type(RB_JOINT_TRANSLATIONAL);
 }
 
+/* rb_atan2 (the tilt and rotational-spring angles) and rb_hypot (the tire's slips) against libm:
+ * within 2 ulp over the series' range, its edge and beyond it (libm's own there), signs and 0;
+ * the series' worst relative error printed. */
+static void test_fast_atan2_hypot(void **state)
+{
+    (void)state;
+    double worst = 0.0;
+    for (int k = 0; k <= 20000; k++) {
+        double x = 0.5 + 1.5 * (k % 97) / 97.0, r = -0.14 + 0.28 * k / 20000.0, y = r * x;
+        double a = rb_atan2(y, x), b = atan2(y, x);
+        double e = b != 0.0 ? fabs(a - b) / fabs(b) : fabs(a);
+        if (e > worst) worst = e;
+        assert_true(fabs(a - b) <= 2.0 * DBL_EPSILON * fabs(b) + 1e-300);
+        double h = rb_hypot(y, x), g = hypot(y, x);
+        assert_true(fabs(h - g) <= 2.0 * DBL_EPSILON * g);
+    }
+    assert_true(rb_atan2(0.0, 1.0) == 0.0);
+    assert_true(rb_atan2(1.0, 0.0) == atan2(1.0, 0.0));
+    assert_true(rb_atan2(0.5, -1.0) == atan2(0.5, -1.0));
+    assert_true(rb_atan2(-0.1, 1.0) == -rb_atan2(0.1, 1.0));
+    assert_true(rb_hypot(0.0, 0.0) == 0.0);
+    printf("[ info     ] rb_atan2 against atan2 for |y/x| <= 0.14: worst relative difference "
+           "%.2e (%.2f ulp)\n",
+           worst, worst / DBL_EPSILON);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_fast_atan2_hypot),
         cmocka_unit_test(test_static_spherical),
         cmocka_unit_test(test_static_cylindrical),
         cmocka_unit_test(test_static_revolute),

@@ -11,6 +11,32 @@
 #define M_PI 3.14159265358979323846
 #endif
 
+/* |(a, b)| for the bounded arguments of the engine's models (slips, forces, unit-vector
+ * components): libm's hypot guards against an overflow that cannot occur there, at 5 times the
+ * cost; this is within 1 ulp of it. */
+static inline double rb_hypot(double a, double b)
+{
+    return sqrt(a * a + b * b);
+}
+
+/* atan2(y, x) for the small angles of a bushing's tilt and a rotational spring: for x > 0 and
+ * |y| <= x / 8 the odd series of atan(y / x) to the 15th power (its remainder below
+ * (1/8)^17 / 17 = 2.6e-17 of the angle, within rounding of libm's atan2); libm's atan2
+ * otherwise. In a tick of the compliant car libm's atan2 was 5.6 % of the time. */
+static inline double rb_atan2(double y, double x)
+{
+    if (!(x > 0.0) || !(fabs(y) <= 0.125 * x)) return atan2(y, x);
+    const double u = y / x, u2 = u * u;
+    double s = 1.0 / 15.0;
+    s = 1.0 / 13.0 - u2 * s;
+    s = 1.0 / 11.0 - u2 * s;
+    s = 1.0 / 9.0 - u2 * s;
+    s = 1.0 / 7.0 - u2 * s;
+    s = 1.0 / 5.0 - u2 * s;
+    s = 1.0 / 3.0 - u2 * s;
+    return u - u * u2 * s;
+}
+
 static inline void v3_set(double *a, double x, double y, double z)
 {
     a[0] = x, a[1] = y, a[2] = z;

@@ -45,7 +45,7 @@ static double twist(const double *hi, const double *ki, const double *hj, double
     for (int k = 0; k < 3; k++)
         t[k] = (xa * ki[k] - ya * hi[k]) / (r2 > 1e-30 ? r2 : 1e-30);
     v3_cross(w, hj, t);
-    return atan2(ya, xa);
+    return rb_atan2(ya, xa);
 }
 
 static double wrap_pi(double a)
@@ -138,7 +138,7 @@ bushing_one(const rb_model *m, rb_data *d, const rb_joint *j, double t, rb_bushi
         /* misalignment of the axes: u = s_i x s_j, theta = atan2(|u|, s_i.s_j) */
         double u[3], wrel[3];
         v3_cross(u, ai, aj);
-        double su = v3_norm(u), th = atan2(su, v3_dot(ai, aj));
+        double su = v3_norm(u), th = rb_atan2(su, v3_dot(ai, aj));
         o->tilt = th;
         v3_sub(wrel, wj, wi);
         if (su > 0) v3_scale(tilt_vec, u, th / su);

@@ -55,7 +55,7 @@ static double rsda_geo(const rb_model *m, const rb_data *d, const rb_force *f, d
     double wr[3];
     v3_sub(wr, d->omega + 3 * kj, d->omega + 3 * ki);
     *rate = v3_dot(w, wr);
-    return atan2(ya, xa);
+    return rb_atan2(ya, xa);
 }
 
 static double drive_scale(const rb_force *f, const rb_data *d, double t)

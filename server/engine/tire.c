@@ -87,7 +87,7 @@ double rb_tire_damping(const rb_tire_params *p)
 
 double rb_tire_friction(const rb_tire_params *p, double mu_scale, double Ss, double Sa)
 {
-    double S = fmin(1.0, hypot(Ss, Sa));
+    double S = fmin(1.0, rb_hypot(Ss, Sa));
     return mu_scale * (p->U0 + (p->U1 - p->U0) * S);
 }
 
@@ -104,11 +104,11 @@ static void ua_forces(const rb_tire_params *p, double Fz, double mu, double Ss, 
 {
     double qx = p->Cs * Ss, qy = p->Calpha * Sa + p->Cgamma * gamma; /* adhesion stiffness terms */
     double muFz = mu * Fz;
-    double theta = fmin(1.0, hypot(qx, qy) / (3.0 * muFz));
+    double theta = fmin(1.0, rb_hypot(qx, qy) / (3.0 * muFz));
     double lam = 1.0 - theta, lam2 = lam * lam, lam3 = lam2 * lam;
     double Fs = muFz * theta * theta * (3.0 - 2.0 * theta);
     double dy = Sa + (p->Calpha > 0.0 ? p->Cgamma * gamma / p->Calpha : 0.0);
-    double dn = hypot(Ss, dy);
+    double dn = rb_hypot(Ss, dy);
     double ux = dn > 0.0 ? Ss / dn : 0.0, uy = dn > 0.0 ? dy / dn : 0.0;
     *Fx = qx * lam2 + Fs * ux;
     *Fy = -(qy * lam2 + Fs * uy);
@@ -166,8 +166,7 @@ void rb_tire_slip_forces(const rb_tire_params *p, double Fz, double mu_scale, do
     if (Mz) *Mz = mz;
 }
 
-static void road_normal(const rb_road *road, double x, double y, double *z, double *n,
-                        double *mu)
+static void road_normal(const rb_road *road, double x, double y, double *z, double *n, double *mu)
 {
     double zx, zy;
     *mu = rb_road_surface(road, x, y, z, &zx, &zy);
@@ -308,7 +307,7 @@ int rb_tire_eval_relaxed(const rb_tire_params *p, const rb_road *road, const dou
         out->adhesion = adhesion;
     } else {
         double mu = rb_tire_friction(p, mu_scale, Ss, Sa);
-        double q = hypot(p->Cs * Ss, p->Calpha * Sa + p->Cgamma * gamma);
+        double q = rb_hypot(p->Cs * Ss, p->Calpha * Sa + p->Cgamma * gamma);
         out->adhesion = Fz > 0.0 && mu > 0.0 ? 1.0 - fmin(1.0, q / (3.0 * mu * Fz)) : 0.0;
     }
     v3_copy(out->point, Xc);
