@@ -657,6 +657,80 @@ static void test_relaxation_and_recheck_keys(void **state)
                  7, 32, "key 'relaxation_length': expected a non-negative number (got '-1')");
 }
 
+/* A snippet loaded as one of its variants (rb_spec_load_variant). */
+static rb_spec *expect_ok_variant(const char *yaml, const char *variant)
+{
+    rb_error err;
+    char msg[1024];
+    snprintf(tmp_path, sizeof tmp_path, "/tmp/rb_test_load_XXXXXX");
+    int fd = mkstemp(tmp_path);
+    assert_true(fd >= 0);
+    size_t n = strlen(yaml);
+    assert_true(write(fd, yaml, n) == (ssize_t)n);
+    close(fd);
+    rb_spec *s = rb_spec_load_variant(tmp_path, variant, &err);
+    unlink(tmp_path);
+    if (!s) print_error("%s\n", rb_error_str(&err, msg, sizeof msg));
+    assert_non_null(s);
+    return s;
+}
+
+/* Issue 18: a variant's own integrator keys over the section's (`integrator.variants`), and the
+ * table names checked at their line:col. */
+#define VARIANTS_AB "variants: {names: [ideal, bushing], default: ideal}\n"
+static void test_integrator_variants(void **state)
+{
+    (void)state;
+    const char *yaml = VARIANTS_AB "integrator:\n"
+                                   "  table: rkc2\n"
+                                   "  min_stages: 3\n"
+                                   "  variants:\n"
+                                   "    bushing: {table: mrkc2, recheck_every: 7}\n";
+    rb_spec *s = expect_ok_variant(yaml, "ideal");
+    assert_string_equal(s->integ.table, "rkc2");
+    assert_int_equal(s->integ.min_stages, 3);
+    assert_int_equal(s->integ.recheck_every, 0);
+    rb_spec_free(s);
+    s = expect_ok_variant(yaml, "bushing");
+    assert_string_equal(s->integ.table, "mrkc2");
+    assert_int_equal(s->integ.min_stages, 3); /* the section's, not overridden */
+    assert_int_equal(s->integ.recheck_every, 7);
+    assert_true(s->integ.dt == 0.001);
+    rb_spec_free(s);
+    s = expect_ok(yaml); /* the default variant, ideal */
+    assert_string_equal(s->integ.table, "rkc2");
+    rb_spec_free(s);
+
+    /* the table name, at the section and in a variant */
+    EXPECT_ERROR("integrator: {table: rk5}\n", 1, 21,
+                 "integrator: key 'table': unknown integrator table 'rk5' (accepted: ");
+    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {table: mrkc3}\n", 4, 22,
+                 "key 'table': unknown integrator table 'mrkc3' (accepted: ");
+    /* an unknown variant, or variants where the model declares none */
+    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushy: {table: mrkc2}\n", 4, 5,
+                 "unknown variant 'bushy' (declared variants: ideal, bushing)");
+    EXPECT_ERROR("integrator:\n  variants: {bushing: {table: mrkc2}}\n", 2, 14,
+                 "unknown variant 'bushing' (declared variants: none)");
+    /* bad values are refused in every variant's entry, not only the loaded one's */
+    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {stages: 0}\n", 4, 23,
+                 "key 'stages': expected 'auto' or a positive integer (got '0')");
+    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {safety: 2}\n", 4, 23,
+                 "key 'safety': expected a number in (0, 1] (got '2')");
+    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {tabel: mrkc2}\n", 4, 15,
+                 "unknown key 'tabel' in integrator.variants.bushing");
+    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {dt: 0.002}\n", 4, 19,
+                 "variant 'bushing': key 'dt' is the run's tick, the same for every variant");
+    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: mrkc2\n", 4, 14,
+                 "variant 'bushing': expected a mapping of integrator keys (got 'mrkc2')");
+    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants: [bushing]\n", 3, 13,
+                 "key 'variants': expected a mapping {variant: {table: ..., ...}}");
+    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants: {}\n", 3, 13,
+                 "key 'variants': expected a mapping {variant: {table: ..., ...}}");
+    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {table: mrkc2}\n"
+                             "    bushing: {table: rkc2}\n",
+                 5, 5, "duplicate variant 'bushing' (first at line 4, col 5)");
+}
+
 static void test_error_nan(void **state)
 {
     (void)state;
@@ -1071,6 +1145,7 @@ int main(void)
         cmocka_unit_test(test_error_vector_length),
         cmocka_unit_test(test_error_bad_values),
         cmocka_unit_test(test_relaxation_and_recheck_keys),
+        cmocka_unit_test(test_integrator_variants),
         cmocka_unit_test(test_error_nan),
         cmocka_unit_test(test_error_unknown_body),
         cmocka_unit_test(test_error_unknown_law),

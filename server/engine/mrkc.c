@@ -722,3 +722,22 @@ int rb_mrkc_step(rb_mrkc *mr, const rb_model *m, rb_data *d, double h, int n)
     }
     return RB_STEP_OK;
 }
+
+/* ---- the names rb_integrator_init accepts (rb.h), for the loader's messages ------------------ */
+
+int rb_integrator_table_known(const char *name)
+{
+    return name && (!strcmp(name, RB_MRKC_NAME) || rb_table_find(name));
+}
+
+const char *rb_integrator_table_names(void)
+{
+    static char buf[512];
+    if (!buf[0]) {
+        size_t n = 0;
+        for (int i = 0; i < rb_table_count() && n < sizeof buf; i++)
+            n += (size_t)snprintf(buf + n, sizeof buf - n, "%s, ", rb_table_get(i)->name);
+        if (n < sizeof buf) snprintf(buf + n, sizeof buf - n, "%s", RB_MRKC_NAME);
+    }
+    return buf;
+}

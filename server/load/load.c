@@ -359,7 +359,7 @@ static const char *const model_keys[] = {"name",       "gravity", "baumgarte", "
 static const char *const baumgarte_keys[] = {"alpha", "beta", NULL};
 static const char *const integ_keys[] = {"table", "stages",        "min_stages", "max_stages",
                                          "dt",    "substeps",      "safety",     "rtol",
-                                         "atol",  "recheck_every", NULL};
+                                         "atol",  "recheck_every", "variants",   NULL};
 static const char *const mirror_keys[] = {"from", "to", NULL};
 
 /* A mapping section (NULL when absent or empty). */
@@ -403,15 +403,16 @@ static int load_model(loader *L, const yaml_node_t *root)
     return 0;
 }
 
-static int load_integrator(loader *L, const yaml_node_t *root)
+/* The integrator keys of one mapping (the section, or one variant's entry in it) into o. */
+static int integ_fields(loader *L, const yaml_node_t *m, rb_integrator_opts *o)
 {
-    yaml_node_t *m;
-    rb_integrator_opts *o = &L->s->integ;
     const char *table = NULL;
-    if (section_map(L, root, "integrator", "in integrator", integ_keys, &m) < 0) return -1;
-    if (!m) return 0;
     int r = rb_yaml_get_name(&L->y, m, "table", 0, &table);
     if (r < 0) return -1;
+    if (r && !rb_integrator_table_known(table))
+        return rb_yaml_fail(&L->y, rb_yaml_find(&L->y, m, "table"),
+                            "key 'table': unknown integrator table '%s' (accepted: %s)", table,
+                            rb_integrator_table_names());
     if (r) snprintf(o->table, sizeof o->table, "%s", table);
     if (rb_yaml_get_count(&L->y, m, "stages", &o->stages) < 0 ||
         rb_yaml_get_count(&L->y, m, "min_stages", &o->min_stages) < 0 ||
@@ -432,6 +433,63 @@ static int load_integrator(loader *L, const yaml_node_t *root)
                             "key 'safety': expected a number in (0, 1] (got %s)",
                             rb_yaml_got(&L->y, rb_yaml_find(&L->y, m, "safety")));
     return 0;
+}
+
+/* `integrator: {..., variants: {NAME: {table: ..., ...}}}`: a variant's own integrator keys over
+ * the section's. Every entry is checked whichever variant is loaded; the loaded one's is applied.
+ * Not `dt`: the tick is the run's (the server's period, the inputs' sampling, a live variant
+ * switch at a tick boundary), the same for every variant. */
+static int integ_variants(loader *L, const yaml_node_t *m, rb_integrator_opts *o)
+{
+    static const char *const keys[] = {"table",    "stages", "min_stages",    "max_stages",
+                                       "substeps", "safety", "recheck_every", "rtol",
+                                       "atol",     NULL};
+    yaml_node_t *v = rb_yaml_find(&L->y, m, "variants");
+    if (!v) return 0;
+    if (v->type != YAML_MAPPING_NODE || v->data.mapping.pairs.start == v->data.mapping.pairs.top)
+        return rb_yaml_fail(&L->y, v,
+                            "key 'variants': expected a mapping {variant: {table: ..., ...}} "
+                            "(got %s)",
+                            rb_yaml_got(&L->y, v));
+    for (yaml_node_pair_t *p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
+        yaml_node_t *kn = yaml_document_get_node(L->y.doc, p->key);
+        yaml_node_t *vn = yaml_document_get_node(L->y.doc, p->value);
+        int idx = variant_node(L, kn, "key 'variants'");
+        if (idx < 0) return -1;
+        for (yaml_node_pair_t *q = v->data.mapping.pairs.start; q < p; q++) {
+            yaml_node_t *qn = yaml_document_get_node(L->y.doc, q->key);
+            if (!strcmp(rb_yaml_text(qn), rb_yaml_text(kn)))
+                return rb_yaml_fail(&L->y, kn, "duplicate variant '%s' (first at line %d, col %d)",
+                                    L->variants[idx], rb_yaml_line(qn), rb_yaml_col(qn));
+        }
+        char in[RB_NAME_MAX + 32];
+        snprintf(in, sizeof in, "in integrator.variants.%s", L->variants[idx]);
+        if (vn->type != YAML_MAPPING_NODE)
+            return rb_yaml_fail(&L->y, vn,
+                                "variant '%s': expected a mapping of integrator keys (got %s)",
+                                L->variants[idx], rb_yaml_got(&L->y, vn));
+        yaml_node_t *dt = rb_yaml_find(&L->y, vn, "dt");
+        if (dt)
+            return rb_yaml_fail(&L->y, dt,
+                                "variant '%s': key 'dt' is the run's tick, the same for every "
+                                "variant (set it in integrator: itself)",
+                                L->variants[idx]);
+        if (rb_yaml_check_keys(&L->y, vn, in, keys) < 0) return -1;
+        rb_integrator_opts mine = *o; /* the section's, then this variant's keys over them */
+        if (integ_fields(L, vn, &mine) < 0) return -1;
+        if (idx == L->selected) *o = mine;
+    }
+    return 0;
+}
+
+static int load_integrator(loader *L, const yaml_node_t *root)
+{
+    yaml_node_t *m;
+    rb_integrator_opts *o = &L->s->integ;
+    if (section_map(L, root, "integrator", "in integrator", integ_keys, &m) < 0) return -1;
+    if (!m) return 0;
+    if (integ_fields(L, m, o) < 0) return -1;
+    return integ_variants(L, m, o);
 }
 
 static int load_mirror(loader *L, const yaml_node_t *root)

@@ -450,6 +450,10 @@ int rb_integrator_init(const rb_model *m, rb_data *d, rb_error *err);
  * outputs in d (accelerations, bushing and tire outputs, multipliers) are those of the final
  * state: SUNDIALS 6.4.1 evaluates f at the renormalised y(n+1) after each step. */
 int rb_step(const rb_model *m, rb_data *d, double h, int substeps);
+/* 1 when rb_integrator_init accepts the table name (the ERK and RKC tables and mrkc2), else 0;
+ * the accepted names, comma separated (a static string), for messages. */
+int rb_integrator_table_known(const char *name);
+const char *rb_integrator_table_names(void);
 /* Release the integrator state in d (called by rb_data_free). */
 void rb_integrator_free(rb_data *d);
 /* Inputs changed at a tick boundary: the integrator must not reuse a stale stage. */
