@@ -277,6 +277,49 @@ static void test_braking_raises(void **state)
     rb_run_close(&r);
 }
 
+/* Issue 18: `recheck_every` holds for mrkc2 as for rkc2. The bushing car coasting at 5 km/h
+ * (tests/data/car/coast_5.yaml, the lockstep test of the stage raises) needs a raise; with
+ * recheck_every off (rb_run_opts.recheck_every -1, the negative control of
+ * test_replay_lockstep_stages) the start's slow stages stay throughout, and the run differs. Before
+ * the option was read by mrkc2 both runs raised and were bitwise equal. */
+static void test_recheck_off(void **state)
+{
+    (void)state;
+    rb_integ_status st[2];
+    double y[2];
+    for (int off = 0; off < 2; off++) {
+        rb_run r;
+        rb_run_opts o = rb_run_opts_default();
+        o.variant = "bushing", o.table = RB_MRKC_NAME, o.recheck_every = off ? -1 : 0;
+        rb_error e;
+        char path[1024];
+        snprintf(path, sizeof path, "%s", rbt_path("tests/data/car/coast_5.yaml"));
+        if (rb_run_open(&r, path, &o, &e)) {
+            fprintf(stderr, "%s\n", e.msg);
+            fail();
+        }
+        int n = (int)lround(r.sc.duration / r.m->integ.dt);
+        for (int k = 0; k < n; k++) {
+            rb_run_apply_inputs(&r);
+            assert_int_equal(rb_step(r.m, r.d, r.m->integ.dt, 0), RB_STEP_OK);
+        }
+        rb_integrator_status(r.d, &st[off]);
+        y[off] = r.d->y[7 * r.car.chassis];
+        print_message("  recheck %s: slow stages start %d end %d peak %d, %ld raises, %ld "
+                      "products, x %.9f m\n",
+                      off ? "off" : "auto", st[off].start_stages, st[off].stages,
+                      st[off].peak_stages, st[off].raises, st[off].jvps, y[off]);
+        rb_run_close(&r);
+    }
+    assert_true(st[0].raises >= 1);
+    assert_true(st[0].jvps > 0);
+    assert_int_equal(st[1].raises, 0);
+    assert_int_equal(st[1].jvps, 0);
+    assert_int_equal(st[1].stages, st[1].start_stages);
+    assert_int_equal(st[1].start_stages, st[0].start_stages);
+    assert_true(y[0] != y[1]);
+}
+
 /* Refusal: configured slow stages that cannot hold the slow partition's radius (arm_bushing
  * at a 20 ms tick: h rho ~ 5.5 against rkc2's 2-stage interval of about 2). */
 static void test_refusals(void **state)
@@ -332,7 +375,7 @@ int main(void)
         cmocka_unit_test(test_order_two_mass),     cmocka_unit_test(test_arm_vs_reference),
         cmocka_unit_test(test_deterministic_car),  cmocka_unit_test(test_no_allocation),
         cmocka_unit_test(test_braking_raises),     cmocka_unit_test(test_refusals),
-        cmocka_unit_test(test_no_bushing_is_rkc2),
+        cmocka_unit_test(test_no_bushing_is_rkc2), cmocka_unit_test(test_recheck_off),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

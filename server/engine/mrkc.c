@@ -26,7 +26,8 @@
  * slow partition's radius exceeds their interval, as rb_integrator_init refuses rkc2.
  * At run time the slow stages follow integrator.c's rule: a ladder from the start's count,
  * raised before a tick on the latent tire root or the running estimate (a power iteration on
- * f_S, one product every MR_EVERY ticks), lowered after MR_LOWER_AFTER ticks.
+ * f_S, one product every MR_EVERY ticks, or integrator.recheck_every's), lowered after
+ * MR_LOWER_AFTER ticks; `recheck_every: off` keeps the start's slow stages, as it keeps rkc2's.
  * No allocation after rb_mrkc_create; the order of every operation is fixed: deterministic.
  */
 #include "rb_integrator.h"
@@ -88,6 +89,8 @@ struct rb_mrkc {
      * product every MR_EVERY ticks (every tick in a burst), warm-started direction */
     double *jv_v, *jv_fv, hist[4], rho_run;
     int nhist, burst;
+    int every; /* ticks between products (integrator.recheck_every; MR_EVERY when 0 there); 0:
+                  off, the start-up slow stages throughout, as rkc2's `recheck_every: off` */
     long ticks, next_jvp;
     uint32_t seed;
     double H; /* the step the plans were made for */
@@ -305,7 +308,7 @@ static void product_begin(rb_mrkc *mr, double t, const double *y, double *eps)
     memcpy(d->warning, warn, sizeof warn);
     d->max_drift = drift;
     if (mr->burst > 0) mr->burst--;
-    mr->next_jvp = mr->ticks + (mr->burst > 0 ? 0 : MR_EVERY - 1);
+    mr->next_jvp = mr->ticks + (mr->burst > 0 ? 0 : mr->every - 1);
     if (!r) *eps = e;
 }
 
@@ -509,6 +512,8 @@ rb_mrkc *rb_mrkc_create(const rb_model *m, rb_data *d, rb_stability *stab, rb_er
     const size_t ny = (size_t)m->ny;
     memset(stab, 0, sizeof *stab);
     rb_mrkc *mr = calloc(1, sizeof *mr);
+    if (mr)
+        mr->every = o->recheck_every > 0 ? o->recheck_every : o->recheck_every == 0 ? MR_EVERY : 0;
     if (mr) mr->df = rb_data_make(m), mr->fast = malloc(sizeof(int) * (size_t)(m->njoint + 1));
     if (mr) mr->ylast = malloc(sizeof(double) * 16 * ny + sizeof(double) * 6 * (size_t)m->nbody);
     if (!mr || !mr->df || !mr->fast || !mr->ylast) {
@@ -698,13 +703,13 @@ int rb_mrkc_step(rb_mrkc *mr, const rb_model *m, rb_data *d, double h, int n)
             return RB_STEP_FAILED;
         }
     const double hs = h / (n > 0 ? n : 1);
-    decide_plan(mr, m, d);
+    if (mr->every > 0) decide_plan(mr, m, d);
     for (int i = 0; i < (n > 0 ? n : 1); i++) {
         const double t0 = d->t;
         memcpy(mr->ystart, d->y, sizeof(double) * (size_t)m->ny);
         capture_f0(mr, t0, d->y);
         double eps = 0;
-        if (i == 0) product_begin(mr, t0, d->y, &eps);
+        if (i == 0 && mr->every > 0) product_begin(mr, t0, d->y, &eps);
         int bad = mis_step(mr, t0, hs);
         if (!bad && eps > 0) product_end(mr, eps);
         if (!bad) {
