@@ -369,8 +369,12 @@ static void test_factor_reuse(void **state)
     for (int v = 0; v < 2; v++) {
         const char *variant = v ? "bushing" : "ideal";
         rb_run a, b;
-        open_run(&a, "config/scenarios/lane_change_90.yaml", variant);
-        open_run(&b, "config/scenarios/lane_change_90.yaml", variant);
+        /* rkc2, whose restart stage is the reuse counted here: the bushing variant's default
+         * is mrkc2 (paper_car.yaml), whose slow stages and fast solves factor otherwise */
+        rb_run_opts o = rb_run_opts_default();
+        o.variant = variant, o.table = "rkc2";
+        open_run_opts(&a, "config/scenarios/lane_change_90.yaml", &o);
+        open_run_opts(&b, "config/scenarios/lane_change_90.yaml", &o);
         const rb_model *m = a.m;
         assert_int_equal(m->ny, b.m->ny);
         assert_memory_equal(a.d->y, b.d->y, sizeof(double) * (size_t)m->ny);

@@ -731,6 +731,55 @@ static void test_integrator_variants(void **state)
                  5, 5, "duplicate variant 'bushing' (first at line 4, col 5)");
 }
 
+/* Issue 18: the paper's car runs its bushing variant on mrkc2 (-10 % instructions a tick, 0.74
+ * against 2.30 mm lateral deviation from the reference: docs/performance.md), ideal and compliant
+ * on rkc2; paper_car_mf61.yaml the same, eps_car.yaml all on rkc2 (mrkc2 there: 8.6 % more
+ * instructions in the weave's first second, less accurate). rb_run_compile (what rtbush-batch,
+ * the server, its variant switch and rtbush-closedloop build their runs with) takes the
+ * variant's table, and an explicit table (rtbush-batch --table) wins. */
+static void test_paper_car_variant_tables(void **state)
+{
+    (void)state;
+    static const char *const files[] = {"config/vehicles/paper_car.yaml",
+                                        "config/vehicles/eps_car.yaml",
+                                        "config/vehicles/paper_car_mf61.yaml"};
+    static const char *const variant[] = {"ideal", "bushing", "compliant"};
+    static const char *const table[3][3] = {
+        {"rkc2", "mrkc2", "rkc2"}, {"rkc2", "rkc2", "rkc2"}, {"rkc2", "mrkc2", "rkc2"}};
+    char msg[1024];
+    rb_error err;
+    for (int f = 0; f < 3; f++)
+        for (int v = 0; v < 3; v++) {
+            rb_spec *s = rb_spec_load_variant(rbt_path(files[f]), variant[v], &err);
+            if (!s) print_error("%s\n", rb_error_str(&err, msg, sizeof msg));
+            assert_non_null(s);
+            if (strcmp(s->integ.table, table[f][v]))
+                print_error("%s, %s: table %s, expected %s\n", files[f], variant[v], s->integ.table,
+                            table[f][v]);
+            assert_string_equal(s->integ.table, table[f][v]);
+            assert_int_equal(s->integ.min_stages, 3);
+            assert_true(s->integ.dt == 0.001);
+            rb_spec_free(s);
+        }
+    rb_spec *s = rb_spec_load(rbt_path(files[0]), &err); /* the default variant: bushing */
+    assert_non_null(s);
+    assert_string_equal(s->variant, "bushing");
+    assert_string_equal(s->integ.table, "mrkc2");
+    rb_spec_free(s);
+    rb_run_opts o = rb_run_opts_default();
+    for (int v = 0; v < 3; v++) {
+        rb_model *m = rb_run_compile(rbt_path(files[0]), variant[v], NULL, &o, &err);
+        assert_non_null(m);
+        assert_string_equal(m->integ.table, table[0][v]);
+        rb_model_free(m);
+    }
+    o.table = "rkc2";
+    rb_model *m = rb_run_compile(rbt_path(files[0]), "bushing", NULL, &o, &err);
+    assert_non_null(m);
+    assert_string_equal(m->integ.table, "rkc2");
+    rb_model_free(m);
+}
+
 static void test_error_nan(void **state)
 {
     (void)state;
@@ -1146,6 +1195,7 @@ int main(void)
         cmocka_unit_test(test_error_bad_values),
         cmocka_unit_test(test_relaxation_and_recheck_keys),
         cmocka_unit_test(test_integrator_variants),
+        cmocka_unit_test(test_paper_car_variant_tables),
         cmocka_unit_test(test_error_nan),
         cmocka_unit_test(test_error_unknown_body),
         cmocka_unit_test(test_error_unknown_law),

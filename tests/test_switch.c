@@ -17,6 +17,7 @@
 #include "rb_car.h"
 #include "rb_switch.h"
 #include "rb_alloc_count.h"
+#include "rb_integrator.h"
 #include "rb_test_util.h"
 
 #include <math.h>
@@ -97,7 +98,9 @@ static void switch_and_compare(rb_variant_set *vs, rb_run *a, rb_run *b, const c
         for (int i = 0; i < 3; i++)
             dv[i] = va[i] - vb[i];
         *dacc = fmax(*dacc, dist3(dv, dv_prev) / a->m->integ.dt);
-        if (getenv("RBT_VERBOSE")) print_message("    tick %2d: %.3g mm %.3g mm/s %.3g m/s2\n", k, 1e3 * dist3(pa, pb), 1e3 * dist3(va, vb), dist3(dv, dv_prev) / a->m->integ.dt);
+        if (getenv("RBT_VERBOSE"))
+            print_message("    tick %2d: %.3g mm %.3g mm/s %.3g m/s2\n", k, 1e3 * dist3(pa, pb),
+                          1e3 * dist3(va, vb), dist3(dv, dv_prev) / a->m->integ.dt);
         memcpy(dv_prev, dv, sizeof dv);
     }
 }
@@ -185,10 +188,96 @@ static void test_switch_mid_lane_change(void **state)
     rb_run_close(&b);
 }
 
+/* The integrator in use: 1 multirate (mrkc2's fast partition), 0 single rate. */
+static int multirate(const rb_run *r)
+{
+    const rb_integ *in = r->d->integ;
+    assert_non_null(in);
+    return in->mr != NULL;
+}
+
+static long warnings(const rb_run *r)
+{
+    long w = 0;
+    for (int k = 0; k < RB_WARN_COUNT; k++)
+        w += r->d->warning[k];
+    return w;
+}
+
+/* Issue 18: each variant keeps its own integrator across a switch. The bushing variant runs on
+ * mrkc2 (paper_car.yaml integrator.variants), compliant on rkc2: bushing -> compliant in the
+ * middle of the lane change, 0.3 s on compliant, then back. Each leg runs on its variant's
+ * integrator without a warning, the state is handed over unchanged (compliant has no joint to
+ * project onto), and after the switch back the multirate integrator refreshes its frozen
+ * operator at the new state: the next 50 ticks equal, to the last bit, a fresh bushing run
+ * started from that state. */
+static void test_switch_integrators(void **state)
+{
+    (void)state;
+    rb_run a, c;
+    open_or_fail(&a, "bushing");
+    assert_string_equal(a.m->integ.table, "mrkc2");
+    assert_int_equal(multirate(&a), 1);
+    rb_variant_set vs;
+    rb_error err;
+    char buf[1200];
+    const char *names[1] = {"compliant"};
+    rb_run_opts o = rb_run_opts_default();
+    if (rb_variant_set_open(&vs, &a, names, 1, &o, &err)) {
+        fprintf(stderr, "%s\n", rb_error_str(&err, buf, sizeof buf));
+        fail();
+    }
+    ticks(&a, 1100);
+    rb_switch_report rep;
+    assert_int_equal(rb_run_switch(&vs, &a, "compliant", &rep, &err), 0);
+    print_message("  %s\n", rb_switch_report_str(&rep, buf, sizeof buf));
+    assert_string_equal(a.m->variant, "compliant");
+    assert_string_equal(a.m->integ.table, "rkc2");
+    assert_int_equal(multirate(&a), 0);
+    assert_true(rep.chassis_dpos == 0 && rep.max_dpos == 0);
+    long w0 = warnings(&a);
+    ticks(&a, 300);
+    assert_int_equal(warnings(&a), w0);
+    rb_integ_status st;
+    rb_integrator_status(a.d, &st);
+    print_message("  compliant on rkc2: %d stages at t = %.3f s\n", st.stages, a.d->t);
+    assert_true(st.stages >= 9); /* rkc2's stages for the stiff bushings, not mrkc2's 3 slow */
+
+    assert_int_equal(rb_run_switch(&vs, &a, "bushing", &rep, &err), 0);
+    print_message("  %s\n", rb_switch_report_str(&rep, buf, sizeof buf));
+    assert_string_equal(a.m->integ.table, "mrkc2");
+    assert_int_equal(multirate(&a), 1);
+    /* the compliant car's stiff bushings are deformed: the projection onto the bushing car's
+     * ideal joints moves the chassis 0.04 mm (the issue's bounds on the jump: 1 mm, 1 cm/s) */
+    assert_true(rep.iterations >= 1);
+    assert_true(rep.chassis_dpos < 1e-3 && rep.chassis_dvel < 1e-2);
+    open_or_fail(&c, "bushing");
+    memcpy(c.d->y, a.d->y, sizeof(double) * (size_t)a.m->ny);
+    c.d->t = a.d->t;
+    rb_rhs(c.m, c.d, c.d->t, c.d->y, c.d->ydot);
+    rb_integrator_inputs_changed(c.m, c.d);
+    w0 = warnings(&a);
+    for (int k = 0; k < 50; k++) {
+        ticks(&a, 1);
+        ticks(&c, 1);
+        if (memcmp(a.d->y, c.d->y, sizeof(double) * (size_t)a.m->ny)) {
+            fprintf(stderr, "tick %d after the switch back: differs from the fresh run\n", k);
+            fail();
+        }
+    }
+    assert_int_equal(warnings(&a), w0);
+    rb_integrator_status(a.d, &st);
+    assert_int_equal(st.stages, 3); /* mrkc2's slow stages on the lane change */
+    rb_run_close(&c);
+    rb_variant_set_close(&vs, &a);
+    rb_run_close(&a);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_switch_mid_lane_change),
+        cmocka_unit_test(test_switch_integrators),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

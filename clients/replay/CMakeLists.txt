@@ -17,12 +17,13 @@ add_executable(rtbush-log2csv rtbush_log2csv.c)
 target_link_libraries(rtbush-log2csv PRIVATE rtbush_msgfields rtbush_io)
 
 # (1) the issue's test: lockstep replay of the 90 km/h lane change against an in-process
-# lockstep server (memq://), recorded trajectory vs the same integrator, bitwise
+# lockstep server (memq://), recorded trajectory vs the same integrator, bitwise; the bushing
+# variant's integrator is mrkc2 (paper_car.yaml, issue 18), on both sides
 add_executable(test_replay_lockstep test_replay_lockstep.c)
 target_link_libraries(test_replay_lockstep PRIVATE rtbush_replay rtbush_server_core
                       rtbush_whitebox) # a test: rb_integrator.h
 add_test(NAME test_replay_lockstep COMMAND test_replay_lockstep
-         --record ${CMAKE_CURRENT_BINARY_DIR}/test_replay_lockstep.lcmlog)
+         --record ${CMAKE_CURRENT_BINARY_DIR}/test_replay_lockstep.lcmlog --want-table mrkc2)
 set_tests_properties(test_replay_lockstep PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      TIMEOUT 300)
 # (1b) issue 13: the same at 10 km/h coasting, where the running stable-step estimate raises the
@@ -30,14 +31,15 @@ set_tests_properties(test_replay_lockstep PROPERTIES WORKING_DIRECTORY ${CMAKE_S
 add_test(NAME test_replay_lockstep_stages COMMAND test_replay_lockstep
          --record ${CMAKE_CURRENT_BINARY_DIR}/test_replay_lockstep_stages.lcmlog
          --scenario tests/data/car/coast_5.yaml --csv config/inputs/none.csv --variant bushing
-         --want-raises 1)
+         --want-raises 1 --want-table mrkc2)
 set_tests_properties(test_replay_lockstep_stages PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      TIMEOUT 300)
-# (1b') issue 18: the same with the multirate integrator (a copy of the vehicle file naming mrkc2)
-add_test(NAME test_replay_lockstep_mrkc2
-         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_replay_lockstep_mrkc2.sh
+# (1b') issue 18: the same with the bushing variant on rkc2 (a copy of the vehicle file without
+# its per-variant integrator: (1) runs it on mrkc2, the file's)
+add_test(NAME test_replay_lockstep_rkc2
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/test_replay_lockstep_rkc2.sh
                  $<TARGET_FILE:test_replay_lockstep>)
-set_tests_properties(test_replay_lockstep_mrkc2 PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+set_tests_properties(test_replay_lockstep_rkc2 PROPERTIES WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                      TIMEOUT 300)
 # (1c) issue 15: the powertrain (engine, clutch, the 1-2 shift at 3.8 s) stepped by the server and
 # by the batch loop through rb_run_set_inputs agrees bitwise; gear sent: GEAR_AUTO

@@ -25,7 +25,11 @@
  * stages at least N times during the run (on both sides: the bitwise comparison shows the
  * server raised them at the same ticks). The negative control is then the batch loop with the
  * running estimate off (rb_run_opts.recheck_every -1, the start-up stages throughout): it must
- * differ from the replay. */
+ * differ from the replay.
+ *
+ * With --want-table T (issue 18): the run's integrator table must be T (the variant's own in
+ * the vehicle file, integrator.variants), on the server and in the batch loop: with T mrkc2
+ * both must run the multirate integrator (its fast partition), otherwise neither. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -78,6 +82,7 @@ int main(int argc, char **argv)
     const char *record = "/tmp/test_replay_lockstep.lcmlog";
     double duration = 0;
     int want_raises = -1;
+    const char *want_table = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--record") && i + 1 < argc)
             record = argv[++i];
@@ -89,11 +94,14 @@ int main(int argc, char **argv)
             VARIANT = argv[++i];
         else if (!strcmp(argv[i], "--want-raises") && i + 1 < argc)
             want_raises = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--want-table") && i + 1 < argc)
+            want_table = argv[++i];
         else if (!strcmp(argv[i], "--duration") && i + 1 < argc)
             duration = atof(argv[++i]);
         else
             return fprintf(stderr, "usage: test_replay_lockstep [--record F] [--duration S] "
-                                   "[--scenario S --csv C --variant V --want-raises N]\n"),
+                                   "[--scenario S --csv C --variant V --want-raises N] "
+                                   "[--want-table T]\n"),
                    2;
     }
     rb_error err;
@@ -115,6 +123,8 @@ int main(int argc, char **argv)
     rb_server *srv = rb_server_open(&cfg, lcm, &err);
     if (!srv) return fprintf(stderr, "%s\n", rb_error_str(&err, eb, sizeof eb)), 1;
     int substeps = rb_server_substeps(srv);
+    const rb_integ *sin = rb_server_data(srv)->integ;
+    int server_mr = sin && sin->mr;
 
     rb_scenario sc;
     if (rb_scenario_load(SCEN, &sc, &err))
@@ -190,6 +200,16 @@ int main(int argc, char **argv)
         printf("FAIL: server dt %.17g, model dt %.17g\n", (double)llround(1e9 / cfg.rate_hz) * 1e-9,
                dt),
             fail = 1;
+    const rb_integ *bin = rbt.d->integ;
+    int batch_mr = bin && bin->mr;
+    printf("integrator: batch table %s (%s), the server %s\n", rbt.m->integ.table,
+           batch_mr ? "multirate" : "single rate", server_mr ? "multirate" : "single rate");
+    int table_bad = 0; /* counted at the end: the comparison below runs all the same */
+    if (server_mr != batch_mr)
+        printf("FAIL: the server and the batch run different integrators\n"), table_bad = 1;
+    if (want_table &&
+        (strcmp(rbt.m->integ.table, want_table) || batch_mr != !strcmp(want_table, RB_MRKC_NAME)))
+        printf("FAIL: want table %s\n", want_table), table_bad = 1;
     rb_stability sst;
     rb_integrator_chosen(rbt.d, &sst);
     if (sst.substeps != substeps)
@@ -278,6 +298,7 @@ int main(int argc, char **argv)
     free(got);
     free(have);
     lcm_destroy(lcm);
+    fail |= table_bad;
     printf("%s\n", fail ? "test_replay_lockstep: FAIL" : "test_replay_lockstep: ok");
     return fail;
 }

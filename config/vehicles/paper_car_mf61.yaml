@@ -42,6 +42,12 @@ integrator:
   min_stages: 3
   dt: 0.001
   substeps: 1
+  # The bushing variant on mrkc2, as paper_car.yaml (issue 18; docs/performance.md "The bushing
+  # variant on mrkc2 by default"). On this car, mf61_lane_change_90: 1088.5k instructions a tick
+  # against rkc2's 1305.5k (-16.6 %, callgrind, ticks 100-1100), 0.04 mm against 0.17 mm of
+  # lateral deviation from the reference over 3 s; no warning.
+  variants:
+    bushing: {table: mrkc2}
 
 # Driver inputs: steering-wheel angle (rad, positive turns left), drive torque (N m at the
 # differential, split equally by the open differential), brake demand (0..1).
