@@ -8,9 +8,11 @@
  *             rb_bushings, rb_constraints_solve incl. the mass solve; "rest" = whole - stages:
  *             the free-body Newton-Euler of bushing models, packing ydot, the finite check)
  *   tick      1 kHz tick as the server steps it (inputs held with rb_run_set_inputs, rb_step with
- *             the auto substeps), interleaved tick by tick with the same right-hand side stepped
- *             by a plain loop of the same Butcher table (rb_table_create of the chosen table and
- *             stages; stages no later stage or b uses are skipped): SUNDIALS' own share
+ *             the auto substeps, each variant on its own table), interleaved tick by tick with
+ *             the same right-hand side stepped by a plain loop of the same Butcher table
+ *             (rb_table_create of the chosen table and stages; stages no later stage or b uses
+ *             are skipped): SUNDIALS' own share; none for mrkc2. Then the bushing variant on
+ *             mrkc2 and rkc2, alternated tick by tick (issue 18)
  *   rate      highest sustainable tick rate: tick cost measured at each rate with the server's
  *             substeps for it (ceil(period / chosen substep)), asfast; the rate where p99 of the
  *             tick reaches 80 % of the period (log-interpolated between the bracketing rates)
@@ -144,7 +146,7 @@ static double clock_cost(void)
 /* ---- opening the car like the server (rb_server_open: substeps auto, stages as the file) ---- */
 static const char *g_variants[3] = {"ideal", "bushing", "compliant"};
 
-static void open_car(rb_run *r, const char *variant, int stages)
+static void open_car_table(rb_run *r, const char *variant, int stages, const char *table)
 {
     char path[1200];
     snprintf(path, sizeof path, "%s/config/scenarios/lane_change_90.yaml", g_root);
@@ -152,8 +154,14 @@ static void open_car(rb_run *r, const char *variant, int stages)
     o.variant = variant;
     o.substeps = 0;
     o.stages = stages;
+    o.table = table; /* NULL: the variant's own (paper_car.yaml integrator.variants) */
     rb_error e;
     if (rb_run_open(r, path, &o, &e)) die_err(variant, &e);
+}
+
+static void open_car(rb_run *r, const char *variant, int stages)
+{
+    open_car_table(r, variant, stages, NULL);
 }
 
 /* The server's tick: inputs sampled at the exact tick time and held, then rb_step. */
@@ -318,12 +326,85 @@ static void bench_rhs(double tclock)
 }
 
 /* ---- 2. tick at 1 kHz: rb_step (SUNDIALS) against the plain loop ----------------------------- */
+/* The bushing variant on its own table (mrkc2, paper_car.yaml) and on the other of rkc2 and
+ * mrkc2, two runs from the same settled start stepped tick by tick in alternation (which goes
+ * first swaps every tick), so the machine's load falls on both alike (issue 18). */
+static void bench_tick_pair(int n, json_t *J)
+{
+    rb_run a, b;
+    open_car(&a, "bushing", -1);
+    const char *other = strcmp(a.m->integ.table, RB_MRKC_NAME) ? RB_MRKC_NAME : "rkc2";
+    open_car_table(&b, "bushing", -1, other);
+    rb_run *run[2] = {&a, &b};
+    const double dt = a.m->integ.dt;
+    double *tw[2] = {alloc_d((size_t)n), alloc_d((size_t)n)};
+    double *tc[2] = {alloc_d((size_t)n), alloc_d((size_t)n)};
+    long rhs[2] = {0, 0}, pre0 = 0;
+    for (int k = -50; k < n; k++) { /* 50 warm-up ticks */
+        if (k == 0) pre0 = preemptions();
+        double t = dt * k + 50 * dt;
+        for (int q = 0; q < 2; q++) {
+            int i = (k & 1) ? 1 - q : q;
+            rb_run *r = run[i];
+            long r0 = r->d->nrhs;
+            double ca = cpu_now(), wa = rb_cli_now();
+            hold_inputs(r, r->d, t);
+            int rc = rb_step(r->m, r->d, dt, 0);
+            double wb = rb_cli_now(), cb = cpu_now();
+            if (rc)
+                fprintf(stderr, "bench_suite: bushing on %s: rb_step failed at t = %g\n",
+                        r->m->integ.table, t);
+            if (k < 0) continue;
+            tw[i][k] = wb - wa, tc[i][k] = cb - ca, rhs[i] += r->d->nrhs - r0;
+        }
+    }
+    long npre = preemptions() - pre0;
+    printf("bushing on mrkc2 and rkc2 side by side (%d ticks each, alternated tick by tick; %ld "
+           "preemptions):\n",
+           n, npre);
+    json_t *P = json_pack("{ss si}", "method",
+                          "the bushing variant on its own table and on the other of rkc2 and "
+                          "mrkc2, two runs stepped tick by tick in alternation, first swapped "
+                          "every tick",
+                          "preemptions", (json_int_t)npre);
+    stats S[2];
+    for (int i = 0; i < 2; i++) {
+        rb_integ_status st;
+        rb_integrator_status(run[i]->d, &st);
+        S[i] = stats_of(tw[i], n);
+        stats C = stats_of(tc[i], n);
+        printf("%-10s %-6s %6d %5d %8.2f %8.1f %8.1f %8.1f %8.1f   x real time %.1f (p50), %.1f "
+               "(p99)%s\n",
+               "bushing", run[i]->m->integ.table, st.stages, 1, (double)rhs[i] / n, 1e6 * S[i].p50,
+               1e6 * S[i].p99, 1e6 * S[i].max, 1e6 * C.p99, dt / S[i].p50, dt / S[i].p99,
+               i ? "" : "  (the file's)");
+        json_t *V = json_pack("{ss si so so so}", "table", run[i]->m->integ.table, "stages",
+                              st.stages, "rhs_per_tick", num((double)rhs[i] / n, "%.3f"),
+                              "real_time_factor_p50", num(dt / S[i].p50, "%.3f"),
+                              "real_time_factor_p99", num(dt / S[i].p99, "%.3f"));
+        set_stats(V, "tick", S[i]);
+        set_stats(V, "tick_cpu", C);
+        set(P, i ? "other" : "own", V);
+    }
+    printf("%-10s   %s/%s p50 %.3f, p99 %.3f\n", "", a.m->integ.table, b.m->integ.table,
+           S[0].p50 / S[1].p50, S[0].p99 / S[1].p99);
+    set(P, "own_over_other_p50", num(S[0].p50 / S[1].p50, "%.4f"));
+    set(P, "own_over_other_p99", num(S[0].p99 / S[1].p99, "%.4f"));
+    set(J, "bushing_pair", P);
+    for (int i = 0; i < 2; i++)
+        free(tw[i]), free(tc[i]);
+    rb_run_close(&a);
+    rb_run_close(&b);
+}
+
 static void bench_tick(void)
 {
     int n = g_quick ? 2000 : 8000;
-    printf("\n== 1 kHz tick per variant: the server's rb_step (SUNDIALS ERKStep) and a plain loop "
-           "of the same table, interleaved, %d ticks from the settled start (us; cpu = the "
-           "thread's CPU time in the tick, wall minus cpu = preempted)\n",
+    printf("\n== 1 kHz tick per variant on its own table (the vehicle file's, per variant): the "
+           "server's rb_step (SUNDIALS ERKStep, or mrkc2's multirate step) and a plain loop of "
+           "the same Butcher table, interleaved, %d ticks from the settled start (us; cpu = the "
+           "thread's CPU time in the tick, wall minus cpu = preempted; stages: mrkc2's slow "
+           "ones)\n",
            n);
     printf("%-10s %-6s %6s %5s %8s %8s %8s %8s %8s %8s %8s %8s\n", "variant", "table", "stages",
            "subst", "rhs/tick", "p50", "p99", "max", "cpu p99", "plainp50", "plainp99", "plainrhs");
@@ -339,8 +420,11 @@ static void bench_tick(void)
         rb_data *d = r.d;
         rb_stability chosen;
         rb_integrator_chosen(d, &chosen);
+        /* the plain loop needs a Butcher table: none for mrkc2 (the multirate coupling) */
+        const int has_plain = rb_table_find(m->integ.table) != NULL;
         plain_rk p;
-        plain_make(&p, m, m->integ.table, chosen.stages);
+        memset(&p, 0, sizeof p);
+        if (has_plain) plain_make(&p, m, m->integ.table, chosen.stages);
         rb_data *d2 = rb_data_make(m), *d3 = rb_data_make(m);
         memcpy(d2->y, d->y, sizeof(double) * (size_t)m->ny);
         const double dt = m->integ.dt;
@@ -358,7 +442,7 @@ static void bench_tick(void)
             long r1 = d2->nrhs;
             double b2 = rb_cli_now();
             hold_inputs(&r, d2, t);
-            plain_tick(&p, m, d2, dt / chosen.substeps, chosen.substeps);
+            if (has_plain) plain_tick(&p, m, d2, dt / chosen.substeps, chosen.substeps);
             double c = rb_cli_now(), cc = cpu_now();
             /* one right-hand side at the tick's state, under the same conditions */
             memcpy(d3->y, d->y, sizeof(double) * (size_t)m->ny);
@@ -379,7 +463,7 @@ static void bench_tick(void)
             dev = fmax(dev, fabs(d->y[k] - d2->y[k]));
             scale = fmax(scale, fabs(d->y[k]));
         }
-        if (!(dev <= 1e-8 * fmax(1.0, scale)))
+        if (has_plain && !(dev <= 1e-8 * fmax(1.0, scale)))
             printf("WARNING: %s: the plain loop and rb_step end %.3e m apart: not the same method "
                    "(the integrator's share below compares different things)\n",
                    g_variants[v], dev);
@@ -387,14 +471,23 @@ static void bench_tick(void)
         double rhs_p50 = stats_of(tr, n).p50;
         double rpt = (double)rs / n, ppt = (double)rp / n;
         double over_s = S.p50 - rpt * rhs_p50, over_p = P.p50 - ppt * rhs_p50;
-        printf("%-10s %-6s %6d %5d %8.2f %8.1f %8.1f %8.1f %8.1f %8.1f %8.1f %8.2f\n",
-               g_variants[v], m->integ.table, chosen.stages, chosen.substeps, rpt, 1e6 * S.p50,
-               1e6 * S.p99, 1e6 * S.max, 1e6 * C.p99, 1e6 * P.p50, 1e6 * P.p99, ppt);
-        printf("%-10s   rb_step/plain %.3f (p50); beyond rhs/tick x rhs p50 (%.2f us): SUNDIALS "
-               "%.1f us, plain %.1f us; x real time %.1f (p50); |y - y_plain| %.1e m after "
-               "%.2f s; %ld preemptions\n",
-               "", S.p50 / P.p50, 1e6 * rhs_p50, 1e6 * over_s, 1e6 * over_p, dt / S.p50, dev,
-               n * dt + 50 * dt, npre);
+        if (has_plain) {
+            printf("%-10s %-6s %6d %5d %8.2f %8.1f %8.1f %8.1f %8.1f %8.1f %8.1f %8.2f\n",
+                   g_variants[v], m->integ.table, chosen.stages, chosen.substeps, rpt, 1e6 * S.p50,
+                   1e6 * S.p99, 1e6 * S.max, 1e6 * C.p99, 1e6 * P.p50, 1e6 * P.p99, ppt);
+            printf("%-10s   rb_step/plain %.3f (p50); beyond rhs/tick x rhs p50 (%.2f us): "
+                   "SUNDIALS %.1f us, plain %.1f us; x real time %.1f (p50); |y - y_plain| %.1e m "
+                   "after %.2f s; %ld preemptions\n",
+                   "", S.p50 / P.p50, 1e6 * rhs_p50, 1e6 * over_s, 1e6 * over_p, dt / S.p50, dev,
+                   n * dt + 50 * dt, npre);
+        } else {
+            printf("%-10s %-6s %6d %5d %8.2f %8.1f %8.1f %8.1f %8.1f %8s %8s %8s\n", g_variants[v],
+                   m->integ.table, chosen.stages, chosen.substeps, rpt, 1e6 * S.p50, 1e6 * S.p99,
+                   1e6 * S.max, 1e6 * C.p99, "-", "-", "-");
+            printf("%-10s   multirate (slow stages above; full rhs/tick counted): no plain loop; "
+                   "x real time %.1f (p50); %ld preemptions\n",
+                   "", dt / S.p50, npre);
+        }
         json_t *V = json_pack(
             "{ss si si si si so so so so}", "table", m->integ.table, "stages", chosen.stages,
             "table_stages", p.s, "plain_stages_used", p.nused, "substeps", chosen.substeps,
@@ -402,25 +495,30 @@ static void bench_tick(void)
             "rhs_per_tick", num(rpt, "%.3f"), "plain_rhs_per_tick", num(ppt, "%.3f"));
         set_stats(V, "tick", S);
         set_stats(V, "tick_cpu", C);
-        set_stats(V, "plain_tick", P);
-        set_stats(V, "plain_tick_cpu", PC);
+        if (has_plain) {
+            set_stats(V, "plain_tick", P);
+            set_stats(V, "plain_tick_cpu", PC);
+        }
         set(V, "preemptions", json_integer(npre));
-        set(V, "tick_over_plain_p50", num(S.p50 / P.p50, "%.4f"));
         set(V, "rhs_p50_us", num(1e6 * rhs_p50, "%.4f"));
-        set(V, "sundials_overhead_p50_us", num(1e6 * over_s, "%.3f"));
-        set(V, "plain_overhead_p50_us", num(1e6 * over_p, "%.3f"));
         set(V, "real_time_factor_p50", num(dt / S.p50, "%.3f"));
         set(V, "real_time_factor_mean", num(dt / S.mean, "%.3f"));
-        set(V, "plain_real_time_factor_p50", num(dt / P.p50, "%.3f"));
-        set(V, "max_position_deviation_m", num(dev, "%.3e"));
+        if (has_plain) {
+            set(V, "tick_over_plain_p50", num(S.p50 / P.p50, "%.4f"));
+            set(V, "sundials_overhead_p50_us", num(1e6 * over_s, "%.3f"));
+            set(V, "plain_overhead_p50_us", num(1e6 * over_p, "%.3f"));
+            set(V, "plain_real_time_factor_p50", num(dt / P.p50, "%.3f"));
+            set(V, "max_position_deviation_m", num(dev, "%.3e"));
+        }
         set(V, "position_scale_m", num(scale, "%.3e"));
         set(J, g_variants[v], V);
         free(ts), free(tp), free(tc), free(tpc), free(tr), free(ydot3);
         rb_data_free(d3);
-        plain_free(&p);
+        if (has_plain) plain_free(&p);
         rb_data_free(d2);
         rb_run_close(&r);
     }
+    bench_tick_pair(n, J);
     set(g_json, "tick_1khz", J);
 }
 
