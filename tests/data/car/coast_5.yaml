@@ -1,6 +1,7 @@
 # The car coasting straight at 5 km/h on flat ground without driver input: the lockstep test of
 # the running stable-step estimate (test_replay_lockstep_stages: the bushing car's RKC stages are
 # raised during the run, 12 -> 14, on the server and in rtbush-batch's loop at the same tick;
+# since issue 18 mrkc2's slow stages, 12 -> 14 too;
 # at 10 km/h, since RB3 was sized for the trailing arm, the bushing car keeps its 9 stages).
 scenario:
   name: coast_5
