@@ -678,6 +678,7 @@ static rb_spec *expect_ok_variant(const char *yaml, const char *variant)
 /* Issue 18: a variant's own integrator keys over the section's (`integrator.variants`), and the
  * table names checked at their line:col. */
 #define VARIANTS_AB "variants: {names: [ideal, bushing], default: ideal}\n"
+#define IV          VARIANTS_AB "integrator:\n  variants:\n" /* entries from line 4 */
 static void test_integrator_variants(void **state)
 {
     (void)state;
@@ -701,34 +702,45 @@ static void test_integrator_variants(void **state)
     assert_string_equal(s->integ.table, "rkc2");
     rb_spec_free(s);
 
-    /* the table name, at the section and in a variant */
-    EXPECT_ERROR("integrator: {table: rk5}\n", 1, 21,
-                 "integrator: key 'table': unknown integrator table 'rk5' (accepted: ");
-    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {table: mrkc3}\n", 4, 22,
-                 "key 'table': unknown integrator table 'mrkc3' (accepted: ");
-    /* an unknown variant, or variants where the model declares none */
-    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushy: {table: mrkc2}\n", 4, 5,
-                 "unknown variant 'bushy' (declared variants: ideal, bushing)");
-    EXPECT_ERROR("integrator:\n  variants: {bushing: {table: mrkc2}}\n", 2, 14,
-                 "unknown variant 'bushing' (declared variants: none)");
-    /* bad values are refused in every variant's entry, not only the loaded one's */
-    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {stages: 0}\n", 4, 23,
-                 "key 'stages': expected 'auto' or a positive integer (got '0')");
-    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {safety: 2}\n", 4, 23,
-                 "key 'safety': expected a number in (0, 1] (got '2')");
-    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {tabel: mrkc2}\n", 4, 15,
-                 "unknown key 'tabel' in integrator.variants.bushing");
-    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {dt: 0.002}\n", 4, 19,
-                 "variant 'bushing': key 'dt' is the run's tick, the same for every variant");
-    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: mrkc2\n", 4, 14,
-                 "variant 'bushing': expected a mapping of integrator keys (got 'mrkc2')");
-    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants: [bushing]\n", 3, 13,
-                 "key 'variants': expected a mapping {variant: {table: ..., ...}}");
-    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants: {}\n", 3, 13,
-                 "key 'variants': expected a mapping {variant: {table: ..., ...}}");
-    EXPECT_ERROR(VARIANTS_AB "integrator:\n  variants:\n    bushing: {table: mrkc2}\n"
-                             "    bushing: {table: rkc2}\n",
-                 5, 5, "duplicate variant 'bushing' (first at line 4, col 5)");
+    /* refused, at line:col: the table name at the section and in a variant; an unknown variant,
+     * or variants where the model declares none; bad values in every variant's entry, not only
+     * the loaded one's; dt; a repeated variant (also in a joint's `models:`) */
+    static const struct {
+        const char *yaml;
+        int line, col;
+        const char *msg;
+    } bad[] = {
+        {"integrator: {table: rk5}\n", 1, 21,
+         "integrator: key 'table': unknown integrator table 'rk5' (accepted: "},
+        {IV "    bushing: {table: mrkc3}\n", 4, 22,
+         "key 'table': unknown integrator table 'mrkc3' (accepted: "},
+        {IV "    bushy: {table: mrkc2}\n", 4, 5,
+         "unknown variant 'bushy' (declared variants: ideal, bushing)"},
+        {"integrator:\n  variants: {bushing: {table: mrkc2}}\n", 2, 14,
+         "unknown variant 'bushing' (declared variants: none)"},
+        {IV "    bushing: {stages: 0}\n", 4, 23,
+         "key 'stages': expected 'auto' or a positive integer (got '0')"},
+        {IV "    bushing: {safety: 2}\n", 4, 23,
+         "key 'safety': expected a number in (0, 1] (got '2')"},
+        {IV "    bushing: {tabel: mrkc2}\n", 4, 15,
+         "unknown key 'tabel' in integrator.variants.bushing"},
+        {IV "    bushing: {dt: 0.002}\n", 4, 19,
+         "variant 'bushing': key 'dt' is the run's tick, the same for every variant"},
+        {IV "    bushing: mrkc2\n", 4, 14,
+         "variant 'bushing': expected a mapping of integrator keys (got 'mrkc2')"},
+        {VARIANTS_AB "integrator:\n  variants: [bushing]\n", 3, 13,
+         "key 'variants': expected a mapping {variant: {table: ..., ...}}"},
+        {VARIANTS_AB "integrator:\n  variants: {}\n", 3, 13,
+         "key 'variants': expected a mapping {variant: {table: ..., ...}}"},
+        {IV "    bushing: {table: mrkc2}\n"
+            "    bushing: {table: rkc2}\n",
+         5, 5, "duplicate variant 'bushing' (first at line 4, col 5)"},
+        {VARIANTS_AB BODY "joints:\n" J1_SPHERICAL
+                          "    models: {bushing: bushing, bushing: ideal}\n",
+         12, 32, "joint 'j1': duplicate variant 'bushing' (first at line 12, col 14)"},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++)
+        EXPECT_ERROR(bad[k].yaml, bad[k].line, bad[k].col, bad[k].msg);
 }
 
 /* Issue 18: the paper's car runs its bushing variant on mrkc2 (-10 % instructions a tick, 0.74

@@ -323,6 +323,40 @@ static int load_variants(loader *L, const yaml_node_t *root)
     return 0;
 }
 
+/* Each entry of a per-variant mapping {VARIANT: value, ...} (a joint's `models:`,
+ * `integrator.variants`), in order, to fn with its variant's index and value node. An unknown
+ * variant, or one given twice, is refused at its line:col (label names the key). */
+typedef int (*variant_entry_fn)(loader *L, int idx, const yaml_node_t *val, void *ctx);
+static int each_variant_entry(loader *L, const yaml_node_t *v, const char *label,
+                              variant_entry_fn fn, void *ctx)
+{
+    for (yaml_node_pair_t *p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
+        yaml_node_t *kn = yaml_document_get_node(L->y.doc, p->key);
+        int idx = variant_node(L, kn, label);
+        if (idx < 0) return -1;
+        for (yaml_node_pair_t *q = v->data.mapping.pairs.start; q < p; q++) {
+            yaml_node_t *qn = yaml_document_get_node(L->y.doc, q->key);
+            if (!strcmp(rb_yaml_text(qn), rb_yaml_text(kn)))
+                return rb_yaml_fail(&L->y, kn, "duplicate variant '%s' (first at line %d, col %d)",
+                                    L->variants[idx], rb_yaml_line(qn), rb_yaml_col(qn));
+        }
+        if (fn(L, idx, yaml_document_get_node(L->y.doc, p->value), ctx) < 0) return -1;
+    }
+    return 0;
+}
+
+static int joint_model_entry(loader *L, int idx, const yaml_node_t *vn, void *ctx)
+{
+    const char *t = NULL;
+    if (rb_yaml_str(&L->y, vn, "key 'models'", &t) < 0) return -1;
+    int mk = !strcmp(t, "ideal") ? RB_IDEAL : !strcmp(t, "bushing") ? RB_BUSHING : -1;
+    if (mk < 0)
+        return rb_yaml_fail(&L->y, vn, "key 'models': expected ideal or bushing (got %s)",
+                            rb_yaml_got(&L->y, vn));
+    if (idx == L->selected) *(int *)ctx = mk;
+    return 0;
+}
+
 /* Per-variant model of a joint: `models: {variant: ideal|bushing, ...}`. */
 int rb_ld_load_joint_models(loader *L, const yaml_node_t *map, int *model)
 {
@@ -332,20 +366,7 @@ int rb_ld_load_joint_models(loader *L, const yaml_node_t *map, int *model)
         return rb_yaml_fail(&L->y, v,
                             "key 'models': expected a mapping {variant: ideal|bushing} (got %s)",
                             rb_yaml_got(&L->y, v));
-    for (yaml_node_pair_t *p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
-        yaml_node_t *kn = yaml_document_get_node(L->y.doc, p->key);
-        yaml_node_t *vn = yaml_document_get_node(L->y.doc, p->value);
-        int idx = variant_node(L, kn, "key 'models'");
-        if (idx < 0) return -1;
-        const char *t = NULL;
-        if (rb_yaml_str(&L->y, vn, "key 'models'", &t) < 0) return -1;
-        int mk = !strcmp(t, "ideal") ? RB_IDEAL : !strcmp(t, "bushing") ? RB_BUSHING : -1;
-        if (mk < 0)
-            return rb_yaml_fail(&L->y, vn, "key 'models': expected ideal or bushing (got %s)",
-                                rb_yaml_got(&L->y, vn));
-        if (idx == L->selected) *model = mk;
-    }
-    return 0;
+    return each_variant_entry(L, v, "key 'models'", joint_model_entry, model);
 }
 
 /* ---- top-level sections ---------------------------------------------------------------------- */
@@ -439,11 +460,33 @@ static int integ_fields(loader *L, const yaml_node_t *m, rb_integrator_opts *o)
  * the section's. Every entry is checked whichever variant is loaded; the loaded one's is applied.
  * Not `dt`: the tick is the run's (the server's period, the inputs' sampling, a live variant
  * switch at a tick boundary), the same for every variant. */
-static int integ_variants(loader *L, const yaml_node_t *m, rb_integrator_opts *o)
+static int integ_variant_entry(loader *L, int idx, const yaml_node_t *vn, void *ctx)
 {
     static const char *const keys[] = {"table",    "stages", "min_stages",    "max_stages",
                                        "substeps", "safety", "recheck_every", "rtol",
                                        "atol",     NULL};
+    rb_integrator_opts *o = ctx;
+    char in[RB_NAME_MAX + 32];
+    snprintf(in, sizeof in, "in integrator.variants.%s", L->variants[idx]);
+    if (vn->type != YAML_MAPPING_NODE)
+        return rb_yaml_fail(&L->y, vn,
+                            "variant '%s': expected a mapping of integrator keys (got %s)",
+                            L->variants[idx], rb_yaml_got(&L->y, vn));
+    yaml_node_t *dt = rb_yaml_find(&L->y, vn, "dt");
+    if (dt)
+        return rb_yaml_fail(&L->y, dt,
+                            "variant '%s': key 'dt' is the run's tick, the same for every "
+                            "variant (set it in integrator: itself)",
+                            L->variants[idx]);
+    if (rb_yaml_check_keys(&L->y, vn, in, keys) < 0) return -1;
+    rb_integrator_opts mine = *o; /* the section's, then this variant's keys over them */
+    if (integ_fields(L, vn, &mine) < 0) return -1;
+    if (idx == L->selected) *o = mine;
+    return 0;
+}
+
+static int integ_variants(loader *L, const yaml_node_t *m, rb_integrator_opts *o)
+{
     yaml_node_t *v = rb_yaml_find(&L->y, m, "variants");
     if (!v) return 0;
     if (v->type != YAML_MAPPING_NODE || v->data.mapping.pairs.start == v->data.mapping.pairs.top)
@@ -451,35 +494,7 @@ static int integ_variants(loader *L, const yaml_node_t *m, rb_integrator_opts *o
                             "key 'variants': expected a mapping {variant: {table: ..., ...}} "
                             "(got %s)",
                             rb_yaml_got(&L->y, v));
-    for (yaml_node_pair_t *p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
-        yaml_node_t *kn = yaml_document_get_node(L->y.doc, p->key);
-        yaml_node_t *vn = yaml_document_get_node(L->y.doc, p->value);
-        int idx = variant_node(L, kn, "key 'variants'");
-        if (idx < 0) return -1;
-        for (yaml_node_pair_t *q = v->data.mapping.pairs.start; q < p; q++) {
-            yaml_node_t *qn = yaml_document_get_node(L->y.doc, q->key);
-            if (!strcmp(rb_yaml_text(qn), rb_yaml_text(kn)))
-                return rb_yaml_fail(&L->y, kn, "duplicate variant '%s' (first at line %d, col %d)",
-                                    L->variants[idx], rb_yaml_line(qn), rb_yaml_col(qn));
-        }
-        char in[RB_NAME_MAX + 32];
-        snprintf(in, sizeof in, "in integrator.variants.%s", L->variants[idx]);
-        if (vn->type != YAML_MAPPING_NODE)
-            return rb_yaml_fail(&L->y, vn,
-                                "variant '%s': expected a mapping of integrator keys (got %s)",
-                                L->variants[idx], rb_yaml_got(&L->y, vn));
-        yaml_node_t *dt = rb_yaml_find(&L->y, vn, "dt");
-        if (dt)
-            return rb_yaml_fail(&L->y, dt,
-                                "variant '%s': key 'dt' is the run's tick, the same for every "
-                                "variant (set it in integrator: itself)",
-                                L->variants[idx]);
-        if (rb_yaml_check_keys(&L->y, vn, in, keys) < 0) return -1;
-        rb_integrator_opts mine = *o; /* the section's, then this variant's keys over them */
-        if (integ_fields(L, vn, &mine) < 0) return -1;
-        if (idx == L->selected) *o = mine;
-    }
-    return 0;
+    return each_variant_entry(L, v, "key 'variants'", integ_variant_entry, o);
 }
 
 static int load_integrator(loader *L, const yaml_node_t *root)
