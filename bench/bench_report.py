@@ -218,12 +218,16 @@ def table(res):
 
         sp = (f"{st['compute_p50_ns'] / 1e3:.1f} / {st['compute_p99_ns'] / 1e3:.1f}"
               if st.get("compute_p50_ns") else "-")
+        # no plain loop for mrkc2 (the multirate coupling has no Butcher table)
+        plain = (f"{fmt(t['plain_tick']['p50_us'])} ({fmt(t['plain_rhs_per_tick'], 0)} rhs)"
+                 if "plain_tick" in t else "-")
         L.append(f"| {v} | {t['table']} {t['stages']} x {t['substeps']} | "
                  f"{fmt(t['rhs_per_tick'], 1)} | {fmt(t['tick']['p50_us'])} | "
                  f"{fmt(t['tick']['p99_us'])} | {fmt(t['tick']['max_us'])} | "
                  f"{fmt(t['tick_cpu']['p99_us'])} | {fmt(t['real_time_factor_p50'])} | "
-                 f"{fmt(t['plain_tick']['p50_us'])} ({fmt(t['plain_rhs_per_tick'], 0)} rhs) | "
-                 f"{fmt(t['tick_over_plain_p50'], 2)} | {fmt(t['sundials_overhead_p50_us'])} | "
+                 f"{plain} | "
+                 f"{fmt(t.get('tick_over_plain_p50'), 2)} | "
+                 f"{fmt(t.get('sundials_overhead_p50_us'))} | "
                  f"{sp} | {rate('max_rate_hz', 'max_rate_bound')} / "
                  f"{rate('max_rate_cpu_hz', 'max_rate_cpu_bound')} | "
                  f"{rate('tuned_max_rate_hz', 'tuned_max_rate_bound')} / "
@@ -435,8 +439,9 @@ def plots(res, out, figdir):
             for v in ("ideal", "bushing", "compliant"):
                 t = tick.get(v)
                 if t:
+                    pl = t.get("plain_tick") or {}  # none for mrkc2: NaN, a gap in the plot
                     f.write(f"{v} {t['tick']['p50_us']} {t['tick']['p99_us']} "
-                            f"{t['plain_tick']['p50_us']} {t['plain_tick']['p99_us']} "
+                            f"{pl.get('p50_us', 'NaN')} {pl.get('p99_us', 'NaN')} "
                             f"{t['tick_cpu']['p99_us']}\n")
         gp("perf_tick",
            f"set title \"1 kHz tick (us): rb_step (SUNDIALS ERKStep) and a plain loop of the same "
