@@ -29,9 +29,9 @@ integrator:
   dt: 0.001
   substeps: 1
   # Not the bushing variant on mrkc2, unlike paper_car.yaml (issue 18; docs/performance.md "The
-  # bushing variant on mrkc2 by default"): on this car's eps_weave_100 it is 5.8 % fewer
-  # instructions a tick than rkc2 over ticks 100-5100 (1123.2k against 1192.7k, callgrind) but
-  # 8.6 % more over ticks 100-1100 (a slow-stage raise to 6 in the weave's first second), and
+  # bushing variant on mrkc2 by default"): on this car's eps_weave_100 it is 5.7 % fewer
+  # instructions a tick than rkc2 over ticks 100-5100 (1124.0k against 1192.3k, callgrind) but
+  # 8.7 % more over ticks 100-1100 (a slow-stage raise to 6 in the weave's first second), and
   # 1.80 mm against 1.54 mm of lateral deviation from the reference over 11 s: rkc2 stays.
 
 # Driver inputs: steering-wheel angle (rad, positive turns left), drive torque (N m at the

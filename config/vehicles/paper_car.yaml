@@ -39,9 +39,9 @@ integrator:
   substeps: 1
   # The bushing variant on mrkc2, the multirate rkc2 (server/engine/mrkc.c; issue 18,
   # docs/performance.md "The bushing variant on mrkc2 by default"): RB1-RB3 in the fast part, 3
-  # slow stages. On the 90 km/h lane change it is 1010.8k instructions a tick against rkc2's
-  # 1123.0k at 9 stages (-10 %, callgrind), and 0.74 mm against 2.30 mm of lateral deviation from
-  # the reference over 10 s. Not ideal (no bushing joint: mrkc2 would run it as rkc2) nor
+  # slow stages. On the 90 km/h lane change it is 1011.5k instructions a tick against rkc2's
+  # 1123.1k at 9 stages (-9.9 %, callgrind), and 0.74 mm against 2.30 mm of lateral deviation
+  # from the reference over 10 s. Not ideal (no bushing joint: mrkc2 would run it as rkc2) nor
   # compliant (+156 % instructions at the same accuracy: all its stiff bushings must be fast).
   variants:
     bushing: {table: mrkc2}

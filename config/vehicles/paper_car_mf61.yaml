@@ -43,8 +43,8 @@ integrator:
   dt: 0.001
   substeps: 1
   # The bushing variant on mrkc2, as paper_car.yaml (issue 18; docs/performance.md "The bushing
-  # variant on mrkc2 by default"). On this car, mf61_lane_change_90: 1088.5k instructions a tick
-  # against rkc2's 1305.5k (-16.6 %, callgrind, ticks 100-1100), 0.04 mm against 0.17 mm of
+  # variant on mrkc2 by default"). On this car, mf61_lane_change_90: 1089.0k instructions a tick
+  # against rkc2's 1305.2k (-16.6 %, callgrind, ticks 100-1100), 0.04 mm against 0.17 mm of
   # lateral deviation from the reference over 3 s; no warning.
   variants:
     bushing: {table: mrkc2}
