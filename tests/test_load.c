@@ -657,6 +657,141 @@ static void test_relaxation_and_recheck_keys(void **state)
                  7, 32, "key 'relaxation_length': expected a non-negative number (got '-1')");
 }
 
+/* A snippet loaded as one of its variants (rb_spec_load_variant). */
+static rb_spec *expect_ok_variant(const char *yaml, const char *variant)
+{
+    rb_error err;
+    char msg[1024];
+    snprintf(tmp_path, sizeof tmp_path, "/tmp/rb_test_load_XXXXXX");
+    int fd = mkstemp(tmp_path);
+    assert_true(fd >= 0);
+    size_t n = strlen(yaml);
+    assert_true(write(fd, yaml, n) == (ssize_t)n);
+    close(fd);
+    rb_spec *s = rb_spec_load_variant(tmp_path, variant, &err);
+    unlink(tmp_path);
+    if (!s) print_error("%s\n", rb_error_str(&err, msg, sizeof msg));
+    assert_non_null(s);
+    return s;
+}
+
+/* Issue 18: a variant's own integrator keys over the section's (`integrator.variants`), and the
+ * table names checked at their line:col. */
+#define VARIANTS_AB "variants: {names: [ideal, bushing], default: ideal}\n"
+#define IV          VARIANTS_AB "integrator:\n  variants:\n" /* entries from line 4 */
+static void test_integrator_variants(void **state)
+{
+    (void)state;
+    const char *yaml = VARIANTS_AB "integrator:\n"
+                                   "  table: rkc2\n"
+                                   "  min_stages: 3\n"
+                                   "  variants:\n"
+                                   "    bushing: {table: mrkc2, recheck_every: 7}\n";
+    rb_spec *s = expect_ok_variant(yaml, "ideal");
+    assert_string_equal(s->integ.table, "rkc2");
+    assert_int_equal(s->integ.min_stages, 3);
+    assert_int_equal(s->integ.recheck_every, 0);
+    rb_spec_free(s);
+    s = expect_ok_variant(yaml, "bushing");
+    assert_string_equal(s->integ.table, "mrkc2");
+    assert_int_equal(s->integ.min_stages, 3); /* the section's, not overridden */
+    assert_int_equal(s->integ.recheck_every, 7);
+    assert_true(s->integ.dt == 0.001);
+    rb_spec_free(s);
+    s = expect_ok(yaml); /* the default variant, ideal */
+    assert_string_equal(s->integ.table, "rkc2");
+    rb_spec_free(s);
+
+    /* refused, at line:col: the table name at the section and in a variant; an unknown variant,
+     * or variants where the model declares none; bad values in every variant's entry, not only
+     * the loaded one's; dt; a repeated variant (also in a joint's `models:`) */
+    static const struct {
+        const char *yaml;
+        int line, col;
+        const char *msg;
+    } bad[] = {
+        {"integrator: {table: rk5}\n", 1, 21,
+         "integrator: key 'table': unknown integrator table 'rk5' (accepted: "},
+        {IV "    bushing: {table: mrkc3}\n", 4, 22,
+         "key 'table': unknown integrator table 'mrkc3' (accepted: "},
+        {IV "    bushy: {table: mrkc2}\n", 4, 5,
+         "unknown variant 'bushy' (declared variants: ideal, bushing)"},
+        {"integrator:\n  variants: {bushing: {table: mrkc2}}\n", 2, 14,
+         "unknown variant 'bushing' (declared variants: none)"},
+        {IV "    bushing: {stages: 0}\n", 4, 23,
+         "key 'stages': expected 'auto' or a positive integer (got '0')"},
+        {IV "    bushing: {safety: 2}\n", 4, 23,
+         "key 'safety': expected a number in (0, 1] (got '2')"},
+        {IV "    bushing: {tabel: mrkc2}\n", 4, 15,
+         "unknown key 'tabel' in integrator.variants.bushing"},
+        {IV "    bushing: {dt: 0.002}\n", 4, 19,
+         "variant 'bushing': key 'dt' is the run's tick, the same for every variant"},
+        {IV "    bushing: mrkc2\n", 4, 14,
+         "variant 'bushing': expected a mapping of integrator keys (got 'mrkc2')"},
+        {VARIANTS_AB "integrator:\n  variants: [bushing]\n", 3, 13,
+         "key 'variants': expected a mapping {variant: {table: ..., ...}}"},
+        {VARIANTS_AB "integrator:\n  variants: {}\n", 3, 13,
+         "key 'variants': expected a mapping {variant: {table: ..., ...}}"},
+        {IV "    bushing: {table: mrkc2}\n"
+            "    bushing: {table: rkc2}\n",
+         5, 5, "duplicate variant 'bushing' (first at line 4, col 5)"},
+        {VARIANTS_AB BODY "joints:\n" J1_SPHERICAL
+                          "    models: {bushing: bushing, bushing: ideal}\n",
+         12, 32, "joint 'j1': duplicate variant 'bushing' (first at line 12, col 14)"},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++)
+        EXPECT_ERROR(bad[k].yaml, bad[k].line, bad[k].col, bad[k].msg);
+}
+
+/* Issue 18: the paper's car runs its bushing variant on mrkc2 (-10 % instructions a tick, 0.74
+ * against 2.30 mm lateral deviation from the reference: docs/performance.md), ideal and compliant
+ * on rkc2; paper_car_mf61.yaml the same, eps_car.yaml all on rkc2 (mrkc2 there: 8.6 % more
+ * instructions in the weave's first second, less accurate). rb_run_compile (what rtbush-batch,
+ * the server, its variant switch and rtbush-closedloop build their runs with) takes the
+ * variant's table, and an explicit table (rtbush-batch --table) wins. */
+static void test_paper_car_variant_tables(void **state)
+{
+    (void)state;
+    static const char *const files[] = {"config/vehicles/paper_car.yaml",
+                                        "config/vehicles/eps_car.yaml",
+                                        "config/vehicles/paper_car_mf61.yaml"};
+    static const char *const variant[] = {"ideal", "bushing", "compliant"};
+    static const char *const table[3][3] = {
+        {"rkc2", "mrkc2", "rkc2"}, {"rkc2", "rkc2", "rkc2"}, {"rkc2", "mrkc2", "rkc2"}};
+    char msg[1024];
+    rb_error err;
+    for (int f = 0; f < 3; f++)
+        for (int v = 0; v < 3; v++) {
+            rb_spec *s = rb_spec_load_variant(rbt_path(files[f]), variant[v], &err);
+            if (!s) print_error("%s\n", rb_error_str(&err, msg, sizeof msg));
+            assert_non_null(s);
+            if (strcmp(s->integ.table, table[f][v]))
+                print_error("%s, %s: table %s, expected %s\n", files[f], variant[v], s->integ.table,
+                            table[f][v]);
+            assert_string_equal(s->integ.table, table[f][v]);
+            assert_int_equal(s->integ.min_stages, 3);
+            assert_true(s->integ.dt == 0.001);
+            rb_spec_free(s);
+        }
+    rb_spec *s = rb_spec_load(rbt_path(files[0]), &err); /* the default variant: bushing */
+    assert_non_null(s);
+    assert_string_equal(s->variant, "bushing");
+    assert_string_equal(s->integ.table, "mrkc2");
+    rb_spec_free(s);
+    rb_run_opts o = rb_run_opts_default();
+    for (int v = 0; v < 3; v++) {
+        rb_model *m = rb_run_compile(rbt_path(files[0]), variant[v], NULL, &o, &err);
+        assert_non_null(m);
+        assert_string_equal(m->integ.table, table[0][v]);
+        rb_model_free(m);
+    }
+    o.table = "rkc2";
+    rb_model *m = rb_run_compile(rbt_path(files[0]), "bushing", NULL, &o, &err);
+    assert_non_null(m);
+    assert_string_equal(m->integ.table, "rkc2");
+    rb_model_free(m);
+}
+
 static void test_error_nan(void **state)
 {
     (void)state;
@@ -1071,6 +1206,8 @@ int main(void)
         cmocka_unit_test(test_error_vector_length),
         cmocka_unit_test(test_error_bad_values),
         cmocka_unit_test(test_relaxation_and_recheck_keys),
+        cmocka_unit_test(test_integrator_variants),
+        cmocka_unit_test(test_paper_car_variant_tables),
         cmocka_unit_test(test_error_nan),
         cmocka_unit_test(test_error_unknown_body),
         cmocka_unit_test(test_error_unknown_law),
