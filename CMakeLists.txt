@@ -144,12 +144,33 @@ endforeach()
 
 # ---- benchmarks -------------------------------------------------------------------------------
 file(GLOB RB_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.c)
+list(FILTER RB_BENCH_SOURCES EXCLUDE REGEX "bench_mujoco\\.c$")
 foreach(src ${RB_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE server/tools)
   target_link_libraries(${name} PRIVATE rtbush_rt rtbush_car rtbush_whitebox PkgConfig::JANSSON)
 endforeach()
+# the paper car as MuJoCo MJCF (issue 18, docs/performance.md "MuJoCo on an MJCF model of the
+# car"): the writer needs no MuJoCo (bench_mjcf, test_mjcf_car); bench_mujoco, which simulates it,
+# is built only when Debian's libmujoco-dev is installed. Optional: nothing else needs it.
+add_library(rtbush_mjcf STATIC bench/mjcf/mjcf_car.c)
+target_include_directories(rtbush_mjcf PUBLIC bench)
+target_link_libraries(rtbush_mjcf PUBLIC rtbush_car)
+target_link_libraries(bench_mjcf PRIVATE rtbush_mjcf)
+add_test(NAME test_mjcf_car COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/test_mjcf_car.py
+                                    $<TARGET_FILE:bench_mjcf> ${CMAKE_SOURCE_DIR})
+set_tests_properties(test_mjcf_car PROPERTIES TIMEOUT 60)
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(MUJOCO_LIBRARY mujoco)
+if(MUJOCO_INCLUDE_DIR AND MUJOCO_LIBRARY)
+  message(STATUS "MuJoCo found (${MUJOCO_LIBRARY}): building bench_mujoco")
+  add_executable(bench_mujoco bench/bench_mujoco.c)
+  target_include_directories(bench_mujoco PRIVATE ${MUJOCO_INCLUDE_DIR})
+  target_link_libraries(bench_mujoco PRIVATE rtbush_mjcf rtbush_car ${MUJOCO_LIBRARY} m)
+else()
+  message(STATUS "MuJoCo not found (libmujoco-dev): bench_mujoco is not built")
+endif()
 
 # ---- tests: one cmocka program per module, tests/test_<module>.c -------------------------------
 enable_testing()
