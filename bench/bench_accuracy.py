@@ -71,17 +71,93 @@ def deviation(a, b):
     return lat, dist, end
 
 
-def mujoco_status():
-    """(installed, reason): MuJoCo's part runs only with Debian's libmujoco-dev."""
+def mujoco_status(build):
+    """(runnable, reason): MuJoCo's part runs bench_mujoco, which CMake builds only when it finds
+    Debian's libmujoco-dev (mujoco/mujoco.h, libmujoco)."""
+    exe = os.path.join(build, "bench_mujoco")
+    if os.access(exe, os.X_OK):
+        return True, "bench_mujoco built (libmujoco-dev found by CMake)"
     try:
         r = subprocess.run(["dpkg-query", "-W", "-f=${Status}", "libmujoco-dev"],
                            capture_output=True, text=True)
-    except OSError as e:
-        return False, "dpkg-query not available (%s)" % e
-    if r.returncode == 0 and "install ok installed" in r.stdout:
-        return True, "libmujoco-dev installed"
-    return False, "libmujoco-dev is not installed (dpkg-query -W libmujoco-dev: %s)" % (
-        (r.stderr or r.stdout).strip() or "not installed")
+        pkg = ("installed" if r.returncode == 0 and "install ok installed" in r.stdout else
+               "not installed")
+    except OSError:
+        pkg = "unknown (no dpkg-query)"
+    return False, ("%s is not built: CMake builds it only when it finds libmujoco-dev "
+                   "(mujoco/mujoco.h, libmujoco); libmujoco-dev is %s" % (exe, pkg))
+
+
+def peak_lateral(traj):
+    y0 = traj[0][2]
+    return max(abs(y - y0) for _, _, y in traj)
+
+
+def mujoco_part(build, outdir, quick, rb_refs):
+    """bench_mujoco's runs (MJCF in outdir/mujoco), each against MuJoCo's own reference (RK4 at
+    0.05 ms) and MuJoCo's reference against rtbush's reference of the same variant."""
+    mjdir = os.path.join(outdir, "mujoco")
+    os.makedirs(mjdir, exist_ok=True)
+    cmd = [os.path.join(build, "bench_mujoco"), ".", mjdir] + (["--quick"] if quick else [])
+    load0 = open("/proc/loadavg").read().split()[:3]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    load1 = open("/proc/loadavg").read().split()[:3]
+    sys.stdout.write(r.stdout)
+    if r.returncode != 0:
+        raise RuntimeError("%s: exit %d: %s" % (" ".join(cmd), r.returncode, r.stderr.strip()))
+    with open(os.path.join(mjdir, "mujoco.json")) as f:
+        mj = json.load(f)
+    res = {"run": True, "command": " ".join(cmd), "mjcf_dir": mjdir,
+           "mujoco_version": mj["mujoco_version"], "loadavg_before": load0,
+           "loadavg_after": load1, "cost": "thread CPU time of the mj_step loop per simulated s",
+           "variants": {}}
+    for v, x in mj["variants"].items():
+        ref = next(p for p in x["runs"] if p["reference"])
+        rt = trajectory(ref["csv"])
+        out = {k: x[k] for k in ("mjcf", "bodies", "dof", "equalities", "constraint_rows",
+                                 "mass_kg", "eq_solref", "eq_solimp")}
+        out["reference"] = {"integrator": ref["integrator"], "timestep_s": ref["timestep_s"],
+                            "cost_per_sim_s": ref["cost_per_sim_s"]}
+        rb = rb_refs.get(v)
+        if rb:
+            lat, dist, end = deviation(rt, rb)
+            out["vs_rtbush_reference"] = {
+                "max_lateral_deviation_m": lat, "max_planar_deviation_m": dist,
+                "end_deviation_m": end, "lateral_peak_m": peak_lateral(rt),
+                "lateral_peak_rtbush_m": peak_lateral(rb), "final_y_m": rt[-1][2],
+                "final_y_rtbush_m": next(y for t, _, y in rb if abs(t - rt[-1][0]) < 1e-9)}
+            c = out["vs_rtbush_reference"]
+            print("mujoco    %-9s reference (RK4 0.05 ms) against rtbush's reference: lateral max "
+                  "%.1f mm, planar max %.1f mm; lateral peak %.4f m (rtbush %.4f m), final y "
+                  "%.4f m (rtbush %.4f m)" % (v, 1e3 * lat, 1e3 * dist, c["lateral_peak_m"],
+                                               c["lateral_peak_rtbush_m"], c["final_y_m"],
+                                               c["final_y_rtbush_m"]))
+        pts = []
+        for p in x["runs"]:
+            if p["reference"]:
+                continue
+            q = {"integrator": p["integrator"], "timestep_s": p["timestep_s"],
+                 "cost_per_sim_s": p["cost_per_sim_s"], "real_time_factor": p["real_time_factor"],
+                 "diverged": p["diverged"], "t_end": p["t_end"],
+                 "solver_iterations": p["solver_iterations"]}
+            if not p["diverged"]:
+                a = trajectory(p["csv"])
+                lat, dist, end = deviation(a, rt)
+                q.update({"max_lateral_deviation_m": lat, "max_planar_deviation_m": dist,
+                          "end_deviation_m": end})
+                if rb:
+                    q["max_lateral_deviation_rtbush_ref_m"] = deviation(a, rb)[0]
+                print("mujoco    %-9s %-5s dt %5.3f ms %8.2f ms per simulated s (%5.1f x real)"
+                      "  lateral max %9.4f mm, planar max %9.4f mm" %
+                      (v, p["integrator"], 1e3 * p["timestep_s"], 1e3 * p["cost_per_sim_s"],
+                       p["real_time_factor"], 1e3 * lat, 1e3 * dist))
+            else:
+                print("mujoco    %-9s %-5s dt %5.3f ms diverged at t = %.3f s" %
+                      (v, p["integrator"], 1e3 * p["timestep_s"], p["t_end"]))
+            pts.append(q)
+        out["points"] = pts
+        res["variants"][v] = out
+    return res
 
 
 def work_precision(build, tmp, variant, ref, duration, methods):
@@ -166,11 +242,16 @@ def main():
             ref = trajectory(os.path.join(tmp, "%s1.csv" % v))
             res["work_precision"]["variants"][v] = work_precision(build, tmp, v, ref, duration,
                                                                   methods)
-    ok, why = mujoco_status()
-    res["work_precision"]["mujoco"] = {"run": False, "reason": why if not ok else
-                                       "libmujoco-dev is installed but the MJCF comparison is not "
-                                       "written yet"}
-    print("work-precision, MuJoCo: skipped: %s" % res["work_precision"]["mujoco"]["reason"])
+        ok, why = mujoco_status(build)
+        if ok:
+            print("work-precision, MuJoCo (bench_mujoco: Euler and RK4 against RK4 at 0.05 "
+                  "ms; cost: thread CPU time)")
+            refs = {v: trajectory(os.path.join(tmp, "%s1.csv" % v)) for v in res["variants"]}
+            res["work_precision"]["mujoco"] = mujoco_part(build, os.path.dirname(
+                os.path.abspath(out)), quick, refs)
+        else:
+            res["work_precision"]["mujoco"] = {"run": False, "reason": why}
+            print("work-precision, MuJoCo: skipped: %s" % why)
     with open(out, "w") as f:
         json.dump(res, f, indent=1)
     return 0

@@ -246,19 +246,27 @@ int main(int argc, char **argv)
 {
     if (argc < 3) {
         fprintf(stderr, "usage: bench_mujoco ROOT OUTDIR [--quick] [--variants ideal,bushing] "
-                        "[--duration T]\n");
+                        "[--duration T] [--solref T] [--one euler|rk4:DT]\n");
         return 2;
     }
     const char *root = argv[1], *out = argv[2];
     int quick = 0;
     double T = 10.0;
     char variants[128] = "ideal,bushing";
+    double solref = 0, one_dt = 0; /* --solref T: the equalities' time constant; --one INTEG:DT */
+    int one_rk4 = 0;
     for (int i = 3; i < argc; i++) {
         if (!strcmp(argv[i], "--quick"))
             quick = 1, T = 3.0;
         else if (!strcmp(argv[i], "--variants") && i + 1 < argc)
             snprintf(variants, sizeof variants, "%s", argv[++i]);
-        else if (!strcmp(argv[i], "--duration") && i + 1 < argc)
+        else if (!strcmp(argv[i], "--solref") && i + 1 < argc)
+            solref = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--one") && i + 1 < argc) {
+            const char *a = argv[++i];
+            one_rk4 = !strncmp(a, "rk4:", 4);
+            one_dt = atof(strchr(a, ':') ? strchr(a, ':') + 1 : a);
+        } else if (!strcmp(argv[i], "--duration") && i + 1 < argc)
             T = atof(argv[++i]);
         else
             die(argv[i], "unknown option");
@@ -288,6 +296,7 @@ int main(int argc, char **argv)
         g_sim.run = rr;
         mjcf_opts mo = mjcf_opts_default();
         mo.variant = v;
+        if (solref > 0) mo.eq_timeconst = solref;
         char xml[1200], msg[512];
         snprintf(xml, sizeof xml, "%s/paper_car_%s.xml", out, v);
         FILE *f = fopen(xml, "w");
@@ -329,9 +338,11 @@ int main(int argc, char **argv)
         int first_r = 1;
         for (int integ = -1; integ < 2; integ++) {
             int ns = integ < 0 ? 1 : nsteps;
+            if (one_dt > 0) ns = integ == 0 ? 1 : 0; /* --one: that run alone */
             for (int s = 0; s < ns; s++) {
                 int rk4 = integ < 0 ? 1 : integ;
                 double dt = integ < 0 ? ref_dt : steps[s];
+                if (one_dt > 0) rk4 = one_rk4, dt = one_dt;
                 m->opt.integrator = rk4 ? mjINT_RK4 : mjINT_EULER;
                 m->opt.timestep = dt;
                 char csv[1300];

@@ -312,6 +312,38 @@ def table(res):
         if not mj.get("run"):
             L.append(f"MuJoCo's work-precision: not run ({mj.get('reason', 'no reason given')}).")
             L.append("")
+        else:
+            L.append(f"MuJoCo {mj.get('mujoco_version')} on the MJCF of the car (bench_mujoco, "
+                     f"docs/performance.md MJ1..), against its own reference (RK4 at 0.05 ms); "
+                     f"cost = thread CPU time per simulated second, load "
+                     f"{' '.join(mj.get('loadavg_before', []))}:")
+            L.append("")
+            L.append("| variant | integrator | step (ms) | cost (ms per sim s) | x real | "
+                     "lateral deviation max (mm) | planar max (mm) | lateral from rtbush's "
+                     "reference (mm) |")
+            L.append("|---|---|---|---|---|---|---|---|")
+            for v, x in mj["variants"].items():
+                for p in x["points"]:
+                    if p["diverged"]:
+                        L.append(f"| {v} | {p['integrator']} | {1e3 * p['timestep_s']:g} | - | - | "
+                                 f"diverged at {p['t_end']:.3f} s | - | - |")
+                        continue
+                    rbl = p.get("max_lateral_deviation_rtbush_ref_m")
+                    L.append(f"| {v} | {p['integrator']} | {1e3 * p['timestep_s']:g} | "
+                             f"{1e3 * p['cost_per_sim_s']:.1f} | {p['real_time_factor']:.1f} | "
+                             f"{1e3 * p['max_lateral_deviation_m']:.4g} | "
+                             f"{1e3 * p['max_planar_deviation_m']:.4g} | "
+                             f"{'-' if rbl is None else format(1e3 * rbl, '.4g')} |")
+            for v, x in mj["variants"].items():
+                c = x.get("vs_rtbush_reference")
+                if c:
+                    L.append("")
+                    L.append(f"MuJoCo's reference against rtbush's ({v}): lateral max "
+                             f"{1e3 * c['max_lateral_deviation_m']:.1f} mm, planar max "
+                             f"{1e3 * c['max_planar_deviation_m']:.1f} mm; lateral peak "
+                             f"{c['lateral_peak_m']:.4f} m (rtbush {c['lateral_peak_rtbush_m']:.4f} m), "
+                             f"final y {c['final_y_m']:.4f} m (rtbush {c['final_y_rtbush_m']:.4f} m).")
+            L.append("")
     L.append("| issue 6 target | target | measured | met |")
     L.append("|---|---|---|---|")
     for k, t in res["targets"].items():
@@ -402,6 +434,24 @@ def plots(res, out, figdir):
                 parts.append(f"'{dat}' u 1:2 w lp pt 7 {lc} t '{tb}'")
                 parts.append(f"'{dat}' u 1:3 w lp dt 2 pt 6 {lc} notitle")
                 parts.append(f"'{dat}' u 1:2:5 w labels offset 0.6,0.6 font ',8' notitle")
+            mjv = (g(res, "accuracy", "work_precision", "mujoco", "variants") or {}).get(v)
+            for integ, col in (("euler", "#000000"), ("rk4", "#a6761d")):
+                mp = [p for p in (mjv or {}).get("points", [])
+                      if p["integrator"] == integ and not p["diverged"]]
+                if not mp:
+                    continue
+                dat = os.path.join(out, f"wp_{v}_mujoco_{integ}.dat")
+                with open(dat, "w") as f:
+                    f.write("# cost_ms lateral_mm planar_mm label (MuJoCo, its own reference)\n")
+                    for p in mp:
+                        f.write(f"{1e3 * p['cost_per_sim_s']} "
+                                f"{max(1e3 * p['max_lateral_deviation_m'], 1e-9)} "
+                                f"{max(1e3 * p['max_planar_deviation_m'], 1e-9)} "
+                                f"{1e3 * p['timestep_s']:g}ms\n")
+                lc = f"lc rgb '{col}'"
+                parts.append(f"'{dat}' u 1:2 w lp pt 5 {lc} t 'MuJoCo {integ} (CPU time)'")
+                parts.append(f"'{dat}' u 1:3 w lp dt 2 pt 4 {lc} notitle")
+                parts.append(f"'{dat}' u 1:2:4 w labels offset 0.6,-0.6 font ',8' notitle")
             wp_script += f"set title '{v}'\nplot " + ", ".join(parts) + "\n"
         wp_script += "unset multiplot\n"
         gp("perf_work_precision", wp_script)
