@@ -93,12 +93,12 @@ def peak_lateral(traj):
     return max(abs(y - y0) for _, _, y in traj)
 
 
-def mujoco_part(build, outdir, quick, rb_refs):
+def mujoco_part(build, outdir, quick, rb_refs, extra=(), sub="mujoco"):
     """bench_mujoco's runs (MJCF in outdir/mujoco), each against MuJoCo's own reference (RK4 at
     0.05 ms) and MuJoCo's reference against rtbush's reference of the same variant."""
-    mjdir = os.path.join(outdir, "mujoco")
+    mjdir = os.path.join(outdir, sub)
     os.makedirs(mjdir, exist_ok=True)
-    cmd = [os.path.join(build, "bench_mujoco"), ".", mjdir] + (["--quick"] if quick else [])
+    cmd = [os.path.join(build, "bench_mujoco"), ".", mjdir] + (["--quick"] if quick else []) + list(extra)
     load0 = open("/proc/loadavg").read().split()[:3]
     r = subprocess.run(cmd, capture_output=True, text=True)
     load1 = open("/proc/loadavg").read().split()[:3]

@@ -246,7 +246,8 @@ int main(int argc, char **argv)
 {
     if (argc < 3) {
         fprintf(stderr, "usage: bench_mujoco ROOT OUTDIR [--quick] [--variants ideal,bushing] "
-                        "[--duration T] [--solref T] [--one euler|rk4:DT]\n");
+                        "[--duration T] [--solref T] [--solimp D] [--top-mount-bushing] "
+                        "[--one euler|rk4:DT]\n");
         return 2;
     }
     const char *root = argv[1], *out = argv[2];
@@ -254,6 +255,8 @@ int main(int argc, char **argv)
     double T = 10.0;
     char variants[128] = "ideal,bushing";
     double solref = 0, one_dt = 0; /* --solref T: the equalities' time constant; --one INTEG:DT */
+    double solimp = 0;             /* --solimp D: their impedance d0 = d_width = D */
+    int top_mount = 0;             /* --top-mount-bushing: MJ3's sprung top mount */
     int one_rk4 = 0;
     for (int i = 3; i < argc; i++) {
         if (!strcmp(argv[i], "--quick"))
@@ -262,6 +265,10 @@ int main(int argc, char **argv)
             snprintf(variants, sizeof variants, "%s", argv[++i]);
         else if (!strcmp(argv[i], "--solref") && i + 1 < argc)
             solref = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--top-mount-bushing"))
+            top_mount = 1;
+        else if (!strcmp(argv[i], "--solimp") && i + 1 < argc)
+            solimp = atof(argv[++i]);
         else if (!strcmp(argv[i], "--one") && i + 1 < argc) {
             const char *a = argv[++i];
             one_rk4 = !strncmp(a, "rk4:", 4);
@@ -297,6 +304,8 @@ int main(int argc, char **argv)
         mjcf_opts mo = mjcf_opts_default();
         mo.variant = v;
         if (solref > 0) mo.eq_timeconst = solref;
+        if (solimp > 0) mo.eq_imp[0] = mo.eq_imp[1] = solimp;
+        mo.top_mount_bushing = top_mount;
         char xml[1200], msg[512];
         snprintf(xml, sizeof xml, "%s/paper_car_%s.xml", out, v);
         FILE *f = fopen(xml, "w");
