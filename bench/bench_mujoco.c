@@ -40,7 +40,8 @@ typedef struct sim {
     double steer0;
 } sim;
 
-static sim g_sim; /* the callback's context (mjcb_control has none) */
+static sim g_sim;    /* the callback's context (mjcb_control has none) */
+static long g_calls; /* callback calls (the runs print them per step) */
 
 static void die(const char *what, const char *msg)
 {
@@ -74,6 +75,7 @@ static void inputs(double t, double *steer, double *drive)
 static void control(const mjModel *m, mjData *d)
 {
     sim *s = &g_sim;
+    g_calls++;
     const rb_model *rm = s->rm;
     double steer, drive;
     inputs(d->time, &steer, &drive);
@@ -192,7 +194,7 @@ static double set_state(const mjModel *m, mjData *d, const double *y)
 
 typedef struct result {
     int diverged;
-    double cost, t_end, mean_iter, mean_efc;
+    double cost, t_end, mean_iter, mean_efc, calls; /* calls: callback calls per step */
     long steps;
 } result;
 
@@ -208,6 +210,7 @@ static result run(const mjModel *m, mjData *d, const double *y, double T, const 
     double iters = 0, efc = 0;
     buf[0] = d->time, buf[1] = d->qpos[0], buf[2] = d->qpos[1];
     row = 1;
+    g_calls = 0;
     double c0 = thread_cpu();
     for (long k = 1; k <= n; k++) {
         mj_step(m, d);
@@ -232,6 +235,7 @@ static result run(const mjModel *m, mjData *d, const double *y, double T, const 
     r.t_end = r.steps * m->opt.timestep;
     r.mean_iter = iters / r.steps;
     r.mean_efc = efc / r.steps;
+    r.calls = (double)g_calls / r.steps;
     FILE *f = fopen(csv, "w");
     if (!f) die(csv, strerror(errno));
     fprintf(f, "t,x,y\n");
@@ -360,9 +364,9 @@ int main(int argc, char **argv)
                 result r = run(m, d, rr->d->y, T, csv);
                 printf(
                     "mujoco %-8s %-5s dt %6.3f ms%s: %8.2f ms CPU per simulated s (%5.1f x real), "
-                    "%.1f solver iterations, %.0f constraint rows per step%s\n",
+                    "%.1f solver iterations, %.0f constraint rows, %.0f callbacks per step%s\n",
                     v, rk4 ? "RK4" : "Euler", 1e3 * dt, integ < 0 ? " (reference)" : "",
-                    1e3 * r.cost, 1.0 / r.cost, r.mean_iter, r.mean_efc,
+                    1e3 * r.cost, 1.0 / r.cost, r.mean_iter, r.mean_efc, r.calls,
                     r.diverged ? " DIVERGED" : "");
                 fprintf(js,
                         "%s{\"integrator\": \"%s\", \"timestep_s\": %g, \"reference\": %s, "
