@@ -238,6 +238,27 @@ static void deflection(writer *w, const rb_joint *j, int c, double *d)
     qrot_inv(w->y + 7 * c + 3, dw, d);
 }
 
+/* A bushing's degrees of freedom at pos (MJ2): slides along x (axial) and the perpendiculars
+ * y, z (radial), tilt hinges about y and z, then the free rotation about x. k, c: stiffness and
+ * damping of the axial, radial and tilt directions; ref: the spring references (axial, y, z,
+ * tilt y, tilt z). */
+static int bushing_dofs(writer *w, int bi, const char *name, const double *pos, const double *x,
+                        const double *yv, const double *z, const double k[3], const double c[3],
+                        const double ref[5])
+{
+    static const char *sfx[6] = {"axial", "radial_y", "radial_z", "tilt_y", "tilt_z", "pivot"};
+    const double *axis[6] = {x, yv, z, yv, z, x};
+    static const int dir[6] = {0, 1, 1, 2, 2, -1};
+    char nm[RB_NAME_MAX + 16];
+    for (int i = 0; i < 6; i++) {
+        snprintf(nm, sizeof nm, "%s_%s", name, sfx[i]);
+        wjoint *q = add_joint(w, bi, nm, i < 3 ? 1 : 0, pos, axis[i]);
+        if (!q) return fail(w, "mjcf: too many joints on %s", w->b[bi].name);
+        if (dir[i] >= 0) q->k = k[dir[i]], q->c = c[dir[i]], q->ref = ref[i];
+    }
+    return 0;
+}
+
 /* A revolute or spherical tree joint from rtbush joint `jname` onto written body bi (MJ1..MJ3):
  * ideal: a hinge (a ball); a bushing: slides along its axis and two perpendiculars, tilt hinges
  * about the perpendiculars (revolute), all with the laws' stiffness and damping at zero
@@ -289,21 +310,9 @@ static int tree_joint(writer *w, int bi, const char *jname)
         memcpy(apw, ap, sizeof apw);
     cross3(apw, acw, th);
     qrot_inv(w->y + 7 * c + 3, th, thc);
-    struct {
-        const char *sfx;
-        int type;
-        const double *axis;
-        double k, c, ref;
-    } dof[6] = {{"axial", 1, x, ka, ca, -dot3(d, x)},    {"radial_y", 1, yv, kr, cr, -dot3(d, yv)},
-                {"radial_z", 1, z, kr, cr, -dot3(d, z)}, {"tilt_y", 0, yv, kt, ct, -dot3(thc, yv)},
-                {"tilt_z", 0, z, kt, ct, -dot3(thc, z)}, {"pivot", 0, x, 0, 0, 0}};
-    for (int i = 0; i < 6; i++) {
-        snprintf(nm, sizeof nm, "%s_%s", jname, dof[i].sfx);
-        wjoint *q = add_joint(w, bi, nm, dof[i].type, pc, dof[i].axis);
-        if (!q) return fail(w, "mjcf: too many joints on %s", w->b[bi].name);
-        q->k = dof[i].k, q->c = dof[i].c, q->ref = dof[i].ref;
-    }
-    return 0;
+    const double k[3] = {ka, kr, kt}, cc[3] = {ca, cr, ct};
+    const double ref[5] = {-dot3(d, x), -dot3(d, yv), -dot3(d, z), -dot3(thc, yv), -dot3(thc, z)};
+    return bushing_dofs(w, bi, jname, pc, x, yv, z, k, cc, ref);
 }
 
 /* MJ2: the front arm's pivot as RB1 and RB2, two revolute bushings on one axis, as one set of
@@ -341,25 +350,10 @@ static int arm_pair(writer *w, int bi, const char *n1, const char *n2, const cha
     if (k2[0] != kr || k2[1] != cr || k2[2] != ka || k2[3] != ca || k2[4] != kt || k2[5] != ct)
         return fail(w, "mjcf: '%s' and '%s' have different laws (not mapped)", n1, n2);
     double lev = 0.5 * L, ktp = 2 * kr * lev * lev + 2 * kt, ctp = 2 * cr * lev * lev + 2 * ct;
-    struct {
-        const char *sfx;
-        int type;
-        const double *axis;
-        double k, c, ref;
-    } dof[6] = {{"axial", 1, x, 2 * ka, 2 * ca, -dot3(dM, x)},
-                {"radial_y", 1, yv, 2 * kr, 2 * cr, -dot3(dM, yv)},
-                {"radial_z", 1, z, 2 * kr, 2 * cr, -dot3(dM, z)},
-                {"tilt_y", 0, yv, ktp, ctp, dot3(dd, z) / L},
-                {"tilt_z", 0, z, ktp, ctp, -dot3(dd, yv) / L},
-                {"pivot", 0, x, 0, 0, 0}};
-    char nm[RB_NAME_MAX + 16];
-    for (int i = 0; i < 6; i++) {
-        snprintf(nm, sizeof nm, "%s_%s", name, dof[i].sfx);
-        wjoint *q = add_joint(w, bi, nm, dof[i].type, M, dof[i].axis);
-        if (!q) return fail(w, "mjcf: too many joints on %s", w->b[bi].name);
-        q->k = dof[i].k, q->c = dof[i].c, q->ref = dof[i].ref;
-    }
-    return 0;
+    const double k[3] = {2 * ka, 2 * kr, ktp}, cc[3] = {2 * ca, 2 * cr, ctp};
+    const double ref[5] = {-dot3(dM, x), -dot3(dM, yv), -dot3(dM, z), dot3(dd, z) / L,
+                           -dot3(dd, yv) / L};
+    return bushing_dofs(w, bi, name, M, x, yv, z, k, cc, ref);
 }
 
 /* MJ4: a cylindrical joint as a slide and a hinge on its axis; the coaxial spring-damper
@@ -532,61 +526,56 @@ static int build(writer *w)
         rk->inertia[4 * i] = 1e-3;
     w->b[0].mass -= rk->mass;
     int rack = w->nb++;
+    /* each corner's part of the tree (MJ1), per side: body, parent, joint, coaxial spring */
+    enum { K_JOINT, K_CYL, K_ARM, K_CLOSE, K_TENDON };
+    static const struct {
+        int kind;
+        const char *body, *parent, *joint, *spring;
+    } tree[] = {
+        {K_JOINT, "strut", "chassis", "top_mount", NULL},
+        {K_CYL, "knuckle", "strut", "strut_slide", "front_spring"},
+        {K_JOINT, "wheel_front", "knuckle", "hub_front", NULL},
+        {K_ARM, "arm", "chassis", "arm_pivot", NULL},
+        {K_CLOSE, "arm", NULL, "ball_joint", NULL},
+        {K_JOINT, "rear_arm", "chassis", "rb3", NULL},
+        {K_JOINT, "wheel_rear", "rear_arm", "hub_rear", NULL},
+        {K_JOINT, "damper_bottom", "rear_arm", "damper_eye_bottom", NULL},
+        {K_CYL, "damper_top", "damper_bottom", "damper_slide", "rear_damper"},
+        {K_CLOSE, "damper_top", NULL, "damper_eye_top", NULL},
+        {K_TENDON, NULL, NULL, "rear_spring", NULL},
+    };
     const char *sd[2] = {"_l", "_r"};
-    char a[RB_NAME_MAX], b[RB_NAME_MAX], c[RB_NAME_MAX];
-#define NM(buf, base, s) snprintf(buf, sizeof buf, "%s%s", base, s)
     for (int k = 0; k < 2; k++) {
-        const char *s = sd[k];
-        int bi;
-        /* front: chassis -> strut -> knuckle -> wheel; chassis -> arm; ball joint closes */
-        NM(a, "strut", s);
-        if ((bi = add_body(w, a, "chassis")) < 0) return -1;
-        NM(b, "top_mount", s);
-        if (tree_joint(w, bi, b)) return -1;
-        NM(b, "knuckle", s);
-        if ((bi = add_body(w, b, a)) < 0) return -1;
-        NM(a, "strut_slide", s);
-        NM(c, "front_spring", s);
-        if (cylinder(w, bi, a, c)) return -1;
-        NM(a, "wheel_front", s);
-        if ((bi = add_body(w, a, b)) < 0) return -1;
-        NM(c, "hub_front", s);
-        if (tree_joint(w, bi, c)) return -1;
-        NM(a, "arm", s);
-        if ((bi = add_body(w, a, "chassis")) < 0) return -1;
-        NM(c, "arm_pivot", s);
-        if (rb_model_find_joint(w->m, c) >= 0) {
-            if (tree_joint(w, bi, c)) return -1;
-        } else {
-            char r1[RB_NAME_MAX], r2[RB_NAME_MAX];
-            NM(r1, "rb1", s);
-            NM(r2, "rb2", s);
-            if (arm_pair(w, bi, r1, r2, c)) return -1;
+        for (size_t r = 0; r < sizeof tree / sizeof tree[0]; r++) {
+            char bn[RB_NAME_MAX], pn[RB_NAME_MAX], jn[RB_NAME_MAX], fn[RB_NAME_MAX];
+            const char *s = sd[k];
+            snprintf(bn, sizeof bn, "%s%s", tree[r].body ? tree[r].body : "", s);
+            snprintf(pn, sizeof pn, "%s%s", tree[r].parent ? tree[r].parent : "",
+                     tree[r].parent && strcmp(tree[r].parent, "chassis") ? s : "");
+            snprintf(jn, sizeof jn, "%s%s", tree[r].joint, s);
+            snprintf(fn, sizeof fn, "%s%s", tree[r].spring ? tree[r].spring : "", s);
+            int bi = -1;
+            if (tree[r].kind == K_JOINT || tree[r].kind == K_CYL || tree[r].kind == K_ARM)
+                if ((bi = add_body(w, bn, pn)) < 0) return -1;
+            int rc = 0;
+            if (tree[r].kind == K_JOINT) {
+                rc = tree_joint(w, bi, jn);
+            } else if (tree[r].kind == K_CYL) {
+                rc = cylinder(w, bi, jn, fn);
+            } else if (tree[r].kind == K_ARM && rb_model_find_joint(w->m, jn) >= 0) {
+                rc = tree_joint(w, bi, jn); /* ideal: one revolute */
+            } else if (tree[r].kind == K_ARM) {
+                char r1[RB_NAME_MAX], r2[RB_NAME_MAX];
+                snprintf(r1, sizeof r1, "rb1%s", s);
+                snprintf(r2, sizeof r2, "rb2%s", s);
+                rc = arm_pair(w, bi, r1, r2, jn);
+            } else if (tree[r].kind == K_CLOSE) {
+                rc = closure(w, jn, bn);
+            } else {
+                rc = tendon_spring(w, jn);
+            }
+            if (rc) return -1;
         }
-        NM(c, "ball_joint", s);
-        if (closure(w, c, a)) return -1;
-        /* rear: chassis -> trailing arm -> wheel, -> lower damper -> upper damper; eye closes */
-        NM(a, "rear_arm", s);
-        if ((bi = add_body(w, a, "chassis")) < 0) return -1;
-        NM(c, "rb3", s);
-        if (tree_joint(w, bi, c)) return -1;
-        NM(b, "wheel_rear", s);
-        if ((bi = add_body(w, b, a)) < 0) return -1;
-        NM(c, "hub_rear", s);
-        if (tree_joint(w, bi, c)) return -1;
-        NM(b, "damper_bottom", s);
-        if ((bi = add_body(w, b, a)) < 0) return -1;
-        NM(c, "damper_eye_bottom", s);
-        if (tree_joint(w, bi, c)) return -1;
-        NM(a, "damper_top", s);
-        if ((bi = add_body(w, a, b)) < 0) return -1;
-        NM(b, "damper_slide", s);
-        NM(c, "rear_damper", s);
-        if (cylinder(w, bi, b, c)) return -1;
-        NM(c, "damper_eye_top", s);
-        if (closure(w, c, a)) return -1;
-        NM(c, "rear_spring", s);
-        if (tendon_spring(w, c)) return -1;
     }
     if (tie_rod(w, "tie_rod_l", rack) || tie_rod(w, "tie_rod_r", rack)) return -1;
     if (w->neq >= MAXEQ) return fail(w, "mjcf: too many equalities");
@@ -594,7 +583,6 @@ static int build(writer *w)
     e->type = 2;
     snprintf(e->name, sizeof e->name, "steer");
     snprintf(e->a, sizeof e->a, "rack");
-#undef NM
     /* every rtbush body written exactly once */
     if (w->nb - 1 != w->m->nbody)
         return fail(w, "mjcf: %d of the model's %d bodies written (the paper car's 17 expected)",
