@@ -49,6 +49,12 @@ static void die(const char *what, const char *msg)
     exit(1);
 }
 
+/* MuJoCo's warnings (a diverging run) to stderr, not to MUJOCO_LOG.TXT in the working directory */
+static void warning(const char *msg)
+{
+    fprintf(stderr, "bench_mujoco: MuJoCo: %s\n", msg);
+}
+
 static double thread_cpu(void)
 {
     struct timespec ts;
@@ -282,6 +288,7 @@ int main(int argc, char **argv)
         else
             die(argv[i], "unknown option");
     }
+    mju_user_warning = warning;
     mkdir(out, 0777);
     char jpath[1200];
     snprintf(jpath, sizeof jpath, "%s/mujoco.json", out);

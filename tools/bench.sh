@@ -13,7 +13,9 @@
 #                 over LCM udpm (?ttl=0) inside tools/netns.sh
 #   bench_accuracy.py  each variant's lane change at 1 ms against the reference integrator
 #                 (rtbush-batch, 10 s; quick 3 s), then the work-precision comparison: rkc2 and
-#                 classical tables at several substeps, error against cost (issue 18)
+#                 classical tables at several substeps, error against cost (issue 18); and
+#                 MuJoCo's Euler and RK4 on the MJCF of the car when BUILD/bench_mujoco exists
+#                 (built only with libmujoco-dev; else skipped with the reason)
 #   bench_integrator  (full mode) the integrator tables on the stiff arm bushing, text only
 # then bench/bench_report.py merges everything with the machine (CPU model, load average before
 # and after, date, git commit) into bench/results.json, prints the summary, draws
