@@ -12,7 +12,8 @@
  * steering input moves the rack through a joint equality whose reference the callback sets from
  * the scenario's input at d->time (every stage of RK4); the drive torque likewise. Then the
  * lane change for T s (10; --quick 3) with each integrator (Euler, RK4) at several timesteps and
- * the reference (RK4 at 0.05 ms): the chassis CoM x, y every 10 ms to
+ * the reference (RK4 at 0.05 ms): the chassis CoM x, y and the front road-wheel angles
+ * (steer_fl, steer_fr as rb_car_outputs: the tire heading about the chassis z) every 10 ms to
  * OUTDIR/mj_<variant>_<integrator>_<dt us>.csv and, per run, the thread CPU time of the stepping
  * loop per simulated second, to OUTDIR/mujoco.json. bench_accuracy.py computes the deviations. */
 #include <errno.h>
@@ -38,6 +39,8 @@ typedef struct sim {
     int drive_i[MJCF_MAX_DRIVE], drive_j[MJCF_MAX_DRIVE];
     int eq_steer;
     double steer0;
+    double heading[MJCF_MAX_TIRE][3]; /* the tires' x_c at the last callback (world) */
+    int front[2];                     /* the tires on wheel_front_r (FL), wheel_front_l (FR) */
 } sim;
 
 static sim g_sim;    /* the callback's context (mjcb_control has none) */
@@ -102,6 +105,7 @@ static void control(const mjModel *m, mjData *d)
             vC[i] = vel[3 + i] + wxr[i];
         rb_tire_out o;
         rb_tire_eval(&s->tp[k], &rm->road, C, a, vC, vel, &o);
+        memcpy(s->heading[k], o.heading, sizeof o.heading);
         double t[3];
         mju_cross(t, arm, o.force);
         for (int i = 0; i < 3; i++) {
@@ -198,6 +202,14 @@ static double set_state(const mjModel *m, mjData *d, const double *y)
     return err;
 }
 
+/* road-wheel angle of a front tire: its heading about the chassis z, as rb_car_outputs (rad) */
+static double road_wheel(const mjData *d, int k)
+{
+    double hb[3];
+    mju_mulMatTVec(hb, d->xmat + 9, g_sim.heading[g_sim.front[k]], 3, 3);
+    return atan2(hb[1], hb[0]);
+}
+
 typedef struct result {
     int diverged;
     double cost, t_end, mean_iter, mean_efc, calls; /* calls: callback calls per step */
@@ -210,11 +222,13 @@ static result run(const mjModel *m, mjData *d, const double *y, double T, const 
     set_state(m, d, y);
     long n = lround(T / m->opt.timestep), every = lround(EVERY_S / m->opt.timestep);
     long nrow = n / every + 1;
-    double *buf = malloc(3 * (size_t)nrow * sizeof *buf);
+    enum { NC = 5 }; /* t, x, y, steer_fl, steer_fr */
+    double *buf = malloc(NC * (size_t)nrow * sizeof *buf);
     if (!buf) die("run", "out of memory");
     long row = 0;
     double iters = 0, efc = 0;
     buf[0] = d->time, buf[1] = d->qpos[0], buf[2] = d->qpos[1];
+    buf[3] = road_wheel(d, 0), buf[4] = road_wheel(d, 1);
     row = 1;
     g_calls = 0;
     double c0 = thread_cpu();
@@ -223,9 +237,9 @@ static result run(const mjModel *m, mjData *d, const double *y, double T, const 
         iters += d->solver_iter;
         efc += d->nefc;
         if (k % every == 0) {
-            buf[3 * row] = k * m->opt.timestep;
-            buf[3 * row + 1] = d->qpos[0];
-            buf[3 * row + 2] = d->qpos[1];
+            double *b = buf + NC * row;
+            b[0] = k * m->opt.timestep, b[1] = d->qpos[0], b[2] = d->qpos[1];
+            b[3] = road_wheel(d, 0), b[4] = road_wheel(d, 1);
             row++;
             if (!isfinite(d->qpos[0]) || !isfinite(d->qpos[1]) ||
                 d->warning[mjWARN_BADQACC].number > 0 || d->warning[mjWARN_BADQPOS].number > 0 ||
@@ -244,9 +258,11 @@ static result run(const mjModel *m, mjData *d, const double *y, double T, const 
     r.calls = (double)g_calls / r.steps;
     FILE *f = fopen(csv, "w");
     if (!f) die(csv, strerror(errno));
-    fprintf(f, "t,x,y\n");
-    for (long i = 0; i < row; i++)
-        fprintf(f, "%.6f,%.9f,%.9f\n", buf[3 * i], buf[3 * i + 1], buf[3 * i + 2]);
+    fprintf(f, "t,x,y,steer_fl,steer_fr\n");
+    for (long i = 0; i < row; i++) {
+        const double *b = buf + NC * i;
+        fprintf(f, "%.6f,%.9f,%.9f,%.9g,%.9g\n", b[0], b[1], b[2], b[3], b[4]);
+    }
     fclose(f);
     free(buf);
     return r;
@@ -338,6 +354,10 @@ int main(int argc, char **argv)
             g_sim.drive_j[k] = mj_name2id(m, mjOBJ_BODY, g_sim.info.drive_body_j[k]);
         }
         g_sim.eq_steer = mj_name2id(m, mjOBJ_EQUALITY, "steer");
+        for (int k = 0; k < g_sim.info.ntire; k++) { /* FL is the paper's right (rb_car.h) */
+            if (!strcmp(g_sim.info.tire_body[k], "wheel_front_r")) g_sim.front[0] = k;
+            if (!strcmp(g_sim.info.tire_body[k], "wheel_front_l")) g_sim.front[1] = k;
+        }
         double dr;
         inputs(0.0, &g_sim.steer0, &dr);
         mjcb_control = control;
