@@ -233,6 +233,12 @@ static result run(const mjModel *m, mjData *d, const double *y, double T, const 
     g_calls = 0;
     double c0 = thread_cpu();
     for (long k = 1; k <= n; k++) {
+        /* the rack's reference at the step's start: MuJoCo builds the constraint rows before it
+         * calls mjcb_control, so without this the reference would be the previous call's (MJ6) */
+        double steer, drive;
+        inputs(d->time, &steer, &drive);
+        ((mjModel *)m)->eq_data[g_sim.eq_steer * mjNEQDATA] =
+            g_sim.info.rack_gain * (steer - g_sim.steer0);
         mj_step(m, d);
         iters += d->solver_iter;
         efc += d->nefc;
