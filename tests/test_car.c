@@ -363,6 +363,49 @@ static void test_refine_off(void **state)
     rb_run_close(&b);
 }
 
+/* A steering rate that jumps (the lane change's ramp starts at 0.1 s at -2.27 rad/s) moves the
+ * knuckles at once: the velocities are projected onto the tie rods' new velocity constraint
+ * (rb_kkt_drive_rates_changed). Before, only Baumgarte's velocity term (alpha 20 1/s) pulled the
+ * driven rows back: 3.3e-4 m of tie-rod error at 0.15 s, the road wheels 15-20 ms behind the
+ * rack and 1.5 mrad past it later (found against MuJoCo, docs/performance.md). Over the first
+ * 1.5 s, both variants with ideal tie rods: the driven rows within 1e-7 m and 1e-6 m/s, the
+ * other rows' drift that of the integrator (below 1e-4 m), and at least one projection. */
+static void test_drive_tracking(void **state)
+{
+    (void)state;
+    for (int v = 0; v < 2; v++) {
+        rb_run a;
+        open_run(&a, "config/scenarios/lane_change_90.yaml", v ? "bushing" : "ideal");
+        const rb_model *m = a.m;
+        double phi = 0, phid = 0, other = 0;
+        const long p0 = rb_kkt_projections(a.d);
+        for (int k = 0; k < 1500; k++) {
+            rb_run_apply_inputs(&a);
+            assert_int_equal(rb_step(m, a.d, m->integ.dt, 0), 0);
+            for (int q = 0; q < m->njoint; q++) {
+                const rb_joint *j = &m->joint[q];
+                if (j->model != RB_IDEAL) continue;
+                for (int r = j->row0; r < j->row0 + j->nrow; r++)
+                    if (j->drive.kind == RB_DRIVE_INPUT) {
+                        phi = fmax(phi, fabs(a.d->phi[r]));
+                        phid = fmax(phid, fabs(a.d->phidot[r]));
+                    } else {
+                        other = fmax(other, fabs(a.d->phi[r]));
+                    }
+            }
+        }
+        const long np = rb_kkt_projections(a.d) - p0;
+        printf("[ info     ] %s: driven rows |phi| %.2e m, |phidot| %.2e m/s; other rows |phi| "
+               "%.2e m; %ld projections in 1500 ticks\n",
+               v ? "bushing" : "ideal", phi, phid, other, np);
+        assert_true(np > 0);
+        assert_true(phi < 1e-7);
+        assert_true(phid < 1e-6);
+        assert_true(other < 1e-4);
+        rb_run_close(&a);
+    }
+}
+
 static void test_factor_reuse(void **state)
 {
     (void)state;
@@ -455,6 +498,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_variants_structure),
+        cmocka_unit_test(test_drive_tracking),
         cmocka_unit_test(test_factor_reuse),
         cmocka_unit_test(test_refine_off),
         cmocka_unit_test(test_bad_inputs),

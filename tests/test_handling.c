@@ -274,9 +274,11 @@ static void test_constant_radius(void **state)
 }
 
 /* Item 3: ISO 7401 step steer at 90 km/h to 4 m/s^2 on the ideal car: 90 % of the yaw rate
- * 0.146 s after the 50 % steering point, 4.9 % overshoot (issue 13: 0.145 s, 5 %); asserted to
- * +-10 ms (ten ticks) and +-1 point. Steady lateral acceleration within 1 % of the target
- * after the one rescaling (the response is slightly non-linear). */
+ * 0.156 s after the 50 % steering point, 1.3 % overshoot; asserted to +-10 ms (ten ticks) and
+ * +-1 point. (Issue 13 measured 0.145 s and 5 %: the road wheels then lagged the rack by 15-20
+ * ms and overshot it, a Baumgarte artefact of the steering ramp's rate step, which the velocity
+ * projection of rb_kkt_drive_rates_changed removed in issue 18.) Steady lateral acceleration
+ * within 1 % of the target after the one rescaling (the response is slightly non-linear). */
 static void test_step_steer(void **state)
 {
     (void)state;
@@ -289,8 +291,8 @@ static void test_step_steer(void **state)
            "gain %.4f 1/s\n",
            s.sw / d2r, s.ay_ss, s.t_response, s.t_peak, 100 * s.overshoot, s.yaw_gain);
     assert_true(fabs(s.ay_ss - 4.0) < 0.04);
-    assert_true(fabs(s.t_response - 0.145) < 0.010);
-    assert_true(fabs(s.overshoot - 0.05) < 0.01);
+    assert_true(fabs(s.t_response - 0.156) < 0.010);
+    assert_true(fabs(s.overshoot - 0.013) < 0.01);
     assert_true(s.t_peak > s.t_response);
 }
 

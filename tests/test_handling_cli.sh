@@ -49,8 +49,8 @@ import json, sys
 j = json.load(open(sys.argv[1]))
 assert j["passed"] is False, j
 f = j["failed"]["yaw_rate_response_time"]
-# the ideal car's 90 % time is 0.146 s (test_handling): outside 0..0.1, within 10 ms of it
-assert abs(f["value"] - 0.146) < 0.01 and f["high"] == 0.1, f
+# the ideal car's 90 % time is 0.156 s (test_handling): outside 0..0.1, within 10 ms of it
+assert abs(f["value"] - 0.156) < 0.01 and f["high"] == 0.1, f
 PY
 # the real step steer passes, and its JSON carries the ISO 7401 values
 expect 0 config/handling/step_steer_90.yaml --variant ideal --out "$OUT"
@@ -60,7 +60,7 @@ j = json.load(open(sys.argv[1]))
 r = j["results"]
 assert j["passed"] is True and j["variant"] == "ideal" and j["kind"] == "step_steer", j
 assert abs(r["steady_lateral_acceleration"] - 4.0) < 0.04, r
-assert abs(r["yaw_rate_response_time"] - 0.146) < 0.01, r
+assert abs(r["yaw_rate_response_time"] - 0.156) < 0.01, r
 lines = open(sys.argv[2]).read().splitlines()
 assert lines[0].startswith("t,x,y,yaw,V"), lines[0]
 assert len(lines) > 3000, len(lines)   # every tick of 0.5 + 0.1 + 3 s

@@ -26,6 +26,7 @@
 #include <string.h>
 
 #include "rb_car.h"
+#include "rb_internal.h" /* rb_kkt_projections: the drive impulses, white-box */
 #include "rb_math.h"
 #include "rb_test_util.h"
 
@@ -98,12 +99,24 @@ static void test_car(void **state)
     const double dt = m->integ.dt;
     const int n = (int)lround(r.sc.duration / dt);
     double e_acc = 0, e_steer = 0, e_spin = 0, ay_max = 0, roll_travel = 0;
+    int compared = 0, quiet_from = 10;
+    double rate_last = 0.0;
     for (int k = 0; k < n; k++) {
         prev = mo;
         double spin0[4];
         rb_car_outputs(m, &r.car, d, &co);
         memcpy(spin0, co.wheel_spin, sizeof spin0);
+        const long np = rb_kkt_projections(d);
         rb_run_apply_inputs(&r);
+        /* a new steering rate moves the bodies' velocities at once (the tie rods' drive,
+         * rb_kkt_drive_rates_changed): dv/dt then holds that impulse, which no acceleration
+         * carries; such ticks (one in ten: the input CSV's 10 ms rows) are not compared */
+        const int impulse = rb_kkt_projections(d) != np;
+        /* and a kink of the steering ramp (its start and end, 2.27 rad/s at the wheel) is a
+         * tire transient as fast as the first ticks': 10 ticks are left out after it too */
+        const double rate = d->input_rate[r.car.steer];
+        if (fabs(rate - rate_last) > 0.5) quiet_from = k + 10;
+        rate_last = rate;
         assert_int_equal(rb_step(m, d, dt, 0), 0);
         rb_car_motion_eval(m, &r.car, d, HEAD, &mo);
         rb_car_outputs(m, &r.car, d, &co);
@@ -113,8 +126,9 @@ static void test_car(void **state)
             /* from 10 ms on: the first ticks carry the step from the settling's speed hold to
              * the scenario's drive torque, a tire transient faster than the difference sees
              * (0.12 m/s^2 at tick 0, 0.02 at tick 10) */
-            if (k >= 10) e_acc = fmax(e_acc, fabs(fd - mean));
+            if (k >= quiet_from && !impulse) e_acc = fmax(e_acc, fabs(fd - mean));
         }
+        compared += k >= quiet_from && !impulse;
         for (int w = 0; w < 2; w++)
             e_steer = fmax(e_steer, fabs(mo.steer_angle[w] - co.road_wheel_angle[w]));
         for (int w = 0; w < 4; w++) {
@@ -130,6 +144,8 @@ static void test_car(void **state)
         "lane change (%d ticks): |a - dv/dt| %.2e m/s^2, |steer - tire heading| %.2e "
         "rad, |spin angle - spin dt| %.2e rad; at a_y %.2f m/s^2 FR - FL travel %.1f mm\n",
         n, e_acc, e_steer, e_spin, ay_max, 1e3 * roll_travel);
+    print_message("  accelerations compared on %d of %d ticks\n", compared, n);
+    assert_true(compared > n / 2);
     assert_below(e_acc, 0.05);
     assert_below(e_steer, 2e-3);
     assert_below(e_spin, 2e-3);

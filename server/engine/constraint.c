@@ -116,13 +116,17 @@ struct rb_kkt_work {
      * (the others depend on the positions and rotations alone). While it matches, the factor
      * is reused (rb_constraints_solve): the end-of-step evaluation and the next tick's
      * restart stage are at the same state. */
-    double *key;  /* (nkey) */
-    int nkey;     /* 12 nbody + 12 nkrow */
-    int nkrow;    /* rows of the driven ideal joints */
-    int *krow;    /* (nkrow) their indices */
-    int key_ok;   /* key describes the factor in the workspace */
-    long nfactor; /* factorisations made by rb_constraints_solve */
-    long nreuse;  /* of its calls, those that reused the factor */
+    double *key;      /* (nkey) */
+    int nkey;         /* 12 nbody + 12 nkrow */
+    int nkrow;        /* rows of the driven ideal joints */
+    int *krow;        /* (nkrow) their indices */
+    int key_ok;       /* key describes the factor in the workspace */
+    long nfactor;     /* factorisations made by rb_constraints_solve */
+    long nreuse;      /* of its calls, those that reused the factor */
+    int ndrv;         /* ideal joints driven by an input channel */
+    int *drv;         /* (ndrv) their indices */
+    double *drv_rate; /* (ndrv) the channel's rate at the last velocity projection (NaN: none) */
+    long nproject;    /* velocity projections made by rb_kkt_drive_rates_changed */
 };
 
 /* ---- pattern and ordering (compile time) ------------------------------------------------- */
@@ -391,7 +395,18 @@ rb_kkt_work *rb_kkt_work_take(const rb_model *m, rb_arena *a)
     const int nkey = 12 * m->nbody + 12 * nkrow;
     double *key = rb_arena_take(a, d * (size_t)nkey);
     int *krow = rb_arena_take(a, sizeof(int) * (size_t)(nkrow > 0 ? nkrow : 1));
+    int ndrv = 0;
+    for (int q = 0; q < m->njoint; q++)
+        if (m->joint[q].model == RB_IDEAL && m->joint[q].drive.kind == RB_DRIVE_INPUT) ndrv++;
+    int *drv = rb_arena_take(a, sizeof(int) * (size_t)(ndrv > 0 ? ndrv : 1));
+    double *drv_rate = rb_arena_take(a, d * (size_t)(ndrv > 0 ? ndrv : 1));
     if (!w) return NULL; /* sizing */
+    w->ndrv = 0, w->drv = drv, w->drv_rate = drv_rate, w->nproject = 0;
+    for (int q = 0; q < m->njoint; q++)
+        if (m->joint[q].model == RB_IDEAL && m->joint[q].drive.kind == RB_DRIVE_INPUT) {
+            drv[w->ndrv] = q;
+            drv_rate[w->ndrv++] = NAN;
+        }
     nkrow = 0;
     for (int q = 0; q < m->njoint; q++)
         if (m->joint[q].model == RB_IDEAL && m->joint[q].drive.kind != RB_DRIVE_NONE)
@@ -1180,6 +1195,69 @@ RB_KERNEL int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
         memcpy(d->reaction + 6 * s->ideal[q], re, sizeof re);
     }
     return 0;
+}
+
+/* The velocities projected onto D v + Phi_t = 0 in the mass metric, min |v - v0|_M: the
+ * impulsive response of the constrained bodies. The factor of K at this state is reused when it
+ * is there (the end-of-step evaluation made it); free bodies are left as they are. */
+static int kkt_project_velocity(const rb_model *m, rb_data *d)
+{
+    const rb_kkt_plan *s = m->kkt;
+    rb_kkt_work *w = d->kkt_work;
+    const int nv = s->nv;
+    rb_kinematics(m, d, d->y);
+    kkt_prepare(m, d, d->t);
+    double *x = w->x, *b = w->b;
+    for (int k = 0; k < m->nbody; k++) {
+        const double *Jw = w->Jw + 9 * k;
+        v3_scale(b + 6 * k, d->vel + 3 * k, m->body[k].mass);
+        m3_mulv(b + 6 * k + 3, Jw, d->omega + 3 * k);
+    }
+    for (int r = 0; r < s->nc; r++)
+        b[nv + r] = -w->rows[r].phit;
+    memcpy(x, b, sizeof(double) * (size_t)s->n);
+    kkt_gather(m, d, x, w->y);
+    if (kkt_same_factor(m, d)) { /* (not counted: nfactor and nreuse are the rhs's solves) */
+        kkt_forward(m, d, w->y);
+    } else {
+        w->key_ok = 0;
+        if (kkt_factor(m, d, w->y)) return -1;
+        w->key_ok = 1;
+    }
+    kkt_backward(m, d, w->y, x);
+    if (m->refine) kkt_refine(m, d, b, x);
+    double *v = d->y + m->nq;
+    for (int k = 0; k < s->nnode; k++) {
+        if (s->node[k].kind != NODE_BODY) continue;
+        const int bd = s->node[k].id;
+        v3_copy(v + 6 * bd, x + 6 * bd);
+        m3_tmulv(v + 6 * bd + 3, d->R + 9 * bd, x + 6 * bd + 3);
+    }
+    rb_kinematics(m, d, d->y);
+    w->nproject++;
+    return 0;
+}
+
+int rb_kkt_drive_rates_changed(const rb_model *m, rb_data *d)
+{
+    rb_kkt_work *w = d->kkt_work;
+    if (!m->kkt || !w || w->ndrv == 0) return 0;
+    int changed = 0;
+    for (int i = 0; i < w->ndrv; i++) {
+        /* a change above rounding: the rate from two samples of one linear segment differs
+         * in its last bits from tick to tick, which Baumgarte's terms absorb */
+        const double r = d->input_rate[m->joint[w->drv[i]].drive.channel], r0 = w->drv_rate[i];
+        if (!(fabs(r - r0) <= 1e-9 * fmax(fabs(r), fabs(r0)) + 1e-12)) changed = 1;
+    }
+    if (!changed) return 0;
+    for (int i = 0; i < w->ndrv; i++)
+        w->drv_rate[i] = d->input_rate[m->joint[w->drv[i]].drive.channel];
+    return kkt_project_velocity(m, d) ? -1 : 1;
+}
+
+long rb_kkt_projections(const rb_data *d)
+{
+    return d->kkt_work ? d->kkt_work->nproject : 0;
 }
 
 /* Mass-weighted eps: regularization times the row's own scale (D M^-1 D^T)_rr; then whether

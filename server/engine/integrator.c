@@ -1191,6 +1191,8 @@ void rb_integrator_inputs_changed(const rb_model *m, rb_data *d)
     rb_integ *in = d->integ;
     if (!in) return;
     in->m = m, in->d = d;
+    /* a drive's rate that jumps moves the driven bodies' velocities at once */
+    if (rb_kkt_drive_rates_changed(m, d) < 0) d->warning[RB_WARN_SOLVE]++;
     if (in->mr) return; /* the split is exact whatever the inputs of the frozen operator */
     rb_erk_reset(in->erk, d->t);
     remember(m, d);

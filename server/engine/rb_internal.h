@@ -104,6 +104,14 @@ void rb_kkt_solve(const rb_model *m, rb_data *d, double *b);
 /* Factorisations made by the right-hand side's constraint solve, and its calls that reused the
  * last one (same body positions and rotations and driven rows: constraint.c). */
 void rb_kkt_counts(const rb_data *d, long *factor, long *reuse);
+/* After new inputs: when the rate of a channel that drives an ideal joint changed since the last
+ * call, project the velocities onto the new velocity constraint D v + Phi_t = 0 in the mass
+ * metric (the impulse of a kinematic drive whose rate jumps; without it Baumgarte's velocity
+ * term pulled the rows back over 1 / alpha). 1: projected, 0: no rate changed, -1: the
+ * factorisation failed (velocities unchanged). */
+int rb_kkt_drive_rates_changed(const rb_model *m, rb_data *d);
+/* Velocity projections made by rb_kkt_drive_rates_changed. */
+long rb_kkt_projections(const rb_data *d);
 /* Forget the factor's key: the next constraint solve factors (tests: with and without reuse). */
 void rb_kkt_forget(rb_data *d);
 rb_row *rb_kkt_rows(rb_data *d);

@@ -1,4 +1,4 @@
-# A criterion no car meets (the ideal car's 90 % response time is 0.146 s): exit 3.
+# A criterion no car meets (the ideal car's 90 % response time is 0.156 s): exit 3.
 handling:
   name: must_fail
   test: step_steer
