@@ -165,6 +165,7 @@ int rb_run_switch(rb_variant_set *vs, rb_run *r, const char *name, rb_switch_rep
     rep->energy_after = energy_total(to->m, to->d, &rep->elastic_after);
     /* outputs (accelerations, loads) at the new state, and a fresh first stage */
     rb_rhs(to->m, to->d, to->d->t, to->d->y, to->d->ydot);
+    rb_integrator_state_loaded(to->m, to->d); /* hand_over projected with these inputs */
     rb_integrator_inputs_changed(to->m, to->d);
     vs->v[vs->current].m = r->m, vs->v[vs->current].d = r->d, vs->v[vs->current].car = r->car;
     r->m = to->m, r->d = to->d, r->car = to->car;

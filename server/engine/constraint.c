@@ -116,17 +116,16 @@ struct rb_kkt_work {
      * (the others depend on the positions and rotations alone). While it matches, the factor
      * is reused (rb_constraints_solve): the end-of-step evaluation and the next tick's
      * restart stage are at the same state. */
-    double *key;      /* (nkey) */
-    int nkey;         /* 12 nbody + 12 nkrow */
-    int nkrow;        /* rows of the driven ideal joints */
-    int *krow;        /* (nkrow) their indices */
-    int key_ok;       /* key describes the factor in the workspace */
-    long nfactor;     /* factorisations made by rb_constraints_solve */
-    long nreuse;      /* of its calls, those that reused the factor */
-    int ndrv;         /* ideal joints driven by an input channel */
-    int *drv;         /* (ndrv) their indices */
-    double *drv_rate; /* (ndrv) the channel's rate at the last velocity projection (NaN: none) */
-    long nproject;    /* velocity projections made by rb_kkt_drive_rates_changed */
+    double *key;   /* (nkey) */
+    int nkey;      /* 12 nbody + 12 nkrow */
+    int nkrow;     /* rows of the driven ideal joints */
+    int *krow;     /* (nkrow) their indices */
+    int key_ok;    /* key describes the factor in the workspace */
+    long nfactor;  /* factorisations made by rb_constraints_solve */
+    long nreuse;   /* of its calls, those that reused the factor */
+    int ndrv;      /* ideal joints driven by an input channel */
+    int *drv;      /* (ndrv) their indices */
+    long nproject; /* velocity projections made by rb_kkt_drive_rates_changed */
 };
 
 /* ---- pattern and ordering (compile time) ------------------------------------------------- */
@@ -399,13 +398,11 @@ rb_kkt_work *rb_kkt_work_take(const rb_model *m, rb_arena *a)
     for (int q = 0; q < m->njoint; q++)
         if (m->joint[q].model == RB_IDEAL && m->joint[q].drive.kind == RB_DRIVE_INPUT) ndrv++;
     int *drv = rb_arena_take(a, sizeof(int) * (size_t)(ndrv > 0 ? ndrv : 1));
-    double *drv_rate = rb_arena_take(a, d * (size_t)(ndrv > 0 ? ndrv : 1));
     if (!w) return NULL; /* sizing */
-    w->ndrv = 0, w->drv = drv, w->drv_rate = drv_rate, w->nproject = 0;
+    w->ndrv = 0, w->drv = drv, w->nproject = 0;
     for (int q = 0; q < m->njoint; q++)
         if (m->joint[q].model == RB_IDEAL && m->joint[q].drive.kind == RB_DRIVE_INPUT) {
-            drv[w->ndrv] = q;
-            drv_rate[w->ndrv++] = NAN;
+            drv[w->ndrv++] = q;
         }
     nkrow = 0;
     for (int q = 0; q < m->njoint; q++)
@@ -1246,13 +1243,25 @@ int rb_kkt_drive_rates_changed(const rb_model *m, rb_data *d)
     for (int i = 0; i < w->ndrv; i++) {
         /* a change above rounding: the rate from two samples of one linear segment differs
          * in its last bits from tick to tick, which Baumgarte's terms absorb */
-        const double r = d->input_rate[m->joint[w->drv[i]].drive.channel], r0 = w->drv_rate[i];
+        const int ch = m->joint[w->drv[i]].drive.channel;
+        const double r = d->input_rate[ch], r0 = d->drive_rate[ch];
         if (!(fabs(r - r0) <= 1e-9 * fmax(fabs(r), fabs(r0)) + 1e-12)) changed = 1;
     }
     if (!changed) return 0;
-    for (int i = 0; i < w->ndrv; i++)
-        w->drv_rate[i] = d->input_rate[m->joint[w->drv[i]].drive.channel];
+    for (int i = 0; i < w->ndrv; i++) {
+        const int ch = m->joint[w->drv[i]].drive.channel;
+        d->drive_rate[ch] = d->input_rate[ch];
+    }
     return kkt_project_velocity(m, d) ? -1 : 1;
+}
+
+void rb_kkt_drive_rates_sync(const rb_model *m, rb_data *d)
+{
+    rb_kkt_work *w = d->kkt_work;
+    for (int i = 0; w && i < w->ndrv; i++) {
+        const int ch = m->joint[w->drv[i]].drive.channel;
+        d->drive_rate[ch] = d->input_rate[ch];
+    }
 }
 
 long rb_kkt_projections(const rb_data *d)

@@ -849,6 +849,7 @@ void rb_integrator_restart(const rb_model *m, rb_data *d)
     rb_integ *in = d->integ;
     if (!in) return;
     in->m = m, in->d = d;
+    rb_kkt_drive_rates_sync(m, d); /* the state restored is consistent with these rates */
     if (in->mr) {
         rb_mrkc_restart(in->mr);
         return;
@@ -1184,6 +1185,11 @@ int rb_integrator_chosen(const rb_data *d, rb_stability *out)
     out->substeps = in->substeps;
     out->stages = in->stages;
     return 0;
+}
+
+void rb_integrator_state_loaded(const rb_model *m, rb_data *d)
+{
+    rb_kkt_drive_rates_sync(m, d);
 }
 
 void rb_integrator_inputs_changed(const rb_model *m, rb_data *d)

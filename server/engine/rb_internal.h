@@ -110,6 +110,9 @@ void rb_kkt_counts(const rb_data *d, long *factor, long *reuse);
  * term pulled the rows back over 1 / alpha). 1: projected, 0: no rate changed, -1: the
  * factorisation failed (velocities unchanged). */
 int rb_kkt_drive_rates_changed(const rb_model *m, rb_data *d);
+/* The drives' rates taken as those the velocities in d satisfy (a restart from a saved state
+ * with its inputs): the next call projects only when they change. */
+void rb_kkt_drive_rates_sync(const rb_model *m, rb_data *d);
 /* Velocity projections made by rb_kkt_drive_rates_changed. */
 long rb_kkt_projections(const rb_data *d);
 /* Forget the factor's key: the next constraint solve factors (tests: with and without reuse). */

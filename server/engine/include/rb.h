@@ -341,6 +341,8 @@ typedef struct rb_bushing_out {
     /* inputs: held over a tick, value(t) = input[k] + input_rate[k] (t - input_t0) */             \
     X(double, input, m->ninput + 1, ZERO)      /* (ninput), one spare */                           \
     X(double, input_rate, m->ninput + 1, ZERO) /* (ninput) 1/s, one spare */                       \
+    /* the rates the velocities satisfy: an ideal joint's drive projected at a change */           \
+    X(double, drive_rate, m->ninput + 1, ZERO) /* (ninput) 1/s (rb_integrator_inputs_changed) */   \
     /* kinematics of the last rhs */                                                               \
     X(double, R, 9 * (m->nbody + 1), KEEP)       /* rotation matrices, row-major (9 each) */       \
     X(double, pos, 3 * (m->nbody + 1), KEEP)     /* CoM positions, world (m, 3 each) */            \
@@ -456,8 +458,14 @@ int rb_integrator_table_known(const char *name);
 const char *rb_integrator_table_names(void);
 /* Release the integrator state in d (called by rb_data_free). */
 void rb_integrator_free(rb_data *d);
-/* Inputs changed at a tick boundary: the integrator must not reuse a stale stage. */
+/* Inputs changed at a tick boundary: the integrator must not reuse a stale stage. When the
+ * rate of an input that drives an ideal joint changed, the velocities are first projected onto
+ * the new velocity constraint (the impulse of a kinematic drive whose rate jumps). */
 void rb_integrator_inputs_changed(const rb_model *m, rb_data *d);
+/* The state in d was set from outside and satisfies the velocity constraints of the inputs now
+ * in d (an assembly, a projection, a saved state with its inputs): the next
+ * rb_integrator_inputs_changed projects only when a drive's rate differs from these. */
+void rb_integrator_state_loaded(const rb_model *m, rb_data *d);
 /* rb_step results: 0, or a fault (> 0) with d->y and d->t left at the last good substep. */
 enum rb_step_result {
     RB_STEP_OK = 0,
