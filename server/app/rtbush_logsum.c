@@ -22,6 +22,7 @@
  * file before allocating, not with liblcm's reader.
  */
 #include <math.h>
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -201,6 +202,7 @@ int main(int argc, char **argv)
     if (rb_lcmlog_open(&L, path, stderr, &why))
         return fprintf(stderr, "rtbush-logsum: cannot read %s: %s\n", path, why), 1;
     FILE *out = NULL;
+    int out_errno = 0;
     if (csv) {
         out = rb_file_open_write("rtbush-logsum", csv);
         if (!out) return rb_lcmlog_close(&L), 1;
@@ -235,9 +237,11 @@ int main(int argc, char **argv)
                 if (fabs(m.position[1]) > fabs(y_peak)) y_peak = m.position[1], y_t = t;
                 if (fabs(m.steering_wheel_angle) > fabs(steer_peak))
                     steer_peak = m.steering_wheel_angle;
-                if (out)
+                if (out &&
                     fprintf(out, "%.6f,%.6g,%.6g,%.6g,%.6g,%.6g\n", t, m.position[1],
-                            m.acceleration[1], m.steering_wheel_angle, rad[0], rad[1]);
+                            m.acceleration[1], m.steering_wheel_angle, rad[0], rad[1]) < 0 &&
+                    !out_errno)
+                    out_errno = errno; /* the reason, which the close may no longer see */
             }
         } else if (is_ch(ch, "BUSHING_LOADS")) {
             rtbush_bushing_loads_t m;
@@ -291,7 +295,7 @@ int main(int argc, char **argv)
     }
     int64_t damaged = L.damaged;
     rb_lcmlog_close(&L);
-    int write_failed = rb_file_close_write(out, "rtbush-logsum", csv) != 0;
+    int write_failed = rb_file_close_write_errno(out, "rtbush-logsum", csv, out_errno) != 0;
     if (r < 0) return 1;
 
     printf("log %s: %ld VEHICLE_STATE, %ld BUSHING_LOADS, %ld TIMING, %ld DRIVER_INPUT, %ld "

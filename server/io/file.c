@@ -114,9 +114,15 @@ int rb_file_close_checked(FILE *f)
 
 int rb_file_close_write(FILE *f, const char *prog, const char *path)
 {
+    return rb_file_close_write_errno(f, prog, path, 0);
+}
+
+int rb_file_close_write_errno(FILE *f, const char *prog, const char *path, int earlier)
+{
     if (!f) return 0;
     int e = close_checked(f, 1);
     if (!e) return 0;
+    if (e < 0 && earlier > 0) e = earlier;
     fprintf(stderr, "%s: writing %s failed: %s\n", prog, path, reason(e));
     return -1;
 }

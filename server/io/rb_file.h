@@ -36,6 +36,9 @@ FILE *rb_file_open_write(const char *prog, const char *path);
  * fflush, then fclose. 0, or -1 after printing "prog: writing PATH failed: reason" (e.g. "No
  * space left on device") on stderr. f may be NULL (then 0). */
 int rb_file_close_write(FILE *f, const char *prog, const char *path);
+/* The same, with the errno a caller saw at a failed write (0: none): glibc drops a buffer whose
+ * write failed, so the close may find nothing left that says why. */
+int rb_file_close_write_errno(FILE *f, const char *prog, const char *path, int earlier);
 
 /* The check of rb_file_close_write without the message, for callers that report themselves:
  * 0, or the errno of the failure (EIO when the stream kept none). f is closed. */
