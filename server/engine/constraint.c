@@ -1194,6 +1194,20 @@ RB_KERNEL int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
     return 0;
 }
 
+/* b = [M v; -Phi_t] at the kinematics and rows in d: the right-hand side of the velocity
+ * projection min |v - v0|_M subject to D v + Phi_t = 0. */
+static void velocity_rhs(const rb_model *m, const rb_data *d, double *b)
+{
+    const rb_kkt_plan *s = m->kkt;
+    const rb_kkt_work *w = d->kkt_work;
+    for (int k = 0; k < m->nbody; k++) {
+        v3_scale(b + 6 * k, d->vel + 3 * k, m->body[k].mass);
+        m3_mulv(b + 6 * k + 3, w->Jw + 9 * k, d->omega + 3 * k);
+    }
+    for (int r = 0; r < s->nc; r++)
+        b[s->nv + r] = -w->rows[r].phit;
+}
+
 /* The velocities projected onto D v + Phi_t = 0 in the mass metric, min |v - v0|_M: the
  * impulsive response of the constrained bodies. The factor of K at this state is reused when it
  * is there (the end-of-step evaluation made it); free bodies are left as they are. */
@@ -1201,17 +1215,10 @@ static int kkt_project_velocity(const rb_model *m, rb_data *d)
 {
     const rb_kkt_plan *s = m->kkt;
     rb_kkt_work *w = d->kkt_work;
-    const int nv = s->nv;
     rb_kinematics(m, d, d->y);
     kkt_prepare(m, d, d->t);
     double *x = w->x, *b = w->b;
-    for (int k = 0; k < m->nbody; k++) {
-        const double *Jw = w->Jw + 9 * k;
-        v3_scale(b + 6 * k, d->vel + 3 * k, m->body[k].mass);
-        m3_mulv(b + 6 * k + 3, Jw, d->omega + 3 * k);
-    }
-    for (int r = 0; r < s->nc; r++)
-        b[nv + r] = -w->rows[r].phit;
+    velocity_rhs(m, d, b);
     memcpy(x, b, sizeof(double) * (size_t)s->n);
     kkt_gather(m, d, x, w->y);
     if (kkt_same_factor(m, d)) { /* (not counted: nfactor and nreuse are the rhs's solves) */
@@ -1361,13 +1368,7 @@ int rb_assemble(const rb_model *m, rb_data *d, double tol, int maxit)
     /* velocity projection: min |v - v0|_M subject to D v + Phi_t = 0 */
     rb_kinematics(m, d, d->y);
     if (rb_kkt_factor(m, d, d->t)) return -1;
-    for (int k = 0; k < m->nbody; k++) {
-        const double *Jw = w->Jw + 9 * k;
-        v3_scale(b + 6 * k, d->vel + 3 * k, m->body[k].mass);
-        m3_mulv(b + 6 * k + 3, Jw, d->omega + 3 * k);
-    }
-    for (int r = 0; r < s->nc; r++)
-        b[nv + r] = -w->rows[r].phit;
+    velocity_rhs(m, d, b);
     kkt_solve_refined(m, d, b, x);
     double *v = d->y + m->nq;
     for (int k = 0; k < m->nbody; k++) {
