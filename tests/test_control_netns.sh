@@ -81,21 +81,26 @@ done
 # cores with another ctest job. Under the sanitizers (a server linked with libasan) that job runs
 # ~3 times slower and the client was seen descheduled for 83 ms while the server missed no tick
 # (gap_ticks 1, 97 % of the ticks in the window): there the bound is 200 ms, still far below the
-# freezes this checks for (2.9 s for a 10-million-row CSV, for ever for a FIFO).
+# freezes this checks for (2.9 s for a 10-million-row CSV, for ever for a FIFO). The share of the
+# window's ticks that arrive is 90 % at least, and under the sanitizers 50 %: there the bushing
+# car's tick (mrkc2 since issue 18, more and smaller calls than rkc2) ran slower than real time
+# beside another ctest job, 783 of 924 ticks (85 %) with no tick missed (gap_ticks 1); a freeze
+# leaves almost none.
 GAP_MS=50
-if ldd "$SERVER" 2>/dev/null | grep -q libasan; then GAP_MS=200; fi
+RATIO=0.9
+if ldd "$SERVER" 2>/dev/null | grep -q libasan; then GAP_MS=200 RATIO=0.5; fi
 check() { # PATH WANT: the error WANT arrives, the stream goes on meanwhile
     local out
     out=$("$CLIENT" scenario "$URL" "$P" "$1" 1000 20) || { echo "$out"; fail "set_scenario $1: no end"; }
     echo "  $(basename "$1"): $out"
     grep -q -- "$2" <<<"$out" || fail "set_scenario $1: not \"$2\""
-    python3 - "$out" "$GAP_MS" <<'EOF' || fail "set_scenario $1: the stream stalled"
+    python3 - "$out" "$GAP_MS" "$RATIO" <<'EOF' || fail "set_scenario $1: the stream stalled"
 import sys
 w = sys.argv[1].split()
 states, expected, gap_ms = int(w[1]), float(w[3]), float(w[5])
-# 90 % of the ticks, no gap over GAP_MS (the freeze was 2.9 s for a 10-million-row CSV, and for
+# RATIO of the ticks, no gap over GAP_MS (the freeze was 2.9 s for a 10-million-row CSV, and for
 # ever for a FIFO); the wait is short for the refusals: judge the ratio only over 100 ticks
-ok = gap_ms <= float(sys.argv[2]) and (expected < 100 or states >= 0.9 * expected)
+ok = gap_ms <= float(sys.argv[2]) and (expected < 100 or states >= float(sys.argv[3]) * expected)
 print("    %d of %.0f ticks, largest gap %.1f ms: %s" % (states, expected, gap_ms,
       "ok" if ok else "FAIL"))
 sys.exit(0 if ok else 1)
