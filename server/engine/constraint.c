@@ -401,9 +401,8 @@ rb_kkt_work *rb_kkt_work_take(const rb_model *m, rb_arena *a)
     if (!w) return NULL; /* sizing */
     w->ndrv = 0, w->drv = drv, w->nproject = 0;
     for (int q = 0; q < m->njoint; q++)
-        if (m->joint[q].model == RB_IDEAL && m->joint[q].drive.kind == RB_DRIVE_INPUT) {
+        if (m->joint[q].model == RB_IDEAL && m->joint[q].drive.kind == RB_DRIVE_INPUT)
             drv[w->ndrv++] = q;
-        }
     nkrow = 0;
     for (int q = 0; q < m->njoint; q++)
         if (m->joint[q].model == RB_IDEAL && m->joint[q].drive.kind != RB_DRIVE_NONE)
@@ -988,6 +987,22 @@ static int kkt_same_factor(const rb_model *m, rb_data *d)
     return 0;
 }
 
+/* The forward substitution of w->y (gathered) with the factor at the kinematics and rows in d
+ * (kkt_prepare done): the workspace's when its key matches, else a new one, keyed. 1: reused,
+ * 0: factored, -1: the factorisation failed. */
+static int kkt_factor_keyed(const rb_model *m, rb_data *d)
+{
+    rb_kkt_work *w = d->kkt_work;
+    if (kkt_same_factor(m, d)) {
+        kkt_forward(m, d, w->y);
+        return 1;
+    }
+    w->key_ok = 0;
+    if (kkt_factor(m, d, w->y)) return -1; /* with the forward substitution */
+    w->key_ok = 1;
+    return 0;
+}
+
 void rb_kkt_forget(rb_data *d)
 {
     if (d->kkt_work) d->kkt_work->key_ok = 0;
@@ -1163,15 +1178,12 @@ RB_KERNEL int rb_constraints_solve(const rb_model *m, rb_data *d, double t)
     if (drift > m->drift_warn) d->warning[RB_WARN_CONSTRAINT_DRIFT]++;
     memcpy(x, rhs, sizeof(double) * (size_t)s->n);
     kkt_gather(m, d, x, w->y);
-    if (kkt_same_factor(m, d)) {
-        kkt_forward(m, d, w->y);
+    const int reused = kkt_factor_keyed(m, d);
+    if (reused < 0) return 1;
+    if (reused)
         w->nreuse++;
-    } else {
-        w->key_ok = 0;
-        if (kkt_factor(m, d, w->y)) return 1; /* with the forward substitution */
-        w->key_ok = 1;
+    else
         w->nfactor++;
-    }
     kkt_backward(m, d, w->y, x);
     if (m->refine) kkt_refine(m, d, rhs, x); /* (model.refine: off, the first solve's error) */
     const double ca = rb_spin_inertia(m, d);
@@ -1221,13 +1233,7 @@ static int kkt_project_velocity(const rb_model *m, rb_data *d)
     velocity_rhs(m, d, b);
     memcpy(x, b, sizeof(double) * (size_t)s->n);
     kkt_gather(m, d, x, w->y);
-    if (kkt_same_factor(m, d)) { /* (not counted: nfactor and nreuse are the rhs's solves) */
-        kkt_forward(m, d, w->y);
-    } else {
-        w->key_ok = 0;
-        if (kkt_factor(m, d, w->y)) return -1;
-        w->key_ok = 1;
-    }
+    if (kkt_factor_keyed(m, d) < 0) return -1; /* (not counted: those are the rhs's solves) */
     kkt_backward(m, d, w->y, x);
     if (m->refine) kkt_refine(m, d, b, x);
     double *v = d->y + m->nq;
@@ -1255,10 +1261,7 @@ int rb_kkt_drive_rates_changed(const rb_model *m, rb_data *d)
         if (!(fabs(r - r0) <= 1e-9 * fmax(fabs(r), fabs(r0)) + 1e-12)) changed = 1;
     }
     if (!changed) return 0;
-    for (int i = 0; i < w->ndrv; i++) {
-        const int ch = m->joint[w->drv[i]].drive.channel;
-        d->drive_rate[ch] = d->input_rate[ch];
-    }
+    rb_kkt_drive_rates_sync(m, d);
     return kkt_project_velocity(m, d) ? -1 : 1;
 }
 
